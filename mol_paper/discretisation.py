@@ -1,0 +1,531 @@
+"""Vertex-centred finite-volume semi-discretisation of the pore–fiber model.
+
+Where the physics lives on the grid (the integrators only see a DAE
+``F(t, y, ẏ) = 0``). Nodes sit on every layer interface; each node's control
+volume is made of half-elements ("half-cells") that may belong to two layers.
+
+Unknowns per node ``i`` (interleaved, so the Jacobian is banded):
+
+* ``u_i`` — generalised saturation of the layer that *owns* the node (the
+  adjacent layer with the larger ``pc_max``); ``p_c,i = p_c(u_i)`` is then the
+  single, continuous capillary pressure at an interface. Algebraic.
+* ``θ_i`` — liquid in the control volume (pores and fibers) divided by its
+  capacity [-]. Differential; the balance law is written for it, so liquid
+  is conserved exactly by the discrete scheme (up to the Newton tolerance).
+* ``m_k = S_f²`` — fiber saturation squared, only at nodes touching paper
+  (see :mod:`mol_paper.fibers`). Differential.
+
+plus, for every face that can take up liquid, ``A'_f``: the liquid that has
+crossed from the face node into the interior [normalised by the domain's
+capacity]. The liquid absorbed through the face is ``A'_f`` plus the content of
+the face's control volume.
+
+Equations (SPEC §2, thesis eq. 2.4):
+
+* pores+fibers, every node: ``C_i dθ_i/dt = q_{i−½} − q_{i+½}`` with the
+  two-point Kirchhoff flux ``q_{i+½} = (Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` of the
+  element's layer (``Φ = ∫K_p dp``): exact for steady flow through an element,
+  and the natural average of a permeability that vanishes at the dry front
+  (liquid moves towards higher p_c). A wetted face node is held at p_c = 0
+  instead.
+* content, every node: ``C_i θ_i = Σ_half-cells V (φ_p S_p + φ_f (1 − φ_p) S_f)``.
+* fibers: ``c_f dm/dt = (A_w/V_f)(S_p) (D/d) 2 (1 − S_f)(a S_f + b)``, i.e.
+  ``φ_f dS_f/dt = Γ`` (eq. 2.4b, ``c_f = φ_f``, default) or the thesis' weak form
+  (eq. 3.4b, ``c_f = φ_f (1 − φ_p)``). The pore sink ``(1 − φ_p) Γ`` needs no term
+  of its own: it is the change of the fiber part of θ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy import sparse
+
+from .fibers import (
+    fiber_uptake_rate,
+    fiber_uptake_rate_derivative,
+    wetted_area_ratio,
+    wetted_area_ratio_derivative,
+)
+from .mesh import Mesh
+from .stack import LayerStack
+
+__all__ = ["TransportOptions", "Discretisation"]
+
+
+@dataclass(frozen=True)
+class TransportOptions:
+    """Model choices of the transport discretisation.
+
+    Parameters
+    ----------
+    exchange : {"consistent", "weak_form"}
+        Reading of the pore–fiber exchange (SPEC §2). ``"consistent"``: Γ is the
+        uptake rate per fiber volume, ``φ_f dS_f/dt = Γ`` (eq. 2.4b with 2.3 and
+        2.14–2.20). ``"weak_form"``: the thesis' discretised eq. 3.4b,
+        ``φ_f (1 − φ_p) dS_f/dt = Γ`` (fibers fill 1/(1 − φ_p) times faster).
+        Both conserve liquid.
+    saturated_storage : float
+        Pseudo-compressibility ε of the saturated zone (see
+        :class:`~mol_paper.retention.RegularisedRetention`) [-]. The pores hold
+        at most a fraction ~ε more liquid than their volume.
+    kink_smoothing : float
+        Half-width w of the C¹ rounding of S_p(u) at full saturation [-]; 0 = none.
+    """
+
+    exchange: Literal["consistent", "weak_form"] = "consistent"
+    saturated_storage: float = 1e-3
+    kink_smoothing: float = 0.05
+
+    def __post_init__(self) -> None:
+        if self.exchange not in ("consistent", "weak_form"):
+            raise ValueError(f"TransportOptions.exchange = {self.exchange!r} must be "
+                             "'consistent' or 'weak_form'")
+        if not 0.0 < self.saturated_storage <= 0.1:
+            raise ValueError(f"TransportOptions.saturated_storage = {self.saturated_storage!r} "
+                             "is outside the allowed range (0, 0.1]")
+        if not 0.0 <= self.kink_smoothing <= 0.2:
+            raise ValueError(f"TransportOptions.kink_smoothing = {self.kink_smoothing!r} "
+                             "is outside the allowed range [0, 0.2]")
+
+
+@dataclass(frozen=True)
+class _LayerBlock:
+    """Per-layer data the residual loops over (at most three layers)."""
+
+    start: int              # first global node of the layer
+    stop: int               # one past its last global node
+    ln_start: int           # first layer-node entry
+    owned: np.ndarray       # block-local positions of nodes this layer owns
+    foreign: np.ndarray     # block-local positions of nodes owned by a neighbour
+    inv_eta_dz: np.ndarray  # 1/(η Δz) per element [1/(Pa s m)]
+    retention: object       # RegularisedRetention
+    porosity: float
+
+
+class Discretisation:
+    """The DAE of one layer stack on one mesh.
+
+    Parameters
+    ----------
+    stack : LayerStack
+        Layers of the solved domain.
+    mesh : Mesh
+        Node placement.
+    viscosity : float
+        Liquid viscosity η [Pa s].
+    options : TransportOptions
+        Model choices.
+    wettable_faces : tuple of {"bottom", "top"}
+        Domain faces that may be held at p_c = 0 (each gets an absorbed-volume
+        unknown). The mid-plane of a mirrored half is never wettable.
+    """
+
+    def __init__(self, stack: LayerStack, mesh: Mesh, viscosity: float,
+                 options: TransportOptions, wettable_faces=("bottom", "top")):
+        self.stack = stack
+        self.options = options
+        self.viscosity = viscosity
+        layers = stack.layers
+        local = mesh.layer_nodes([layer.thickness for layer in layers])
+
+        # layer-node entries: every (layer, node) pair; interface nodes appear twice
+        z_nodes, ln_node, ln_layer, ln_vol = [], [], [], []
+        start = 0
+        bounds = []
+        for j, (layer, zl) in enumerate(zip(layers, local, strict=False)):
+            z = layer.z_bottom + zl
+            if j > 0:
+                z[0] = z_nodes[-1][-1]  # the shared interface node, bit for bit
+            n = len(z)
+            vol = np.zeros(n)
+            dz = np.diff(z)
+            vol[:-1] += 0.5 * dz
+            vol[1:] += 0.5 * dz
+            ln_node.append(np.arange(start, start + n))
+            ln_layer.append(np.full(n, j))
+            ln_vol.append(vol)
+            bounds.append((start, start + n))
+            z_nodes.append(z if j == 0 else z[1:])
+            start += n - 1
+        self.z = np.concatenate(z_nodes)
+        n_nodes = len(self.z)
+        self.n_nodes = n_nodes
+        self.ln_node = np.concatenate(ln_node)
+        self.ln_layer = np.concatenate(ln_layer)
+        self.ln_vol = np.concatenate(ln_vol)
+        self.ln_z = self.z[self.ln_node]
+
+        # owner of each node: the adjacent layer that empties last (largest pc_max)
+        pcmax = np.array([layer.retention.law.pc_max for layer in layers])
+        owner = np.full(n_nodes, -1)
+        for j, (a, b) in enumerate(bounds):
+            nodes = np.arange(a, b)
+            take = (owner[nodes] < 0) | (pcmax[j] > pcmax[owner[nodes]])
+            owner[nodes[take]] = j
+        self.owner = owner
+        self.ln_owned = owner[self.ln_node] == self.ln_layer
+
+        porosity = np.array([layer.medium.porosity for layer in layers])
+        fiber_frac = np.array([layer.medium.fiber_volume_fraction for layer in layers])
+        self.ln_porosity = porosity[self.ln_layer]
+        capacity = np.bincount(self.ln_node, self.ln_vol * (porosity + fiber_frac)[self.ln_layer],
+                               n_nodes)
+        self.capacity = capacity  # liquid per area a control volume holds when full [m]
+
+        # fibers: one unknown per layer-node entry of a layer with fibers
+        has_f = np.array([layer.has_fibers for layer in layers])
+        fib = np.flatnonzero(has_f[self.ln_layer])
+        self.fiber_ln = fib
+        self.fiber_node = self.ln_node[fib]
+        if len(np.unique(self.fiber_node)) != len(fib):
+            raise ValueError("two fibrous layers share a node; not supported")
+        med = [layers[j].medium for j in self.ln_layer[fib]]
+        self.fiber_content_coef = np.array(
+            [mm.fiber_volume_fraction for mm in med]) * self.ln_vol[fib]
+        c_f = np.array([mm.fiber_capacity * (1 - mm.porosity) if options.exchange == "weak_form"
+                        else mm.fiber_capacity for mm in med])
+        self.fiber_rate_coef = np.array([mm.fiber_diffusivity / mm.fiber_half_thickness
+                                         for mm in med]) / np.where(c_f > 0, c_f, 1.0)
+        self.fiber_area = [(mm.r_min, mm.r_max, mm.fiber_half_thickness) for mm in med]
+        fiber_layers = sorted(set(self.ln_layer[fib].tolist()))
+        if len(fiber_layers) > 1:
+            raise ValueError("more than one fibrous layer; not supported")
+        if fiber_layers:
+            mm = layers[fiber_layers[0]].medium
+            self._area_args = (mm.r_min, mm.r_max, mm.fiber_half_thickness)
+        else:
+            self._area_args = None
+
+        # blocks for the residual
+        blocks = []
+        for j, ((a, b), layer) in enumerate(zip(bounds, layers, strict=False)):
+            own = owner[a:b] == j
+            dz = np.diff(self.z[a:b])
+            blocks.append(_LayerBlock(a, b, int(np.flatnonzero(self.ln_layer == j)[0]),
+                                      np.flatnonzero(own), np.flatnonzero(~own),
+                                      1.0 / (viscosity * dz), layer.retention,
+                                      layer.medium.porosity))
+        self._blocks = blocks
+
+        # faces
+        self.faces = ("bottom",) + (() if stack.mirrored else ("top",))
+        self.wettable = tuple(f for f in self.faces if f in wettable_faces)
+        self.face_node = {"bottom": 0, "top": n_nodes - 1}
+        self.u_wet = {f: layers[owner[self.face_node[f]]].retention.u_wet for f in self.faces}
+
+        # unknown layout
+        n_fib_at = np.zeros(n_nodes, int)
+        n_fib_at[self.fiber_node] = 1
+        k = 1 if "bottom" in self.wettable else 0
+        ith = np.empty(n_nodes, int)
+        im = np.full(n_nodes, -1)
+        for i in range(n_nodes):
+            ith[i] = k
+            k += 1
+            if n_fib_at[i]:
+                im[i] = k
+                k += 1
+        self.iA = {}
+        if "bottom" in self.wettable:
+            self.iA["bottom"] = 0
+        if "top" in self.wettable:
+            self.iA["top"] = k
+            k += 1
+        self.n_unknowns = k
+        self.ith = ith
+        self.im = im[self.fiber_node]   # ordered like fiber_ln
+        self._fiber_of_node = np.full(n_nodes, -1)
+        self._fiber_of_node[self.fiber_node] = np.arange(len(self.fiber_node))
+        self._fiber_slot = {int(nd): k for k, nd in enumerate(self.fiber_node)}
+        # pore volume of each node's owning layer, and the interface nodes
+        own_vol = np.bincount(self.ln_node, self.ln_vol * self.ln_porosity * self.ln_owned,
+                              n_nodes)
+        self._own_pore_volume = own_vol
+        self._interfaces, self._iface_vol, self._iface_guess = {}, {}, {}
+        for i in np.flatnonzero(np.bincount(self.ln_node, minlength=n_nodes) > 1):
+            lo, _lf = [e for e in np.flatnonzero(self.ln_node == i)], None
+            own_e = [e for e in lo if self.ln_owned[e]][0]
+            for_e = [e for e in lo if not self.ln_owned[e]][0]
+            self._interfaces[int(i)] = (blocks[self.ln_layer[own_e]], blocks[self.ln_layer[for_e]])
+            self._iface_vol[int(i)] = (self.ln_vol[own_e], self.ln_vol[for_e])
+        self._wet_pore_liquid = {}
+        for f in self.faces:
+            node = self.face_node[f]
+            ent = np.flatnonzero(self.ln_node == node)[0]
+            s, _ = layers[self.ln_layer[ent]].retention.saturation(self.u_wet[f])
+            self._wet_pore_liquid[f] = float(self.ln_vol[ent] * self.ln_porosity[ent] * s)
+        self.volume_scale = float(capacity.sum())
+        self.pattern = self._sparsity()
+        self._jac_cache = {}
+        rows, cols = self.pattern.nonzero()
+        self.lband = int(max(0, (rows - cols).max()))
+        self.uband = int(max(0, (cols - rows).max()))
+
+    # -- structure ------------------------------------------------------------------------
+    def _sparsity(self) -> sparse.csr_matrix:
+        n = self.n_unknowns
+        pat = sparse.lil_matrix((n, n), dtype=np.int8)
+        ith = self.ith
+        node_vars = [[ith[i]] for i in range(self.n_nodes)]
+        for node, mk in zip(self.fiber_node, self.im, strict=False):
+            node_vars[node].append(mk)
+        for i in range(self.n_nodes):
+            for j in (i - 1, i, i + 1):
+                if 0 <= j < self.n_nodes:
+                    for c in node_vars[j]:
+                        pat[ith[i], c] = 1
+        for node, mk in zip(self.fiber_node, self.im, strict=False):
+            for c in node_vars[node]:
+                pat[mk, c] = 1
+        for f, ia in self.iA.items():
+            node = self.face_node[f]
+            nb = node + 1 if f == "bottom" else node - 1
+            pat[ia, ia] = 1
+            for c in node_vars[node] + node_vars[nb]:
+                pat[ia, c] = 1
+        return pat.tocsr()
+
+    def algebraic_indices(self, wet) -> np.ndarray:
+        """Indices of algebraic unknowns when the faces in ``wet`` are held at p_c = 0."""
+        return np.array(sorted(self.ith[self.face_node[f]] for f in wet), dtype=int)
+
+    # -- physics --------------------------------------------------------------------------
+    def _owner_u(self, pore_liquid, wet):
+        """Generalised saturation u per node from the pore liquid of its control volume [m].
+
+        Pure nodes invert S(u) in closed form; interface nodes (pores of two
+        layers) by a safeguarded Newton iteration on the monotone content(u).
+        """
+        u = np.empty(self.n_nodes)
+        for b in self._blocks:
+            own = b.start + b.owned
+            s = pore_liquid[own] / self._own_pore_volume[own]
+            u[own] = b.retention.inverse_saturation(s)
+        for i, (bo, bf) in self._interfaces.items():
+            u[i] = self._solve_interface(i, bo, bf, pore_liquid[i])
+        for f in wet:
+            u[self.face_node[f]] = self.u_wet[f]
+        return u
+
+    def _interface_content(self, i, bo, bf, u):
+        ro, rf = bo.retention, bf.retention
+        p, dp = ro.pressure(u)
+        so, dso = ro.saturation(u)
+        sf, dsf = rf.saturation_at_pressure(p)
+        vo, vf = self._iface_vol[i]
+        return vo * bo.porosity * so + vf * bf.porosity * sf, \
+            vo * bo.porosity * dso + vf * bf.porosity * dsf * dp
+
+    def _solve_interface(self, i, bo, bf, target):
+        lo, hi = -1.0, float(bo.retention.inverse_saturation(2.0))
+        u = self._iface_guess.get(i, 0.0)   # the last solution: Newton then needs 2–3 steps
+        for _ in range(100):
+            c, dc = self._interface_content(i, bo, bf, u)
+            f = c - target
+            if f > 0:
+                hi = u
+            else:
+                lo = u
+            step = f / dc
+            un = u - step
+            if not (lo < un < hi):
+                un = 0.5 * (lo + hi)
+            if abs(un - u) <= 1e-14 * max(1.0, abs(u)):
+                self._iface_guess[i] = un
+                return un
+            u = un
+        return u
+
+    def _state(self, y, wet, derivatives: bool = False):
+        """Fields of a state: p_c per node, S_p per layer-node entry, fluxes per
+        element, S_f per fiber entry (and, with ``derivatives``, what the
+        Jacobian needs)."""
+        s_f = np.sqrt(np.maximum(y[self.im], 0.0))
+        pore_liquid = self.capacity * y[self.ith]
+        if len(s_f):
+            pore_liquid[self.fiber_node] -= self.fiber_content_coef * s_f
+        u = self._owner_u(pore_liquid, wet)
+        p = np.empty(self.n_nodes)
+        dp = np.empty(self.n_nodes)
+        sat = np.empty(len(self.ln_node))
+        dsat = np.empty(len(self.ln_node))
+        flux, dq_left, dq_right = [], [], []
+        for b in self._blocks:
+            pr, dpr = b.retention.pressure(u[b.start:b.stop][b.owned])
+            p[b.start + b.owned] = pr
+            dp[b.start + b.owned] = dpr
+        for b in self._blocks:
+            pb = p[b.start:b.stop]
+            s, ds = b.retention.saturation(u[b.start:b.stop])
+            if len(b.foreign):
+                sf, dsf = b.retention.saturation_at_pressure(pb[b.foreign])
+                s[b.foreign] = sf
+                ds[b.foreign] = dsf * dp[b.start + b.foreign]
+            sl = slice(b.ln_start, b.ln_start + len(pb))
+            sat[sl] = s
+            dsat[sl] = ds
+            law = b.retention.law
+            flux.append(np.diff(law.kirchhoff(pb)) * b.inv_eta_dz)
+            if derivatives:
+                k = law.kirchhoff_derivative(pb) * dp[b.start:b.stop]
+                dq_left.append(-k[:-1] * b.inv_eta_dz)
+                dq_right.append(k[1:] * b.inv_eta_dz)
+        q = np.concatenate(flux)
+        if not derivatives:
+            return p, sat, q, s_f
+        # du/dθ and du/dm per node (0 at held faces)
+        dpore = np.bincount(self.ln_node, self.ln_vol * self.ln_porosity * dsat, self.n_nodes)
+        du_dth = self.capacity / dpore
+        ds_dm = 0.5 / np.sqrt(np.maximum(y[self.im], 1e-16))
+        du_dm = -self.fiber_content_coef * ds_dm / dpore[self.fiber_node]
+        for f in wet:
+            du_dth[self.face_node[f]] = 0.0
+            du_dm[self._fiber_slot.get(self.face_node[f], slice(0, 0))] = 0.0
+        return (p, sat, q, s_f, dsat, np.concatenate(dq_left), np.concatenate(dq_right),
+                du_dth, du_dm, ds_dm)
+
+    def residual(self, t, y, yp, res, wet) -> None:
+        """Fill ``res`` with F(t, y, ẏ) for the faces in ``wet`` held at p_c = 0."""
+        p, sat, q, s_f = self._state(y, wet)
+        n = self.n_nodes
+        net = np.zeros(n)
+        net[1:] += q
+        net[:-1] -= q
+        res[self.ith] = yp[self.ith] - net / self.capacity
+        if len(s_f):
+            area = wetted_area_ratio(sat[self.fiber_ln], *self._area_args)
+            res[self.im] = yp[self.im] - self.fiber_rate_coef * area * fiber_uptake_rate(
+                np.minimum(s_f, 1.0))
+        for f, ia in self.iA.items():
+            if f in wet:
+                node = self.face_node[f]
+                held = self._face_content(f, y) / self.capacity[node]
+                res[self.ith[node]] = y[self.ith[node]] - held
+                inflow = q[0] if f == "bottom" else -q[-1]
+                res[ia] = yp[ia] - inflow / self.volume_scale
+            else:
+                res[ia] = yp[ia]
+
+    def _face_content(self, f, y):
+        """Liquid in a held face node's control volume (pores full at p_c = 0) [m]."""
+        node = self.face_node[f]
+        c = self._wet_pore_liquid[f]
+        k = self._fiber_slot.get(node)
+        if k is not None:
+            c = c + self.fiber_content_coef[k] * np.sqrt(max(y[self.im[k]], 0.0))
+        return c
+
+    def jacobian(self, t, y, yp, cj, jac, wet) -> None:
+        """Fill the pattern entries of ``jac`` (2-D) with ∂F/∂y + cj ∂F/∂ẏ (analytic)."""
+        rows, cols, vals = self.jacobian_entries(y, cj, wet)
+        key = (wet, len(rows))
+        if key not in self._jac_cache:
+            flat, inverse = np.unique(rows * self.n_unknowns + cols, return_inverse=True)
+            self._jac_cache[key] = (flat // self.n_unknowns, flat % self.n_unknowns, inverse)
+        r, c, inverse = self._jac_cache[key]
+        jac[r, c] = np.bincount(inverse, vals, len(r))  # duplicates add up
+
+    def jacobian_entries(self, y, cj, wet):
+        """(rows, cols, values) of ∂F/∂y + cj ∂F/∂ẏ; repeated (row, col) pairs add up."""
+        (_, sat, _, s_f, dsat, dql, dqr, du_dth, du_dm, ds_dm) = self._state(y, wet, True)
+        n = self.n_nodes
+        cap, ith = self.capacity, self.ith
+        rows, cols, vals = [ith], [ith], [np.full(n, cj)]
+        # R1_i = θ̇_i − (q_{i−1} − q_i)/C_i; q_e depends on u_e, u_{e+1}
+        dnet_du = [(np.arange(1, n), np.arange(0, n - 1), dql),        # ∂net_i/∂u_{i−1}
+                   (np.arange(0, n - 1), np.arange(1, n), -dqr)]       # ∂net_i/∂u_{i+1}
+        diag = np.zeros(n)
+        diag[1:] += dqr
+        diag[:-1] -= dql
+        dnet_du.append((np.arange(n), np.arange(n), diag))
+        fib_of = self._fiber_of_node
+        for i_row, j_node, d in dnet_du:
+            rows.append(ith[i_row])
+            cols.append(ith[j_node])
+            vals.append(-d * du_dth[j_node] / cap[i_row])
+            has = fib_of[j_node] >= 0
+            if has.any():
+                rows.append(ith[i_row[has]])
+                cols.append(self.im[fib_of[j_node[has]]])
+                vals.append(-d[has] * du_dm[fib_of[j_node[has]]] / cap[i_row[has]])
+        if len(s_f):
+            s_c = np.minimum(s_f, 1.0)
+            sp = sat[self.fiber_ln]
+            area = wetted_area_ratio(sp, *self._area_args)
+            darea = wetted_area_ratio_derivative(sp, *self._area_args) * dsat[self.fiber_ln]
+            rate = fiber_uptake_rate(s_c)
+            drate = np.where(s_f < 1.0, fiber_uptake_rate_derivative(s_c), 0.0) * ds_dm
+            c = self.fiber_rate_coef
+            rows += [self.im, self.im]
+            cols += [self.im, ith[self.fiber_node]]
+            vals += [cj - c * (area * drate + rate * darea * du_dm),
+                     -c * rate * darea * du_dth[self.fiber_node]]
+        for f, ia in self.iA.items():
+            node = self.face_node[f]
+            nb = node + 1 if f == "bottom" else node - 1
+            dq_nb = (dqr[0] if f == "bottom" else -dql[-1]) if f in wet else 0.0
+            rows += [np.array([ia, ia])]
+            cols += [np.array([ia, ith[nb]])]
+            vals += [np.array([cj, -dq_nb * du_dth[nb] / self.volume_scale])]
+            k = fib_of[nb]
+            if k >= 0:
+                rows.append(np.array([ia]))
+                cols.append(np.array([self.im[k]]))
+                vals.append(np.array([-dq_nb * du_dm[k] / self.volume_scale]))
+        rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+        for f in wet:   # held face node: θ − content(m)/C replaces the balance row
+            node = self.face_node[f]
+            keep = rows != ith[node]
+            rows, cols, vals = rows[keep], cols[keep], vals[keep]
+            r, c, v = [ith[node]], [ith[node]], [1.0]
+            k = fib_of[node]
+            if k >= 0:
+                r.append(ith[node])
+                c.append(self.im[k])
+                v.append(-self.fiber_content_coef[k] * ds_dm[k] / cap[node])
+            rows = np.concatenate([rows, r])
+            cols = np.concatenate([cols, c])
+            vals = np.concatenate([vals, v])
+        return rows, cols, vals
+
+    def initial_state(self, wet):
+        """Dry sheet (S_p = 0, S_f = 0) with the faces in ``wet`` at p_c = 0, and a consistent ẏ."""
+        y = np.zeros(self.n_unknowns)
+        for f in wet:
+            node = self.face_node[f]
+            y[self.ith[node]] = self._face_content(f, y) / self.capacity[node]
+        yp = self.consistent_derivative(0.0, y, wet)
+        return y, yp
+
+    def consistent_derivative(self, t, y, wet):
+        """ẏ of the differential unknowns from F(t, y, ẏ) = 0 (each is linear in its ẏ)."""
+        res = np.empty_like(y)
+        self.residual(t, y, np.zeros_like(y), res, wet)
+        yp = -res
+        yp[self.algebraic_indices(wet)] = 0.0
+        return yp
+
+    # -- read-out ---------------------------------------------------------------------------
+    def observe(self, y, wet):
+        """Physical fields of one state.
+
+        Returns a dict with per layer-node arrays ``capillary_pressure`` [Pa],
+        ``pore_saturation`` [-], ``fiber_saturation`` [-] (nan without fibers),
+        and scalars ``liquid`` (volume in the domain per area [m]) and
+        ``absorbed`` (per wettable face [m]).
+        """
+        p, sat, _, s_f = self._state(y, wet)
+        fs = np.full(len(self.ln_node), np.nan)
+        fs[self.fiber_ln] = s_f
+        liquid = float(np.sum(self.ln_vol * self.ln_porosity * sat)
+                       + np.sum(self.fiber_content_coef * s_f))
+        absorbed = {}
+        for f, ia in self.iA.items():
+            node = self.face_node[f]
+            absorbed[f] = y[ia] * self.volume_scale + (
+                self.capacity[node] * y[self.ith[node]] if f in wet else 0.0)
+        return dict(capillary_pressure=p[self.ln_node], pore_saturation=sat,
+                    fiber_saturation=fs, liquid=liquid, absorbed=absorbed)

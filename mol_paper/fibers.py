@@ -1,0 +1,111 @@
+"""Pore–fiber exchange (thesis §2.3, eq. 2.14–2.21).
+
+The fitted inflow ``q_f(S_f)`` (eq. 2.18) is singular at ``S_f = 0``: the
+true inflow at first contact is infinite but integrable (``S_f ~ √t``). The
+transport model therefore integrates ``m = S_f²`` instead of ``S_f``:
+``dm/dt = 2 S_f dS_f/dt`` and ``2 S_f q_f(S_f) = 2 (D/d)(1 − S_f)(a S_f + b)`` is
+finite and smooth at ``S_f = 0`` (:func:`fiber_uptake_rate`). This is an exact
+change of variable, not a regularisation: there is no floor to tune.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "FIT_A", "FIT_B", "fiber_inflow", "fiber_inflow_derivative",
+    "fiber_uptake_rate", "fiber_uptake_rate_derivative",
+    "wetted_area_ratio", "wetted_area_ratio_derivative",
+    "fourier_fiber_uptake", "time_to_fiber_saturation",
+]
+
+FIT_A = 1.45  #: fitted constant a of eq. 2.18
+FIT_B = 0.6   #: fitted constant b of eq. 2.18
+
+
+def fiber_inflow(fiber_saturation, diffusivity: float, half_thickness: float,
+                 a: float = FIT_A, b: float = FIT_B):
+    """Fitted inflow through a wetted fiber surface, eq. 2.18 [m/s].
+
+    ``q_f = (D/d) (a (1 − S_f) + b (1/S_f − 1))``; infinite at ``S_f = 0``.
+    """
+    s = np.asarray(fiber_saturation, dtype=float)
+    with np.errstate(divide="ignore"):
+        return diffusivity / half_thickness * (a * (1.0 - s) + b * (1.0 / s - 1.0))
+
+
+def fiber_inflow_derivative(fiber_saturation, diffusivity: float, half_thickness: float,
+                            a: float = FIT_A, b: float = FIT_B):
+    """dq_f/dS_f of :func:`fiber_inflow` [m/s]."""
+    s = np.asarray(fiber_saturation, dtype=float)
+    with np.errstate(divide="ignore"):
+        return diffusivity / half_thickness * (-a - b / (s * s))
+
+
+def fiber_uptake_rate(fiber_saturation, a: float = FIT_A, b: float = FIT_B):
+    """``2 S_f q_f(S_f) d/D = 2 (1 − S_f)(a S_f + b)`` [-]: the regular form of eq. 2.18.
+
+    ``φ_f dm/dt = (A_w/V_f) (D/d) · fiber_uptake_rate(√m)`` with ``m = S_f²``.
+    """
+    s = np.asarray(fiber_saturation, dtype=float)
+    return 2.0 * (1.0 - s) * (a * s + b)
+
+
+def fiber_uptake_rate_derivative(fiber_saturation, a: float = FIT_A, b: float = FIT_B):
+    """d/dS_f of :func:`fiber_uptake_rate` [-]."""
+    s = np.asarray(fiber_saturation, dtype=float)
+    return 2.0 * (a - b - 2.0 * a * s)
+
+
+def wetted_area_ratio(pore_saturation, r_min: float, r_max: float, half_thickness: float):
+    """Wetted fiber surface per fiber volume, eq. 2.21 [1/m], S_p clipped to [0, 1].
+
+    ``ln(1 + S_p (r_max − r_min)/r_min) / (ln(r_max/r_min) d)``: 0 when dry, 1/d when full.
+    """
+    s = np.clip(pore_saturation, 0.0, 1.0)
+    return np.log1p(s * (r_max - r_min) / r_min) / (np.log(r_max / r_min) * half_thickness)
+
+
+def wetted_area_ratio_derivative(pore_saturation, r_min: float, r_max: float,
+                                 half_thickness: float):
+    """d/dS_p of :func:`wetted_area_ratio` [1/m] (0 outside [0, 1])."""
+    s = np.asarray(pore_saturation, dtype=float)
+    k = (r_max - r_min) / r_min
+    d = k / (1.0 + np.clip(s, 0.0, 1.0) * k) / (np.log(r_max / r_min) * half_thickness)
+    return np.where((s < 0.0) | (s > 1.0), 0.0, d)
+
+
+def fourier_fiber_uptake(t, diffusivity: float, half_thickness: float, fiber_capacity: float,
+                         n_terms: int = 1000):
+    """Exact diffusion into a fiber wall after a step wetting (eq. 2.15–2.17).
+
+    Returns
+    -------
+    fiber_saturation : ndarray
+        Wall-averaged saturation s_f(t) = 1 − (8/π²) Σ e^{−λ_n t}/(2n+1)² (eq. 2.16) [-].
+    inflow : ndarray
+        Surface inflow q(d, t) = D ∂s/∂ζ(d, t) = (2D/d) Σ e^{−λ_n t} (eq. 2.17) [m/s],
+        with λ_n = (D/φ_f) ((2n+1)π/(2d))².
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=float))[:, None]
+    k = 2.0 * np.arange(n_terms) + 1.0
+    with np.errstate(under="ignore"):  # late terms vanish; that is the point of the series
+        decay = np.exp(-diffusivity / fiber_capacity * (k * np.pi / (2.0 * half_thickness)) ** 2
+                       * t)
+        s_f = 1.0 - 8.0 / np.pi ** 2 * np.sum(decay / k ** 2, axis=1)
+    q = 2.0 * diffusivity / half_thickness * np.sum(decay, axis=1)
+    return s_f, q
+
+
+def time_to_fiber_saturation(fiber_saturation, area_ratio: float, diffusivity: float,
+                             half_thickness: float, fiber_capacity: float,
+                             a: float = FIT_A, b: float = FIT_B):
+    """Time for a fiber to reach ``S_f`` under a constant wetted area ratio [s].
+
+    Closed-form integral of ``φ_f dS_f/dt = A q_f(S_f)`` from ``S_f = 0``:
+    ``t = φ_f d/(A D) [−ln(1 − S)/(a + b) − b/(a (a + b)) ln(1 + a S/b)]``.
+    The analytic limit the transport model is tested against.
+    """
+    s = np.asarray(fiber_saturation, dtype=float)
+    integral = -np.log1p(-s) / (a + b) - b / (a * (a + b)) * np.log1p(a * s / b)
+    return fiber_capacity * half_thickness / (area_ratio * diffusivity) * integral

@@ -1,0 +1,195 @@
+"""Material and liquid parameters (thesis tables 5.1–5.3), as frozen dataclasses.
+
+Everything is SI; angles are in degrees and carry ``_deg`` in their name.
+Every field is checked on construction and a bad value raises ``ValueError``
+naming the field, its value and the allowed range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Literal
+
+__all__ = ["Medium", "Liquid", "Sheet", "CoatedSides"]
+
+CoatedSides = Literal["none", "top", "both"]
+
+
+def _check(owner: str, name: str, value: float, low: float, high: float,
+           *, low_open: bool = False, high_open: bool = False) -> None:
+    """Raise ``ValueError`` unless ``low (<|<=) value (<|<=) high``."""
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isnan(value)
+    if ok:
+        ok = (value > low if low_open else value >= low) and (
+            value < high if high_open else value <= high)
+    if not ok:
+        lb = "(" if low_open else "["
+        hb = ")" if high_open else "]"
+        raise ValueError(
+            f"{owner}.{name} = {value!r} is outside the allowed range {lb}{low}, {high}{hb}")
+
+
+@dataclass(frozen=True)
+class Medium:
+    """A porous layer: paper (pores and fibers) or coating (pores only).
+
+    Parameters
+    ----------
+    thickness : float
+        Layer thickness H [m].
+    r_min, r_max : float
+        Smallest and largest pore radius of the linear retention model (eq. 2.8) [m].
+    porosity : float
+        Pore volume fraction φ_p [-], in (0, 1).
+    contact_angle_deg : float
+        Contact angle θ of the liquid on this medium [°], in [0, 90).
+        θ ≥ 90° means no spontaneous imbibition and is refused.
+    fiber_capacity : float
+        Fiber storage capacity φ_f [-] (liquid volume per fiber volume at
+        saturation). 0 means no fibers.
+    fiber_half_thickness : float
+        Fiber wall (half) thickness d [m] (eq. 2.14).
+    fiber_diffusivity : float
+        Fiber diffusivity D [m²/s]; 0 means no fiber uptake.
+    c_perm : float
+        Permeability scaling factor of the tube-bundle model (eq. 2.13) [-].
+    elastic_modulus : float
+        Dry elastic modulus E0 [Pa] (eq. 2.25).
+    chi_E : float
+        Moisture content at which the modulus would vanish [-] (eq. 2.25).
+    hygro_coefficient : float
+        Hygro-expansion coefficient β [-] (eq. 2.23).
+    name : str
+        Label used in plots and tables.
+    """
+
+    thickness: float
+    r_min: float
+    r_max: float
+    porosity: float
+    contact_angle_deg: float
+    fiber_capacity: float = 0.0
+    fiber_half_thickness: float = 5e-6
+    fiber_diffusivity: float = 0.0
+    c_perm: float = 600.0
+    elastic_modulus: float = 1e9
+    chi_E: float = math.inf
+    hygro_coefficient: float = 0.0
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        o = "Medium"
+        _check(o, "thickness", self.thickness, 0.0, 1.0, low_open=True)
+        _check(o, "r_min", self.r_min, 0.0, 1e-2, low_open=True)
+        _check(o, "r_max", self.r_max, 0.0, 1e-2, low_open=True)
+        if not self.r_min < self.r_max:
+            raise ValueError(
+                f"Medium.r_min = {self.r_min!r} must be smaller than Medium.r_max = {self.r_max!r}")
+        _check(o, "porosity", self.porosity, 0.0, 1.0, low_open=True, high_open=True)
+        _check(o, "contact_angle_deg", self.contact_angle_deg, 0.0, 90.0, high_open=True)
+        _check(o, "fiber_capacity", self.fiber_capacity, 0.0, 1.0)
+        _check(o, "fiber_half_thickness", self.fiber_half_thickness, 0.0, 1e-2, low_open=True)
+        _check(o, "fiber_diffusivity", self.fiber_diffusivity, 0.0, 1e-3)
+        _check(o, "c_perm", self.c_perm, 0.0, 1e12, low_open=True)
+        _check(o, "elastic_modulus", self.elastic_modulus, 0.0, 1e13, low_open=True)
+        _check(o, "chi_E", self.chi_E, 0.0, math.inf, low_open=True)
+        _check(o, "hygro_coefficient", self.hygro_coefficient, 0.0, 10.0)
+        if not isinstance(self.name, str):
+            raise ValueError(f"Medium.name = {self.name!r} must be a string")
+
+    @property
+    def has_fibers(self) -> bool:
+        """True if the medium takes liquid up into fibers (φ_f > 0 and D > 0)."""
+        return self.fiber_capacity > 0.0 and self.fiber_diffusivity > 0.0
+
+    @property
+    def fiber_volume_fraction(self) -> float:
+        """Liquid volume the fibers hold at saturation per sheet volume, φ_f (1 − φ_p) [-]."""
+        return self.fiber_capacity * (1.0 - self.porosity) if self.has_fibers else 0.0
+
+    @property
+    def liquid_capacity(self) -> float:
+        """Liquid volume per sheet volume at full saturation, pores and fibers [-]."""
+        return self.porosity + self.fiber_volume_fraction
+
+
+@dataclass(frozen=True)
+class Liquid:
+    """A Newtonian liquid.
+
+    Parameters
+    ----------
+    viscosity : float
+        Dynamic viscosity η [Pa s].
+    surface_tension : float
+        Surface tension γ [N/m].
+    name : str
+        Label.
+    """
+
+    viscosity: float
+    surface_tension: float
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        _check("Liquid", "viscosity", self.viscosity, 0.0, 1e6, low_open=True)
+        _check("Liquid", "surface_tension", self.surface_tension, 0.0, 10.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class Sheet:
+    """A stack ``coating | paper | coating`` through the thickness.
+
+    Parameters
+    ----------
+    paper : Medium
+        The base sheet.
+    coating : Medium or None
+        The coating medium (used on the sides named by ``coated_sides``).
+    coated_sides : {"none", "top", "both"}
+        Which faces carry a coating layer.
+    """
+
+    paper: Medium
+    coating: Medium | None = None
+    coated_sides: CoatedSides = "none"
+    _layers: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.paper, Medium):
+            raise ValueError(f"Sheet.paper = {self.paper!r} must be a Medium")
+        if self.coated_sides not in ("none", "top", "both"):
+            raise ValueError(
+                f"Sheet.coated_sides = {self.coated_sides!r} must be one of 'none', 'top', 'both'")
+        if self.coated_sides != "none" and not isinstance(self.coating, Medium):
+            raise ValueError(
+                f"Sheet.coating = {self.coating!r} must be a Medium when coated_sides = "
+                f"{self.coated_sides!r}")
+        if self.coated_sides == "none":
+            layers = (("paper", self.paper),)
+        elif self.coated_sides == "top":
+            layers = (("paper", self.paper), ("coating", self.coating))
+        else:
+            layers = (("coating", self.coating), ("paper", self.paper), ("coating", self.coating))
+        object.__setattr__(self, "_layers", layers)
+
+    @property
+    def layers(self) -> tuple[tuple[str, Medium], ...]:
+        """The layers from the bottom face upwards, as ``(role, medium)`` pairs."""
+        return self._layers
+
+    @property
+    def thickness(self) -> float:
+        """Total thickness [m]."""
+        return sum(m.thickness for _, m in self._layers)
+
+    @property
+    def is_symmetric(self) -> bool:
+        """True if the stack is its own mirror image about the mid-plane."""
+        return self.coated_sides in ("none", "both")
+
+
+def parameter_names(obj) -> list[str]:
+    """Names of a parameter dataclass' public fields."""
+    return [f.name for f in fields(obj) if not f.name.startswith("_")]

@@ -1,0 +1,292 @@
+"""Pore-scale constitutive laws: Young–Laplace, retention S_p(p_c), permeability K_p(S_p).
+
+Each law is a small vectorised numpy function with its analytic derivative
+beside it. :class:`LinearRetention` bundles the thesis' "linear model"
+(eq. 2.8–2.13) behind the interface the discretisation uses
+(:class:`RetentionLaw`), so that other laws (Brooks–Corey, van Genuchten)
+plug in without touching the discretisation.
+
+The discretisation never calls these laws with raw capillary pressures only:
+it works with a per-layer generalised saturation ``u`` (see
+:class:`RegularisedRetention`), which keeps the storage term non-degenerate in
+dry and saturated regions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from .parameters import Liquid, Medium
+
+__all__ = [
+    "young_laplace_pressure", "young_laplace_radius",
+    "linear_saturation", "linear_saturation_derivative",
+    "linear_pressure", "linear_pressure_derivative",
+    "linear_permeability", "linear_permeability_derivative",
+    "linear_kirchhoff", "RetentionLaw", "LinearRetention", "RegularisedRetention",
+]
+
+
+# --- Young–Laplace (eq. 2.6) -------------------------------------------------------------
+
+def young_laplace_pressure(radius, surface_tension: float, contact_angle_deg: float):
+    """Capillary pressure of a cylindrical pore, p_c = 2 γ cos θ / r [Pa] (eq. 2.6)."""
+    return 2.0 * surface_tension * math.cos(math.radians(contact_angle_deg)) / np.asarray(radius)
+
+
+def young_laplace_radius(p_c, surface_tension: float, contact_angle_deg: float):
+    """Pore radius that fills at capillary pressure ``p_c``, r = 2 γ cos θ / p_c [m]."""
+    return 2.0 * surface_tension * math.cos(math.radians(contact_angle_deg)) / np.asarray(p_c)
+
+
+# --- linear retention (eq. 2.9–2.10) -----------------------------------------------------
+
+def linear_saturation(p_c, pc_min: float, pc_max: float):
+    """Pore saturation S_p(p_c) of the linear model (eq. 2.10) [-].
+
+    ``(pc_max/p_c − 1)/(pc_max/pc_min − 1)`` on [pc_min, pc_max], 1 below, 0 above.
+    """
+    p = np.asarray(p_c, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (pc_max / p - 1.0) / (pc_max / pc_min - 1.0)
+    return np.where(p <= pc_min, 1.0, np.where(p >= pc_max, 0.0, s))
+
+
+def linear_saturation_derivative(p_c, pc_min: float, pc_max: float):
+    """dS_p/dp_c of :func:`linear_saturation` [1/Pa] (0 outside [pc_min, pc_max])."""
+    p = np.asarray(p_c, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ds = -pc_max / (p * p) / (pc_max / pc_min - 1.0)
+    return np.where((p < pc_min) | (p > pc_max), 0.0, ds)
+
+
+def linear_pressure(saturation, pc_min: float, pc_max: float):
+    """Inverse of eq. 2.9: p_c(S_p) = pc_max / (1 + S_p (pc_max/pc_min − 1)) [Pa], S_p in [0, 1]."""
+    return pc_max / (1.0 + np.asarray(saturation, dtype=float) * (pc_max / pc_min - 1.0))
+
+
+def linear_pressure_derivative(saturation, pc_min: float, pc_max: float):
+    """dp_c/dS_p of :func:`linear_pressure` [Pa]."""
+    k = pc_max / pc_min - 1.0
+    return -pc_max * k / (1.0 + np.asarray(saturation, dtype=float) * k) ** 2
+
+
+# --- tube-bundle permeability (eq. 2.13, D.12) ---------------------------------------------
+
+def linear_permeability(saturation, r_min: float, r_max: float, porosity: float,
+                        c_perm: float):
+    """Permeability K_p(S_p) of the scaled tube bundle (eq. 2.13) [m²], S_p clipped to [0, 1].
+
+    ``φ_p/(24 c_perm) ((r_min + S_p (r_max − r_min))³ − r_min³)/(r_max − r_min)``.
+    """
+    s = np.clip(saturation, 0.0, 1.0)
+    dr = r_max - r_min
+    return porosity / (24.0 * c_perm) * ((r_min + s * dr) ** 3 - r_min ** 3) / dr
+
+
+def linear_permeability_derivative(saturation, r_min: float, r_max: float, porosity: float,
+                                   c_perm: float):
+    """dK_p/dS_p of :func:`linear_permeability` [m²] (0 outside [0, 1])."""
+    s = np.asarray(saturation, dtype=float)
+    dk = porosity / (8.0 * c_perm) * (r_min + np.clip(s, 0.0, 1.0) * (r_max - r_min)) ** 2
+    return np.where((s < 0.0) | (s > 1.0), 0.0, dk)
+
+
+def linear_kirchhoff(p_c, r_min: float, r_max: float, porosity: float, c_perm: float,
+                     young_laplace_constant: float):
+    """Kirchhoff potential ∫_{pc_min}^{p_c} K_p(S_p(p)) dp of the linear model [m² Pa].
+
+    With r = C/p (C = 2γcosθ) and dp = −C dr/r² the integral is closed-form:
+    ``C φ_p/(24 c_perm Δr) [(r_max²/2 + r_min³/r_max) − (r²/2 + r_min³/r)]`` on
+    [pc_min, pc_max]; K_sat (p_c − pc_min) below pc_min; constant above pc_max.
+    Its derivative is K_p(S_p(p_c)). The two-point flux
+    ``(Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` is then exact for steady flow in a layer.
+    """
+    c = young_laplace_constant
+    p = np.asarray(p_c, dtype=float)
+    dr = r_max - r_min
+    scale = c * porosity / (24.0 * c_perm * dr)
+    pc_min, pc_max = c / r_max, c / r_min
+    r = c / np.clip(p, pc_min, pc_max)
+    inner = scale * ((0.5 * r_max ** 2 + r_min ** 3 / r_max) - (0.5 * r * r + r_min ** 3 / r))
+    k_sat = porosity / (24.0 * c_perm) * (r_max ** 3 - r_min ** 3) / dr
+    return np.where(p < pc_min, k_sat * (p - pc_min), inner)
+
+
+# --- the interface the discretisation uses ------------------------------------------------
+
+class RetentionLaw(Protocol):
+    """What the discretisation needs of a layer's retention and permeability laws.
+
+    Rules for a new law (e.g. Brooks–Corey): implement every method below as a
+    vectorised function; ``pressure`` must be strictly decreasing on [0, 1]
+    with finite values at both ends (cap it at a residual saturation if the
+    law diverges), ``kirchhoff`` must be ``∫ permeability(saturation(p)) dp``
+    (any constant), and its derivative ``kirchhoff_derivative`` that permeability.
+    """
+
+    pc_min: float   #: capillary pressure below which the pores are full [Pa]
+    pc_max: float   #: capillary pressure above which the pores are empty [Pa]
+    k_sat: float    #: saturated permeability [m²]
+
+    def saturation(self, p_c): ...             # S_p(p_c) on all p_c, in [0, 1]
+    def saturation_derivative(self, p_c): ...  # dS_p/dp_c
+    def pressure(self, saturation): ...        # p_c(S_p) on [0, 1]
+    def pressure_derivative(self, saturation): ...
+    def permeability(self, saturation): ...    # K_p(S_p) [m²]
+    def permeability_derivative(self, saturation): ...
+    def kirchhoff(self, p_c): ...              # ∫ K_p dp [m² Pa]
+    def kirchhoff_derivative(self, p_c): ...   # K_p(S_p(p_c)) [m²]
+
+
+@dataclass(frozen=True)
+class LinearRetention:
+    """The thesis' linear model (eq. 2.9–2.13) for one medium wetted by one liquid."""
+
+    r_min: float
+    r_max: float
+    porosity: float
+    c_perm: float
+    young_laplace_constant: float  #: C = 2 γ cos θ [N/m]
+
+    @classmethod
+    def of(cls, medium: Medium, liquid: Liquid) -> "LinearRetention":
+        """The law of ``medium`` wetted by ``liquid``."""
+        c = 2.0 * liquid.surface_tension * math.cos(math.radians(medium.contact_angle_deg))
+        return cls(medium.r_min, medium.r_max, medium.porosity, medium.c_perm, c)
+
+    @property
+    def pc_min(self) -> float:
+        return self.young_laplace_constant / self.r_max
+
+    @property
+    def pc_max(self) -> float:
+        return self.young_laplace_constant / self.r_min
+
+    @property
+    def k_sat(self) -> float:
+        """Saturated permeability (eq. D.12) [m²]."""
+        return float(linear_permeability(1.0, self.r_min, self.r_max, self.porosity, self.c_perm))
+
+    def saturation(self, p_c):
+        return linear_saturation(p_c, self.pc_min, self.pc_max)
+
+    def saturation_derivative(self, p_c):
+        return linear_saturation_derivative(p_c, self.pc_min, self.pc_max)
+
+    def pressure(self, saturation):
+        return linear_pressure(saturation, self.pc_min, self.pc_max)
+
+    def pressure_derivative(self, saturation):
+        return linear_pressure_derivative(saturation, self.pc_min, self.pc_max)
+
+    def permeability(self, saturation):
+        return linear_permeability(saturation, self.r_min, self.r_max, self.porosity, self.c_perm)
+
+    def permeability_derivative(self, saturation):
+        return linear_permeability_derivative(saturation, self.r_min, self.r_max,
+                                              self.porosity, self.c_perm)
+
+    def kirchhoff(self, p_c):
+        return linear_kirchhoff(p_c, self.r_min, self.r_max, self.porosity, self.c_perm,
+                                self.young_laplace_constant)
+
+    def kirchhoff_derivative(self, p_c):
+        return self.permeability(self.saturation(p_c))
+
+
+# --- the generalised saturation u --------------------------------------------------------
+
+@dataclass(frozen=True)
+class RegularisedRetention:
+    """A layer's retention law written in a generalised saturation ``u`` [-].
+
+    ``u`` is the pore saturation on [0, 1]; outside it the pressure is
+    continued linearly with matching slope (so p_c(u) is C¹ and strictly
+    decreasing):
+
+    * ``u > 1`` (saturated zone): ``p_c = pc_min (1 − k₁ (u − 1))`` with
+      ``k₁ = 1 − pc_min/pc_max``, and the pores store a little more liquid,
+      ``S = 1 + storage (u − 1)`` (pseudo-compressibility). ``p_c = 0`` at
+      ``u = 1 + 1/k₁``, where the excess is ``storage/k₁`` of the pore volume.
+    * ``u < 0`` (below dry, only reached by round-off): ``p_c`` grows with
+      the law's slope at S = 0 and ``S = u``.
+
+    So dS/du ≥ ``storage`` > 0 everywhere: the storage term never degenerates,
+    which is what lets IDA start from a dry sheet (SPEC §8).
+
+    ``smoothing`` = w > 0 rounds the kink of S(u) at u = 1 by a C¹ quadratic
+    over ``[1 − w, 1 + w]`` (S(1) = 1 − w/4); 0 keeps it sharp.
+    """
+
+    law: LinearRetention
+    storage: float = 1e-4
+    smoothing: float = 0.02
+
+    @property
+    def u_wet(self) -> float:
+        """Generalised saturation at p_c = 0 (a face in contact with liquid)."""
+        return 1.0 + 1.0 / (1.0 - self.law.pc_min / self.law.pc_max)
+
+    def pressure(self, u):
+        """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing."""
+        law = self.law
+        u = np.asarray(u, dtype=float)
+        uc = np.clip(u, 0.0, 1.0)
+        p = law.pressure(uc)
+        dp = law.pressure_derivative(uc)
+        dp0 = law.pressure_derivative(0.0)
+        dp1 = law.pressure_derivative(1.0)
+        p = np.where(u < 0.0, law.pc_max + dp0 * u,
+                     np.where(u > 1.0, law.pc_min + dp1 * (u - 1.0), p))
+        dp = np.where(u < 0.0, dp0, np.where(u > 1.0, dp1, dp))
+        return p, dp
+
+    def saturation(self, u):
+        """Pore saturation S(u) [-] and dS/du of the layer that owns the node."""
+        u = np.asarray(u, dtype=float)
+        eps = self.storage
+        s = np.where(u > 1.0, 1.0 + eps * (u - 1.0), u)
+        ds = np.where(u > 1.0, eps, 1.0)
+        w = self.smoothing
+        if w > 0.0:
+            x = u - (1.0 - w)
+            band = (x > 0.0) & (x < 2.0 * w)
+            s = np.where(band, u - (1.0 - eps) * x * x / (4.0 * w), s)
+            ds = np.where(band, 1.0 - (1.0 - eps) * x / (2.0 * w), ds)
+        return s, ds
+
+    def inverse_saturation(self, s):
+        """u with S(u) = s (closed form; the smoothing band by its quadratic)."""
+        s = np.asarray(s, dtype=float)
+        eps, w = self.storage, self.smoothing
+        u = np.where(s > 1.0 + eps * w, 1.0 + (s - 1.0) / eps, s)
+        if w > 0.0:
+            lo, hi = 1.0 - w, 1.0 + eps * w
+            band = (s > lo) & (s <= hi)
+            # s = u − (1 − ε) x²/(4w), x = u − (1 − w): solve the quadratic for x in [0, 2w]
+            c = (1.0 - eps) / (4.0 * w)
+            disc = np.maximum(1.0 - 4.0 * c * (s - lo), 0.0)
+            x = (1.0 - np.sqrt(disc)) / (2.0 * c)
+            u = np.where(band, lo + x, u)
+        return u
+
+    def saturation_at_pressure(self, p_c):
+        """Pore saturation [-] and dS/dp_c [1/Pa] at a given p_c (used across an interface).
+
+        The saturated-zone storage of :meth:`saturation`, but never below 0 and
+        without the smoothing.
+        """
+        law = self.law
+        p = np.asarray(p_c, dtype=float)
+        dp1 = law.pressure_derivative(1.0)
+        s = law.saturation(p)
+        ds = law.saturation_derivative(p)
+        sat = p < law.pc_min
+        s = np.where(sat, 1.0 + self.storage * (p - law.pc_min) / dp1, s)
+        ds = np.where(sat, self.storage / dp1, ds)
+        return s, ds

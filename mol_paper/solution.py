@@ -1,0 +1,112 @@
+"""The result of a simulation: fields through the whole thickness over time, plus bookkeeping."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["Solution", "SolverError"]
+
+
+class Solution:
+    """Fields and scalars of one simulation.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_t,)
+        Output times [s].
+    z : ndarray, shape (n_z,)
+        Positions through the whole sheet, 0 at the bottom face, H at the top [m].
+        An interface position appears twice (once per layer), so that the jump
+        of the pore saturation there is kept; symmetric scenes are mirrored.
+    layer : ndarray of str, shape (n_z,)
+        ``"paper"`` or ``"coating"`` for every position.
+    capillary_pressure : ndarray, shape (n_t, n_z)
+        p_c [Pa]. Where the pores are dry it is only known to be ≥ pc_max; the
+        value of the node's owning layer's pc_max is shown.
+    pore_saturation, fiber_saturation : ndarray, shape (n_t, n_z)
+        S_p and S_f [-]; S_f is nan where there are no fibers.
+    absorbed_volume : ndarray, shape (n_t,)
+        Liquid that entered through the faces [m³/m²].
+    liquid_volume : ndarray, shape (n_t,)
+        Liquid in the sheet, from the reported saturations [m³/m²].
+    mass_balance_error : ndarray, shape (n_t,)
+        ``liquid_volume − absorbed_volume`` [m³/m²].
+    events : dict
+        Event name → time [s].
+    stats : dict
+        steps, step_attempts, failed_steps, residual_evaluations,
+        jacobian_evaluations, wall_time [s], n_unknowns, n_nodes.
+    status, message : int, str
+        0 and "ok" for a completed run.
+    """
+
+    def __init__(self, *, t, z, layer, weights, capillary_pressure, pore_saturation,
+                 fiber_saturation, absorbed_volume, liquid_volume, events, stats, scene,
+                 settings, status=0, message="ok"):
+        self.t = np.asarray(t)
+        self.z = np.asarray(z)
+        self.layer = np.asarray(layer)
+        self._weights = np.asarray(weights)
+        self.capillary_pressure = capillary_pressure
+        self.pore_saturation = pore_saturation
+        self.fiber_saturation = fiber_saturation
+        self.absorbed_volume = np.asarray(absorbed_volume)
+        self.liquid_volume = np.asarray(liquid_volume)
+        self.mass_balance_error = self.liquid_volume - self.absorbed_volume
+        self.events = dict(events)
+        self.stats = dict(stats)
+        self.scene = scene
+        self.settings = dict(settings)
+        self.status = status
+        self.message = message
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
+
+    def _mean(self, field, layer):
+        if layer is None:
+            mask = np.isfinite(field[0]) if len(field) else np.ones(len(self.z), bool)
+        else:
+            if layer not in ("paper", "coating"):
+                raise ValueError(f"layer = {layer!r} must be 'paper', 'coating' or None")
+            mask = self.layer == layer
+            if not mask.any():
+                raise ValueError(f"this sheet has no {layer!r} layer")
+        w = self._weights[mask]
+        return field[:, mask] @ w / w.sum()
+
+    def mean_pore_saturation(self, layer: str | None = "paper") -> np.ndarray:
+        """Volume-averaged pore saturation of ``layer`` ("paper", "coating" or None: all) [-]."""
+        return self._mean(self.pore_saturation, layer)
+
+    def mean_fiber_saturation(self) -> np.ndarray:
+        """Volume-averaged fiber saturation of the paper [-]."""
+        return self._mean(self.fiber_saturation, "paper")
+
+    def time_to(self, values: np.ndarray, level: float) -> float:
+        """First time at which the increasing series ``values`` reaches ``level`` (linear
+        interpolation between outputs; nan if never) [s]."""
+        values = np.asarray(values)
+        above = np.flatnonzero(values >= level)
+        if len(above) == 0:
+            return float("nan")
+        k = above[0]
+        if k == 0:
+            return float(self.t[0])
+        t0, t1, v0, v1 = self.t[k - 1], self.t[k], values[k - 1], values[k]
+        return float(t0 + (level - v0) * (t1 - t0) / (v1 - v0))
+
+    def __repr__(self) -> str:
+        return (f"Solution(status={self.status}, t=[{self.t[0]:.3g} … {self.t[-1]:.3g}] s "
+                f"({len(self.t)} outputs), {len(self.z)} positions, "
+                f"steps={self.stats.get('steps')}, wall={self.stats.get('wall_time', 0):.3g} s)")
+
+
+class SolverError(RuntimeError):
+    """A simulation failed. ``solution`` holds everything up to ``t`` [s]."""
+
+    def __init__(self, message: str, t: float, solution: Solution | None):
+        super().__init__(message)
+        self.t = t
+        self.solution = solution

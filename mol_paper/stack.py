@@ -1,0 +1,77 @@
+"""The layer stack a scene needs: which layers, where, and with which laws.
+
+Builds the solved domain from a scene: the whole thickness, or its bottom half
+with a no-flow mid-plane when the scene is symmetric ("model only what the
+scene requires").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .parameters import Medium
+from .retention import LinearRetention, RegularisedRetention
+
+__all__ = ["Layer", "LayerStack"]
+
+
+@dataclass(frozen=True)
+class Layer:
+    """One layer of the solved domain.
+
+    Parameters
+    ----------
+    role : str
+        ``"paper"`` or ``"coating"``.
+    medium : Medium
+        Its material.
+    retention : RegularisedRetention
+        Its retention/permeability law for the scene's liquid, in the
+        generalised saturation.
+    z_bottom, z_top : float
+        Its extent in the sheet coordinate (0 at the bottom face) [m].
+    """
+
+    role: str
+    medium: Medium
+    retention: RegularisedRetention
+    z_bottom: float
+    z_top: float
+
+    @property
+    def thickness(self) -> float:
+        return self.z_top - self.z_bottom
+
+    @property
+    def has_fibers(self) -> bool:
+        return self.medium.has_fibers
+
+
+@dataclass(frozen=True)
+class LayerStack:
+    """The solved domain: its layers bottom-up, and whether it is a mirrored half."""
+
+    layers: tuple[Layer, ...]
+    sheet_thickness: float
+    mirrored: bool
+
+    @classmethod
+    def of(cls, scene, saturated_storage: float = 1e-6, smoothing: float = 0.0) -> "LayerStack":
+        sheet, liquid = scene.sheet, scene.liquid
+        mirrored = scene.is_symmetric
+        height = sheet.thickness
+        end = 0.5 * height if mirrored else height
+        layers, z = [], 0.0
+        for role, medium in sheet.layers:
+            top = min(z + medium.thickness, end)
+            law = RegularisedRetention(LinearRetention.of(medium, liquid), saturated_storage,
+                                       smoothing)
+            layers.append(Layer(role, medium, law, z, top))
+            z += medium.thickness
+            if z >= end * (1 - 1e-12):
+                break
+        return cls(tuple(layers), height, mirrored)
+
+    @property
+    def domain_thickness(self) -> float:
+        return self.layers[-1].z_top

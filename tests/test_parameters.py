@@ -1,0 +1,62 @@
+import dataclasses
+import math
+
+import pytest
+
+import mol_paper as mp
+from mol_paper import presets as P
+
+
+def test_presets_match_thesis_tables():
+    assert P.MONDI_CF.thickness == pytest.approx(89.4e-6)
+    assert P.MONDI_NF.r_min == pytest.approx(0.5e-6)
+    assert P.COATING.contact_angle_deg == 45.0
+    assert P.ML4.viscosity == pytest.approx(1.7e-3)
+    assert P.paper("mondicf") is P.MONDI_CF
+    assert P.liquid("ML4") is P.ML4
+    assert P.coating("Coating") is P.COATING
+    with pytest.raises(ValueError, match="unknown liquid"):
+        P.liquid("ink")
+
+
+@pytest.mark.parametrize("field,value", [
+    ("thickness", -1e-6), ("thickness", math.nan), ("porosity", 0.0), ("porosity", 1.0),
+    ("contact_angle_deg", 90.0), ("contact_angle_deg", -1.0), ("r_min", 0.0),
+    ("fiber_diffusivity", -1e-12), ("c_perm", 0.0), ("chi_E", 0.0),
+])
+def test_medium_validation_names_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        dataclasses.replace(P.MONDI_CF, **{field: value})
+
+
+def test_r_min_below_r_max():
+    with pytest.raises(ValueError, match="r_min"):
+        dataclasses.replace(P.MONDI_CF, r_min=3e-6)
+
+
+@pytest.mark.parametrize("field,value", [("viscosity", 0.0), ("surface_tension", -0.01),
+                                         ("viscosity", math.inf)])
+def test_liquid_validation(field, value):
+    with pytest.raises(ValueError, match=field):
+        dataclasses.replace(P.DW, **{field: value})
+
+
+def test_sheet_layers_and_symmetry():
+    assert mp.Sheet(P.MONDI_CF).is_symmetric
+    both = mp.Sheet(P.MONDI_CF, P.COATING, "both")
+    assert [r for r, _ in both.layers] == ["coating", "paper", "coating"]
+    assert both.thickness == pytest.approx(89.4e-6 + 30e-6)
+    top = mp.Sheet(P.MONDI_CF, P.COATING, "top")
+    assert not top.is_symmetric
+    with pytest.raises(ValueError, match="coated_sides"):
+        mp.Sheet(P.MONDI_CF, P.COATING, "left")
+    with pytest.raises(ValueError, match="coating"):
+        mp.Sheet(P.MONDI_CF, None, "top")
+
+
+def test_fiber_switches():
+    assert P.MONDI_CF.has_fibers
+    assert not P.COATING.has_fibers
+    assert not dataclasses.replace(P.MONDI_CF, fiber_diffusivity=0.0).has_fibers
+    assert not dataclasses.replace(P.MONDI_CF, fiber_capacity=0.0).has_fibers
+    assert P.MONDI_CF.fiber_volume_fraction == pytest.approx(0.164 * (1 - 0.4518))

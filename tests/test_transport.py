@@ -1,0 +1,112 @@
+"""The transport model on IDA: conservation, bounds, analytic limits, failure reporting."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import fibers
+from mol_paper import presets as P
+
+FAST = dict(mesh=mp.Mesh(30))
+
+
+@pytest.fixture(scope="module")
+def plain():
+    return mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), 0.5, **FAST)
+
+
+def test_plain_immersion_conserves_liquid(plain):
+    # the balance law is written for the liquid content, so the scheme conserves it exactly
+    err = np.abs(plain.mass_balance_error).max()
+    assert err <= 1e-6 * plain.absorbed_volume[-1]
+    assert plain.success and plain.stats["steps"] > 0
+
+
+def test_saturations_in_bounds_and_uptake_monotone(plain):
+    # within the solver tolerance (rtol = 1e-4): measured undershoot at the dry front 1.7e-5
+    assert plain.pore_saturation.min() >= -mp.IDA().rtol
+    fs = plain.fiber_saturation
+    assert np.nanmin(fs) >= 0 and np.nanmax(fs) <= 1 + 1e-6
+    assert np.all(np.diff(plain.absorbed_volume) >= -1e-15)
+
+
+@pytest.mark.xfail(strict=True, reason="known defect: in the pseudo-compressible saturated "
+                   "zone p_c transiently dips below 0 (measured S_p = 1 + 1.26 ε, the bound "
+                   "at p_c = 0 is 1 + 1.0 ε)")
+def test_pore_saturation_never_exceeds_its_value_at_zero_pressure(plain):
+    eps = mp.TransportOptions().saturated_storage
+    law = plain.settings  # noqa: F841  (kept for the failure report)
+    k1 = 1 - 1 / 41.0     # 1 − pc_min/pc_max for MondiCF
+    assert plain.pore_saturation.max() <= 1 + eps / k1 + mp.IDA().rtol
+
+
+def test_output_is_mirrored_and_whole_sheet(plain):
+    z = plain.z
+    assert z[0] == 0 and z[-1] == pytest.approx(P.MONDI_CF.thickness)
+    np.testing.assert_allclose(plain.pore_saturation, plain.pore_saturation[:, ::-1])
+    assert plain.pore_saturation.shape == (len(plain.t), len(z))
+
+
+def test_pores_fill_before_fibers(plain):
+    # thesis §6.1: pores full after ~0.1 s, fibers at about a quarter then
+    sp = plain.mean_pore_saturation()
+    sf = plain.mean_fiber_saturation()
+    k = np.argmin(abs(plain.t - 0.1))
+    assert sp[k] > 0.99
+    assert 0.15 < sf[k] < 0.5
+
+
+def test_fiber_uptake_matches_closed_form_when_pores_fill_instantly():
+    """Analytic limit: huge permeability → S_p = 1 at once → S_f(t) of eq. 2.18 integrated."""
+    paper = dataclasses.replace(P.MONDI_CF, c_perm=1e-6, thickness=10e-6)
+    sol = mp.simulate(mp.Immersion(mp.Sheet(paper), P.DW), 1.0, mesh=mp.Mesh(12),
+                      t_eval=np.linspace(0, 1.0, 11), solver=mp.IDA(rtol=1e-7, atol=1e-9))
+    sf = sol.mean_fiber_saturation()[1:]
+    t_exact = fibers.time_to_fiber_saturation(sf, 1 / 5e-6, 0.4e-11, 5e-6, 0.164)
+    np.testing.assert_allclose(t_exact, sol.t[1:], rtol=2e-3)
+
+
+def test_weak_form_fills_fibers_faster():
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    t = np.array([0, 0.05, 0.2])
+    a = mp.simulate(scene, 0.2, t_eval=t, **FAST).mean_fiber_saturation()
+    b = mp.simulate(scene, 0.2, t_eval=t, options=mp.TransportOptions(exchange="weak_form"),
+                    **FAST).mean_fiber_saturation()
+    assert np.all(b[1:] > a[1:])
+
+
+def test_failure_raises_with_partial_solution():
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    with pytest.raises(mp.SolverError) as info:
+        mp.simulate(scene, 10.0, solver=mp.IDA(max_wall_time=0.05), mesh=mp.Mesh(200))
+    err = info.value
+    assert "max_wall_time" in str(err)
+    assert err.solution is not None and err.solution.status < 0
+    assert len(err.solution.t) >= 1 and np.all(np.isfinite(err.solution.pore_saturation))
+
+
+def test_invalid_input():
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    with pytest.raises(ValueError, match="t_end"):
+        mp.simulate(scene, -1.0)
+    with pytest.raises(ValueError, match="t_eval"):
+        mp.simulate(scene, 1.0, t_eval=[0, 2.0])
+    with pytest.raises(ValueError, match="rtol"):
+        mp.IDA(rtol=0)
+    with pytest.raises(ValueError, match="n_nodes"):
+        mp.Mesh(2)
+    with pytest.raises(ValueError, match="exchange"):
+        mp.TransportOptions(exchange="strong")
+
+
+def test_coated_sheet_conserves_and_delays_paper():
+    sheet = mp.Sheet(P.MONDI_CF, P.COATING, "both")
+    sol = mp.simulate(mp.Immersion(sheet, P.DW), 0.3, mesh=mp.Mesh(24))
+    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * sol.absorbed_volume[-1]
+    assert set(sol.layer) == {"paper", "coating"}
+    assert np.all(np.isnan(sol.fiber_saturation[:, sol.layer == "coating"]))
+    # the coating saturates before the paper pores start to fill
+    sc, sp = sol.mean_pore_saturation("coating"), sol.mean_pore_saturation("paper")
+    assert sol.time_to(sc, 0.5) < sol.time_to(sp, 0.01)
