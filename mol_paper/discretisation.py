@@ -189,7 +189,6 @@ class Discretisation:
                         else mm.fiber_capacity for mm in med])
         self.fiber_rate_coef = np.array([mm.fiber_diffusivity / mm.fiber_half_thickness
                                          for mm in med]) / np.where(c_f > 0, c_f, 1.0)
-        self.fiber_area = [(mm.r_min, mm.r_max, mm.fiber_half_thickness) for mm in med]
         fiber_layers = sorted(set(self.ln_layer[fib].tolist()))
         if len(fiber_layers) > 1:
             raise ValueError("more than one fibrous layer; not supported")
@@ -217,15 +216,15 @@ class Discretisation:
         self.u_wet = {f: layers[owner[self.face_node[f]]].retention.u_wet for f in self.faces}
 
         # unknown layout
-        n_fib_at = np.zeros(n_nodes, int)
-        n_fib_at[self.fiber_node] = 1
+        self._fiber_of_node = np.full(n_nodes, -1)   # fiber entry of a node, −1 if none
+        self._fiber_of_node[self.fiber_node] = np.arange(len(self.fiber_node))
         k = 1 if "bottom" in self.wettable else 0
         ith = np.empty(n_nodes, int)
         im = np.full(n_nodes, -1)
         for i in range(n_nodes):
             ith[i] = k
             k += 1
-            if n_fib_at[i]:
+            if self._fiber_of_node[i] >= 0:
                 im[i] = k
                 k += 1
         self.iA = {}
@@ -237,18 +236,15 @@ class Discretisation:
         self.n_unknowns = k
         self.ith = ith
         self.im = im[self.fiber_node]   # ordered like fiber_ln
-        self._fiber_of_node = np.full(n_nodes, -1)
-        self._fiber_of_node[self.fiber_node] = np.arange(len(self.fiber_node))
-        self._fiber_slot = {int(nd): k for k, nd in enumerate(self.fiber_node)}
         # pore volume of each node's owning layer, and the interface nodes
         own_vol = np.bincount(self.ln_node, self.ln_vol * self.ln_porosity * self.ln_owned,
                               n_nodes)
         self._own_pore_volume = own_vol
         self._interfaces, self._iface_vol, self._iface_guess = {}, {}, {}
         for i in np.flatnonzero(np.bincount(self.ln_node, minlength=n_nodes) > 1):
-            lo, _lf = [e for e in np.flatnonzero(self.ln_node == i)], None
-            own_e = [e for e in lo if self.ln_owned[e]][0]
-            for_e = [e for e in lo if not self.ln_owned[e]][0]
+            entries = np.flatnonzero(self.ln_node == i)
+            own_e = entries[self.ln_owned[entries]][0]
+            for_e = entries[~self.ln_owned[entries]][0]
             self._interfaces[int(i)] = (blocks[self.ln_layer[own_e]], blocks[self.ln_layer[for_e]])
             self._iface_vol[int(i)] = (self.ln_vol[own_e], self.ln_vol[for_e])
         self._wet_pore_liquid = {}
@@ -382,8 +378,10 @@ class Discretisation:
         ds_dm = 0.5 / np.sqrt(np.maximum(y[self.im], 1e-16))
         du_dm = -self.fiber_content_coef * ds_dm / dpore[self.fiber_node]
         for f in wet:
-            du_dth[self.face_node[f]] = 0.0
-            du_dm[self._fiber_slot.get(self.face_node[f], slice(0, 0))] = 0.0
+            node = self.face_node[f]
+            du_dth[node] = 0.0
+            if self._fiber_of_node[node] >= 0:
+                du_dm[self._fiber_of_node[node]] = 0.0
         return (p, sat, q, s_f, dsat, np.concatenate(dq_left), np.concatenate(dq_right),
                 du_dth, du_dm, ds_dm)
 
@@ -413,8 +411,8 @@ class Discretisation:
         """Liquid in a held face node's control volume (pores full at p_c = 0) [m]."""
         node = self.face_node[f]
         c = self._wet_pore_liquid[f]
-        k = self._fiber_slot.get(node)
-        if k is not None:
+        k = self._fiber_of_node[node]
+        if k >= 0:
             c = c + self.fiber_content_coef[k] * np.sqrt(max(y[self.im[k]], 0.0))
         return c
 

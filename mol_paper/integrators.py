@@ -119,8 +119,6 @@ class IDA:
     stall_steps: int = 200
     jacobian: Literal["analytic", "difference"] = "analytic"
 
-    order = None  #: variable order: not a fixed-order method
-
     def __post_init__(self) -> None:
         if not (1e-14 <= self.rtol <= 0.5):
             raise ValueError(f"IDA.rtol = {self.rtol!r} is outside the allowed range [1e-14, 0.5]")
@@ -182,7 +180,7 @@ class IDA:
             return seg
 
         try:
-            r = solver.init_step(t_start, np.asarray(y0, float), np.asarray(yp0, float))
+            solver.init_step(t_start, np.asarray(y0, float), np.asarray(yp0, float))
         except (RuntimeError, ValueError) as err:
             return finish(f"IDA could not start at t = {t_start:.6g} s: {err}", t_start)
         k = 0

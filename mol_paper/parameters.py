@@ -8,7 +8,7 @@ naming the field, its value and the allowed range.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Literal
 
 __all__ = ["Medium", "Liquid", "Sheet", "CoatedSides"]
@@ -188,8 +188,3 @@ class Sheet:
     def is_symmetric(self) -> bool:
         """True if the stack is its own mirror image about the mid-plane."""
         return self.coated_sides in ("none", "both")
-
-
-def parameter_names(obj) -> list[str]:
-    """Names of a parameter dataclass' public fields."""
-    return [f.name for f in fields(obj) if not f.name.startswith("_")]

@@ -128,14 +128,12 @@ def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]]
         def mirror(a):
             return np.concatenate([a, a[..., -2::-1]], axis=-1)
         z = np.concatenate([z, stack.sheet_thickness - z[-2::-1]])
-        w = np.concatenate([w[:-1], 2 * w[-1:], w[-2::-1]])
-        w[n_ln - 1] = disc.ln_vol[-1]  # the mid-plane node once, with its full volume
-        w[n_ln:] = disc.ln_vol[-2::-1]
+        w = mirror(w)
         roles = mirror(roles)
         p, sp, sf = mirror(p), mirror(sp), mirror(sf)
         absorbed, liquid = 2 * absorbed, 2 * liquid
     st = stats.as_dict() if stats is not None else {}
-    st.update(n_nodes=disc.n_nodes * (2 if stack.mirrored else 1) - (1 if stack.mirrored else 0),
+    st.update(n_nodes=2 * disc.n_nodes - 1 if stack.mirrored else disc.n_nodes,
               n_unknowns=disc.n_unknowns, lband=disc.lband, uband=disc.uband)
     return Solution(t=np.array(ts), z=z, layer=roles, weights=w, capillary_pressure=p,
                     pore_saturation=sp, fiber_saturation=sf, absorbed_volume=absorbed,

@@ -8,6 +8,7 @@ import pytest
 import mol_paper as mp
 from mol_paper import fibers
 from mol_paper import presets as P
+from mol_paper.retention import LinearRetention
 
 FAST = dict(mesh=mp.Mesh(30))
 
@@ -37,8 +38,8 @@ def test_saturations_in_bounds_and_uptake_monotone(plain):
                    "at p_c = 0 is 1 + 1.0 ε)")
 def test_pore_saturation_never_exceeds_its_value_at_zero_pressure(plain):
     eps = mp.TransportOptions().saturated_storage
-    law = plain.settings  # noqa: F841  (kept for the failure report)
-    k1 = 1 - 1 / 41.0     # 1 − pc_min/pc_max for MondiCF
+    law = LinearRetention.of(P.MONDI_CF, P.DW)
+    k1 = 1 - law.pc_min / law.pc_max
     assert plain.pore_saturation.max() <= 1 + eps / k1 + mp.IDA().rtol
 
 
