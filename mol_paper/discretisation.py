@@ -12,8 +12,8 @@ Unknowns per node ``i`` (interleaved, so the Jacobian is banded):
 * ``θ_i`` — liquid in the control volume (pores and fibers) divided by its
   capacity [-]. Differential; the balance law is written for it, so liquid
   is conserved exactly by the discrete scheme (up to the Newton tolerance).
-* ``m_k = S_f²`` — fiber saturation squared, only at nodes touching paper
-  (see :mod:`mol_paper.fibers`). Differential.
+* ``v_k`` — the fiber unknown (S_f, or S_f² for the exact form; see
+  :func:`mol_paper.fibers.fiber_state`), only at nodes touching paper. Differential.
 
 plus, for every face that can take up liquid, ``A'_f``: the liquid that has
 crossed from the face node into the interior [normalised by the domain's
@@ -29,7 +29,7 @@ Equations (SPEC §2, thesis eq. 2.4):
   (liquid moves towards higher p_c). A wetted face node is held at p_c = 0
   instead.
 * content, every node: ``C_i θ_i = Σ_half-cells V (φ_p S_p + φ_f (1 − φ_p) S_f)``.
-* fibers: ``c_f dm/dt = (A_w/V_f)(S_p) (D/d) 2 (1 − S_f)(a S_f + b)``, i.e.
+* fibers: ``c_f dv/dt = (A_w/V_f)(S_p) (D/d) G(v)``, i.e.
   ``φ_f dS_f/dt = Γ`` (eq. 2.4b, ``c_f = φ_f``, default) or the thesis' weak form
   (eq. 3.4b, ``c_f = φ_f (1 − φ_p)``). The pore sink ``(1 − φ_p) Γ`` needs no term
   of its own: it is the change of the fiber part of θ.
@@ -44,12 +44,12 @@ import numpy as np
 from scipy import sparse
 
 from .fibers import (
-    fiber_uptake_rate,
-    fiber_uptake_rate_derivative,
+    fiber_state,
     wetted_area_ratio,
     wetted_area_ratio_derivative,
 )
 from .mesh import Mesh
+from .retention import DEFAULT_SMOOTHING, DEFAULT_STORAGE
 from .stack import LayerStack
 
 __all__ = ["TransportOptions", "Discretisation"]
@@ -73,11 +73,20 @@ class TransportOptions:
         at most a fraction ~ε more liquid than their volume.
     kink_smoothing : float
         Half-width w of the C¹ rounding of S_p(u) at full saturation [-]; 0 = none.
+    fiber_floor : float
+        s₀ of :func:`~mol_paper.fibers.fiber_state`: the fiber inflow's 1/S_f
+        singularity (eq. 2.18) is capped at 1/s₀ and S_f is the unknown. 0 integrates
+        m = S_f² instead, which is exact but couples to the pores through √m (not
+        Lipschitz at 0), and then IDA needs ~5× more steps at tight tolerances and
+        its error estimate can be fooled. Measured on plain MondiCF/DW: s₀ = 1e-4
+        moves the times to 50 %/95 % fiber saturation by 0.05 %/0.07 % from the
+        exact limit, s₀ = 1e-5 by 0.02 %/0.06 %.
     """
 
     exchange: Literal["consistent", "weak_form"] = "consistent"
-    saturated_storage: float = 1e-3
-    kink_smoothing: float = 0.05
+    saturated_storage: float = DEFAULT_STORAGE
+    kink_smoothing: float = DEFAULT_SMOOTHING
+    fiber_floor: float = 1e-4
 
     def __post_init__(self) -> None:
         if self.exchange not in ("consistent", "weak_form"):
@@ -86,6 +95,9 @@ class TransportOptions:
         if not 0.0 < self.saturated_storage <= 0.1:
             raise ValueError(f"TransportOptions.saturated_storage = {self.saturated_storage!r} "
                              "is outside the allowed range (0, 0.1]")
+        if not 0.0 <= self.fiber_floor <= 0.1:
+            raise ValueError(f"TransportOptions.fiber_floor = {self.fiber_floor!r} "
+                             "is outside the allowed range [0, 0.1]")
         if not 0.0 <= self.kink_smoothing <= 0.2:
             raise ValueError(f"TransportOptions.kink_smoothing = {self.kink_smoothing!r} "
                              "is outside the allowed range [0, 0.2]")
@@ -241,12 +253,17 @@ class Discretisation:
                               n_nodes)
         self._own_pore_volume = own_vol
         self._interfaces, self._iface_vol, self._iface_guess = {}, {}, {}
+        self._iface_pore_volume, self._iface_u_max = {}, {}
         for i in np.flatnonzero(np.bincount(self.ln_node, minlength=n_nodes) > 1):
             entries = np.flatnonzero(self.ln_node == i)
             own_e = entries[self.ln_owned[entries]][0]
             for_e = entries[~self.ln_owned[entries]][0]
             self._interfaces[int(i)] = (blocks[self.ln_layer[own_e]], blocks[self.ln_layer[for_e]])
             self._iface_vol[int(i)] = (self.ln_vol[own_e], self.ln_vol[for_e])
+            self._iface_pore_volume[int(i)] = (self.ln_vol[own_e] * self.ln_porosity[own_e]
+                                               + self.ln_vol[for_e] * self.ln_porosity[for_e])
+            self._iface_u_max[int(i)] = float(
+                layers[self.ln_layer[own_e]].retention.inverse_saturation(2.0))
         self._wet_pore_liquid = {}
         for f in self.faces:
             node = self.face_node[f]
@@ -307,39 +324,44 @@ class Discretisation:
         return u
 
     def _interface_content(self, i, bo, bf, u):
+        """Pore liquid of interface node ``i`` [m] and its derivative in u."""
         ro, rf = bo.retention, bf.retention
         p, dp = ro.pressure(u)
         so, dso = ro.saturation(u)
         sf, dsf = rf.saturation_at_pressure(p)
         vo, vf = self._iface_vol[i]
-        return vo * bo.porosity * so + vf * bf.porosity * sf, \
-            vo * bo.porosity * dso + vf * bf.porosity * dsf * dp
+        content = vo * bo.porosity * so + vf * bf.porosity * sf
+        return content, vo * bo.porosity * dso + vf * bf.porosity * dsf * dp
 
     def _solve_interface(self, i, bo, bf, target):
-        lo, hi = -1.0, float(bo.retention.inverse_saturation(2.0))
-        u = self._iface_guess.get(i, 0.0)   # the last solution: Newton then needs 2–3 steps
-        for _ in range(100):
+        """u at interface node ``i`` holding ``target`` pore liquid: Newton, kept in a bracket."""
+        lo, hi = -1.0, self._iface_u_max[i]
+        tol = 1e-14 * self._iface_pore_volume[i]   # content is known to round-off only
+        u = self._iface_guess.get(i, 0.0)   # the last solution: Newton then needs 1–3 steps
+        for _ in range(60):
             c, dc = self._interface_content(i, bo, bf, u)
             f = c - target
+            if abs(f) <= tol:
+                break
             if f > 0:
                 hi = u
             else:
                 lo = u
-            step = f / dc
-            un = u - step
+            un = u - f / dc
             if not (lo < un < hi):
                 un = 0.5 * (lo + hi)
-            if abs(un - u) <= 1e-14 * max(1.0, abs(u)):
-                self._iface_guess[i] = un
-                return un
+            if abs(un - u) <= 1e-15 * max(1.0, abs(u)):
+                u = un
+                break
             u = un
+        self._iface_guess[i] = u
         return u
 
     def _state(self, y, wet, derivatives: bool = False):
         """Fields of a state: p_c per node, S_p per layer-node entry, fluxes per
         element, S_f per fiber entry (and, with ``derivatives``, what the
         Jacobian needs)."""
-        s_f = np.sqrt(np.maximum(y[self.im], 0.0))
+        s_f, ds_dm, g, dg = fiber_state(y[self.im], self.options.fiber_floor)
         pore_liquid = self.capacity * y[self.ith]
         if len(s_f):
             pore_liquid[self.fiber_node] -= self.fiber_content_coef * s_f
@@ -371,11 +393,10 @@ class Discretisation:
                 dq_right.append(k[1:] * b.inv_eta_dz)
         q = np.concatenate(flux)
         if not derivatives:
-            return p, sat, q, s_f
+            return p, sat, q, s_f, g
         # du/dθ and du/dm per node (0 at held faces)
         dpore = np.bincount(self.ln_node, self.ln_vol * self.ln_porosity * dsat, self.n_nodes)
         du_dth = self.capacity / dpore
-        ds_dm = 0.5 / np.sqrt(np.maximum(y[self.im], 1e-16))
         du_dm = -self.fiber_content_coef * ds_dm / dpore[self.fiber_node]
         for f in wet:
             node = self.face_node[f]
@@ -383,11 +404,11 @@ class Discretisation:
             if self._fiber_of_node[node] >= 0:
                 du_dm[self._fiber_of_node[node]] = 0.0
         return (p, sat, q, s_f, dsat, np.concatenate(dq_left), np.concatenate(dq_right),
-                du_dth, du_dm, ds_dm)
+                du_dth, du_dm, ds_dm, g, dg)
 
     def residual(self, t, y, yp, res, wet) -> None:
         """Fill ``res`` with F(t, y, ẏ) for the faces in ``wet`` held at p_c = 0."""
-        p, sat, q, s_f = self._state(y, wet)
+        p, sat, q, s_f, g = self._state(y, wet)
         n = self.n_nodes
         net = np.zeros(n)
         net[1:] += q
@@ -395,8 +416,7 @@ class Discretisation:
         res[self.ith] = yp[self.ith] - net / self.capacity
         if len(s_f):
             area = wetted_area_ratio(sat[self.fiber_ln], *self._area_args)
-            res[self.im] = yp[self.im] - self.fiber_rate_coef * area * fiber_uptake_rate(
-                np.minimum(s_f, 1.0))
+            res[self.im] = yp[self.im] - self.fiber_rate_coef * area * g
         for f, ia in self.iA.items():
             if f in wet:
                 node = self.face_node[f]
@@ -413,7 +433,8 @@ class Discretisation:
         c = self._wet_pore_liquid[f]
         k = self._fiber_of_node[node]
         if k >= 0:
-            c = c + self.fiber_content_coef[k] * np.sqrt(max(y[self.im[k]], 0.0))
+            s_f = fiber_state(y[self.im[k]], self.options.fiber_floor)[0]
+            c = c + self.fiber_content_coef[k] * float(s_f)
         return c
 
     def jacobian(self, t, y, yp, cj, jac, wet) -> None:
@@ -428,7 +449,7 @@ class Discretisation:
 
     def jacobian_entries(self, y, cj, wet):
         """(rows, cols, values) of ∂F/∂y + cj ∂F/∂ẏ; repeated (row, col) pairs add up."""
-        (_, sat, _, s_f, dsat, dql, dqr, du_dth, du_dm, ds_dm) = self._state(y, wet, True)
+        (_, sat, _, s_f, dsat, dql, dqr, du_dth, du_dm, ds_dm, g, dg) = self._state(y, wet, True)
         n = self.n_nodes
         cap, ith = self.capacity, self.ith
         rows, cols, vals = [ith], [ith], [np.full(n, cj)]
@@ -450,12 +471,10 @@ class Discretisation:
                 cols.append(self.im[fib_of[j_node[has]]])
                 vals.append(-d[has] * du_dm[fib_of[j_node[has]]] / cap[i_row[has]])
         if len(s_f):
-            s_c = np.minimum(s_f, 1.0)
             sp = sat[self.fiber_ln]
             area = wetted_area_ratio(sp, *self._area_args)
             darea = wetted_area_ratio_derivative(sp, *self._area_args) * dsat[self.fiber_ln]
-            rate = fiber_uptake_rate(s_c)
-            drate = np.where(s_f < 1.0, fiber_uptake_rate_derivative(s_c), 0.0) * ds_dm
+            rate, drate = g, dg
             c = self.fiber_rate_coef
             rows += [self.im, self.im]
             cols += [self.im, ith[self.fiber_node]]
@@ -515,15 +534,15 @@ class Discretisation:
         and scalars ``liquid`` (volume in the domain per area [m]) and
         ``absorbed`` (per wettable face [m]).
         """
-        p, sat, _, s_f = self._state(y, wet)
+        p, sat, _, s_f, _ = self._state(y, wet)
         fs = np.full(len(self.ln_node), np.nan)
         fs[self.fiber_ln] = s_f
         liquid = float(np.sum(self.ln_vol * self.ln_porosity * sat)
                        + np.sum(self.fiber_content_coef * s_f))
         absorbed = {}
         for f, ia in self.iA.items():
-            node = self.face_node[f]
-            absorbed[f] = y[ia] * self.volume_scale + (
-                self.capacity[node] * y[self.ith[node]] if f in wet else 0.0)
+            # what crossed into the interior plus what a held face node holds
+            absorbed[f] = y[ia] * self.volume_scale + (self._face_content(f, y) if f in wet
+                                                       else 0.0)
         return dict(capillary_pressure=p[self.ln_node], pore_saturation=sat,
                     fiber_saturation=fs, liquid=liquid, absorbed=absorbed)

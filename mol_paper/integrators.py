@@ -111,7 +111,7 @@ class IDA:
     """
 
     rtol: float = 1e-4
-    atol: float = 1e-7
+    atol: float = 1e-6
     linear_solver: Literal["band", "sparse", "dense"] = "band"
     max_order: int = 5
     max_steps: int = 500_000

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Protocol
 
 import numpy as np
@@ -28,6 +29,7 @@ __all__ = [
     "linear_pressure", "linear_pressure_derivative",
     "linear_permeability", "linear_permeability_derivative",
     "linear_kirchhoff", "RetentionLaw", "LinearRetention", "RegularisedRetention",
+    "DEFAULT_STORAGE", "DEFAULT_SMOOTHING",
 ]
 
 
@@ -201,6 +203,9 @@ class LinearRetention:
 
 # --- the generalised saturation u --------------------------------------------------------
 
+DEFAULT_STORAGE = 1e-3   #: pseudo-compressibility of the saturated zone [-]
+DEFAULT_SMOOTHING = 0.05  #: half-width of the rounding of S(u) at full saturation [-]
+
 @dataclass(frozen=True)
 class RegularisedRetention:
     """A layer's retention law written in a generalised saturation ``u`` [-].
@@ -224,8 +229,15 @@ class RegularisedRetention:
     """
 
     law: LinearRetention
-    storage: float = 1e-4
-    smoothing: float = 0.02
+    storage: float = DEFAULT_STORAGE
+    smoothing: float = DEFAULT_SMOOTHING
+
+    @cached_property
+    def _constants(self):
+        # the residual calls these laws thousands of times: fold the constants once
+        law = self.law
+        return (law.pc_min, law.pc_max, law.pc_max / law.pc_min - 1.0,
+                float(law.pressure_derivative(0.0)), float(law.pressure_derivative(1.0)))
 
     @property
     def u_wet(self) -> float:
@@ -233,25 +245,26 @@ class RegularisedRetention:
         return 1.0 + 1.0 / (1.0 - self.law.pc_min / self.law.pc_max)
 
     def pressure(self, u):
-        """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing."""
-        law = self.law
+        """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing.
+
+        On [0, 1] the linear law's inverse ``pc_max/(1 + u (pc_max/pc_min − 1))``
+        (eq. 2.9); linear continuation with the end slopes outside.
+        """
+        pc_min, pc_max, k, dp0, dp1 = self._constants
         u = np.asarray(u, dtype=float)
-        uc = np.clip(u, 0.0, 1.0)
-        p = law.pressure(uc)
-        dp = law.pressure_derivative(uc)
-        dp0 = law.pressure_derivative(0.0)
-        dp1 = law.pressure_derivative(1.0)
-        p = np.where(u < 0.0, law.pc_max + dp0 * u,
-                     np.where(u > 1.0, law.pc_min + dp1 * (u - 1.0), p))
-        dp = np.where(u < 0.0, dp0, np.where(u > 1.0, dp1, dp))
+        den = 1.0 + k * np.minimum(np.maximum(u, 0.0), 1.0)
+        p = np.where(u < 0.0, pc_max + dp0 * u,
+                     np.where(u > 1.0, pc_min + dp1 * (u - 1.0), pc_max / den))
+        dp = np.where(u < 0.0, dp0, np.where(u > 1.0, dp1, -pc_max * k / (den * den)))
         return p, dp
 
     def saturation(self, u):
         """Pore saturation S(u) [-] and dS/du of the layer that owns the node."""
         u = np.asarray(u, dtype=float)
         eps = self.storage
-        s = np.where(u > 1.0, 1.0 + eps * (u - 1.0), u)
-        ds = np.where(u > 1.0, eps, 1.0)
+        above = u > 1.0
+        s = np.where(above, 1.0 + eps * (u - 1.0), u)
+        ds = np.where(above, eps, 1.0)
         w = self.smoothing
         if w > 0.0:
             x = u - (1.0 - w)
@@ -283,7 +296,7 @@ class RegularisedRetention:
         """
         law = self.law
         p = np.asarray(p_c, dtype=float)
-        dp1 = law.pressure_derivative(1.0)
+        dp1 = self._constants[4]
         s = law.saturation(p)
         ds = law.saturation_derivative(p)
         sat = p < law.pc_min

@@ -26,6 +26,7 @@ class Immersion:
 
     sheet: Sheet
     liquid: Liquid
+    exploit_symmetry: bool = True  #: solve half of a symmetric sheet (False: whole thickness)
 
     def __post_init__(self) -> None:
         if not isinstance(self.sheet, Sheet):
@@ -40,8 +41,9 @@ class Immersion:
 
     @property
     def is_symmetric(self) -> bool:
-        """True if the scene is mirror-symmetric about the mid-plane (half domain suffices)."""
-        return self.sheet.is_symmetric
+        """True if the half domain is solved: the scene is mirror-symmetric about the
+        mid-plane and ``exploit_symmetry`` is set."""
+        return self.exploit_symmetry and self.sheet.is_symmetric
 
 
 Scene = Immersion

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .parameters import Medium
-from .retention import LinearRetention, RegularisedRetention
+from .retention import DEFAULT_SMOOTHING, DEFAULT_STORAGE, LinearRetention, RegularisedRetention
 
 __all__ = ["Layer", "LayerStack"]
 
@@ -56,7 +56,8 @@ class LayerStack:
     mirrored: bool
 
     @classmethod
-    def of(cls, scene, saturated_storage: float = 1e-6, smoothing: float = 0.0) -> "LayerStack":
+    def of(cls, scene, saturated_storage: float = DEFAULT_STORAGE,
+           smoothing: float = DEFAULT_SMOOTHING) -> "LayerStack":
         sheet, liquid = scene.sheet, scene.liquid
         mirrored = scene.is_symmetric
         height = sheet.thickness

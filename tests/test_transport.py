@@ -29,13 +29,10 @@ def test_saturations_in_bounds_and_uptake_monotone(plain):
     # within the solver tolerance (rtol = 1e-4): measured undershoot at the dry front 1.7e-5
     assert plain.pore_saturation.min() >= -mp.IDA().rtol
     fs = plain.fiber_saturation
-    assert np.nanmin(fs) >= 0 and np.nanmax(fs) <= 1 + 1e-6
+    assert np.nanmin(fs) >= -mp.IDA().rtol and np.nanmax(fs) <= 1 + mp.IDA().rtol
     assert np.all(np.diff(plain.absorbed_volume) >= -1e-15)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: in the pseudo-compressible saturated "
-                   "zone p_c transiently dips below 0 (measured S_p = 1 + 1.26 ε, the bound "
-                   "at p_c = 0 is 1 + 1.0 ε)")
 def test_pore_saturation_never_exceeds_its_value_at_zero_pressure(plain):
     eps = mp.TransportOptions().saturated_storage
     law = LinearRetention.of(P.MONDI_CF, P.DW)
@@ -111,3 +108,21 @@ def test_coated_sheet_conserves_and_delays_paper():
     # the coating saturates before the paper pores start to fill
     sc, sp = sol.mean_pore_saturation("coating"), sol.mean_pore_saturation("paper")
     assert sol.time_to(sc, 0.5) < sol.time_to(sp, 0.01)
+
+
+@pytest.mark.parametrize("coated", ["none", "both"])
+def test_half_domain_equals_whole_thickness(coated):
+    """Symmetry: the mirrored half-domain run equals a whole-thickness run wetted on both faces."""
+    sheet = mp.Sheet(P.MONDI_CF, P.COATING, coated)
+    t = np.array([0, 1e-3, 1e-2, 0.1, 0.3])
+    tight = mp.IDA(rtol=1e-7, atol=1e-9)
+    # uniform per layer, so that the whole-thickness mesh is the mirrored half mesh
+    half = mp.simulate(mp.Immersion(sheet, P.DW), 0.3, t_eval=t, mesh=mp.Mesh(16, grading=0.0),
+                       solver=tight)
+    whole = mp.simulate(mp.Immersion(sheet, P.DW, exploit_symmetry=False), 0.3, t_eval=t,
+                        mesh=mp.Mesh(31, grading=0.0), solver=tight)
+    np.testing.assert_allclose(whole.z, half.z, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(whole.pore_saturation, half.pore_saturation, atol=1e-5)
+    np.testing.assert_allclose(whole.absorbed_volume, half.absorbed_volume, rtol=1e-5)
+    # and the whole-thickness run is itself symmetric
+    np.testing.assert_allclose(whole.pore_saturation, whole.pore_saturation[:, ::-1], atol=1e-5)
