@@ -126,3 +126,65 @@ def test_half_domain_equals_whole_thickness(coated):
     np.testing.assert_allclose(whole.absorbed_volume, half.absorbed_volume, rtol=1e-5)
     # and the whole-thickness run is itself symmetric
     np.testing.assert_allclose(whole.pore_saturation, whole.pore_saturation[:, ::-1], atol=1e-5)
+
+
+def _quantities(sol):
+    """Times to 50 %/95 % mean fiber saturation, to 50 % and 1 % mean paper-pore saturation [s]."""
+    fs, sp = sol.mean_fiber_saturation(), sol.mean_pore_saturation("paper")
+    return np.array([sol.time_to(fs, 0.5), sol.time_to(fs, 0.95), sol.time_to(sp, 0.5),
+                     sol.time_to(sp, 0.01)])
+
+
+@pytest.mark.parametrize("coated,nodes,t_end", [("none", 20, 5.0), ("both", 24, 10.0)])
+def test_ten_times_smaller_regularisation_changes_results_by_less_than_half_a_percent(
+        coated, nodes, t_end):
+    """SPEC §2: each regularisation made 10× smaller moves the quantities of interest < 0.5 %.
+
+    Measured (plain, 20 nodes): ≤ 0.12 %; (coated, 40 nodes): ≤ 0.03 %.
+    """
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, coated), P.DW)
+    t = np.concatenate([[0], np.logspace(-5, np.log10(t_end), 241)])
+    run = [mp.simulate(scene, t_end, t_eval=t, mesh=mp.Mesh(nodes),
+                       options=mp.TransportOptions(**kw))
+           for kw in ({}, dict(saturated_storage=1e-4), dict(kink_smoothing=0.005),
+                      dict(fiber_floor=1e-5))]
+    base = _quantities(run[0])
+    if coated == "none":
+        base = base[:3]   # plain paper: pores start filling at once, no onset to speak of
+    for sol in run[1:]:
+        q = _quantities(sol)[:len(base)]
+        np.testing.assert_array_less(np.abs(q / base - 1), 5e-3)
+
+
+def test_capped_fiber_singularity_matches_the_exact_form():
+    """The default remedy (1/S_f capped at 1/s₀) against the exact S_f² form: < 0.1 %."""
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    t = np.concatenate([[0], np.logspace(-5, np.log10(3.0), 241)])
+    capped = mp.simulate(scene, 3.0, t_eval=t, mesh=mp.Mesh(20))
+    exact = mp.simulate(scene, 3.0, t_eval=t, mesh=mp.Mesh(20),
+                        options=mp.TransportOptions(fiber_floor=0.0))
+    np.testing.assert_allclose(_quantities(capped)[:2], _quantities(exact)[:2], rtol=1e-3)
+    assert np.abs(exact.mass_balance_error).max() <= 1e-6 * exact.absorbed_volume[-1]
+
+
+def test_mesh_convergence_order():
+    """Fitted observed order of the quantities of interest under mesh halving.
+
+    Measured with 10…160 nodes: ~1.63 for the fiber quantities, ~1.2–1.6 for the
+    time to 50 % pore saturation (the degenerate front limits it below 2).
+    """
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    t = np.concatenate([[0], np.logspace(-5, np.log10(2.0), 241)])
+    nodes = np.array([10, 20, 40, 80])
+    q = []
+    for n in nodes:
+        sol = mp.simulate(scene, 2.0, t_eval=t, mesh=mp.Mesh(int(n)),
+                          solver=mp.IDA(rtol=1e-6, atol=1e-8))
+        fs = sol.mean_fiber_saturation()
+        q.append([sol.time_to(fs, 0.5), np.interp(0.05, sol.t, fs),
+                  sol.time_to(sol.mean_pore_saturation(), 0.5)])
+    diffs = np.abs(np.diff(np.array(q), axis=0))
+    h = 1.0 / nodes[1:]
+    order = [np.polyfit(np.log(h), np.log(d), 1)[0] for d in diffs.T]
+    assert 1.4 < order[0] < 2.2 and 1.4 < order[1] < 2.2
+    assert order[2] > 1.0
