@@ -14,9 +14,15 @@ from mol_paper import plots
 from mol_paper import presets as P
 
 
+def entry_time(sol, level: float = 1e-3) -> float:
+    """First time any paper pore saturation exceeds ``level`` [s]."""
+    return sol.time_to(np.max(sol.pore_saturation[:, sol.layer == "paper"], axis=1), level)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m mol_paper", description=__doc__)
-    ap.add_argument("--nodes", type=int, default=60, help="mesh nodes on the half sheet")
+    ap.add_argument("--nodes", type=int, default=mp.Mesh().n_nodes,
+                    help="mesh nodes on the half sheet")
     ap.add_argument("--t-end", type=float, default=10.0, help="simulated time [s]")
     ap.add_argument("--out", default="immersion_coated_mondicf.png", help="figure path")
     args = ap.parse_args(argv)
@@ -24,13 +30,14 @@ def main(argv=None) -> int:
     coated = mp.Sheet(P.MONDI_CF, P.COATING, "both")
     plain = mp.Sheet(P.MONDI_CF)
     mesh = mp.Mesh(args.nodes)
-    sol = mp.simulate(mp.Immersion(coated, P.DW), args.t_end, mesh=mesh)
-    ref = mp.simulate(mp.Immersion(plain, P.DW), args.t_end, mesh=mesh)
-    onset = sol.time_to(sol.mean_pore_saturation("paper"), 0.01)
-    onset_plain = ref.time_to(ref.mean_pore_saturation("paper"), 0.01)
+    # 100 outputs per decade, so that the times read off by interpolation are sharp
+    t = np.concatenate([[0.0], np.logspace(-5, np.log10(args.t_end), 601)])
+    sol = mp.simulate(mp.Immersion(coated, P.DW), args.t_end, t_eval=t, mesh=mesh)
+    ref = mp.simulate(mp.Immersion(plain, P.DW), args.t_end, t_eval=t, mesh=mesh)
+    onset, onset_plain = entry_time(sol), entry_time(ref)
     fs = sol.mean_fiber_saturation()
     print("Immersion of MondiCF coated on both sides, demi water")
-    print(f"  paper pores reach 1 % saturation at {onset:.4g} s "
+    print(f"  liquid enters the paper at {onset:.4g} s "
           f"(plain paper: {onset_plain:.3g} s; onset delay {onset - onset_plain:.4g} s)")
     print(f"  mean fiber saturation 50 % at {sol.time_to(fs, 0.5):.4g} s, "
           f"95 % at {sol.time_to(fs, 0.95):.4g} s")

@@ -198,12 +198,16 @@ class IDA:
                     return finish(f"IDA failed at t = {t_now:.6g} s after {stats.steps} steps: "
                                   f"{r.message} (status {r.status})", t_now)
                 t_new = float(np.atleast_1d(r.t)[-1])
-                stats.steps += 1
+                # after an interpolated output IDA first hands back the step it had
+                # already taken (t_new == t_now): that is not a new step
+                fresh = t_new != t_now
+                stats.steps += fresh
                 y_new = np.atleast_2d(r.y)[-1]
                 if not np.all(np.isfinite(y_new)):
                     return finish(f"IDA produced a non-finite state at t = {t_new:.6g} s", t_new)
                 h = t_new - t_now
-                tiny = tiny + 1 if h <= 1e-13 * max(abs(t_new), 1e-300) else 0
+                if fresh:
+                    tiny = tiny + 1 if h <= 1e-13 * max(abs(t_new), 1e-300) else 0
                 if tiny >= self.stall_steps:
                     return finish(f"IDA stalled at t = {t_new:.6g} s: {tiny} consecutive "
                                   f"steps shorter than 1e-13·t", t_new)
