@@ -77,6 +77,10 @@ class _Guard(Exception):
     """Raised inside the residual to abort a solve that runs over its wall-time budget."""
 
 
+class _NonFinite(Exception):
+    """Raised inside the residual when it returns nan or inf (IDA would retry forever)."""
+
+
 @dataclass(frozen=True)
 class IDA:
     """SUNDIALS IDA (variable-order, variable-step BDF) through scikit-sundae.
@@ -147,6 +151,8 @@ class IDA:
                 if time.perf_counter() > deadline:
                     raise _Guard(t)
             residual(t, y, yp, res)
+            if not np.isfinite(res).all():
+                raise _NonFinite(t)
 
         options = dict(rtol=self.rtol, atol=self.atol, algebraic_idx=system.algebraic,
                        max_num_steps=100_000, max_order=self.max_order,
@@ -233,6 +239,9 @@ class IDA:
         except _Guard:
             return finish(f"IDA exceeded max_wall_time = {self.max_wall_time:g} s at "
                           f"t = {t_now:.6g} s after {stats.steps} steps", t_now)
+        except _NonFinite as bad:
+            return finish(f"the residual became non-finite at t = {bad.args[0]:.6g} s "
+                          f"(last accepted step t = {t_now:.6g} s)", t_now)
         return finish()
 
 
