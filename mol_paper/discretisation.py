@@ -440,73 +440,102 @@ class Discretisation:
     def jacobian(self, t, y, yp, cj, jac, wet) -> None:
         """Fill the pattern entries of ``jac`` (2-D) with ∂F/∂y + cj ∂F/∂ẏ (analytic)."""
         rows, cols, vals = self.jacobian_entries(y, cj, wet)
-        key = (wet, len(rows))
-        if key not in self._jac_cache:
-            flat, inverse = np.unique(rows * self.n_unknowns + cols, return_inverse=True)
-            self._jac_cache[key] = (flat // self.n_unknowns, flat % self.n_unknowns, inverse)
-        r, c, inverse = self._jac_cache[key]
-        jac[r, c] = np.bincount(inverse, vals, len(r))  # duplicates add up
+        jac[rows, cols] = vals
 
     def jacobian_entries(self, y, cj, wet):
-        """(rows, cols, values) of ∂F/∂y + cj ∂F/∂ẏ; repeated (row, col) pairs add up."""
-        (_, sat, _, s_f, dsat, dql, dqr, du_dth, du_dm, ds_dm, g, dg) = self._state(y, wet, True)
-        n = self.n_nodes
-        cap, ith = self.capacity, self.ith
-        rows, cols, vals = [ith], [ith], [np.full(n, cj)]
-        # R1_i = θ̇_i − (q_{i−1} − q_i)/C_i; q_e depends on u_e, u_{e+1}
-        dnet_du = [(np.arange(1, n), np.arange(0, n - 1), dql),        # ∂net_i/∂u_{i−1}
-                   (np.arange(0, n - 1), np.arange(1, n), -dqr)]       # ∂net_i/∂u_{i+1}
+        """(rows, cols, values) of ∂F/∂y + cj ∂F/∂ẏ, repeated (row, col) pairs summed."""
+        if wet not in self._jac_cache:
+            self._jac_cache[wet] = self._jacobian_structure(wet)
+        rows, cols, keep, inverse = self._jac_cache[wet]
+        vals = np.concatenate([self._jacobian_values(y, cj, wet)[keep],
+                               self._held_values(y, wet)])
+        return rows, cols, np.bincount(inverse, vals, len(rows))  # duplicates add up
+
+    def _jacobian_blocks(self):
+        """(rows, cols) of the Jacobian entries, block by block in the order of
+        :meth:`_jacobian_values` (independent of which faces are held)."""
+        n, ith, im, fib_of = self.n_nodes, self.ith, self.im, self._fiber_of_node
+        blocks = [(ith, ith)]
+        for i_row, j_node in ((np.arange(1, n), np.arange(n - 1)),
+                              (np.arange(n - 1), np.arange(1, n)),
+                              (np.arange(n), np.arange(n))):
+            has = fib_of[j_node] >= 0
+            blocks += [(ith[i_row], ith[j_node]), (ith[i_row[has]], im[fib_of[j_node[has]]])]
+        blocks += [(im, im), (im, ith[self.fiber_node])]
+        for f, ia in self.iA.items():
+            nb = self._face_neighbour(f)
+            k = fib_of[nb]
+            blocks.append((np.array([ia, ia] + ([ia] if k >= 0 else [])),
+                           np.array([ia, ith[nb]] + ([im[k]] if k >= 0 else []))))
+        return blocks
+
+    def _jacobian_structure(self, wet):
+        """Coalesced pattern for the held faces ``wet``: rows, cols, which base entries
+        survive (a held face node's balance row is replaced), and the summation map."""
+        rows = np.concatenate([r for r, _ in self._jacobian_blocks()])
+        cols = np.concatenate([c for _, c in self._jacobian_blocks()])
+        keep = ~np.isin(rows, [self.ith[self.face_node[f]] for f in wet])
+        hr, hc = [], []
+        for f in wet:
+            node = self.face_node[f]
+            hr.append(self.ith[node])
+            hc.append(self.ith[node])
+            if self._fiber_of_node[node] >= 0:
+                hr.append(self.ith[node])
+                hc.append(self.im[self._fiber_of_node[node]])
+        rows = np.concatenate([rows[keep], np.array(hr, int)])
+        cols = np.concatenate([cols[keep], np.array(hc, int)])
+        flat, inverse = np.unique(rows * self.n_unknowns + cols, return_inverse=True)
+        return flat // self.n_unknowns, flat % self.n_unknowns, keep, inverse
+
+    def _held_values(self, y, wet):
+        """Entries of the rows θ − content(S_f)/C of held face nodes."""
+        s_f, ds_dm, _, _ = fiber_state(y[self.im], self.options.fiber_floor)
+        v = []
+        for f in wet:
+            node = self.face_node[f]
+            v.append(1.0)
+            k = self._fiber_of_node[node]
+            if k >= 0:
+                v.append(-self.fiber_content_coef[k] * ds_dm[k] / self.capacity[node])
+        return np.array(v)
+
+    def _jacobian_values(self, y, cj, wet) -> np.ndarray:
+        """∂F/∂y + cj ∂F/∂ẏ at the entries of :meth:`_jacobian_blocks`, in their order."""
+        (_, sat, _, s_f, dsat, dql, dqr, du_dth, du_dm, _, g, dg) = self._state(y, wet, True)
+        n, cap, fib_of = self.n_nodes, self.capacity, self._fiber_of_node
+        vals = [np.full(n, cj)]
+        # R1_i = θ̇_i − (q_{i−1} − q_i)/C_i, and q_e depends on u_e and u_{e+1}
         diag = np.zeros(n)
         diag[1:] += dqr
         diag[:-1] -= dql
-        dnet_du.append((np.arange(n), np.arange(n), diag))
-        fib_of = self._fiber_of_node
-        for i_row, j_node, d in dnet_du:
-            rows.append(ith[i_row])
-            cols.append(ith[j_node])
-            vals.append(-d * du_dth[j_node] / cap[i_row])
+        for i_row, j_node, dnet in ((slice(1, n), np.arange(n - 1), dql),
+                                    (slice(0, n - 1), np.arange(1, n), -dqr),
+                                    (slice(0, n), np.arange(n), diag)):
             has = fib_of[j_node] >= 0
-            if has.any():
-                rows.append(ith[i_row[has]])
-                cols.append(self.im[fib_of[j_node[has]]])
-                vals.append(-d[has] * du_dm[fib_of[j_node[has]]] / cap[i_row[has]])
+            c = cap[i_row]
+            vals += [-dnet * du_dth[j_node] / c,
+                     -dnet[has] * du_dm[fib_of[j_node[has]]] / c[has]]
         if len(s_f):
             sp = sat[self.fiber_ln]
             area = wetted_area_ratio(sp, *self._area_args)
             darea = wetted_area_ratio_derivative(sp, *self._area_args) * dsat[self.fiber_ln]
-            rate, drate = g, dg
             c = self.fiber_rate_coef
-            rows += [self.im, self.im]
-            cols += [self.im, ith[self.fiber_node]]
-            vals += [cj - c * (area * drate + rate * darea * du_dm),
-                     -c * rate * darea * du_dth[self.fiber_node]]
-        for f, ia in self.iA.items():
-            node = self.face_node[f]
-            nb = node + 1 if f == "bottom" else node - 1
+            vals += [cj - c * (area * dg + g * darea * du_dm),
+                     -c * g * darea * du_dth[self.fiber_node]]
+        else:
+            vals += [np.empty(0), np.empty(0)]
+        for f in self.iA:
+            nb = self._face_neighbour(f)
             dq_nb = (dqr[0] if f == "bottom" else -dql[-1]) if f in wet else 0.0
-            rows += [np.array([ia, ia])]
-            cols += [np.array([ia, ith[nb]])]
-            vals += [np.array([cj, -dq_nb * du_dth[nb] / self.volume_scale])]
-            k = fib_of[nb]
-            if k >= 0:
-                rows.append(np.array([ia]))
-                cols.append(np.array([self.im[k]]))
-                vals.append(np.array([-dq_nb * du_dm[k] / self.volume_scale]))
-        rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
-        for f in wet:   # held face node: θ − content(m)/C replaces the balance row
-            node = self.face_node[f]
-            keep = rows != ith[node]
-            rows, cols, vals = rows[keep], cols[keep], vals[keep]
-            r, c, v = [ith[node]], [ith[node]], [1.0]
-            k = fib_of[node]
-            if k >= 0:
-                r.append(ith[node])
-                c.append(self.im[k])
-                v.append(-self.fiber_content_coef[k] * ds_dm[k] / cap[node])
-            rows = np.concatenate([rows, r])
-            cols = np.concatenate([cols, c])
-            vals = np.concatenate([vals, v])
-        return rows, cols, vals
+            v = [cj, -dq_nb * du_dth[nb] / self.volume_scale]
+            if fib_of[nb] >= 0:
+                v.append(-dq_nb * du_dm[fib_of[nb]] / self.volume_scale)
+            vals.append(np.array(v))
+        return np.concatenate(vals)
+
+    def _face_neighbour(self, f):
+        return self.face_node[f] + 1 if f == "bottom" else self.face_node[f] - 1
 
     def initial_state(self, wet):
         """Dry sheet (S_p = 0, S_f = 0) with the faces in ``wet`` at p_c = 0, and a consistent ẏ."""

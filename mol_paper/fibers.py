@@ -85,7 +85,7 @@ def fiber_state(v, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B):
     sc = np.maximum(v, 0.0)
     inv = 1.0 / (sc + floor)
     g = a * (1.0 - v) + b * (inv - 1.0 / (1.0 + floor))
-    dg = -a - np.where(v > 0.0, b * inv * inv, 0.0)
+    dg = -a - np.where(v >= 0.0, b * inv * inv, 0.0)
     return v, np.ones_like(v), g, dg
 
 
