@@ -1,19 +1,23 @@
 """mol_paper: ink penetration, fiber uptake and hygro-expansion of plain and coated paper.
 
 Method of lines: a finite-volume semi-discretisation of the layered pore–fiber
-model (thesis ch. 2–3) integrated by SUNDIALS IDA (scikit-sundae).
+model (thesis ch. 2–3) integrated by SUNDIALS IDA (scikit-sundae), followed by the
+hygro-elastic equilibrium of the sheet (mean strain and curvature, thesis §2.4).
 """
 
-from . import presets
+from . import mechanics, presets
 from .discretisation import TransportOptions
-from .integrators import IDA
+from .integrators import IDA, BackwardEuler
+from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
 from .mesh import Mesh
 from .parameters import Liquid, Medium, Sheet
-from .scenes import Immersion
+from .scenes import Bath, CurlTest, Dose, Immersion, Scene
 from .simulate import simulate
 from .solution import Solution, SolverError
 
 __version__ = "0.1.0"
 
-__all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "simulate", "Solution",
-           "SolverError", "IDA", "Mesh", "TransportOptions", "__version__"]
+__all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene", "Bath",
+           "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
+           "TransportOptions", "mechanics", "laminate", "sheet_response", "sheet_properties",
+           "ModulusFloorWarning", "__version__"]

@@ -273,6 +273,8 @@ class Discretisation:
         self.volume_scale = float(capacity.sum())
         self.pattern = self._sparsity()
         self._jac_cache = {}
+        self._node_of_theta = np.full(self.n_unknowns, -1)
+        self._node_of_theta[ith] = np.arange(n_nodes)
         rows, cols = self.pattern.nonzero()
         self.lband = int(max(0, (rows - cols).max()))
         self.uband = int(max(0, (cols - rows).max()))
@@ -539,12 +541,117 @@ class Discretisation:
 
     def initial_state(self, wet):
         """Dry sheet (S_p = 0, S_f = 0) with the faces in ``wet`` at p_c = 0, and a consistent ẏ."""
-        y = np.zeros(self.n_unknowns)
+        y = self.switch_faces(np.zeros(self.n_unknowns), (), wet)
+        return y, self.consistent_derivative(0.0, y, wet)
+
+    def switch_faces(self, y, wet_before, wet_after):
+        """The state after the set of held faces changes from ``wet_before`` to
+        ``wet_after``, with the absorbed volume of every face continuous.
+
+        A face that stops being held keeps its node's liquid, which now counts as
+        inside the sheet (``A'_f`` takes it over). A face that starts being held
+        fills its node's pores at once (p_c = 0), as at t = 0: that liquid is
+        absorbed at the switch.
+        """
+        y = np.array(y, dtype=float)
+        for f, ia in self.iA.items():
+            node = self.ith[self.face_node[f]]
+            if f in wet_before and f not in wet_after:
+                y[ia] += self._face_content(f, y) / self.volume_scale
+            elif f in wet_after and f not in wet_before:
+                y[ia] -= y[node] * self.capacity[self.face_node[f]] / self.volume_scale
+                y[node] = self._face_content(f, y) / self.capacity[self.face_node[f]]
+        return y
+
+    # -- Newton coordinates (for the backward-Euler baseline) --------------------------------
+    def newton_coordinates(self, y, wet):
+        """``x``: the state with each free node's θ replaced by its generalised
+        saturation u (held face nodes keep θ), and ``(dθ/du per node, dθ/dv per
+        fiber entry)`` (1 and 0 at held nodes).
+
+        Liquid content is a kinked function of pressure at saturation and a
+        degenerate one at the dry front; in u the pressure and the fluxes are
+        smooth, so Newton's method converges where in θ it crawls.
+        """
+        s_f, ds_dm, _, _ = fiber_state(y[self.im], self.options.fiber_floor)
+        pore_liquid = self.capacity * y[self.ith]
+        if len(s_f):
+            pore_liquid[self.fiber_node] -= self.fiber_content_coef * s_f
+        u = self._owner_u(pore_liquid, wet)
+        dth_du = self._pore_liquid_derivative(u) / self.capacity
+        dth_dv = self.fiber_content_coef * ds_dm / self.capacity[self.fiber_node]
+        x = np.array(y, dtype=float)
+        x[self.ith] = u
         for f in wet:
             node = self.face_node[f]
-            y[self.ith[node]] = self._face_content(f, y) / self.capacity[node]
-        yp = self.consistent_derivative(0.0, y, wet)
-        return y, yp
+            x[self.ith[node]] = y[self.ith[node]]
+            dth_du[node] = 1.0
+            if self._fiber_of_node[node] >= 0:
+                dth_dv[self._fiber_of_node[node]] = 0.0
+        return x, dth_du, dth_dv
+
+    def from_newton_coordinates(self, x, wet):
+        """The state y of coordinates ``x`` (inverse of :meth:`newton_coordinates`)."""
+        y = np.array(x, dtype=float)
+        u = x[self.ith]
+        pore = np.empty(self.n_nodes)
+        for b in self._blocks:
+            own = b.start + b.owned
+            pore[own] = self._own_pore_volume[own] * b.retention.saturation(u[own])[0]
+        for i, (bo, bf) in self._interfaces.items():
+            pore[i] = self._interface_content(i, bo, bf, u[i])[0]
+        s_f = fiber_state(x[self.im], self.options.fiber_floor)[0]
+        pore[self.fiber_node] += self.fiber_content_coef * s_f
+        y[self.ith] = pore / self.capacity
+        for f in wet:
+            node = self.ith[self.face_node[f]]
+            y[node] = x[node]
+        return y
+
+    def newton_jacobian_entries(self, y, cj, wet):
+        """``(x, rows, cols, values)``: the coordinates of :meth:`newton_coordinates`
+        and the entries of ∂F/∂x + cj ∂F/∂ẋ (chain rule through θ(u, v); the
+        pattern is that of :meth:`jacobian_entries`)."""
+        rows, cols, vals = self.jacobian_entries(y, cj, wet)
+        x, dth_du, dth_dv = self.newton_coordinates(y, wet)
+        col_node = self._node_of_theta[cols]          # node whose θ a column is, or −1
+        is_th = col_node >= 0
+        scaled = vals.copy()
+        scaled[is_th] *= dth_du[col_node[is_th]]
+        # ∂F/∂v|_u = ∂F/∂v|_θ + ∂F/∂θ · ∂θ/∂v: add each θ column onto its node's v column
+        k = self._fiber_of_node[np.where(is_th, col_node, 0)]
+        move = is_th & (k >= 0)
+        flat = rows * self.n_unknowns + cols           # sorted: entries come from np.unique
+        target = np.searchsorted(flat, rows[move] * self.n_unknowns + self.im[k[move]])
+        np.add.at(scaled, target, vals[move] * dth_dv[k[move]])
+        return x, rows, cols, scaled
+
+    def _pore_liquid_derivative(self, u):
+        """d(pore liquid)/du per node [m]."""
+        d = np.empty(self.n_nodes)
+        for b in self._blocks:
+            own = b.start + b.owned
+            d[own] = self._own_pore_volume[own] * b.retention.saturation(u[own])[1]
+        for i, (bo, bf) in self._interfaces.items():
+            d[i] = self._interface_content(i, bo, bf, u[i])[1]
+        return d
+
+    def newton_bounds(self, wet):
+        """Box (lo, hi) of the Newton coordinates that holds every physical state:
+        0 ≤ u ≤ u at p_c = 0 of the node's owner, 0 ≤ S_f ≤ 1."""
+        lo = np.full(self.n_unknowns, -np.inf)
+        hi = np.full(self.n_unknowns, np.inf)
+        lo[self.ith] = 0.0
+        hi[self.ith] = [self.stack.layers[j].retention.u_wet for j in self.owner]
+        for f in wet:
+            lo[self.ith[self.face_node[f]]] = -np.inf
+            hi[self.ith[self.face_node[f]]] = np.inf
+        lo[self.im], hi[self.im] = 0.0, 1.0
+        return lo, hi
+
+    def held_face_content(self, f) -> float:
+        """Liquid a held face node takes up at once when its face is wetted dry [m]."""
+        return self._face_content(f, np.zeros(self.n_unknowns))
 
     def consistent_derivative(self, t, y, wet):
         """ẏ of the differential unknowns from F(t, y, ẏ) = 0 (each is linear in its ẏ)."""
@@ -555,6 +662,12 @@ class Discretisation:
         return yp
 
     # -- read-out ---------------------------------------------------------------------------
+    def absorbed(self, y, wet) -> dict:
+        """Liquid that has entered through each wettable face [m]: what crossed into
+        the interior plus what a held face node holds."""
+        return {f: y[ia] * self.volume_scale + (self._face_content(f, y) if f in wet else 0.0)
+                for f, ia in self.iA.items()}
+
     def observe(self, y, wet):
         """Physical fields of one state.
 
@@ -568,10 +681,6 @@ class Discretisation:
         fs[self.fiber_ln] = s_f
         liquid = float(np.sum(self.ln_vol * self.ln_porosity * sat)
                        + np.sum(self.fiber_content_coef * s_f))
-        absorbed = {}
-        for f, ia in self.iA.items():
-            # what crossed into the interior plus what a held face node holds
-            absorbed[f] = y[ia] * self.volume_scale + (self._face_content(f, y) if f in wet
-                                                       else 0.0)
+        absorbed = self.absorbed(y, wet)
         return dict(capillary_pressure=p[self.ln_node], pore_saturation=sat,
                     fiber_saturation=fs, liquid=liquid, absorbed=absorbed)

@@ -5,10 +5,14 @@ Rules for an integrator (both implementations are final; no subclassing):
 1. It is a frozen dataclass of settings with a method
    ``run(system, t_start, y0, yp0, t_out) -> Segment``.
 2. ``system`` provides ``residual(t, y, yp, res)`` (the one residual of the code
-   base), ``algebraic`` (indices), ``lband``/``uband`` and ``pattern`` (sparsity),
-   and optionally ``event(t, y, yp) -> float`` whose sign change ends the run.
-3. It returns the states at every reached output time, and its statistics; on
-   failure it raises :class:`IntegrationError` carrying the partial segment.
+   base), ``jacobian(t, y, yp, res, cj, jac)``, ``algebraic`` (indices),
+   ``lband``/``uband`` and ``pattern`` (sparsity), and ``n_events`` with
+   ``events(t, y, yp, out)``: functions whose first zero crossing ends the run.
+3. ``run`` integrates to ``t_stop`` (default: the last output time) or to the
+   first event, and returns the states at every output time reached, the
+   final state (``t_end, y_end, yp_end``), which events fired, and its
+   statistics; on failure it raises :class:`IntegrationError` carrying the
+   partial segment.
 """
 
 from __future__ import annotations
@@ -20,8 +24,9 @@ from typing import Literal
 
 import numpy as np
 import sksundae
+from scipy import linalg, optimize
 
-__all__ = ["IDA", "Segment", "IntegrationError", "SolverStats"]
+__all__ = ["IDA", "BackwardEuler", "Segment", "IntegrationError", "SolverStats"]
 
 
 @dataclass
@@ -59,9 +64,14 @@ class Segment:
     t: np.ndarray
     y: np.ndarray
     stats: SolverStats = field(default_factory=SolverStats)
-    t_event: float | None = None
-    y_event: np.ndarray | None = None
-    yp_event: np.ndarray | None = None
+    t_end: float = math.nan          #: where the run ended (t_stop or the event) [s]
+    y_end: np.ndarray | None = None
+    yp_end: np.ndarray | None = None
+    fired: tuple = ()                #: indices of the events that ended the run
+
+    @property
+    def event(self) -> bool:
+        return bool(self.fired)
 
 
 class IntegrationError(RuntimeError):
@@ -134,9 +144,13 @@ class IDA:
         if self.max_order not in (1, 2, 3, 4, 5):
             raise ValueError(f"IDA.max_order = {self.max_order!r} must be 1..5")
 
-    def run(self, system, t_start: float, y0, yp0, t_out) -> Segment:
-        """Integrate from ``t_start`` through the increasing output times ``t_out``."""
+    def run(self, system, t_start: float, y0, yp0, t_out, t_stop: float | None = None
+            ) -> Segment:
+        """Integrate from ``t_start`` to ``t_stop`` (or an event), recording the
+        states at the increasing output times ``t_out`` on the way."""
         t_out = np.asarray(t_out, dtype=float)
+        t_end = float(t_out[-1]) if t_stop is None else float(t_stop)
+        t_out = t_out[t_out <= t_end]
         stats = SolverStats()
         counters = {"nfev": 0, "last_t": None, "attempts": 0}
         clock = time.perf_counter()
@@ -163,19 +177,20 @@ class IDA:
             options.update(jacfn=system.jacobian)
         elif self.linear_solver == "sparse":
             options.update(sparsity=system.pattern)
-        event = getattr(system, "event", None)
-        if event is not None:
+        n_events = getattr(system, "n_events", 0)
+        if n_events:
             def eventsfn(t, y, yp, ev):
-                ev[0] = event(t, y, yp)
-            eventsfn.terminal = [True]
-            eventsfn.direction = [0]
-            options.update(eventsfn=eventsfn, num_events=1)
+                system.events(t, y, yp, ev)
+            eventsfn.terminal = [True] * n_events
+            eventsfn.direction = [0] * n_events
+            options.update(eventsfn=eventsfn, num_events=n_events)
         solver = sksundae.ida.IDA(resfn, **options)
 
         ts, ys = [], []
         seg = Segment(np.empty(0), np.empty((0, len(y0))), stats)
 
-        def finish(failed_message=None, t_now=None):
+        def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):
+            seg.t_end, seg.y_end, seg.yp_end = t_now, y_now, yp_now
             seg.t = np.array(ts)
             seg.y = np.array(ys).reshape(len(ts), len(y0))
             stats.residual_evaluations = counters["nfev"]
@@ -194,10 +209,11 @@ class IDA:
             ts.append(t_out[k])
             ys.append(np.array(y0, float))
             k += 1
-        t_now, t_end = t_start, t_out[-1]
+        t_now = t_start
+        y_new, yp_new = np.asarray(y0, float), np.asarray(yp0, float)
         tiny = 0
         try:
-            while k < len(t_out):
+            while t_now < t_end:
                 r = solver.step(t_end, method="onestep", tstop=t_end)
                 stats.jacobian_evaluations = int(r.njev)
                 if r.status < 0:
@@ -208,7 +224,8 @@ class IDA:
                 # already taken (t_new == t_now): that is not a new step
                 fresh = t_new != t_now
                 stats.steps += fresh
-                y_new = np.atleast_2d(r.y)[-1]
+                y_new = np.atleast_2d(r.y)[-1].copy()
+                yp_new = np.atleast_2d(r.yp)[-1].copy()
                 if not np.all(np.isfinite(y_new)):
                     return finish(f"IDA produced a non-finite state at t = {t_new:.6g} s", t_new)
                 h = t_new - t_now
@@ -220,7 +237,7 @@ class IDA:
                 if stats.steps >= self.max_steps:
                     return finish(f"IDA reached max_steps = {self.max_steps} at "
                                   f"t = {t_new:.6g} s", t_new)
-                event_hit = r.status == 2 or (r.t_events is not None and len(r.t_events) > 0)
+                event_hit = r.status == 2
                 while k < len(t_out) and t_out[k] <= t_new:
                     if t_out[k] == t_new:
                         ts.append(t_new)
@@ -232,9 +249,8 @@ class IDA:
                     k += 1
                 t_now = t_new
                 if event_hit:
-                    seg.t_event = t_new
-                    seg.y_event = y_new.copy()
-                    seg.yp_event = np.atleast_2d(r.yp)[-1].copy()
+                    seg.fired = tuple(int(i) for i in
+                                      np.flatnonzero(np.atleast_2d(r.i_events)[-1]))
                     break
         except _Guard:
             return finish(f"IDA exceeded max_wall_time = {self.max_wall_time:g} s at "
@@ -242,7 +258,238 @@ class IDA:
         except _NonFinite as bad:
             return finish(f"the residual became non-finite at t = {bad.args[0]:.6g} s "
                           f"(last accepted step t = {t_now:.6g} s)", t_now)
-        return finish()
+        return finish(None, t_now, y_new, yp_new)
+
+
+@dataclass(frozen=True)
+class BackwardEuler:
+    """Fixed-step backward Euler (thesis ch. 3): the accuracy and speed baseline.
+
+    Each step solves ``F(t+Δt, y, (y − y_n)/Δt) = 0`` for ``y`` by Newton's
+    method with the system's analytic Jacobian (``∂F/∂y + ∂F/∂ẏ / Δt``) in
+    banded form (LAPACK ``gbsv`` through :func:`scipy.linalg.solve_banded`).
+    The residual is the one IDA sees; its storage term is the change of the
+    liquid content, so each step conserves liquid up to the Newton tolerance.
+
+    Parameters
+    ----------
+    dt : float
+        Step [s] (the first step, if ``growth`` > 1).
+    growth : float
+        Each step is ``growth`` times the previous one (1: uniform steps; > 1: a
+        geometric grid, the second baseline), up to ``dt_max``.
+    dt_max : float
+        Largest step of a geometric grid [s].
+    newton_tol : float
+        Newton has converged when the largest update of an unknown (all O(1)) is
+        below this.
+    max_newton : int
+        Newton iterations per step before the run fails.
+    max_wall_time : float
+        Seconds after which the run is aborted with an error [s].
+
+    Notes
+    -----
+    Outputs between two steps are interpolated linearly (the scheme's own
+    order). An event (a dose absorbed) inside a step is located by Brent's
+    method on the step fraction: each trial is a backward-Euler step of that
+    fraction of Δt from the step's start, and the run ends at the root, so the
+    absorbed volume at the switch matches the dose to the root tolerance
+    (1e-12 Δt in time).
+    """
+
+    dt: float = 1e-4
+    growth: float = 1.0
+    dt_max: float = math.inf
+    newton_tol: float = 1e-10
+    max_newton: int = 50
+    max_steps: int = 50_000_000
+    max_wall_time: float = 600.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.dt) and 0.0 < self.dt):
+            raise ValueError(f"BackwardEuler.dt = {self.dt!r} must be a positive finite step [s]")
+        if not (math.isfinite(self.growth) and 1.0 <= self.growth <= 10.0):
+            raise ValueError(f"BackwardEuler.growth = {self.growth!r} is outside the allowed "
+                             "range [1, 10]")
+        if not self.dt_max >= self.dt:
+            raise ValueError(f"BackwardEuler.dt_max = {self.dt_max!r} must be ≥ dt = {self.dt!r}")
+        if not (0.0 < self.newton_tol < 1e-2):
+            raise ValueError(f"BackwardEuler.newton_tol = {self.newton_tol!r} is outside the "
+                             "allowed range (0, 1e-2)")
+        if not (isinstance(self.max_newton, int) and self.max_newton >= 1):
+            raise ValueError(f"BackwardEuler.max_newton = {self.max_newton!r} must be a "
+                             "positive integer")
+
+    def run(self, system, t_start: float, y0, yp0, t_out, t_stop: float | None = None
+            ) -> Segment:
+        """Integrate from ``t_start`` to ``t_stop`` (or an event), recording the
+        states at the increasing output times ``t_out`` on the way."""
+        t_out = np.asarray(t_out, dtype=float)
+        t_end = float(t_out[-1]) if t_stop is None else float(t_stop)
+        t_out = t_out[t_out <= t_end]
+        stats = SolverStats()
+        clock = time.perf_counter()
+        n = len(y0)
+        lband, uband = system.lband, system.uband
+        res = np.empty(n)
+        ab = np.zeros((lband + uband + 1, n))
+        n_events = getattr(system, "n_events", 0)
+        g_out = np.empty(n_events)
+
+        def events(t, y, yp):
+            system.events(t, y, yp, g_out)
+            return g_out.copy()
+
+        differential = np.ones(n, bool)
+        differential[system.algebraic] = False
+        coordinates = system.coordinates if hasattr(system, "coordinates") else None
+
+        def scaled_residual(t1, y, y_old, h):
+            """‖F(t1, y, (y − y_old)/h)‖₂ with the differential rows times h (every row
+            is then a dimensionless content mismatch); F is left in ``res``."""
+            system.residual(t1, y, (y - y_old) / h, res)
+            stats.residual_evaluations += 1
+            r = np.where(differential, h * res, res)
+            norm = float(np.sqrt(r @ r))
+            if not math.isfinite(norm):
+                raise _NewtonFailure("the residual became non-finite")
+            return norm
+
+        def step(t0, y_old, h, y_guess):
+            """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
+
+            Newton's method in the system's Newton coordinates x(y) if it has them
+            (kept in their physical box), damped by halving the update until the
+            scaled residual decreases."""
+            y = y_guess.copy()
+            t1 = t0 + h
+            norm = scaled_residual(t1, y, y_old, h)
+            for _ in range(self.max_newton):
+                yp = (y - y_old) / h
+                if coordinates is None:
+                    x = y
+                    rows, cols, vals = system.jacobian_entries(t1, y, yp, 1.0 / h)
+                else:
+                    x, rows, cols, vals = coordinates.jacobian_entries(t1, y, yp, 1.0 / h)
+                stats.jacobian_evaluations += 1
+                ab[:] = 0.0
+                ab[uband + rows - cols, cols] = vals
+                try:
+                    dx = linalg.solve_banded((lband, uband), ab, res, overwrite_ab=True,
+                                             check_finite=False)
+                except (linalg.LinAlgError, ValueError) as err:
+                    raise _NewtonFailure(f"singular Newton matrix ({err})") from None
+                if not np.isfinite(dx).all():
+                    raise _NewtonFailure("Newton produced a non-finite update")
+                lam = 1.0
+                for _ in range(12):
+                    if coordinates is None:
+                        y_try = x - lam * dx
+                    else:
+                        y_try = coordinates.to_state(np.clip(x - lam * dx, *coordinates.bounds))
+                    new_norm = scaled_residual(t1, y_try, y_old, h)
+                    if new_norm <= (1.0 - 1e-4 * lam) * norm or new_norm == 0.0:
+                        break
+                    lam *= 0.5
+                change = np.max(np.abs(y_try - y))
+                y, norm = y_try, new_norm
+                if change <= self.newton_tol:
+                    return y, (y - y_old) / h
+            raise _NewtonFailure(f"Newton did not converge in {self.max_newton} iterations")
+
+        ts, ys = [], []
+        seg = Segment(np.empty(0), np.empty((0, n)), stats)
+
+        def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):
+            seg.t_end, seg.y_end, seg.yp_end = t_now, y_now, yp_now
+            seg.t = np.array(ts)
+            seg.y = np.array(ys).reshape(len(ts), n)
+            stats.step_attempts = stats.steps
+            stats.wall_time = time.perf_counter() - clock
+            if failed_message is not None:
+                raise IntegrationError(failed_message, t_now, seg)
+            return seg
+
+        y = np.asarray(y0, float).copy()
+        yp = np.asarray(yp0, float).copy()
+        t = float(t_start)
+        k = 0
+        while k < len(t_out) and t_out[k] <= t:
+            ts.append(t_out[k])
+            ys.append(y.copy())
+            k += 1
+        g_old = events(t, y, yp) if n_events else None
+        h = self.dt
+        deadline = clock + self.max_wall_time
+        while t < t_end:
+            h_now = min(h, t_end - t)
+            if t_end - (t + h_now) <= 1e-12 * max(t_end, 1.0):
+                h_now = t_end - t        # do not leave a sliver of a step
+            try:
+                y_new, yp_new = step(t, y, h_now, y)
+            except _NewtonFailure as err:
+                return finish(f"backward Euler failed at t = {t:.6g} s (step {h_now:.3g} s, "
+                              f"after {stats.steps} steps): {err}", t, y, yp)
+            t_new = t + h_now
+            fired = ()
+            if n_events:
+                g_new = events(t_new, y_new, yp_new)
+                crossed = np.flatnonzero((np.sign(g_new) != np.sign(g_old)) | (g_new == 0))
+                if len(crossed):
+                    try:
+                        frac, y_new, yp_new, fired = self._locate(
+                            events, step, t, y, h_now, g_old, crossed)
+                    except _NewtonFailure as err:
+                        return finish(f"backward Euler failed locating an event after "
+                                      f"t = {t:.6g} s: {err}", t, y, yp)
+                    t_new = t + frac * h_now
+                g_old = g_new
+            stats.steps += 1
+            while k < len(t_out) and t_out[k] <= t_new:
+                w = (t_out[k] - t) / (t_new - t)
+                ts.append(t_out[k])
+                ys.append((1 - w) * y + w * y_new)
+                k += 1
+            t, y, yp = t_new, y_new, yp_new
+            if fired:
+                seg.fired = fired
+                break
+            h = min(h * self.growth, self.dt_max)
+            if stats.steps >= self.max_steps:
+                return finish(f"backward Euler reached max_steps = {self.max_steps} at "
+                              f"t = {t:.6g} s", t, y, yp)
+            if time.perf_counter() > deadline:
+                return finish(f"backward Euler exceeded max_wall_time = "
+                              f"{self.max_wall_time:g} s at t = {t:.6g} s after "
+                              f"{stats.steps} steps", t, y, yp)
+        return finish(None, t, y, yp)
+
+    @staticmethod
+    def _locate(events, step, t, y, h, g_old, crossed):
+        """Earliest root inside the step: (fraction, y, ẏ, fired event indices)."""
+        best = None
+        for i in crossed:
+            def g(frac, i=i):
+                y1, yp1 = step(t, y, frac * h, y)
+                return events(t + frac * h, y1, yp1)[i]
+            if g_old[i] == 0:
+                frac = 0.0
+            else:
+                frac = optimize.brentq(g, 1e-14, 1.0, xtol=1e-12, rtol=1e-14) \
+                    if np.sign(g(1e-14)) != np.sign(g(1.0)) else 1.0
+            if best is None or frac < best[0]:
+                best = (frac, [int(i)])
+            elif frac == best[0]:
+                best[1].append(int(i))
+        frac = max(best[0], 1e-14)
+        y1, yp1 = step(t, y, frac * h, y)
+        return frac, y1, yp1, tuple(best[1])
+
+
+class _NewtonFailure(Exception):
+    """A backward-Euler step could not be solved."""
+
 
 
 def default_output_times(t_end: float) -> np.ndarray:

@@ -1,10 +1,13 @@
-"""Figures of the thesis' types 6.1–6.4 (saturation profiles and mean saturations)."""
+"""Figures of the thesis' types 6.1–6.10: saturation profiles and mean saturations
+(6.1–6.4, 6.6–6.8), mean strain (6.5), curvature and the hygro-expansive strain at
+maximum curl (6.9–6.10)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_profiles", "plot_mean_saturations", "plot_capillary_pressure", "overview"]
+__all__ = ["plot_profiles", "plot_mean_saturations", "plot_capillary_pressure", "overview",
+           "plot_strain", "plot_curvature", "plot_hygro_strain_profile"]
 
 
 def _axes(ax):
@@ -52,6 +55,49 @@ def plot_capillary_pressure(sol, times, ax=None):
                     label=f"t = {sol.t[k]:.3g} s")
     ax.set_xlabel("z [µm]")
     ax.set_ylabel("p_c [Pa]")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_strain(sol, ax=None, label: str | None = None):
+    """Mean strain ε0 vs log time (figure type 6.5); t = 0 is left out."""
+    ax = _axes(ax)
+    k = sol.t > 0
+    ax.semilogx(sol.t[k], sol.strain[k], label=label)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("mean strain ε0 [-]")
+    if label is not None:
+        ax.legend(fontsize="small")
+    return ax
+
+
+def plot_curvature(sol, ax=None, label: str | None = None):
+    """Curvature κ vs log time (figure type 6.9a); κ < 0 is a downward curl (swollen top)."""
+    ax = _axes(ax)
+    k = sol.t > 0
+    ax.semilogx(sol.t[k], sol.curvature[k], label=label)
+    ax.axhline(0.0, color="0.7", lw=0.8)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("curvature κ [1/m]")
+    if label is not None:
+        ax.legend(fontsize="small")
+    return ax
+
+
+def plot_hygro_strain_profile(sol, ax=None, time: float | None = None):
+    """Hygro-expansive strain ε_h through the thickness (figure type 6.10b).
+
+    At the output time of maximum |κ|, or at the output nearest ``time`` [s].
+    Layer interfaces are marked by thin vertical lines.
+    """
+    ax = _axes(ax)
+    k = int(np.argmax(np.abs(sol.curvature))) if time is None else _nearest(sol, [time])[0]
+    ax.plot(sol.z * 1e6, sol.hygro_strain[k],
+            label=f"t = {sol.t[k]:.3g} s, κ = {sol.curvature[k]:.3g} 1/m")
+    for z in sol.z[1:][np.diff(sol.z) == 0.0]:
+        ax.axvline(z * 1e6, color="0.7", lw=0.8)
+    ax.set_xlabel("z [µm]")
+    ax.set_ylabel("hygro-expansive strain ε_h [-]")
     ax.legend(fontsize="small")
     return ax
 

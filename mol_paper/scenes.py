@@ -1,23 +1,177 @@
-"""Scenes: what is simulated (sheet, liquid, and which faces are in contact with liquid when).
+"""Scenes: what is simulated — a sheet, a liquid, and liquid on its faces over time.
 
 A scene only says *what*; where (the grid) and when (the integrator) are
-decided elsewhere.
+decided elsewhere. Every scene is a list of face conditions:
+
+* :class:`Bath` — a face in liquid (p_c = 0) from ``start`` on, for good;
+* :class:`Dose` — a finite volume of liquid put on a face at ``start``: the
+  face is held at p_c = 0 while the liquid it has taken up since is below the
+  dose, then it is a no-flow face. Doses on a face that is still absorbing add
+  up. The switch time is found by the integrator's root finding and reported
+  in ``Solution.events`` under the dose's name.
+
+:class:`Immersion` and :class:`CurlTest` are the thesis' two scenes (§4.1,
+§4.2); :class:`Scene` composes any other (e.g. duplex printing).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
 from .parameters import Liquid, Sheet
 
-__all__ = ["Immersion", "Scene", "Face"]
+__all__ = ["Face", "Bath", "Dose", "Scene", "Immersion", "CurlTest", "CURL_TEST_DOSE"]
 
 Face = Literal["bottom", "top"]
+FACES = ("bottom", "top")
+CURL_TEST_DOSE = 8.7e-6  #: the thesis' curl-test dose, 8.7 ml/m² [m³/m²]
+
+
+def _check_face(owner: str, face) -> None:
+    if face not in FACES:
+        raise ValueError(f"{owner}.face = {face!r} must be 'bottom' or 'top'")
+
+
+def _check_start(owner: str, start) -> None:
+    if not (isinstance(start, (int, float)) and math.isfinite(start) and start >= 0):
+        raise ValueError(f"{owner}.start = {start!r} must be a finite time ≥ 0 [s]")
+
+
+def _other(face: str) -> str:
+    return "top" if face == "bottom" else "bottom"
 
 
 @dataclass(frozen=True)
-class Immersion:
+class Bath:
+    """A face in liquid (held at p_c = 0) from ``start`` [s] on, for good."""
+
+    face: Face
+    start: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_face("Bath", self.face)
+        _check_start("Bath", self.start)
+
+    def mirrored(self) -> "Bath":
+        return Bath(_other(self.face), self.start)
+
+
+@dataclass(frozen=True)
+class Dose:
+    """A volume of liquid per sheet area put on a face at ``start``.
+
+    Parameters
+    ----------
+    face : {"bottom", "top"}
+        Where the liquid is put.
+    volume : float
+        Liquid per sheet area [m³/m²] (8.7e-6 = 8.7 ml/m²).
+    start : float
+        When it is put there [s].
+    name : str
+        Key of its absorption time in ``Solution.events``; default
+        ``"dose_absorbed_<face>"`` (with ``_2``, ``_3``… for later doses on the
+        same face).
+
+    Notes
+    -----
+    A dose larger than the sheet can take up stays on the surface: the face
+    remains wet, the sheet saturates and no absorption event is reported.
+    """
+
+    face: Face
+    volume: float
+    start: float = 0.0
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        _check_face("Dose", self.face)
+        _check_start("Dose", self.start)
+        if not (isinstance(self.volume, (int, float)) and math.isfinite(self.volume)
+                and self.volume > 0):
+            raise ValueError(f"Dose.volume = {self.volume!r} must be a positive finite "
+                             "volume per area [m³/m²]")
+
+    def mirrored(self) -> "Dose":
+        return Dose(_other(self.face), self.volume, self.start, self.name)
+
+
+class _SceneBase:
+    """What every scene offers the simulation driver (needs ``sheet``, ``liquid``,
+    ``exploit_symmetry`` and ``conditions``)."""
+
+    def _validate(self) -> None:
+        name = type(self).__name__
+        if not isinstance(self.sheet, Sheet):
+            raise ValueError(f"{name}.sheet = {self.sheet!r} must be a Sheet")
+        if not isinstance(self.liquid, Liquid):
+            raise ValueError(f"{name}.liquid = {self.liquid!r} must be a Liquid")
+        conditions = self.conditions
+        if not conditions:
+            raise ValueError(f"{name} has no face conditions: nothing would enter the sheet")
+        for c in conditions:
+            if not isinstance(c, (Bath, Dose)):
+                raise ValueError(f"{name}.conditions: {c!r} is not a Bath or a Dose")
+        names = [n for _, n in self.dose_names()]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{name}.conditions: dose names {names} are not unique")
+
+    @property
+    def wetted_faces(self) -> tuple[Face, ...]:
+        """Faces that liquid may enter through at some time."""
+        return tuple(f for f in FACES if any(c.face == f for c in self.conditions))
+
+    @property
+    def is_symmetric(self) -> bool:
+        """True if the half domain is solved: sheet and face conditions are mirror-
+        symmetric about the mid-plane and ``exploit_symmetry`` is set."""
+        if not (self.exploit_symmetry and self.sheet.is_symmetric):
+            return False
+        conds = [(type(c), c.face, c.start, getattr(c, "volume", None))
+                 for c in self.conditions]
+        mirror = [(t, _other(f), s, v) for t, f, s, v in conds]
+        return sorted(conds, key=repr) == sorted(mirror, key=repr)
+
+    def dose_names(self) -> list[tuple[Dose, str]]:
+        """Each dose with the event name its absorption is reported under."""
+        out, count = [], {}
+        for c in self.conditions:
+            if isinstance(c, Dose):
+                count[c.face] = count.get(c.face, 0) + 1
+                default = f"dose_absorbed_{c.face}" + (f"_{count[c.face]}"
+                                                       if count[c.face] > 1 else "")
+                out.append((c, c.name or default))
+        return out
+
+
+@dataclass(frozen=True)
+class Scene(_SceneBase):
+    """Any scene: a sheet and a liquid with face conditions over time.
+
+    Parameters
+    ----------
+    sheet : Sheet
+    liquid : Liquid
+    conditions : tuple of Bath or Dose
+        E.g. duplex printing: ``(Dose("top", 8.7e-6), Dose("bottom", 8.7e-6, start=1.0))``.
+    exploit_symmetry : bool
+        Solve half of a mirror-symmetric scene (False: always the whole thickness).
+    """
+
+    sheet: Sheet
+    liquid: Liquid
+    conditions: tuple = ()
+    exploit_symmetry: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "conditions", tuple(self.conditions))
+        self._validate()
+
+
+@dataclass(frozen=True)
+class Immersion(_SceneBase):
     """Immersion test (thesis §4.1): both faces in liquid (p_c = 0) for all time.
 
     A symmetric sheet is solved on its bottom half with a no-flow mid-plane and
@@ -29,21 +183,41 @@ class Immersion:
     exploit_symmetry: bool = True  #: solve half of a symmetric sheet (False: whole thickness)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.sheet, Sheet):
-            raise ValueError(f"Immersion.sheet = {self.sheet!r} must be a Sheet")
-        if not isinstance(self.liquid, Liquid):
-            raise ValueError(f"Immersion.liquid = {self.liquid!r} must be a Liquid")
+        self._validate()
 
     @property
-    def wetted_faces(self) -> tuple[Face, ...]:
-        """Faces held at p_c = 0."""
-        return ("bottom", "top")
+    def conditions(self) -> tuple:
+        return (Bath("bottom"), Bath("top"))
+
+
+@dataclass(frozen=True)
+class CurlTest(_SceneBase):
+    """Curl test (thesis §4.2): a dose of liquid on one face at t = 0, the other dry.
+
+    The face is held at p_c = 0 until the dose is absorbed (event
+    ``"dose_absorbed"``), then it is a no-flow face; the whole thickness is solved.
+
+    Parameters
+    ----------
+    sheet : Sheet
+    liquid : Liquid
+    dose : float
+        Liquid per sheet area [m³/m²]; default the thesis' 8.7 ml/m².
+    face : {"top", "bottom"}
+        The printed face.
+    """
+
+    sheet: Sheet
+    liquid: Liquid
+    dose: float = CURL_TEST_DOSE
+    face: Face = "top"
+    exploit_symmetry = False   # one printed face: never symmetric (not a field)
+
+    def __post_init__(self) -> None:
+        _check_face("CurlTest", self.face)
+        Dose(self.face, self.dose)   # validates the dose
+        self._validate()
 
     @property
-    def is_symmetric(self) -> bool:
-        """True if the half domain is solved: the scene is mirror-symmetric about the
-        mid-plane and ``exploit_symmetry`` is set."""
-        return self.exploit_symmetry and self.sheet.is_symmetric
-
-
-Scene = Immersion
+    def conditions(self) -> tuple:
+        return (Dose(self.face, self.dose, 0.0, "dose_absorbed"),)

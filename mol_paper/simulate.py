@@ -9,6 +9,7 @@ import numpy as np
 from .discretisation import Discretisation, TransportOptions
 from .integrators import IDA, IntegrationError, Segment, default_output_times
 from .mesh import Mesh
+from .scenes import Bath
 from .solution import Solution, SolverError
 from .stack import LayerStack
 
@@ -16,13 +17,18 @@ __all__ = ["simulate"]
 
 
 class _Phase:
-    """The DAE of one discretisation with a fixed set of wetted faces (what integrators see)."""
+    """The DAE of one discretisation with a fixed set of held faces, and the dose
+    events that end it (what integrators see)."""
 
-    def __init__(self, disc: Discretisation, wet):
+    def __init__(self, disc: Discretisation, wet, dose_targets: dict | None = None):
         self.disc = disc
         self.wet = tuple(wet)
         self.algebraic = disc.algebraic_indices(self.wet)
         self.lband, self.uband, self.pattern = disc.lband, disc.uband, disc.pattern
+        # face → liquid [m] it must have taken up (from t = 0) when its doses are absorbed
+        self.dose_targets = dict(dose_targets or {})
+        self.event_faces = tuple(self.dose_targets)
+        self.n_events = len(self.event_faces)
 
     def residual(self, t, y, yp, res):
         self.disc.residual(t, y, yp, res, self.wet)
@@ -30,29 +36,96 @@ class _Phase:
     def jacobian(self, t, y, yp, res, cj, jac):
         self.disc.jacobian(t, y, yp, cj, jac, self.wet)
 
+    def jacobian_entries(self, t, y, yp, cj):
+        return self.disc.jacobian_entries(y, cj, self.wet)
 
-def _wetted_domain_faces(scene, stack) -> tuple:
-    faces = tuple(scene.wetted_faces)
-    if stack.mirrored:
-        return ("bottom",) if faces else ()
-    return faces
+    @property
+    def coordinates(self):
+        return _NewtonCoordinates(self.disc, self.wet)
+
+    def events(self, t, y, yp, out):
+        # outstanding dose, normalised like the absorbed-volume unknowns (O(1))
+        absorbed = self.disc.absorbed(y, self.wet)
+        for k, f in enumerate(self.event_faces):
+            out[k] = (self.dose_targets[f] - absorbed[f]) / self.disc.volume_scale
+
+
+class _NewtonCoordinates:
+    """The generalised-saturation coordinates in which backward Euler's Newton
+    iterates (see :meth:`Discretisation.newton_coordinates`)."""
+
+    def __init__(self, disc: Discretisation, wet):
+        self.disc, self.wet = disc, wet
+        self.bounds = disc.newton_bounds(wet)
+
+    def jacobian_entries(self, t, y, yp, cj):
+        return self.disc.newton_jacobian_entries(y, cj, self.wet)
+
+    def to_state(self, x):
+        return self.disc.from_newton_coordinates(x, self.wet)
+
+
+class _FaceLog:
+    """What has been put on the solved domain's faces so far."""
+
+    def __init__(self, scene, faces):
+        self.faces = faces
+        self.bathed = {f: False for f in faces}
+        self.target = {f: 0.0 for f in faces}      # doses put on the face so far [m]
+        self.pending = {f: [] for f in faces}      # names of doses still being absorbed
+        self.exhausted = {f: True for f in faces}  # all doses on the face absorbed
+        self.todo = sorted(((c.start, c, name) for c, name in _conditions(scene, faces)),
+                           key=lambda e: e[0])
+
+    def apply(self, t) -> None:
+        """Put on the faces every condition that starts at or before ``t``."""
+        while self.todo and self.todo[0][0] <= t:
+            _, c, name = self.todo.pop(0)
+            if isinstance(c, Bath):
+                self.bathed[c.face] = True
+            else:
+                self.target[c.face] += c.volume
+                self.pending[c.face].append(name)
+                self.exhausted[c.face] = False
+
+    def next_start(self, t) -> float:
+        return min((s for s, _, _ in self.todo if s > t), default=np.inf)
+
+    def wet(self) -> tuple:
+        return tuple(f for f in self.faces if self.bathed[f] or not self.exhausted[f])
+
+    def dose_targets(self) -> dict:
+        return {f: self.target[f] for f in self.faces
+                if not self.bathed[f] and not self.exhausted[f]}
+
+
+def _conditions(scene, faces):
+    """(condition, event name) of the scene's conditions on the solved domain's faces."""
+    names = {id(c): n for c, n in scene.dose_names()}
+    return [(c, names.get(id(c), "")) for c in scene.conditions if c.face in faces]
 
 
 def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None = None,
              options: TransportOptions | None = None) -> Solution:
     """Simulate a scene from a dry sheet at t = 0 to ``t_end``.
 
+    The run is split into phases at every change of the held faces: the start
+    of a bath or dose, and the absorption of a dose (located by the
+    integrator's root finding on the outstanding dose). Each phase starts from
+    a consistent state (:meth:`Discretisation.switch_faces`) with a fresh
+    integrator.
+
     Parameters
     ----------
-    scene : Immersion
+    scene : Immersion, CurlTest or Scene
         What to simulate.
     t_end : float
         Final time [s].
     t_eval : array_like, optional
         Output times [s] (increasing, within [0, t_end]); default: 0 plus a
         log-spaced grid from 1e-5 s to ``t_end``.
-    solver : IDA, optional
-        Time integrator and its tolerances; default ``IDA()``.
+    solver : IDA or BackwardEuler, optional
+        Time integrator and its settings; default ``IDA()``.
     mesh : Mesh, optional
         Node placement; default ``Mesh()`` (200 nodes, graded).
     options : TransportOptions, optional
@@ -65,7 +138,8 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     Raises
     ------
     ValueError
-        On invalid input.
+        On invalid input, or a dose smaller than what the first control volume
+        of its face takes up at once (refine the mesh there).
     SolverError
         If the integration fails; its ``solution`` holds the partial result.
     """
@@ -83,19 +157,62 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     options = TransportOptions() if options is None else options
 
     stack = LayerStack.of(scene, options.saturated_storage, options.kink_smoothing)
-    wet = _wetted_domain_faces(scene, stack)
-    disc = Discretisation(stack, mesh, scene.liquid.viscosity, options, wettable_faces=wet)
-    phase = _Phase(disc, wet)
-    y0, yp0 = disc.initial_state(wet)
+    faces = ("bottom",) if stack.mirrored else ("bottom", "top")
+    wettable = tuple(f for f in faces if f in scene.wetted_faces)
+    disc = Discretisation(stack, mesh, scene.liquid.viscosity, options, wettable_faces=wettable)
+    log = _FaceLog(scene, wettable)
+    _check_doses(scene, disc, faces)
     settings = dict(solver=dataclasses.asdict(solver), solver_name=type(solver).__name__,
                     mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options))
-    try:
-        seg = solver.run(phase, 0.0, y0, yp0, t_eval)
-    except IntegrationError as err:
-        partial = _assemble(disc, scene, [(err.segment, wet)], {}, settings,
-                            status=-1, message=str(err))
-        raise SolverError(str(err), err.t, partial) from None
-    return _assemble(disc, scene, [(seg, wet)], {}, settings)
+
+    segments, events = [], {}
+    t, wet = 0.0, ()
+    y = np.zeros(disc.n_unknowns)
+    k_out = 0   # first output time not yet recorded
+    while True:
+        log.apply(t)
+        new_wet = log.wet()
+        y = disc.switch_faces(y, wet, new_wet)
+        wet = new_wet
+        yp = disc.consistent_derivative(t, y, wet)
+        phase = _Phase(disc, wet, log.dose_targets())
+        t_stop = min(log.next_start(t), t_end)
+        try:
+            seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop)
+        except IntegrationError as err:
+            segments.append((err.segment, wet))
+            partial = _assemble(disc, scene, segments, events, settings,
+                                status=-1, message=str(err))
+            raise SolverError(str(err), err.t, partial) from None
+        segments.append((seg, wet))
+        k_out += len(seg.t)
+        t, y = seg.t_end, seg.y_end
+        for i in seg.fired:
+            f = phase.event_faces[i]
+            for name in log.pending[f]:
+                events[name] = t
+            if stack.mirrored:   # the mirrored dose on the other face, same time
+                for c, name in scene.dose_names():
+                    if c.face != f and name not in events and c.start <= t:
+                        events[name] = t
+            log.pending[f] = []
+            log.exhausted[f] = True
+        if t >= t_end:
+            break
+    return _assemble(disc, scene, segments, events, settings)
+
+
+def _check_doses(scene, disc: Discretisation, faces) -> None:
+    """Refuse a dose the mesh cannot resolve: less than its face node fills at once."""
+    for c, name in scene.dose_names():
+        if c.face not in faces:
+            continue
+        first = disc.held_face_content(c.face)
+        if c.volume < first:
+            raise ValueError(
+                f"dose {name!r} = {c.volume:.3g} m³/m² is smaller than the liquid the first "
+                f"control volume of the {c.face} face takes up at once ({first:.3g} m³/m²); "
+                "refine the mesh near that face (more nodes or a stronger grading)")
 
 
 def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]], events,

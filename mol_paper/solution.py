@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
+
+from .mechanics import sheet_properties, sheet_response
 
 __all__ = ["Solution", "SolverError"]
 
@@ -31,6 +35,11 @@ class Solution:
         Liquid in the sheet, from the reported saturations [m³/m²].
     mass_balance_error : ndarray, shape (n_t,)
         ``liquid_volume − absorbed_volume`` [m³/m²].
+    strain, curvature : ndarray, shape (n_t,)
+        Mean strain ε0 [-] and curvature κ [1/m] (negative for a swollen top) from
+        :func:`mol_paper.mechanics.sheet_response`, computed on first access.
+    hygro_strain : ndarray, shape (n_t, n_z)
+        Hygro-expansive strain ε_h [-] (0 in coatings), computed on first access.
     events : dict
         Event name → time [s].
     stats : dict
@@ -83,6 +92,25 @@ class Solution:
     def mean_fiber_saturation(self) -> np.ndarray:
         """Volume-averaged fiber saturation of the paper [-]."""
         return self._mean(self.fiber_saturation, "paper")
+
+    @cached_property
+    def _mechanics(self) -> tuple[np.ndarray, np.ndarray]:
+        return sheet_response(self.scene.sheet, self.z, self.layer, self.fiber_saturation)
+
+    @property
+    def strain(self) -> np.ndarray:
+        """Mean (mid-plane) strain ε0 [-], shape (n_t,) (eq. 2.32; computed once)."""
+        return self._mechanics[0]
+
+    @property
+    def curvature(self) -> np.ndarray:
+        """Curvature κ [1/m], shape (n_t,); negative for a swollen top (eq. 2.32; computed once)."""
+        return self._mechanics[1]
+
+    @cached_property
+    def hygro_strain(self) -> np.ndarray:
+        """Hygro-expansive strain ε_h = β φ_f S_f [-] (eq. 2.23), (n_t, n_z); 0 in coatings."""
+        return sheet_properties(self.scene.sheet, self.layer, self.fiber_saturation)[1]
 
     def time_to(self, values: np.ndarray, level: float) -> float:
         """First time at which the increasing series ``values`` reaches ``level`` (linear

@@ -1,0 +1,151 @@
+"""Scenes from face conditions: the curl test's dose event, composed doses, duplex printing."""
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import presets as P
+
+PLAIN = mp.Sheet(P.MONDI_CF)
+MESH = mp.Mesh(40)
+DOSE = 8.7e-6
+
+
+@pytest.fixture(scope="module")
+def curl():
+    return mp.simulate(mp.CurlTest(PLAIN, P.ML4), 1.0, mesh=MESH)
+
+
+def test_curl_test_is_solved_on_the_whole_thickness(curl):
+    assert not mp.CurlTest(PLAIN, P.ML4).is_symmetric
+    assert curl.stats["n_nodes"] == MESH.n_nodes
+    assert curl.z[0] == 0.0 and curl.z[-1] == pytest.approx(PLAIN.thickness)
+
+
+def test_dose_event_is_located_to_solver_tolerance(curl):
+    """An output placed at the event time (same steps: outputs are interpolated)
+    holds exactly the dose; afterwards the sheet holds the dose for good."""
+    t_ev = curl.events["dose_absorbed"]
+    assert 0.0 < t_ev < 1.0
+    t = np.sort(np.append(curl.t, t_ev))
+    again = mp.simulate(mp.CurlTest(PLAIN, P.ML4), 1.0, mesh=MESH, t_eval=t)
+    assert again.events["dose_absorbed"] == t_ev
+    k = int(np.searchsorted(t, t_ev))
+    assert abs(again.absorbed_volume[k] - DOSE) <= 1e-4 * DOSE   # rtol of the solve
+    after = again.t > t_ev
+    np.testing.assert_allclose(again.absorbed_volume[after], DOSE, rtol=1e-12)
+    np.testing.assert_allclose(again.liquid_volume[after], DOSE, rtol=1e-9)
+    before = again.t < t_ev
+    assert np.all(again.absorbed_volume[before] < DOSE)
+    assert np.all(np.diff(again.absorbed_volume) >= -1e-12 * DOSE)
+
+
+def test_liquid_redistributes_after_the_switch(curl):
+    """After the dose is absorbed the top face is no-flow: the wetted top layer
+    drains into the sheet (its pore saturation falls) while the fibers keep filling."""
+    t_ev = curl.events["dose_absorbed"]
+    k0 = int(np.searchsorted(curl.t, t_ev))
+    top = curl.pore_saturation[:, -1]
+    assert top[k0 - 1] > 0.99 and top[-1] < 0.5
+    fs = curl.mean_fiber_saturation()
+    assert np.all(np.diff(fs[k0:]) >= -1e-9)
+    assert np.abs(curl.mass_balance_error).max() <= 1e-6 * DOSE
+
+
+def test_doses_on_a_face_still_absorbing_add_up():
+    """Two doses on the top, the second put while the first is still being absorbed:
+    the face never dries, so it is the same as one dose of the sum at t = 0."""
+    tight = mp.IDA(rtol=1e-7, atol=1e-9)
+    one = mp.simulate(mp.CurlTest(PLAIN, P.ML4), 0.1, mesh=MESH, solver=tight)
+    t_one = one.events["dose_absorbed"]
+    two = mp.simulate(mp.Scene(PLAIN, P.ML4, (mp.Dose("top", 4e-6),
+                                               mp.Dose("top", DOSE - 4e-6, start=0.2 * t_one))),
+                      0.1, mesh=MESH, solver=tight)
+    assert two.events["dose_absorbed_top"] == two.events["dose_absorbed_top_2"]
+    assert two.events["dose_absorbed_top"] == pytest.approx(t_one, rel=1e-5)
+    assert two.absorbed_volume[-1] == pytest.approx(DOSE, rel=1e-10)
+
+
+def test_a_later_dose_on_a_dry_face_restarts_absorption():
+    """A second dose after the first is absorbed: the face is wetted again."""
+    scene = mp.Scene(PLAIN, P.ML4, (mp.Dose("top", 4e-6), mp.Dose("top", 4e-6, start=0.05)))
+    sol = mp.simulate(scene, 0.5, mesh=MESH)
+    t1, t2 = sol.events["dose_absorbed_top"], sol.events["dose_absorbed_top_2"]
+    assert t1 < 0.05 < t2
+    plateau = (sol.t > t1) & (sol.t < 0.05)
+    np.testing.assert_allclose(sol.absorbed_volume[plateau], 4e-6, rtol=1e-12)
+    assert sol.absorbed_volume[-1] == pytest.approx(8e-6, rel=1e-10)
+    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * 8e-6
+
+
+def test_duplex_printing_conserves_both_doses():
+    scene = mp.Scene(PLAIN, P.ML4, (mp.Dose("top", DOSE), mp.Dose("bottom", DOSE, start=1.0)))
+    assert not scene.is_symmetric
+    sol = mp.simulate(scene, 2.0, mesh=MESH)
+    assert sol.events["dose_absorbed_top"] < 1.0 < sol.events["dose_absorbed_bottom"]
+    mid = (sol.t > sol.events["dose_absorbed_top"]) & (sol.t < 1.0)
+    np.testing.assert_allclose(sol.absorbed_volume[mid], DOSE, rtol=1e-12)
+    assert sol.absorbed_volume[-1] == pytest.approx(2 * DOSE, rel=1e-12)
+    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * 2 * DOSE
+    # before the second dose the bottom face is still dry
+    k = int(np.searchsorted(sol.t, 1.0))
+    assert sol.pore_saturation[k - 1, 0] < sol.pore_saturation[k - 1, -1]
+
+
+def test_bottom_dose_is_the_mirror_image_of_a_top_dose():
+    tight = mp.IDA(rtol=1e-7, atol=1e-9)
+    top = mp.simulate(mp.CurlTest(PLAIN, P.ML4), 0.2, mesh=MESH, solver=tight)
+    bottom = mp.simulate(mp.CurlTest(PLAIN, P.ML4, face="bottom"), 0.2, mesh=MESH, solver=tight)
+    assert bottom.events["dose_absorbed"] == pytest.approx(top.events["dose_absorbed"], rel=1e-5)
+    np.testing.assert_allclose(bottom.mean_fiber_saturation(), top.mean_fiber_saturation(),
+                               atol=1e-5)
+    late = top.t > 0.05
+    np.testing.assert_allclose(bottom.pore_saturation[late][:, ::-1],
+                               top.pore_saturation[late], atol=1e-4)
+
+
+def test_symmetric_doses_use_the_half_domain():
+    both = (mp.Dose("top", DOSE), mp.Dose("bottom", DOSE))
+    half = mp.simulate(mp.Scene(PLAIN, P.ML4, both), 0.2, mesh=mp.Mesh(20, grading=0.0))
+    whole = mp.simulate(mp.Scene(PLAIN, P.ML4, both, exploit_symmetry=False), 0.2,
+                        mesh=mp.Mesh(39, grading=0.0))
+    assert half.stats["n_nodes"] == whole.stats["n_nodes"] == 39
+    assert half.events["dose_absorbed_top"] == half.events["dose_absorbed_bottom"]
+    assert half.events["dose_absorbed_top"] == pytest.approx(
+        whole.events["dose_absorbed_top"], rel=1e-3)
+    assert half.absorbed_volume[-1] == pytest.approx(2 * DOSE, rel=1e-12)
+
+
+def test_dose_beyond_the_sheet_capacity_stays_on_the_surface():
+    capacity = P.MONDI_CF.thickness * P.MONDI_CF.liquid_capacity
+    sol = mp.simulate(mp.CurlTest(PLAIN, P.DW, dose=3 * capacity), 5.0, mesh=MESH)
+    assert "dose_absorbed" not in sol.events
+    assert sol.absorbed_volume[-1] < 3 * capacity
+    assert sol.absorbed_volume[-1] == pytest.approx(capacity, rel=0.02)
+    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * sol.absorbed_volume[-1]
+
+
+def test_dose_the_mesh_cannot_resolve_is_refused():
+    with pytest.raises(ValueError, match="refine the mesh"):
+        mp.simulate(mp.CurlTest(PLAIN, P.ML4, dose=1e-12), 0.1, mesh=MESH)
+
+
+@pytest.mark.parametrize("bad", [
+    dict(dose=0.0), dict(dose=-1e-6), dict(dose=float("nan")), dict(face="left")])
+def test_invalid_curl_test_is_refused(bad):
+    with pytest.raises(ValueError):
+        mp.CurlTest(PLAIN, P.ML4, **bad)
+
+
+@pytest.mark.parametrize("conditions", [
+    (), (mp.Dose("top", DOSE, name="x"), mp.Dose("bottom", DOSE, name="x")), ("top",)])
+def test_invalid_scene_is_refused(conditions):
+    with pytest.raises(ValueError):
+        mp.Scene(PLAIN, P.ML4, conditions)
+
+
+def test_invalid_conditions_are_refused():
+    with pytest.raises(ValueError, match="start"):
+        mp.Dose("top", DOSE, start=-1.0)
+    with pytest.raises(ValueError, match="face"):
+        mp.Bath("side")
