@@ -156,6 +156,7 @@ class IDA:
         clock = time.perf_counter()
         deadline = clock + self.max_wall_time
         residual = system.residual
+        report = getattr(system, "progress", None)
 
         def resfn(t, y, yp, res):
             counters["nfev"] += 1
@@ -224,6 +225,8 @@ class IDA:
                 # already taken (t_new == t_now): that is not a new step
                 fresh = t_new != t_now
                 stats.steps += fresh
+                if report is not None:
+                    report(t_new, stats.steps)
                 y_new = np.atleast_2d(r.y)[-1].copy()
                 yp_new = np.atleast_2d(r.yp)[-1].copy()
                 if not np.all(np.isfinite(y_new)):
@@ -336,6 +339,7 @@ class BackwardEuler:
         ab = np.zeros((lband + uband + 1, n))
         n_events = getattr(system, "n_events", 0)
         g_out = np.empty(n_events)
+        report = getattr(system, "progress", None)
 
         def events(t, y, yp):
             system.events(t, y, yp, g_out)
@@ -446,6 +450,8 @@ class BackwardEuler:
                     t_new = t + frac * h_now
                 g_old = g_new
             stats.steps += 1
+            if report is not None:
+                report(t_new, stats.steps)
             while k < len(t_out) and t_out[k] <= t_new:
                 w = (t_out[k] - t) / (t_new - t)
                 ts.append(t_out[k])

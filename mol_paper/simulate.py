@@ -65,6 +65,34 @@ class _NewtonCoordinates:
         return self.disc.from_newton_coordinates(x, self.wet)
 
 
+class _Progress:
+    """Simulated time reached (on a log scale) and steps taken, as a tqdm bar on stderr."""
+
+    def __init__(self, t_end: float):
+        from tqdm.auto import tqdm
+        self.t_end = t_end
+        self.t0 = min(1e-6, 1e-6 * t_end)
+        self.scale = 1000.0 / np.log(t_end / self.t0)
+        self.bar = tqdm(total=1000, bar_format="{desc} |{bar}| [{elapsed}<{remaining}]",
+                        desc="t = 0 s, 0 steps")
+        self.steps_before = 0
+        self.shown = 0
+
+    def __call__(self, t: float, steps: int) -> None:
+        pos = int(self.scale * np.log(max(t, self.t0) / self.t0))
+        if pos > self.shown:
+            self.bar.set_description_str(f"t = {t:.3g} s, {self.steps_before + steps} steps",
+                                         refresh=False)
+            self.bar.update(min(pos, 1000) - self.shown)
+            self.shown = min(pos, 1000)
+
+    def end_phase(self, steps: int) -> None:
+        self.steps_before += steps
+
+    def close(self) -> None:
+        self.bar.close()
+
+
 class _FaceLog:
     """What has been put on the solved domain's faces so far."""
 
@@ -106,7 +134,7 @@ def _conditions(scene, faces):
 
 
 def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None = None,
-             options: TransportOptions | None = None) -> Solution:
+             options: TransportOptions | None = None, progress: bool = False) -> Solution:
     """Simulate a scene from a dry sheet at t = 0 to ``t_end``.
 
     The run is split into phases at every change of the held faces: the start
@@ -130,6 +158,8 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
         Node placement; default ``Mesh()`` (200 nodes, graded).
     options : TransportOptions, optional
         Model choices (exchange reading, regularisation); default ``TransportOptions()``.
+    progress : bool
+        Show the simulated time reached (log scale) and the steps taken (tqdm, stderr).
 
     Returns
     -------
@@ -165,6 +195,16 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     settings = dict(solver=dataclasses.asdict(solver), solver_name=type(solver).__name__,
                     mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options))
 
+    bar = _Progress(float(t_end)) if progress else None
+    try:
+        return _run_phases(scene, float(t_end), t_eval, solver, disc, log, stack, settings, bar)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _run_phases(scene, t_end, t_eval, solver, disc, log, stack, settings, bar) -> Solution:
+    """Integrate phase after phase (the held faces change between phases)."""
     segments, events = [], {}
     t, wet = 0.0, ()
     y = np.zeros(disc.n_unknowns)
@@ -176,6 +216,7 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
         wet = new_wet
         yp = disc.consistent_derivative(t, y, wet)
         phase = _Phase(disc, wet, log.dose_targets())
+        phase.progress = bar
         t_stop = min(log.next_start(t), t_end)
         try:
             seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop)
@@ -185,6 +226,8 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
                                 status=-1, message=str(err))
             raise SolverError(str(err), err.t, partial) from None
         segments.append((seg, wet))
+        if bar is not None:
+            bar.end_phase(seg.stats.steps)
         k_out += len(seg.t)
         t, y = seg.t_end, seg.y_end
         for i in seg.fired:

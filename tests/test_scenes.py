@@ -149,3 +149,9 @@ def test_invalid_conditions_are_refused():
         mp.Dose("top", DOSE, start=-1.0)
     with pytest.raises(ValueError, match="face"):
         mp.Bath("side")
+
+
+def test_progress_shows_time_reached_and_steps(capsys):
+    sol = mp.simulate(mp.CurlTest(PLAIN, P.ML4), 0.1, mesh=MESH, progress=True)
+    err = capsys.readouterr().err
+    assert f"{sol.stats['steps']} steps" in err and "t = 0.1 s" in err
