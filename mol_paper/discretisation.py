@@ -44,6 +44,8 @@ import numpy as np
 from scipy import sparse
 
 from .fibers import (
+    FIT_A,
+    FIT_B,
     fiber_state,
     wetted_area_ratio,
     wetted_area_ratio_derivative,
@@ -271,6 +273,27 @@ class Discretisation:
             s, _ = layers[self.ln_layer[ent]].retention.saturation(self.u_wet[f])
             self._wet_pore_liquid[f] = float(self.ln_vol[ent] * self.ln_porosity[ent] * s)
         self.volume_scale = float(capacity.sum())
+        # precomputed for the residual (it is overhead-bound: a few µs per numpy call)
+        self._single = len(blocks) == 1
+        self._own_global = [b.start + b.owned for b in blocks]
+        self._foreign_global = [b.start + b.foreign for b in blocks]
+        self._inv_capacity = 1.0 / capacity
+        self._net = np.zeros(n_nodes)
+        self._ones_f = np.ones(len(fib))
+        self._ones_f.flags.writeable = False
+        self._fit_a, self._fit_b = FIT_A, FIT_B
+        self._fields_cache = None
+        if self._area_args is not None:
+            r_lo, r_hi, d_f = self._area_args
+            self._area_fold = ((r_hi - r_lo) / r_lo, 1.0 / (np.log(r_hi / r_lo) * d_f))
+        self._jac_index = []
+        for i_row, j_node in ((np.arange(1, n_nodes), np.arange(n_nodes - 1)),
+                              (np.arange(n_nodes - 1), np.arange(1, n_nodes)),
+                              (np.arange(n_nodes), np.arange(n_nodes))):
+            has = self._fiber_of_node[j_node] >= 0
+            inv_c = 1.0 / capacity[i_row]
+            self._jac_index.append((j_node, inv_c, has, self._fiber_of_node[j_node[has]],
+                                    inv_c[has]))
         self.pattern = self._sparsity()
         self._jac_cache = {}
         rows, cols = self.pattern.nonzero()
@@ -312,11 +335,13 @@ class Discretisation:
         Pure nodes invert S(u) in closed form; interface nodes (pores of two
         layers) by a safeguarded Newton iteration on the monotone content(u).
         """
-        u = np.empty(self.n_nodes)
-        for b in self._blocks:
-            own = b.start + b.owned
-            s = pore_liquid[own] / self._own_pore_volume[own]
-            u[own] = b.retention.inverse_saturation(s)
+        if self._single:
+            u = self._blocks[0].retention.inverse_saturation(pore_liquid / self._own_pore_volume)
+        else:
+            u = np.empty(self.n_nodes)
+            for b, own in zip(self._blocks, self._own_global, strict=True):
+                s = pore_liquid[own] / self._own_pore_volume[own]
+                u[own] = b.retention.inverse_saturation(s)
         for i, (bo, bf) in self._interfaces.items():
             u[i] = self._solve_interface(i, bo, bf, pore_liquid[i])
         for f in wet:
@@ -326,9 +351,9 @@ class Discretisation:
     def _interface_content(self, i, bo, bf, u):
         """Pore liquid of interface node ``i`` [m] and its derivative in u."""
         ro, rf = bo.retention, bf.retention
-        p, dp = ro.pressure(u)
-        so, dso = ro.saturation(u)
-        sf, dsf = rf.saturation_at_pressure(p)
+        p, dp = ro.pressure_scalar(u)
+        so, dso = ro.saturation_scalar(u)
+        sf, dsf = rf.saturation_at_pressure_scalar(p)
         vo, vf = self._iface_vol[i]
         content = vo * bo.porosity * so + vf * bf.porosity * sf
         return content, vo * bo.porosity * dso + vf * bf.porosity * dsf * dp
@@ -357,45 +382,82 @@ class Discretisation:
         self._iface_guess[i] = u
         return u
 
-    def _state(self, y, wet, derivatives: bool = False):
-        """Fields of a state: p_c per node, S_p per layer-node entry, fluxes per
-        element, S_f per fiber entry (and, with ``derivatives``, what the
-        Jacobian needs)."""
-        s_f, ds_dm, g, dg = fiber_state(y[self.im], self.options.fiber_floor)
+    def _fiber(self, v):
+        """S_f, dS_f/dv, G of the fiber unknowns ``v`` (:func:`fiber_state`, inlined for
+        the capped form, which the residual evaluates at every call)."""
+        s0 = self.options.fiber_floor
+        if s0 == 0.0 or not len(v):
+            return fiber_state(v, s0)[:3]
+        # G = a (1 − S_f) + b (1/(S_f⁺ + s₀) − 1/(1 + s₀)), S_f = v
+        g = self._fit_a * (1.0 - v) + self._fit_b * (1.0 / (np.maximum(v, 0.0) + s0)
+                                                      - 1.0 / (1.0 + s0))
+        return v, self._ones_f, g
+
+    def _fields(self, y, wet):
+        """Fields the residual needs (cached for the Jacobian, which IDA evaluates at the
+        state of the last residual call): S_f, G, u, p_c, dp_c/du per node, S_p and
+        dS_p/du per layer-node entry, flux per element."""
+        cache = self._fields_cache
+        if cache is not None and cache[0] == wet and np.array_equal(cache[1], y):
+            return cache[2]
+        s_f, ds_dm, g = self._fiber(y[self.im])
         pore_liquid = self.capacity * y[self.ith]
         if len(s_f):
             pore_liquid[self.fiber_node] -= self.fiber_content_coef * s_f
         u = self._owner_u(pore_liquid, wet)
-        p = np.empty(self.n_nodes)
-        dp = np.empty(self.n_nodes)
-        sat = np.empty(len(self.ln_node))
-        dsat = np.empty(len(self.ln_node))
-        flux, dq_left, dq_right = [], [], []
-        for b in self._blocks:
-            pr, dpr = b.retention.pressure(u[b.start:b.stop][b.owned])
-            p[b.start + b.owned] = pr
-            dp[b.start + b.owned] = dpr
-        for b in self._blocks:
-            pb = p[b.start:b.stop]
-            s, ds = b.retention.saturation(u[b.start:b.stop])
-            if len(b.foreign):
-                sf, dsf = b.retention.saturation_at_pressure(pb[b.foreign])
-                s[b.foreign] = sf
-                ds[b.foreign] = dsf * dp[b.start + b.foreign]
-            sl = slice(b.ln_start, b.ln_start + len(pb))
-            sat[sl] = s
-            dsat[sl] = ds
-            law = b.retention.law
-            flux.append(np.diff(law.kirchhoff(pb)) * b.inv_eta_dz)
-            if derivatives:
-                k = law.kirchhoff_derivative(pb) * dp[b.start:b.stop]
-                dq_left.append(-k[:-1] * b.inv_eta_dz)
-                dq_right.append(k[1:] * b.inv_eta_dz)
-        q = np.concatenate(flux)
+        if self._single:
+            b = self._blocks[0]
+            p, dp = b.retention.pressure(u)
+            sat, dsat = b.retention.saturation(u)
+            phi = b.retention.kirchhoff(p)
+            q = (phi[1:] - phi[:-1]) * b.inv_eta_dz
+        else:
+            p = np.empty(self.n_nodes)
+            dp = np.empty(self.n_nodes)
+            sat = np.empty(len(self.ln_node))
+            dsat = np.empty(len(self.ln_node))
+            flux = []
+            for b, own in zip(self._blocks, self._own_global, strict=True):
+                p[own], dp[own] = b.retention.pressure(u[own])
+            for b, foreign in zip(self._blocks, self._foreign_global, strict=True):
+                pb = p[b.start:b.stop]
+                s, ds = b.retention.saturation(u[b.start:b.stop])
+                for j, jg in zip(b.foreign.tolist(), foreign.tolist(), strict=True):
+                    # interface node of a neighbour's: this layer's S_p at the shared p_c
+                    sf, dsf = b.retention.saturation_at_pressure_scalar(float(pb[j]))
+                    s[j] = sf
+                    ds[j] = dsf * dp[jg]
+                sl = slice(b.ln_start, b.ln_start + len(pb))
+                sat[sl] = s
+                dsat[sl] = ds
+                phi = b.retention.kirchhoff(pb)
+                flux.append((phi[1:] - phi[:-1]) * b.inv_eta_dz)
+            q = np.concatenate(flux)
+        fields = (s_f, ds_dm, g, u, p, dp, sat, dsat, q)
+        self._fields_cache = (wet, y.copy(), fields)
+        return fields
+
+    def _state(self, y, wet, derivatives: bool = False):
+        """Fields of a state: p_c per node, S_p per layer-node entry, fluxes per
+        element, S_f per fiber entry (and, with ``derivatives``, what the
+        Jacobian needs)."""
+        s_f, ds_dm, g, u, p, dp, sat, dsat, q = self._fields(y, wet)
         if not derivatives:
             return p, sat, q, s_f, g
+        dg = fiber_state(y[self.im], self.options.fiber_floor)[3]
+        dq_left, dq_right = [], []
+        for b in self._blocks:
+            k = b.retention.kirchhoff_derivative(p[b.start:b.stop]) * dp[b.start:b.stop]
+            dq_left.append(-k[:-1] * b.inv_eta_dz)
+            dq_right.append(k[1:] * b.inv_eta_dz)
         # du/dθ and du/dm per node (0 at held faces)
-        dpore = np.bincount(self.ln_node, self.ln_vol * self.ln_porosity * dsat, self.n_nodes)
+        if self._single:
+            dpore = self._own_pore_volume * dsat
+            dq_left, dq_right = dq_left[0], dq_right[0]
+        else:
+            dpore = np.bincount(self.ln_node, self.ln_vol * self.ln_porosity * dsat,
+                                self.n_nodes)
+            dq_left, dq_right = np.concatenate(dq_left), np.concatenate(dq_right)
         du_dth = self.capacity / dpore
         du_dm = -self.fiber_content_coef * ds_dm / dpore[self.fiber_node]
         for f in wet:
@@ -403,50 +465,58 @@ class Discretisation:
             du_dth[node] = 0.0
             if self._fiber_of_node[node] >= 0:
                 du_dm[self._fiber_of_node[node]] = 0.0
-        return (p, sat, q, s_f, dsat, np.concatenate(dq_left), np.concatenate(dq_right),
-                du_dth, du_dm, ds_dm, g, dg)
+        return (p, sat, q, s_f, dsat, dq_left, dq_right, du_dth, du_dm, ds_dm, g, dg)
 
     def residual(self, t, y, yp, res, wet) -> None:
         """Fill ``res`` with F(t, y, ẏ) for the faces in ``wet`` held at p_c = 0."""
         p, sat, q, s_f, g = self._state(y, wet)
-        n = self.n_nodes
-        net = np.zeros(n)
-        net[1:] += q
+        net = self._net
+        net[0] = 0.0
+        net[1:] = q
         net[:-1] -= q
-        res[self.ith] = yp[self.ith] - net / self.capacity
+        res[self.ith] = yp[self.ith] - net * self._inv_capacity
         if len(s_f):
-            area = wetted_area_ratio(sat[self.fiber_ln], *self._area_args)
-            res[self.im] = yp[self.im] - self.fiber_rate_coef * area * g
+            # A_w/V_f (eq. 2.21, :func:`wetted_area_ratio`) with its constants folded
+            k_area, c_area = self._area_fold
+            s = np.minimum(np.maximum(sat[self.fiber_ln], 0.0), 1.0)
+            res[self.im] = yp[self.im] - (self.fiber_rate_coef * c_area) * np.log1p(k_area * s) * g
         for f, ia in self.iA.items():
             if f in wet:
                 node = self.face_node[f]
-                held = self._face_content(f, y) / self.capacity[node]
+                held = self._face_content(f, y, s_f) / self.capacity[node]
                 res[self.ith[node]] = y[self.ith[node]] - held
                 inflow = q[0] if f == "bottom" else -q[-1]
                 res[ia] = yp[ia] - inflow / self.volume_scale
             else:
                 res[ia] = yp[ia]
 
-    def _face_content(self, f, y):
+    def _face_content(self, f, y, s_f=None):
         """Liquid in a held face node's control volume (pores full at p_c = 0) [m]."""
         node = self.face_node[f]
         c = self._wet_pore_liquid[f]
         k = self._fiber_of_node[node]
         if k >= 0:
-            s_f = fiber_state(y[self.im[k]], self.options.fiber_floor)[0]
-            c = c + self.fiber_content_coef[k] * float(s_f)
+            if s_f is None:
+                s_f = fiber_state(y[self.im], self.options.fiber_floor)[0]
+            c = c + self.fiber_content_coef[k] * float(s_f[k])
         return c
 
     def jacobian(self, t, y, yp, cj, jac, wet) -> None:
         """Fill the pattern entries of ``jac`` (2-D) with ∂F/∂y + cj ∂F/∂ẏ (analytic)."""
-        rows, cols, vals = self.jacobian_entries(y, cj, wet)
-        jac[rows, cols] = vals
+        if wet not in self._jac_cache:
+            self._jac_cache[wet] = self._jacobian_structure(wet)
+        rows, cols, keep, inverse = self._jac_cache[wet][:4]
+        flat = self._jac_cache[wet][4]
+        if flat is None or jac.shape != (self.n_unknowns, self.n_unknowns):
+            jac[rows, cols] = self.jacobian_entries(y, cj, wet)[2]
+        else:
+            np.put(jac, flat, self.jacobian_entries(y, cj, wet)[2])
 
     def jacobian_entries(self, y, cj, wet):
         """(rows, cols, values) of ∂F/∂y + cj ∂F/∂ẏ, repeated (row, col) pairs summed."""
         if wet not in self._jac_cache:
             self._jac_cache[wet] = self._jacobian_structure(wet)
-        rows, cols, keep, inverse = self._jac_cache[wet]
+        rows, cols, keep, inverse = self._jac_cache[wet][:4]
         vals = np.concatenate([self._jacobian_values(y, cj, wet)[keep],
                                self._held_values(y, wet)])
         return rows, cols, np.bincount(inverse, vals, len(rows))  # duplicates add up
@@ -486,7 +556,7 @@ class Discretisation:
         rows = np.concatenate([rows[keep], np.array(hr, int)])
         cols = np.concatenate([cols[keep], np.array(hc, int)])
         flat, inverse = np.unique(rows * self.n_unknowns + cols, return_inverse=True)
-        return flat // self.n_unknowns, flat % self.n_unknowns, keep, inverse
+        return flat // self.n_unknowns, flat % self.n_unknowns, keep, inverse, flat
 
     def _held_values(self, y, wet):
         """Entries of the rows θ − content(S_f)/C of held face nodes."""
@@ -503,19 +573,16 @@ class Discretisation:
     def _jacobian_values(self, y, cj, wet) -> np.ndarray:
         """∂F/∂y + cj ∂F/∂ẏ at the entries of :meth:`_jacobian_blocks`, in their order."""
         (_, sat, _, s_f, dsat, dql, dqr, du_dth, du_dm, _, g, dg) = self._state(y, wet, True)
-        n, cap, fib_of = self.n_nodes, self.capacity, self._fiber_of_node
+        n, fib_of = self.n_nodes, self._fiber_of_node
         vals = [np.full(n, cj)]
         # R1_i = θ̇_i − (q_{i−1} − q_i)/C_i, and q_e depends on u_e and u_{e+1}
         diag = np.zeros(n)
         diag[1:] += dqr
         diag[:-1] -= dql
-        for i_row, j_node, dnet in ((slice(1, n), np.arange(n - 1), dql),
-                                    (slice(0, n - 1), np.arange(1, n), -dqr),
-                                    (slice(0, n), np.arange(n), diag)):
-            has = fib_of[j_node] >= 0
-            c = cap[i_row]
-            vals += [-dnet * du_dth[j_node] / c,
-                     -dnet[has] * du_dm[fib_of[j_node[has]]] / c[has]]
+        for (j_node, inv_c, has, fib_has, inv_c_has), dnet in zip(
+                self._jac_index, (dql, -dqr, diag), strict=True):
+            vals += [-dnet * du_dth[j_node] * inv_c,
+                     -dnet[has] * du_dm[fib_has] * inv_c_has]
         if len(s_f):
             sp = sat[self.fiber_ln]
             area = wetted_area_ratio(sp, *self._area_args)

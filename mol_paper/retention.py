@@ -248,45 +248,76 @@ class RegularisedRetention:
         """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing.
 
         On [0, 1] the linear law's inverse ``pc_max/(1 + u (pc_max/pc_min − 1))``
-        (eq. 2.9); linear continuation with the end slopes outside.
+        (eq. 2.9); linear continuation with the end slopes outside. (Written without
+        branches: the end slopes are the law's slope at u = 0 and u = 1, so
+        ``dp_c/du = −pc_max k/den²`` with ``den`` at the clipped u holds everywhere.)
         """
         pc_min, pc_max, k, dp0, dp1 = self._constants
         u = np.asarray(u, dtype=float)
         den = 1.0 + k * np.minimum(np.maximum(u, 0.0), 1.0)
-        p = np.where(u < 0.0, pc_max + dp0 * u,
-                     np.where(u > 1.0, pc_min + dp1 * (u - 1.0), pc_max / den))
-        dp = np.where(u < 0.0, dp0, np.where(u > 1.0, dp1, -pc_max * k / (den * den)))
+        inv = 1.0 / den
+        p = pc_max * inv + dp0 * np.minimum(u, 0.0) + dp1 * np.maximum(u - 1.0, 0.0)
+        dp = (-pc_max * k) * (inv * inv)
         return p, dp
 
     def saturation(self, u):
         """Pore saturation S(u) [-] and dS/du of the layer that owns the node."""
         u = np.asarray(u, dtype=float)
         eps = self.storage
+        w = self.smoothing
+        if w > 0.0:
+            # S = u − (1 − ε) [x²/(4w) + (u − 1 − w)⁺], x = u − (1 − w) clipped to [0, 2w]
+            x = np.minimum(np.maximum(u - (1.0 - w), 0.0), 2.0 * w)
+            c = (1.0 - eps) / (2.0 * w)
+            s = u - (0.5 * c) * (x * x) - (1.0 - eps) * np.maximum(u - (1.0 + w), 0.0)
+            ds = 1.0 - c * x
+            return s, ds
         above = u > 1.0
         s = np.where(above, 1.0 + eps * (u - 1.0), u)
         ds = np.where(above, eps, 1.0)
-        w = self.smoothing
-        if w > 0.0:
-            x = u - (1.0 - w)
-            band = (x > 0.0) & (x < 2.0 * w)
-            s = np.where(band, u - (1.0 - eps) * x * x / (4.0 * w), s)
-            ds = np.where(band, 1.0 - (1.0 - eps) * x / (2.0 * w), ds)
         return s, ds
 
     def inverse_saturation(self, s):
         """u with S(u) = s (closed form; the smoothing band by its quadratic)."""
         s = np.asarray(s, dtype=float)
         eps, w = self.storage, self.smoothing
-        u = np.where(s > 1.0 + eps * w, 1.0 + (s - 1.0) / eps, s)
         if w > 0.0:
             lo, hi = 1.0 - w, 1.0 + eps * w
-            band = (s > lo) & (s <= hi)
             # s = u − (1 − ε) x²/(4w), x = u − (1 − w): solve the quadratic for x in [0, 2w]
             c = (1.0 - eps) / (4.0 * w)
-            disc = np.maximum(1.0 - 4.0 * c * (s - lo), 0.0)
-            x = (1.0 - np.sqrt(disc)) / (2.0 * c)
-            u = np.where(band, lo + x, u)
-        return u
+            sb = np.minimum(np.maximum(s, lo), hi)
+            x = (1.0 - np.sqrt(np.maximum(1.0 - 4.0 * c * (sb - lo), 0.0))) / (2.0 * c)
+            # below the band u = s exactly (lo + 0 − lo = 0), above it the saturated-zone line
+            return s + ((lo + x) - sb) + (1.0 / eps - 1.0) * np.maximum(s - hi, 0.0)
+        return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
+
+    @cached_property
+    def _kirchhoff_constants(self):
+        law = self.law
+        c = law.young_laplace_constant
+        dr = law.r_max - law.r_min
+        scale = c * law.porosity / (24.0 * law.c_perm * dr)
+        base = scale * (0.5 * law.r_max ** 2 + law.r_min ** 3 / law.r_max)
+        k_sat = law.porosity / (24.0 * law.c_perm) * (law.r_max ** 3 - law.r_min ** 3) / dr
+        kp = law.porosity / (24.0 * law.c_perm * dr)
+        return c, scale, base, k_sat, law.pc_min, law.pc_max, law.r_min, kp
+
+    def kirchhoff(self, p_c):
+        """The layer law's Kirchhoff potential ∫K_p dp [m² Pa] (:func:`linear_kirchhoff`,
+        constants folded once)."""
+        c, scale, base, k_sat, pc_min, pc_max, r_min, _ = self._kirchhoff_constants
+        p = np.asarray(p_c, dtype=float)
+        r = c / np.minimum(np.maximum(p, pc_min), pc_max)
+        return (base - scale * (0.5 * r * r + r_min ** 3 / r)
+                + k_sat * np.minimum(p - pc_min, 0.0))
+
+    def kirchhoff_derivative(self, p_c):
+        """dΦ/dp_c = K_p(S_p(p_c)) [m²]: K_sat below pc_min, 0 above pc_max."""
+        c, _, _, _, pc_min, pc_max, r_min, kp = self._kirchhoff_constants
+        p = np.asarray(p_c, dtype=float)
+        r = c / np.minimum(np.maximum(p, pc_min), pc_max)   # the largest filled radius
+        # exactly 0 when dry (c/pc_max need not round to r_min)
+        return np.where(p < pc_max, kp * (r * r * r - r_min ** 3), 0.0)
 
     def saturation_at_pressure(self, p_c):
         """Pore saturation [-] and dS/dp_c [1/Pa] at a given p_c (used across an interface).
@@ -303,3 +334,33 @@ class RegularisedRetention:
         s = np.where(sat, 1.0 + self.storage * (p - law.pc_min) / dp1, s)
         ds = np.where(sat, self.storage / dp1, ds)
         return s, ds
+
+    # scalar twins of pressure / saturation / saturation_at_pressure (same formulas, Python
+    # floats): the interface solve calls them a few times per residual, where numpy's
+    # per-call overhead would dominate
+    def pressure_scalar(self, u: float):
+        """:meth:`pressure` at one u (floats)."""
+        pc_min, pc_max, k, dp0, dp1 = self._constants
+        inv = 1.0 / (1.0 + k * min(max(u, 0.0), 1.0))
+        return (pc_max * inv + dp0 * min(u, 0.0) + dp1 * max(u - 1.0, 0.0),
+                (-pc_max * k) * (inv * inv))
+
+    def saturation_scalar(self, u: float):
+        """:meth:`saturation` at one u (floats)."""
+        eps, w = self.storage, self.smoothing
+        if w > 0.0:
+            x = min(max(u - (1.0 - w), 0.0), 2.0 * w)
+            c = (1.0 - eps) / (2.0 * w)
+            return (u - (0.5 * c) * (x * x) - (1.0 - eps) * max(u - (1.0 + w), 0.0),
+                    1.0 - c * x)
+        return (1.0 + eps * (u - 1.0), eps) if u > 1.0 else (u, 1.0)
+
+    def saturation_at_pressure_scalar(self, p: float):
+        """:meth:`saturation_at_pressure` at one p_c (floats)."""
+        pc_min, pc_max, k, _, dp1 = self._constants
+        if p < pc_min:
+            return 1.0 + self.storage * (p - pc_min) / dp1, self.storage / dp1
+        if p > pc_max:
+            return 0.0, 0.0
+        s = 1.0 if p == pc_min else (0.0 if p == pc_max else (pc_max / p - 1.0) / k)
+        return s, -pc_max / (p * p) / k
