@@ -74,7 +74,9 @@ class TransportOptions:
         :class:`~mol_paper.retention.RegularisedRetention`) [-]. The pores hold
         at most a fraction ~ε more liquid than their volume.
     kink_smoothing : float
-        Half-width w of the C¹ rounding of S_p(u) at full saturation [-]; 0 = none.
+        Length w of the exponential rounding of S_p(u) at full saturation [-]
+        (the storage dS_p/du decays from 1 to ε as e^{−(u − 1 + w)/w}; see
+        :class:`~mol_paper.retention.RegularisedRetention`); 0 = none.
     fiber_floor : float
         s₀ of :func:`~mol_paper.fibers.fiber_state`: the fiber inflow's 1/S_f
         singularity (eq. 2.18) is capped at 1/s₀ and S_f is the unknown. 0 integrates
@@ -283,6 +285,7 @@ class Discretisation:
         self._ones_f.flags.writeable = False
         self._fit_a, self._fit_b = FIT_A, FIT_B
         self._fields_cache = None
+        self._u_guess = None
         if self._area_args is not None:
             r_lo, r_hi, d_f = self._area_args
             self._area_fold = ((r_hi - r_lo) / r_lo, 1.0 / (np.log(r_hi / r_lo) * d_f))
@@ -336,7 +339,10 @@ class Discretisation:
         layers) by a safeguarded Newton iteration on the monotone content(u).
         """
         if self._single:
-            u = self._blocks[0].retention.inverse_saturation(pore_liquid / self._own_pore_volume)
+            # warm start of the rounding's Newton solve: the last state's u
+            u = self._blocks[0].retention.inverse_saturation(pore_liquid / self._own_pore_volume,
+                                                             self._u_guess)
+            self._u_guess = u
         else:
             u = np.empty(self.n_nodes)
             for b, own in zip(self._blocks, self._own_global, strict=True):

@@ -204,7 +204,7 @@ class LinearRetention:
 # --- the generalised saturation u --------------------------------------------------------
 
 DEFAULT_STORAGE = 1e-3   #: pseudo-compressibility of the saturated zone [-]
-DEFAULT_SMOOTHING = 0.05  #: half-width of the rounding of S(u) at full saturation [-]
+DEFAULT_SMOOTHING = 0.1  #: length of the exponential rounding of S(u) at full saturation [-]
 
 @dataclass(frozen=True)
 class RegularisedRetention:
@@ -224,8 +224,13 @@ class RegularisedRetention:
     So dS/du ≥ ``storage`` > 0 everywhere: the storage term never degenerates,
     which is what lets IDA start from a dry sheet (SPEC §8).
 
-    ``smoothing`` = w > 0 rounds the kink of S(u) at u = 1 by a C¹ quadratic
-    over ``[1 − w, 1 + w]`` (S(1) = 1 − w/4); 0 keeps it sharp.
+    ``smoothing`` = w > 0 rounds the kink of S(u) at u = 1 exponentially from
+    u = 1 − w on: the storage dS/du decays from 1 to ε as ``e^{−x/w}``
+    (S(1) = 1 − (1 − ε) w/e, S within ε w e^{-4} of the saturated line from
+    u = 1 + 4w on); 0 keeps it sharp. Seen from the liquid content (the
+    unknown), the stiffness 1/(dS/du) then grows over a content interval ~ε w
+    instead of the ~ε² w of a quadratic rounding, which is what IDA's error
+    test and Newton iteration stumble on each time a node fills.
     """
 
     law: LinearRetention
@@ -261,35 +266,63 @@ class RegularisedRetention:
         return p, dp
 
     def saturation(self, u):
-        """Pore saturation S(u) [-] and dS/du of the layer that owns the node."""
+        """Pore saturation S(u) [-] and dS/du of the layer that owns the node.
+
+        With ``smoothing`` = w > 0: ``S = u − (1 − ε) (x − w (1 − e^{−x/w}))``,
+        ``x = (u − (1 − w))⁺``, so ``dS/du = ε + (1 − ε) e^{−x/w}`` decays from 1 to
+        the saturated-zone storage ε with length w, and S approaches the saturated
+        line ``1 + ε (u − 1)`` from below.
+        """
         u = np.asarray(u, dtype=float)
         eps = self.storage
         w = self.smoothing
         if w > 0.0:
-            # S = u − (1 − ε) [x²/(4w) + (u − 1 − w)⁺], x = u − (1 − w) clipped to [0, 2w]
-            x = np.minimum(np.maximum(u - (1.0 - w), 0.0), 2.0 * w)
-            c = (1.0 - eps) / (2.0 * w)
-            s = u - (0.5 * c) * (x * x) - (1.0 - eps) * np.maximum(u - (1.0 + w), 0.0)
-            ds = 1.0 - c * x
-            return s, ds
+            x = np.maximum(u - (1.0 - w), 0.0)
+            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow (e^{−700} is negligible here)
+            return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
         above = u > 1.0
         s = np.where(above, 1.0 + eps * (u - 1.0), u)
         ds = np.where(above, eps, 1.0)
         return s, ds
 
-    def inverse_saturation(self, s):
-        """u with S(u) = s (closed form; the smoothing band by its quadratic)."""
+    #: beyond x = u − (1 − w) > _LINEAR_TAIL·w the rounding is the saturated line to round-off
+    _LINEAR_TAIL = 40.0
+
+    def inverse_saturation(self, s, guess=None):
+        """u with S(u) = s: closed form outside the rounding; inside it a vectorised
+        Newton solve (ε x + (1 − ε) w (1 − e^{−x/w}) is concave and increasing in x:
+        from below the root the iterates increase monotonically to it, from above the
+        first step lands below it). ``guess`` (an earlier u of the same entries, e.g.
+        the last residual's) starts it; a start is never taken below the lower bound
+        max(s − (1 − w), the saturated line's inverse)."""
         s = np.asarray(s, dtype=float)
         eps, w = self.storage, self.smoothing
-        if w > 0.0:
-            lo, hi = 1.0 - w, 1.0 + eps * w
-            # s = u − (1 − ε) x²/(4w), x = u − (1 − w): solve the quadratic for x in [0, 2w]
-            c = (1.0 - eps) / (4.0 * w)
-            sb = np.minimum(np.maximum(s, lo), hi)
-            x = (1.0 - np.sqrt(np.maximum(1.0 - 4.0 * c * (sb - lo), 0.0))) / (2.0 * c)
-            # below the band u = s exactly (lo + 0 − lo = 0), above it the saturated-zone line
-            return s + ((lo + x) - sb) + (1.0 / eps - 1.0) * np.maximum(s - hi, 0.0)
-        return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
+        if w <= 0.0:
+            return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
+        lo = 1.0 - w
+        a = (1.0 - eps) * w
+        # the saturated line inverted: a lower bound of x, exact once e^{−x/w} < e^{−40}
+        x_lin = (s - lo - a) / eps
+        u = np.where(x_lin > self._LINEAR_TAIL * w, lo + x_lin, s)
+        band = np.flatnonzero((s > lo) & (x_lin <= self._LINEAR_TAIL * w))
+        for _ in range(100):   # iterate only the entries not yet converged
+            if not band.size:
+                break
+            t = s[band] - lo
+            if _:
+                x = u[band] - lo
+            else:
+                x = np.maximum(np.maximum(t, x_lin[band]), 0.0)   # lower bound
+                if guess is not None:
+                    x = np.maximum(x, np.asarray(guess, dtype=float)[band] - lo)
+            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))
+            r = t - eps * x - a * (1.0 - e)
+            x = x + r / (eps + (1.0 - eps) * e)
+            if r.min() < 0.0:   # started above the root: keep to the lower bound
+                x = np.maximum(x, np.maximum(np.maximum(t, x_lin[band]), 0.0))
+            u[band] = lo + x
+            band = band[np.abs(r) > 4e-16]    # S not yet matched to round-off
+        return u
 
     @cached_property
     def _kirchhoff_constants(self):
@@ -349,10 +382,9 @@ class RegularisedRetention:
         """:meth:`saturation` at one u (floats)."""
         eps, w = self.storage, self.smoothing
         if w > 0.0:
-            x = min(max(u - (1.0 - w), 0.0), 2.0 * w)
-            c = (1.0 - eps) / (2.0 * w)
-            return (u - (0.5 * c) * (x * x) - (1.0 - eps) * max(u - (1.0 + w), 0.0),
-                    1.0 - c * x)
+            x = max(u - (1.0 - w), 0.0)
+            e = math.exp(x * (-1.0 / w))
+            return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
         return (1.0 + eps * (u - 1.0), eps) if u > 1.0 else (u, 1.0)
 
     def saturation_at_pressure_scalar(self, p: float):
