@@ -268,12 +268,13 @@ class Discretisation:
                                                + self.ln_vol[for_e] * self.ln_porosity[for_e])
             self._iface_u_max[int(i)] = float(
                 layers[self.ln_layer[own_e]].retention.inverse_saturation(2.0))
-        self._wet_pore_liquid = {}
+        self._wet_pore_liquid, self._wet_saturation = {}, {}
         for f in self.faces:
             node = self.face_node[f]
             ent = np.flatnonzero(self.ln_node == node)[0]
             s, _ = layers[self.ln_layer[ent]].retention.saturation(self.u_wet[f])
             self._wet_pore_liquid[f] = float(self.ln_vol[ent] * self.ln_porosity[ent] * s)
+            self._wet_saturation[f] = float(s)
         self.volume_scale = float(capacity.sum())
         # precomputed for the residual (it is overhead-bound: a few µs per numpy call)
         self._single = len(blocks) == 1
@@ -345,9 +346,11 @@ class Discretisation:
             self._u_guess = u
         else:
             u = np.empty(self.n_nodes)
+            guess = self._u_guess
             for b, own in zip(self._blocks, self._own_global, strict=True):
                 s = pore_liquid[own] / self._own_pore_volume[own]
-                u[own] = b.retention.inverse_saturation(s)
+                u[own] = b.retention.inverse_saturation(s, None if guess is None else guess[own])
+            self._u_guess = u.copy()
         for i, (bo, bf) in self._interfaces.items():
             u[i] = self._solve_interface(i, bo, bf, pore_liquid[i])
         for f in wet:
@@ -414,7 +417,12 @@ class Discretisation:
         if self._single:
             b = self._blocks[0]
             p, dp = b.retention.pressure(u)
-            sat, dsat = b.retention.saturation(u)
+            # S_p(u) is the pore liquid per pore volume that u was solved from (to round-off;
+            # held faces: S_p(u_wet)); dS_p/du only when the Jacobian asks for it
+            sat = pore_liquid / self._own_pore_volume
+            for f in wet:
+                sat[self.face_node[f]] = self._wet_saturation[f]
+            dsat = None
             phi = b.retention.kirchhoff(p)
             q = (phi[1:] - phi[:-1]) * b.inv_eta_dz
         else:
@@ -450,6 +458,8 @@ class Discretisation:
         s_f, ds_dm, g, u, p, dp, sat, dsat, q = self._fields(y, wet)
         if not derivatives:
             return p, sat, q, s_f, g
+        if dsat is None:
+            dsat = self._blocks[0].retention.saturation(u)[1]
         dg = fiber_state(y[self.im], self.options.fiber_floor)[3]
         dq_left, dq_right = [], []
         for b in self._blocks:

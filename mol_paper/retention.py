@@ -305,23 +305,17 @@ class RegularisedRetention:
         x_lin = (s - lo - a) / eps
         u = np.where(x_lin > self._LINEAR_TAIL * w, lo + x_lin, s)
         band = np.flatnonzero((s > lo) & (x_lin <= self._LINEAR_TAIL * w))
-        for _ in range(100):   # iterate only the entries not yet converged
-            if not band.size:
-                break
+        if band.size:
             t = s[band] - lo
-            if _:
-                x = u[band] - lo
-            else:
-                x = np.maximum(np.maximum(t, x_lin[band]), 0.0)   # lower bound
-                if guess is not None:
-                    x = np.maximum(x, np.asarray(guess, dtype=float)[band] - lo)
-            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))
-            r = t - eps * x - a * (1.0 - e)
-            x = x + r / (eps + (1.0 - eps) * e)
-            if r.min() < 0.0:   # started above the root: keep to the lower bound
-                x = np.maximum(x, np.maximum(np.maximum(t, x_lin[band]), 0.0))
+            lb = np.maximum(np.maximum(t, x_lin[band]), 0.0)   # lower bound of the root
+            x = lb if guess is None else np.maximum(lb, np.asarray(guess, dtype=float)[band] - lo)
+            for _ in range(100):
+                e = np.exp(np.maximum(x * (-1.0 / w), -700.0))
+                r = t - eps * x - a * (1.0 - e)
+                x = np.maximum(x + r / (eps + (1.0 - eps) * e), lb)
+                if np.abs(r).max() <= 4e-16:   # S matched to round-off
+                    break
             u[band] = lo + x
-            band = band[np.abs(r) > 4e-16]    # S not yet matched to round-off
         return u
 
     @cached_property
