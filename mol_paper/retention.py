@@ -278,7 +278,7 @@ class RegularisedRetention:
         w = self.smoothing
         if w > 0.0:
             x = np.maximum(u - (1.0 - w), 0.0)
-            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow (e^{−700} is negligible here)
+            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow; e^{−700} ≈ 0
             return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
         above = u > 1.0
         s = np.where(above, 1.0 + eps * (u - 1.0), u)
