@@ -140,7 +140,8 @@ def test_ten_times_smaller_regularisation_changes_results_by_less_than_half_a_pe
         coated, nodes, t_end):
     """SPEC §2: each regularisation made 10× smaller moves the quantities of interest < 0.5 %.
 
-    Measured (plain, 20 nodes): ≤ 0.12 %; (coated, 40 nodes): ≤ 0.03 %.
+    Measured (plain, 20 nodes): ≤ 0.14 %; (coated, 24 nodes): ≤ 0.21 % (the onset, under
+    kink_smoothing 0.1 → 0.005).
     """
     scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, coated), P.DW)
     t = np.concatenate([[0], np.logspace(-5, np.log10(t_end), 241)])
