@@ -90,21 +90,29 @@ def fiber_state(v, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B):
 
 
 def wetted_area_ratio(pore_saturation, r_min: float, r_max: float, half_thickness: float):
-    """Wetted fiber surface per fiber volume, eq. 2.21 [1/m], S_p clipped to [0, 1].
+    """Wetted fiber surface per fiber volume, eq. 2.21 [1/m], S_p capped at 1.
 
     ``ln(1 + S_p (r_max − r_min)/r_min) / (ln(r_max/r_min) d)``: 0 when dry, 1/d when full.
+    Below S_p = 0 (reached only through the time discretisation, when fast fibers
+    drain a filling node) it is continued linearly with its slope at 0, so it
+    turns negative and the fibers hand the overdrawn liquid back: S_p = 0 is then
+    a smooth, attracting state. (Clipped at 0, the exchange had a kink there and
+    IDA's higher-order BDF steps overdrew the pores by up to 2 % of their volume
+    at D = 1e-8 m²/s without noticing.)
     """
-    s = np.clip(pore_saturation, 0.0, 1.0)
-    return np.log1p(s * (r_max - r_min) / r_min) / (np.log(r_max / r_min) * half_thickness)
+    s = np.minimum(np.asarray(pore_saturation, dtype=float), 1.0)
+    k = (r_max - r_min) / r_min
+    area = np.where(s < 0.0, k * s, np.log1p(np.maximum(s, 0.0) * k))
+    return area / (np.log(r_max / r_min) * half_thickness)
 
 
 def wetted_area_ratio_derivative(pore_saturation, r_min: float, r_max: float,
                                  half_thickness: float):
-    """d/dS_p of :func:`wetted_area_ratio` [1/m] (0 outside [0, 1])."""
+    """d/dS_p of :func:`wetted_area_ratio` [1/m] (0 above S_p = 1, the slope at 0 below 0)."""
     s = np.asarray(pore_saturation, dtype=float)
     k = (r_max - r_min) / r_min
     d = k / (1.0 + np.clip(s, 0.0, 1.0) * k) / (np.log(r_max / r_min) * half_thickness)
-    return np.where((s < 0.0) | (s > 1.0), 0.0, d)
+    return np.where(s > 1.0, 0.0, d)
 
 
 def fourier_fiber_uptake(t, diffusivity: float, half_thickness: float, fiber_capacity: float,

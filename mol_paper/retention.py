@@ -216,12 +216,15 @@ class RegularisedRetention:
 
     * ``u > 1`` (saturated zone): ``p_c = pc_min (1 − k₁ (u − 1))`` with
       ``k₁ = 1 − pc_min/pc_max``, and the pores store a little more liquid,
-      ``S = 1 + storage (u − 1)`` (pseudo-compressibility). ``p_c = 0`` at
-      ``u = 1 + 1/k₁``, where the excess is ``storage/k₁`` of the pore volume.
+      ``S = 1 + storage k₁ (u − 1) = 1 + storage (1 − p_c/pc_min)``
+      (pseudo-compressibility). ``p_c = 0`` at ``u = 1 + 1/k₁``, where the
+      excess is ``storage`` of the pore volume, whatever the width of the pore
+      size distribution. (Without the factor k₁ the excess was ``storage/k₁``:
+      10 % of the pore volume at r_max/r_min = 1.01.)
     * ``u < 0`` (below dry, only reached by round-off): ``p_c`` grows with
       the law's slope at S = 0 and ``S = u``.
 
-    So dS/du ≥ ``storage`` > 0 everywhere: the storage term never degenerates,
+    So dS/du ≥ ``storage k₁`` > 0 everywhere: the storage term never degenerates,
     which is what lets IDA start from a dry sheet (SPEC §8).
 
     ``smoothing`` = w > 0 rounds the kink of S(u) at u = 1 exponentially from
@@ -243,6 +246,11 @@ class RegularisedRetention:
         law = self.law
         return (law.pc_min, law.pc_max, law.pc_max / law.pc_min - 1.0,
                 float(law.pressure_derivative(0.0)), float(law.pressure_derivative(1.0)))
+
+    @cached_property
+    def slope(self) -> float:
+        """dS/du in the saturated zone, ``storage k₁`` [-] (see the class notes)."""
+        return self.storage * (1.0 - self.law.pc_min / self.law.pc_max)
 
     @property
     def u_wet(self) -> float:
@@ -274,7 +282,7 @@ class RegularisedRetention:
         line ``1 + ε (u − 1)`` from below.
         """
         u = np.asarray(u, dtype=float)
-        eps = self.storage
+        eps = self.slope
         w = self.smoothing
         if w > 0.0:
             x = np.maximum(u - (1.0 - w), 0.0)
@@ -296,7 +304,7 @@ class RegularisedRetention:
         the last residual's) starts it; a start is never taken below the lower bound
         max(s − (1 − w), the saturated line's inverse)."""
         s = np.asarray(s, dtype=float)
-        eps, w = self.storage, self.smoothing
+        eps, w = self.slope, self.smoothing
         if w <= 0.0:
             return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
         lo = 1.0 - w
@@ -358,8 +366,8 @@ class RegularisedRetention:
         s = law.saturation(p)
         ds = law.saturation_derivative(p)
         sat = p < law.pc_min
-        s = np.where(sat, 1.0 + self.storage * (p - law.pc_min) / dp1, s)
-        ds = np.where(sat, self.storage / dp1, ds)
+        s = np.where(sat, 1.0 + self.slope * (p - law.pc_min) / dp1, s)
+        ds = np.where(sat, self.slope / dp1, ds)
         return s, ds
 
     # scalar twins of pressure / saturation / saturation_at_pressure (same formulas, Python
@@ -374,7 +382,7 @@ class RegularisedRetention:
 
     def saturation_scalar(self, u: float):
         """:meth:`saturation` at one u (floats)."""
-        eps, w = self.storage, self.smoothing
+        eps, w = self.slope, self.smoothing
         if w > 0.0:
             x = max(u - (1.0 - w), 0.0)
             e = math.exp(x * (-1.0 / w))
@@ -385,7 +393,7 @@ class RegularisedRetention:
         """:meth:`saturation_at_pressure` at one p_c (floats)."""
         pc_min, pc_max, k, _, dp1 = self._constants
         if p < pc_min:
-            return 1.0 + self.storage * (p - pc_min) / dp1, self.storage / dp1
+            return 1.0 + self.slope * (p - pc_min) / dp1, self.slope / dp1
         if p > pc_max:
             return 0.0, 0.0
         s = 1.0 if p == pc_min else (0.0 if p == pc_max else (pc_max / p - 1.0) / k)

@@ -74,7 +74,10 @@ def test_regularised_retention_is_monotone_and_continuous():
     p, dp = reg.pressure(u)
     s, ds = reg.saturation(u)
     assert np.all(np.diff(p) < 0) and np.all(dp < 0)
-    assert np.all(np.diff(s) > 0) and np.all(ds >= 1e-4 * 0.999)
+    k1 = 1 - LAW.pc_min / LAW.pc_max
+    assert np.all(np.diff(s) > 0) and np.all(ds >= 1e-4 * k1 * 0.999)
+    # the pseudo-compressible excess at p_c = 0 is the storage, whatever the pore spread
+    assert reg.saturation(reg.u_wet)[0] == pytest.approx(1 + 1e-4, rel=1e-12)
     assert reg.pressure(reg.u_wet)[0] == pytest.approx(0.0, abs=1e-6)
     np.testing.assert_allclose(reg.inverse_saturation(s), u, atol=1e-9)
     np.testing.assert_allclose(ds[1:-1], fd(lambda x: reg.saturation(x)[0], u[1:-1], 1e-7),
@@ -130,3 +133,15 @@ def test_closed_form_uptake_time_solves_the_ode():
     dsdt = 1 / fd(lambda x: fibers.time_to_fiber_saturation(x, area, D, d, phi), s, 1e-6)
     np.testing.assert_allclose(phi * dsdt, area * fibers.fiber_inflow(s, D, d), rtol=1e-6)
     assert np.all(np.diff(t) > 0)
+
+
+def test_wetted_area_ratio_is_continued_linearly_below_dry():
+    """Below S_p = 0 (time-discretisation undershoot) the area turns negative with the
+    slope at 0, so that fibers hand overdrawn liquid back (no kink at S_p = 0)."""
+    args = (0.05e-6, 2.05e-6, 5e-6)
+    slope0 = fibers.wetted_area_ratio_derivative(0.0, *args)
+    s = np.array([-1e-3, -1e-6])
+    np.testing.assert_allclose(fibers.wetted_area_ratio(s, *args), slope0 * s, rtol=1e-12)
+    np.testing.assert_allclose(fibers.wetted_area_ratio_derivative(s, *args), slope0)
+    assert fibers.wetted_area_ratio(1.5, *args) == fibers.wetted_area_ratio(1.0, *args)
+    assert fibers.wetted_area_ratio_derivative(1.5, *args) == 0.0
