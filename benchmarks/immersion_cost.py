@@ -5,7 +5,7 @@ mean fiber saturation at default tolerances against a tight-tolerance reference 
 same mesh, and the analytic band Jacobian against scikit-sundae's sparse difference
 Jacobian; writes benchmarks/results/immersion_cost.csv.
 
-Usage: python benchmarks/immersion_cost.py [--nodes 50 100 200 400 800 1600] [--t-end 10]
+Usage: python benchmarks/immersion_cost.py [--nodes 50 100 ... 3200] [--t-end 10]
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import csv
 import pathlib
+import time
 
 import numpy as np
 
@@ -28,7 +29,8 @@ def run(scene, t_end, n, solver=None):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--nodes", type=int, nargs="+", default=[50, 100, 200, 400, 800, 1600])
+    ap.add_argument("--nodes", type=int, nargs="+",
+                    default=[50, 100, 200, 400, 800, 1600, 3200])
     ap.add_argument("--t-end", type=float, default=10.0)
     ap.add_argument("--accuracy-nodes", type=int, default=200)
     args = ap.parse_args()
@@ -36,9 +38,12 @@ def main() -> None:
     scenes = {c: mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, c), P.DW) for c in ("none", "both")}
     for coated, scene in scenes.items():
         for n in args.nodes:
+            cpu = time.process_time()
             sol = run(scene, args.t_end, n)
+            cpu = time.process_time() - cpu   # the machine is shared: CPU time is steadier
             st = sol.stats
             rows.append(dict(coating=coated, nodes=n, wall_s=round(st["wall_time"], 3),
+                             cpu_s=round(cpu, 3),
                              steps=st["steps"], failed=st["failed_steps"],
                              residuals=st["residual_evaluations"],
                              jacobians=st["jacobian_evaluations"],
@@ -50,7 +55,7 @@ def main() -> None:
         sel = [r for r in rows if r["coating"] == coated and r["nodes"] >= 100]
         if len(sel) >= 2:
             ln = np.log([r["nodes"] for r in sel])
-            for key in ("wall_s", "steps"):
+            for key in ("wall_s", "cpu_s", "steps"):
                 slope = np.polyfit(ln, np.log([r[key] for r in sel]), 1)[0]
                 print(f"coating={coated}: {key} ∝ N^{slope:.2f} (N ≥ 100)")
     print("\naccuracy of the mean fiber saturation at default tolerances "

@@ -12,11 +12,9 @@ import numpy as np
 import mol_paper as mp
 from mol_paper import plots
 from mol_paper import presets as P
+from mol_paper.quantities import entry_time
 
-
-def entry_time(sol, level: float = 1e-3) -> float:
-    """First time any paper pore saturation exceeds ``level`` [s]."""
-    return sol.time_to(np.max(sol.pore_saturation[:, sol.layer == "paper"], axis=1), level)
+__all__ = ["main", "entry_time"]
 
 
 def main(argv=None) -> int:

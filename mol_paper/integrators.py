@@ -83,6 +83,45 @@ class IntegrationError(RuntimeError):
         self.segment = segment
 
 
+class _Recorder:
+    """What a run has reached: the states at output times, and how the run ended."""
+
+    def __init__(self, t_out, t_stop, n: int, stats: SolverStats):
+        t_out = np.asarray(t_out, dtype=float)
+        self.t_end = float(t_out[-1]) if t_stop is None else float(t_stop)
+        self.t_out = t_out[t_out <= self.t_end]
+        self.n = n
+        self.k = 0                    # next output to record
+        self.ts, self.ys = [], []
+        self.seg = Segment(np.empty(0), np.empty((0, n)), stats)
+        self.clock = time.perf_counter()
+
+    @property
+    def pending(self) -> bool:
+        return self.k < len(self.t_out)
+
+    @property
+    def next_output(self) -> float:
+        return self.t_out[self.k]
+
+    def add(self, y) -> None:
+        """Record ``y`` as the state at the next output time."""
+        self.ts.append(self.t_out[self.k])
+        self.ys.append(np.array(y, dtype=float))
+        self.k += 1
+
+    def finish(self, failed_message=None, t_now=None, y_now=None, yp_now=None) -> Segment:
+        """The segment (also on failure: then raised inside an IntegrationError)."""
+        seg = self.seg
+        seg.t_end, seg.y_end, seg.yp_end = t_now, y_now, yp_now
+        seg.t = np.array(self.ts)
+        seg.y = np.array(self.ys).reshape(len(self.ts), self.n)
+        seg.stats.wall_time = time.perf_counter() - self.clock
+        if failed_message is not None:
+            raise IntegrationError(failed_message, t_now, seg)
+        return seg
+
+
 class _Guard(Exception):
     """Raised inside the residual to abort a solve that runs over its wall-time budget."""
 
@@ -148,13 +187,11 @@ class IDA:
             ) -> Segment:
         """Integrate from ``t_start`` to ``t_stop`` (or an event), recording the
         states at the increasing output times ``t_out`` on the way."""
-        t_out = np.asarray(t_out, dtype=float)
-        t_end = float(t_out[-1]) if t_stop is None else float(t_stop)
-        t_out = t_out[t_out <= t_end]
         stats = SolverStats()
+        rec = _Recorder(t_out, t_stop, len(y0), stats)
+        t_end = rec.t_end
         counters = {"nfev": 0, "last_t": None, "attempts": 0}
-        clock = time.perf_counter()
-        deadline = clock + self.max_wall_time
+        deadline = rec.clock + self.max_wall_time
         residual = system.residual
         report = getattr(system, "progress", None)
 
@@ -187,29 +224,17 @@ class IDA:
             options.update(eventsfn=eventsfn, num_events=n_events)
         solver = sksundae.ida.IDA(resfn, **options)
 
-        ts, ys = [], []
-        seg = Segment(np.empty(0), np.empty((0, len(y0))), stats)
-
         def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):
-            seg.t_end, seg.y_end, seg.yp_end = t_now, y_now, yp_now
-            seg.t = np.array(ts)
-            seg.y = np.array(ys).reshape(len(ts), len(y0))
             stats.residual_evaluations = counters["nfev"]
             stats.step_attempts = counters["attempts"]
-            stats.wall_time = time.perf_counter() - clock
-            if failed_message is not None:
-                raise IntegrationError(failed_message, t_now, seg)
-            return seg
+            return rec.finish(failed_message, t_now, y_now, yp_now)
 
         try:
             solver.init_step(t_start, np.asarray(y0, float), np.asarray(yp0, float))
         except (RuntimeError, ValueError) as err:
             return finish(f"IDA could not start at t = {t_start:.6g} s: {err}", t_start)
-        k = 0
-        while k < len(t_out) and t_out[k] <= t_start:
-            ts.append(t_out[k])
-            ys.append(np.array(y0, float))
-            k += 1
+        while rec.pending and rec.next_output <= t_start:
+            rec.add(y0)
         t_now = t_start
         y_new, yp_new = np.asarray(y0, float), np.asarray(yp0, float)
         tiny = 0
@@ -241,18 +266,14 @@ class IDA:
                     return finish(f"IDA reached max_steps = {self.max_steps} at "
                                   f"t = {t_new:.6g} s", t_new)
                 event_hit = r.status == 2
-                while k < len(t_out) and t_out[k] <= t_new:
-                    if t_out[k] == t_new:
-                        ts.append(t_new)
-                        ys.append(y_new.copy())
+                while rec.pending and rec.next_output <= t_new:
+                    if rec.next_output == t_new:
+                        rec.add(y_new)
                     else:
-                        ri = solver.step(t_out[k], method="normal")
-                        ts.append(t_out[k])
-                        ys.append(np.atleast_2d(ri.y)[-1].copy())
-                    k += 1
+                        rec.add(np.atleast_2d(solver.step(rec.next_output, method="normal").y)[-1])
                 t_now = t_new
                 if event_hit:
-                    seg.fired = tuple(int(i) for i in
+                    rec.seg.fired = tuple(int(i) for i in
                                       np.flatnonzero(np.atleast_2d(r.i_events)[-1]))
                     break
         except _Guard:
@@ -328,12 +349,10 @@ class BackwardEuler:
             ) -> Segment:
         """Integrate from ``t_start`` to ``t_stop`` (or an event), recording the
         states at the increasing output times ``t_out`` on the way."""
-        t_out = np.asarray(t_out, dtype=float)
-        t_end = float(t_out[-1]) if t_stop is None else float(t_stop)
-        t_out = t_out[t_out <= t_end]
         stats = SolverStats()
-        clock = time.perf_counter()
         n = len(y0)
+        rec = _Recorder(t_out, t_stop, n, stats)
+        t_end = rec.t_end
         lband, uband = system.lband, system.uband
         res = np.empty(n)
         ab = np.zeros((lband + uband + 1, n))
@@ -402,30 +421,18 @@ class BackwardEuler:
                     return y, (y - y_old) / h
             raise _NewtonFailure(f"Newton did not converge in {self.max_newton} iterations")
 
-        ts, ys = [], []
-        seg = Segment(np.empty(0), np.empty((0, n)), stats)
-
         def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):
-            seg.t_end, seg.y_end, seg.yp_end = t_now, y_now, yp_now
-            seg.t = np.array(ts)
-            seg.y = np.array(ys).reshape(len(ts), n)
             stats.step_attempts = stats.steps
-            stats.wall_time = time.perf_counter() - clock
-            if failed_message is not None:
-                raise IntegrationError(failed_message, t_now, seg)
-            return seg
+            return rec.finish(failed_message, t_now, y_now, yp_now)
 
         y = np.asarray(y0, float).copy()
         yp = np.asarray(yp0, float).copy()
         t = float(t_start)
-        k = 0
-        while k < len(t_out) and t_out[k] <= t:
-            ts.append(t_out[k])
-            ys.append(y.copy())
-            k += 1
+        while rec.pending and rec.next_output <= t:
+            rec.add(y)
         g_old = events(t, y, yp) if n_events else None
         h = self.dt
-        deadline = clock + self.max_wall_time
+        deadline = rec.clock + self.max_wall_time
         while t < t_end:
             h_now = min(h, t_end - t)
             if t_end - (t + h_now) <= 1e-12 * max(t_end, 1.0):
@@ -452,14 +459,12 @@ class BackwardEuler:
             stats.steps += 1
             if report is not None:
                 report(t_new, stats.steps)
-            while k < len(t_out) and t_out[k] <= t_new:
-                w = (t_out[k] - t) / (t_new - t)
-                ts.append(t_out[k])
-                ys.append((1 - w) * y + w * y_new)
-                k += 1
+            while rec.pending and rec.next_output <= t_new:
+                w = (rec.next_output - t) / (t_new - t)
+                rec.add((1 - w) * y + w * y_new)
             t, y, yp = t_new, y_new, yp_new
             if fired:
-                seg.fired = fired
+                rec.seg.fired = fired
                 break
             h = min(h * self.growth, self.dt_max)
             if stats.steps >= self.max_steps:

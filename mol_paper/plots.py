@@ -1,13 +1,15 @@
 """Figures of the thesis' types 6.1–6.10: saturation profiles and mean saturations
 (6.1–6.4, 6.6–6.8), mean strain (6.5), curvature and the hygro-expansive strain at
-maximum curl (6.9–6.10)."""
+maximum curl (6.9–6.10); parameter studies (6.11: a quantity vs each varied parameter;
+6.12: strain vs log time per liquid) and measured data over model curves."""
 
 from __future__ import annotations
 
 import numpy as np
 
 __all__ = ["plot_profiles", "plot_mean_saturations", "plot_capillary_pressure", "overview",
-           "plot_strain", "plot_curvature", "plot_hygro_strain_profile"]
+           "plot_strain", "plot_curvature", "plot_hygro_strain_profile", "summary",
+           "plot_sweep", "plot_strain_by_liquid", "plot_measured"]
 
 
 def _axes(ax):
@@ -113,3 +115,144 @@ def overview(sol, path=None, times=(1e-3, 1e-2, 0.1, 1.0)):
     if path is not None:
         fig.savefig(path, dpi=110)
     return fig
+
+
+def summary(sol, path=None, times=(1e-3, 1e-2, 0.1, 1.0)):
+    """A 2×2 figure: profiles, mean saturations, strain and curvature; saved to ``path``."""
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    plot_profiles(sol, [t for t in times if t <= sol.t[-1]] or [sol.t[-1]], axes[0, 0])
+    plot_mean_saturations(sol, axes[0, 1])
+    plot_strain(sol, axes[1, 0])
+    plot_curvature(sol, axes[1, 1])
+    fig.suptitle(_scene_title(sol.scene), fontsize="medium")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
+
+
+def _scene_title(scene) -> str:
+    sheet = scene.sheet
+    coat = "" if sheet.coated_sides == "none" else f", coated {sheet.coated_sides}"
+    return (f"{type(scene).__name__}: {sheet.paper.name or 'paper'}{coat}, "
+            f"{scene.liquid.name or 'liquid'}")
+
+
+def _numeric(values) -> bool:
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+
+
+def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=None,
+               path=None, scale: dict | None = None):
+    """A quantity vs each varied parameter (figure type 6.11), one panel per parameter.
+
+    In a panel the other parameters are held: one line per combination of their
+    values (labelled). Failed cases and nan values are left out. ``scale`` maps a
+    parameter to a factor for its axis (default: lengths in µm for ``*.thickness``,
+    ``*.r_min``, ``*.r_max``). Returns the figure.
+    """
+    import matplotlib.pyplot as plt
+    params = list(parameters or result.parameters)
+    rows = [r.row() for r in result.records]
+    params = [p for p in params if _numeric([row[p] for row in rows])]
+    if not params:
+        raise ValueError("plot_sweep needs at least one numeric varied parameter")
+    scale = dict(scale or {})
+    for p in params:
+        if p.split(".")[-1] in ("thickness", "r_min", "r_max"):
+            scale.setdefault(p, 1e6)
+    if axes is None:
+        fig, axes = plt.subplots(1, len(params), figsize=(4.6 * len(params), 3.8),
+                                 squeeze=False)
+        axes = axes[0]
+    else:
+        axes = np.atleast_1d(axes)
+        fig = axes[0].figure
+    for ax, p in zip(axes, params, strict=False):
+        others = [o for o in result.parameters if o != p]
+        groups: dict = {}
+        for rec, row in zip(result.records, rows, strict=True):
+            y = rec.quantities.get(quantity, np.nan)
+            if rec.ok and np.isfinite(y):
+                groups.setdefault(tuple(row[o] for o in others), []).append((row[p], y))
+        f = scale.get(p, 1.0)
+        for key, pts in groups.items():
+            pts.sort()
+            x, y = np.array(pts).T
+            label = ", ".join(_legend(o, v) for o, v in zip(others, key, strict=True))
+            ax.plot(x * f, y, "o-", label=label or None)
+        unit = " [µm]" if f == 1e6 else ""
+        ax.set_xlabel(f"{p}{unit}")
+        from .quantities import UNITS
+        ax.set_ylabel(f"{quantity} [{UNITS[quantity]}]" if quantity in UNITS else quantity)
+        if len(groups) > 1:
+            ax.legend(fontsize="x-small")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
+
+
+def _short(path: str) -> str:
+    return path.split(".")[-1]
+
+
+def _legend(path: str, value) -> str:
+    if path.split(".")[-1] in ("thickness", "r_min", "r_max") and isinstance(value, float):
+        return f"{_short(path)} = {value * 1e6:.3g} µm"
+    return f"{_short(path)} = {_fmt(value)}"
+
+
+def _fmt(v) -> str:
+    return f"{v:.3g}" if isinstance(v, float) else str(v)
+
+
+def plot_strain_by_liquid(solutions, ax=None, labels=None, path=None):
+    """Mean strain vs log time, one curve per liquid (figure type 6.12).
+
+    ``solutions``: a SweepResult run with ``keep_solutions=True``, a dict
+    ``{label: Solution}``, or a list of solutions (labelled by their liquid's name).
+    """
+    if hasattr(solutions, "records"):
+        sols = [r.solution for r in solutions.records if r.ok and r.solution is not None]
+        if not sols:
+            raise ValueError("plot_strain_by_liquid: the study kept no solutions; run it "
+                             "with keep_solutions=True")
+    elif isinstance(solutions, dict):
+        labels, sols = list(solutions), list(solutions.values())
+    else:
+        sols = list(solutions)
+    if labels is None:
+        labels = [s.scene.liquid.name or f"liquid {i}" for i, s in enumerate(sols)]
+    ax = _axes(ax)
+    for sol, label in zip(sols, labels, strict=True):
+        plot_strain(sol, ax, label=label)
+    if path is not None:
+        ax.figure.savefig(path, dpi=110)
+    return ax
+
+
+def plot_measured(model, measured, ax=None, path=None):
+    """Measured data (markers) over model curves (lines) vs log time.
+
+    ``model``: a Solution or ``{label: Solution}``; ``measured``: a
+    :class:`mol_paper.measured.Measurement` (strain or curvature; a measured curl
+    deflection is compared as curvature). The legend gives each curve's RMS misfit.
+    """
+    from .measured import misfit
+    ax = _axes(ax)
+    models = model if isinstance(model, dict) else {"model": model}
+    q = measured.quantity
+    for label, sol in models.items():
+        k = sol.t > 0
+        ax.semilogx(sol.t[k], getattr(sol, q)[k],
+                    label=f"{label} (RMS misfit {misfit(sol, measured):.3g})")
+    ax.semilogx(measured.t, measured.values, "ko", ms=3.5, mfc="none",
+                label=measured.name or "measured")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel({"strain": "mean strain ε0 [-]", "curvature": "curvature κ [1/m]"}[q])
+    ax.legend(fontsize="small")
+    if path is not None:
+        ax.figure.savefig(path, dpi=110)
+    return ax

@@ -73,6 +73,27 @@ class Solution:
     def success(self) -> bool:
         return self.status == 0
 
+    @property
+    def weights(self) -> np.ndarray:
+        """Width of each position's share of its layer (control volume per layer) [m];
+        the means are ``field @ weights / sum(weights)`` over a layer's positions."""
+        return self._weights
+
+    def save(self, path) -> None:
+        """Write to NetCDF (``.nc``, needs xarray: ``pip install mol_paper[io]``) or the
+        scalar time series to CSV (``.csv``); :func:`mol_paper.load` reads a ``.nc`` back."""
+        from . import io
+        if str(path).endswith(".csv"):
+            io.save_csv(self, path)
+        else:
+            io.save(self, path)
+
+    def to_csv(self, path) -> None:
+        """The scalar time series (t, mean saturations, absorbed volume, strain,
+        curvature) as CSV, for spreadsheets."""
+        from . import io
+        io.save_csv(self, path)
+
     def _mean(self, field, layer):
         if layer is None:
             mask = np.isfinite(field[0]) if len(field) else np.ones(len(self.z), bool)

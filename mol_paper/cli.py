@@ -1,0 +1,477 @@
+"""The ``mol-paper`` command line.
+
+::
+
+    mol-paper run immersion|curl [--paper MondiCF] [--coating none|top|both] [--liquid ML4]
+              [--t-end 10] [--dose 8.7e-6] [--set paper.porosity=0.5 ...] [--nodes N]
+              [--rtol R] [--atol A] [--solver ida|be --dt DT] [--out result.nc|result.csv]
+              [--plot fig.png]
+    mol-paper sweep study.toml [--workers N] [--no-resume] [--quiet]
+    mol-paper presets
+
+Usage errors (a bad option, an unknown parameter, a bad TOML key) print one line
+naming the offending option or key and exit with status 2; a failed simulation
+exits with 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import textwrap
+import tomllib
+from dataclasses import fields
+from pathlib import Path
+
+from . import presets as P
+
+__all__ = ["main", "build_run", "STUDY_KEYS"]
+
+PROG = "mol-paper"
+
+
+class UsageError(Exception):
+    """A bad command line or study file: reported in one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):   # one line, no usage dump
+        raise UsageError(f"{self.prog}: error: {message} (see {self.prog} --help)")
+
+
+# ---------------------------------------------------------------- shared: spec -> run
+
+# the base-scene keys, shared by `run` (as --options) and the TOML's [base] table
+BASE_KEYS = {
+    "scene": "immersion | curl",
+    "paper": "paper preset (MondiCF, MondiNF)",
+    "coating": "coated sides: none | top | both",
+    "coating_medium": "coating preset (Coating)",
+    "liquid": "liquid preset (DW, ML1…ML4); default DW (immersion), ML4 (curl)",
+    "dose": "curl test: liquid per area [m³/m²] (default 8.7e-6)",
+    "t_end": "simulated time [s]",
+    "nodes": "mesh nodes of the solved domain",
+    "grading": "mesh grading in [0, 1)",
+    "solver": "ida | be (backward Euler)",
+    "rtol": "IDA relative tolerance",
+    "atol": "IDA absolute tolerance",
+    "dt": "backward-Euler step [s]",
+    "outputs_per_decade": "output times per decade of log time",
+    "set": "parameter changes {path: value}, e.g. paper.porosity = 0.5",
+}
+# (to vary sheet.coated_sides, give a coated base, e.g. coating = "both": an uncoated
+# base has no coating medium to put on)
+STUDY_KEYS = {
+    "mode": "product | zip",
+    "quantities": "names of quantities of interest (mol-paper presets lists them)",
+    "out": "JSON-lines results file (one line per case; resumable)",
+    "csv": "CSV table of the results",
+    "plot": "figure of the first quantity vs each varied parameter (type 6.11)",
+    "workers": "worker processes (default: cores)",
+    "resume": "skip cases already in `out` (default true)",
+}
+
+
+def _number(where: str, value, *, integer=False, positive=True):
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if ok and integer:
+        ok = float(value).is_integer()
+    if ok:
+        ok = math.isfinite(value) and (value > 0 if positive else value >= 0)
+    if not ok:
+        kind = "a positive integer" if integer else "a positive number"
+        raise UsageError(f"{where} = {value!r} must be {kind}")
+    return int(value) if integer else float(value)
+
+
+def _choice(where: str, value, choices):
+    if value not in choices:
+        raise UsageError(f"{where} = {value!r} must be one of {', '.join(choices)}")
+    return value
+
+
+def _preset(where: str, value, lookup):
+    try:
+        return lookup(value)
+    except ValueError as err:
+        raise UsageError(f"{where}: {err}") from None
+
+
+def build_run(spec: dict, where=lambda k: k):
+    """``(scene, t_end, t_eval, solver, mesh)`` from a base-scene spec (keys of BASE_KEYS).
+
+    ``where(key)`` names a key in messages (``--t-end`` or ``base.t_end``).
+    """
+    import mol_paper as mp
+
+    from .sweep import apply, output_times
+    for key in spec:
+        if key not in BASE_KEYS:
+            raise UsageError(f"unknown key {where(key)!r}; known: "
+                             f"{', '.join(where(k) for k in BASE_KEYS)}")
+    kind = _choice(where("scene"), spec.get("scene", "immersion"), ("immersion", "curl"))
+    paper = _preset(where("paper"), spec.get("paper", "MondiCF"), P.paper)
+    sides = _choice(where("coating"), spec.get("coating", "none"), ("none", "top", "both"))
+    coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating)
+    liquid = _preset(where("liquid"), spec.get("liquid", "ML4" if kind == "curl" else "DW"),
+                     P.liquid)
+    t_end = _number(where("t_end"), spec.get("t_end", 10.0))
+    try:
+        sheet = mp.Sheet(paper, None if sides == "none" else coating, sides)
+        if kind == "curl":
+            dose = _number(where("dose"), spec.get("dose", mp.scenes.CURL_TEST_DOSE))
+            scene = mp.CurlTest(sheet, liquid, dose=dose)
+        else:
+            if "dose" in spec and spec["dose"] is not None:
+                raise UsageError(f"{where('dose')} applies to the curl test only")
+            scene = mp.Immersion(sheet, liquid)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    name = _choice(where("solver"), spec.get("solver", "ida"), ("ida", "be"))
+    try:
+        if name == "ida":
+            if spec.get("dt") is not None:
+                raise UsageError(f"{where('dt')} applies to --solver be only")
+            kw = {k: _number(where(k), spec[k]) for k in ("rtol", "atol")
+                  if spec.get(k) is not None}
+            solver = mp.IDA(**kw)
+        else:
+            for k in ("rtol", "atol"):
+                if spec.get(k) is not None:
+                    raise UsageError(f"{where(k)} applies to --solver ida only")
+            dt = spec.get("dt")
+            solver = mp.BackwardEuler() if dt is None else mp.BackwardEuler(
+                dt=_number(where("dt"), dt))
+        mesh_kw = {}
+        if spec.get("nodes") is not None:
+            mesh_kw["n_nodes"] = _number(where("nodes"), spec["nodes"], integer=True)
+        if spec.get("grading") is not None:
+            mesh_kw["grading"] = _number(where("grading"), spec["grading"], positive=False)
+        mesh = mp.Mesh(**mesh_kw)
+    except ValueError as err:
+        raise UsageError(f"{where('solver')}: {err}") from None
+    changes = spec.get("set") or {}
+    if not isinstance(changes, dict):
+        raise UsageError(f"{where('set')} must be a table of path = value")
+    try:
+        scene, mesh, solver, _ = apply(scene, changes, mesh=mesh, solver=solver)
+    except ValueError as err:
+        raise UsageError(f"{where('set')}: {err}") from None
+    per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
+                         integer=True)
+    return scene, t_end, output_times(t_end, per_decade), solver, mesh
+
+
+def _parse_value(text: str):
+    low = text.strip().lower()
+    if low in ("true", "false"):
+        return low == "true"
+    if low in ("none", "null"):
+        return None
+    for conv in (int, float):
+        try:
+            return conv(text)
+        except ValueError:
+            pass
+    return text.strip()
+
+
+def _parse_set(items) -> dict:
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise UsageError(f"--set {item!r}: write PATH=VALUE, e.g. paper.porosity=0.5")
+        k, v = item.split("=", 1)
+        out[k.strip()] = _parse_value(v)
+    return out
+
+
+# ---------------------------------------------------------------- commands
+
+def _summary(sol) -> str:
+    from .quantities import DEFAULT, evaluate
+    q = evaluate(sol, DEFAULT)
+    mb = float(abs(sol.mass_balance_error).max() / max(sol.absorbed_volume[-1], 1e-300))
+
+    def t(v):
+        return "–" if math.isnan(v) else f"{v:.4g} s"
+    st = sol.stats
+    return (f"paper wets at {t(q['t_penetration'])}; fibers 50 % at {t(q['t_fiber_50'])}, "
+            f"95 % at {t(q['t_fiber_95'])}; dose absorbed at {t(q['t_dose_absorbed'])}; "
+            f"strain final {q['strain_final']:.4g}, max {q['strain_max']:.4g}; "
+            f"|κ| max {q['curvature_max']:.4g} 1/m at {t(q['t_curvature_max'])}; "
+            f"mass balance {mb:.1e}; {st.get('steps')} steps, "
+            f"{st.get('wall_time', math.nan):.2f} s wall")
+
+
+def cmd_run(args) -> int:
+    import mol_paper as mp
+
+    from . import io, plots
+    spec = {"scene": args.scene, "paper": args.paper, "coating": args.coating,
+            "coating_medium": args.coating_medium, "liquid": args.liquid,
+            "t_end": args.t_end, "dose": args.dose, "nodes": args.nodes,
+            "grading": args.grading, "solver": args.solver, "rtol": args.rtol,
+            "atol": args.atol, "dt": args.dt, "outputs_per_decade": args.outputs_per_decade,
+            "set": _parse_set(args.set)}
+    spec = {k: v for k, v in spec.items() if v is not None}
+    flag = {"t_end": "--t-end", "coating_medium": "--coating-medium",
+            "outputs_per_decade": "--outputs-per-decade", "scene": "scene"}
+    scene, t_end, t_eval, solver, mesh = build_run(spec, lambda k: flag.get(k, f"--{k}"))
+    out = Path(args.out) if args.out else None
+    if out is not None and out.suffix.lower() not in (".nc", ".csv"):
+        raise UsageError(f"--out {args.out!r}: give a .nc (NetCDF) or .csv file")
+    if out is not None and out.suffix.lower() == ".nc":
+        try:
+            io._xarray()   # fail before the run, not after
+        except ImportError as err:
+            raise UsageError(f"--out {args.out!r}: {err}") from None
+    try:
+        sol = mp.simulate(scene, t_end, t_eval=t_eval, solver=solver, mesh=mesh)
+    except mp.SolverError as err:
+        print(f"{PROG} run: simulation failed: {err}", file=sys.stderr)
+        return 1
+    print(f"{type(scene).__name__} of {scene.sheet.paper.name} (coated: "
+          f"{scene.sheet.coated_sides}) in {scene.liquid.name}, t_end {t_end:g} s, "
+          f"{sol.stats.get('n_nodes')} nodes: {_summary(sol)}")
+    if out is not None:
+        if out.suffix.lower() == ".csv":
+            io.save_csv(sol, out)
+        else:
+            io.save(sol, out)
+        print(f"  saved {out}")
+    if args.plot:
+        plots.summary(sol, args.plot)
+        print(f"  figure {args.plot}")
+    return 0
+
+
+def _read_study(path: Path) -> dict:
+    try:
+        with path.open("rb") as fh:
+            doc = tomllib.load(fh)
+    except FileNotFoundError:
+        raise UsageError(f"{path}: no such file") from None
+    except tomllib.TOMLDecodeError as err:
+        raise UsageError(f"{path}: not valid TOML: {err}") from None
+    for key in doc:
+        if key not in ("base", "vary", "study"):
+            raise UsageError(f"{path}: unknown table or key {key!r}; use [base], [vary], "
+                             "[study]")
+    if not isinstance(doc.get("vary"), dict) or not doc["vary"]:
+        raise UsageError(f"{path}: [vary] is missing or empty: give path = [values, …]")
+    for key in doc.get("study", {}):
+        if key not in STUDY_KEYS:
+            raise UsageError(f"{path}: unknown key 'study.{key}'; known: "
+                             f"{', '.join('study.' + k for k in STUDY_KEYS)}")
+    return doc
+
+
+def cmd_sweep(args) -> int:
+    from . import plots
+    from .quantities import DEFAULT, check_names
+    from .sweep import ParameterPathError, cases, sweep
+    path = Path(args.study)
+    doc = _read_study(path)
+    here = path.parent
+    base = doc.get("base", {})
+    if not isinstance(base, dict):
+        raise UsageError(f"{path}: 'base' must be a table")
+    scene, t_end, t_eval, solver, mesh = build_run(base, lambda k: f"base.{k}")
+    study = doc.get("study", {})
+    mode = _choice("study.mode", study.get("mode", "product"), ("product", "zip"))
+    try:
+        names = check_names(study.get("quantities", DEFAULT))
+    except ValueError as err:
+        raise UsageError(f"study.quantities: {err}") from None
+    vary = doc["vary"]
+    for key, values in vary.items():
+        if not isinstance(values, list) or not values:
+            raise UsageError(f"vary.{key} = {values!r} must be a non-empty list of values")
+    try:
+        n = len(cases(vary, mode))
+    except ValueError as err:
+        raise UsageError(f"[vary]: {err}") from None
+    workers = args.workers if args.workers is not None else study.get("workers")
+    if workers is not None:
+        workers = _number("study.workers", workers, integer=True)
+    resume = study.get("resume", True) and not args.no_resume
+    if not isinstance(resume, bool):
+        raise UsageError(f"study.resume = {resume!r} must be true or false")
+    out = here / study.get("out", path.with_suffix(".jsonl").name)
+    for p in (out, here / study.get("csv", "."), here / study.get("plot", ".")):
+        p.parent.mkdir(parents=True, exist_ok=True)
+    csv_path = here / study["csv"] if "csv" in study else None
+    plot_path = here / study["plot"] if "plot" in study else None
+    print(f"{path.name}: {n} cases of {type(scene).__name__} ({mode} of "
+          f"{', '.join(vary)}), t_end {t_end:g} s, {mesh.n_nodes} nodes, "
+          f"workers {workers or 'all cores'}; results → {out}")
+    try:
+        result = sweep(scene, vary, t_end=t_end, mode=mode, quantities=names,
+                       t_eval=t_eval, solver=solver, mesh=mesh, workers=workers, out=out,
+                       resume=resume, progress=False if args.quiet else None)
+    except ParameterPathError as err:
+        key = next((k for k in vary if repr(k) in str(err) or k in str(err)), None)
+        raise UsageError(f"{'vary.' + key if key else '[vary]'}: {err}") from None
+    except ValueError as err:   # e.g. a results file of another study
+        raise UsageError(str(err)) from None
+    wall = [r.wall_time for r in result if r.ok and math.isfinite(r.wall_time)]
+    print(f"  {len(result) - len(result.failed)} ok, {len(result.failed)} failed; "
+          f"case wall time total {sum(wall):.1f} s")
+    for r in result.failed:
+        print(f"  failed case {r.index} {r.parameters}: {r.error}")
+    if not args.quiet:
+        _print_table(result)
+    if csv_path is not None:
+        result.to_csv(csv_path)
+        print(f"  table {csv_path}")
+    if plot_path is not None:
+        try:
+            plots.plot_sweep(result, names[0], path=plot_path)
+            print(f"  figure {plot_path}")
+        except ValueError as err:
+            print(f"  no figure: {err}")
+    return 0
+
+
+def _print_table(result):
+    cols = [*result.parameters, *result.quantities]
+    rows = [[_cell(r.row()[c]) for c in cols] for r in result]
+    width = [max(len(c), *(len(row[j]) for row in rows)) for j, c in enumerate(cols)]
+    print("  " + "  ".join(c.rjust(w) for c, w in zip(cols, width, strict=True)))
+    for row in rows:
+        print("  " + "  ".join(v.rjust(w) for v, w in zip(row, width, strict=True)))
+
+
+def _cell(v) -> str:
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.4g}"
+    return str(v)
+
+
+def cmd_presets(args) -> int:
+    from .parameters import Medium
+    from .quantities import DESCRIPTIONS, UNITS
+    media = {**P.PAPERS, **P.COATINGS}
+    names = [f.name for f in fields(Medium) if f.name != "name"]
+    print("Media (SI units; paper.* / coating.* parameter paths):")
+    print("  " + "".join(f"{n:>22}" for n in ["field", *media]))
+    for n in names:
+        print("  " + f"{n:>22}" + "".join(f"{getattr(m, n):>22.6g}" for m in media.values()))
+    print("\nLiquids (liquid.* parameter paths):")
+    print(f"  {'name':>6} {'viscosity [Pa s]':>18} {'surface_tension [N/m]':>22}")
+    for name, liq in P.LIQUIDS.items():
+        print(f"  {name:>6} {liq.viscosity:>18.4g} {liq.surface_tension:>22.4g}")
+    print("\nQuantities (sweep quantities):")
+    for q, d in DESCRIPTIONS.items():
+        print(f"  {q:>16} [{UNITS[q]}]  {d}")
+    return 0
+
+
+# ---------------------------------------------------------------- parser
+
+def _parser() -> _Parser:
+    ap = _Parser(prog=PROG, description="Ink penetration into plain and coated paper: "
+                 "single runs, parameter studies, presets.")
+    ap.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = ap.add_subparsers(dest="command", metavar="{run,sweep,presets}", parser_class=_Parser)
+
+    r = sub.add_parser("run", help="simulate one scene", description=(
+        "Simulate one scene and print its quantities of interest. Defaults: MondiCF, no "
+        "coating, liquid DW (immersion) or ML4 (curl), t_end 10 s, IDA, 200 nodes."))
+    r.add_argument("scene", choices=("immersion", "curl"), help="immersion or curl test")
+    r.add_argument("--paper", help="paper preset (MondiCF, MondiNF)")
+    r.add_argument("--coating", choices=("none", "top", "both"), help="coated sides")
+    r.add_argument("--coating-medium", help="coating preset (default Coating)")
+    r.add_argument("--liquid", help="liquid preset: DW, ML1, ML2, ML3, ML4")
+    r.add_argument("--t-end", type=float, help="simulated time [s] (default 10)")
+    r.add_argument("--dose", type=float, help="curl test: liquid per area [m³/m²] "
+                   "(default 8.7e-6)")
+    r.add_argument("--set", action="append", metavar="PATH=VALUE",
+                   help="change a parameter, e.g. paper.porosity=0.5 or "
+                   "coating.contact_angle_deg=30 (repeatable)")
+    r.add_argument("--nodes", type=int, help="mesh nodes of the solved domain (default 200)")
+    r.add_argument("--grading", type=float, help="mesh grading in [0, 1) (default 0.8)")
+    r.add_argument("--solver", choices=("ida", "be"), help="IDA (default) or backward Euler")
+    r.add_argument("--rtol", type=float, help="IDA relative tolerance (default 1e-4)")
+    r.add_argument("--atol", type=float, help="IDA absolute tolerance (default 1e-6)")
+    r.add_argument("--dt", type=float, help="backward-Euler step [s] (default 1e-4)")
+    r.add_argument("--outputs-per-decade", type=int, help="output times per decade (default 50)")
+    r.add_argument("--out", help="save the solution: .nc (NetCDF, needs xarray) or .csv "
+                   "(scalar time series)")
+    r.add_argument("--plot", help="save a summary figure (profiles, saturations, strain, "
+                   "curvature)")
+    r.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("sweep", help="run a parameter study from a TOML file",
+                       description=textwrap.fill(
+        "Run a parameter study described by a TOML file with tables [base] ("
+        + ", ".join(BASE_KEYS) + "), [vary] (path = [values]) and [study] ("
+        + ", ".join(STUDY_KEYS) + "). Paths in [study] are relative to the TOML file. "
+        "Finished cases are kept in the results file; running again resumes.", 88),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=_EXAMPLE_TOML)
+    s.add_argument("study", help="the study's TOML file")
+    s.add_argument("--workers", type=int, help="worker processes (overrides study.workers)")
+    s.add_argument("--no-resume", action="store_true", help="recompute every case")
+    s.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    s.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("presets", help="list media, liquids and quantities",
+                       description="List the preset media and liquids with their values, "
+                       "and the quantities a sweep can report.")
+    p.set_defaults(func=cmd_presets)
+    return ap
+
+
+_EXAMPLE_TOML = """example study.toml:
+
+  [base]
+  scene = "immersion"
+  paper = "MondiCF"
+  coating = "both"
+  liquid = "DW"
+  t_end = 1.0
+  nodes = 60
+
+  [vary]
+  "coating.thickness" = [5e-6, 10e-6, 15e-6]
+  "coating.contact_angle_deg" = [0, 20, 40, 60, 80]
+
+  [study]
+  mode = "product"
+  quantities = ["t_penetration"]
+  out = "coating.jsonl"
+  csv = "coating.csv"
+  plot = "coating.png"
+"""
+
+
+def main(argv=None) -> int:
+    ap = _parser()
+    try:
+        args = ap.parse_args(argv)
+        if args.version:
+            from . import __version__
+            print(f"{PROG} {__version__}")
+            return 0
+        if args.command is None:
+            ap.print_help()
+            return 2
+        return args.func(args)
+    except UsageError as err:
+        msg = str(err)
+        print(msg if msg.startswith(PROG) else f"{PROG}: error: {msg}", file=sys.stderr)
+        return 2
+    except OSError as err:   # cannot read or write a file
+        print(f"{PROG}: error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted (finished cases of a sweep are kept in its results "
+              "file)", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

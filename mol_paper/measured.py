@@ -1,0 +1,196 @@
+"""Measured data: strain, curvature or curl-test deflection vs time, and the model's misfit.
+
+A CSV file with a header row; lines starting with ``#`` are comments. One column
+is the time, one the measured value, recognised by the header (case-insensitive,
+an optional unit in brackets):
+
+=============  ==========================================  ==================
+column         header                                      units
+=============  ==========================================  ==================
+time           ``t``, ``time``                             [s] (default), [ms]
+strain         ``strain``, ``eps``, ``epsilon``            [-] (default), [%]
+curvature      ``curvature``, ``kappa``                    [1/m] (default)
+deflection     ``w``, ``deflection``                       [m] (default), [mm], [um]/[µm]
+distance       ``L`` (optional column, else ``L=`` argument)  as deflection
+=============  ==========================================  ==================
+
+A deflection w measured at distance L from the support of the curl test is
+turned into curvature by the thesis' eq. 4.2, κ = −2w/(L² + w²).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["Measurement", "read_measured", "deflection_to_curvature", "misfit"]
+
+_TIME = ("t", "time")
+_KINDS = {"strain": ("strain", "eps", "epsilon"), "curvature": ("curvature", "kappa"),
+          "deflection": ("w", "deflection")}
+_LENGTH = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "cm": 1e-2}
+_UNITS = {"time": {"s": 1.0, "ms": 1e-3}, "strain": {"-": 1.0, "1": 1.0, "%": 1e-2},
+          "curvature": {"1/m": 1.0, "m-1": 1.0, "1/mm": 1e3}, "deflection": _LENGTH,
+          "distance": _LENGTH}
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """Measured values of a model quantity over time.
+
+    Attributes
+    ----------
+    t : ndarray
+        Times [s], increasing, > 0.
+    values : ndarray
+        The measured quantity (SI).
+    quantity : {"strain", "curvature"}
+        The Solution attribute it compares with.
+    name : str
+        Label (the file name by default).
+    """
+
+    t: np.ndarray
+    values: np.ndarray
+    quantity: str
+    name: str = ""
+
+    def __post_init__(self):
+        if self.quantity not in ("strain", "curvature"):
+            raise ValueError(f"Measurement.quantity = {self.quantity!r} must be 'strain' or "
+                             "'curvature'")
+        t, v = np.asarray(self.t, float), np.asarray(self.values, float)
+        if t.shape != v.shape or t.ndim != 1 or len(t) == 0:
+            raise ValueError("Measurement.t and .values must be 1-D arrays of equal length")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+            raise ValueError("Measurement.t and .values must be finite (no nan or inf)")
+        if np.any(t <= 0) or np.any(np.diff(t) <= 0):
+            raise ValueError("Measurement.t must be positive and strictly increasing [s]")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "values", v)
+
+
+def deflection_to_curvature(w, L):
+    """Curvature κ [1/m] from the deflection w [m] at distance L [m] from the support
+    (thesis eq. 4.2): κ = −2w/(L² + w²) (an upward w gives κ < 0)."""
+    w = np.asarray(w, float)
+    return -2.0 * w / (np.asarray(L, float) ** 2 + w ** 2)
+
+
+def _split(header: str):
+    m = re.fullmatch(r"\s*([^\[\(]*?)\s*(?:[\[\(]\s*(.*?)\s*[\]\)])?\s*", header)
+    return m.group(1).lower(), (m.group(2) or "")
+
+
+def _unit(kind: str, unit: str, header: str, path) -> float:
+    table = _UNITS[kind]
+    if not unit:
+        return 1.0
+    if unit not in table:
+        raise ValueError(f"{path}: column {header!r}: unit {unit!r} unknown for {kind}; "
+                         f"use one of {', '.join(table)}")
+    return table[unit]
+
+
+def read_measured(path, *, L: float | None = None, name: str | None = None) -> Measurement:
+    """Read a CSV of measured strain, curvature or deflection vs time (see the module doc).
+
+    Parameters
+    ----------
+    path : path
+        The CSV file.
+    L : float, optional
+        Distance of the deflection measurement from the support [m] (when the file
+        has a deflection column and no ``L`` column).
+    name : str, optional
+        Label; default the file's stem.
+    """
+    path = Path(path)
+    with path.open(newline="") as fh:
+        lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+    reader = csv.reader(lines)
+    try:
+        header = next(reader)
+    except StopIteration:
+        raise ValueError(f"{path}: no header row") from None
+    rows = [r for r in reader if any(c.strip() for c in r)]
+    cols = {}
+    for j, h in enumerate(header):
+        base, unit = _split(h)
+        if base in _TIME:
+            cols["time"] = (j, _unit("time", unit, h, path))
+        elif base == "l":
+            cols["distance"] = (j, _unit("distance", unit, h, path))
+        else:
+            for kind, names in _KINDS.items():
+                if base in names:
+                    if any(k in cols for k in _KINDS):
+                        raise ValueError(f"{path}: more than one measured column "
+                                         f"({header}); keep one of strain, curvature, w")
+                    cols[kind] = (j, _unit(kind, unit, h, path))
+    if "time" not in cols:
+        raise ValueError(f"{path}: no time column (header 't' or 'time'); got {header}")
+    kind = next((k for k in _KINDS if k in cols), None)
+    if kind is None:
+        raise ValueError(f"{path}: no strain, curvature or deflection (w) column; got {header}")
+
+    def column(key):
+        j, f = cols[key]
+        try:
+            return np.array([float(r[j]) for r in rows]) * f
+        except (ValueError, IndexError):
+            raise ValueError(f"{path}: column {header[j]!r} has a non-numeric or missing "
+                             "entry") from None
+
+    t, v = column("time"), column(kind)
+    keep = t > 0          # log time: t = 0 has no place
+    if kind == "deflection":
+        dist = column("distance") if "distance" in cols else L
+        if dist is None:
+            raise ValueError(f"{path}: a deflection needs the distance L from the support "
+                             "(an 'L' column or the L= argument) [m]")
+        if np.any(np.asarray(dist) <= 0):
+            raise ValueError(f"{path}: L = {dist!r} must be positive [m]")
+        v = deflection_to_curvature(v, dist)
+        quantity = "curvature"
+    else:
+        quantity = kind
+    return Measurement(t[keep], np.asarray(v)[keep], quantity, name or path.stem)
+
+
+def misfit(sol, measured: Measurement, *, relative: bool = False) -> float:
+    """RMS misfit of the model in log time.
+
+    The model's strain or curvature is interpolated (linearly in log t) to the
+    measured times and the squared differences are averaged with weights uniform
+    in log t (trapezoid weights of log t_i), so that a decade counts the same
+    however densely it was sampled. Measured times outside the model's range are
+    left out. ``relative=True`` divides by the largest |measured value|.
+    Units: those of the quantity (relative: [-]).
+    """
+    k = sol.t > 0
+    lt_model = np.log(sol.t[k])
+    model = getattr(sol, measured.quantity)[k]
+    inside = (measured.t >= sol.t[k][0]) & (measured.t <= sol.t[-1])
+    if not inside.any():
+        raise ValueError("misfit: no measured time lies within the simulated times "
+                         f"[{sol.t[k][0]:.3g}, {sol.t[-1]:.3g}] s")
+    lt = np.log(measured.t[inside])
+    diff = np.interp(lt, lt_model, model) - measured.values[inside]
+    if len(lt) == 1:
+        w = np.ones(1)
+    else:
+        w = np.zeros(len(lt))
+        d = np.diff(lt)
+        w[:-1] += d / 2
+        w[1:] += d / 2
+    rms = math.sqrt(float(np.sum(w * diff ** 2) / np.sum(w)))
+    if relative:
+        scale = float(np.max(np.abs(measured.values)))
+        return rms / scale if scale > 0 else math.nan
+    return rms

@@ -1,0 +1,610 @@
+"""Parameter studies: many simulations of varied scenes, in parallel, resumable.
+
+>>> import mol_paper as mp
+>>> from mol_paper import presets as P
+>>> base = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW)
+>>> study = mp.sweep(base, {"coating.thickness": [5e-6, 10e-6, 15e-6],
+...                         "coating.contact_angle_deg": [0, 20, 40, 60, 80]},
+...                  t_end=1.0, quantities=["t_penetration"], out="coating.jsonl")
+>>> study.to_csv("coating.csv")
+
+Parameter paths (dotted; applied to the base scene in the order given):
+
+* ``paper.<field>``, ``coating.<field>`` — a field of the paper / coating
+  :class:`~mol_paper.parameters.Medium`; ``paper`` / ``coating`` alone take a
+  Medium or a preset name (``"MondiNF"``);
+* ``liquid.<field>`` or ``liquid`` (a Liquid or a preset name, ``"ML1"``);
+* ``sheet.coated_sides`` (also ``coated_sides``): ``"none"|"top"|"both"``;
+* scene fields: ``dose`` and ``face`` (curl test), ``exploit_symmetry``;
+* run settings: ``mesh.<field>`` (e.g. ``mesh.n_nodes``), ``solver.<field>``
+  (e.g. ``solver.rtol``), ``options.<field>`` (:class:`TransportOptions`).
+
+Cases run through a :class:`concurrent.futures.Executor` (default: a local
+:class:`~concurrent.futures.ProcessPoolExecutor`, one worker per core; a
+``dask.distributed.Client`` is accepted too). A case that fails is recorded with
+its error and the study goes on. With ``out=`` every finished case is appended
+to a JSON-lines file at once, keyed by its parameters and a fingerprint of the
+study (base scene, t_end, output times, solver, mesh, options): running the
+same study again skips the cases already in the file (failed cases, and cases
+that lack a quantity now asked for, are run again).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import os
+import sys
+import time
+import traceback
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import presets
+from .discretisation import TransportOptions
+from .integrators import IDA, BackwardEuler
+from .io import _json, scene_to_dict
+from .mesh import Mesh
+from .parameters import Liquid, Medium
+from .quantities import DEFAULT, check_names, evaluate
+from .scenes import CurlTest, Immersion, Scene
+
+__all__ = ["sweep", "cases", "apply", "SweepResult", "CaseRecord", "output_times",
+           "ParameterPathError"]
+
+_SCENE_FIELDS = ("dose", "face", "exploit_symmetry")
+
+
+class ParameterPathError(ValueError):
+    """An unknown parameter path (as opposed to a bad value for a known one)."""
+
+
+# ---------------------------------------------------------------- parameter paths
+
+@dataclass(frozen=True)
+class _Run:
+    """Everything one case needs: the scene and the run settings."""
+
+    scene: object
+    mesh: Mesh
+    solver: object
+    options: TransportOptions
+
+
+def _replace(obj, owner: str, name: str, value):
+    fields = {f.name for f in dataclasses.fields(obj) if f.init}
+    if name not in fields:
+        raise ParameterPathError(f"unknown parameter '{owner}.{name}'; "
+                         f"{owner} has {', '.join(sorted(fields))}")
+    if isinstance(getattr(obj, name), float) and isinstance(value, (int, np.integer)) \
+            and not isinstance(value, bool):
+        value = float(value)   # TOML / command-line integers for float fields
+    return dataclasses.replace(obj, **{name: value})
+
+
+def _as(kind: str, value):
+    """A Medium / Liquid from a preset name (or the object itself)."""
+    if kind == "liquid":
+        return value if isinstance(value, Liquid) else presets.liquid(value)
+    if isinstance(value, Medium):
+        return value
+    if kind == "paper":
+        return presets.paper(value)
+    if value is None:
+        return None
+    return presets.coating(value)
+
+
+def _apply_run(run: _Run, path: str, value) -> _Run:
+    parts = path.split(".")
+    head, rest = parts[0], parts[1:]
+    scene = run.scene
+    if len(parts) > 2:
+        raise ParameterPathError(f"unknown parameter {path!r}: at most one dot "
+                         "(e.g. 'coating.thickness')")
+    if (head == "sheet" and rest == ["coated_sides"]) or path == "coated_sides":
+        sheet = _replace(scene.sheet, "sheet", "coated_sides", value)
+        return dataclasses.replace(run, scene=dataclasses.replace(scene, sheet=sheet))
+    if head in ("paper", "coating"):
+        sheet = scene.sheet
+        if rest:
+            medium = getattr(sheet, head)
+            if medium is None:
+                raise ParameterPathError(
+                    f"parameter {path!r}: the base scene's sheet has no {head}")
+            medium = _replace(medium, head, rest[0], value)
+        else:
+            medium = _as(head, value)
+        sheet = dataclasses.replace(sheet, **{head: medium})
+        return dataclasses.replace(run, scene=dataclasses.replace(scene, sheet=sheet))
+    if head == "liquid":
+        liquid = _replace(scene.liquid, "liquid", rest[0], value) if rest else _as("liquid", value)
+        return dataclasses.replace(run, scene=dataclasses.replace(scene, liquid=liquid))
+    if head in ("mesh", "solver", "options") and rest:
+        obj = _replace(getattr(run, head), head, rest[0], value)
+        return dataclasses.replace(run, **{head: obj})
+    if not rest and head in _SCENE_FIELDS:
+        fields = {f.name for f in dataclasses.fields(scene) if f.init}
+        if head not in fields:
+            raise ParameterPathError(
+                f"parameter {path!r} does not apply to a {type(scene).__name__} "
+                             f"scene (it has {', '.join(sorted(fields))})")
+        return dataclasses.replace(run, scene=_replace(scene, type(scene).__name__, head, value))
+    raise ParameterPathError(
+        f"unknown parameter {path!r}; use paper.<field>, coating.<field>, "
+                     "liquid.<field>, liquid, paper, coating, sheet.coated_sides, dose, face, "
+                     "exploit_symmetry, mesh.<field>, solver.<field> or options.<field>")
+
+
+def apply(scene, changes: dict, *, mesh: Mesh | None = None, solver=None,
+          options: TransportOptions | None = None):
+    """Apply ``{path: value}`` to a scene (and run settings), in order.
+
+    Returns ``(scene, mesh, solver, options)``; ``ValueError`` names a bad path or value.
+    """
+    run = _Run(scene, mesh or Mesh(), solver or IDA(), options or TransportOptions())
+    for path, value in changes.items():
+        try:
+            run = _apply_run(run, path, value)
+        except ValueError as err:
+            msg = str(err)
+            msg = msg if path in msg else f"parameter {path!r}: {msg}"
+            raise type(err)(msg) if isinstance(err, ParameterPathError) else ValueError(msg) \
+                from None
+    return run.scene, run.mesh, run.solver, run.options
+
+
+def cases(parameters: dict, mode: str = "product") -> list[dict]:
+    """The cases of a study: ``[{path: value}, ...]``.
+
+    ``mode="product"``: every combination (first path varies slowest);
+    ``"zip"``: the i-th values together (all lists of equal length).
+    """
+    if not isinstance(parameters, dict) or not parameters:
+        raise ValueError("parameters must be a non-empty dict {path: [values, ...]}")
+    values = {}
+    for path, v in parameters.items():
+        if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
+            raise ValueError(f"parameter {path!r}: give a list of values, got {v!r}")
+        v = list(v)
+        if not v:
+            raise ValueError(f"parameter {path!r}: the list of values is empty")
+        values[path] = v
+    if mode == "product":
+        combos = itertools.product(*values.values())
+    elif mode == "zip":
+        lengths = {p: len(v) for p, v in values.items()}
+        if len(set(lengths.values())) != 1:
+            raise ValueError(f"mode 'zip' needs lists of equal length, got {lengths}")
+        combos = zip(*values.values(), strict=True)
+    else:
+        raise ValueError(f"mode = {mode!r} must be 'product' or 'zip'")
+    return [dict(zip(values, c, strict=True)) for c in combos]
+
+
+def _label(value):
+    """A JSON-able label of a parameter value (presets by name, objects by fields)."""
+    if isinstance(value, (Medium, Liquid)):
+        table = presets.LIQUIDS if isinstance(value, Liquid) else {
+            **presets.PAPERS, **presets.COATINGS}
+        if value.name and table.get(value.name) == value:
+            return value.name
+        return dataclasses.asdict(value)
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def output_times(t_end: float, per_decade: int = 50) -> np.ndarray:
+    """0 plus ``per_decade`` log-spaced outputs per decade from 1e-5 s to ``t_end``."""
+    lo = min(1e-5, t_end * 1e-3)
+    n = max(2, int(round(per_decade * math.log10(t_end / lo))) + 1)
+    return np.concatenate(([0.0], np.logspace(math.log10(lo), math.log10(t_end), n)))
+
+
+# ---------------------------------------------------------------- records
+
+@dataclass
+class CaseRecord:
+    """One case of a study.
+
+    ``parameters`` maps each varied path to its value's label (presets by name);
+    ``quantities`` maps quantity names to floats (nan if it did not occur, all nan
+    if the case failed); ``solution`` is the Solution if it was asked for.
+    """
+
+    index: int
+    parameters: dict
+    status: str                       #: "ok" or "failed"
+    quantities: dict
+    error: str = ""
+    wall_time: float = math.nan       #: seconds the case took in its worker
+    warnings: list = field(default_factory=list)
+    solution: object = None
+    key: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def row(self) -> dict:
+        """Flat ``{column: value}`` of this case (parameters, quantities, status)."""
+        out = {"case": self.index}
+        for p, v in self.parameters.items():
+            out[p] = v if not isinstance(v, dict) else v.get("name") or _json(v)
+        out.update(self.quantities)
+        out.update(status=self.status, error=self.error, wall_time=self.wall_time,
+                   warnings="; ".join(self.warnings))
+        return out
+
+
+class SweepResult:
+    """The records of a study, in case order, with table exports.
+
+    ``len(result)``, iteration and indexing give :class:`CaseRecord` s;
+    ``result.column(name)`` a numpy array of a parameter or quantity.
+    """
+
+    def __init__(self, records, parameters, quantities, fingerprint=""):
+        self.records = list(records)
+        self.parameters = tuple(parameters)
+        self.quantities = tuple(quantities)
+        self.fingerprint = fingerprint
+
+    def __len__(self):
+        return len(self.records)
+
+    def __iter__(self):
+        return iter(self.records)
+
+    def __getitem__(self, i):
+        return self.records[i]
+
+    @property
+    def failed(self) -> list[CaseRecord]:
+        return [r for r in self.records if not r.ok]
+
+    @property
+    def solutions(self) -> list:
+        """The solutions, case by case (None where not kept or failed)."""
+        return [r.solution for r in self.records]
+
+    def rows(self) -> list[dict]:
+        return [r.row() for r in self.records]
+
+    def column(self, name: str) -> np.ndarray:
+        """A parameter (labels) or a quantity (floats) across cases."""
+        if name in self.quantities:
+            return np.array([r.quantities.get(name, math.nan) for r in self.records], float)
+        if name in self.parameters:
+            return np.array([r.row()[name] for r in self.records], dtype=object)
+        raise ValueError(f"no column {name!r}; parameters {self.parameters}, "
+                         f"quantities {self.quantities}")
+
+    def to_csv(self, path) -> Path:
+        """Write one row per case: parameters, quantities, status, error, wall time."""
+        import csv
+        path = Path(path)
+        rows = self.rows()
+        header = (["case", *self.parameters, *self.quantities, "status", "error",
+                   "wall_time", "warnings"])
+        with path.open("w", newline="") as fh:
+            w = csv.DictWriter(fh, header)
+            w.writeheader()
+            for r in rows:
+                w.writerow(r)
+        return path
+
+    def to_dataframe(self):
+        """The table as a :class:`pandas.DataFrame` (needs pandas)."""
+        import pandas as pd
+        return pd.DataFrame(self.rows())
+
+    def __repr__(self):
+        return (f"SweepResult({len(self)} cases, {len(self.failed)} failed, parameters "
+                f"{list(self.parameters)}, quantities {list(self.quantities)})")
+
+
+# ---------------------------------------------------------------- the worker
+
+def _run_case(scene, t_end, t_eval, solver, mesh, options, names, keep):
+    """Run one case (in a worker): ``(status, quantities, error, wall, warnings, solution)``.
+
+    Never raises: a failure comes back as status "failed" with its message.
+    """
+    from .simulate import simulate
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            sol = simulate(scene, t_end, t_eval=t_eval, solver=solver, mesh=mesh,
+                           options=options)
+            q = evaluate(sol, names)
+            status, error = "ok", ""
+        except Exception as err:   # noqa: BLE001 - recorded, the study goes on
+            sol, q = None, {n: math.nan for n in names}
+            status = "failed"
+            error = f"{type(err).__name__}: {err}"
+            if not isinstance(err, (ValueError, RuntimeError)):
+                error += " | " + traceback.format_exc(limit=-2).replace("\n", " ")
+    msgs = sorted({f"{w.category.__name__}: {w.message}" for w in caught})
+    return status, q, error, time.perf_counter() - t0, msgs, (sol if keep else None)
+
+
+# ---------------------------------------------------------------- the study
+
+def _fingerprint(base, t_end, t_eval, solver, mesh, options) -> str:
+    blob = _json(dict(scene=scene_to_dict(base), t_end=t_end,
+                      t_eval=None if t_eval is None else np.asarray(t_eval).tolist(),
+                      solver=[type(solver).__name__, dataclasses.asdict(solver)],
+                      mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options)))
+    return hashlib.sha1(blob.encode()).hexdigest()[:16]
+
+
+def _case_key(labels: dict) -> str:
+    # 0 and 0.0 (a TOML integer and a float) are the same case
+    return _json({p: float(v) if isinstance(v, int) and not isinstance(v, bool) else v
+                  for p, v in labels.items()})
+
+
+def _read_done(out: Path, fingerprint: str) -> dict:
+    """Finished cases already in ``out``: key → row (the last row of a key wins).
+
+    A torn last line (a write interrupted) is dropped from the file.
+    """
+    done = {}
+    if not out.exists():
+        return done
+    lines = out.read_text().splitlines()
+    good = []
+    for n, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            if n == len(lines):
+                out.write_text("".join(g + "\n" for g in good))
+                break
+            raise ValueError(f"{out}: line {n} is not JSON; not a sweep file?") from None
+        if not isinstance(row, dict) or "key" not in row:
+            raise ValueError(f"{out}: line {n} is not a sweep record; not a sweep file?")
+        if row.get("study") != fingerprint:
+            raise ValueError(
+                f"{out} holds cases of a different study (fingerprint "
+                f"{row.get('study')!r}, this study {fingerprint!r}: base scene, t_end, "
+                "output times, solver, mesh or options differ); use another file or "
+                "resume=False")
+        good.append(line)
+        done[row["key"]] = row
+    return done
+
+
+def _is_dask_client(obj) -> bool:
+    return type(obj).__name__ == "Client" and hasattr(obj, "get_executor") and \
+        type(obj).__module__.startswith("distributed")
+
+
+def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quantities=DEFAULT,
+          t_eval=None, solver=None, mesh: Mesh | None = None,
+          options: TransportOptions | None = None, executor=None, workers: int | None = None,
+          out=None, resume: bool = True, keep_solutions: bool = False,
+          progress: bool | None = None) -> SweepResult:
+    """Run a parameter study of ``base`` and return one record per case.
+
+    Parameters
+    ----------
+    base : Immersion, CurlTest or Scene
+        The scene every case starts from.
+    parameters : dict
+        ``{path: [values, ...]}``; paths as in the module docstring; values may be
+        presets or preset names (``"liquid": [P.DW, "ML1"]``).
+    t_end : float
+        Simulated time of every case [s].
+    mode : {"product", "zip"}
+        All combinations, or the i-th values together.
+    quantities : sequence of str
+        Names from :data:`mol_paper.quantities.QUANTITIES` computed per case.
+    t_eval : array_like, optional
+        Output times; default :func:`output_times` (50 per decade, so that the
+        times read off between outputs are sharp).
+    solver, mesh, options
+        As for :func:`mol_paper.simulate` (defaults ``IDA()``, ``Mesh()``,
+        ``TransportOptions()``); the paths ``solver.*``, ``mesh.*``, ``options.*``
+        vary them per case.
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Where cases run. Default: a local ProcessPoolExecutor with ``workers``
+        processes (default: the number of cores), shut down at the end; with
+        ``workers=1`` and no executor the cases run in this process, one after the
+        other. A given executor is used as is and left running.
+    workers : int, optional
+        Worker processes of the default pool.
+    out : path, optional
+        JSON-lines file: one line per finished case, written at once.
+    resume : bool
+        Skip the cases already finished in ``out`` (False: start ``out`` afresh).
+    keep_solutions : bool
+        Keep each case's Solution on its record (sent back from the worker; with
+        ``out`` also saved as NetCDF beside it, ``<out>.solutions/``, and loaded
+        from there on resume; needs xarray).
+    progress : bool, optional
+        A tqdm progress bar on stderr (cases done, failed, ETA); default: only
+        when stderr is a terminal.
+
+    Returns
+    -------
+    SweepResult
+    """
+    names = check_names(quantities)
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
+    if not isinstance(base, (Immersion, CurlTest, Scene)):
+        raise ValueError(f"base = {base!r} must be an Immersion, CurlTest or Scene")
+    solver = IDA() if solver is None else solver
+    if not isinstance(solver, (IDA, BackwardEuler)):
+        raise ValueError(f"solver = {solver!r} must be IDA or BackwardEuler")
+    mesh = Mesh() if mesh is None else mesh
+    options = TransportOptions() if options is None else options
+    t_eval = output_times(float(t_end)) if t_eval is None else np.asarray(t_eval, float)
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"workers = {workers!r} must be a positive integer")
+
+    specs = cases(parameters, mode)
+    # build every case first: an unknown path stops the study here, before anything
+    # runs; a bad value (e.g. a contact angle of 95°) only fails its own case
+    runs, labels = [], []
+    for spec in specs:
+        try:
+            runs.append(apply(base, spec, mesh=mesh, solver=solver, options=options))
+        except ParameterPathError:
+            raise
+        except ValueError as err:
+            runs.append(err)
+        labels.append({p: _label(v) for p, v in spec.items()})
+    fingerprint = _fingerprint(base, t_end, t_eval, solver, mesh, options)
+    keys = [_case_key(lab) for lab in labels]
+
+    records: list[CaseRecord | None] = [None] * len(specs)
+    out = None if out is None else Path(out)
+    sol_dir = None if out is None or not keep_solutions else Path(f"{out}.solutions")
+    if out is not None:
+        if resume:
+            done = _read_done(out, fingerprint)
+        else:
+            done = {}
+            out.write_text("")
+        for i, key in enumerate(keys):
+            row = done.get(key)
+            if row is not None and row["status"] == "ok" and all(
+                    n in row["quantities"] for n in names):
+                rec = CaseRecord(i, labels[i], "ok", {n: _num(row["quantities"].get(n))
+                                                      for n in names},
+                                 row.get("error", ""), _num(row.get("wall_time")),
+                                 row.get("warnings", []), key=key)
+                if keep_solutions:
+                    rec.solution = _load_solution(sol_dir, key)
+                    if rec.solution is None:
+                        continue   # solution asked for but not on disk: run it again
+                records[i] = rec
+        if sol_dir is not None:
+            sol_dir.mkdir(exist_ok=True)
+    todo = [i for i, r in enumerate(records) if r is None]
+
+    bar = _progress(len(specs), len(specs) - len(todo), progress)
+    n_failed = 0
+    if bar is not None:
+        bar.set_postfix(failed=0)
+
+    def finish(i, result):
+        nonlocal n_failed
+        status, q, error, wall, msgs, sol = result
+        rec = CaseRecord(i, labels[i], status, q, error, wall, msgs, sol, keys[i])
+        records[i] = rec
+        if out is not None:
+            if sol is not None and sol_dir is not None:
+                _save_solution(sol, sol_dir, keys[i], rec)
+            with out.open("a") as fh:
+                fh.write(_json(dict(study=fingerprint, key=keys[i], case=i,
+                                    parameters=labels[i], status=status, error=error,
+                                    quantities={n: _null(v) for n, v in q.items()},
+                                    wall_time=_null(wall), warnings=msgs)) + "\n")
+        n_failed += status != "ok"
+        if bar is not None:
+            bar.set_postfix(failed=n_failed, refresh=False)
+            bar.update(1)
+
+    def args(i):
+        scene, m, s, o = runs[i]
+        return (scene, t_end, t_eval, s, m, o, names, keep_solutions)
+
+    invalid = [i for i in todo if isinstance(runs[i], ValueError)]
+    for i in invalid:
+        finish(i, ("failed", {n: math.nan for n in names}, f"ValueError: {runs[i]}", 0.0, [],
+                   None))
+    todo = [i for i in todo if not isinstance(runs[i], ValueError)]
+
+    try:
+        if not todo:
+            pass
+        elif executor is None and workers == 1:
+            for i in todo:
+                finish(i, _run_case(*args(i)))
+        else:
+            own = executor is None
+            if own:
+                executor = cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+            elif _is_dask_client(executor):
+                executor = executor.get_executor()
+            elif not isinstance(executor, cf.Executor):
+                raise ValueError(f"executor = {executor!r} must be a concurrent.futures."
+                                 "Executor or a dask.distributed Client")
+            try:
+                futures = {executor.submit(_run_case, *args(i)): i for i in todo}
+                for fut in cf.as_completed(futures):
+                    i = futures[fut]
+                    try:
+                        result = fut.result()
+                    except Exception as err:   # noqa: BLE001 - a dead worker, pickling, ...
+                        result = ("failed", {n: math.nan for n in names},
+                                  f"{type(err).__name__}: {err}", math.nan, [], None)
+                    finish(i, result)
+            finally:
+                if own:
+                    executor.shutdown(wait=True, cancel_futures=True)
+    finally:
+        if bar is not None:
+            bar.close()
+    return SweepResult([r for r in records if r is not None], list(parameters), names,
+                       fingerprint)
+
+
+def _num(v):
+    return math.nan if v is None else float(v)
+
+
+def _null(v):
+    """nan as JSON null (plain JSON has no nan)."""
+    return None if isinstance(v, float) and math.isnan(v) else v
+
+
+def _sol_path(sol_dir: Path, key: str) -> Path:
+    return sol_dir / f"case_{hashlib.sha1(key.encode()).hexdigest()[:12]}.nc"
+
+
+def _save_solution(sol, sol_dir, key, rec):
+    from .io import save
+    try:
+        save(sol, _sol_path(sol_dir, key))
+    except Exception as err:   # noqa: BLE001 - the quantities are still recorded
+        rec.warnings.append(f"solution not saved: {type(err).__name__}: {err}")
+
+
+def _load_solution(sol_dir, key):
+    if sol_dir is None:
+        return None
+    path = _sol_path(sol_dir, key)
+    if not path.exists():
+        return None
+    from .io import load
+    return load(path)
+
+
+def _progress(total, initial, progress):
+    if progress is False:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None
+    disable = None if progress is None else False   # None: tqdm's own "not a terminal" test
+    if progress is None and not sys.stderr.isatty():
+        return None
+    return tqdm(total=total, initial=initial, unit="case", desc="sweep", disable=disable,
+                file=sys.stderr, dynamic_ncols=True, smoothing=0.1)

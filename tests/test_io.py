@@ -1,0 +1,109 @@
+"""NetCDF round trip and CSV export of solutions."""
+
+import csv
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import io
+from mol_paper import presets as P
+from mol_paper.sweep import output_times
+
+xr = pytest.importorskip("xarray")
+
+MESH = mp.Mesh(12)
+ARRAYS = ("t", "z", "layer", "capillary_pressure", "pore_saturation", "fiber_saturation",
+          "absorbed_volume", "liquid_volume", "mass_balance_error", "strain", "curvature",
+          "hygro_strain")
+
+
+@pytest.fixture(scope="module")
+def curl():
+    coating = dataclasses.replace(P.COATING, thickness=5e-6)
+    scene = mp.CurlTest(mp.Sheet(P.MONDI_CF, coating, "top"), P.ML4, dose=4e-6)
+    return mp.simulate(scene, 0.2, t_eval=output_times(0.2, 10), mesh=MESH)
+
+
+@pytest.fixture(scope="module")
+def duplex():
+    scene = mp.Scene(mp.Sheet(P.MONDI_NF), P.ML1,
+                     (mp.Dose("top", 2e-6), mp.Dose("bottom", 2e-6, start=0.01, name="back")))
+    return mp.simulate(scene, 0.05, t_eval=output_times(0.05, 10), mesh=MESH,
+                       solver=mp.IDA(rtol=1e-5))
+
+
+def _assert_equal(a, b):
+    for name in ARRAYS:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.shape == y.shape and np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
+    assert a.events == b.events and a.stats == b.stats and a.settings == b.settings
+    assert a.scene == b.scene and type(a.scene) is type(b.scene)
+    assert (a.status, a.message) == (b.status, b.message)
+    assert np.array_equal(a.mean_pore_saturation("paper"), b.mean_pore_saturation("paper"))
+    assert np.array_equal(a.mean_fiber_saturation(), b.mean_fiber_saturation())
+
+
+@pytest.mark.parametrize("which", ["curl", "duplex"])
+def test_netcdf_round_trip(which, request, tmp_path):
+    sol = request.getfixturevalue(which)
+    path = mp.save(sol, tmp_path / "sol.nc")
+    back = mp.load(path)
+    _assert_equal(sol, back)
+    assert back.curvature[-1] < 0 if which == "curl" else back.events["back"] > 0.01
+
+
+def test_round_trip_of_a_symmetric_immersion(tmp_path):
+    sol = mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW), 0.02,
+                      t_eval=output_times(0.02, 10), mesh=MESH)
+    _assert_equal(sol, mp.load(mp.save(sol, tmp_path / "imm.nc")))
+
+
+def test_dataset_has_units_long_names_and_attributes(curl):
+    ds = io.to_dataset(curl)
+    assert ds["t"].attrs["units"] == "s" and ds["z"].attrs["units"] == "m"
+    assert ds["pore_saturation"].dims == ("t", "z")
+    for name in ("capillary_pressure", "pore_saturation", "strain", "curvature",
+                 "absorbed_volume"):
+        assert ds[name].attrs["units"] and ds[name].attrs["long_name"]
+    assert ds.attrs["mol_paper_version"] == mp.__version__
+    scene = io.scene_from_dict(json.loads(ds.attrs["scene"]))
+    assert scene == curl.scene
+    assert "steps" in ds.attrs["stats"] and "rtol" in ds.attrs["settings"]
+
+
+def test_load_refuses_other_netcdf(tmp_path):
+    xr.Dataset({"x": ("t", np.arange(3.0))}).to_netcdf(tmp_path / "x.nc", engine="scipy")
+    with pytest.raises(ValueError, match="not a mol_paper solution"):
+        mp.load(tmp_path / "x.nc")
+
+
+def test_csv_time_series(curl, tmp_path):
+    path = mp.save_csv(curl, tmp_path / "sol.csv")
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["t [s]", "mean pore saturation paper [-]",
+                       "mean pore saturation coating [-]", "mean fiber saturation [-]",
+                       "absorbed volume [m3/m2]", "strain [-]", "curvature [1/m]"]
+    data = np.array(rows[1:], dtype=float)
+    assert data.shape == (len(curl.t), 7)
+    assert np.array_equal(data[:, 0], curl.t) and np.array_equal(data[:, 6], curl.curvature)
+    assert np.array_equal(data[:, 2], curl.mean_pore_saturation("coating"))
+
+
+def test_plain_sheet_csv_has_no_coating_column(duplex, tmp_path):
+    header = mp.save_csv(duplex, tmp_path / "d.csv").read_text().splitlines()[0]
+    assert "coating" not in header and header.endswith("curvature [1/m]")
+
+
+def test_solution_methods_write_the_same_files(tmp_path):
+    sol = mp.simulate(mp.CurlTest(mp.Sheet(P.MONDI_CF), P.ML4), 0.05, mesh=mp.Mesh(20))
+    sol.to_csv(tmp_path / "a.csv")
+    mp.save_csv(sol, tmp_path / "b.csv")
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    sol.save(tmp_path / "a.nc")
+    back = mp.load(tmp_path / "a.nc")
+    np.testing.assert_array_equal(back.curvature, sol.curvature)
+    np.testing.assert_array_equal(back.weights, sol.weights)

@@ -1,0 +1,91 @@
+"""Measured data: reading, deflection → curvature (eq. 4.2), misfit in log time, overlay."""
+
+import math
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import plots
+from mol_paper import presets as P
+from mol_paper.measured import Measurement, deflection_to_curvature
+from mol_paper.sweep import output_times
+
+
+@pytest.fixture(scope="module")
+def curl():
+    scene = mp.CurlTest(mp.Sheet(P.MONDI_CF), P.ML4)
+    return mp.simulate(scene, 0.1, t_eval=output_times(0.1, 20), mesh=mp.Mesh(16))
+
+
+def test_deflection_to_curvature():
+    # small deflection: κ ≈ −2w/L²; a circle of radius R through the support and the
+    # point (L, w) has 1/R = 2w/(L² + w²) exactly
+    assert deflection_to_curvature(1e-6, 0.1) == pytest.approx(-2e-4, rel=1e-9)
+    R = 0.05
+    L, w = R * math.sin(0.7), R * (1 - math.cos(0.7))
+    assert deflection_to_curvature(w, L) == pytest.approx(-1 / R, rel=1e-12)
+
+
+def test_read_strain_percent_and_ms(tmp_path):
+    f = tmp_path / "strain.csv"
+    f.write_text("# immersion, MondiCF\ntime [ms],strain [%]\n0,0\n10,0.5\n100,1.5\n")
+    m = mp.read_measured(f)
+    assert m.quantity == "strain" and m.name == "strain"
+    np.testing.assert_allclose(m.t, [0.01, 0.1])            # t = 0 dropped (log time)
+    np.testing.assert_allclose(m.values, [0.005, 0.015])
+
+
+def test_read_deflection_with_L_column_or_argument(tmp_path):
+    f = tmp_path / "w.csv"
+    f.write_text("t,w [mm],L [mm]\n0.1,1,50\n1,2,50\n")
+    m = mp.read_measured(f)
+    assert m.quantity == "curvature"
+    np.testing.assert_allclose(m.values, deflection_to_curvature([1e-3, 2e-3], 0.05))
+    g = tmp_path / "w2.csv"
+    g.write_text("t [s],deflection [m]\n0.1,0.001\n")
+    assert mp.read_measured(g, L=0.05).values[0] == pytest.approx(m.values[0])
+    with pytest.raises(ValueError, match="distance L"):
+        mp.read_measured(g)
+
+
+@pytest.mark.parametrize("text, match", [
+    ("x,strain\n1,2\n", "no time column"), ("t,foo\n1,2\n", "no strain, curvature"),
+    ("t,strain\n1,abc\n", "non-numeric"), ("t [h],strain\n1,2\n", "unit 'h'"),
+    ("t,strain,kappa\n1,2,3\n", "more than one"), ("t,strain\n2,1\n1,1\n", "increasing")])
+def test_bad_files_name_the_problem(tmp_path, text, match):
+    f = tmp_path / "bad.csv"
+    f.write_text(text)
+    with pytest.raises(ValueError, match=match):
+        mp.read_measured(f)
+
+
+def test_misfit_is_rms_uniform_in_log_time(curl):
+    k = curl.t > 0
+    exact = Measurement(curl.t[k], curl.curvature[k], "curvature")
+    assert mp.misfit(curl, exact) < 1e-12
+    # a constant offset c is an RMS misfit of c, however the samples are spaced
+    t = np.concatenate([np.logspace(-4, -3, 40), [1e-2, 1e-1]])
+    model = np.interp(np.log(t), np.log(curl.t[k]), curl.curvature[k])
+    assert mp.misfit(curl, Measurement(t, model + 3.0, "curvature")) == pytest.approx(3.0)
+    # an offset only in the sparsely sampled late decades counts by its share of log time
+    late = t > 1e-3
+    off = Measurement(t, model + 3.0 * late, "curvature")
+    lt = np.log(t)
+    w = np.zeros(len(t))
+    w[:-1] += np.diff(lt) / 2
+    w[1:] += np.diff(lt) / 2
+    assert mp.misfit(curl, off) == pytest.approx(3.0 * math.sqrt(w[late].sum() / w.sum()))
+    rel = mp.misfit(curl, Measurement(t, model + 3.0, "curvature"), relative=True)
+    assert rel == pytest.approx(3.0 / np.max(np.abs(model + 3.0)))
+    with pytest.raises(ValueError, match="no measured time"):
+        mp.misfit(curl, Measurement(np.array([50.0]), np.array([1.0]), "strain"))
+
+
+def test_overlay_plot(curl, tmp_path):
+    k = curl.t > 0
+    data = Measurement(curl.t[k][::10], 1.05 * curl.strain[k][::10], "strain", "lab")
+    ax = plots.plot_measured({"ML4": curl}, data, path=tmp_path / "o.png")
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels[0].startswith("ML4 (RMS misfit") and labels[1] == "lab"
+    assert (tmp_path / "o.png").stat().st_size > 10_000
