@@ -102,6 +102,26 @@ def test_bottom_dose_is_the_mirror_image_of_a_top_dose():
     late = top.t > 0.05
     np.testing.assert_allclose(bottom.pore_saturation[late][:, ::-1],
                                top.pore_saturation[late], atol=1e-4)
+    # a wetted top curls down (κ < 0), a wetted bottom up, by the same amount
+    assert top.curvature[-1] < 0 < bottom.curvature[-1]
+    np.testing.assert_allclose(bottom.curvature, -top.curvature, atol=1e-3 * np.abs(
+        top.curvature).max())
+    np.testing.assert_allclose(bottom.strain, top.strain, atol=1e-6)
+
+
+def test_curl_test_converges_at_second_order_in_the_mesh():
+    """Curvature, strain and the dose time at 1 s on 20/40/80 nodes: the observed order
+    from successive differences, log2(|q20 − q40| / |q40 − q80|), is about 2 (measured 2.05,
+    2.05, 2.07 against a 640-node reference)."""
+    t = np.concatenate([[0.0], np.logspace(-4, 0, 41)])
+    q = []
+    for n in (20, 40, 80):
+        sol = mp.simulate(mp.CurlTest(PLAIN, P.ML4), 1.0, mesh=mp.Mesh(n), t_eval=t,
+                          solver=mp.IDA(rtol=1e-7, atol=1e-9))
+        q.append([sol.curvature[-1], sol.strain[-1], sol.events["dose_absorbed"]])
+    q = np.array(q)
+    order = np.log2(np.abs(q[0] - q[1]) / np.abs(q[1] - q[2]))
+    assert np.all((1.6 < order) & (order < 2.6)), order
 
 
 def test_symmetric_doses_use_the_half_domain():
