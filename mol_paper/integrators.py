@@ -507,4 +507,6 @@ def default_output_times(t_end: float) -> np.ndarray:
     """0 plus a log-spaced grid from 1e-5 s (or t_end/1e3 if smaller) to ``t_end`` [s]."""
     lo = min(1e-5, t_end * 1e-3)
     n = max(2, int(round(20 * math.log10(t_end / lo))) + 1)
-    return np.concatenate(([0.0], np.logspace(math.log10(lo), math.log10(t_end), n)))
+    grid = np.logspace(math.log10(lo), math.log10(t_end), n)
+    grid[-1] = t_end   # 10**log10(t_end) can round above t_end (and be dropped)
+    return np.concatenate(([0.0], grid))

@@ -182,6 +182,8 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
             or t_eval[0] < 0 or t_eval[-1] > t_end * (1 + 1e-12)
             or not np.all(np.isfinite(t_eval))):
         raise ValueError("t_eval must be a strictly increasing 1-D array within [0, t_end]")
+    t_eval = t_eval.copy()
+    t_eval[-1] = min(t_eval[-1], t_end)   # accepted up to t_end (1 + 1e-12): not beyond
     solver = IDA() if solver is None else solver
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
@@ -242,7 +244,43 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, stack, settings, bar) -
             log.exhausted[f] = True
         if t >= t_end:
             break
-    return _assemble(disc, scene, segments, events, settings)
+    sol = _assemble(disc, scene, segments, events, settings)
+    problem = _out_of_bounds(sol, 10.0 * max(getattr(solver, "rtol", 1e-4), 1e-4),
+                             disc.options.saturated_storage)
+    if problem is not None:
+        t_bad, message = problem
+        sol.status, sol.message = -1, message
+        raise SolverError(message, t_bad, sol)
+    return sol
+
+
+def _out_of_bounds(sol: Solution, tol: float, storage: float):
+    """(t, message) of the first output whose saturations leave [0, 1] (pores: [0, 1 +
+    storage], the pseudo-compressible excess) by more than ``tol``, else None.
+
+    IDA controls the local error only; a step that overshoots a bound by much more
+    than the tolerance means its error estimate was fooled (e.g. by extremely fast
+    fibers), and such a solution is refused rather than returned.
+    """
+    fs, sp = sol.fiber_saturation, sol.pore_saturation
+    has_f = np.isfinite(fs[0]) if len(fs) else np.zeros(0, bool)
+    checks = [(sp, -tol, 1.0 + storage + tol, "pore saturation")]
+    if has_f.any():
+        checks.append((fs[:, has_f], -tol, 1.0 + tol, "fiber saturation"))
+    worst = None
+    for field, lo, hi, name in checks:
+        bad = np.flatnonzero(((field < lo) | (field > hi)).any(axis=1))
+        if len(bad) and (worst is None or bad[0] < worst[0]):
+            row = field[bad[0]]
+            j = int(np.argmax(np.maximum(lo - row, row - hi)))
+            worst = (bad[0], name, row[j], j)
+    if worst is None:
+        return None
+    k, name, value, j = worst
+    t = float(sol.t[k])
+    return t, (f"the solution left its physical bounds at t = {t:.4g} s: {name} = "
+               f"{value:.4g} (allowed {tol:.1g} beyond its range); the solver's error "
+               "estimate was fooled: tighten rtol or refine the mesh")
 
 
 def _check_doses(scene, disc: Discretisation, faces) -> None:
