@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import textwrap
 import tomllib
@@ -464,6 +465,9 @@ def main(argv=None) -> int:
         msg = str(err)
         print(msg if msg.startswith(PROG) else f"{PROG}: error: {msg}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
+        sys.stderr = open(os.devnull, "w")   # noqa: SIM115 -- silence the flush at exit
+        return 0
     except OSError as err:   # cannot read or write a file
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return 1
