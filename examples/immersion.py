@@ -44,15 +44,9 @@ def main(argv=None) -> dict:
                             ("coated", mp.Sheet(P.MONDI_CF, P.COATING, "both"), (3, 4))):
         sol = mp.simulate(mp.Immersion(sheet, P.DW), args.t_end, t_eval=t, mesh=mesh)
         sols[label] = sol
-        fig, ax = plt.subplots(figsize=(6, 4))
-        plots.plot_profiles(sol, times, ax)
-        ax.set_title(f"{label} MondiCF in DW: saturation profiles")
-        fig.savefig(out / f"fig6_{n[0]}_{label}_profiles.png", dpi=100)
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-        plots.plot_mean_saturations(sol, axes[0])
-        plots.plot_capillary_pressure(sol, times, axes[1])
-        fig.subplots_adjust(wspace=0.3, bottom=0.14)
-        fig.savefig(out / f"fig6_{n[1]}_{label}_means_pc.png", dpi=100)
+        plots.save_transport_figures(sol, times, out / f"fig6_{n[0]}_{label}_profiles.png",
+                                     out / f"fig6_{n[1]}_{label}_means_pc.png",
+                                     f"{label} MondiCF in DW")
         q = quantities.evaluate(sol, ["t_penetration", "t_fiber_50", "t_fiber_95",
                                       "strain_final"])
         print(f"{label:>6}: paper wets at {q['t_penetration']:.4g} s, fibers 50 % at "

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_profiles", "plot_mean_saturations", "plot_capillary_pressure", "overview",
+__all__ = ["save_transport_figures", "plot_profiles", "plot_mean_saturations",
+           "plot_capillary_pressure", "overview",
            "plot_strain", "plot_curvature", "plot_hygro_strain_profile", "summary",
            "plot_sweep", "plot_strain_by_liquid", "plot_measured"]
 
@@ -102,6 +103,23 @@ def plot_hygro_strain_profile(sol, ax=None, time: float | None = None):
     ax.set_ylabel("hygro-expansive strain ε_h [-]")
     ax.legend(fontsize="small")
     return ax
+
+
+def save_transport_figures(sol, times, profiles_path, means_path, title: str) -> None:
+    """Two figures of a run: saturation profiles at ``times`` (types 6.1/6.3/6.6/6.8), and
+    mean saturations vs log time beside p_c profiles (6.2/6.4/6.7/6.9)."""
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    plot_profiles(sol, times, ax)
+    ax.set_title(f"{title}: saturation profiles")
+    fig.savefig(profiles_path, dpi=100)
+    plt.close(fig)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    plot_mean_saturations(sol, axes[0])
+    plot_capillary_pressure(sol, times, axes[1])
+    fig.subplots_adjust(wspace=0.3, bottom=0.14)
+    fig.savefig(means_path, dpi=100)
+    plt.close(fig)
 
 
 def overview(sol, path=None, times=(1e-3, 1e-2, 0.1, 1.0)):
