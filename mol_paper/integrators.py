@@ -1,11 +1,15 @@
 """Time integrators for the semi-discrete DAE ``F(t, y, ẏ) = 0``.
 
-Rules for an integrator (both implementations are final; no subclassing):
+Two integrators, :class:`IDA` (SUNDIALS, adaptive order and step) and
+:class:`BackwardEuler` (the fixed-step baseline), on the same system. Rules for an
+integrator (both implementations are final; no subclassing):
 
 1. It is a frozen dataclass of settings with a method
-   ``run(system, t_start, y0, yp0, t_out) -> Segment``.
+   ``run(system, t_start, y0, yp0, t_out, t_stop=None) -> Segment``.
 2. ``system`` provides ``residual(t, y, yp, res)`` (the one residual of the code
-   base), ``jacobian(t, y, yp, res, cj, jac)``, ``algebraic`` (indices),
+   base), ``jacobian(t, y, yp, res, cj, jac)`` (IDA's dense 2-D template) or
+   ``jacobian_entries(t, y, yp, cj)`` (rows, cols, values; backward Euler), optionally
+   ``coordinates`` (Newton coordinates for backward Euler), ``algebraic`` (indices),
    ``lband``/``uband`` and ``pattern`` (sparsity), and ``n_events`` with
    ``events(t, y, yp, out)``: functions whose first zero crossing ends the run.
 3. ``run`` integrates to ``t_stop`` (default: the last output time) or to the
