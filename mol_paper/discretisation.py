@@ -494,10 +494,12 @@ class Discretisation:
         net[:-1] -= q
         res[self.ith] = yp[self.ith] - net * self._inv_capacity
         if len(s_f):
-            # A_w/V_f (eq. 2.21, :func:`wetted_area_ratio`) with its constants folded
+            # A_w/V_f (eq. 2.21, :func:`wetted_area_ratio`) with its constants folded: capped
+            # at S_p = 1, continued linearly below 0 (fibers hand overdrawn liquid back)
             k_area, c_area = self._area_fold
-            s = np.minimum(np.maximum(sat[self.fiber_ln], 0.0), 1.0)
-            res[self.im] = yp[self.im] - (self.fiber_rate_coef * c_area) * np.log1p(k_area * s) * g
+            s = np.minimum(sat[self.fiber_ln], 1.0)
+            area = np.where(s < 0.0, k_area * s, np.log1p(k_area * np.maximum(s, 0.0)))
+            res[self.im] = yp[self.im] - (self.fiber_rate_coef * c_area) * area * g
         for f, ia in self.iA.items():
             if f in wet:
                 node = self.face_node[f]

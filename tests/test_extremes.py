@@ -198,9 +198,9 @@ SLOW = pytest.mark.slow
 # that simulate promises. (IDA's non-negativity constraints would prevent it, but
 # scikit-sundae 1.2.0 refuses the same constraints vector at random: not used.)
 
-# Fast fibers (D = 1e-8 m²/s), 30 nodes, to 0.5 s: IDA at rtol 1e-4 accepts a step with
-# S_f = 1.19 at the front node (the fiber law pulls S_f > 1 back, so its error test was
-# fooled; rtol 1e-5, or fiber_floor 1e-3, give S_f ≤ 1 + 3e-7): simulate refuses it.
+# Fast fibers (D = 1e-8 m²/s), 30 nodes, to 0.5 s: IDA once accepted S_f = 1.19 here,
+# because the residual cut the wetted area off at S_p = 0 while the Jacobian continued it
+# linearly; with both continued (fibers hand overdrawn liquid back) S_f ≤ 1.0001.
 
 # id → (case, expected outcome, marks); one parameter varied at a time from MondiCF/DW
 # (immersion, 20 nodes, to 0.2 s) or, for doses, MondiCF/ML4 (curl test, 40 nodes)
@@ -244,8 +244,7 @@ MATRIX = {
     "D=1e-16": (Case(paper=_p(fiber_diffusivity=1e-16)), OK, ()),
     "D=1e-8": (Case(paper=_p(fiber_diffusivity=1e-8)), OK, ()),
     "D=1e-8 to 0.5 s, 30 nodes": (Case(paper=_p(fiber_diffusivity=1e-8), nodes=30, t_end=0.5),
-                                  ("SolverError", "physical bounds.*fiber saturation = 1.1"),
-                                  (SLOW,)),
+                                  OK, (SLOW,)),
     # meshes
     "nodes=10": (Case(nodes=10), OK, ()),
     "coated nodes=10": (Case("coated", nodes=10), OK, (SLOW,)),
@@ -269,14 +268,14 @@ MATRIX = {
     "rtol=1e-6": (Case(rtol=1e-6, atol=1e-8), OK, ()),
     "rtol=1e-8": (Case(rtol=1e-8, atol=1e-10, wall=60.0), OK, (SLOW,)),
     "rtol=1e-10": (Case(rtol=1e-10, atol=1e-12, wall=200.0), OK, (SLOW,)),
-    # fast fibers over few, narrow pores: the fibers overdraw the front node's pores by
-    # 2.2 % of their volume (-1.7e-3 at rtol 1e-5, -7.6e-4 at 1e-6, -2.5e-5 at 1e-7):
-    # S_p = (liquid − fiber liquid)/pores is not what IDA's error test sees
+    # fast fibers over few, narrow pores (found by hypothesis): the fibers overdrew the front
+    # node's pores by 2.2 % of their volume while the residual cut the wetted area off at
+    # S_p = 0 (the Jacobian continued it); with the area continued in both it passes
     "porosity=0.0625,D=1e-8,r=0.1um,1Pas": (
         Case(paper=_p(contact_angle_deg=0.0, r_min=1e-7, r_max=1.1547819846894582e-07,
                       porosity=0.0625, fiber_diffusivity=1e-8),
              liquid=_p(viscosity=1.0, surface_tension=0.0625), t_end=0.01),
-        ("SolverError", "physical bounds.*pore saturation"), ()),
+        OK, ()),
     # backward Euler
     "euler geometric to 1e4 s": (Case(t_end=1e4, euler=_p(dt=1e-6, growth=1.1)), OK, ()),
     "euler dt=1e-3": (Case(euler=_p(dt=1e-3)), OK, (SLOW,)),
