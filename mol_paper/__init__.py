@@ -7,7 +7,9 @@ hygro-elastic equilibrium of the sheet (mean strain and curvature, thesis §2.4)
 
 from . import mechanics, presets
 from .discretisation import TransportOptions
+from .fitting import fit_retention, read_mip_csv
 from .integrators import IDA, BackwardEuler
+from .laws import BrooksCorey, VanGenuchten
 from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
 from .mesh import Mesh
 from .parameters import Liquid, Medium, Sheet
@@ -20,4 +22,5 @@ __version__ = "0.1.0"
 __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene", "Bath",
            "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
            "TransportOptions", "mechanics", "laminate", "sheet_response", "sheet_properties",
-           "ModulusFloorWarning", "__version__"]
+           "ModulusFloorWarning", "BrooksCorey", "VanGenuchten", "fit_retention",
+           "read_mip_csv", "__version__"]

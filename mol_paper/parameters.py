@@ -62,6 +62,12 @@ class Medium:
         Hygro-expansion coefficient β [-] (eq. 2.23).
     name : str
         Label used in plots and tables.
+    retention : BrooksCorey, VanGenuchten or None
+        The retention and permeability law of the pores
+        (:mod:`mol_paper.laws`). None (default): the thesis' linear model
+        (eq. 2.9–2.13) from r_min and r_max. Whatever the law, K_sat is the linear
+        model's (eq. D.12, as in the thesis) and the fibers' wetted area keeps
+        eq. 2.21 in S_p with r_min, r_max.
     """
 
     thickness: float
@@ -77,6 +83,7 @@ class Medium:
     chi_E: float = math.inf
     hygro_coefficient: float = 0.0
     name: str = ""
+    retention: object = None
 
     def __post_init__(self) -> None:
         o = "Medium"
@@ -97,6 +104,11 @@ class Medium:
         _check(o, "hygro_coefficient", self.hygro_coefficient, 0.0, 10.0)
         if not isinstance(self.name, str):
             raise ValueError(f"Medium.name = {self.name!r} must be a string")
+        if self.retention is not None:
+            from .laws import BrooksCorey, VanGenuchten
+            if not isinstance(self.retention, (BrooksCorey, VanGenuchten)):
+                raise ValueError(f"Medium.retention = {self.retention!r} must be None, "
+                                 "a BrooksCorey or a VanGenuchten")
 
     @property
     def has_fibers(self) -> bool:

@@ -30,6 +30,7 @@ __all__ = [
     "linear_permeability", "linear_permeability_derivative",
     "linear_kirchhoff", "RetentionLaw", "LinearRetention", "RegularisedRetention",
     "DEFAULT_STORAGE", "DEFAULT_SMOOTHING",
+    "rounded_saturation", "rounded_inverse_saturation", "rounded_saturation_scalar",
 ]
 
 
@@ -201,6 +202,73 @@ class LinearRetention:
         return self.permeability(self.saturation(p_c))
 
 
+# --- the rounding of S(u) at full saturation (shared by every regularised law) ------------
+
+#: beyond x = u − (1 − w) > _LINEAR_TAIL·w the rounding is the saturated line to round-off
+_LINEAR_TAIL = 40.0
+
+
+def rounded_saturation(u, eps: float, w: float):
+    """Pore saturation S(u) [-] and dS/du of a regularised law.
+
+    With smoothing w > 0: ``S = u − (1 − ε) (x − w (1 − e^{−x/w}))``,
+    ``x = (u − (1 − w))⁺``, so ``dS/du = ε + (1 − ε) e^{−x/w}`` decays from 1 to
+    the saturated-zone storage ε with length w, and S approaches the saturated
+    line ``1 + ε (u − 1)`` from below. w = 0: S = u up to 1, the saturated line above.
+    """
+    u = np.asarray(u, dtype=float)
+    if w > 0.0:
+        x = np.maximum(u - (1.0 - w), 0.0)
+        e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow; e^{−700} ≈ 0
+        return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
+    above = u > 1.0
+    s = np.where(above, 1.0 + eps * (u - 1.0), u)
+    ds = np.where(above, eps, 1.0)
+    return s, ds
+
+
+def rounded_inverse_saturation(s, eps: float, w: float, guess=None):
+    """u with :func:`rounded_saturation` (u) = s.
+
+    Closed form outside the rounding; inside it a vectorised Newton solve
+    (ε x + (1 − ε) w (1 − e^{−x/w}) is concave and increasing in x: from below the
+    root the iterates increase monotonically to it, from above the first step lands
+    below it). ``guess`` (an earlier u of the same entries, e.g. the last residual's)
+    starts it; a start is never taken below the lower bound
+    max(s − (1 − w), the saturated line's inverse).
+    """
+    s = np.asarray(s, dtype=float)
+    if w <= 0.0:
+        return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
+    lo = 1.0 - w
+    a = (1.0 - eps) * w
+    # the saturated line inverted: a lower bound of x, exact once e^{−x/w} < e^{−40}
+    x_lin = (s - lo - a) / eps
+    u = np.where(x_lin > _LINEAR_TAIL * w, lo + x_lin, s)
+    band = np.flatnonzero((s > lo) & (x_lin <= _LINEAR_TAIL * w))
+    if band.size:
+        t = s[band] - lo
+        lb = np.maximum(np.maximum(t, x_lin[band]), 0.0)   # lower bound of the root
+        x = lb if guess is None else np.maximum(lb, np.asarray(guess, dtype=float)[band] - lo)
+        for _ in range(100):
+            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))
+            r = t - eps * x - a * (1.0 - e)
+            x = np.maximum(x + r / (eps + (1.0 - eps) * e), lb)
+            if np.abs(r).max() <= 4e-16:   # S matched to round-off
+                break
+        u[band] = lo + x
+    return u
+
+
+def rounded_saturation_scalar(u: float, eps: float, w: float):
+    """:func:`rounded_saturation` at one u (Python floats)."""
+    if w > 0.0:
+        x = max(u - (1.0 - w), 0.0)
+        e = math.exp(x * (-1.0 / w))
+        return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
+    return (1.0 + eps * (u - 1.0), eps) if u > 1.0 else (u, 1.0)
+
+
 # --- the generalised saturation u --------------------------------------------------------
 
 DEFAULT_STORAGE = 1e-3   #: pseudo-compressibility of the saturated zone [-]
@@ -274,57 +342,13 @@ class RegularisedRetention:
         return p, dp
 
     def saturation(self, u):
-        """Pore saturation S(u) [-] and dS/du of the layer that owns the node.
-
-        With ``smoothing`` = w > 0: ``S = u − (1 − ε) (x − w (1 − e^{−x/w}))``,
-        ``x = (u − (1 − w))⁺``, so ``dS/du = ε + (1 − ε) e^{−x/w}`` decays from 1 to
-        the saturated-zone storage ε with length w, and S approaches the saturated
-        line ``1 + ε (u − 1)`` from below.
-        """
-        u = np.asarray(u, dtype=float)
-        eps = self.slope
-        w = self.smoothing
-        if w > 0.0:
-            x = np.maximum(u - (1.0 - w), 0.0)
-            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow; e^{−700} ≈ 0
-            return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
-        above = u > 1.0
-        s = np.where(above, 1.0 + eps * (u - 1.0), u)
-        ds = np.where(above, eps, 1.0)
-        return s, ds
-
-    #: beyond x = u − (1 − w) > _LINEAR_TAIL·w the rounding is the saturated line to round-off
-    _LINEAR_TAIL = 40.0
+        """Pore saturation S(u) [-] and dS/du of the layer that owns the node
+        (:func:`rounded_saturation` with ε = :attr:`slope`, w = ``smoothing``)."""
+        return rounded_saturation(u, self.slope, self.smoothing)
 
     def inverse_saturation(self, s, guess=None):
-        """u with S(u) = s: closed form outside the rounding; inside it a vectorised
-        Newton solve (ε x + (1 − ε) w (1 − e^{−x/w}) is concave and increasing in x:
-        from below the root the iterates increase monotonically to it, from above the
-        first step lands below it). ``guess`` (an earlier u of the same entries, e.g.
-        the last residual's) starts it; a start is never taken below the lower bound
-        max(s − (1 − w), the saturated line's inverse)."""
-        s = np.asarray(s, dtype=float)
-        eps, w = self.slope, self.smoothing
-        if w <= 0.0:
-            return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
-        lo = 1.0 - w
-        a = (1.0 - eps) * w
-        # the saturated line inverted: a lower bound of x, exact once e^{−x/w} < e^{−40}
-        x_lin = (s - lo - a) / eps
-        u = np.where(x_lin > self._LINEAR_TAIL * w, lo + x_lin, s)
-        band = np.flatnonzero((s > lo) & (x_lin <= self._LINEAR_TAIL * w))
-        if band.size:
-            t = s[band] - lo
-            lb = np.maximum(np.maximum(t, x_lin[band]), 0.0)   # lower bound of the root
-            x = lb if guess is None else np.maximum(lb, np.asarray(guess, dtype=float)[band] - lo)
-            for _ in range(100):
-                e = np.exp(np.maximum(x * (-1.0 / w), -700.0))
-                r = t - eps * x - a * (1.0 - e)
-                x = np.maximum(x + r / (eps + (1.0 - eps) * e), lb)
-                if np.abs(r).max() <= 4e-16:   # S matched to round-off
-                    break
-            u[band] = lo + x
-        return u
+        """u with S(u) = s (:func:`rounded_inverse_saturation`)."""
+        return rounded_inverse_saturation(s, self.slope, self.smoothing, guess)
 
     @cached_property
     def _kirchhoff_constants(self):
@@ -382,12 +406,7 @@ class RegularisedRetention:
 
     def saturation_scalar(self, u: float):
         """:meth:`saturation` at one u (floats)."""
-        eps, w = self.slope, self.smoothing
-        if w > 0.0:
-            x = max(u - (1.0 - w), 0.0)
-            e = math.exp(x * (-1.0 / w))
-            return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
-        return (1.0 + eps * (u - 1.0), eps) if u > 1.0 else (u, 1.0)
+        return rounded_saturation_scalar(u, self.slope, self.smoothing)
 
     def saturation_at_pressure_scalar(self, p: float):
         """:meth:`saturation_at_pressure` at one p_c (floats)."""

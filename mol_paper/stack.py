@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .laws import RegularisedLaw
 from .parameters import Medium
 from .retention import DEFAULT_SMOOTHING, DEFAULT_STORAGE, LinearRetention, RegularisedRetention
 
@@ -25,16 +26,16 @@ class Layer:
         ``"paper"`` or ``"coating"``.
     medium : Medium
         Its material.
-    retention : RegularisedRetention
+    retention : RegularisedRetention or RegularisedLaw
         Its retention/permeability law for the scene's liquid, in the
-        generalised saturation.
+        generalised saturation (the linear law, or ``medium.retention``'s).
     z_bottom, z_top : float
         Its extent in the sheet coordinate (0 at the bottom face) [m].
     """
 
     role: str
     medium: Medium
-    retention: RegularisedRetention
+    retention: RegularisedRetention | RegularisedLaw
     z_bottom: float
     z_top: float
 
@@ -65,8 +66,12 @@ class LayerStack:
         layers, z = [], 0.0
         for role, medium in sheet.layers:
             top = min(z + medium.thickness, end)
-            law = RegularisedRetention(LinearRetention.of(medium, liquid), saturated_storage,
-                                       smoothing)
+            if medium.retention is None:
+                law = RegularisedRetention(LinearRetention.of(medium, liquid),
+                                           saturated_storage, smoothing)
+            else:
+                law = RegularisedLaw(medium.retention.law(medium, liquid), saturated_storage,
+                                     smoothing)
             layers.append(Layer(role, medium, law, z, top))
             z += medium.thickness
             if z >= end * (1 - 1e-12):
