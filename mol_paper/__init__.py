@@ -6,6 +6,7 @@ hygro-elastic equilibrium of the sheet (mean strain and curvature, thesis §2.4)
 """
 
 from . import mechanics, presets
+from .calibration import CalibrationResult, calibrate
 from .discretisation import TransportOptions
 from .fitting import fit_retention, read_mip_csv
 from .integrators import IDA, BackwardEuler
@@ -23,4 +24,4 @@ __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Sce
            "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
            "TransportOptions", "mechanics", "laminate", "sheet_response", "sheet_properties",
            "ModulusFloorWarning", "BrooksCorey", "VanGenuchten", "fit_retention",
-           "read_mip_csv", "__version__"]
+           "read_mip_csv", "calibrate", "CalibrationResult", "__version__"]

@@ -1,0 +1,266 @@
+"""Calibration of model parameters against a measured strain or curvature history.
+
+``calibrate(scene, t, values, quantity, parameters={"paper.fiber_diffusivity": (lo, hi)})``
+fits the named parameters by bounded least squares (``scipy.optimize.least_squares``,
+trust-region reflective) with one simulation per residual evaluation:
+
+* **in log time**: each residual is weighted by √(its share of ln t), so a
+  measurement sampled densely at late times does not drown the early transient
+  (log-spaced data get equal weights); residuals are divided by the data's range;
+* **scaled parameters**: a parameter with a positive lower bound is fitted as
+  ln θ, any other linearly mapped to [0, 1]; the Jacobian is by forward
+  differences in these coordinates (step ``diff_step``), so the solver tolerance
+  must be well below it (default ``IDA(rtol=1e-6, atol=1e-8)``);
+* **uncertainties**: from the Jacobian J at the optimum, cov = s² (JᵀJ)⁻¹ with
+  s² = Σr²/(m − p) (linearised, noise assumed independent and uniform), mapped
+  back to the physical parameters (a log parameter's σ is θ σ_ln θ).
+
+Parameter names are ``"<part>.<field>"`` with part ``paper``, ``coating`` or
+``liquid`` and a field of :class:`~mol_paper.parameters.Medium` or
+:class:`~mol_paper.parameters.Liquid` (``"paper.retention.lambda_"`` reaches into a
+layer's retention law; ``"scene.dose"`` into the scene).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .integrators import IDA
+from .mesh import Mesh
+from .simulate import simulate
+from .solution import SolverError
+
+__all__ = ["calibrate", "CalibrationResult", "with_parameters", "model_curve"]
+
+_QUANTITIES = ("strain", "curvature", "mean_fiber_saturation", "absorbed_volume")
+
+
+def _replace_path(obj, path, value):
+    head, *rest = path
+    if not dataclasses.is_dataclass(obj) or head not in {f.name for f in dataclasses.fields(obj)}:
+        raise ValueError(f"{type(obj).__name__} has no parameter {head!r}")
+    new = value if not rest else _replace_path(getattr(obj, head), rest, value)
+    return dataclasses.replace(obj, **{head: new})
+
+
+def with_parameters(scene, values: dict):
+    """``scene`` with the named parameters replaced, e.g.
+    ``{"paper.fiber_diffusivity": 1e-12, "liquid.viscosity": 2e-3}``."""
+    for name, value in values.items():
+        part, *path = name.split(".")
+        if not path:
+            raise ValueError(f"parameter {name!r} must be '<part>.<field>'")
+        if part == "liquid":
+            scene = dataclasses.replace(scene, liquid=_replace_path(scene.liquid, path, value))
+        elif part in ("paper", "coating"):
+            layer = getattr(scene.sheet, part)
+            if layer is None:
+                raise ValueError(f"parameter {name!r}: the sheet has no coating")
+            sheet = dataclasses.replace(scene.sheet, **{part: _replace_path(layer, path, value)})
+            scene = dataclasses.replace(scene, sheet=sheet)
+        elif part == "scene":
+            scene = _replace_path(scene, path, value)
+        else:
+            raise ValueError(f"parameter {name!r}: part must be paper, coating, liquid or scene")
+    return scene
+
+
+def model_curve(scene, t, quantity: str = "strain", *, mesh=None, solver=None, options=None):
+    """The model's ``quantity`` at the times ``t`` [s] (and the Solution)."""
+    if quantity not in _QUANTITIES:
+        raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(_QUANTITIES)}")
+    t = np.asarray(t, dtype=float)
+    t_eval = np.concatenate([[0.0], t]) if t[0] > 0 else t
+    sol = simulate(scene, float(t[-1]), t_eval=t_eval, mesh=mesh, solver=solver, options=options)
+    values = getattr(sol, quantity)
+    values = values() if callable(values) else values
+    return np.asarray(values)[-len(t):], sol
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """What :func:`calibrate` returns.
+
+    Attributes
+    ----------
+    values, std : dict
+        Fitted value and its approximate standard deviation per parameter.
+    log_std : dict
+        σ of ln θ for parameters fitted in log space (relative uncertainty), else nan.
+    correlation : ndarray
+        Correlation matrix of the parameters (in the fitting coordinates).
+    initial : dict
+        Starting values.
+    t, data, fitted : ndarray
+        Measurement times [s], measured values and the fitted model curve there.
+    rms : float
+        Root-mean-square misfit (unweighted, in the quantity's units).
+    cost : float
+        Final least-squares cost (weighted, scaled residuals).
+    nfev : int
+        Simulations run for the fit (Jacobian columns included).
+    success : bool
+    message : str
+    wall_time : float
+        Wall time of the whole calibration [s].
+    solution : Solution
+        The simulation at the fitted values.
+    """
+
+    values: dict
+    std: dict
+    log_std: dict
+    correlation: np.ndarray
+    initial: dict
+    t: np.ndarray
+    data: np.ndarray
+    fitted: np.ndarray
+    rms: float
+    cost: float
+    nfev: int
+    success: bool
+    message: str
+    wall_time: float
+    solution: object
+
+
+def calibrate(scene, data_t, data_values, quantity: str = "strain",
+              parameters: dict | None = None, initial: dict | None = None, *,
+              mesh: Mesh | None = None, solver=None, options=None,
+              diff_step: float = 1e-3, max_nfev: int = 60, xtol: float = 1e-6,
+              log_time: bool = True) -> CalibrationResult:
+    """Fit model parameters to a measured history by bounded least squares.
+
+    Parameters
+    ----------
+    scene : Immersion, CurlTest or Scene
+        The experiment, with the parameters' other values.
+    data_t : array_like
+        Measurement times [s], increasing, > 0 (the simulation runs to the last).
+    data_values : array_like
+        Measured values at ``data_t``: strain ε0 [-], curvature κ [1/m] (thesis
+        convention: a wetted top gives κ < 0), mean fiber saturation [-] or
+        absorbed volume [m³/m²].
+    quantity : {"strain", "curvature", "mean_fiber_saturation", "absorbed_volume"}
+    parameters : dict
+        Name → (lower, upper) bounds, e.g. ``{"paper.fiber_diffusivity": (1e-13, 1e-10)}``.
+    initial : dict, optional
+        Starting values (default: the scene's current values, clipped into the
+        bounds; the geometric mean of the bounds for a log parameter outside them).
+    mesh, solver, options
+        Passed to :func:`~mol_paper.simulate.simulate`; defaults ``Mesh(40)`` and
+        ``IDA(rtol=1e-6, atol=1e-8)`` (see the module notes on ``diff_step``).
+    diff_step : float
+        Forward-difference step in the scaled coordinates.
+    max_nfev, xtol
+        Passed to ``scipy.optimize.least_squares``.
+    log_time : bool
+        Weight residuals by √(Δ ln t) (default) or equally.
+
+    Returns
+    -------
+    CalibrationResult
+    """
+    start = time.perf_counter()
+    if not parameters:
+        raise ValueError("parameters must name at least one parameter with its bounds")
+    t = np.asarray(data_t, dtype=float)
+    y = np.asarray(data_values, dtype=float)
+    if t.ndim != 1 or t.shape != y.shape or len(t) < len(parameters) + 1:
+        raise ValueError("data_t and data_values must be 1-D of the same length, longer "
+                         "than the number of parameters")
+    if t[0] <= 0 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(y)):
+        raise ValueError("data_t must be positive and strictly increasing, data finite")
+    if quantity not in _QUANTITIES:
+        raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(_QUANTITIES)}")
+    mesh = Mesh(40) if mesh is None else mesh
+    solver = IDA(rtol=1e-6, atol=1e-8) if solver is None else solver
+    names = list(parameters)
+    lo = np.array([float(parameters[k][0]) for k in names])
+    hi = np.array([float(parameters[k][1]) for k in names])
+    if np.any(~(lo < hi)):
+        raise ValueError("every parameter needs bounds (lower, upper) with lower < upper")
+    is_log = lo > 0
+
+    def to_z(theta):
+        return np.where(is_log, np.log(np.where(is_log, theta, 1.0)), (theta - lo) / (hi - lo))
+
+    def from_z(z):
+        return np.where(is_log, np.exp(z), lo + z * (hi - lo))
+
+    z_lo, z_hi = to_z(lo), to_z(hi)
+    theta0 = []
+    for k, name in enumerate(names):
+        if initial and name in initial:
+            v = float(initial[name])
+        else:
+            v = _current(scene, name)
+            if not (v is not None and lo[k] <= v <= hi[k]):
+                v = math.sqrt(lo[k] * hi[k]) if is_log[k] else 0.5 * (lo[k] + hi[k])
+        theta0.append(min(max(v, lo[k]), hi[k]))
+    z0 = np.clip(to_z(np.array(theta0)), z_lo, z_hi)
+    # weights: √(share of ln t) (trapezoid weights of ln t), residuals over the data range
+    if log_time and len(t) > 1:
+        lt = np.log(t)
+        w = np.zeros(len(t))
+        w[1:] += 0.5 * np.diff(lt)
+        w[:-1] += 0.5 * np.diff(lt)
+        w = np.sqrt(w / w.mean())
+    else:
+        w = np.ones(len(t))
+    scale = float(np.ptp(y)) or float(np.abs(y).max()) or 1.0
+    cache = {}
+
+    def curve(z):
+        key = tuple(np.round(z, 14))
+        if key not in cache:
+            values = dict(zip(names, from_z(z).tolist(), strict=True))
+            try:
+                cache[key] = model_curve(with_parameters(scene, values), t, quantity,
+                                         mesh=mesh, solver=solver, options=options)
+            except SolverError as err:
+                raise RuntimeError(f"calibrate: the simulation failed at {values}: {err}") from err
+        return cache[key]
+
+    def residuals(z):
+        return w * (curve(z)[0] - y) / scale
+
+    res = least_squares(residuals, z0, bounds=(z_lo, z_hi), method="trf", diff_step=diff_step,
+                        x_scale=1.0, max_nfev=max_nfev, xtol=xtol, ftol=1e-10, gtol=1e-10)
+    theta = from_z(res.x)
+    fitted, sol = curve(res.x)
+    m, p = len(t), len(names)
+    jac = res.jac
+    s2 = 2.0 * res.cost / max(m - p, 1)
+    try:
+        cov = np.linalg.inv(jac.T @ jac) * s2
+    except np.linalg.LinAlgError:
+        cov = np.full((p, p), np.nan)
+    sd_z = np.sqrt(np.abs(np.diag(cov)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(sd_z, sd_z)
+    std = np.where(is_log, theta * sd_z, sd_z * (hi - lo))
+    return CalibrationResult(
+        values=dict(zip(names, theta.tolist(), strict=True)),
+        std=dict(zip(names, std.tolist(), strict=True)),
+        log_std={k: (float(sd_z[i]) if is_log[i] else float("nan")) for i, k in enumerate(names)},
+        correlation=corr,
+        initial=dict(zip(names, theta0, strict=True)),
+        t=t, data=y, fitted=fitted,
+        rms=float(np.sqrt(np.mean((fitted - y) ** 2))), cost=float(res.cost),
+        nfev=len(cache), success=bool(res.success), message=str(res.message),
+        wall_time=time.perf_counter() - start, solution=sol)
+
+
+def _current(scene, name):
+    part, *path = name.split(".")
+    obj = {"liquid": scene.liquid, "scene": scene}.get(part) or getattr(scene.sheet, part, None)
+    for field in path:
+        obj = getattr(obj, field, None)
+    return float(obj) if isinstance(obj, (int, float)) and not isinstance(obj, bool) else None
