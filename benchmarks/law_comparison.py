@@ -101,7 +101,7 @@ def main() -> None:
                   {k: f"{v:.4g}" for k, v in r.items()})
     # air entry with α, n refitted to the linear law for each r_s (the retention curve
     # kept as close as the law allows)
-    for factor in (0.5, 1.0, 2.0, 4.0, 16.0):
+    for factor in (1.0, 2.0, 4.0, 16.0):   # (r_s < r_max cannot match S < 1 up to r_max)
         fit = fit_to_linear(P.MONDI_CF, "van_genuchten",
                             air_entry_radius=factor * P.MONDI_CF.r_max)
         sheet = mp.Sheet(fit.apply(P.MONDI_CF))

@@ -347,8 +347,15 @@ def fit_retention(pressure, intruded_fraction, law: str = "linear",
             return np.array([math.exp(z[0]), 1.0 + math.exp(z[1])])
     q = x0
     if method == "least_squares":
-        res = least_squares(lambda z: model(from_log(z)) - s, to_log, method="lm",
-                            x_scale=1.0, xtol=1e-14, ftol=1e-14, gtol=1e-14)
+        # bounds keep a degenerate fit in range: radii within 10⁴ of the data's, an
+        # exponent (λ, n − 1) in [1e-3, 50]
+        big = math.log(1e4)
+        lr = (math.log(r.min()) - big, math.log(r.max()) + big)
+        lb = np.array([lr[0], lr[0] if law == "linear" else math.log(1e-3)])
+        ub = np.array([lr[1], lr[1] if law == "linear" else math.log(50.0)])
+        res = least_squares(lambda z: model(from_log(z)) - s, np.clip(to_log, lb, ub),
+                            bounds=(lb, ub), method="trf", x_scale=1.0, xtol=1e-15,
+                            ftol=1e-15, gtol=1e-15)
         q = from_log(res.x)
     rms = float(np.sqrt(np.mean((model(q) - s) ** 2)))
     if law == "linear":

@@ -529,11 +529,20 @@ class RegularisedLaw:
     The same construction as :class:`~mol_paper.retention.RegularisedRetention`
     (which keeps the closed forms of the linear law): S = u on [0, 1] with the
     exponential rounding at u = 1 (:func:`~mol_paper.retention.rounded_saturation`),
-    p_c(u) the law's inverse on [0, 1] and continued linearly with the end slopes
-    outside; in the saturated zone ``p_c = pc_min + p'(1) (u − 1)`` reaches 0 at
-    ``u_wet = 1 + pc_min/|p'(1)|`` and the pores store ``1 + ε (u − 1)`` with
-    ``ε = storage |p'(1)|/pc_min`` (so the excess at p_c = 0 is ``storage`` of
-    the pore volume, as for the linear law).
+    p_c(u) the law's inverse on [0, 1], continued linearly with the slope p'(0)
+    below 0 and into a saturated zone above 1 that ends at p_c = 0 at ``u_wet``:
+
+    * ``L₀ = pc_min/|p'(1)| ≥ 1``: ``p_c = pc_min + p'(1) (u − 1)``, u_wet = 1 + L₀
+      (as the linear law, whose L₀ = 1/k₁ ≥ 1);
+    * ``L₀ < 1`` (a law nearly flat at its air entry, e.g. van Genuchten with h_s in
+      its flat part, where L₀ can be 1e-4): the slope relaxes exponentially from
+      p'(1) to a gentle one, ``p_c = pc_min − a x − b w₂ (1 − e^{−x/w₂})``, x = u − 1,
+      w₂ = L₀/2, a + b = |p'(1)|, a fixed by p_c = 0 at u_wet = 2. C^∞, decreasing,
+      and the zone keeps length 1 in u, so the rounding (length w = 0.1) has decayed
+      there and the storage slope stays small.
+
+    The pores store ``1 + ε (u − 1)`` with ``ε = storage/(u_wet − 1)``: the excess at
+    p_c = 0 is ``storage`` of the pore volume, as for the linear law.
     """
 
     law: object   # BrooksCoreyLaw | VanGenuchtenLaw
@@ -542,29 +551,45 @@ class RegularisedLaw:
 
     @cached_property
     def _constants(self):
+        """pc_min, pc_max, p'(0), p'(1), the saturated zone's a, b, w₂, u_wet, and p_c(1)."""
         law = self.law
-        return (law.pc_min, law.pc_max, float(law.pressure_derivative(0.0)),
-                float(law.pressure_derivative(1.0)))
+        pc_min = law.pc_min
+        dp0 = float(law.pressure_derivative(0.0))
+        dp1 = float(law.pressure_derivative(1.0))
+        length = pc_min / (-dp1)
+        if length >= 1.0:
+            a, b, w2, u_wet = -dp1, 0.0, 1.0, 1.0 + length
+        else:
+            w2 = 0.5 * length
+            c = -math.expm1(-1.0 / w2)
+            a = (pc_min + dp1 * w2 * c) / (1.0 - w2 * c)
+            b = -dp1 - a
+            u_wet = 2.0
+        return pc_min, law.pc_max, dp0, dp1, a, b, w2, u_wet, float(law.pressure(1.0))
 
     @cached_property
     def slope(self) -> float:
-        """dS/du in the saturated zone, ε = storage |p'(1)|/pc_min [-]."""
-        pc_min, _, _, dp1 = self._constants
-        return self.storage * (-dp1) / pc_min
+        """dS/du in the saturated zone, ε = storage/(u_wet − 1) [-]."""
+        return self.storage / (self.u_wet - 1.0)
 
     @property
     def u_wet(self) -> float:
         """Generalised saturation at p_c = 0."""
-        pc_min, _, _, dp1 = self._constants
-        return 1.0 + pc_min / (-dp1)
+        return self._constants[7]
 
     def pressure(self, u):
         """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing."""
-        _, _, dp0, dp1 = self._constants
+        _, _, dp0, _, a, b, w2, _, _ = self._constants
         u = np.asarray(u, dtype=float)
         uc = np.minimum(np.maximum(u, 0.0), 1.0)
-        p = self.law.pressure(uc) + dp0 * np.minimum(u, 0.0) + dp1 * np.maximum(u - 1.0, 0.0)
-        return p, self.law.pressure_derivative(uc)
+        x = np.maximum(u - 1.0, 0.0)
+        p = self.law.pressure(uc) + dp0 * np.minimum(u, 0.0) - a * x
+        dp = self.law.pressure_derivative(uc)
+        if b:
+            e = np.exp(np.maximum(x * (-1.0 / w2), -700.0))
+            p = p - b * w2 * (1.0 - e)
+            return p, np.where(u > 1.0, -a - b * e, dp)
+        return p, np.where(u > 1.0, -a, dp)
 
     def saturation(self, u):
         """S(u) [-] and dS/du (:func:`~mol_paper.retention.rounded_saturation`)."""
@@ -584,19 +609,24 @@ class RegularisedLaw:
 
     def saturation_at_pressure(self, p_c):
         """Pore saturation [-] and dS/dp_c [1/Pa] at a given p_c (across an interface):
-        the law, with the saturated-zone storage below pc_min, without the rounding."""
-        pc_min, _, _, dp1 = self._constants
+        the law, and ``1 + storage (1 − p_c/pc_min)`` below pc_min (the same storage at
+        p_c = 0), without the rounding."""
+        pc_min = self._constants[0]
         p = np.asarray(p_c, dtype=float)
         sat = p < pc_min
-        s = np.where(sat, 1.0 + self.slope * (p - pc_min) / dp1, self.law.saturation(p))
-        ds = np.where(sat, self.slope / dp1, self.law.saturation_derivative(p))
+        s = np.where(sat, 1.0 + self.storage * (1.0 - p / pc_min), self.law.saturation(p))
+        ds = np.where(sat, -self.storage / pc_min, self.law.saturation_derivative(p))
         return s, ds
 
     def pressure_scalar(self, u: float):
         """:meth:`pressure` at one u (floats)."""
-        _, _, dp0, dp1 = self._constants
-        p, dp = self.law.pressure_scalar(min(max(u, 0.0), 1.0))
-        return p + dp0 * min(u, 0.0) + dp1 * max(u - 1.0, 0.0), dp
+        _, _, dp0, _, a, b, w2, _, p1 = self._constants
+        if u > 1.0:
+            x = u - 1.0
+            e = math.exp(max(-x / w2, -700.0))
+            return p1 - a * x - b * w2 * (1.0 - e), -a - b * e
+        p, dp = self.law.pressure_scalar(max(u, 0.0))
+        return p + dp0 * min(u, 0.0), dp
 
     def saturation_scalar(self, u: float):
         """:meth:`saturation` at one u (floats)."""
@@ -604,7 +634,7 @@ class RegularisedLaw:
 
     def saturation_at_pressure_scalar(self, p: float):
         """:meth:`saturation_at_pressure` at one p_c (floats)."""
-        pc_min, _, _, dp1 = self._constants
+        pc_min = self._constants[0]
         if p < pc_min:
-            return 1.0 + self.slope * (p - pc_min) / dp1, self.slope / dp1
+            return 1.0 + self.storage * (1.0 - p / pc_min), -self.storage / pc_min
         return self.law.saturation_scalar(p)

@@ -131,9 +131,9 @@ def test_regularised_law_is_c1_and_inverts(law):
     inner = u > 0.05      # (the slope at u = 0 is ~p/s_c: too steep for a difference check)
     np.testing.assert_allclose(dp[inner][1:-1], np.gradient(p, u)[inner][1:-1], rtol=2e-2)
     s, _ = reg.saturation(reg.u_wet)
-    # 1 + storage once the rounding has decayed (u_wet − 1 > 4 w); n = 1.4 has a short
-    # saturated zone in u (u_wet = 1.30) and stays 0.1 % below
-    assert abs(float(s) - (1 + DEFAULT_STORAGE_CHECK)) < (1e-5 if reg.u_wet > 1.4 else 3e-3)
+    # 1 + storage: the saturated zone is ≥ 1 long in u, the rounding has decayed
+    assert reg.u_wet >= 2.0
+    assert float(s) == pytest.approx(1 + DEFAULT_STORAGE_CHECK, abs=1e-5)
     sat = np.linspace(0, 1.0005, 301)
     np.testing.assert_allclose(reg.saturation(reg.inverse_saturation(sat))[0], sat, atol=1e-13)
     for ui in (-0.1, 0.3, 0.95, 1.2):
@@ -146,6 +146,30 @@ def test_regularised_law_is_c1_and_inverts(law):
 
 
 DEFAULT_STORAGE_CHECK = 1e-3
+
+
+def test_saturated_zone_of_a_law_flat_at_its_air_entry():
+    # air entry far in van Genuchten's flat part: |p'(1)| = 4400 pc_min; the zone is
+    # still 1 long in u, smooth, and the storage slope small
+    law = VanGenuchten(1.2244e-6, 2.712, air_entry_radius=16 * 2.05e-6).law(P.MONDI_CF, P.DW)
+    reg = RegularisedLaw(law)
+    assert law.pc_min / -float(law.pressure_derivative(1.0)) < 1e-3
+    assert reg.u_wet == 2.0 and reg.slope == pytest.approx(1e-3)
+    u = np.linspace(0.999, 2.2, 20001)
+    p, dp = reg.pressure(u)
+    assert np.all(np.diff(p) < 0) and np.all(dp < 0)
+    assert float(reg.pressure(2.0)[0]) == pytest.approx(0.0, abs=1e-9 * law.pc_min)
+    uz = 1.0 + np.linspace(0.0, 1.2, 200001)   # the saturated zone (decay length 1.1e-4)
+    pz = reg.pressure(uz)[0]
+    np.testing.assert_allclose(np.diff(pz) / np.diff(uz), reg.pressure(0.5 * (uz[1:] + uz[:-1]))[1],
+                               rtol=1e-3)
+    below, above = reg.pressure(1.0 - 1e-12), reg.pressure(1.0 + 1e-12)   # C¹ at u = 1
+    assert above[0] == pytest.approx(below[0], rel=1e-7)
+    assert above[1] == pytest.approx(below[1], rel=1e-6)
+    for ui in (1.0 + 1e-5, 1.3, 2.0, 2.1):
+        ps, dps = reg.pressure_scalar(ui)
+        assert ps == pytest.approx(float(reg.pressure(ui)[0]), rel=1e-12, abs=1e-9)
+        assert dps == pytest.approx(float(reg.pressure(ui)[1]), rel=1e-12)
 
 
 @pytest.mark.parametrize("bad", [
