@@ -67,3 +67,48 @@ def test_fitted_laws_track_the_linear_one():
 
 def test_bc_parameters_default_to_mualem():
     assert BrooksCorey(1e-6, 1.0).permeability == "mualem"
+
+
+def test_analytic_jacobian_matches_differences_with_the_new_laws():
+    from mol_paper.discretisation import Discretisation, TransportOptions
+    from mol_paper.stack import LayerStack
+
+    paper = fit_to_linear(P.MONDI_CF, "van_genuchten").apply(P.MONDI_CF)
+    coating = fit_to_linear(P.COATING, "brooks_corey").apply(P.COATING)
+    scene = mp.Immersion(mp.Sheet(paper, coating, "both"), P.DW)
+    stack = LayerStack.of(scene)
+    disc = Discretisation(stack, mp.Mesh(20), P.DW.viscosity, TransportOptions(),
+                          wettable_faces=("bottom",))
+    wet = ("bottom",)
+    # a partly wet state: content falling from the wet face inwards, fibers part full
+    y, _ = disc.initial_state(wet)
+    n = disc.n_nodes
+    frac = np.linspace(1.0, 0.2, n)
+    y[disc.ith] = np.maximum(y[disc.ith], 0.6 * frac)
+    y[disc.im] = 0.3 * frac[disc.fiber_node]
+    rows, cols, vals = disc.jacobian_entries(y, 0.0, wet)
+    jac = np.zeros((disc.n_unknowns, disc.n_unknowns))
+    jac[rows, cols] = vals
+    res0, res1 = np.empty_like(y), np.empty_like(y)
+    fd = np.zeros_like(jac)
+    zeros = np.zeros_like(y)
+    for j in range(len(y)):
+        h = 1e-7 * max(1.0, abs(y[j]))
+        yp_, ym_ = y.copy(), y.copy()
+        yp_[j] += h
+        ym_[j] -= h
+        disc.residual(0.0, yp_, zeros, res0, wet)
+        disc.residual(0.0, ym_, zeros, res1, wet)
+        fd[:, j] = (res0 - res1) / (2 * h)
+    scale = np.abs(fd).max(axis=1, keepdims=True) + 1e-30
+    assert np.max(np.abs(jac - fd) / scale) < 1e-4
+
+
+def test_backward_euler_runs_with_brooks_corey():
+    sheet = _sheet("brooks_corey", False)
+    be = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, mesh=mp.Mesh(30),
+                     solver=mp.BackwardEuler(dt=1e-3))
+    ida = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, t_eval=be.t, mesh=mp.Mesh(30))
+    assert np.max(np.abs(be.mass_balance_error)) <= 1e-9 * be.absorbed_volume[-1]
+    np.testing.assert_allclose(be.mean_pore_saturation()[-1], ida.mean_pore_saturation()[-1],
+                               rtol=0.05)
