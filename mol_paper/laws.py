@@ -429,7 +429,7 @@ class VanGenuchtenLaw:
     def relative_permeability_derivative(self, effective_saturation):
         """dK_r/dS_e [-]: ``K_r/(2 S_e) + 2 S_e^{1/2} F (1 − y)^{m−1} y/(S_e f(S_c))``,
         F = f(S_c S_e)/f(S_c), y = (S_c S_e)^{1/m}."""
-        se = np.clip(effective_saturation, 1e-300, 1.0)
+        se = np.clip(effective_saturation, self.cutoff, 1.0)   # (no underflow below s_c)
         y = (self.s_c * se) ** (1.0 / self.m)
         big_f = self._mualem_f(self.s_c * se) / self._f_c
         df = (1.0 - y) ** (self.m - 1.0) * y / (se * self._f_c)

@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
+
+if TYPE_CHECKING:   # (mol_paper.laws imports this module)
+    from .laws import BrooksCorey, VanGenuchten
 
 __all__ = ["Medium", "Liquid", "Sheet", "CoatedSides"]
 
@@ -40,6 +43,8 @@ class Medium:
         Layer thickness H [m].
     r_min, r_max : float
         Smallest and largest pore radius of the linear retention model (eq. 2.8) [m].
+        With another ``retention`` law they still give K_sat (eq. D.12), the fibers'
+        wetted area (eq. 2.21) and van Genuchten's default air entry (r_max).
     porosity : float
         Pore volume fraction φ_p [-], in (0, 1).
     contact_angle_deg : float
@@ -83,7 +88,7 @@ class Medium:
     chi_E: float = math.inf
     hygro_coefficient: float = 0.0
     name: str = ""
-    retention: object = None
+    retention: BrooksCorey | VanGenuchten | None = None
 
     def __post_init__(self) -> None:
         o = "Medium"

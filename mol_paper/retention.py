@@ -125,11 +125,15 @@ def linear_kirchhoff(p_c, r_min: float, r_max: float, porosity: float, c_perm: f
 class RetentionLaw(Protocol):
     """What the discretisation needs of a layer's retention and permeability laws.
 
-    Rules for a new law (e.g. Brooks–Corey): implement every method below as a
-    vectorised function; ``pressure`` must be strictly decreasing on [0, 1]
-    with finite values at both ends (cap it at a residual saturation if the
-    law diverges), ``kirchhoff`` must be ``∫ permeability(saturation(p)) dp``
-    (any constant), and its derivative ``kirchhoff_derivative`` that permeability.
+    Rules for a new law (see :mod:`mol_paper.laws`, Brooks–Corey and van Genuchten):
+    implement every method below as a vectorised function; ``pressure`` must be
+    strictly decreasing on [0, 1] with finite values at both ends (cap it at a
+    residual saturation if the law diverges), ``kirchhoff`` must be
+    ``∫ permeability(saturation(p)) dp`` (any constant), and its derivative
+    ``kirchhoff_derivative`` that permeability. Add the scalar twins
+    ``pressure_scalar(s) -> (p_c, dp_c/dS)`` and ``saturation_scalar(p_c) -> (S, dS/dp_c)``
+    (Python floats, for the interface solve) and wrap the law in
+    :class:`mol_paper.laws.RegularisedLaw`; nothing in the discretisation changes.
     """
 
     pc_min: float   #: capillary pressure below which the pores are full [Pa]
