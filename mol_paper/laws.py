@@ -262,6 +262,12 @@ class BrooksCoreyLaw:
         se = self.cutoff + (1.0 - self.cutoff) * s
         return -(1.0 - self.cutoff) * self.pc_min / self.lambda_ * se ** (-1.0 / self.lambda_ - 1.0)
 
+    def pressure_with_derivative(self, saturation):
+        """(p_c, dp_c/dS) at S clipped to [0, 1], sharing the power [Pa, Pa]."""
+        se = self.cutoff + (1.0 - self.cutoff) * np.clip(saturation, 0.0, 1.0)
+        p = self.pc_min * se ** (-1.0 / self.lambda_)
+        return p, (-(1.0 - self.cutoff) / self.lambda_) * p / se
+
     def relative_permeability(self, effective_saturation):
         """K_r(S_e) = S_e^η [-] (Mualem: eq. D.10 integrated with eq. C.3)."""
         return np.clip(effective_saturation, 0.0, 1.0) ** self.eta
@@ -420,6 +426,15 @@ class VanGenuchtenLaw:
         g = x ** (-1.0 / self.m) - 1.0
         return (-(1.0 - self.cutoff) * self.s_c / (self.alpha * self.n * self.m)
                 * g ** (1.0 / self.n - 1.0) * x ** (-1.0 / self.m - 1.0))
+
+    def pressure_with_derivative(self, saturation):
+        """(p_c, dp_c/dS) at S clipped to [0, 1], sharing the powers [Pa, Pa]:
+        dp_c/dS = −(1 − s_c) S_c p_c (g + 1)/(n m g x), x = S_c S_e, g = x^{−1/m} − 1."""
+        x = self.s_c * (self.cutoff + (1.0 - self.cutoff) * np.clip(saturation, 0.0, 1.0))
+        xm = x ** (-1.0 / self.m)
+        g = xm - 1.0
+        p = g ** (1.0 / self.n) / self.alpha
+        return p, (-(1.0 - self.cutoff) * self.s_c / (self.n * self.m)) * p * xm / (g * x)
 
     def relative_permeability(self, effective_saturation):
         """K_r(S_e) = S_e^{1/2} (f(S_c S_e)/f(S_c))² [-] (eq. D.10–D.11 with the air entry)."""
@@ -583,8 +598,8 @@ class RegularisedLaw:
         u = np.asarray(u, dtype=float)
         uc = np.minimum(np.maximum(u, 0.0), 1.0)
         x = np.maximum(u - 1.0, 0.0)
-        p = self.law.pressure(uc) + dp0 * np.minimum(u, 0.0) - a * x
-        dp = self.law.pressure_derivative(uc)
+        p, dp = self.law.pressure_with_derivative(uc)
+        p = p + dp0 * np.minimum(u, 0.0) - a * x
         if b:
             e = np.exp(np.maximum(x * (-1.0 / w2), -700.0))
             p = p - b * w2 * (1.0 - e)

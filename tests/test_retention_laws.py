@@ -57,6 +57,9 @@ def test_inverse_and_derivatives(law):
                                atol=1e-14 * law.k_sat)
     np.testing.assert_allclose(law.kirchhoff_derivative(p), fd(law.kirchhoff, p, 1e-5 * p),
                                rtol=2e-5, atol=1e-10 * law.k_sat)
+    pw, dpw = law.pressure_with_derivative(s)
+    np.testing.assert_allclose(pw, p, rtol=1e-13)
+    np.testing.assert_allclose(dpw, law.pressure_derivative(s), rtol=1e-11)
     for si, pi in zip(s[::8], p[::8], strict=True):   # the scalar twins agree
         ps, dps = law.pressure_scalar(float(si))
         assert ps == pytest.approx(pi, rel=1e-12)
