@@ -6,9 +6,12 @@ hygro-elastic equilibrium of the sheet (mean strain and curvature, thesis §2.4)
 """
 
 from . import io, mechanics, presets, quantities
+from .calibration import CalibrationResult, calibrate
 from .discretisation import TransportOptions
+from .fitting import fit_retention, read_mip_csv
 from .integrators import IDA, BackwardEuler
 from .io import load, save, save_csv
+from .laws import BrooksCorey, VanGenuchten
 from .measured import Measurement, misfit, read_measured
 from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
 from .mesh import Mesh
@@ -25,4 +28,5 @@ __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Sce
            "TransportOptions", "mechanics", "laminate", "sheet_response", "sheet_properties",
            "ModulusFloorWarning", "io", "quantities", "load", "save", "save_csv", "sweep",
            "SweepResult", "CaseRecord", "read_measured", "Measurement", "misfit",
-           "__version__"]
+           "BrooksCorey", "VanGenuchten", "fit_retention", "read_mip_csv", "calibrate",
+           "CalibrationResult", "__version__"]

@@ -351,6 +351,15 @@ def _cell(v) -> str:
     return str(v)
 
 
+def _preset_value(v) -> str:
+    """A medium field for the presets table (retention law: ``linear`` when None)."""
+    if v is None:
+        return "linear"
+    if isinstance(v, (int, float)):
+        return f"{v:.6g}"
+    return type(v).__name__
+
+
 def cmd_presets(args) -> int:
     from .parameters import Medium
     from .quantities import DESCRIPTIONS, UNITS
@@ -359,7 +368,8 @@ def cmd_presets(args) -> int:
     print("Media (SI units; paper.* / coating.* parameter paths):")
     print("  " + "".join(f"{n:>22}" for n in ["field", *media]))
     for n in names:
-        print("  " + f"{n:>22}" + "".join(f"{getattr(m, n):>22.6g}" for m in media.values()))
+        print("  " + f"{n:>22}" + "".join(f"{_preset_value(getattr(m, n)):>22}"
+                                         for m in media.values()))
     print("\nLiquids (liquid.* parameter paths):")
     print(f"  {'name':>6} {'viscosity [Pa s]':>18} {'surface_tension [N/m]':>22}")
     for name, liq in P.LIQUIDS.items():

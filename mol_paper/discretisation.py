@@ -107,6 +107,17 @@ class TransportOptions:
                              "is outside the allowed range [0, 0.2]")
 
 
+def _exchange_sign(area, uptake):
+    """−1 where the wetted area and the fibers' uptake law are both negative, else 1.
+
+    Both are continued beyond their physical range so that an overshoot is pulled
+    back: A_w < 0 for overdrawn pores (S_p < 0), G < 0 for overfull fibers (S_f > 1).
+    Their product would turn positive (more uptake) when both overshoot at once;
+    the sign keeps the exchange returning liquid there.
+    """
+    return np.where((area < 0.0) & (uptake < 0.0), -1.0, 1.0)
+
+
 @dataclass(frozen=True)
 class _LayerBlock:
     """Per-layer data the residual loops over (at most three layers)."""
@@ -499,7 +510,8 @@ class Discretisation:
             k_area, c_area = self._area_fold
             s = np.minimum(sat[self.fiber_ln], 1.0)
             area = np.where(s < 0.0, k_area * s, np.log1p(k_area * np.maximum(s, 0.0)))
-            res[self.im] = yp[self.im] - (self.fiber_rate_coef * c_area) * area * g
+            res[self.im] = yp[self.im] - (self.fiber_rate_coef * c_area) * (
+                _exchange_sign(area, g) * area * g)
         for f, ia in self.iA.items():
             if f in wet:
                 node = self.face_node[f]
@@ -607,7 +619,7 @@ class Discretisation:
             sp = sat[self.fiber_ln]
             area = wetted_area_ratio(sp, *self._area_args)
             darea = wetted_area_ratio_derivative(sp, *self._area_args) * dsat[self.fiber_ln]
-            c = self.fiber_rate_coef
+            c = self.fiber_rate_coef * _exchange_sign(area, g)
             vals += [cj - c * (area * dg + g * darea * du_dm),
                      -c * g * darea * du_dth[self.fiber_node]]
         else:

@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
+
+if TYPE_CHECKING:   # (mol_paper.laws imports this module)
+    from .laws import BrooksCorey, VanGenuchten
 
 __all__ = ["Medium", "Liquid", "Sheet", "CoatedSides"]
 
@@ -40,6 +43,8 @@ class Medium:
         Layer thickness H [m].
     r_min, r_max : float
         Smallest and largest pore radius of the linear retention model (eq. 2.8) [m].
+        With another ``retention`` law they still give K_sat (eq. D.12), the fibers'
+        wetted area (eq. 2.21) and van Genuchten's default air entry (r_max).
     porosity : float
         Pore volume fraction φ_p [-], in (0, 1).
     contact_angle_deg : float
@@ -62,6 +67,12 @@ class Medium:
         Hygro-expansion coefficient β [-] (eq. 2.23).
     name : str
         Label used in plots and tables.
+    retention : BrooksCorey, VanGenuchten or None
+        The retention and permeability law of the pores
+        (:mod:`mol_paper.laws`). None (default): the thesis' linear model
+        (eq. 2.9–2.13) from r_min and r_max. Whatever the law, K_sat is the linear
+        model's (eq. D.12, as in the thesis) and the fibers' wetted area keeps
+        eq. 2.21 in S_p with r_min, r_max.
     """
 
     thickness: float
@@ -77,6 +88,7 @@ class Medium:
     chi_E: float = math.inf
     hygro_coefficient: float = 0.0
     name: str = ""
+    retention: BrooksCorey | VanGenuchten | None = None
 
     def __post_init__(self) -> None:
         o = "Medium"
@@ -97,6 +109,11 @@ class Medium:
         _check(o, "hygro_coefficient", self.hygro_coefficient, 0.0, 10.0)
         if not isinstance(self.name, str):
             raise ValueError(f"Medium.name = {self.name!r} must be a string")
+        if self.retention is not None:
+            from .laws import BrooksCorey, VanGenuchten
+            if not isinstance(self.retention, (BrooksCorey, VanGenuchten)):
+                raise ValueError(f"Medium.retention = {self.retention!r} must be None, "
+                                 "a BrooksCorey or a VanGenuchten")
 
     @property
     def has_fibers(self) -> bool:
