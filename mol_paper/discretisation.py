@@ -44,8 +44,7 @@ import numpy as np
 from scipy import sparse
 
 from .fibers import (
-    FIT_A,
-    FIT_B,
+    exchange_sign,
     fiber_state,
     wetted_area_ratio,
     wetted_area_ratio_derivative,
@@ -105,17 +104,6 @@ class TransportOptions:
         if not 0.0 <= self.kink_smoothing <= 0.2:
             raise ValueError(f"TransportOptions.kink_smoothing = {self.kink_smoothing!r} "
                              "is outside the allowed range [0, 0.2]")
-
-
-def _exchange_sign(area, uptake):
-    """−1 where the wetted area and the fibers' uptake law are both negative, else 1.
-
-    Both are continued beyond their physical range so that an overshoot is pulled
-    back: A_w < 0 for overdrawn pores (S_p < 0), G < 0 for overfull fibers (S_f > 1).
-    Their product would turn positive (more uptake) when both overshoot at once;
-    the sign keeps the exchange returning liquid there.
-    """
-    return np.where((area < 0.0) & (uptake < 0.0), -1.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -293,14 +281,8 @@ class Discretisation:
         self._foreign_global = [b.start + b.foreign for b in blocks]
         self._inv_capacity = 1.0 / capacity
         self._net = np.zeros(n_nodes)
-        self._ones_f = np.ones(len(fib))
-        self._ones_f.flags.writeable = False
-        self._fit_a, self._fit_b = FIT_A, FIT_B
         self._fields_cache = None
         self._u_guess = None
-        if self._area_args is not None:
-            r_lo, r_hi, d_f = self._area_args
-            self._area_fold = ((r_hi - r_lo) / r_lo, 1.0 / (np.log(r_hi / r_lo) * d_f))
         self._jac_index = []
         for i_row, j_node in ((np.arange(1, n_nodes), np.arange(n_nodes - 1)),
                               (np.arange(n_nodes - 1), np.arange(1, n_nodes)),
@@ -404,17 +386,6 @@ class Discretisation:
         self._iface_guess[i] = u
         return u
 
-    def _fiber(self, v):
-        """S_f, dS_f/dv, G of the fiber unknowns ``v`` (:func:`fiber_state`, inlined for
-        the capped form, which the residual evaluates at every call)."""
-        s0 = self.options.fiber_floor
-        if s0 == 0.0 or not len(v):
-            return fiber_state(v, s0)[:3]
-        # G = a (1 − S_f) + b (1/(S_f⁺ + s₀) − 1/(1 + s₀)), S_f = v
-        g = self._fit_a * (1.0 - v) + self._fit_b * (1.0 / (np.maximum(v, 0.0) + s0)
-                                                      - 1.0 / (1.0 + s0))
-        return v, self._ones_f, g
-
     def _fields(self, y, wet):
         """Fields the residual needs (cached for the Jacobian, which IDA evaluates at the
         state of the last residual call): S_f, G, u, p_c, dp_c/du per node, S_p and
@@ -422,7 +393,7 @@ class Discretisation:
         cache = self._fields_cache
         if cache is not None and cache[0] == wet and np.array_equal(cache[1], y):
             return cache[2]
-        s_f, ds_dm, g = self._fiber(y[self.im])
+        s_f, ds_dm, g, _ = fiber_state(y[self.im], self.options.fiber_floor, derivative=False)
         pore_liquid = self.capacity * y[self.ith]
         if len(s_f):
             pore_liquid[self.fiber_node] -= self.fiber_content_coef * s_f
@@ -505,13 +476,9 @@ class Discretisation:
         net[:-1] -= q
         res[self.ith] = yp[self.ith] - net * self._inv_capacity
         if len(s_f):
-            # A_w/V_f (eq. 2.21, :func:`wetted_area_ratio`) with its constants folded: capped
-            # at S_p = 1, continued linearly below 0 (fibers hand overdrawn liquid back)
-            k_area, c_area = self._area_fold
-            s = np.minimum(sat[self.fiber_ln], 1.0)
-            area = np.where(s < 0.0, k_area * s, np.log1p(k_area * np.maximum(s, 0.0)))
-            res[self.im] = yp[self.im] - (self.fiber_rate_coef * c_area) * (
-                _exchange_sign(area, g) * area * g)
+            area = wetted_area_ratio(sat[self.fiber_ln], *self._area_args)
+            res[self.im] = yp[self.im] - self.fiber_rate_coef * (
+                exchange_sign(area, g) * area * g)
         for f, ia in self.iA.items():
             if f in wet:
                 node = self.face_node[f]
@@ -535,14 +502,8 @@ class Discretisation:
 
     def jacobian(self, t, y, yp, cj, jac, wet) -> None:
         """Fill the pattern entries of ``jac`` (2-D) with ∂F/∂y + cj ∂F/∂ẏ (analytic)."""
-        if wet not in self._jac_cache:
-            self._jac_cache[wet] = self._jacobian_structure(wet)
-        rows, cols, keep, inverse = self._jac_cache[wet][:4]
-        flat = self._jac_cache[wet][4]
-        if flat is None or jac.shape != (self.n_unknowns, self.n_unknowns):
-            jac[rows, cols] = self.jacobian_entries(y, cj, wet)[2]
-        else:
-            np.put(jac, flat, self.jacobian_entries(y, cj, wet)[2])
+        vals = self.jacobian_entries(y, cj, wet)[2]
+        np.put(jac, self._jac_cache[wet][4], vals)   # row·n + col: places in the 2-D jac
 
     def jacobian_entries(self, y, cj, wet):
         """(rows, cols, values) of ∂F/∂y + cj ∂F/∂ẏ, repeated (row, col) pairs summed."""
@@ -619,7 +580,7 @@ class Discretisation:
             sp = sat[self.fiber_ln]
             area = wetted_area_ratio(sp, *self._area_args)
             darea = wetted_area_ratio_derivative(sp, *self._area_args) * dsat[self.fiber_ln]
-            c = self.fiber_rate_coef * _exchange_sign(area, g)
+            c = self.fiber_rate_coef * exchange_sign(area, g)
             vals += [cj - c * (area * dg + g * darea * du_dm),
                      -c * g * darea * du_dth[self.fiber_node]]
         else:
@@ -670,12 +631,8 @@ class Discretisation:
         degenerate one at the dry front; in u the pressure and the fluxes are
         smooth, so Newton's method converges where in θ it crawls.
         """
-        s_f, ds_dm, _, _ = fiber_state(y[self.im], self.options.fiber_floor)
-        pore_liquid = self.capacity * y[self.ith]
-        if len(s_f):
-            pore_liquid[self.fiber_node] -= self.fiber_content_coef * s_f
-        u = self._owner_u(pore_liquid, wet)
-        dth_du = self._pore_liquid_derivative(u) / self.capacity
+        _, ds_dm, _, u, *_ = self._fields(y, wet)    # u as the residual solved it
+        dth_du = self._pore_liquid(u)[1] / self.capacity
         dth_dv = self.fiber_content_coef * ds_dm / self.capacity[self.fiber_node]
         x = np.array(y, dtype=float)
         x[self.ith] = u
@@ -690,13 +647,7 @@ class Discretisation:
     def from_newton_coordinates(self, x, wet):
         """The state y of coordinates ``x`` (inverse of :meth:`newton_coordinates`)."""
         y = np.array(x, dtype=float)
-        u = x[self.ith]
-        pore = np.empty(self.n_nodes)
-        for b in self._blocks:
-            own = b.start + b.owned
-            pore[own] = self._own_pore_volume[own] * b.retention.saturation(u[own])[0]
-        for i, (bo, bf) in self._interfaces.items():
-            pore[i] = self._interface_content(i, bo, bf, u[i])[0]
+        pore = self._pore_liquid(x[self.ith])[0]
         s_f = fiber_state(x[self.im], self.options.fiber_floor)[0]
         pore[self.fiber_node] += self.fiber_content_coef * s_f
         y[self.ith] = pore / self.capacity
@@ -723,15 +674,17 @@ class Discretisation:
         np.add.at(scaled, target, vals[move] * dth_dv[k[move]])
         return x, rows, cols, scaled
 
-    def _pore_liquid_derivative(self, u):
-        """d(pore liquid)/du per node [m]."""
-        d = np.empty(self.n_nodes)
-        for b in self._blocks:
-            own = b.start + b.owned
-            d[own] = self._own_pore_volume[own] * b.retention.saturation(u[own])[1]
+    def _pore_liquid(self, u):
+        """Pore liquid per node [m] at generalised saturations ``u``, and its derivative
+        in u (the inverse of :meth:`_owner_u`)."""
+        content, d = np.empty(self.n_nodes), np.empty(self.n_nodes)
+        for b, own in zip(self._blocks, self._own_global, strict=True):
+            s, ds = b.retention.saturation(u[own])
+            content[own] = self._own_pore_volume[own] * s
+            d[own] = self._own_pore_volume[own] * ds
         for i, (bo, bf) in self._interfaces.items():
-            d[i] = self._interface_content(i, bo, bf, u[i])[1]
-        return d
+            content[i], d[i] = self._interface_content(i, bo, bf, u[i])
+        return content, d
 
     def newton_bounds(self, wet):
         """Box (lo, hi) of the Newton coordinates that holds every physical state:

@@ -17,7 +17,7 @@ import numpy as np
 __all__ = [
     "FIT_A", "FIT_B", "fiber_inflow", "fiber_inflow_derivative",
     "fiber_uptake_rate", "fiber_uptake_rate_derivative", "fiber_state",
-    "wetted_area_ratio", "wetted_area_ratio_derivative",
+    "wetted_area_ratio", "wetted_area_ratio_derivative", "exchange_sign",
     "fourier_fiber_uptake", "time_to_fiber_saturation",
 ]
 
@@ -59,7 +59,8 @@ def fiber_uptake_rate_derivative(fiber_saturation, a: float = FIT_A, b: float = 
     return 2.0 * (a - b - 2.0 * a * s)
 
 
-def fiber_state(v, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B):
+def fiber_state(v, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B,
+                derivative: bool = True):
     """The fiber unknown ``v`` of the transport model and its uptake law.
 
     ``φ_f dv/dt = (A_w/V_f)(S_p) (D/d) G(v)`` with
@@ -73,6 +74,7 @@ def fiber_state(v, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B):
     Returns
     -------
     S_f, dS_f/dv, G, dG/dv : ndarray
+        (dG/dv is None with ``derivative=False``: the residual does not need it.)
     """
     v = np.asarray(v, dtype=float)
     if floor == 0.0:
@@ -85,7 +87,7 @@ def fiber_state(v, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B):
     sc = np.maximum(v, 0.0)
     inv = 1.0 / (sc + floor)
     g = a * (1.0 - v) + b * (inv - 1.0 / (1.0 + floor))
-    dg = -a - np.where(v >= 0.0, b * inv * inv, 0.0)
+    dg = -a - np.where(v >= 0.0, b * inv * inv, 0.0) if derivative else None
     return v, np.ones_like(v), g, dg
 
 
@@ -113,6 +115,18 @@ def wetted_area_ratio_derivative(pore_saturation, r_min: float, r_max: float,
     k = (r_max - r_min) / r_min
     d = k / (1.0 + np.clip(s, 0.0, 1.0) * k) / (np.log(r_max / r_min) * half_thickness)
     return np.where(s > 1.0, 0.0, d)
+
+
+def exchange_sign(area, uptake):
+    """−1 where the wetted area and the fibers' uptake law are both negative, else 1.
+
+    Both are continued beyond their physical range so that an overshoot is pulled
+    back: A_w < 0 for overdrawn pores (S_p < 0, :func:`wetted_area_ratio`), G < 0 for
+    overfull fibers (S_f > 1, :func:`fiber_state`). Their product would turn positive
+    (more uptake) when both overshoot at once; the exchange ``sign · A_w · G`` keeps
+    returning liquid there (the sign is piecewise constant: its derivative is 0).
+    """
+    return np.where((np.asarray(area) < 0.0) & (np.asarray(uptake) < 0.0), -1.0, 1.0)
 
 
 def fourier_fiber_uptake(t, diffusivity: float, half_thickness: float, fiber_capacity: float,

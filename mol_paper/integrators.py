@@ -73,10 +73,6 @@ class Segment:
     yp_end: np.ndarray | None = None
     fired: tuple = ()                #: indices of the events that ended the run
 
-    @property
-    def event(self) -> bool:
-        return bool(self.fired)
-
 
 class IntegrationError(RuntimeError):
     """An integrator could not continue; ``segment`` holds what it reached."""
@@ -454,7 +450,7 @@ class BackwardEuler:
                 if len(crossed):
                     try:
                         frac, y_new, yp_new, fired = self._locate(
-                            events, step, t, y, h_now, g_old, crossed)
+                            events, step, t, y, h_now, g_old, g_new, crossed)
                     except _NewtonFailure as err:
                         return finish(f"backward Euler failed locating an event after "
                                       f"t = {t:.6g} s: {err}", t, y, yp)
@@ -481,18 +477,22 @@ class BackwardEuler:
         return finish(None, t, y, yp)
 
     @staticmethod
-    def _locate(events, step, t, y, h, g_old, crossed):
-        """Earliest root inside the step: (fraction, y, ẏ, fired event indices)."""
+    def _locate(events, step, t, y, h, g_old, g_new, crossed):
+        """Earliest root inside the step: (fraction, y, ẏ, fired event indices).
+
+        The step's ends are known (``g_old`` at its start, ``g_new`` after the full
+        step), so Brent's method only solves the steps inside it."""
         best = None
         for i in crossed:
             def g(frac, i=i):
+                if frac <= 0.0:
+                    return g_old[i]
+                if frac >= 1.0:
+                    return g_new[i]
                 y1, yp1 = step(t, y, frac * h, y)
                 return events(t + frac * h, y1, yp1)[i]
-            if g_old[i] == 0:
-                frac = 0.0
-            else:
-                frac = optimize.brentq(g, 1e-14, 1.0, xtol=1e-12, rtol=1e-14) \
-                    if np.sign(g(1e-14)) != np.sign(g(1.0)) else 1.0
+            frac = 0.0 if g_old[i] == 0 else optimize.brentq(g, 0.0, 1.0, xtol=1e-12,
+                                                            rtol=1e-14)
             if best is None or frac < best[0]:
                 best = (frac, [int(i)])
             elif frac == best[0]:
@@ -506,11 +506,11 @@ class _NewtonFailure(Exception):
     """A backward-Euler step could not be solved."""
 
 
-
-def default_output_times(t_end: float) -> np.ndarray:
-    """0 plus a log-spaced grid from 1e-5 s (or t_end/1e3 if smaller) to ``t_end`` [s]."""
+def default_output_times(t_end: float, per_decade: int = 20) -> np.ndarray:
+    """0 plus ``per_decade`` log-spaced outputs per decade from 1e-5 s (or t_end/1e3 if
+    smaller) to ``t_end`` [s], the last exactly at ``t_end``."""
     lo = min(1e-5, t_end * 1e-3)
-    n = max(2, int(round(20 * math.log10(t_end / lo))) + 1)
+    n = max(2, int(round(per_decade * math.log10(t_end / lo))) + 1)
     grid = np.logspace(math.log10(lo), math.log10(t_end), n)
     grid[-1] = t_end   # 10**log10(t_end) can round above t_end (and be dropped)
     return np.concatenate(([0.0], grid))

@@ -134,16 +134,22 @@ class _SceneBase:
         mirror = [(t, _other(f), s, v) for t, f, s, v in conds]
         return sorted(conds, key=repr) == sorted(mirror, key=repr)
 
-    def dose_names(self) -> list[tuple[Dose, str]]:
-        """Each dose with the event name its absorption is reported under."""
+    def named_conditions(self) -> list[tuple[Bath | Dose, str]]:
+        """Each condition with the event name its end is reported under: a dose's
+        absorption (``name`` or ``"dose_absorbed_<face>[_k]"``); "" for a bath."""
         out, count = [], {}
         for c in self.conditions:
+            name = ""
             if isinstance(c, Dose):
                 count[c.face] = count.get(c.face, 0) + 1
-                default = f"dose_absorbed_{c.face}" + (f"_{count[c.face]}"
-                                                       if count[c.face] > 1 else "")
-                out.append((c, c.name or default))
+                name = c.name or (f"dose_absorbed_{c.face}"
+                                  + (f"_{count[c.face]}" if count[c.face] > 1 else ""))
+            out.append((c, name))
         return out
+
+    def dose_names(self) -> list[tuple[Dose, str]]:
+        """Each dose with the event name its absorption is reported under."""
+        return [(c, n) for c, n in self.named_conditions() if isinstance(c, Dose)]
 
 
 @dataclass(frozen=True)

@@ -70,7 +70,6 @@ class _Progress:
 
     def __init__(self, t_end: float):
         from tqdm.auto import tqdm
-        self.t_end = t_end
         self.t0 = min(1e-6, 1e-6 * t_end)
         self.scale = 1000.0 / np.log(t_end / self.t0)
         self.bar = tqdm(total=1000, bar_format="{desc} |{bar}| [{elapsed}<{remaining}]",
@@ -94,43 +93,50 @@ class _Progress:
 
 
 class _FaceLog:
-    """What has been put on the solved domain's faces so far."""
+    """What has been put on the solved domain's faces so far.
 
-    def __init__(self, scene, faces):
+    A face is held wet while it is bathed or has doses still being absorbed
+    (``pending``: their event names). On a mirrored half the conditions of the other
+    face are the mirror images of this face's: they add their event names only.
+    """
+
+    def __init__(self, scene, faces, mirrored: bool):
         self.faces = faces
         self.bathed = {f: False for f in faces}
         self.target = {f: 0.0 for f in faces}      # doses put on the face so far [m]
         self.pending = {f: [] for f in faces}      # names of doses still being absorbed
-        self.exhausted = {f: True for f in faces}  # all doses on the face absorbed
-        self.todo = sorted(((c.start, c, name) for c, name in _conditions(scene, faces)),
-                           key=lambda e: e[0])
+        todo = []
+        for c, name in scene.named_conditions():
+            if c.face in faces:
+                todo.append((c.start, c, name, c.face))
+            elif mirrored and faces:
+                todo.append((c.start, None, name, faces[0]))
+        self.todo = sorted(todo, key=lambda e: e[0])
 
     def apply(self, t) -> None:
         """Put on the faces every condition that starts at or before ``t``."""
         while self.todo and self.todo[0][0] <= t:
-            _, c, name = self.todo.pop(0)
+            _, c, name, face = self.todo.pop(0)
             if isinstance(c, Bath):
-                self.bathed[c.face] = True
-            else:
-                self.target[c.face] += c.volume
-                self.pending[c.face].append(name)
-                self.exhausted[c.face] = False
+                self.bathed[face] = True
+            elif name:
+                self.target[face] += 0.0 if c is None else c.volume
+                self.pending[face].append(name)
 
     def next_start(self, t) -> float:
-        return min((s for s, _, _ in self.todo if s > t), default=np.inf)
+        return min((e[0] for e in self.todo if e[0] > t), default=np.inf)
 
     def wet(self) -> tuple:
-        return tuple(f for f in self.faces if self.bathed[f] or not self.exhausted[f])
+        return tuple(f for f in self.faces if self.bathed[f] or self.pending[f])
 
     def dose_targets(self) -> dict:
         return {f: self.target[f] for f in self.faces
-                if not self.bathed[f] and not self.exhausted[f]}
+                if not self.bathed[f] and self.pending[f]}
 
-
-def _conditions(scene, faces):
-    """(condition, event name) of the scene's conditions on the solved domain's faces."""
-    names = {id(c): n for c, n in scene.dose_names()}
-    return [(c, names.get(id(c), "")) for c in scene.conditions if c.face in faces]
+    def absorbed(self, face) -> list:
+        """The doses on ``face`` are all absorbed: their event names."""
+        names, self.pending[face] = self.pending[face], []
+        return names
 
 
 def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None = None,
@@ -192,20 +198,20 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     faces = ("bottom",) if stack.mirrored else ("bottom", "top")
     wettable = tuple(f for f in faces if f in scene.wetted_faces)
     disc = Discretisation(stack, mesh, scene.liquid.viscosity, options, wettable_faces=wettable)
-    log = _FaceLog(scene, wettable)
+    log = _FaceLog(scene, wettable, stack.mirrored)
     _check_doses(scene, disc, faces)
     settings = dict(solver=dataclasses.asdict(solver), solver_name=type(solver).__name__,
                     mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options))
 
     bar = _Progress(float(t_end)) if progress else None
     try:
-        return _run_phases(scene, float(t_end), t_eval, solver, disc, log, stack, settings, bar)
+        return _run_phases(scene, float(t_end), t_eval, solver, disc, log, settings, bar)
     finally:
         if bar is not None:
             bar.close()
 
 
-def _run_phases(scene, t_end, t_eval, solver, disc, log, stack, settings, bar) -> Solution:
+def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solution:
     """Integrate phase after phase (the held faces change between phases)."""
     segments, events = [], {}
     t, wet = 0.0, ()
@@ -233,15 +239,7 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, stack, settings, bar) -
         k_out += len(seg.t)
         t, y = seg.t_end, seg.y_end
         for i in seg.fired:
-            f = phase.event_faces[i]
-            for name in log.pending[f]:
-                events[name] = t
-            if stack.mirrored:   # the mirrored dose on the other face, same time
-                for c, name in scene.dose_names():
-                    if c.face != f and name not in events and c.start <= t:
-                        events[name] = t
-            log.pending[f] = []
-            log.exhausted[f] = True
+            events.update(dict.fromkeys(log.absorbed(phase.event_faces[i]), t))
         if t >= t_end:
             break
     sol = _assemble(disc, scene, segments, events, settings)
@@ -273,10 +271,10 @@ def _out_of_bounds(sol: Solution, tol: float, storage: float):
         if len(bad) and (worst is None or bad[0] < worst[0]):
             row = field[bad[0]]
             j = int(np.argmax(np.maximum(lo - row, row - hi)))
-            worst = (bad[0], name, row[j], j)
+            worst = (bad[0], name, row[j])
     if worst is None:
         return None
-    k, name, value, j = worst
+    k, name, value = worst
     t = float(sol.t[k])
     return t, (f"the solution left its physical bounds at t = {t:.4g} s: {name} = "
                f"{value:.4g} (allowed {tol:.1g} beyond its range); the solver's error "

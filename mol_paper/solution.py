@@ -82,10 +82,10 @@ class Solution:
     def save(self, path) -> None:
         """Write to NetCDF (``.nc``, needs xarray: ``pip install mol_paper[io]``) or the
         scalar time series to CSV (``.csv``); :func:`mol_paper.load` reads a ``.nc`` back."""
-        from . import io
         if str(path).endswith(".csv"):
-            io.save_csv(self, path)
+            self.to_csv(path)
         else:
+            from . import io
             io.save(self, path)
 
     def to_csv(self, path) -> None:

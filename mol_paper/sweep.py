@@ -49,7 +49,7 @@ import numpy as np
 
 from . import presets
 from .discretisation import TransportOptions
-from .integrators import IDA, BackwardEuler
+from .integrators import IDA, BackwardEuler, default_output_times
 from .io import _json, scene_to_dict
 from .mesh import Mesh
 from .parameters import Liquid, Medium
@@ -203,10 +203,9 @@ def _label(value):
 
 
 def output_times(t_end: float, per_decade: int = 50) -> np.ndarray:
-    """0 plus ``per_decade`` log-spaced outputs per decade from 1e-5 s to ``t_end``."""
-    lo = min(1e-5, t_end * 1e-3)
-    n = max(2, int(round(per_decade * math.log10(t_end / lo))) + 1)
-    return np.concatenate(([0.0], np.logspace(math.log10(lo), math.log10(t_end), n)))
+    """The output grid of studies: :func:`~mol_paper.integrators.default_output_times`
+    with ``per_decade`` outputs per decade (sharper times read off between outputs)."""
+    return default_output_times(t_end, per_decade)
 
 
 # ---------------------------------------------------------------- records
