@@ -9,14 +9,13 @@ Usage: python benchmarks/curl_comparison.py [--nodes 200] [--csv benchmarks/resu
 from __future__ import annotations
 
 import argparse
-import csv
-import pathlib
 
 import numpy as np
+from _results import write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.__main__ import entry_time
+from mol_paper.quantities import entry_time
 
 
 def curl_numbers(sol) -> dict:
@@ -74,14 +73,7 @@ def main() -> None:
             print(f"{paper.name:>8} {coated:>8} {e[0]:10.4g} {e[1]:10.4g} {e[2]:10.4g}")
             rows.append(dict(case=f"immersion_{paper.name}_{coated}", strain_0p1=e[0],
                              strain_1=e[1], strain_10=e[2], wall_time=sol.stats["wall_time"]))
-    path = pathlib.Path(args.csv)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    keys = sorted({k for r in rows for k in r})
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, keys)
-        w.writeheader()
-        w.writerows(rows)
-    print(f"\nwritten {path}")
+    print(f"\nwritten {write_csv(args.csv, rows, sort=True)}")
 
 
 if __name__ == "__main__":

@@ -11,11 +11,10 @@ Usage: python benchmarks/immersion_cost.py [--nodes 50 100 ... 3200] [--t-end 10
 from __future__ import annotations
 
 import argparse
-import csv
-import pathlib
 import time
 
 import numpy as np
+from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -75,12 +74,7 @@ def main() -> None:
                   f"residuals {st['residual_evaluations']}")
         except mp.SolverError as err:
             print(f"  {label:18s} failed: {err}")
-    out = pathlib.Path(__file__).parent / "results"
-    out.mkdir(exist_ok=True)
-    with open(out / "immersion_cost.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(RESULTS / "immersion_cost.csv", rows)
 
 
 if __name__ == "__main__":

@@ -14,26 +14,15 @@ Usage: python benchmarks/law_comparison.py [--nodes 200] [--csv benchmarks/resul
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
-import pathlib
 
 import numpy as np
+from _results import write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.__main__ import entry_time
-from mol_paper.fitting import fit_to_linear
-
-
-def with_law(medium, law):
-    if law == "linear":
-        return medium
-    if law == "brooks_corey_burdine":
-        fit = fit_to_linear(medium, "brooks_corey")
-        return dataclasses.replace(medium, retention=dataclasses.replace(
-            fit.retention, permeability="burdine"))
-    return fit_to_linear(medium, law).apply(medium)
+from mol_paper.fitting import fit_to_linear, with_fitted_law
+from mol_paper.quantities import entry_time
 
 
 def mid_plane_time(sol, level=0.5):
@@ -79,7 +68,7 @@ def main() -> None:
             print(f"  {med.name:8} {law:14} {f.parameters}  rms {f.rms:.4f}")
     laws = ("linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten")
     for law in () if args.air_entry_only else laws:
-        paper, coating = with_law(P.MONDI_CF, law), with_law(P.COATING, law)
+        paper, coating = with_fitted_law(P.MONDI_CF, law), with_fitted_law(P.COATING, law)
         for coated in ("none", "both"):
             r = immersion(mp.Sheet(paper, coating, coated), args.nodes, t)
             rows.append(dict(case=f"immersion_{coated}", law=law, **r))
@@ -112,14 +101,7 @@ def main() -> None:
         print(f"air entry refitted r_s={factor:g} r_max n={fit.parameters['n']:.4g} "
               f"r_α={fit.parameters['alpha_radius']:.4g} rms={fit.rms:.4f}",
               {k: f"{v:.4g}" for k, v in r.items()})
-    path = pathlib.Path(args.csv)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    keys = ["case", "law"] + sorted({k for r in rows for k in r} - {"case", "law"})
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, keys)
-        w.writeheader()
-        w.writerows(rows)
-    print(f"written {path}")
+    print(f"written {write_csv(args.csv, rows, first=('case', 'law'), sort=True)}")
 
 
 if __name__ == "__main__":

@@ -23,13 +23,12 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
-import csv
 import dataclasses
 import os
-import pathlib
 import time
 
 import numpy as np
+from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -169,14 +168,7 @@ def main() -> None:
     print(f"\n1-min load average after: {load1:.2f}")
     for row in out:
         row.update(load_before=load0, load_after=load1, cores=cores)
-    path = pathlib.Path(__file__).parent / "results" / "sweep_scaling.csv"
-    path.parent.mkdir(exist_ok=True)
-    keys = sorted({k for row in out for k in row})
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, keys)
-        w.writeheader()
-        w.writerows(out)
-    print(f"wrote {path}")
+    print(f"wrote {write_csv(RESULTS / 'sweep_scaling.csv', out, sort=True)}")
 
 
 if __name__ == "__main__":

@@ -39,7 +39,6 @@ Usage:
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
 import pathlib
@@ -47,12 +46,10 @@ import platform
 import time
 
 import numpy as np
+from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
-
-RESULTS = pathlib.Path(__file__).parent / "results"
-
 
 # --------------------------------------------------------------------------- scenes, QoIs
 
@@ -555,12 +552,7 @@ def plot_spatial(rows, summary, path):
 # --------------------------------------------------------------------------- output
 
 def write(rows, stem, extra=None):
-    RESULTS.mkdir(exist_ok=True)
-    keys = list(dict.fromkeys(k for r in rows for k in r))
-    with open(RESULTS / f"{stem}.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(RESULTS / f"{stem}.csv", rows)
     doc = dict(rows=rows, **(extra or {}))
     with open(RESULTS / f"{stem}.json", "w") as fh:
         json.dump(doc, fh, indent=1, default=float)

@@ -36,6 +36,7 @@ from scipy.optimize import brentq, least_squares
 from .laws import BrooksCorey, VanGenuchten
 
 __all__ = ["MIPData", "RetentionFit", "read_mip_csv", "fit_retention", "fit_to_linear",
+           "with_fitted_law",
            "mip_saturation", "plot_retention_fits", "MERCURY_SURFACE_TENSION",
            "MERCURY_CONTACT_ANGLE"]
 
@@ -384,6 +385,19 @@ def fit_to_linear(medium, law: str, n_points: int = 300,
     if law == "van_genuchten" and air_entry_radius is None:
         air_entry_radius = medium.r_max
     return fit_retention(c / r, 1.0 - s, law, air_entry_radius=air_entry_radius)
+
+
+def with_fitted_law(medium, law: str):
+    """``medium`` with ``law`` fitted to its linear retention curve (:func:`fit_to_linear`):
+    "linear" (unchanged), "brooks_corey" (Mualem permeability), "brooks_corey_burdine",
+    "van_genuchten" — the like-for-like comparison of laws."""
+    if law == "linear":
+        return medium
+    if law == "brooks_corey_burdine":
+        fit = fit_to_linear(medium, "brooks_corey")
+        return dataclasses.replace(medium, retention=dataclasses.replace(
+            fit.retention, permeability="burdine"))
+    return fit_to_linear(medium, law).apply(medium)
 
 
 def plot_retention_fits(fits, ax=None, data_label: str = "MIP data"):

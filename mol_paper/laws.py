@@ -186,8 +186,36 @@ class VanGenuchten:
 
 # --- Brooks–Corey ----------------------------------------------------------------------------
 
+class _CutOffLaw:
+    """What Brooks–Corey and van Genuchten share: the cut-off at s_c (module notes).
+
+    Needs ``pc_min``, ``pc_max``, ``cutoff``, ``k_sat``, ``_kr_cut`` = K_r(s_c), and the
+    law's ``effective_saturation(p_c)``, ``relative_permeability(S_e)`` and
+    ``relative_permeability_derivative(S_e)``.
+    """
+
+    def saturation(self, p_c):
+        """S(p_c) = (S_e − s_c)/(1 − s_c) [-]: 1 below pc_min, 0 above pc_max."""
+        p = np.asarray(p_c, dtype=float)
+        s = (self.effective_saturation(p) - self.cutoff) / (1.0 - self.cutoff)
+        return np.where(p <= self.pc_min, 1.0, np.where(p >= self.pc_max, 0.0, s))
+
+    def permeability(self, saturation):
+        """K_p(S) = K_sat (K_r(S_e) − K_r(s_c))/(1 − K_r(s_c)) [m²], S clipped to [0, 1]."""
+        se = self.cutoff + (1.0 - self.cutoff) * np.clip(saturation, 0.0, 1.0)
+        return self.k_sat * (self.relative_permeability(se) - self._kr_cut) / (1.0 - self._kr_cut)
+
+    def permeability_derivative(self, saturation):
+        """dK_p/dS [m²] (0 outside [0, 1])."""
+        s = np.asarray(saturation, dtype=float)
+        se = self.cutoff + (1.0 - self.cutoff) * np.clip(s, 0.0, 1.0)
+        d = (self.k_sat * (1.0 - self.cutoff) / (1.0 - self._kr_cut)
+             * self.relative_permeability_derivative(se))
+        return np.where((s < 0.0) | (s > 1.0), 0.0, d)
+
+
 @dataclass(frozen=True)
-class BrooksCoreyLaw:
+class BrooksCoreyLaw(_CutOffLaw):
     """Brooks–Corey law of one medium and liquid, cut off at s_c (module notes).
 
     ``S_e = (p_b/p_c)^λ`` (eq. C.3), ``S = (S_e − s_c)/(1 − s_c)`` on
@@ -238,12 +266,6 @@ class BrooksCoreyLaw:
         p = np.minimum(np.maximum(np.asarray(p_c, dtype=float), self.pc_min), self.pc_max)
         return (self.pc_min / p) ** self.lambda_
 
-    def saturation(self, p_c):
-        """S(p_c) [-] (module notes): 1 below p_b, 0 above pc_max."""
-        p = np.asarray(p_c, dtype=float)
-        s = (self.effective_saturation(p) - self.cutoff) / (1.0 - self.cutoff)
-        return np.where(p <= self.pc_min, 1.0, np.where(p >= self.pc_max, 0.0, s))
-
     def saturation_derivative(self, p_c):
         """dS/dp_c [1/Pa]: ``−λ S_e/(p_c (1 − s_c))`` inside, 0 outside."""
         p = np.asarray(p_c, dtype=float)
@@ -272,19 +294,9 @@ class BrooksCoreyLaw:
         """K_r(S_e) = S_e^η [-] (Mualem: eq. D.10 integrated with eq. C.3)."""
         return np.clip(effective_saturation, 0.0, 1.0) ** self.eta
 
-    def permeability(self, saturation):
-        """K_p(S) = K_sat (K_r(S_e) − K_r(s_c))/(1 − K_r(s_c)) [m²], S clipped to [0, 1]."""
-        s = np.clip(saturation, 0.0, 1.0)
-        se = self.cutoff + (1.0 - self.cutoff) * s
-        return self.k_sat * (se ** self.eta - self._kr_cut) / (1.0 - self._kr_cut)
-
-    def permeability_derivative(self, saturation):
-        """dK_p/dS [m²] (0 outside [0, 1])."""
-        s = np.asarray(saturation, dtype=float)
-        se = self.cutoff + (1.0 - self.cutoff) * np.clip(s, 0.0, 1.0)
-        d = (self.k_sat * self.eta * (1.0 - self.cutoff) / (1.0 - self._kr_cut)
-             * se ** (self.eta - 1.0))
-        return np.where((s < 0.0) | (s > 1.0), 0.0, d)
+    def relative_permeability_derivative(self, effective_saturation):
+        """dK_r/dS_e = η S_e^{η−1} [-]."""
+        return self.eta * np.clip(effective_saturation, 0.0, 1.0) ** (self.eta - 1.0)
 
     def kirchhoff(self, p_c):
         """Φ(p_c) = ∫_{p_b}^{p_c} K_p(S(p)) dp [m² Pa], closed form.
@@ -328,7 +340,7 @@ class BrooksCoreyLaw:
 # --- van Genuchten ---------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class VanGenuchtenLaw:
+class VanGenuchtenLaw(_CutOffLaw):
     """van Genuchten law of one medium and liquid with an air entry h_s (module notes).
 
     ``S_vg = (1 + (α p_c)^n)^{−m}`` (eq. C.7), m = 1 − 1/n (eq. C.8);
@@ -398,12 +410,6 @@ class VanGenuchtenLaw:
         p = np.minimum(np.maximum(np.asarray(p_c, dtype=float), self.pc_min), self.pc_max)
         return (1.0 + (self.alpha * p) ** self.n) ** (-self.m) / self.s_c
 
-    def saturation(self, p_c):
-        """S(p_c) [-]: 1 below h_s, 0 above pc_max."""
-        p = np.asarray(p_c, dtype=float)
-        s = (self.effective_saturation(p) - self.cutoff) / (1.0 - self.cutoff)
-        return np.where(p <= self.pc_min, 1.0, np.where(p >= self.pc_max, 0.0, s))
-
     def saturation_derivative(self, p_c):
         """dS/dp_c [1/Pa]: ``−m n α (αp)^{n−1} (1 + (αp)^n)^{−m−1}/(S_c (1 − s_c))`` inside."""
         p = np.asarray(p_c, dtype=float)
@@ -450,19 +456,6 @@ class VanGenuchtenLaw:
         df = (1.0 - y) ** (self.m - 1.0) * y / (se * self._f_c)
         return 0.5 / np.sqrt(se) * big_f ** 2 + 2.0 * np.sqrt(se) * big_f * df
 
-    def permeability(self, saturation):
-        """K_p(S) = K_sat (K_r(S_e) − K_r(s_c))/(1 − K_r(s_c)) [m²], S clipped to [0, 1]."""
-        s = np.clip(saturation, 0.0, 1.0)
-        se = self.cutoff + (1.0 - self.cutoff) * s
-        return self.k_sat * (self.relative_permeability(se) - self._kr_cut) / (1.0 - self._kr_cut)
-
-    def permeability_derivative(self, saturation):
-        """dK_p/dS [m²] (0 outside [0, 1])."""
-        s = np.asarray(saturation, dtype=float)
-        se = self.cutoff + (1.0 - self.cutoff) * np.clip(s, 0.0, 1.0)
-        d = (self.k_sat * (1.0 - self.cutoff) / (1.0 - self._kr_cut)
-             * self.relative_permeability_derivative(se))
-        return np.where((s < 0.0) | (s > 1.0), 0.0, d)
 
     def kirchhoff_derivative(self, p_c):
         """dΦ/dp_c = K_p(S(p_c)) [m²]: K_sat below h_s, 0 above pc_max."""

@@ -62,28 +62,27 @@ def plot_capillary_pressure(sol, times, ax=None):
     return ax
 
 
-def plot_strain(sol, ax=None, label: str | None = None):
-    """Mean strain ε0 vs log time (figure type 6.5); t = 0 is left out."""
+def _plot_vs_log_time(sol, values, ax, label, ylabel):
+    """``values`` of ``sol`` vs log time (t = 0 left out)."""
     ax = _axes(ax)
     k = sol.t > 0
-    ax.semilogx(sol.t[k], sol.strain[k], label=label)
+    ax.semilogx(sol.t[k], values[k], label=label)
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("mean strain ε0 [-]")
+    ax.set_ylabel(ylabel)
     if label is not None:
         ax.legend(fontsize="small")
     return ax
 
 
+def plot_strain(sol, ax=None, label: str | None = None):
+    """Mean strain ε0 vs log time (figure type 6.5); t = 0 is left out."""
+    return _plot_vs_log_time(sol, sol.strain, ax, label, "mean strain ε0 [-]")
+
+
 def plot_curvature(sol, ax=None, label: str | None = None):
     """Curvature κ vs log time (figure type 6.9a); κ < 0 is a downward curl (swollen top)."""
-    ax = _axes(ax)
-    k = sol.t > 0
-    ax.semilogx(sol.t[k], sol.curvature[k], label=label)
+    ax = _plot_vs_log_time(sol, sol.curvature, ax, label, "curvature κ [1/m]")
     ax.axhline(0.0, color="0.7", lw=0.8)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("curvature κ [1/m]")
-    if label is not None:
-        ax.legend(fontsize="small")
     return ax
 
 

@@ -1,35 +1,23 @@
 """Immersion and curl test of plain and coated MondiCF with every retention law:
 they run to completion, conserve liquid, and a law fitted to the linear one behaves alike."""
 
-import dataclasses
 
 import numpy as np
 import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.fitting import fit_to_linear
+from mol_paper.fitting import with_fitted_law
 from mol_paper.laws import BrooksCorey
-
-
-def _with_law(medium, law):
-    if law == "linear":
-        return medium
-    if law == "brooks_corey_burdine":
-        fit = fit_to_linear(medium, "brooks_corey")
-        return dataclasses.replace(medium, retention=dataclasses.replace(
-            fit.retention, permeability="burdine"))
-    return fit_to_linear(medium, law).apply(medium)
-
 
 LAWS = ["linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten"]
 
 
 def _sheet(law, coated):
-    paper = _with_law(P.MONDI_CF, law)
+    paper = with_fitted_law(P.MONDI_CF, law)
     if not coated:
         return mp.Sheet(paper)
-    return mp.Sheet(paper, _with_law(P.COATING, law), "both")
+    return mp.Sheet(paper, with_fitted_law(P.COATING, law), "both")
 
 
 @pytest.mark.parametrize("coated", [False, True], ids=["plain", "coated"])
@@ -45,7 +33,7 @@ def test_immersion_with_every_law(law, coated):
 
 
 def test_coating_and_paper_may_use_different_laws():
-    paper = fit_to_linear(P.MONDI_CF, "van_genuchten").apply(P.MONDI_CF)
+    paper = with_fitted_law(P.MONDI_CF, "van_genuchten")
     sheet = mp.Sheet(paper, P.COATING, "both")            # linear coating, VG paper
     sol = mp.simulate(mp.Immersion(sheet, P.DW), 1.0, mesh=mp.Mesh(30))
     assert sol.success
@@ -73,8 +61,8 @@ def test_analytic_jacobian_matches_differences_with_the_new_laws():
     from mol_paper.discretisation import Discretisation, TransportOptions
     from mol_paper.stack import LayerStack
 
-    paper = fit_to_linear(P.MONDI_CF, "van_genuchten").apply(P.MONDI_CF)
-    coating = fit_to_linear(P.COATING, "brooks_corey").apply(P.COATING)
+    paper = with_fitted_law(P.MONDI_CF, "van_genuchten")
+    coating = with_fitted_law(P.COATING, "brooks_corey")
     scene = mp.Immersion(mp.Sheet(paper, coating, "both"), P.DW)
     stack = LayerStack.of(scene)
     disc = Discretisation(stack, mp.Mesh(20), P.DW.viscosity, TransportOptions(),
