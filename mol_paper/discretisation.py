@@ -46,8 +46,10 @@ from scipy import sparse
 from .fibers import (
     exchange_sign,
     fiber_state,
+    wetted_area_constants,
     wetted_area_ratio,
     wetted_area_ratio_derivative,
+    wetted_area_shape,
 )
 from .mesh import Mesh
 from .retention import DEFAULT_SMOOTHING, DEFAULT_STORAGE
@@ -210,6 +212,7 @@ class Discretisation:
         if fiber_layers:
             mm = layers[fiber_layers[0]].medium
             self._area_args = (mm.r_min, mm.r_max, mm.fiber_half_thickness)
+            self._area_constants = wetted_area_constants(*self._area_args)
         else:
             self._area_args = None
 
@@ -476,8 +479,10 @@ class Discretisation:
         net[:-1] -= q
         res[self.ith] = yp[self.ith] - net * self._inv_capacity
         if len(s_f):
-            area = wetted_area_ratio(sat[self.fiber_ln], *self._area_args)
-            res[self.im] = yp[self.im] - self.fiber_rate_coef * (
+            # A_w/V_f (eq. 2.21) = c · shape(S_p): the constant folded into the rate once
+            k_area, c_area = self._area_constants
+            area = wetted_area_shape(sat[self.fiber_ln], k_area)
+            res[self.im] = yp[self.im] - (self.fiber_rate_coef * c_area) * (
                 exchange_sign(area, g) * area * g)
         for f, ia in self.iA.items():
             if f in wet:

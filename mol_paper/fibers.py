@@ -17,7 +17,8 @@ import numpy as np
 __all__ = [
     "FIT_A", "FIT_B", "fiber_inflow", "fiber_inflow_derivative",
     "fiber_uptake_rate", "fiber_uptake_rate_derivative", "fiber_state",
-    "wetted_area_ratio", "wetted_area_ratio_derivative", "exchange_sign",
+    "wetted_area_ratio", "wetted_area_ratio_derivative", "wetted_area_constants",
+    "wetted_area_shape", "exchange_sign",
     "fourier_fiber_uptake", "time_to_fiber_saturation",
 ]
 
@@ -102,10 +103,22 @@ def wetted_area_ratio(pore_saturation, r_min: float, r_max: float, half_thicknes
     IDA's higher-order BDF steps overdrew the pores by up to 2 % of their volume
     at D = 1e-8 m²/s without noticing.)
     """
+    k, _ = wetted_area_constants(r_min, r_max, half_thickness)
+    return wetted_area_shape(pore_saturation, k) / (np.log(r_max / r_min) * half_thickness)
+
+
+def wetted_area_constants(r_min: float, r_max: float, half_thickness: float):
+    """``(k, c)`` of eq. 2.21 written as ``A_w/V_f = c · wetted_area_shape(S_p, k)``:
+    ``k = (r_max − r_min)/r_min`` [-], ``c = 1/(ln(r_max/r_min) d)`` [1/m] (the residual
+    folds them once)."""
+    return (r_max - r_min) / r_min, 1.0 / (np.log(r_max / r_min) * half_thickness)
+
+
+def wetted_area_shape(pore_saturation, k: float):
+    """``ln(1 + k S_p)`` with S_p capped at 1 and continued linearly below 0 [-]
+    (the S_p-dependence of :func:`wetted_area_ratio`)."""
     s = np.minimum(np.asarray(pore_saturation, dtype=float), 1.0)
-    k = (r_max - r_min) / r_min
-    area = np.where(s < 0.0, k * s, np.log1p(np.maximum(s, 0.0) * k))
-    return area / (np.log(r_max / r_min) * half_thickness)
+    return np.where(s < 0.0, k * s, np.log1p(np.maximum(s, 0.0) * k))
 
 
 def wetted_area_ratio_derivative(pore_saturation, r_min: float, r_max: float,
