@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kernels import kernel
+
 __all__ = [
     "FIT_A", "FIT_B", "fiber_inflow", "fiber_inflow_derivative",
     "fiber_uptake_rate", "fiber_uptake_rate_derivative", "fiber_state",
@@ -85,11 +87,23 @@ def fiber_state(v, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B,
         g = 2.0 * (1.0 - sc) * (a * sc + b)
         dg = np.where(s < 1.0, 2.0 * (a - b - 2.0 * a * sc), 0.0) * ds
         return s, ds, g, dg
-    sc = np.maximum(v, 0.0)
-    inv = 1.0 / (sc + floor)
-    g = a * (1.0 - v) + b * (inv - 1.0 / (1.0 + floor))
-    dg = -a - np.where(v >= 0.0, b * inv * inv, 0.0) if derivative else None
+    if derivative:
+        g, dg = _capped_uptake(v, floor, a, b)
+    else:
+        g, dg = _capped_uptake_value(v, floor, a, b), None
     return v, np.ones_like(v), g, dg
+
+
+@kernel
+def _capped_uptake_value(v, floor, a, b):
+    return a * (1.0 - v) + b * (1.0 / (np.maximum(v, 0.0) + floor) - 1.0 / (1.0 + floor))
+
+
+@kernel
+def _capped_uptake(v, floor, a, b):
+    inv = 1.0 / (np.maximum(v, 0.0) + floor)
+    g = a * (1.0 - v) + b * (inv - 1.0 / (1.0 + floor))
+    return g, -a - np.where(v >= 0.0, b * inv * inv, 0.0)
 
 
 def wetted_area_ratio(pore_saturation, r_min: float, r_max: float, half_thickness: float):
@@ -117,7 +131,12 @@ def wetted_area_constants(r_min: float, r_max: float, half_thickness: float):
 def wetted_area_shape(pore_saturation, k: float):
     """``ln(1 + k S_p)`` with S_p capped at 1 and continued linearly below 0 [-]
     (the S_p-dependence of :func:`wetted_area_ratio`)."""
-    s = np.minimum(np.asarray(pore_saturation, dtype=float), 1.0)
+    return _wetted_area_shape(np.asarray(pore_saturation, dtype=float), k)
+
+
+@kernel
+def _wetted_area_shape(s, k):
+    s = np.minimum(s, 1.0)
     return np.where(s < 0.0, k * s, np.log1p(np.maximum(s, 0.0) * k))
 
 
@@ -139,7 +158,12 @@ def exchange_sign(area, uptake):
     (more uptake) when both overshoot at once; the exchange ``sign · A_w · G`` keeps
     returning liquid there (the sign is piecewise constant: its derivative is 0).
     """
-    return np.where((np.asarray(area) < 0.0) & (np.asarray(uptake) < 0.0), -1.0, 1.0)
+    return _exchange_sign(np.asarray(area, dtype=float), np.asarray(uptake, dtype=float))
+
+
+@kernel
+def _exchange_sign(area, uptake):
+    return np.where((area < 0.0) & (uptake < 0.0), -1.0, 1.0)
 
 
 def fourier_fiber_uptake(t, diffusivity: float, half_thickness: float, fiber_capacity: float,

@@ -130,6 +130,52 @@ class _NonFinite(Exception):
     """Raised inside the residual when it returns nan or inf (IDA would retry forever)."""
 
 
+class _Stop(Exception):
+    """Raised inside the residual when IDA has stalled or reached ``max_steps``."""
+
+
+class _StepWatch:
+    """Accepted steps of IDA seen from the residual's times.
+
+    IDA evaluates the residual at the time of each step attempt; a rejected attempt is
+    retried from the same point with a smaller step, so an attempt was accepted exactly
+    when the next attempt lies beyond it (the last one: when the run ends well). From
+    the accepted times come the step sizes, hence the stall test (SPEC §8: steps
+    shrinking towards zero while reported successful), ``max_steps`` and the progress.
+    """
+
+    def __init__(self, t_start, stall_steps, max_steps, report):
+        self.reached = t_start       # last accepted step [s]
+        self.last = None             # time of the open attempt [s]
+        self.steps = self.attempts = self.tiny = self.nfev = 0
+        self.stall_steps, self.max_steps, self.report = stall_steps, max_steps, report
+
+    def close(self) -> None:
+        """The run ended well: its last attempt was accepted."""
+        if self.last is not None and self.last > self.reached:
+            self.reached = self.last
+            self.steps += 1
+            if self.report is not None:
+                self.report(self.reached, self.steps)
+
+    def attempt(self, t) -> None:
+        if self.last is not None and t > self.last:        # the open attempt was accepted
+            h = self.last - self.reached
+            self.reached = self.last
+            self.steps += 1
+            self.tiny = self.tiny + 1 if h <= 1e-13 * max(abs(self.last), 1e-300) else 0
+            if self.report is not None:
+                self.report(self.reached, self.steps)
+            if self.tiny >= self.stall_steps:
+                raise _Stop(f"IDA stalled at t = {self.reached:.6g} s: {self.tiny} "
+                            "consecutive steps shorter than 1e-13·t")
+            if self.steps >= self.max_steps:
+                raise _Stop(f"IDA reached max_steps = {self.max_steps} at "
+                            f"t = {self.reached:.6g} s")
+        self.last = t
+        self.attempts += 1
+
+
 @dataclass(frozen=True)
 class IDA:
     """SUNDIALS IDA (variable-order, variable-step BDF) through scikit-sundae.
@@ -190,16 +236,14 @@ class IDA:
         stats = SolverStats()
         rec = _Recorder(t_out, t_stop, len(y0), stats)
         t_end = rec.t_end
-        counters = {"nfev": 0, "last_t": None, "attempts": 0}
         deadline = rec.clock + self.max_wall_time
         residual = system.residual
-        report = getattr(system, "progress", None)
+        watch = _StepWatch(t_start, self.stall_steps, self.max_steps,
+                           getattr(system, "progress", None))
 
         def resfn(t, y, yp, res):
-            counters["nfev"] += 1
-            if t != counters["last_t"]:
-                counters["last_t"] = t
-                counters["attempts"] += 1
+            if t != watch.last:
+                watch.attempt(t)
                 if time.perf_counter() > deadline:
                     raise _Guard(t)
             residual(t, y, yp, res)
@@ -207,7 +251,7 @@ class IDA:
                 raise _NonFinite(t)
 
         options = dict(rtol=self.rtol, atol=self.atol, algebraic_idx=system.algebraic,
-                       max_num_steps=100_000, max_order=self.max_order,
+                       max_num_steps=self.max_steps + 1, max_order=self.max_order,
                        linsolver=self.linear_solver, max_nonlin_iters=4, max_conv_fails=20)
         if self.linear_solver == "band":
             options.update(lband=system.lband, uband=system.uband)
@@ -225,8 +269,11 @@ class IDA:
         solver = sksundae.ida.IDA(resfn, **options)
 
         def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):
-            stats.residual_evaluations = counters["nfev"]
-            stats.step_attempts = counters["attempts"]
+            if failed_message is None:
+                watch.close()
+            stats.steps = watch.steps
+            stats.step_attempts = watch.attempts
+            stats.residual_evaluations = watch.nfev
             return rec.finish(failed_message, t_now, y_now, yp_now)
 
         try:
@@ -237,51 +284,41 @@ class IDA:
             rec.add(y0)
         t_now = t_start
         y_new, yp_new = np.asarray(y0, float), np.asarray(yp0, float)
-        tiny = 0
         try:
+            # IDA's own stepping to each output time (one Python round trip per output,
+            # not per step: per step that cost ~40 % of a run); the residual hook counts
+            # the steps and watches for stalls
             while t_now < t_end:
-                r = solver.step(t_end, method="onestep", tstop=t_end)
+                r = solver.step(rec.next_output if rec.pending else t_end, method="normal",
+                                tstop=t_end)
+                watch.nfev = int(r.nfev)
                 stats.jacobian_evaluations = int(r.njev)
                 if r.status < 0:
-                    return finish(f"IDA failed at t = {t_now:.6g} s after {stats.steps} steps: "
-                                  f"{r.message} (status {r.status})", t_now)
+                    return finish(f"IDA failed at t = {watch.reached:.6g} s after {watch.steps} "
+                                  f"steps: {r.message} (status {r.status})", watch.reached)
                 t_new = float(np.atleast_1d(r.t)[-1])
-                # after an interpolated output IDA first hands back the step it had
-                # already taken (t_new == t_now): that is not a new step
-                fresh = t_new != t_now
-                stats.steps += fresh
-                if report is not None:
-                    report(t_new, stats.steps)
                 y_new = np.atleast_2d(r.y)[-1].copy()
                 yp_new = np.atleast_2d(r.yp)[-1].copy()
                 if not np.all(np.isfinite(y_new)):
                     return finish(f"IDA produced a non-finite state at t = {t_new:.6g} s", t_new)
-                h = t_new - t_now
-                if fresh:
-                    tiny = tiny + 1 if h <= 1e-13 * max(abs(t_new), 1e-300) else 0
-                if tiny >= self.stall_steps:
-                    return finish(f"IDA stalled at t = {t_new:.6g} s: {tiny} consecutive "
-                                  f"steps shorter than 1e-13·t", t_new)
-                if stats.steps >= self.max_steps:
-                    return finish(f"IDA reached max_steps = {self.max_steps} at "
-                                  f"t = {t_new:.6g} s", t_new)
-                event_hit = r.status == 2
                 while rec.pending and rec.next_output <= t_new:
                     if rec.next_output == t_new:
                         rec.add(y_new)
                     else:
                         rec.add(np.atleast_2d(solver.step(rec.next_output, method="normal").y)[-1])
                 t_now = t_new
-                if event_hit:
+                if r.status == 2:   # an event
                     rec.seg.fired = tuple(int(i) for i in
                                       np.flatnonzero(np.atleast_2d(r.i_events)[-1]))
                     break
         except _Guard:
             return finish(f"IDA exceeded max_wall_time = {self.max_wall_time:g} s at "
-                          f"t = {t_now:.6g} s after {stats.steps} steps", t_now)
+                          f"t = {watch.reached:.6g} s after {watch.steps} steps", watch.reached)
         except _NonFinite as bad:
             return finish(f"the residual became non-finite at t = {bad.args[0]:.6g} s "
-                          f"(last accepted step t = {t_now:.6g} s)", t_now)
+                          f"(last accepted step t = {watch.reached:.6g} s)", watch.reached)
+        except _Stop as stop:
+            return finish(str(stop), watch.reached)
         return finish(None, t_now, y_new, yp_new)
 
 

@@ -21,6 +21,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .kernels import kernel
 from .parameters import Liquid, Medium
 
 __all__ = [
@@ -222,13 +223,18 @@ def rounded_saturation(u, eps: float, w: float):
     """
     u = np.asarray(u, dtype=float)
     if w > 0.0:
-        x = np.maximum(u - (1.0 - w), 0.0)
-        e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow; e^{−700} ≈ 0
-        return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
+        return _rounded_saturation(u, eps, w)
     above = u > 1.0
     s = np.where(above, 1.0 + eps * (u - 1.0), u)
     ds = np.where(above, eps, 1.0)
     return s, ds
+
+
+@kernel
+def _rounded_saturation(u, eps, w):
+    x = np.maximum(u - (1.0 - w), 0.0)
+    e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow; e^{−700} ≈ 0
+    return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
 
 
 def rounded_inverse_saturation(s, eps: float, w: float, guess=None):
@@ -244,6 +250,12 @@ def rounded_inverse_saturation(s, eps: float, w: float, guess=None):
     s = np.asarray(s, dtype=float)
     if w <= 0.0:
         return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
+    # guess = s starts every entry at its lower bound, the same as no guess
+    return _rounded_inverse(s, eps, w, s if guess is None else np.asarray(guess, dtype=float))
+
+
+@kernel
+def _rounded_inverse(s, eps, w, guess):
     lo = 1.0 - w
     a = (1.0 - eps) * w
     # the saturated line inverted: a lower bound of x, exact once e^{−x/w} < e^{−40}
@@ -253,7 +265,7 @@ def rounded_inverse_saturation(s, eps: float, w: float, guess=None):
     if band.size:
         t = s[band] - lo
         lb = np.maximum(np.maximum(t, x_lin[band]), 0.0)   # lower bound of the root
-        x = lb if guess is None else np.maximum(lb, np.asarray(guess, dtype=float)[band] - lo)
+        x = np.maximum(lb, guess[band] - lo)
         for _ in range(100):
             e = np.exp(np.maximum(x * (-1.0 / w), -700.0))
             r = t - eps * x - a * (1.0 - e)
@@ -337,13 +349,8 @@ class RegularisedRetention:
         branches: the end slopes are the law's slope at u = 0 and u = 1, so
         ``dp_c/du = −pc_max k/den²`` with ``den`` at the clipped u holds everywhere.)
         """
-        pc_min, pc_max, k, dp0, dp1 = self._constants
-        u = np.asarray(u, dtype=float)
-        den = 1.0 + k * np.minimum(np.maximum(u, 0.0), 1.0)
-        inv = 1.0 / den
-        p = pc_max * inv + dp0 * np.minimum(u, 0.0) + dp1 * np.maximum(u - 1.0, 0.0)
-        dp = (-pc_max * k) * (inv * inv)
-        return p, dp
+        _, pc_max, k, dp0, dp1 = self._constants
+        return _pressure_of_u(np.asarray(u, dtype=float), pc_max, k, dp0, dp1)
 
     def saturation(self, u):
         """Pore saturation S(u) [-] and dS/du of the layer that owns the node
@@ -369,18 +376,14 @@ class RegularisedRetention:
         """The layer law's Kirchhoff potential ∫K_p dp [m² Pa] (:func:`linear_kirchhoff`,
         constants folded once)."""
         c, scale, base, k_sat, pc_min, pc_max, r_min, _ = self._kirchhoff_constants
-        p = np.asarray(p_c, dtype=float)
-        r = c / np.minimum(np.maximum(p, pc_min), pc_max)
-        return (base - scale * (0.5 * r * r + r_min ** 3 / r)
-                + k_sat * np.minimum(p - pc_min, 0.0))
+        return _linear_kirchhoff_folded(np.asarray(p_c, dtype=float), c, scale, base, k_sat,
+                                        pc_min, pc_max, r_min)
 
     def kirchhoff_derivative(self, p_c):
         """dΦ/dp_c = K_p(S_p(p_c)) [m²]: K_sat below pc_min, 0 above pc_max."""
         c, _, _, _, pc_min, pc_max, r_min, kp = self._kirchhoff_constants
-        p = np.asarray(p_c, dtype=float)
-        r = c / np.minimum(np.maximum(p, pc_min), pc_max)   # the largest filled radius
-        # exactly 0 when dry (c/pc_max need not round to r_min)
-        return np.where(p < pc_max, kp * (r * r * r - r_min ** 3), 0.0)
+        return _linear_kirchhoff_derivative_folded(np.asarray(p_c, dtype=float), c, pc_min,
+                                                   pc_max, r_min, kp)
 
     def saturation_at_pressure(self, p_c):
         """Pore saturation [-] and dS/dp_c [1/Pa] at a given p_c (used across an interface).
@@ -421,3 +424,26 @@ class RegularisedRetention:
             return 0.0, 0.0
         s = 1.0 if p == pc_min else (0.0 if p == pc_max else (pc_max / p - 1.0) / k)
         return s, -pc_max / (p * p) / k
+
+
+# --- the linear law's hot paths with their constants folded (compiled with numba) -------
+
+@kernel
+def _pressure_of_u(u, pc_max, k, dp0, dp1):
+    den = 1.0 + k * np.minimum(np.maximum(u, 0.0), 1.0)
+    inv = 1.0 / den
+    p = pc_max * inv + dp0 * np.minimum(u, 0.0) + dp1 * np.maximum(u - 1.0, 0.0)
+    return p, (-pc_max * k) * (inv * inv)
+
+
+@kernel
+def _linear_kirchhoff_folded(p, c, scale, base, k_sat, pc_min, pc_max, r_min):
+    r = c / np.minimum(np.maximum(p, pc_min), pc_max)
+    return base - scale * (0.5 * r * r + r_min ** 3 / r) + k_sat * np.minimum(p - pc_min, 0.0)
+
+
+@kernel
+def _linear_kirchhoff_derivative_folded(p, c, pc_min, pc_max, r_min, kp):
+    r = c / np.minimum(np.maximum(p, pc_min), pc_max)   # the largest filled radius
+    # exactly 0 when dry (c/pc_max need not round to r_min)
+    return np.where(p < pc_max, kp * (r * r * r - r_min ** 3), 0.0)

@@ -8,6 +8,7 @@ import numpy as np
 
 from .discretisation import Discretisation, TransportOptions
 from .integrators import IDA, IntegrationError, Segment, default_output_times
+from .kernels import JIT
 from .mesh import Mesh
 from .scenes import Bath
 from .solution import Solution, SolverError
@@ -330,7 +331,8 @@ def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]]
         absorbed, liquid = 2 * absorbed, 2 * liquid
     st = stats.as_dict() if stats is not None else {}
     st.update(n_nodes=2 * disc.n_nodes - 1 if stack.mirrored else disc.n_nodes,
-              n_unknowns=disc.n_unknowns, lband=disc.lband, uband=disc.uband)
+              n_unknowns=disc.n_unknowns, lband=disc.lband, uband=disc.uband,
+              compiled_kernels=JIT)
     return Solution(t=np.array(ts), z=z, layer=roles, weights=w, capillary_pressure=p,
                     pore_saturation=sp, fiber_saturation=sf, absorbed_volume=absorbed,
                     liquid_volume=liquid, events=events, stats=st, scene=scene,

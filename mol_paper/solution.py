@@ -44,7 +44,9 @@ class Solution:
         Event name → time [s].
     stats : dict
         steps, step_attempts, failed_steps, residual_evaluations,
-        jacobian_evaluations, wall_time [s], n_unknowns, n_nodes.
+        jacobian_evaluations, wall_time [s], n_unknowns, n_nodes, and
+        compiled_kernels (whether numba compiled the constitutive kernels,
+        :mod:`mol_paper.kernels`).
     status, message : int, str
         0 and "ok" for a completed run.
     """

@@ -361,7 +361,8 @@ def test_solution_reaches_t_end_with_default_outputs():
 
 def test_a_hang_is_caught_by_the_hard_limit():
     """The harness itself: a case that does not answer in time is reported as a hang."""
-    out = run_case(Case(nodes=200, t_end=10.0, wall=600.0), hard_limit=0.5)
+    # 2000 nodes to 10 s take ~5 s of CPU: far beyond the 0.5 s limit
+    out = run_case(Case(nodes=2000, t_end=10.0, wall=600.0), hard_limit=0.5)
     assert out["outcome"] == "hang" and out["elapsed"] < 5.0
 
 

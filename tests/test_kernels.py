@@ -1,0 +1,135 @@
+"""The compiled kernels (numba, extra ``fast``) against their Python source, the
+pure-numpy path end to end, and the step accounting of the IDA loop."""
+
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import fibers, kernels, retention
+from mol_paper import presets as P
+from mol_paper.integrators import _StepWatch, _Stop
+
+jit_only = pytest.mark.skipif(not kernels.JIT, reason="numba not installed or disabled")
+
+RNG = np.random.default_rng(7)
+U = np.concatenate([np.linspace(-0.2, 3.0, 301), RNG.uniform(0.85, 1.2, 200)])
+LAW = retention.RegularisedRetention(retention.LinearRetention.of(P.MONDI_CF, P.DW))
+COAT = retention.RegularisedRetention(retention.LinearRetention.of(P.COATING, P.DW))
+
+
+def _cases():
+    eps, w = LAW.slope, LAW.smoothing
+    s = retention.rounded_saturation(U, eps, w)[0]
+    p = LAW.pressure(U)[0]
+    pc = np.concatenate([p, [0.0, LAW.law.pc_min, LAW.law.pc_max, 2 * LAW.law.pc_max]])
+    c = LAW._kirchhoff_constants
+    v = np.linspace(-0.05, 1.05, 221)
+    return [
+        (retention._rounded_saturation, (U, eps, w)),
+        (retention._rounded_inverse, (s, eps, w, s)),
+        (retention._rounded_inverse, (s, eps, w, U + RNG.normal(0, 1e-3, U.size))),
+        (retention._pressure_of_u, (U,) + LAW._constants[1:]),
+        (retention._linear_kirchhoff_folded, (pc,) + c[:7]),
+        (retention._linear_kirchhoff_derivative_folded, (pc, c[0], c[4], c[5], c[6], c[7])),
+        (fibers._capped_uptake, (v, 1e-4, fibers.FIT_A, fibers.FIT_B)),
+        (fibers._capped_uptake_value, (v, 1e-4, fibers.FIT_A, fibers.FIT_B)),
+        (fibers._wetted_area_shape, (np.linspace(-0.1, 1.1, 121), 40.0)),
+        (fibers._exchange_sign, (np.linspace(-1, 1, 21), np.linspace(1, -1, 21))),
+    ]
+
+
+@jit_only
+@pytest.mark.parametrize("func, args", _cases(), ids=lambda x: getattr(x, "__name__", ""))
+def test_compiled_kernel_equals_its_python_source(func, args):
+    compiled = func(*args)
+    source = func.py_func(*args)
+    compiled = compiled if isinstance(compiled, tuple) else (compiled,)
+    source = source if isinstance(source, tuple) else (source,)
+    for a, b in zip(compiled, source, strict=True):
+        # libm's and numpy's exp/log1p may differ in the last bit
+        np.testing.assert_allclose(a, b, rtol=1e-14, atol=1e-300)
+
+
+def test_inverse_of_the_rounding_both_paths():
+    for law in (LAW, COAT):
+        s = law.saturation(U)[0]
+        for f in (retention._rounded_inverse, retention._rounded_inverse.py_func):
+            u = f(s, law.slope, law.smoothing, s)
+            np.testing.assert_allclose(law.saturation(u)[0], s, rtol=0, atol=2e-15)
+
+
+def test_scalar_inputs_take_the_python_path():
+    p, dp = LAW.pressure(0.5)
+    assert np.ndim(p) == 0 and p == pytest.approx(float(LAW.pressure(np.array([0.5]))[0][0]))
+    assert np.ndim(fibers.wetted_area_shape(0.3, 40.0)) == 0
+
+
+SCRIPT = """
+import json, numpy as np, mol_paper as mp
+from mol_paper import presets as P
+sol = mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "top"), P.DW), 1.0,
+                  mesh=mp.Mesh(40), solver=mp.IDA(rtol=1e-8, atol=1e-10))
+print(json.dumps(dict(jit=sol.stats["compiled_kernels"], t=sol.t.tolist(),
+                      sf=sol.mean_fiber_saturation().tolist(),
+                      mb=float(np.abs(sol.mass_balance_error).max() / sol.absorbed_volume[-1]))))
+"""
+
+
+def _run(jit: str) -> dict:
+    env = dict(os.environ, MOL_PAPER_JIT=jit)
+    out = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True,
+                         text=True, check=True, timeout=600)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_pure_numpy_path_agrees_with_the_default_path():
+    """MOL_PAPER_JIT=0 runs plain numpy; at tight tolerance both paths give the same
+    solution (they differ only by round-off, which moves IDA's step sequence)."""
+    plain = _run("0")
+    default = _run("1")
+    assert plain["jit"] is False
+    assert default["jit"] is (importlib.util.find_spec("numba") is not None)
+    assert plain["t"] == default["t"]
+    assert np.abs(np.subtract(plain["sf"], default["sf"])).max() < 1e-6
+    assert plain["mb"] < 1e-6 and default["mb"] < 1e-6
+
+
+# --- IDA's step accounting -----------------------------------------------------------------
+
+def test_step_watch_counts_accepted_and_rejected_attempts():
+    seen = []
+    w = _StepWatch(0.0, stall_steps=5, max_steps=100, report=lambda t, n: seen.append((t, n)))
+    # attempts: 1 (ok), 3 (rejected), 2 (ok), 4 (ok), and 6 open at the end
+    for t in (1.0, 3.0, 2.0, 4.0, 6.0):
+        w.attempt(t)
+    assert (w.steps, w.attempts, w.reached) == (3, 5, 4.0)
+    w.close()
+    assert (w.steps, w.reached) == (4, 6.0)
+    assert seen == [(1.0, 1), (2.0, 2), (4.0, 3), (6.0, 4)]
+
+
+def test_step_watch_detects_a_stall_and_max_steps():
+    w = _StepWatch(1.0, stall_steps=5, max_steps=10**6, report=None)
+    t = 1.0
+    with pytest.raises(_Stop, match="stalled at t = 1"):
+        for _ in range(10):
+            t += 1e-15
+            w.attempt(t)
+    w = _StepWatch(0.0, stall_steps=5, max_steps=3, report=None)
+    with pytest.raises(_Stop, match="max_steps = 3"):
+        for t in (1.0, 2.0, 3.0, 4.0, 5.0):
+            w.attempt(t)
+
+
+def test_ida_max_steps_is_a_clear_error_with_the_partial_solution():
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    with pytest.raises(mp.SolverError, match="max_steps = 50") as info:
+        mp.simulate(scene, 10.0, mesh=mp.Mesh(40), solver=mp.IDA(max_steps=50))
+    partial = info.value.solution
+    assert partial.stats["steps"] == 50 and partial.t[0] == 0.0 and partial.t[-1] < 10.0
