@@ -284,6 +284,10 @@ class Discretisation:
         self._foreign_global = [b.start + b.foreign for b in blocks]
         self._inv_capacity = 1.0 / capacity
         self._net = np.zeros(n_nodes)
+        # the same index sets as slices where they are strided (a slice indexes in
+        # ~0.2 µs, an index array in ~1.5 µs)
+        self._ith_s, self._im_s, self._fiber_node_s, self._fiber_ln_s = (
+            _as_slice(a) for a in (self.ith, self.im, self.fiber_node, self.fiber_ln))
         self._fields_cache = None
         self._u_guess = None
         self._jac_index = []
@@ -396,10 +400,10 @@ class Discretisation:
         cache = self._fields_cache
         if cache is not None and cache[0] == wet and np.array_equal(cache[1], y):
             return cache[2]
-        s_f, ds_dm, g, _ = fiber_state(y[self.im], self.options.fiber_floor, derivative=False)
-        pore_liquid = self.capacity * y[self.ith]
+        s_f, ds_dm, g, _ = fiber_state(y[self._im_s], self.options.fiber_floor, derivative=False)
+        pore_liquid = self.capacity * y[self._ith_s]
         if len(s_f):
-            pore_liquid[self.fiber_node] -= self.fiber_content_coef * s_f
+            pore_liquid[self._fiber_node_s] -= self.fiber_content_coef * s_f
         u = self._owner_u(pore_liquid, wet)
         if self._single:
             b = self._blocks[0]
@@ -477,12 +481,12 @@ class Discretisation:
         net[0] = 0.0
         net[1:] = q
         net[:-1] -= q
-        res[self.ith] = yp[self.ith] - net * self._inv_capacity
+        res[self._ith_s] = yp[self._ith_s] - net * self._inv_capacity
         if len(s_f):
             # A_w/V_f (eq. 2.21) = c · shape(S_p): the constant folded into the rate once
             k_area, c_area = self._area_constants
-            area = wetted_area_shape(sat[self.fiber_ln], k_area)
-            res[self.im] = yp[self.im] - (self.fiber_rate_coef * c_area) * (
+            area = wetted_area_shape(sat[self._fiber_ln_s], k_area)
+            res[self._im_s] = yp[self._im_s] - (self.fiber_rate_coef * c_area) * (
                 exchange_sign(area, g) * area * g)
         for f, ia in self.iA.items():
             if f in wet:
@@ -739,3 +743,15 @@ class Discretisation:
         absorbed = self.absorbed(y, wet)
         return dict(capillary_pressure=p[self.ln_node], pore_saturation=sat,
                     fiber_saturation=fs, liquid=liquid, absorbed=absorbed)
+
+
+def _as_slice(index: np.ndarray):
+    """``index`` as an equivalent slice if it is an increasing arithmetic progression,
+    else ``index`` itself."""
+    index = np.asarray(index)
+    if index.size == 0:
+        return slice(0, 0)
+    step = int(index[1] - index[0]) if index.size > 1 else 1
+    if step > 0 and np.array_equal(index, index[0] + step * np.arange(index.size)):
+        return slice(int(index[0]), int(index[-1]) + 1, step)
+    return index
