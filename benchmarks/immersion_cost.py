@@ -63,8 +63,15 @@ def main() -> None:
         ref = run(scene, args.t_end, args.accuracy_nodes, mp.IDA(rtol=1e-8, atol=1e-11))
         sol = run(scene, args.t_end, args.accuracy_nodes)
         err = np.abs(sol.mean_fiber_saturation() - ref.mean_fiber_saturation()).max()
-        print(f"  coating={coated}: max |error| {err:.2e}; default {sol.stats['wall_time']:.2f} s, "
+        # the target's wall time: the median of 7 runs (the machine drifts ±30 %)
+        walls = [sol.stats["wall_time"]] + [run(scene, args.t_end, args.accuracy_nodes)
+                                            .stats["wall_time"] for _ in range(6)]
+        print(f"  coating={coated}: max |error| {err:.2e}; default: wall median "
+              f"{np.median(walls):.2f} s (range {min(walls):.2f}–{max(walls):.2f} s, 7 runs), "
               f"reference {ref.stats['wall_time']:.1f} s")
+        rows.append(dict(coating=coated, nodes=args.accuracy_nodes, test="target",
+                         wall_median=float(np.median(walls)), wall_min=min(walls),
+                         wall_max=max(walls), error_mean_fiber_saturation=float(err)))
     print("\nJacobian (plain, 100 nodes): analytic band vs sparse difference quotients")
     for label, solver in (("analytic band", mp.IDA()),
                           ("sparse difference", mp.IDA(linear_solver="sparse"))):

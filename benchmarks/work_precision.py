@@ -5,10 +5,12 @@ immersion (coating on both faces) and the curl test (plain MondiCF, ML4) — the
 the quantities of interest against a tight-tolerance IDA reference on the same mesh,
 versus wall time and residual evaluations, for
 
-* IDA with rtol = 1e-2 … 1e-9 and atol = rtol/100 (every unknown is O(1));
-* uniform backward Euler, dt = 1e-2 … 1e-6 s (runs whose predicted wall time exceeds
-  the per-run budget are skipped and recorded as such; the prediction is the measured
-  cost per step of the previous, larger dt times the number of steps);
+* IDA with rtol = 1e-2 … 1e-9 (half decades down to 1e-5) and atol = rtol/100 (every
+  unknown is O(1));
+* uniform backward Euler, dt = 1e-2 … 1e-6 s (half decades down to 1e-4; runs whose
+  predicted wall time exceeds the per-run budget are skipped and recorded as such; the
+  prediction is the measured cost per step of the previous, larger dt times the number
+  of steps);
 * geometric backward Euler, dt0 = 1e-6 s, growth 1.05 / 1.02 / 1.01 (dt_max 1e-2 s) and
   two finer grids (growth 1.005, dt_max 3e-3 s; growth 1.002, dt_max 1e-3 s).
 
@@ -19,7 +21,8 @@ three outputs around the maximum) and the dose-absorption time (relative error).
 The reference is IDA(rtol=1e-10, atol=1e-12) (falling back to looser tolerances if
 that fails); it is checked against IDA(rtol=1e-9, atol=1e-11). All runs of a scene are
 made side by side in one process, so the wall-time ratios are less noisy than the
-absolute wall times on this shared machine.
+absolute wall times on this shared machine; a run shorter than 2 s is repeated 5 times
+and its median wall time used (all methods alike).
 
 Part 2 (--spatial): plain immersion, IDA(rtol=1e-7, atol=1e-9), nodes 25 … 1600
 (3200 with --max-nodes 3200): error of the times to 50 % / 95 % mean fiber saturation
@@ -139,7 +142,19 @@ def solve(scene, solver, mesh, t_end, t_eval):
     row.update(status="ok", message="", t_reached=float(sol.t[-1]))
     row.update(_stats(sol.stats, time.perf_counter() - t0))
     row["mass_balance"] = float(np.max(np.abs(sol.mass_balance_error)) / sol.absorbed_volume[-1])
+    if sol.stats["wall_time"] < REPEAT_BELOW:
+        # a short run is at the mercy of the machine's drift (±30 % within seconds): its
+        # wall time is the median of REPEATS identical runs (same steps, same result)
+        walls = [sol.stats["wall_time"]] + [
+            mp.simulate(scene, t_end, t_eval=t_eval, solver=solver, mesh=mesh)
+            .stats["wall_time"] for _ in range(REPEATS - 1)]
+        row.update(wall_time=float(np.median(walls)), wall_times=walls)
     return row, quantities(sol, scene)
+
+
+#: runs shorter than this [s] are repeated and their median wall time is used
+REPEAT_BELOW = 2.0
+REPEATS = 5
 
 
 def _stats(st, elapsed):
@@ -167,9 +182,10 @@ def work_precision(args) -> list[dict]:
         dts = [1e-2, 1e-3, 1e-4]
         geometric = [(1e-6, 1.05, 1e-2), (1e-6, 1.01, 1e-2)]
     else:
-        rtols = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+        # half decades: the speed-ups at equal error are interpolated along the curves
+        rtols = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
         ref_rtols = [1e-10, 3e-10]
-        dts = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6]
+        dts = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 1e-5, 1e-6]
         geometric = [(1e-6, 1.05, 1e-2), (1e-6, 1.02, 1e-2), (1e-6, 1.01, 1e-2),
                      (1e-6, 1.005, 3e-3), (1e-6, 1.002, 1e-3)]
     rtols = args.ida_rtols or rtols
@@ -181,6 +197,8 @@ def work_precision(args) -> list[dict]:
     guard = 1.5 * budget
     rows = []
     for name, scene in scenes().items():
+        if args.scenes and name.split()[0] not in args.scenes:
+            continue
         print(f"\n=== {name}: {args.nodes} nodes, t_end = {args.t_end:g} s, "
               f"{len(t_eval)} output times", flush=True)
         # reference: as tight as works
@@ -616,6 +634,8 @@ def main() -> None:
     ap.add_argument("--uniform-dts", type=float, nargs="+",
                     help="override the uniform backward-Euler steps (largest first)")
     ap.add_argument("--no-geometric", action="store_true", help="no geometric BE runs")
+    ap.add_argument("--scenes", nargs="+", choices=["plain", "coated", "curl"],
+                    help="only these scenes of part 1")
     ap.add_argument("--tag", default="", help="suffix of the output files")
     ap.add_argument("--summarize", nargs="+", metavar="JSON",
                     help="only recompute and print the speed-ups (and redraw the plot) of "

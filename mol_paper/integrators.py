@@ -196,7 +196,7 @@ class IDA:
         Highest BDF order (1–5).
     max_steps : int
         Most accepted steps in one run (scikit-sundae's default of 500 per
-        output interval is lifted: the loop below takes one step at a time).
+        output interval is lifted: this is the limit of the whole run).
     max_wall_time : float
         Seconds after which the run is aborted with an error [s].
     jacobian : {"analytic", "difference"}
