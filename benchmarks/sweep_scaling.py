@@ -8,7 +8,7 @@
    1.8–2.4) but slows both cores under sustained 2-core load (1.5–1.7), so the study is
    compared with the sustained ceiling.
 2. The §6.3 coating study (coating thickness × contact angle, 5 × 8 = 40 cases,
-   immersion of MondiCF coated on both sides in DW, 60 nodes, t_end 1 s): in one
+   immersion of MondiCF coated on both sides in DW, 100 nodes, t_end 1 s): in one
    process (``workers=1``) vs the local pool (``workers`` = cores); speed-up side by
    side with the ceiling. (40 cases rather than 15: with 15 on 2 workers the last case
    runs alone, which caps the speed-up at 15/16 of the ceiling by itself.)
@@ -24,7 +24,7 @@ pool, ceiling, ...), and the ratio is taken of the medians.
 The machine may be shared: the 1-minute load average before and after is printed and
 stored with the results. Writes benchmarks/results/sweep_scaling.csv.
 
-Usage: python benchmarks/sweep_scaling.py [--nodes 60] [--t-end 1] [--angles 0 10 ... 70]
+Usage: python benchmarks/sweep_scaling.py [--nodes 100] [--t-end 1] [--angles 0 10 ... 70]
        [--thickness 5e-6 7.5e-6 10e-6 12.5e-6 15e-6] [--repeats 3] [--tiny 40]
 """
 
@@ -128,7 +128,7 @@ def overhead(n):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--nodes", type=int, default=60)
+    ap.add_argument("--nodes", type=int, default=100)
     ap.add_argument("--t-end", type=float, default=1.0)
     ap.add_argument("--thickness", type=float, nargs="+",
                     default=[5e-6, 7.5e-6, 10e-6, 12.5e-6, 15e-6])

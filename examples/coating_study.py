@@ -5,11 +5,13 @@ angles = 15 cases, run in parallel (one process per core), written case by case
 to ``coating_study.jsonl`` (run again: finished cases are not recomputed), then
 ``coating_study.csv`` and ``fig6_11_coating_study.png``.
 
-Coarse on purpose: 60 nodes on the half sheet and t_end = 1 s (the penetration
-time is ≤ 0.3 s here), ~30 s on 2 free cores. Against 200 nodes the penetration
-time differs by 0.02 % (5 µm, 0°) to 2.6 % (15 µm, 80°).
+Coarse on purpose: 100 nodes on the half sheet and t_end = 1 s (the penetration
+time is ≤ 0.3 s here). Against 200 nodes the penetration time differs by 0.005 %
+(5 µm, 0°) to 0.29 % (15 µm, 80°). (At 60 nodes, 2 of the 15 cases — 5 µm at 10° and
+20° — overshoot the saturated-zone bound at the coating–paper interface by ~1e-3 at
+t ≈ 1 ms and are refused with a SolverError; 100 nodes resolve them.)
 
-    python examples/coating_study.py [--nodes 60] [--workers N] [--out-dir DIR]
+    python examples/coating_study.py [--nodes 100] [--workers N] [--out-dir DIR]
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ CONTACT_ANGLE = [0, 20, 40, 60, 80]
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--nodes", type=int, default=60)
+    ap.add_argument("--nodes", type=int, default=100)
     ap.add_argument("--t-end", type=float, default=1.0)
     ap.add_argument("--workers", type=int, default=None, help="default: one per core")
     ap.add_argument("--thickness", type=float, nargs="+", default=THICKNESS)

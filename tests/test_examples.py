@@ -71,7 +71,7 @@ def test_study_toml_runs_from_the_command_line(tmp_path, capsys):
     assert set(doc["vary"]) == {"coating.thickness", "coating.contact_angle_deg"}
     assert len(doc["vary"]["coating.thickness"]) * len(doc["vary"]["coating.contact_angle_deg"]) \
         == 15
-    small = (text.replace("t_end = 1.0", "t_end = 0.05").replace("nodes = 60", "nodes = 12")
+    small = (text.replace("t_end = 1.0", "t_end = 0.05").replace("nodes = 100", "nodes = 12")
              .replace("[5e-6, 10e-6, 15e-6]", "[3e-6]").replace("[0, 20, 40, 60, 80]", "[0, 60]"))
     (tmp_path / "study.toml").write_text(small + "workers = 1\n")
     assert cli_main(["sweep", str(tmp_path / "study.toml"), "--quiet"]) == 0
