@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import pathlib
+import time
 
 RESULTS = pathlib.Path(__file__).parent / "results"
 
@@ -19,3 +20,13 @@ def write_csv(path, rows, first=(), sort: bool = False) -> pathlib.Path:
         w.writeheader()
         w.writerows(rows)
     return path
+
+
+def spin(n: int = 6_000_000) -> float:
+    """Seconds of a pure-Python CPU loop (no memory traffic): how fast the machine is right
+    now (this shared machine drifts by up to ~1.5× within minutes)."""
+    t0 = time.perf_counter()
+    x = 0
+    for i in range(n):
+        x += i & 7
+    return time.perf_counter() - t0

@@ -14,7 +14,7 @@ import argparse
 import time
 
 import numpy as np
-from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
+from _results import RESULTS, spin, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -63,15 +63,20 @@ def main() -> None:
         ref = run(scene, args.t_end, args.accuracy_nodes, mp.IDA(rtol=1e-8, atol=1e-11))
         sol = run(scene, args.t_end, args.accuracy_nodes)
         err = np.abs(sol.mean_fiber_saturation() - ref.mean_fiber_saturation()).max()
-        # the target's wall time: the median of 7 runs (the machine drifts ±30 %)
+        # the target's wall time: the median of 7 runs (the machine drifts ±30 %), with
+        # the machine's speed just before and after (a fixed pure-Python loop)
+        spin0 = spin()
         walls = [sol.stats["wall_time"]] + [run(scene, args.t_end, args.accuracy_nodes)
                                             .stats["wall_time"] for _ in range(6)]
+        spin1 = spin()
         print(f"  coating={coated}: max |error| {err:.2e}; default: wall median "
-              f"{np.median(walls):.2f} s (range {min(walls):.2f}–{max(walls):.2f} s, 7 runs), "
+              f"{np.median(walls):.2f} s (range {min(walls):.2f}–{max(walls):.2f} s, 7 runs; "
+              f"speed reference loop {spin0:.2f} s before, {spin1:.2f} s after), "
               f"reference {ref.stats['wall_time']:.1f} s")
         rows.append(dict(coating=coated, nodes=args.accuracy_nodes, test="target",
                          wall_median=float(np.median(walls)), wall_min=min(walls),
-                         wall_max=max(walls), error_mean_fiber_saturation=float(err)))
+                         wall_max=max(walls), error_mean_fiber_saturation=float(err),
+                         spin_before=spin0, spin_after=spin1))
     print("\nJacobian (plain, 100 nodes): analytic band vs sparse difference quotients")
     for label, solver in (("analytic band", mp.IDA()),
                           ("sparse difference", mp.IDA(linear_solver="sparse"))):

@@ -37,7 +37,7 @@ import os
 import time
 
 import numpy as np
-from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
+from _results import RESULTS, spin, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -50,15 +50,6 @@ def one_case(nodes: int, t_end: float) -> float:
     """The ceiling's case; returns its wall time inside the worker [s]."""
     t0 = time.perf_counter()
     mp.simulate(BASE, t_end, t_eval=output_times(t_end), mesh=mp.Mesh(nodes))
-    return time.perf_counter() - t0
-
-
-def spin(n: int = 6_000_000) -> float:
-    """A pure-Python CPU loop (no memory traffic): the machine's ceiling without mol_paper."""
-    t0 = time.perf_counter()
-    x = 0
-    for i in range(n):
-        x += i & 7
     return time.perf_counter() - t0
 
 

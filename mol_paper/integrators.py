@@ -153,19 +153,13 @@ class _StepWatch:
     def close(self) -> None:
         """The run ended well: its last attempt was accepted."""
         if self.last is not None and self.last > self.reached:
-            self.reached = self.last
-            self.steps += 1
-            if self.report is not None:
-                self.report(self.reached, self.steps)
+            self._accept()
 
     def attempt(self, t) -> None:
+        """A residual evaluation at a new time ``t``: a new attempt."""
         if self.last is not None and t > self.last:        # the open attempt was accepted
-            h = self.last - self.reached
-            self.reached = self.last
-            self.steps += 1
-            self.tiny = self.tiny + 1 if h <= 1e-13 * max(abs(self.last), 1e-300) else 0
-            if self.report is not None:
-                self.report(self.reached, self.steps)
+            h = self._accept()
+            self.tiny = self.tiny + 1 if h <= 1e-13 * max(abs(self.reached), 1e-300) else 0
             if self.tiny >= self.stall_steps:
                 raise _Stop(f"IDA stalled at t = {self.reached:.6g} s: {self.tiny} "
                             "consecutive steps shorter than 1e-13·t")
@@ -174,6 +168,15 @@ class _StepWatch:
                             f"t = {self.reached:.6g} s")
         self.last = t
         self.attempts += 1
+
+    def _accept(self) -> float:
+        """Accept the open attempt; its step size [s]."""
+        h = self.last - self.reached
+        self.reached = self.last
+        self.steps += 1
+        if self.report is not None:
+            self.report(self.reached, self.steps)
+        return h
 
 
 @dataclass(frozen=True)
