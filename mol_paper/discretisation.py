@@ -398,7 +398,8 @@ class Discretisation:
         state of the last residual call): S_f, G, u, p_c, dp_c/du per node, S_p and
         dS_p/du per layer-node entry, flux per element."""
         cache = self._fields_cache
-        if cache is not None and cache[0] == wet and np.array_equal(cache[1], y):
+        key = y.tobytes()   # the state's bytes: a cheaper test than np.array_equal
+        if cache is not None and cache[0] == wet and cache[1] == key:
             return cache[2]
         s_f, ds_dm, g, _ = fiber_state(y[self._im_s], self.options.fiber_floor, derivative=False)
         pore_liquid = self.capacity * y[self._ith_s]
@@ -439,7 +440,7 @@ class Discretisation:
                 flux.append((phi[1:] - phi[:-1]) * b.inv_eta_dz)
             q = np.concatenate(flux)
         fields = (s_f, ds_dm, g, u, p, dp, sat, dsat, q)
-        self._fields_cache = (wet, y.copy(), fields)
+        self._fields_cache = (wet, key, fields)
         return fields
 
     def _state(self, y, wet, derivatives: bool = False):
