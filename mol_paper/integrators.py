@@ -245,6 +245,7 @@ class IDA:
                            getattr(system, "progress", None))
 
         def resfn(t, y, yp, res):
+            watch.nfev += 1
             if t != watch.last:
                 watch.attempt(t)
                 if time.perf_counter() > deadline:
@@ -294,7 +295,6 @@ class IDA:
             while t_now < t_end:
                 r = solver.step(rec.next_output if rec.pending else t_end, method="normal",
                                 tstop=t_end)
-                watch.nfev = int(r.nfev)
                 stats.jacobian_evaluations = int(r.njev)
                 if r.status < 0:
                     return finish(f"IDA failed at t = {watch.reached:.6g} s after {watch.steps} "
