@@ -47,7 +47,6 @@ from .fibers import (
     exchange_sign,
     fiber_state,
     wetted_area_constants,
-    wetted_area_ratio,
     wetted_area_ratio_derivative,
     wetted_area_shape,
 )
@@ -212,7 +211,11 @@ class Discretisation:
         if fiber_layers:
             mm = layers[fiber_layers[0]].medium
             self._area_args = (mm.r_min, mm.r_max, mm.fiber_half_thickness)
-            self._area_constants = wetted_area_constants(*self._area_args)
+            # A_w/V_f (eq. 2.21) = shape(S_p; k) · c: k, and the rate constant with c folded in
+            self._area_k, c_area = wetted_area_constants(*self._area_args)
+            self._fiber_rate_area = self.fiber_rate_coef * c_area
+            # the ratio itself as wetted_area_ratio writes it: shape / (ln(r_max/r_min) d)
+            self._area_divisor = np.log(mm.r_max / mm.r_min) * mm.fiber_half_thickness
         else:
             self._area_args = None
 
@@ -335,16 +338,19 @@ class Discretisation:
         return np.array(sorted(self.ith[self.face_node[f]] for f in wet), dtype=int)
 
     # -- physics --------------------------------------------------------------------------
-    def _owner_u(self, pore_liquid, wet):
+    def _owner_u(self, pore_liquid, wet, saturation=None):
         """Generalised saturation u per node from the pore liquid of its control volume [m].
 
         Pure nodes invert S(u) in closed form; interface nodes (pores of two
         layers) by a safeguarded Newton iteration on the monotone content(u).
+        ``saturation``: the single layer's pore liquid per pore volume, if the caller
+        has it already.
         """
         if self._single:
+            if saturation is None:
+                saturation = pore_liquid / self._own_pore_volume
             # warm start of the rounding's Newton solve: the last state's u
-            u = self._blocks[0].retention.inverse_saturation(pore_liquid / self._own_pore_volume,
-                                                             self._u_guess)
+            u = self._blocks[0].retention.inverse_saturation(saturation, self._u_guess)
             self._u_guess = u
         else:
             u = np.empty(self.n_nodes)
@@ -396,7 +402,8 @@ class Discretisation:
     def _fields(self, y, wet):
         """Fields the residual needs (cached for the Jacobian, which IDA evaluates at the
         state of the last residual call): S_f, G, u, p_c, dp_c/du per node, S_p and
-        dS_p/du per layer-node entry, flux per element."""
+        dS_p/du per layer-node entry, flux per element, and the wetted-area shape and
+        exchange sign per fiber entry."""
         cache = self._fields_cache
         key = y.tobytes()   # the state's bytes: a cheaper test than np.array_equal
         if cache is not None and cache[0] == wet and cache[1] == key:
@@ -405,19 +412,20 @@ class Discretisation:
         pore_liquid = self.capacity * y[self._ith_s]
         if len(s_f):
             pore_liquid[self._fiber_node_s] -= self.fiber_content_coef * s_f
-        u = self._owner_u(pore_liquid, wet)
         if self._single:
             b = self._blocks[0]
-            p, dp = b.retention.pressure(u)
-            # S_p(u) is the pore liquid per pore volume that u was solved from (to round-off;
+            # S_p(u) is the pore liquid per pore volume that u is solved from (to round-off;
             # held faces: S_p(u_wet)); dS_p/du only when the Jacobian asks for it
             sat = pore_liquid / self._own_pore_volume
+            u = self._owner_u(pore_liquid, wet, sat)
+            p, dp = b.retention.pressure(u)
             for f in wet:
                 sat[self.face_node[f]] = self._wet_saturation[f]
             dsat = None
             phi = b.retention.kirchhoff(p)
             q = (phi[1:] - phi[:-1]) * b.inv_eta_dz
         else:
+            u = self._owner_u(pore_liquid, wet)
             p = np.empty(self.n_nodes)
             dp = np.empty(self.n_nodes)
             sat = np.empty(len(self.ln_node))
@@ -439,7 +447,13 @@ class Discretisation:
                 phi = b.retention.kirchhoff(pb)
                 flux.append((phi[1:] - phi[:-1]) * b.inv_eta_dz)
             q = np.concatenate(flux)
-        fields = (s_f, ds_dm, g, u, p, dp, sat, dsat, q)
+        if len(s_f):
+            # the exchange's S_p-dependence, for the residual and the Jacobian alike
+            area = wetted_area_shape(sat[self._fiber_ln_s], self._area_k)
+            sign = exchange_sign(area, g)
+        else:
+            area = sign = None
+        fields = (s_f, ds_dm, g, u, p, dp, sat, dsat, q, area, sign)
         self._fields_cache = (wet, key, fields)
         return fields
 
@@ -447,7 +461,7 @@ class Discretisation:
         """Fields of a state: p_c per node, S_p per layer-node entry, fluxes per
         element, S_f per fiber entry (and, with ``derivatives``, what the
         Jacobian needs)."""
-        s_f, ds_dm, g, u, p, dp, sat, dsat, q = self._fields(y, wet)
+        s_f, ds_dm, g, u, p, dp, sat, dsat, q, area, sign = self._fields(y, wet)
         if not derivatives:
             return p, sat, q, s_f, g
         if dsat is None:
@@ -473,22 +487,19 @@ class Discretisation:
             du_dth[node] = 0.0
             if self._fiber_of_node[node] >= 0:
                 du_dm[self._fiber_of_node[node]] = 0.0
-        return (p, sat, q, s_f, dsat, dq_left, dq_right, du_dth, du_dm, ds_dm, g, dg)
+        return (p, sat, q, s_f, dsat, dq_left, dq_right, du_dth, du_dm, ds_dm, g, dg, area,
+                sign)
 
     def residual(self, t, y, yp, res, wet) -> None:
         """Fill ``res`` with F(t, y, ẏ) for the faces in ``wet`` held at p_c = 0."""
-        p, sat, q, s_f, g = self._state(y, wet)
+        s_f, _, g, _, _, _, _, _, q, area, sign = self._fields(y, wet)
         net = self._net
         net[0] = 0.0
         net[1:] = q
         net[:-1] -= q
         res[self._ith_s] = yp[self._ith_s] - net * self._inv_capacity
         if len(s_f):
-            # A_w/V_f (eq. 2.21) = c · shape(S_p): the constant folded into the rate once
-            k_area, c_area = self._area_constants
-            area = wetted_area_shape(sat[self._fiber_ln_s], k_area)
-            res[self._im_s] = yp[self._im_s] - (self.fiber_rate_coef * c_area) * (
-                exchange_sign(area, g) * area * g)
+            res[self._im_s] = yp[self._im_s] - self._fiber_rate_area * (sign * area * g)
         for f, ia in self.iA.items():
             if f in wet:
                 node = self.face_node[f]
@@ -505,9 +516,9 @@ class Discretisation:
         c = self._wet_pore_liquid[f]
         k = self._fiber_of_node[node]
         if k >= 0:
-            if s_f is None:
-                s_f = fiber_state(y[self.im], self.options.fiber_floor)[0]
-            c = c + self.fiber_content_coef[k] * float(s_f[k])
+            s_fk = (fiber_state(y[self.im[k]], self.options.fiber_floor)[0] if s_f is None
+                    else s_f[k])
+            c = c + self.fiber_content_coef[k] * float(s_fk)
         return c
 
     def jacobian(self, t, y, yp, cj, jac, wet) -> None:
@@ -563,7 +574,7 @@ class Discretisation:
 
     def _held_values(self, y, wet):
         """Entries of the rows θ − content(S_f)/C of held face nodes."""
-        s_f, ds_dm, _, _ = fiber_state(y[self.im], self.options.fiber_floor)
+        ds_dm = self._fields(y, wet)[1]
         v = []
         for f in wet:
             node = self.face_node[f]
@@ -575,7 +586,8 @@ class Discretisation:
 
     def _jacobian_values(self, y, cj, wet) -> np.ndarray:
         """∂F/∂y + cj ∂F/∂ẏ at the entries of :meth:`_jacobian_blocks`, in their order."""
-        (_, sat, _, s_f, dsat, dql, dqr, du_dth, du_dm, _, g, dg) = self._state(y, wet, True)
+        (_, sat, _, s_f, dsat, dql, dqr, du_dth, du_dm, _, g, dg, shape,
+         sign) = self._state(y, wet, True)
         n, fib_of = self.n_nodes, self._fiber_of_node
         vals = [np.full(n, cj)]
         # R1_i = θ̇_i − (q_{i−1} − q_i)/C_i, and q_e depends on u_e and u_{e+1}
@@ -588,9 +600,9 @@ class Discretisation:
                      -dnet[has] * du_dm[fib_has] * inv_c_has]
         if len(s_f):
             sp = sat[self.fiber_ln]
-            area = wetted_area_ratio(sp, *self._area_args)
+            area = shape / self._area_divisor   # fibers.wetted_area_ratio
             darea = wetted_area_ratio_derivative(sp, *self._area_args) * dsat[self.fiber_ln]
-            c = self.fiber_rate_coef * exchange_sign(area, g)
+            c = self.fiber_rate_coef * sign
             vals += [cj - c * (area * dg + g * darea * du_dm),
                      -c * g * darea * du_dth[self.fiber_node]]
         else:
@@ -679,7 +691,7 @@ class Discretisation:
         # ∂F/∂v|_u = ∂F/∂v|_θ + ∂F/∂θ · ∂θ/∂v: add each θ column onto its node's v column
         k = self._fiber_of_node[np.where(is_th, col_node, 0)]
         move = is_th & (k >= 0)
-        flat = rows * self.n_unknowns + cols           # sorted: entries come from np.unique
+        flat = self._jac_cache[wet][4]                 # row·n + col, sorted (np.unique)
         target = np.searchsorted(flat, rows[move] * self.n_unknowns + self.im[k[move]])
         np.add.at(scaled, target, vals[move] * dth_dv[k[move]])
         return x, rows, cols, scaled
@@ -722,10 +734,12 @@ class Discretisation:
         return yp
 
     # -- read-out ---------------------------------------------------------------------------
-    def absorbed(self, y, wet) -> dict:
+    def absorbed(self, y, wet, s_f=None) -> dict:
         """Liquid that has entered through each wettable face [m]: what crossed into
-        the interior plus what a held face node holds."""
-        return {f: y[ia] * self.volume_scale + (self._face_content(f, y) if f in wet else 0.0)
+        the interior plus what a held face node holds (``s_f``: the state's fiber
+        saturations, if the caller has them)."""
+        return {f: y[ia] * self.volume_scale + (self._face_content(f, y, s_f) if f in wet
+                                                else 0.0)
                 for f, ia in self.iA.items()}
 
     def observe(self, y, wet):
@@ -741,7 +755,7 @@ class Discretisation:
         fs[self.fiber_ln] = s_f
         liquid = float(np.sum(self.ln_vol * self.ln_porosity * sat)
                        + np.sum(self.fiber_content_coef * s_f))
-        absorbed = self.absorbed(y, wet)
+        absorbed = self.absorbed(y, wet, s_f)
         return dict(capillary_pressure=p[self.ln_node], pore_saturation=sat,
                     fiber_saturation=fs, liquid=liquid, absorbed=absorbed)
 
