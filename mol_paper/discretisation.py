@@ -294,10 +294,7 @@ class Discretisation:
         self._fields_cache = None
         self._u_guess = None
         self._jac_index = []
-        for i_row, j_node in ((np.arange(1, n_nodes), np.arange(n_nodes - 1)),
-                              (np.arange(n_nodes - 1), np.arange(1, n_nodes)),
-                              (np.arange(n_nodes), np.arange(n_nodes))):
-            has = self._fiber_of_node[j_node] >= 0
+        for i_row, j_node, has in self._coupled_nodes():
             inv_c = 1.0 / capacity[i_row]
             self._jac_index.append((j_node, inv_c, has, self._fiber_of_node[j_node[has]],
                                     inv_c[has]))
@@ -538,12 +535,9 @@ class Discretisation:
     def _jacobian_blocks(self):
         """(rows, cols) of the Jacobian entries, block by block in the order of
         :meth:`_jacobian_values` (independent of which faces are held)."""
-        n, ith, im, fib_of = self.n_nodes, self.ith, self.im, self._fiber_of_node
+        ith, im, fib_of = self.ith, self.im, self._fiber_of_node
         blocks = [(ith, ith)]
-        for i_row, j_node in ((np.arange(1, n), np.arange(n - 1)),
-                              (np.arange(n - 1), np.arange(1, n)),
-                              (np.arange(n), np.arange(n))):
-            has = fib_of[j_node] >= 0
+        for i_row, j_node, has in self._coupled_nodes():
             blocks += [(ith[i_row], ith[j_node]), (ith[i_row[has]], im[fib_of[j_node[has]]])]
         blocks += [(im, im), (im, ith[self.fiber_node])]
         for f, ia in self.iA.items():
@@ -552,6 +546,15 @@ class Discretisation:
             blocks.append((np.array([ia, ia] + ([ia] if k >= 0 else [])),
                            np.array([ia, ith[nb]] + ([im[k]] if k >= 0 else []))))
         return blocks
+
+    def _coupled_nodes(self):
+        """(balance-row nodes i, nodes j whose unknowns enter row i, whether j has fibers):
+        the left neighbour, the right neighbour and the node itself."""
+        n = self.n_nodes
+        for i_row, j_node in ((np.arange(1, n), np.arange(n - 1)),
+                              (np.arange(n - 1), np.arange(1, n)),
+                              (np.arange(n), np.arange(n))):
+            yield i_row, j_node, self._fiber_of_node[j_node] >= 0
 
     def _jacobian_structure(self, wet):
         """Coalesced pattern for the held faces ``wet``: rows, cols, which base entries
