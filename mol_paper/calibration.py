@@ -32,6 +32,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .integrators import IDA
+from .measured import _log_time_weights
 from .mesh import Mesh
 from .simulate import simulate
 from .solution import SolverError
@@ -206,11 +207,8 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
         theta0.append(min(max(v, lo[k]), hi[k]))
     z0 = np.clip(to_z(np.array(theta0)), z_lo, z_hi)
     # weights: √(share of ln t) (trapezoid weights of ln t), residuals over the data range
-    if log_time and len(t) > 1:
-        lt = np.log(t)
-        w = np.zeros(len(t))
-        w[1:] += 0.5 * np.diff(lt)
-        w[:-1] += 0.5 * np.diff(lt)
+    if log_time:   # len(t) >= 2 (checked above)
+        w = _log_time_weights(t)
         w = np.sqrt(w / w.mean())
     else:
         w = np.ones(len(t))

@@ -301,10 +301,11 @@ def cmd_sweep(args) -> int:
     if not isinstance(resume, bool):
         raise UsageError(f"study.resume = {resume!r} must be true or false")
     out = here / study.get("out", path.with_suffix(".jsonl").name)
-    for p in (out, here / study.get("csv", "."), here / study.get("plot", ".")):
-        p.parent.mkdir(parents=True, exist_ok=True)
     csv_path = here / study["csv"] if "csv" in study else None
     plot_path = here / study["plot"] if "plot" in study else None
+    for p in (out, csv_path, plot_path):
+        if p is not None:
+            p.parent.mkdir(parents=True, exist_ok=True)
     print(f"{path.name}: {n} cases of {type(scene).__name__} ({mode} of "
           f"{', '.join(vary)}), t_end {t_end:g} s, {mesh.n_nodes} nodes, "
           f"workers {workers or 'all cores'}; results → {out}")

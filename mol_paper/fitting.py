@@ -142,6 +142,11 @@ def read_mip_csv(path, pressure_unit: str | None = None) -> MIPData:
     return MIPData(p, v, str(path))
 
 
+def _mercury_constant(surface_tension, contact_angle_deg):
+    """``2 γ |cos θ|`` of the Young–Laplace (Washburn) law ``r = 2 γ |cos θ| / P`` [N/m]."""
+    return 2.0 * surface_tension * abs(math.cos(math.radians(contact_angle_deg)))
+
+
 def mip_saturation(pressure, intruded_fraction,
                    surface_tension: float = MERCURY_SURFACE_TENSION,
                    contact_angle_deg: float = MERCURY_CONTACT_ANGLE):
@@ -163,7 +168,7 @@ def mip_saturation(pressure, intruded_fraction,
     if not 90.0 < contact_angle_deg < 180.0:
         raise ValueError(f"contact_angle_deg = {contact_angle_deg!r}: mercury must not wet "
                          "(90° < θ < 180°)")
-    c = 2.0 * surface_tension * abs(math.cos(math.radians(contact_angle_deg)))
+    c = _mercury_constant(surface_tension, contact_angle_deg)
     r = c / p
     order = np.argsort(r)
     return r[order], 1.0 - f[order]
@@ -322,7 +327,7 @@ def fit_retention(pressure, intruded_fraction, law: str = "linear",
     if method not in ("least_squares", "thesis"):
         raise ValueError(f"method = {method!r} must be 'least_squares' or 'thesis'")
     r, s = mip_saturation(pressure, intruded_fraction, surface_tension, contact_angle_deg)
-    c = 2.0 * surface_tension * abs(math.cos(math.radians(contact_angle_deg)))
+    c = _mercury_constant(surface_tension, contact_angle_deg)
     x0 = _thesis_fit(law, r, s)
     r_s = air_entry_radius if law == "van_genuchten" else None
     if law == "linear":
@@ -381,7 +386,7 @@ def fit_to_linear(medium, law: str, n_points: int = 300,
     """
     r = np.geomspace(medium.r_min, 2.0 * medium.r_max, n_points)
     s = _linear(r, medium.r_min, medium.r_max)
-    c = 2.0 * MERCURY_SURFACE_TENSION * abs(math.cos(math.radians(MERCURY_CONTACT_ANGLE)))
+    c = _mercury_constant(MERCURY_SURFACE_TENSION, MERCURY_CONTACT_ANGLE)
     if law == "van_genuchten" and air_entry_radius is None:
         air_entry_radius = medium.r_max
     return fit_retention(c / r, 1.0 - s, law, air_entry_radius=air_entry_radius)

@@ -163,6 +163,21 @@ def read_measured(path, *, L: float | None = None, name: str | None = None) -> M
     return Measurement(t[keep], np.asarray(v)[keep], quantity, name or path.stem)
 
 
+def _log_time_weights(t) -> np.ndarray:
+    """Trapezoid weights of ln t: half of each Δ ln t goes to either neighbour.
+
+    ``t`` must be positive and increasing; a single time gets weight one.
+    """
+    lt = np.log(t)
+    if len(lt) == 1:
+        return np.ones(1)
+    w = np.zeros(len(lt))
+    d = np.diff(lt)
+    w[:-1] += d / 2
+    w[1:] += d / 2
+    return w
+
+
 def misfit(sol, measured: Measurement, *, relative: bool = False) -> float:
     """RMS misfit of the model in log time.
 
@@ -182,13 +197,7 @@ def misfit(sol, measured: Measurement, *, relative: bool = False) -> float:
                          f"[{sol.t[k][0]:.3g}, {sol.t[-1]:.3g}] s")
     lt = np.log(measured.t[inside])
     diff = np.interp(lt, lt_model, model) - measured.values[inside]
-    if len(lt) == 1:
-        w = np.ones(1)
-    else:
-        w = np.zeros(len(lt))
-        d = np.diff(lt)
-        w[:-1] += d / 2
-        w[1:] += d / 2
+    w = _log_time_weights(measured.t[inside])
     rms = math.sqrt(float(np.sum(w * diff ** 2) / np.sum(w)))
     if relative:
         scale = float(np.max(np.abs(measured.values)))

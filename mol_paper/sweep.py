@@ -326,15 +326,21 @@ def _run_case(scene, t_end, t_eval, solver, mesh, options, names, keep):
             sol = simulate(scene, t_end, t_eval=t_eval, solver=solver, mesh=mesh,
                            options=options)
             q = evaluate(sol, names)
-            status, error = "ok", ""
+            error = None
         except Exception as err:   # noqa: BLE001 - recorded, the study goes on
-            sol, q = None, {n: math.nan for n in names}
-            status = "failed"
             error = f"{type(err).__name__}: {err}"
             if not isinstance(err, (ValueError, RuntimeError)):
                 error += " | " + traceback.format_exc(limit=-2).replace("\n", " ")
     msgs = sorted({f"{w.category.__name__}: {w.message}" for w in caught})
-    return status, q, error, time.perf_counter() - t0, msgs, (sol if keep else None)
+    wall = time.perf_counter() - t0
+    if error is not None:
+        return _failed(names, error, wall, msgs)
+    return "ok", q, "", wall, msgs, (sol if keep else None)
+
+
+def _failed(names, error, wall=math.nan, msgs=()):
+    """The result tuple of a failed case (see :func:`_run_case`): nan quantities, no solution."""
+    return "failed", {n: math.nan for n in names}, error, wall, list(msgs), None
 
 
 # ---------------------------------------------------------------- the study
@@ -525,8 +531,7 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
 
     invalid = [i for i in todo if isinstance(runs[i], ValueError)]
     for i in invalid:
-        finish(i, ("failed", {n: math.nan for n in names}, f"ValueError: {runs[i]}", 0.0, [],
-                   None))
+        finish(i, _failed(names, f"ValueError: {runs[i]}", 0.0))
     todo = [i for i in todo if not isinstance(runs[i], ValueError)]
 
     try:
@@ -551,8 +556,7 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
                     try:
                         result = fut.result()
                     except Exception as err:   # noqa: BLE001 - a dead worker, pickling, ...
-                        result = ("failed", {n: math.nan for n in names},
-                                  f"{type(err).__name__}: {err}", math.nan, [], None)
+                        result = _failed(names, f"{type(err).__name__}: {err}")
                     finish(i, result)
             finally:
                 if own:
@@ -586,8 +590,6 @@ def _save_solution(sol, sol_dir, key, rec):
 
 
 def _load_solution(sol_dir, key):
-    if sol_dir is None:
-        return None
     path = _sol_path(sol_dir, key)
     if not path.exists():
         return None
@@ -602,8 +604,7 @@ def _progress(total, initial, progress):
         from tqdm.auto import tqdm
     except ImportError:
         return None
-    disable = None if progress is None else False   # None: tqdm's own "not a terminal" test
     if progress is None and not sys.stderr.isatty():
-        return None
-    return tqdm(total=total, initial=initial, unit="case", desc="sweep", disable=disable,
+        return None   # default: a bar only on a terminal
+    return tqdm(total=total, initial=initial, unit="case", desc="sweep",
                 file=sys.stderr, dynamic_ncols=True, smoothing=0.1)
