@@ -3,7 +3,8 @@
 Also the cost of the curl test to 10 s, with the dose switch (event + restart) and
 without it (the top face held wet for good), at the default settings.
 
-Usage: python benchmarks/curl_comparison.py [--nodes 200] [--csv benchmarks/results/curl.csv]
+Usage: python benchmarks/curl_comparison.py [--nodes 200]
+       [--csv benchmarks/results/curl_comparison.csv]
 """
 
 from __future__ import annotations
@@ -11,16 +12,16 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from _results import write_csv  # benchmarks/_results.py (this folder is on sys.path)
+from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.quantities import entry_time
+from mol_paper.quantities import entry_time, t_dose_absorbed
 
 
 def curl_numbers(sol) -> dict:
     k = int(np.argmax(np.abs(sol.curvature)))
-    return dict(dose_absorbed=sol.events.get("dose_absorbed", np.nan),
+    return dict(dose_absorbed=t_dose_absorbed(sol),
                 enters_paper=entry_time(sol),
                 kappa_max=sol.curvature[k], t_kappa_max=sol.t[k],
                 kappa_1s=np.interp(1.0, sol.t, sol.curvature),
@@ -30,7 +31,7 @@ def curl_numbers(sol) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--nodes", type=int, default=200, help="nodes through the whole sheet")
-    ap.add_argument("--csv", default="benchmarks/results/curl_comparison.csv")
+    ap.add_argument("--csv", default=RESULTS / "curl_comparison.csv")
     args = ap.parse_args()
     t = np.concatenate([[0.0], np.logspace(-6, 1, 701)])
     rows = []

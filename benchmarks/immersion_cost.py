@@ -18,6 +18,7 @@ from _results import RESULTS, spin, write_csv  # benchmarks/_results.py (this fo
 
 import mol_paper as mp
 from mol_paper import presets as P
+from mol_paper.quantities import mass_balance
 
 
 def run(scene, t_end, n, solver=None):
@@ -48,8 +49,7 @@ def main() -> None:
                              jacobians=st["jacobian_evaluations"],
                              us_per_residual=round(1e6 * st["wall_time"]
                                                    / st["residual_evaluations"], 1),
-                             mass_balance=float(np.abs(sol.mass_balance_error).max()
-                                                / sol.absorbed_volume[-1])))
+                             mass_balance=float(mass_balance(sol))))
             print(rows[-1], flush=True)
         sel = [r for r in rows if r["coating"] == coated and r["nodes"] >= 100]
         if len(sel) >= 2:

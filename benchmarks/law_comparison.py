@@ -8,7 +8,8 @@ Immersion in DW (plain and coated MondiCF, both faces) and the curl test (ML4,
 8.7 ml/m² on the top, plain and top-coated) to 10 s, default mesh and tolerances.
 Then the effect of van Genuchten's air-entry value (α, n fixed, r_s varied).
 
-Usage: python benchmarks/law_comparison.py [--nodes 200] [--csv benchmarks/results/laws.csv]
+Usage: python benchmarks/law_comparison.py [--nodes 200]
+       [--csv benchmarks/results/law_comparison.csv]
 """
 
 from __future__ import annotations
@@ -17,10 +18,11 @@ import argparse
 import dataclasses
 
 import numpy as np
-from _results import write_csv  # benchmarks/_results.py (this folder is on sys.path)
+from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
+from mol_paper import quantities
 from mol_paper.fitting import fit_to_linear, with_fitted_law
 from mol_paper.quantities import entry_time
 
@@ -33,11 +35,10 @@ def mid_plane_time(sol, level=0.5):
 
 def immersion(sheet, nodes, t):
     sol = mp.simulate(mp.Immersion(sheet, P.DW), 10.0, t_eval=t, mesh=mp.Mesh(nodes))
-    mb = np.max(np.abs(sol.mass_balance_error)) / sol.absorbed_volume[-1]
+    mb = quantities.mass_balance(sol)
     return dict(penetration=mid_plane_time(sol), enters_paper=entry_time(sol),
                 pores_099=sol.time_to(sol.mean_pore_saturation("paper"), 0.99),
-                fiber_50=sol.time_to(sol.mean_fiber_saturation(), 0.5),
-                fiber_95=sol.time_to(sol.mean_fiber_saturation(), 0.95),
+                fiber_50=quantities.t_fiber_50(sol), fiber_95=quantities.t_fiber_95(sol),
                 mass_balance=mb, wall=sol.stats["wall_time"], steps=sol.stats["steps"],
                 failed=sol.stats["failed_steps"])
 
@@ -46,8 +47,8 @@ def curl(sheet, nodes, t):
     sol = mp.simulate(mp.CurlTest(sheet, P.ML4, dose=8.7e-6), 10.0, t_eval=t,
                       mesh=mp.Mesh(nodes))
     k = int(np.argmax(np.abs(sol.curvature)))
-    mb = np.max(np.abs(sol.mass_balance_error)) / sol.absorbed_volume[-1]
-    return dict(dose_absorbed=sol.events.get("dose_absorbed", np.nan),
+    mb = quantities.mass_balance(sol)
+    return dict(dose_absorbed=quantities.t_dose_absorbed(sol),
                 kappa_max=sol.curvature[k], t_kappa_max=sol.t[k],
                 kappa_10=sol.curvature[-1], mass_balance=mb, wall=sol.stats["wall_time"],
                 steps=sol.stats["steps"])
@@ -56,7 +57,7 @@ def curl(sheet, nodes, t):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--nodes", type=int, default=200)
-    ap.add_argument("--csv", default="benchmarks/results/law_comparison.csv")
+    ap.add_argument("--csv", default=RESULTS / "law_comparison.csv")
     ap.add_argument("--air-entry-only", action="store_true", help="only the air-entry study")
     args = ap.parse_args()
     t = np.concatenate([[0.0], np.logspace(-6, 1, 1401)])

@@ -20,13 +20,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from _results import RESULTS  # noqa: E402  # benchmarks/_results.py (this folder is on sys.path)
 
 from mol_paper import fitting as F  # noqa: E402
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--out", default="benchmarks/results/mip_fits.png")
+    ap.add_argument("--out", default=RESULTS / "mip_fits.png")
     ap.add_argument("--csv", default=None, help="an MIP export (read_mip_csv)")
     args = ap.parse_args()
     if args.csv:

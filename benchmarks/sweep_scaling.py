@@ -53,13 +53,6 @@ def one_case(nodes: int, t_end: float) -> float:
     return time.perf_counter() - t0
 
 
-def tiny_case(_=None) -> float:
-    t0 = time.perf_counter()
-    mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), 1e-4, t_eval=[0.0, 1e-4],
-                mesh=mp.Mesh(8))
-    return time.perf_counter() - t0
-
-
 def ceiling(one, two, nodes, t_end, sustained):
     """One measurement of the ceiling on warm 1- and 2-worker pools: a pure-Python spin
     and the study's case each twice (a burst), and the study's case ``sustained`` times
@@ -93,14 +86,13 @@ def overhead(n):
     grid = {"paper.porosity": list(np.linspace(0.40, 0.45, n))}
     kw = dict(t_end=1e-4, t_eval=[0.0, 1e-4], mesh=mp.Mesh(8), quantities=["strain_final"],
               progress=False)
-    tiny_case()
+    base = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    mp.simulate(base, kw["t_end"], t_eval=kw["t_eval"], mesh=kw["mesh"])   # warm-up
     t0 = time.perf_counter()
     for p in grid["paper.porosity"]:
-        scene = dataclasses.replace(
-            mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_CF, porosity=p)), P.DW))
-        mp.simulate(scene, 1e-4, t_eval=[0.0, 1e-4], mesh=mp.Mesh(8))
+        scene = mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_CF, porosity=p)), P.DW)
+        mp.simulate(scene, kw["t_end"], t_eval=kw["t_eval"], mesh=kw["mesh"])
     t_loop = time.perf_counter() - t0
-    base = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
     t0 = time.perf_counter()
     mp.sweep(base, grid, workers=1, **kw)
     t_serial = time.perf_counter() - t0

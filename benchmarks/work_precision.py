@@ -53,6 +53,8 @@ from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder i
 
 import mol_paper as mp
 from mol_paper import presets as P
+from mol_paper.integrators import default_output_times
+from mol_paper.quantities import mass_balance, t_dose_absorbed
 
 # --------------------------------------------------------------------------- scenes, QoIs
 
@@ -66,12 +68,8 @@ def scenes() -> dict:
 
 def output_grid(t_end: float, per_decade: int = 40) -> np.ndarray:
     """0, a log grid from 1e-5 s to t_end, and 1 s exactly (for the strain at 1 s)."""
-    lo = min(1e-5, t_end * 1e-3)
-    n = int(round(per_decade * math.log10(t_end / lo))) + 1
-    t = np.logspace(math.log10(lo), math.log10(t_end), n)
-    if t_end >= 1.0:
-        t = np.union1d(t, [1.0])
-    return np.concatenate(([0.0], t))
+    t = default_output_times(t_end, per_decade)
+    return np.union1d(t, [1.0]) if t_end >= 1.0 else t
 
 
 def peak(t, y):
@@ -95,7 +93,7 @@ def quantities(sol, scene) -> dict:
     q["strain_1s"] = float(np.interp(1.0, sol.t, strain)) if sol.t[-1] >= 1.0 else math.nan
     if isinstance(scene, mp.CurlTest):
         q["kappa_max"], q["t_kappa_max"] = peak(sol.t, sol.curvature)
-        q["t_dose"] = float(sol.events.get("dose_absorbed", math.nan))
+        q["t_dose"] = float(t_dose_absorbed(sol))
     return q
 
 
@@ -141,7 +139,7 @@ def solve(scene, solver, mesh, t_end, t_eval):
         raise RuntimeError(f"{label(solver)}: {len(sol.t)} outputs instead of {len(t_eval)}")
     row.update(status="ok", message="", t_reached=float(sol.t[-1]))
     row.update(_stats(sol.stats, time.perf_counter() - t0))
-    row["mass_balance"] = float(np.max(np.abs(sol.mass_balance_error)) / sol.absorbed_volume[-1])
+    row["mass_balance"] = float(mass_balance(sol))
     if sol.stats["wall_time"] < REPEAT_BELOW:
         # a short run is at the mercy of the machine's drift (±30 % within seconds): its
         # wall time is the median of REPEATS identical runs (same steps, same result)
@@ -479,8 +477,7 @@ def spatial(args) -> tuple[list[dict], dict]:
             t50, t95 = fiber_times(sol.t, s)
             row.update(status="ok", message="", **_stats(sol.stats, math.nan),
                        t50=t50, t95=t95, fiber_1s=float(np.interp(1.0, sol.t, s)),
-                       mass_balance=float(np.max(np.abs(sol.mass_balance_error))
-                                          / sol.absorbed_volume[-1]))
+                       mass_balance=float(mass_balance(sol)))
             rows.append(row)
             done.append((n, row["wall_time"]))
             print(f"  {tol_name:7s} N={n:5d} wall {row['wall_time']:8.2f} s  steps "

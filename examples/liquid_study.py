@@ -33,7 +33,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     base = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW)
     study = mp.sweep(base, {"liquid": args.liquids}, t_end=args.t_end,
-                     mesh=mp.Mesh(args.nodes), quantities=["strain_final", "t_fiber_95"],
+                     mesh=mp.Mesh(args.nodes), quantities=["strain_final"],
                      workers=args.workers, keep_solutions=True)
     ax = plots.plot_strain_by_liquid(study)
     ax.set_title("coated MondiCF, immersion")
