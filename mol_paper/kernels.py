@@ -48,5 +48,4 @@ def kernel(func):
     call.__name__, call.__qualname__, call.__doc__ = func.__name__, func.__qualname__, func.__doc__
     call.__module__ = func.__module__
     call.py_func = func
-    call.compiled = compiled
     return call

@@ -49,21 +49,14 @@ import numpy as np
 from .retention import (
     DEFAULT_SMOOTHING,
     DEFAULT_STORAGE,
-    linear_permeability,
-    rounded_inverse_saturation,
-    rounded_saturation,
-    rounded_saturation_scalar,
+    LinearRetention,
+    RoundedSaturation,
 )
 
 __all__ = ["BrooksCorey", "VanGenuchten", "BrooksCoreyLaw", "VanGenuchtenLaw",
-           "RegularisedLaw", "DEFAULT_CUTOFF", "young_laplace_constant"]
+           "RegularisedLaw", "DEFAULT_CUTOFF"]
 
 DEFAULT_CUTOFF = 1e-6   #: residual saturation s_c at which the BC/VG laws are cut off [-]
-
-
-def young_laplace_constant(medium, liquid) -> float:
-    """C = 2 γ cos θ of ``liquid`` on ``medium`` [N/m] (eq. 2.6)."""
-    return 2.0 * liquid.surface_tension * math.cos(math.radians(medium.contact_angle_deg))
 
 
 def _check(owner, name, value, low, high):
@@ -71,12 +64,6 @@ def _check(owner, name, value, low, high):
     if not (ok and low < value <= high):
         raise ValueError(f"{owner}.{name} = {value!r} is outside the allowed range "
                          f"({low}, {high}]")
-
-
-def _k_sat(medium) -> float:
-    """Saturated permeability of the linear model of ``medium`` (eq. D.12) [m²]."""
-    return float(linear_permeability(1.0, medium.r_min, medium.r_max, medium.porosity,
-                                     medium.c_perm))
 
 
 # --- parameter objects ---------------------------------------------------------------------
@@ -123,8 +110,10 @@ class BrooksCorey:
 
     def law(self, medium, liquid) -> "BrooksCoreyLaw":
         """The law of ``medium`` wetted by ``liquid`` (K_sat from eq. D.12)."""
-        c = young_laplace_constant(medium, liquid)
-        return BrooksCoreyLaw(c / self.bubbling_radius, self.lambda_, _k_sat(medium),
+        # C = 2 γ cos θ (eq. 2.6) and K_sat (eq. D.12) as the linear model has them
+        lin = LinearRetention.of(medium, liquid)
+        c = lin.young_laplace_constant
+        return BrooksCoreyLaw(c / self.bubbling_radius, self.lambda_, lin.k_sat,
                               self.permeability, self.cutoff_saturation)
 
 
@@ -178,9 +167,10 @@ class VanGenuchten:
     def law(self, medium, liquid) -> "VanGenuchtenLaw":
         """The law of ``medium`` wetted by ``liquid`` (K_sat from eq. D.12; the
         air-entry radius defaults to ``medium.r_max``)."""
-        c = young_laplace_constant(medium, liquid)
+        lin = LinearRetention.of(medium, liquid)
+        c = lin.young_laplace_constant
         r_s = medium.r_max if self.air_entry_radius is None else self.air_entry_radius
-        return VanGenuchtenLaw(self.alpha_radius / c, self.n, c / r_s, _k_sat(medium),
+        return VanGenuchtenLaw(self.alpha_radius / c, self.n, c / r_s, lin.k_sat,
                                self.cutoff_saturation)
 
 
@@ -531,7 +521,7 @@ class VanGenuchtenLaw(_CutOffLaw):
 # --- any law in the generalised saturation u ---------------------------------------------------
 
 @dataclass(frozen=True)
-class RegularisedLaw:
+class RegularisedLaw(RoundedSaturation):
     """A Brooks–Corey or van Genuchten law in the generalised saturation u [-].
 
     The same construction as :class:`~mol_paper.retention.RegularisedRetention`
@@ -599,14 +589,6 @@ class RegularisedLaw:
             return p, np.where(u > 1.0, -a - b * e, dp)
         return p, np.where(u > 1.0, -a, dp)
 
-    def saturation(self, u):
-        """S(u) [-] and dS/du (:func:`~mol_paper.retention.rounded_saturation`)."""
-        return rounded_saturation(u, self.slope, self.smoothing)
-
-    def inverse_saturation(self, s, guess=None):
-        """u with S(u) = s."""
-        return rounded_inverse_saturation(s, self.slope, self.smoothing, guess)
-
     def kirchhoff(self, p_c):
         """The law's Kirchhoff potential ∫K_p dp [m² Pa]."""
         return self.law.kirchhoff(p_c)
@@ -635,10 +617,6 @@ class RegularisedLaw:
             return p1 - a * x - b * w2 * (1.0 - e), -a - b * e
         p, dp = self.law.pressure_scalar(max(u, 0.0))
         return p + dp0 * min(u, 0.0), dp
-
-    def saturation_scalar(self, u: float):
-        """:meth:`saturation` at one u (floats)."""
-        return rounded_saturation_scalar(u, self.slope, self.smoothing)
 
     def saturation_at_pressure_scalar(self, p: float):
         """:meth:`saturation_at_pressure` at one p_c (floats)."""

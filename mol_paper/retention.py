@@ -32,6 +32,7 @@ __all__ = [
     "linear_kirchhoff", "RetentionLaw", "LinearRetention", "RegularisedRetention",
     "DEFAULT_STORAGE", "DEFAULT_SMOOTHING",
     "rounded_saturation", "rounded_inverse_saturation", "rounded_saturation_scalar",
+    "RoundedSaturation",
 ]
 
 
@@ -287,11 +288,28 @@ def rounded_saturation_scalar(u: float, eps: float, w: float):
 
 # --- the generalised saturation u --------------------------------------------------------
 
+class RoundedSaturation:
+    """S(u) of every regularised law: :func:`rounded_saturation` with ε = ``self.slope``
+    (the saturated-zone storage dS/du) and w = ``self.smoothing``."""
+
+    def saturation(self, u):
+        """Pore saturation S(u) [-] and dS/du of the layer that owns the node."""
+        return rounded_saturation(u, self.slope, self.smoothing)
+
+    def inverse_saturation(self, s, guess=None):
+        """u with S(u) = s (:func:`rounded_inverse_saturation`)."""
+        return rounded_inverse_saturation(s, self.slope, self.smoothing, guess)
+
+    def saturation_scalar(self, u: float):
+        """:meth:`saturation` at one u (floats)."""
+        return rounded_saturation_scalar(u, self.slope, self.smoothing)
+
+
 DEFAULT_STORAGE = 1e-3   #: pseudo-compressibility of the saturated zone [-]
 DEFAULT_SMOOTHING = 0.1  #: length of the exponential rounding of S(u) at full saturation [-]
 
 @dataclass(frozen=True)
-class RegularisedRetention:
+class RegularisedRetention(RoundedSaturation):
     """A layer's retention law written in a generalised saturation ``u`` [-].
 
     ``u`` is the pore saturation on [0, 1]; outside it the pressure is
@@ -352,15 +370,6 @@ class RegularisedRetention:
         _, pc_max, k, dp0, dp1 = self._constants
         return _pressure_of_u(np.asarray(u, dtype=float), pc_max, k, dp0, dp1)
 
-    def saturation(self, u):
-        """Pore saturation S(u) [-] and dS/du of the layer that owns the node
-        (:func:`rounded_saturation` with ε = :attr:`slope`, w = ``smoothing``)."""
-        return rounded_saturation(u, self.slope, self.smoothing)
-
-    def inverse_saturation(self, s, guess=None):
-        """u with S(u) = s (:func:`rounded_inverse_saturation`)."""
-        return rounded_inverse_saturation(s, self.slope, self.smoothing, guess)
-
     @cached_property
     def _kirchhoff_constants(self):
         law = self.law
@@ -410,10 +419,6 @@ class RegularisedRetention:
         inv = 1.0 / (1.0 + k * min(max(u, 0.0), 1.0))
         return (pc_max * inv + dp0 * min(u, 0.0) + dp1 * max(u - 1.0, 0.0),
                 (-pc_max * k) * (inv * inv))
-
-    def saturation_scalar(self, u: float):
-        """:meth:`saturation` at one u (floats)."""
-        return rounded_saturation_scalar(u, self.slope, self.smoothing)
 
     def saturation_at_pressure_scalar(self, p: float):
         """:meth:`saturation_at_pressure` at one p_c (floats)."""
