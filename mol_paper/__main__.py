@@ -12,7 +12,7 @@ import numpy as np
 import mol_paper as mp
 from mol_paper import plots
 from mol_paper import presets as P
-from mol_paper.quantities import entry_time
+from mol_paper.quantities import entry_time, mass_balance, t_fiber_50, t_fiber_95
 
 __all__ = ["main", "entry_time"]
 
@@ -33,15 +33,13 @@ def main(argv=None) -> int:
     sol = mp.simulate(mp.Immersion(coated, P.DW), args.t_end, t_eval=t, mesh=mesh)
     ref = mp.simulate(mp.Immersion(plain, P.DW), args.t_end, t_eval=t, mesh=mesh)
     onset, onset_plain = entry_time(sol), entry_time(ref)
-    fs = sol.mean_fiber_saturation()
     print("Immersion of MondiCF coated on both sides, demi water")
     print(f"  liquid enters the paper at {onset:.4g} s "
           f"(plain paper: {onset_plain:.3g} s; onset delay {onset - onset_plain:.4g} s)")
-    print(f"  mean fiber saturation 50 % at {sol.time_to(fs, 0.5):.4g} s, "
-          f"95 % at {sol.time_to(fs, 0.95):.4g} s")
-    rel = np.abs(sol.mass_balance_error).max() / sol.absorbed_volume[-1]
+    print(f"  mean fiber saturation 50 % at {t_fiber_50(sol):.4g} s, "
+          f"95 % at {t_fiber_95(sol):.4g} s")
     print(f"  absorbed {sol.absorbed_volume[-1] * 1e6:.4g} ml/m², "
-          f"max |mass balance error| / absorbed = {rel:.2e}")
+          f"max |mass balance error| / absorbed = {mass_balance(sol):.2e}")
     st = sol.stats
     print(f"  IDA: {st['steps']} steps, {st['residual_evaluations']} residual and "
           f"{st['jacobian_evaluations']} Jacobian evaluations, {st['wall_time']:.2f} s wall")

@@ -8,8 +8,9 @@ integrator (both implementations are final; no subclassing):
    ``run(system, t_start, y0, yp0, t_out, t_stop=None) -> Segment``.
 2. ``system`` provides ``residual(t, y, yp, res)`` (the one residual of the code
    base), ``jacobian(t, y, yp, res, cj, jac)`` (IDA's dense 2-D template) or
-   ``jacobian_entries(t, y, yp, cj)`` (rows, cols, values; backward Euler), optionally
-   ``coordinates`` (Newton coordinates for backward Euler), ``algebraic`` (indices),
+   ``jacobian_entries(t, y, yp, cj)`` (rows, cols, values; backward Euler) or
+   ``coordinates`` (Newton coordinates for backward Euler, with their own
+   ``jacobian_entries``), ``algebraic`` (indices),
    ``lband``/``uband`` and ``pattern`` (sparsity), and ``n_events`` with
    ``events(t, y, yp, out)``: functions whose first zero crossing ends the run.
 3. ``run`` integrates to ``t_stop`` (default: the last output time) or to the
@@ -406,7 +407,7 @@ class BackwardEuler:
 
         differential = np.ones(n, bool)
         differential[system.algebraic] = False
-        coordinates = system.coordinates if hasattr(system, "coordinates") else None
+        coordinates = getattr(system, "coordinates", None)   # each read builds a new one
 
         def scaled_residual(t1, y, y_old, h):
             """‖F(t1, y, (y − y_old)/h)‖₂ with the differential rows times h (every row

@@ -126,11 +126,15 @@ def _floored_modulus(fiber_saturation, medium: Medium, floor_fraction: float):
     return medium.elastic_modulus * np.maximum(rel, floor), rel < floor, rel
 
 
-def _floor_message(medium: Medium, floor: float, rel: np.ndarray, floored: np.ndarray) -> str:
-    return (f"{medium.name or 'medium'}: the fiber moisture content χ_f reaches "
-            f"{1.0 - float(np.min(rel)):.4g} χ_E at {int(np.count_nonzero(floored))} "
-            f"position(s), where E0 (1 − χ_f/χ_E) would be below {floor:g} E0; "
-            f"the modulus is held at {floor:g} E0 there")
+def _warn_if_floored(medium: Medium, floor: float, rel: np.ndarray, floored: np.ndarray):
+    """A :class:`ModulusFloorWarning`, pointed at the public function's caller, if any
+    position was floored."""
+    if np.any(floored):
+        warnings.warn(f"{medium.name or 'medium'}: the fiber moisture content χ_f reaches "
+                      f"{1.0 - float(np.min(rel)):.4g} χ_E at {int(np.count_nonzero(floored))} "
+                      f"position(s), where E0 (1 − χ_f/χ_E) would be below {floor:g} E0; "
+                      f"the modulus is held at {floor:g} E0 there",
+                      ModulusFloorWarning, stacklevel=3)
 
 
 def elastic_modulus(fiber_saturation, medium: Medium,
@@ -157,9 +161,7 @@ def elastic_modulus(fiber_saturation, medium: Medium,
         E [Pa], shaped like ``fiber_saturation``; always ≥ ``floor_fraction · E0`` > 0.
     """
     modulus, floored, rel = _floored_modulus(fiber_saturation, medium, floor_fraction)
-    if np.any(floored):
-        warnings.warn(_floor_message(medium, floor_fraction, rel, floored),
-                      ModulusFloorWarning, stacklevel=2)
+    _warn_if_floored(medium, floor_fraction, rel, floored)
     return modulus
 
 
@@ -361,9 +363,7 @@ def sheet_properties(sheet: Sheet, layer, fiber_saturation, *,
     modulus = np.empty(s.shape)
     hygro = np.zeros(s.shape)
     e_paper, floored, rel = _floored_modulus(s_paper, sheet.paper, floor_fraction)
-    if np.any(floored):
-        warnings.warn(_floor_message(sheet.paper, floor_fraction, rel, floored),
-                      ModulusFloorWarning, stacklevel=2)
+    _warn_if_floored(sheet.paper, floor_fraction, rel, floored)
     modulus[..., paper] = e_paper
     hygro[..., paper] = hygro_expansive_strain(s_paper, sheet.paper)
     if np.any(coating):

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .quantities import UNITS
+
 __all__ = ["save_transport_figures", "plot_profiles", "plot_mean_saturations",
            "plot_capillary_pressure", "overview",
            "plot_strain", "plot_curvature", "plot_hygro_strain_profile", "summary",
@@ -74,14 +76,18 @@ def _plot_vs_log_time(sol, values, ax, label, ylabel):
     return ax
 
 
+#: axis labels of the scalar series
+_YLABEL = {"strain": "mean strain ε0 [-]", "curvature": "curvature κ [1/m]"}
+
+
 def plot_strain(sol, ax=None, label: str | None = None):
     """Mean strain ε0 vs log time (figure type 6.5); t = 0 is left out."""
-    return _plot_vs_log_time(sol, sol.strain, ax, label, "mean strain ε0 [-]")
+    return _plot_vs_log_time(sol, sol.strain, ax, label, _YLABEL["strain"])
 
 
 def plot_curvature(sol, ax=None, label: str | None = None):
     """Curvature κ vs log time (figure type 6.9a); κ < 0 is a downward curl (swollen top)."""
-    ax = _plot_vs_log_time(sol, sol.curvature, ax, label, "curvature κ [1/m]")
+    ax = _plot_vs_log_time(sol, sol.curvature, ax, label, _YLABEL["curvature"])
     ax.axhline(0.0, color="0.7", lw=0.8)
     return ax
 
@@ -177,7 +183,7 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
         raise ValueError("plot_sweep needs at least one numeric varied parameter")
     scale = dict(scale or {})
     for p in params:
-        if p.split(".")[-1] in ("thickness", "r_min", "r_max"):
+        if _short(p) in _LENGTHS:
             scale.setdefault(p, 1e6)
     if axes is None:
         fig, axes = plt.subplots(1, len(params), figsize=(4.6 * len(params), 3.8),
@@ -201,7 +207,6 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
             ax.plot(x * f, y, "o-", label=label or None)
         unit = " [µm]" if f == 1e6 else ""
         ax.set_xlabel(f"{p}{unit}")
-        from .quantities import UNITS
         ax.set_ylabel(f"{quantity} [{UNITS[quantity]}]" if quantity in UNITS else quantity)
         if len(groups) > 1:
             ax.legend(fontsize="x-small")
@@ -211,12 +216,15 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
     return fig
 
 
+_LENGTHS = ("thickness", "r_min", "r_max")   #: parameters shown in µm
+
+
 def _short(path: str) -> str:
     return path.split(".")[-1]
 
 
 def _legend(path: str, value) -> str:
-    if path.split(".")[-1] in ("thickness", "r_min", "r_max") and isinstance(value, float):
+    if _short(path) in _LENGTHS and isinstance(value, float):
         return f"{_short(path)} = {value * 1e6:.3g} µm"
     return f"{_short(path)} = {_fmt(value)}"
 
@@ -262,13 +270,10 @@ def plot_measured(model, measured, ax=None, path=None):
     models = model if isinstance(model, dict) else {"model": model}
     q = measured.quantity
     for label, sol in models.items():
-        k = sol.t > 0
-        ax.semilogx(sol.t[k], getattr(sol, q)[k],
-                    label=f"{label} (RMS misfit {misfit(sol, measured):.3g})")
+        _plot_vs_log_time(sol, getattr(sol, q), ax,
+                          f"{label} (RMS misfit {misfit(sol, measured):.3g})", _YLABEL[q])
     ax.semilogx(measured.t, measured.values, "ko", ms=3.5, mfc="none",
                 label=measured.name or "measured")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel({"strain": "mean strain ε0 [-]", "curvature": "curvature κ [1/m]"}[q])
     ax.legend(fontsize="small")
     if path is not None:
         ax.figure.savefig(path, dpi=110)

@@ -54,9 +54,6 @@ class Bath:
         _check_face("Bath", self.face)
         _check_start("Bath", self.start)
 
-    def mirrored(self) -> "Bath":
-        return Bath(_other(self.face), self.start)
-
 
 @dataclass(frozen=True)
 class Dose:
@@ -93,9 +90,6 @@ class Dose:
                 and self.volume > 0):
             raise ValueError(f"Dose.volume = {self.volume!r} must be a positive finite "
                              "volume per area [m³/m²]")
-
-    def mirrored(self) -> "Dose":
-        return Dose(_other(self.face), self.volume, self.start, self.name)
 
 
 class _SceneBase:

@@ -37,9 +37,6 @@ class _Phase:
     def jacobian(self, t, y, yp, res, cj, jac):
         self.disc.jacobian(t, y, yp, cj, jac, self.wet)
 
-    def jacobian_entries(self, t, y, yp, cj):
-        return self.disc.jacobian_entries(y, cj, self.wet)
-
     @property
     def coordinates(self):
         return _NewtonCoordinates(self.disc, self.wet)
@@ -124,8 +121,10 @@ class _FaceLog:
                 self.target[face] += 0.0 if c is None else c.volume
                 self.pending[face].append(name)
 
-    def next_start(self, t) -> float:
-        return min((e[0] for e in self.todo if e[0] > t), default=np.inf)
+    def next_start(self) -> float:
+        """Start of the next condition not yet applied (:meth:`apply` has taken all
+        that start by now) [s]."""
+        return self.todo[0][0] if self.todo else np.inf
 
     def wet(self) -> tuple:
         return tuple(f for f in self.faces if self.bathed[f] or self.pending[f])
@@ -226,7 +225,7 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
         yp = disc.consistent_derivative(t, y, wet)
         phase = _Phase(disc, wet, log.dose_targets())
         phase.progress = bar
-        t_stop = min(log.next_start(t), t_end)
+        t_stop = min(log.next_start(), t_end)
         try:
             seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop)
         except IntegrationError as err:

@@ -6,7 +6,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .mechanics import sheet_properties, sheet_response
+from .mechanics import laminate, sheet_properties
 
 __all__ = ["Solution", "SolverError"]
 
@@ -117,8 +117,13 @@ class Solution:
         return self._mean(self.fiber_saturation, "paper")
 
     @cached_property
+    def _properties(self) -> tuple[np.ndarray, np.ndarray]:
+        # modulus and hygro-strain profiles, shared by the laminate solve and hygro_strain
+        return sheet_properties(self.scene.sheet, self.layer, self.fiber_saturation)
+
+    @cached_property
     def _mechanics(self) -> tuple[np.ndarray, np.ndarray]:
-        return sheet_response(self.scene.sheet, self.z, self.layer, self.fiber_saturation)
+        return laminate(self.z, *self._properties)   # as mechanics.sheet_response
 
     @property
     def strain(self) -> np.ndarray:
@@ -133,7 +138,7 @@ class Solution:
     @cached_property
     def hygro_strain(self) -> np.ndarray:
         """Hygro-expansive strain ε_h = β φ_f S_f [-] (eq. 2.23), (n_t, n_z); 0 in coatings."""
-        return sheet_properties(self.scene.sheet, self.layer, self.fiber_saturation)[1]
+        return self._properties[1]
 
     def time_to(self, values: np.ndarray, level: float) -> float:
         """First time at which the increasing series ``values`` reaches ``level`` (linear
