@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .laws import BrooksCorey, VanGenuchten
 from .parameters import Liquid, Medium, Sheet
 from .scenes import Bath, CurlTest, Dose, Immersion, Scene
 
@@ -48,17 +49,37 @@ _FIELDS = {   # name: (dims, units, long name)
 
 # ---------------------------------------------------------------- scene <-> dict
 
+_RETENTION_LAWS = {"BrooksCorey": BrooksCorey, "VanGenuchten": VanGenuchten}
+
+
+def _medium_to_dict(m):
+    """A medium as plain data; a retention law as its fields plus its ``kind``."""
+    if m is None:
+        return None
+    d = dataclasses.asdict(m)
+    if m.retention is not None:
+        d["retention"] = {"kind": type(m.retention).__name__,
+                          **dataclasses.asdict(m.retention)}
+    return d
+
+
 def _medium(d):
-    return None if d is None else Medium(**d)
+    """Inverse of :func:`_medium_to_dict`."""
+    if d is None:
+        return None
+    d = dict(d)
+    if d.get("retention") is not None:
+        law = dict(d["retention"])
+        d["retention"] = _RETENTION_LAWS[law.pop("kind")](**law)
+    return Medium(**d)
 
 
 def scene_to_dict(scene) -> dict:
     """The scene's parameters as plain (JSON-able) data; inverse :func:`scene_from_dict`."""
     sheet = scene.sheet
     out = {"type": type(scene).__name__,
-           "sheet": {"paper": dataclasses.asdict(sheet.paper),
-                     "coating": (None if sheet.coating is None
-                                 else dataclasses.asdict(sheet.coating)),
+           "sheet": {"paper": _medium_to_dict(sheet.paper),
+                     "coating": _medium_to_dict(sheet.coating),
                      "coated_sides": sheet.coated_sides},
            "liquid": dataclasses.asdict(scene.liquid)}
     if isinstance(scene, Immersion):
@@ -77,7 +98,7 @@ def scene_to_dict(scene) -> dict:
 def scene_from_dict(d: dict):
     """Rebuild a scene from :func:`scene_to_dict`'s output."""
     s = d["sheet"]
-    sheet = Sheet(Medium(**s["paper"]), _medium(s["coating"]), s["coated_sides"])
+    sheet = Sheet(_medium(s["paper"]), _medium(s["coating"]), s["coated_sides"])
     liquid = Liquid(**d["liquid"])
     kind = d["type"]
     if kind == "Immersion":

@@ -107,3 +107,16 @@ def test_solution_methods_write_the_same_files(tmp_path):
     back = mp.load(tmp_path / "a.nc")
     np.testing.assert_array_equal(back.curvature, sol.curvature)
     np.testing.assert_array_equal(back.weights, sol.weights)
+
+
+def test_round_trip_of_media_with_retention_laws(tmp_path):
+    """Brooks–Corey and van Genuchten media survive the scene's plain-data form (JSON)
+    and a NetCDF round trip (they used to come back as dicts that Medium refused)."""
+    paper = dataclasses.replace(P.MONDI_CF, retention=mp.VanGenuchten(2e-6, 2.5))
+    coating = dataclasses.replace(P.COATING, retention=mp.BrooksCorey(2e-7, 1.5, "burdine"))
+    scene = mp.Immersion(mp.Sheet(paper, coating, "top"), P.DW)
+    assert io.scene_from_dict(json.loads(json.dumps(io.scene_to_dict(scene)))) == scene
+    sol = mp.simulate(scene, 1e-3, t_eval=output_times(1e-3, 5), mesh=MESH)
+    path = tmp_path / "laws.nc"
+    sol.save(path)
+    _assert_equal(sol, mp.load(path))
