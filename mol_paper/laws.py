@@ -42,10 +42,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, partial
 
 import numpy as np
 
+from .parameters import _check as _check_range
 from .retention import (
     DEFAULT_SMOOTHING,
     DEFAULT_STORAGE,
@@ -59,11 +60,8 @@ __all__ = ["BrooksCorey", "VanGenuchten", "BrooksCoreyLaw", "VanGenuchtenLaw",
 DEFAULT_CUTOFF = 1e-6   #: residual saturation s_c at which the BC/VG laws are cut off [-]
 
 
-def _check(owner, name, value, low, high):
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and not math.isnan(value)
-    if not (ok and low < value <= high):
-        raise ValueError(f"{owner}.{name} = {value!r} is outside the allowed range "
-                         f"({low}, {high}]")
+#: ValueError naming the field unless low < value ≤ high (the parameters' own check)
+_check = partial(_check_range, low_open=True)
 
 
 # --- parameter objects ---------------------------------------------------------------------
