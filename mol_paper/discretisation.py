@@ -13,7 +13,7 @@ Unknowns per node ``i`` (interleaved, so the Jacobian is banded):
   capacity [-]. Differential; the balance law is written for it, so liquid
   is conserved exactly by the discrete scheme (up to the Newton tolerance).
 * ``v_k`` — the fiber unknown (S_f, or S_f² for the exact form; see
-  :func:`mol_paper.fibers.fiber_state`), only at nodes touching paper. Differential.
+  :func:`mol_paper.laws.fibers.fiber_state`), only at nodes touching paper. Differential.
 
 plus, for every face that can take up liquid, ``A'_f``: the liquid that has
 crossed from the face node into the interior [normalised by the domain's
@@ -44,15 +44,15 @@ from typing import Literal
 import numpy as np
 from scipy import sparse
 
-from .fibers import (
+from .laws.fibers import (
     exchange_sign,
     fiber_state,
     wetted_area_constants,
     wetted_area_ratio_derivative,
     wetted_area_shape,
 )
+from .laws.regularisation import DEFAULT_SMOOTHING, DEFAULT_STORAGE
 from .mesh import Mesh
-from .retention import DEFAULT_SMOOTHING, DEFAULT_STORAGE
 from .stack import LayerStack
 
 __all__ = ["TransportOptions", "Discretisation"]
@@ -73,20 +73,20 @@ class TransportOptions:
         Both conserve liquid.
     saturated_storage : float
         Pseudo-compressibility ε of the saturated zone (see
-        :class:`~mol_paper.retention.RegularisedRetention`) [-]. The pores hold
+        :class:`~mol_paper.laws.regularisation.RegularisedLaw`) [-]. The pores hold
         at most a fraction ~ε more liquid than their volume.
     kink_smoothing : float
         Length w of the exponential rounding of S_p(u) at full saturation [-]
         (the storage dS_p/du decays from 1 to ε as e^{−(u − 1 + w)/w}; see
-        :class:`~mol_paper.retention.RegularisedRetention`), scaled down for a law
+        :class:`~mol_paper.laws.regularisation.RegularisedLaw`), scaled down for a law
         whose pressure falls steeply at saturation
-        (:attr:`~mol_paper.retention.RoundedSaturation.rounding`); 0 = none.
+        (:attr:`~mol_paper.laws.regularisation.RegularisedLaw.rounding`); 0 = none.
         Measured against the regularisation-free limit (200 nodes): the fiber times
         move ≤ 0.05 %, the coated penetration time −0.56 % and the plain time to 50 %
         pore saturation +0.19 % at the default 0.1; 0.03 brings every quantity of
         every law within 0.06 % at 1.7×/1.25× the steps (docs/regularisation.md).
     fiber_floor : float
-        s₀ of :func:`~mol_paper.fibers.fiber_state`: the fiber inflow's 1/S_f
+        s₀ of :func:`~mol_paper.laws.fibers.fiber_state`: the fiber inflow's 1/S_f
         singularity (eq. 2.18) is capped at 1/s₀ and S_f is the unknown. 0 integrates
         m = S_f² instead, which is exact but couples to the pores through √m (not
         Lipschitz at 0), and then IDA needs ~5× more steps at tight tolerances and
@@ -125,7 +125,7 @@ class _LayerBlock:
     owned: np.ndarray       # block-local positions of nodes this layer owns
     foreign: np.ndarray     # block-local positions of nodes owned by a neighbour
     inv_eta_dz: np.ndarray  # 1/(η Δz) per element [1/(Pa s m)]
-    retention: object       # RegularisedRetention
+    retention: object       # RegularisedLaw
     porosity: float
 
 

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.optimize import brentq, least_squares
 
 from .laws import BrooksCorey, VanGenuchten
+from .laws.capillarity import young_laplace_constant
 
 __all__ = ["MIPData", "RetentionFit", "read_mip_csv", "fit_retention", "fit_to_linear",
            "with_fitted_law",
@@ -144,7 +145,7 @@ def read_mip_csv(path, pressure_unit: str | None = None) -> MIPData:
 
 def _mercury_constant(surface_tension, contact_angle_deg):
     """``2 γ |cos θ|`` of the Young–Laplace (Washburn) law ``r = 2 γ |cos θ| / P`` [N/m]."""
-    return 2.0 * surface_tension * abs(math.cos(math.radians(contact_angle_deg)))
+    return abs(young_laplace_constant(surface_tension, contact_angle_deg))
 
 
 def mip_saturation(pressure, intruded_fraction,

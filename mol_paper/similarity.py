@@ -113,8 +113,7 @@ def law_states(law, n: int = 20000):
 
 def regularised_states(reg, n: int = 20000):
     """States (p_c [Pa], S_p [-]) of a regularised law in the generalised saturation u
-    (:class:`~mol_paper.retention.RegularisedRetention` or
-    :class:`~mol_paper.laws.RegularisedLaw`), dry to wet, u from 0 to ``reg.u_wet``.
+    (:class:`~mol_paper.laws.RegularisedLaw`), dry to wet, u from 0 to ``reg.u_wet``.
 
     The u grid is that of :func:`law_states` on [0, 1] plus a dense one over the
     rounding and the saturated zone.

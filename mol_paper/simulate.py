@@ -9,7 +9,7 @@ import numpy as np
 
 from .discretisation import Discretisation, TransportOptions
 from .integrators import IDA, IntegrationError, Segment, default_output_times
-from .kernels import JIT
+from .laws.kernels import JIT
 from .mesh import Mesh
 from .scenes import Bath
 from .solution import Solution, SolverError

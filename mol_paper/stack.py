@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .laws import RegularisedLaw
+from .laws.linear import LinearRetention
+from .laws.regularisation import DEFAULT_SMOOTHING, DEFAULT_STORAGE, RegularisedLaw
 from .parameters import Medium
-from .retention import DEFAULT_SMOOTHING, DEFAULT_STORAGE, LinearRetention, RegularisedRetention
 
 __all__ = ["Layer", "LayerStack"]
 
@@ -26,7 +26,7 @@ class Layer:
         ``"paper"`` or ``"coating"``.
     medium : Medium
         Its material.
-    retention : RegularisedRetention or RegularisedLaw
+    retention : RegularisedLaw
         Its retention/permeability law for the scene's liquid, in the
         generalised saturation (the linear law, or ``medium.retention``'s).
     z_bottom, z_top : float
@@ -35,7 +35,7 @@ class Layer:
 
     role: str
     medium: Medium
-    retention: RegularisedRetention | RegularisedLaw
+    retention: RegularisedLaw
     z_bottom: float
     z_top: float
 
@@ -67,11 +67,10 @@ class LayerStack:
         for role, medium in sheet.layers:
             top = min(z + medium.thickness, end)
             if medium.retention is None:
-                law = RegularisedRetention(LinearRetention.of(medium, liquid),
-                                           saturated_storage, smoothing)
+                pc_law = LinearRetention.of(medium, liquid)
             else:
-                law = RegularisedLaw(medium.retention.law(medium, liquid), saturated_storage,
-                                     smoothing)
+                pc_law = medium.retention.law(medium, liquid)
+            law = RegularisedLaw(pc_law, saturated_storage, smoothing)
             layers.append(Layer(role, medium, law, z, top))
             z += medium.thickness
             if z >= end * (1 - 1e-12):

@@ -28,7 +28,7 @@ THIN = dataclasses.replace(P.COATING, thickness=5e-6, contact_angle_deg=20)
 
 
 def _pc_max(sheet, liquid) -> float:
-    from mol_paper.retention import LinearRetention
+    from mol_paper.laws.linear import LinearRetention
     return max(LinearRetention.of(m, liquid).pc_max for _, m in sheet.layers)
 
 

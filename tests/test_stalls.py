@@ -13,15 +13,14 @@ import pytest
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.integrators import IDA, IntegrationError, _StepWatch, _Stop
-from mol_paper.laws import BrooksCorey, RegularisedLaw, VanGenuchten
-from mol_paper.retention import LinearRetention, RegularisedRetention
+from mol_paper.laws import BrooksCorey, LinearRetention, RegularisedLaw, VanGenuchten
 
 # --- the cause: a layer holds the same liquid at a p_c whether or not it owns the node ---
 
 
 def _regularised_laws():
     medium, liquid = P.MONDI_CF, P.DW
-    yield "linear", RegularisedRetention(LinearRetention.of(medium, liquid))
+    yield "linear", RegularisedLaw(LinearRetention.of(medium, liquid))
     yield "brooks-corey", RegularisedLaw(BrooksCorey(2.0e-6, 1.1).law(medium, liquid))
     yield "van genuchten", RegularisedLaw(VanGenuchten(1.2244e-6, 2.712).law(medium, liquid))
     # air entry in van Genuchten's flat part: the saturated zone's slope relaxes (b > 0)

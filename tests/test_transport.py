@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import mol_paper as mp
-from mol_paper import fibers
 from mol_paper import presets as P
-from mol_paper.retention import LinearRetention
+from mol_paper.laws import fibers
+from mol_paper.laws.linear import LinearRetention
 
 FAST = dict(mesh=mp.Mesh(30))
 

@@ -98,7 +98,7 @@ def test_brooks_corey_is_eq_c3_and_mualem_burdine_exponents():
     assert law.eta == pytest.approx(2.5 + 2 / lam)
     assert LAWS[1].eta == pytest.approx(3 + 2 / lam)
     # K_sat is the linear model's (eq. D.12)
-    from mol_paper.retention import LinearRetention
+    from mol_paper.laws.linear import LinearRetention
     assert law.k_sat == pytest.approx(LinearRetention.of(P.MONDI_CF, P.DW).k_sat)
 
 

@@ -13,12 +13,12 @@ the tests show the quantities of interest move by < 0.1 % from the exact form.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .kernels import kernel
 
 __all__ = [
-    "FIT_A", "FIT_B", "fiber_inflow", "fiber_inflow_derivative",
-    "fiber_uptake_rate", "fiber_uptake_rate_derivative", "fiber_state",
+    "FIT_A", "FIT_B", "fiber_inflow", "fiber_uptake_rate", "fiber_state",
     "wetted_area_ratio", "wetted_area_ratio_derivative", "wetted_area_constants",
     "wetted_area_shape", "exchange_sign",
     "fourier_fiber_uptake", "time_to_fiber_saturation",
@@ -28,8 +28,8 @@ FIT_A = 1.45  #: fitted constant a of eq. 2.18
 FIT_B = 0.6   #: fitted constant b of eq. 2.18
 
 
-def fiber_inflow(fiber_saturation, diffusivity: float, half_thickness: float,
-                 a: float = FIT_A, b: float = FIT_B):
+def fiber_inflow(fiber_saturation: ArrayLike, diffusivity: float, half_thickness: float,
+                 a: float = FIT_A, b: float = FIT_B) -> np.ndarray:
     """Fitted inflow through a wetted fiber surface, eq. 2.18 [m/s].
 
     ``q_f = (D/d) (a (1 − S_f) + b (1/S_f − 1))``; infinite at ``S_f = 0``.
@@ -39,15 +39,8 @@ def fiber_inflow(fiber_saturation, diffusivity: float, half_thickness: float,
         return diffusivity / half_thickness * (a * (1.0 - s) + b * (1.0 / s - 1.0))
 
 
-def fiber_inflow_derivative(fiber_saturation, diffusivity: float, half_thickness: float,
-                            a: float = FIT_A, b: float = FIT_B):
-    """dq_f/dS_f of :func:`fiber_inflow` [m/s]."""
-    s = np.asarray(fiber_saturation, dtype=float)
-    with np.errstate(divide="ignore"):
-        return diffusivity / half_thickness * (-a - b / (s * s))
-
-
-def fiber_uptake_rate(fiber_saturation, a: float = FIT_A, b: float = FIT_B):
+def fiber_uptake_rate(fiber_saturation: ArrayLike, a: float = FIT_A,
+                      b: float = FIT_B) -> np.ndarray:
     """``2 S_f q_f(S_f) d/D = 2 (1 − S_f)(a S_f + b)`` [-]: the regular form of eq. 2.18.
 
     ``φ_f dm/dt = (A_w/V_f) (D/d) · fiber_uptake_rate(√m)`` with ``m = S_f²``.
@@ -56,14 +49,9 @@ def fiber_uptake_rate(fiber_saturation, a: float = FIT_A, b: float = FIT_B):
     return 2.0 * (1.0 - s) * (a * s + b)
 
 
-def fiber_uptake_rate_derivative(fiber_saturation, a: float = FIT_A, b: float = FIT_B):
-    """d/dS_f of :func:`fiber_uptake_rate` [-]."""
-    s = np.asarray(fiber_saturation, dtype=float)
-    return 2.0 * (a - b - 2.0 * a * s)
-
-
-def fiber_state(v, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B,
-                derivative: bool = True):
+def fiber_state(v: ArrayLike, floor: float = 0.0, a: float = FIT_A, b: float = FIT_B,
+                derivative: bool = True
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The fiber unknown ``v`` of the transport model and its uptake law.
 
     ``φ_f dv/dt = (A_w/V_f)(S_p) (D/d) G(v)`` with
@@ -106,7 +94,8 @@ def _capped_uptake(v, floor, a, b):
     return g, -a - np.where(v >= 0.0, b * inv * inv, 0.0)
 
 
-def wetted_area_ratio(pore_saturation, r_min: float, r_max: float, half_thickness: float):
+def wetted_area_ratio(pore_saturation: ArrayLike, r_min: float, r_max: float,
+                      half_thickness: float) -> np.ndarray:
     """Wetted fiber surface per fiber volume, eq. 2.21 [1/m], S_p capped at 1.
 
     ``ln(1 + S_p (r_max − r_min)/r_min) / (ln(r_max/r_min) d)``: 0 when dry, 1/d when full.
@@ -121,14 +110,15 @@ def wetted_area_ratio(pore_saturation, r_min: float, r_max: float, half_thicknes
     return wetted_area_shape(pore_saturation, k) / (np.log(r_max / r_min) * half_thickness)
 
 
-def wetted_area_constants(r_min: float, r_max: float, half_thickness: float):
+def wetted_area_constants(r_min: float, r_max: float,
+                          half_thickness: float) -> tuple[float, float]:
     """``(k, c)`` of eq. 2.21 written as ``A_w/V_f = c · wetted_area_shape(S_p, k)``:
     ``k = (r_max − r_min)/r_min`` [-], ``c = 1/(ln(r_max/r_min) d)`` [1/m] (the residual
     folds them once)."""
     return (r_max - r_min) / r_min, 1.0 / (np.log(r_max / r_min) * half_thickness)
 
 
-def wetted_area_shape(pore_saturation, k: float):
+def wetted_area_shape(pore_saturation: ArrayLike, k: float) -> np.ndarray:
     """``ln(1 + k S_p)`` with S_p capped at 1 and continued linearly below 0 [-]
     (the S_p-dependence of :func:`wetted_area_ratio`)."""
     return _wetted_area_shape(np.asarray(pore_saturation, dtype=float), k)
@@ -140,8 +130,8 @@ def _wetted_area_shape(s, k):
     return np.where(s < 0.0, k * s, np.log1p(np.maximum(s, 0.0) * k))
 
 
-def wetted_area_ratio_derivative(pore_saturation, r_min: float, r_max: float,
-                                 half_thickness: float):
+def wetted_area_ratio_derivative(pore_saturation: ArrayLike, r_min: float, r_max: float,
+                                 half_thickness: float) -> np.ndarray:
     """d/dS_p of :func:`wetted_area_ratio` [1/m] (0 above S_p = 1, the slope at 0 below 0)."""
     s = np.asarray(pore_saturation, dtype=float)
     k = (r_max - r_min) / r_min
@@ -149,7 +139,7 @@ def wetted_area_ratio_derivative(pore_saturation, r_min: float, r_max: float,
     return np.where(s > 1.0, 0.0, d)
 
 
-def exchange_sign(area, uptake):
+def exchange_sign(area: ArrayLike, uptake: ArrayLike) -> np.ndarray:
     """−1 where the wetted area and the fibers' uptake law are both negative, else 1.
 
     Both are continued beyond their physical range so that an overshoot is pulled
@@ -166,8 +156,9 @@ def _exchange_sign(area, uptake):
     return np.where((area < 0.0) & (uptake < 0.0), -1.0, 1.0)
 
 
-def fourier_fiber_uptake(t, diffusivity: float, half_thickness: float, fiber_capacity: float,
-                         n_terms: int = 1000):
+def fourier_fiber_uptake(t: ArrayLike, diffusivity: float, half_thickness: float,
+                         fiber_capacity: float, n_terms: int = 1000
+                         ) -> tuple[np.ndarray, np.ndarray]:
     """Exact diffusion into a fiber wall after a step wetting (eq. 2.15–2.17).
 
     Returns
@@ -188,9 +179,9 @@ def fourier_fiber_uptake(t, diffusivity: float, half_thickness: float, fiber_cap
     return s_f, q
 
 
-def time_to_fiber_saturation(fiber_saturation, area_ratio: float, diffusivity: float,
+def time_to_fiber_saturation(fiber_saturation: ArrayLike, area_ratio: float, diffusivity: float,
                              half_thickness: float, fiber_capacity: float,
-                             a: float = FIT_A, b: float = FIT_B):
+                             a: float = FIT_A, b: float = FIT_B) -> np.ndarray:
     """Time for a fiber to reach ``S_f`` under a constant wetted area ratio [s].
 
     Closed-form integral of ``φ_f dS_f/dt = A q_f(S_f)`` from ``S_f = 0``:

@@ -11,32 +11,33 @@ import numpy as np
 import pytest
 
 import mol_paper as mp
-from mol_paper import fibers, kernels, retention
 from mol_paper import presets as P
 from mol_paper.integrators import _StepWatch, _Stop
+from mol_paper.laws import fibers, kernels, linear, regularisation
 
 jit_only = pytest.mark.skipif(not kernels.JIT, reason="numba not installed or disabled")
 
 RNG = np.random.default_rng(7)
 U = np.concatenate([np.linspace(-0.2, 3.0, 301), RNG.uniform(0.85, 1.2, 200)])
-LAW = retention.RegularisedRetention(retention.LinearRetention.of(P.MONDI_CF, P.DW))
-COAT = retention.RegularisedRetention(retention.LinearRetention.of(P.COATING, P.DW))
+LAW = regularisation.RegularisedLaw(linear.LinearRetention.of(P.MONDI_CF, P.DW))
+COAT = regularisation.RegularisedLaw(linear.LinearRetention.of(P.COATING, P.DW))
 
 
 def _cases():
     eps, w = LAW.slope, LAW.rounding
-    s = retention.rounded_saturation(U, eps, w)[0]
+    s = regularisation.rounded_saturation(U, eps, w)[0]
     p = LAW.pressure(U)[0]
     pc = np.concatenate([p, [0.0, LAW.law.pc_min, LAW.law.pc_max, 2 * LAW.law.pc_max]])
-    c = LAW._kirchhoff_constants
+    in_u = linear.LinearPressureInU(LAW.law)
+    c = in_u._kirchhoff_constants
     v = np.linspace(-0.05, 1.05, 221)
     return [
-        (retention._rounded_saturation, (U, eps, w)),
-        (retention._rounded_inverse, (s, eps, w, s)),
-        (retention._rounded_inverse, (s, eps, w, U + RNG.normal(0, 1e-3, U.size))),
-        (retention._pressure_of_u, (U,) + LAW._constants[1:]),
-        (retention._linear_kirchhoff_folded, (pc,) + c[:7]),
-        (retention._linear_kirchhoff_derivative_folded, (pc, c[0], c[4], c[5], c[6], c[7])),
+        (regularisation._rounded_saturation, (U, eps, w)),
+        (regularisation._rounded_inverse, (s, eps, w, s)),
+        (regularisation._rounded_inverse, (s, eps, w, U + RNG.normal(0, 1e-3, U.size))),
+        (linear._pressure_of_u, (U,) + in_u._constants[1:]),
+        (linear._linear_kirchhoff_folded, (pc,) + c[:7]),
+        (linear._linear_kirchhoff_derivative_folded, (pc, c[0], c[4], c[5], c[6], c[7])),
         (fibers._capped_uptake, (v, 1e-4, fibers.FIT_A, fibers.FIT_B)),
         (fibers._capped_uptake_value, (v, 1e-4, fibers.FIT_A, fibers.FIT_B)),
         (fibers._wetted_area_shape, (np.linspace(-0.1, 1.1, 121), 40.0)),
@@ -59,7 +60,7 @@ def test_compiled_kernel_equals_its_python_source(func, args):
 def test_inverse_of_the_rounding_both_paths():
     for law in (LAW, COAT):
         s = law.saturation(U)[0]
-        for f in (retention._rounded_inverse, retention._rounded_inverse.py_func):
+        for f in (regularisation._rounded_inverse, regularisation._rounded_inverse.py_func):
             u = f(s, law.slope, law.rounding, s)
             np.testing.assert_allclose(law.saturation(u)[0], s, rtol=0, atol=2e-15)
 

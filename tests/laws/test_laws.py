@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from mol_paper import fibers
 from mol_paper import presets as P
-from mol_paper import retention as R
+from mol_paper.laws import capillarity, fibers
+from mol_paper.laws.linear import LinearRetention
+from mol_paper.laws.regularisation import RegularisedLaw
 
-LAW = R.LinearRetention.of(P.MONDI_CF, P.DW)
+LAW = LinearRetention.of(P.MONDI_CF, P.DW)
 
 
 def fd(f, x, h):
@@ -19,7 +20,7 @@ def test_young_laplace_pressure_range():
     c = 2 * 0.072 * np.cos(np.radians(65))
     assert LAW.pc_min == pytest.approx(c / 2.05e-6)
     assert LAW.pc_max == pytest.approx(c / 0.05e-6)
-    r = R.young_laplace_radius(LAW.pc_min, 0.072, 65.0)
+    r = capillarity.young_laplace_radius(LAW.pc_min, 0.072, 65.0)
     assert r == pytest.approx(2.05e-6)
 
 
@@ -35,7 +36,7 @@ def test_retention_limits_and_monotonicity():
 def test_eq_2_9_is_eq_2_8_through_young_laplace():
     # S_p(p_c(r)) == (r − r_min)/(r_max − r_min)
     r = np.linspace(0.05e-6, 2.05e-6, 50)
-    p = R.young_laplace_pressure(r, 0.072, 65.0)
+    p = capillarity.young_laplace_pressure(r, 0.072, 65.0)
     np.testing.assert_allclose(LAW.saturation(p), (r - 0.05e-6) / 2e-6, atol=1e-12)
     np.testing.assert_allclose(LAW.pressure(LAW.saturation(p)), p, rtol=1e-12)
 
@@ -69,7 +70,7 @@ def test_kirchhoff_saturated_and_dry_branches():
 
 
 def test_regularised_retention_is_monotone_and_continuous():
-    reg = R.RegularisedRetention(LAW, storage=1e-4, smoothing=0.02)
+    reg = RegularisedLaw(LAW, storage=1e-4, smoothing=0.02)
     u = np.linspace(-0.1, reg.u_wet + 0.1, 20001)
     p, dp = reg.pressure(u)
     s, ds = reg.saturation(u)
@@ -94,16 +95,11 @@ def test_wetted_area_ratio_limits_and_derivative():
                                rtol=1e-6)
 
 
-def test_fiber_inflow_regular_form_and_derivatives():
+def test_fiber_inflow_regular_form():
     s = np.linspace(0.01, 0.99, 50)
     q = fibers.fiber_inflow(s, 0.4e-11, 5e-6)
     np.testing.assert_allclose(2 * s * q * 5e-6 / 0.4e-11, fibers.fiber_uptake_rate(s),
                                rtol=1e-12)
-    np.testing.assert_allclose(fibers.fiber_inflow_derivative(s, 0.4e-11, 5e-6),
-                               fd(lambda x: fibers.fiber_inflow(x, 0.4e-11, 5e-6), s, 1e-7),
-                               rtol=1e-5)
-    np.testing.assert_allclose(fibers.fiber_uptake_rate_derivative(s),
-                               fd(fibers.fiber_uptake_rate, s, 1e-7), rtol=1e-6)
     assert fibers.fiber_uptake_rate(0.0) == pytest.approx(2 * 0.6)   # finite at S_f = 0
     assert fibers.fiber_uptake_rate(1.0) == 0.0
 

@@ -1,0 +1,31 @@
+"""Pointwise constitutive laws, no grid: what a pore, a fiber and a liquid do at a point.
+
+* :mod:`~mol_paper.laws.capillarity` — Young–Laplace, the one 2γcosθ (eq. 2.6);
+* :mod:`~mol_paper.laws.base` — the two interfaces: a law in p_c
+  (:class:`RetentionLaw`) and in the generalised saturation u
+  (:class:`GeneralisedSaturationLaw`, what the transport calls);
+* :mod:`~mol_paper.laws.linear` — the thesis' linear law (eq. 2.8–2.13);
+* :mod:`~mol_paper.laws.brooks_corey`, :mod:`~mol_paper.laws.van_genuchten` — the laws
+  of appendices C and D, cut off at a residual saturation (:mod:`~mol_paper.laws.cutoff`);
+* :mod:`~mol_paper.laws.regularisation` — the one regularisation of every law in u
+  (:class:`RegularisedLaw`);
+* :mod:`~mol_paper.laws.fibers` — pore–fiber exchange (§2.3);
+* :mod:`~mol_paper.laws.kernels` — optional numba compilation of the hot kernels.
+
+Every law keeps its analytic derivatives beside it.
+"""
+
+from .base import GeneralisedSaturationLaw, PressureInU, RetentionLaw
+from .brooks_corey import BrooksCorey, BrooksCoreyLaw
+from .capillarity import young_laplace_constant, young_laplace_pressure, young_laplace_radius
+from .cutoff import DEFAULT_CUTOFF, CutOffLaw
+from .linear import LinearRetention
+from .regularisation import DEFAULT_SMOOTHING, DEFAULT_STORAGE, RegularisedLaw
+from .van_genuchten import VanGenuchten, VanGenuchtenLaw
+
+__all__ = [
+    "BrooksCorey", "VanGenuchten", "BrooksCoreyLaw", "VanGenuchtenLaw", "LinearRetention",
+    "RegularisedLaw", "CutOffLaw", "DEFAULT_CUTOFF", "DEFAULT_STORAGE", "DEFAULT_SMOOTHING",
+    "RetentionLaw", "GeneralisedSaturationLaw", "PressureInU",
+    "young_laplace_constant", "young_laplace_pressure", "young_laplace_radius",
+]

@@ -1,0 +1,205 @@
+"""The Brooks–Corey retention law (thesis eq. C.3) with its permeability.
+
+:class:`BrooksCorey`, the parameters of :attr:`Medium.retention
+<mol_paper.parameters.Medium>`, is a frozen dataclass checked on construction that
+builds the layer's :class:`BrooksCoreyLaw` for a liquid: the Burdine or Mualem
+permeability (K_r = S_e^{3+2/λ} or S_e^{5/2+2/λ}, eq. D.10 for Mualem) and a
+closed-form Kirchhoff potential. K_sat is that of the linear model of the same medium
+(eq. D.12), as in the thesis.
+
+The parameter is a pore *radius* (Young–Laplace, eq. 2.6, p = 2γcosθ/r), like the
+linear model's r_min/r_max, so that one medium works with every liquid: the bubbling
+pressure is ``p_b = 2γcosθ/r_b``. The law saturates at p_b (pc_min = p_b) and is cut
+off at a residual saturation at its dry end (:mod:`~mol_paper.laws.cutoff`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .capillarity import young_laplace_constant
+from .cutoff import DEFAULT_CUTOFF, CutOffLaw, check_open
+from .linear import LinearRetention
+
+if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
+    from ..parameters import Liquid, Medium
+
+__all__ = ["BrooksCorey", "BrooksCoreyLaw"]
+
+
+@dataclass(frozen=True)
+class BrooksCorey:
+    """Brooks–Corey retention parameters (eq. C.3) of a medium.
+
+    Parameters
+    ----------
+    bubbling_radius : float
+        r_b [m]: the largest pore; the bubbling (air-entry) pressure is
+        ``p_b = 2γcosθ/r_b`` [Pa] for the liquid the law is built with.
+    lambda_ : float
+        Pore-size distribution index λ [-], in (0.05, 50] (the slope −λ of
+        log S vs log p_c, eq. C.6).
+    permeability : {"mualem", "burdine"}
+        Relative permeability: Mualem (eq. D.10, K_r = S_e^{5/2 + 2/λ}) or
+        Burdine (K_r = S_e^{3 + 2/λ}).
+    cutoff_saturation : float
+        Residual saturation s_c at which the law is cut off (see the module notes) [-].
+    """
+
+    bubbling_radius: float
+    lambda_: float
+    permeability: str = "mualem"
+    cutoff_saturation: float = DEFAULT_CUTOFF
+
+    def __post_init__(self) -> None:
+        check_open("BrooksCorey", "bubbling_radius", self.bubbling_radius, 0.0, 1e-2)
+        check_open("BrooksCorey", "lambda_", self.lambda_, 0.05, 50.0)
+        if self.permeability not in ("mualem", "burdine"):
+            raise ValueError(f"BrooksCorey.permeability = {self.permeability!r} must be "
+                             "'mualem' or 'burdine'")
+        check_open("BrooksCorey", "cutoff_saturation", self.cutoff_saturation, 0.0, 1e-2)
+
+    @classmethod
+    def from_pressure(cls, bubbling_pressure: float, lambda_: float, surface_tension: float,
+                      contact_angle_deg: float, **kwargs) -> BrooksCorey:
+        """The parameters of a bubbling pressure p_b [Pa] measured with a liquid of
+        surface tension γ [N/m] and contact angle θ [°] (r_b = 2γcosθ/p_b)."""
+        c = young_laplace_constant(surface_tension, contact_angle_deg)
+        return cls(abs(c) / bubbling_pressure, lambda_, **kwargs)
+
+    def law(self, medium: Medium, liquid: Liquid) -> BrooksCoreyLaw:
+        """The law of ``medium`` wetted by ``liquid`` (K_sat from eq. D.12)."""
+        # C = 2 γ cos θ (eq. 2.6) and K_sat (eq. D.12) as the linear model has them
+        lin = LinearRetention.of(medium, liquid)
+        c = lin.young_laplace_constant
+        return BrooksCoreyLaw(c / self.bubbling_radius, self.lambda_, lin.k_sat,
+                              self.permeability, self.cutoff_saturation)
+
+
+@dataclass(frozen=True)
+class BrooksCoreyLaw(CutOffLaw):
+    """Brooks–Corey law of one medium and liquid, cut off at s_c (module notes).
+
+    ``S_e = (p_b/p_c)^λ`` (eq. C.3), ``S = (S_e − s_c)/(1 − s_c)`` on
+    [p_b, pc_max], 1 below p_b, 0 above ``pc_max = p_b s_c^{−1/λ}``;
+    ``K_r(S_e) = S_e^η`` with η = 5/2 + 2/λ (Mualem) or 3 + 2/λ (Burdine).
+
+    Parameters
+    ----------
+    bubbling_pressure : float
+        p_b [Pa].
+    lambda_ : float
+        λ [-].
+    k_sat : float
+        Saturated permeability [m²].
+    kind : {"mualem", "burdine"}
+    cutoff : float
+        s_c [-].
+    """
+
+    bubbling_pressure: float
+    lambda_: float
+    k_sat: float
+    kind: str = "mualem"
+    cutoff: float = DEFAULT_CUTOFF
+
+    @property
+    def pc_min(self) -> float:
+        """p_b [Pa]: the pores are full below it."""
+        return self.bubbling_pressure
+
+    @cached_property
+    def pc_max(self) -> float:
+        """p_b s_c^{−1/λ} [Pa]: the cut-off, the pores are empty above it."""
+        return self.bubbling_pressure * self.cutoff ** (-1.0 / self.lambda_)
+
+    @cached_property
+    def eta(self) -> float:
+        """Exponent η of K_r = S_e^η [-]."""
+        return (2.5 if self.kind == "mualem" else 3.0) + 2.0 / self.lambda_
+
+    @cached_property
+    def _kr_cut(self) -> float:
+        return self.cutoff ** self.eta
+
+    # effective saturation S_e(p) of eq. C.3, p clipped to [p_b, pc_max]
+    def effective_saturation(self, p_c: ArrayLike) -> np.ndarray:
+        """S_e = (p_b/p_c)^λ on [p_b, pc_max] (eq. C.3), 1 below, s_c above [-]."""
+        p = np.minimum(np.maximum(np.asarray(p_c, dtype=float), self.pc_min), self.pc_max)
+        return (self.pc_min / p) ** self.lambda_
+
+    def saturation_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dS/dp_c [1/Pa]: ``−λ S_e/(p_c (1 − s_c))`` inside, 0 outside."""
+        p = np.asarray(p_c, dtype=float)
+        pc = np.minimum(np.maximum(p, self.pc_min), self.pc_max)
+        d = -self.lambda_ * (self.pc_min / pc) ** self.lambda_ / (pc * (1.0 - self.cutoff))
+        return np.where((p < self.pc_min) | (p > self.pc_max), 0.0, d)
+
+    def pressure(self, saturation: ArrayLike) -> np.ndarray:
+        """p_c(S) = p_b (s_c + (1 − s_c) S)^{−1/λ} [Pa], S clipped to [0, 1]."""
+        s = np.clip(saturation, 0.0, 1.0)
+        return self.pc_min * (self.cutoff + (1.0 - self.cutoff) * s) ** (-1.0 / self.lambda_)
+
+    def pressure_derivative(self, saturation: ArrayLike) -> np.ndarray:
+        """dp_c/dS [Pa] (at the clipped S)."""
+        s = np.clip(saturation, 0.0, 1.0)
+        se = self.cutoff + (1.0 - self.cutoff) * s
+        return -(1.0 - self.cutoff) * self.pc_min / self.lambda_ * se ** (-1.0 / self.lambda_ - 1.0)
+
+    def pressure_with_derivative(self, saturation: ArrayLike
+                                 ) -> tuple[np.ndarray, np.ndarray]:
+        """(p_c, dp_c/dS) at S clipped to [0, 1], sharing the power [Pa, Pa]."""
+        se = self.cutoff + (1.0 - self.cutoff) * np.clip(saturation, 0.0, 1.0)
+        p = self.pc_min * se ** (-1.0 / self.lambda_)
+        return p, (-(1.0 - self.cutoff) / self.lambda_) * p / se
+
+    def relative_permeability(self, effective_saturation: ArrayLike) -> np.ndarray:
+        """K_r(S_e) = S_e^η [-] (Mualem: eq. D.10 integrated with eq. C.3)."""
+        return np.clip(effective_saturation, 0.0, 1.0) ** self.eta
+
+    def relative_permeability_derivative(self, effective_saturation: ArrayLike) -> np.ndarray:
+        """dK_r/dS_e = η S_e^{η−1} [-]."""
+        return self.eta * np.clip(effective_saturation, 0.0, 1.0) ** (self.eta - 1.0)
+
+    def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
+        """Φ(p_c) = ∫_{p_b}^{p_c} K_p(S(p)) dp [m² Pa], closed form.
+
+        With a = λη: ``K_sat/(1 − K_rc) [p_b/(a − 1) (1 − (p_b/p)^{a−1}) − K_rc (p − p_b)]``
+        on [p_b, pc_max], K_sat (p_c − p_b) below, constant above.
+        """
+        p = np.asarray(p_c, dtype=float)
+        pb, a, krc = self.pc_min, self.lambda_ * self.eta, self._kr_cut
+        pc = np.minimum(np.maximum(p, pb), self.pc_max)
+        inner = self.k_sat / (1.0 - krc) * (pb / (a - 1.0) * (1.0 - (pb / pc) ** (a - 1.0))
+                                            - krc * (pc - pb))
+        return inner + self.k_sat * np.minimum(p - pb, 0.0)
+
+    def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dΦ/dp_c = K_p(S(p_c)) [m²]: K_sat below p_b, 0 above pc_max."""
+        p = np.asarray(p_c, dtype=float)
+        pb, krc = self.pc_min, self._kr_cut
+        pc = np.minimum(np.maximum(p, pb), self.pc_max)
+        k = self.k_sat * ((pb / pc) ** (self.lambda_ * self.eta) - krc) / (1.0 - krc)
+        return np.where(p < self.pc_max, k, 0.0)
+
+    # scalar twins (Python floats) for the interface solve
+    def pressure_scalar(self, s: float) -> tuple[float, float]:
+        """(p_c, dp_c/dS) at one S in [0, 1]."""
+        se = self.cutoff + (1.0 - self.cutoff) * min(max(s, 0.0), 1.0)
+        p = self.pc_min * se ** (-1.0 / self.lambda_)
+        return p, -(1.0 - self.cutoff) * p / (self.lambda_ * se)
+
+    def saturation_scalar(self, p: float) -> tuple[float, float]:
+        """(S, dS/dp_c) at one p_c."""
+        if p > self.pc_max:
+            return 0.0, 0.0
+        if p < self.pc_min:
+            return 1.0, 0.0
+        se = (self.pc_min / p) ** self.lambda_
+        return (se - self.cutoff) / (1.0 - self.cutoff), -self.lambda_ * se / (
+            p * (1.0 - self.cutoff))

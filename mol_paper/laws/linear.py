@@ -1,0 +1,307 @@
+"""The thesis' linear model (eq. 2.8–2.13): retention, tube-bundle permeability, Kirchhoff.
+
+Each law is a small vectorised numpy function with its analytic derivative beside it.
+:class:`LinearRetention` bundles them for one medium wetted by one liquid behind the
+:class:`~mol_paper.laws.base.RetentionLaw` interface, and :class:`LinearPressureInU` is
+its p_c(u) in the generalised saturation with the constants folded once (the residual
+calls it thousands of times; the rest of the regularisation is
+:class:`~mol_paper.laws.regularisation.RegularisedLaw`'s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .capillarity import young_laplace_constant
+from .kernels import kernel
+
+if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
+    from ..parameters import Liquid, Medium
+
+__all__ = [
+    "linear_saturation", "linear_saturation_derivative",
+    "linear_pressure", "linear_pressure_derivative",
+    "linear_permeability", "linear_permeability_derivative",
+    "linear_kirchhoff", "LinearRetention", "LinearPressureInU",
+]
+
+# --- linear retention (eq. 2.9–2.10) -----------------------------------------------------
+
+def linear_saturation(p_c: ArrayLike, pc_min: float, pc_max: float) -> np.ndarray:
+    """Pore saturation S_p(p_c) of the linear model (eq. 2.10) [-].
+
+    ``(pc_max/p_c − 1)/(pc_max/pc_min − 1)`` on [pc_min, pc_max], 1 below, 0 above.
+    """
+    p = np.asarray(p_c, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (pc_max / p - 1.0) / (pc_max / pc_min - 1.0)
+    return np.where(p <= pc_min, 1.0, np.where(p >= pc_max, 0.0, s))
+
+
+def linear_saturation_derivative(p_c: ArrayLike, pc_min: float, pc_max: float) -> np.ndarray:
+    """dS_p/dp_c of :func:`linear_saturation` [1/Pa] (0 outside [pc_min, pc_max])."""
+    p = np.asarray(p_c, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ds = -pc_max / (p * p) / (pc_max / pc_min - 1.0)
+    return np.where((p < pc_min) | (p > pc_max), 0.0, ds)
+
+
+def linear_pressure(saturation: ArrayLike, pc_min: float, pc_max: float) -> np.ndarray:
+    """Inverse of eq. 2.9: p_c(S_p) = pc_max / (1 + S_p (pc_max/pc_min − 1)) [Pa], S_p in [0, 1]."""
+    return pc_max / (1.0 + np.asarray(saturation, dtype=float) * (pc_max / pc_min - 1.0))
+
+
+def linear_pressure_derivative(saturation: ArrayLike, pc_min: float, pc_max: float) -> np.ndarray:
+    """dp_c/dS_p of :func:`linear_pressure` [Pa]."""
+    k = pc_max / pc_min - 1.0
+    return -pc_max * k / (1.0 + np.asarray(saturation, dtype=float) * k) ** 2
+
+
+# --- tube-bundle permeability (eq. 2.13, D.12) ---------------------------------------------
+
+def linear_permeability(saturation: ArrayLike, r_min: float, r_max: float, porosity: float,
+                        c_perm: float) -> np.ndarray:
+    """Permeability K_p(S_p) of the scaled tube bundle (eq. 2.13) [m²], S_p clipped to [0, 1].
+
+    ``φ_p/(24 c_perm) ((r_min + S_p (r_max − r_min))³ − r_min³)/(r_max − r_min)``.
+    """
+    s = np.clip(saturation, 0.0, 1.0)
+    dr = r_max - r_min
+    return porosity / (24.0 * c_perm) * ((r_min + s * dr) ** 3 - r_min ** 3) / dr
+
+
+def linear_permeability_derivative(saturation: ArrayLike, r_min: float, r_max: float,
+                                   porosity: float, c_perm: float) -> np.ndarray:
+    """dK_p/dS_p of :func:`linear_permeability` [m²] (0 outside [0, 1])."""
+    s = np.asarray(saturation, dtype=float)
+    dk = porosity / (8.0 * c_perm) * (r_min + np.clip(s, 0.0, 1.0) * (r_max - r_min)) ** 2
+    return np.where((s < 0.0) | (s > 1.0), 0.0, dk)
+
+
+def linear_kirchhoff(p_c: ArrayLike, r_min: float, r_max: float, porosity: float, c_perm: float,
+                     young_laplace_constant: float) -> np.ndarray:
+    """Kirchhoff potential ∫_{pc_min}^{p_c} K_p(S_p(p)) dp of the linear model [m² Pa].
+
+    With r = C/p (C = 2γcosθ) and dp = −C dr/r² the integral is closed-form:
+    ``C φ_p/(24 c_perm Δr) [(r_max²/2 + r_min³/r_max) − (r²/2 + r_min³/r)]`` on
+    [pc_min, pc_max]; K_sat (p_c − pc_min) below pc_min; constant above pc_max.
+    Its derivative is K_p(S_p(p_c)). The two-point flux
+    ``(Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` is then exact for steady flow in a layer.
+    """
+    c = young_laplace_constant
+    p = np.asarray(p_c, dtype=float)
+    dr = r_max - r_min
+    scale = c * porosity / (24.0 * c_perm * dr)
+    pc_min, pc_max = c / r_max, c / r_min
+    r = c / np.clip(p, pc_min, pc_max)
+    inner = scale * ((0.5 * r_max ** 2 + r_min ** 3 / r_max) - (0.5 * r * r + r_min ** 3 / r))
+    k_sat = porosity / (24.0 * c_perm) * (r_max ** 3 - r_min ** 3) / dr
+    return np.where(p < pc_min, k_sat * (p - pc_min), inner)
+
+
+
+@dataclass(frozen=True)
+class LinearRetention:
+    """The thesis' linear model (eq. 2.9–2.13) for one medium wetted by one liquid.
+
+    Parameters
+    ----------
+    r_min, r_max : float
+        Smallest and largest pore radius [m].
+    porosity : float
+        φ_p [-].
+    c_perm : float
+        Tortuosity factor of the tube bundle (eq. 2.13) [-].
+    young_laplace_constant : float
+        C = 2 γ cos θ [N/m] (eq. 2.6).
+    """
+
+    r_min: float
+    r_max: float
+    porosity: float
+    c_perm: float
+    young_laplace_constant: float  #: C = 2 γ cos θ [N/m]
+
+    @classmethod
+    def of(cls, medium: Medium, liquid: Liquid) -> LinearRetention:
+        """The law of ``medium`` wetted by ``liquid``."""
+        c = young_laplace_constant(liquid.surface_tension, medium.contact_angle_deg)
+        return cls(medium.r_min, medium.r_max, medium.porosity, medium.c_perm, c)
+
+    @property
+    def pc_min(self) -> float:
+        """C/r_max [Pa]: the pores are full below it."""
+        return self.young_laplace_constant / self.r_max
+
+    @property
+    def pc_max(self) -> float:
+        """C/r_min [Pa]: the pores are empty above it."""
+        return self.young_laplace_constant / self.r_min
+
+    @property
+    def k_sat(self) -> float:
+        """Saturated permeability (eq. D.12) [m²]."""
+        return float(linear_permeability(1.0, self.r_min, self.r_max, self.porosity, self.c_perm))
+
+    def saturation(self, p_c: ArrayLike) -> np.ndarray:
+        """S_p(p_c) [-] (:func:`linear_saturation`, eq. 2.10)."""
+        return linear_saturation(p_c, self.pc_min, self.pc_max)
+
+    def saturation_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dS_p/dp_c [1/Pa] (:func:`linear_saturation_derivative`)."""
+        return linear_saturation_derivative(p_c, self.pc_min, self.pc_max)
+
+    def pressure(self, saturation: ArrayLike) -> np.ndarray:
+        """p_c(S_p) [Pa] (:func:`linear_pressure`, eq. 2.9)."""
+        return linear_pressure(saturation, self.pc_min, self.pc_max)
+
+    def pressure_derivative(self, saturation: ArrayLike) -> np.ndarray:
+        """dp_c/dS_p [Pa] (:func:`linear_pressure_derivative`)."""
+        return linear_pressure_derivative(saturation, self.pc_min, self.pc_max)
+
+    def permeability(self, saturation: ArrayLike) -> np.ndarray:
+        """K_p(S_p) [m²] (:func:`linear_permeability`, eq. 2.13)."""
+        return linear_permeability(saturation, self.r_min, self.r_max, self.porosity, self.c_perm)
+
+    def permeability_derivative(self, saturation: ArrayLike) -> np.ndarray:
+        """dK_p/dS_p [m²] (:func:`linear_permeability_derivative`)."""
+        return linear_permeability_derivative(saturation, self.r_min, self.r_max,
+                                              self.porosity, self.c_perm)
+
+    def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
+        """Φ(p_c) = ∫K_p dp [m² Pa] (:func:`linear_kirchhoff`)."""
+        return linear_kirchhoff(p_c, self.r_min, self.r_max, self.porosity, self.c_perm,
+                                self.young_laplace_constant)
+
+    def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dΦ/dp_c = K_p(S_p(p_c)) [m²]."""
+        return self.permeability(self.saturation(p_c))
+
+    def pressure_in_u(self) -> LinearPressureInU:
+        """p_c(u) in the generalised saturation, closed form (:class:`LinearPressureInU`)."""
+        return LinearPressureInU(self)
+
+
+# --- the linear law in the generalised saturation u --------------------------------------
+
+@dataclass(frozen=True)
+class LinearPressureInU:
+    """The linear law's p_c(u), continued linearly with matching slope beyond [0, 1].
+
+    (So p_c(u) is C¹ and strictly decreasing.)
+
+    * ``u > 1`` (saturated zone): ``p_c = pc_min (1 − k₁ (u − 1))`` with
+      ``k₁ = 1 − pc_min/pc_max``; ``p_c = 0`` at ``u_wet = 1 + 1/k₁``. The pores store
+      ``S = 1 + storage k₁ (u − 1) = 1 + storage (1 − p_c/pc_min)``
+      (pseudo-compressibility, :meth:`storage_slope`): the excess at p_c = 0 is
+      ``storage`` of the pore volume, whatever the width of the pore size distribution.
+      (Without the factor k₁ the excess was ``storage/k₁``: 10 % of the pore volume at
+      r_max/r_min = 1.01.)
+    * ``u < 0`` (below dry, only reached by round-off): ``p_c`` grows with the law's
+      slope at S = 0.
+
+    L₀ = 1/k₁ ≥ 1, so the rounding of S(u) is ``smoothing`` itself. The constants are
+    folded once: the residual calls these thousands of times.
+    """
+
+    law: LinearRetention
+
+    @cached_property
+    def _constants(self) -> tuple[float, float, float, float, float]:
+        law = self.law
+        return (law.pc_min, law.pc_max, law.pc_max / law.pc_min - 1.0,
+                float(law.pressure_derivative(0.0)), float(law.pressure_derivative(1.0)))
+
+    @property
+    def saturation_length(self) -> float:
+        """L₀ = pc_min/|dp_c/du| at u = 1, ``1/k₁`` ≥ 1 [-]."""
+        return 1.0 / (1.0 - self.law.pc_min / self.law.pc_max)
+
+    def storage_slope(self, storage: float) -> float:
+        """dS/du in the saturated zone, ``storage k₁`` [-] (see the class notes)."""
+        return storage * (1.0 - self.law.pc_min / self.law.pc_max)
+
+    @property
+    def u_wet(self) -> float:
+        """Generalised saturation at p_c = 0, ``1 + 1/k₁`` [-]."""
+        return 1.0 + 1.0 / (1.0 - self.law.pc_min / self.law.pc_max)
+
+    def pressure(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing.
+
+        On [0, 1] the linear law's inverse ``pc_max/(1 + u (pc_max/pc_min − 1))``
+        (eq. 2.9); linear continuation with the end slopes outside. (Written without
+        branches: the end slopes are the law's slope at u = 0 and u = 1, so
+        ``dp_c/du = −pc_max k/den²`` with ``den`` at the clipped u holds everywhere.)
+        """
+        _, pc_max, k, dp0, dp1 = self._constants
+        return _pressure_of_u(np.asarray(u, dtype=float), pc_max, k, dp0, dp1)
+
+    @cached_property
+    def _kirchhoff_constants(self) -> tuple[float, ...]:
+        law = self.law
+        c = law.young_laplace_constant
+        dr = law.r_max - law.r_min
+        scale = c * law.porosity / (24.0 * law.c_perm * dr)
+        base = scale * (0.5 * law.r_max ** 2 + law.r_min ** 3 / law.r_max)
+        k_sat = law.porosity / (24.0 * law.c_perm) * (law.r_max ** 3 - law.r_min ** 3) / dr
+        kp = law.porosity / (24.0 * law.c_perm * dr)
+        return c, scale, base, k_sat, law.pc_min, law.pc_max, law.r_min, kp
+
+    def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
+        """The layer law's Kirchhoff potential ∫K_p dp [m² Pa] (:func:`linear_kirchhoff`,
+        constants folded once)."""
+        c, scale, base, k_sat, pc_min, pc_max, r_min, _ = self._kirchhoff_constants
+        return _linear_kirchhoff_folded(np.asarray(p_c, dtype=float), c, scale, base, k_sat,
+                                        pc_min, pc_max, r_min)
+
+    def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dΦ/dp_c = K_p(S_p(p_c)) [m²]: K_sat below pc_min, 0 above pc_max."""
+        c, _, _, _, pc_min, pc_max, r_min, kp = self._kirchhoff_constants
+        return _linear_kirchhoff_derivative_folded(np.asarray(p_c, dtype=float), c, pc_min,
+                                                   pc_max, r_min, kp)
+
+    def pressure_scalar(self, u: float) -> tuple[float, float]:
+        """:meth:`pressure` at one u (floats)."""
+        pc_min, pc_max, k, dp0, dp1 = self._constants
+        inv = 1.0 / (1.0 + k * min(max(u, 0.0), 1.0))
+        return (pc_max * inv + dp0 * min(u, 0.0) + dp1 * max(u - 1.0, 0.0),
+                (-pc_max * k) * (inv * inv))
+
+    def u_at_pressure_scalar(self, p: float) -> tuple[float, float]:
+        """Inverse of :meth:`pressure_scalar`: u at p_c and du/dp_c [1/Pa] (floats)."""
+        pc_min, pc_max, k, dp0, dp1 = self._constants
+        if p < pc_min:
+            return 1.0 + (p - pc_min) / dp1, 1.0 / dp1
+        if p > pc_max:
+            return (p - pc_max) / dp0, 1.0 / dp0
+        return (pc_max / p - 1.0) / k, -pc_max / (p * p) / k
+
+
+# --- the linear law's hot paths with their constants folded (compiled with numba) -------
+
+@kernel
+def _pressure_of_u(u, pc_max, k, dp0, dp1):
+    den = 1.0 + k * np.minimum(np.maximum(u, 0.0), 1.0)
+    inv = 1.0 / den
+    p = pc_max * inv + dp0 * np.minimum(u, 0.0) + dp1 * np.maximum(u - 1.0, 0.0)
+    return p, (-pc_max * k) * (inv * inv)
+
+
+@kernel
+def _linear_kirchhoff_folded(p, c, scale, base, k_sat, pc_min, pc_max, r_min):
+    r = c / np.minimum(np.maximum(p, pc_min), pc_max)
+    return base - scale * (0.5 * r * r + r_min ** 3 / r) + k_sat * np.minimum(p - pc_min, 0.0)
+
+
+@kernel
+def _linear_kirchhoff_derivative_folded(p, c, pc_min, pc_max, r_min, kp):
+    r = c / np.minimum(np.maximum(p, pc_min), pc_max)   # the largest filled radius
+    # exactly 0 when dry (c/pc_max need not round to r_min)
+    return np.where(p < pc_max, kp * (r * r * r - r_min ** 3), 0.0)
+

@@ -1,0 +1,372 @@
+"""The one regularisation of every retention law: a generalised saturation u.
+
+The discretisation's unknown is not p_c but a per-layer generalised saturation ``u``
+[-]: the pore saturation on [0, 1], continued beyond it so that the storage dS/du never
+vanishes, which is what lets IDA start from a dry sheet (with p_c as the unknown and
+tiny regularisation it failed at t = 0 on ≥ 400 nodes) and fill a node without a kink.
+:class:`RegularisedLaw` is that construction for any
+:class:`~mol_paper.laws.base.RetentionLaw`; the law supplies only its p_c(u) beyond
+[0, 1] (:class:`~mol_paper.laws.base.PressureInU`: the linear law's closed forms,
+:class:`~mol_paper.laws.linear.LinearPressureInU`, or :class:`GenericPressureInU`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .base import PressureInU, RetentionLaw
+from .kernels import kernel
+
+__all__ = [
+    "DEFAULT_STORAGE", "DEFAULT_SMOOTHING",
+    "rounded_saturation", "rounded_inverse_saturation", "rounded_saturation_scalar",
+    "RegularisedLaw", "GenericPressureInU",
+]
+
+DEFAULT_STORAGE = 1e-3   #: pseudo-compressibility of the saturated zone [-]
+DEFAULT_SMOOTHING = 0.1  #: length of the exponential rounding of S(u) at full saturation [-]
+
+
+# --- the rounding of S(u) at full saturation -------------------------------------------
+
+#: beyond x = u − (1 − w) > _LINEAR_TAIL·w the rounding is the saturated line to round-off
+_LINEAR_TAIL = 40.0
+
+
+def rounded_saturation(u: ArrayLike, eps: float, w: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pore saturation S(u) [-] and dS/du of a regularised law.
+
+    With smoothing w > 0: ``S = u − (1 − ε) (x − w (1 − e^{−x/w}))``,
+    ``x = (u − (1 − w))⁺``, so ``dS/du = ε + (1 − ε) e^{−x/w}`` decays from 1 to
+    the saturated-zone storage ε with length w, and S approaches the saturated
+    line ``1 + ε (u − 1)`` from below. w = 0: S = u up to 1, the saturated line above.
+    """
+    u = np.asarray(u, dtype=float)
+    if w > 0.0:
+        return _rounded_saturation(u, eps, w)
+    above = u > 1.0
+    s = np.where(above, 1.0 + eps * (u - 1.0), u)
+    ds = np.where(above, eps, 1.0)
+    return s, ds
+
+
+@kernel
+def _rounded_saturation(u, eps, w):
+    x = np.maximum(u - (1.0 - w), 0.0)
+    e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow; e^{−700} ≈ 0
+    return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
+
+
+def rounded_inverse_saturation(s: ArrayLike, eps: float, w: float,
+                               guess: ArrayLike | None = None) -> np.ndarray:
+    """u with :func:`rounded_saturation` (u) = s.
+
+    Closed form outside the rounding; inside it a vectorised Newton solve
+    (ε x + (1 − ε) w (1 − e^{−x/w}) is concave and increasing in x: from below the
+    root the iterates increase monotonically to it, from above the first step lands
+    below it). ``guess`` (an earlier u of the same entries, e.g. the last residual's)
+    starts it; a start is never taken below the lower bound
+    max(s − (1 − w), the saturated line's inverse).
+    """
+    s = np.asarray(s, dtype=float)
+    if w <= 0.0:
+        return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
+    # guess = s starts every entry at its lower bound, the same as no guess
+    return _rounded_inverse(s, eps, w, s if guess is None else np.asarray(guess, dtype=float))
+
+
+@kernel
+def _rounded_inverse(s, eps, w, guess):
+    lo = 1.0 - w
+    a = (1.0 - eps) * w
+    # the saturated line inverted: a lower bound of x, exact once e^{−x/w} < e^{−40}
+    x_lin = (s - lo - a) / eps
+    u = np.where(x_lin > _LINEAR_TAIL * w, lo + x_lin, s)
+    band = np.flatnonzero((s > lo) & (x_lin <= _LINEAR_TAIL * w))
+    if band.size:
+        t = s[band] - lo
+        lb = np.maximum(np.maximum(t, x_lin[band]), 0.0)   # lower bound of the root
+        x = np.maximum(lb, guess[band] - lo)
+        for _ in range(100):
+            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))
+            r = t - eps * x - a * (1.0 - e)
+            x = np.maximum(x + r / (eps + (1.0 - eps) * e), lb)
+            if np.abs(r).max() <= 4e-16:   # S matched to round-off
+                break
+        u[band] = lo + x
+    return u
+
+
+def rounded_saturation_scalar(u: float, eps: float, w: float) -> tuple[float, float]:
+    """:func:`rounded_saturation` at one u (Python floats)."""
+    if w > 0.0:
+        x = max(u - (1.0 - w), 0.0)
+        e = math.exp(x * (-1.0 / w))
+        return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
+    return (1.0 + eps * (u - 1.0), eps) if u > 1.0 else (u, 1.0)
+
+
+# --- a law in the generalised saturation u -------------------------------------------------
+
+@dataclass(frozen=True)
+class RegularisedLaw:
+    """A layer's retention law written in the generalised saturation ``u`` [-].
+
+    * **pressure** p_c(u): the law's inverse p_c(S) on [0, 1], continued C¹ and strictly
+      decreasing beyond it (``law.pressure_in_u()``): below u = 0 (reached only by
+      round-off) with the law's slope at S = 0, above u = 1 through a saturated zone
+      that ends at p_c = 0 at :attr:`u_wet`.
+    * **saturation** S(u) = u on [0, 1 − w], then rounded into the saturated line
+      ``1 + ε (u − 1)`` (:func:`rounded_saturation`) with the saturated-zone storage
+      ε = :attr:`slope` (pseudo-compressibility: the pores hold ``storage`` of their
+      volume more liquid at p_c = 0, whatever the law) and the width w =
+      :attr:`rounding`.
+
+    So dS/du ≥ ε > 0 everywhere: the storage term never degenerates. ``smoothing`` =
+    w > 0 rounds the kink of S(u) at u = 1 exponentially from u = 1 − w on: the storage
+    dS/du decays from 1 to ε as ``e^{−x/w}`` (S(1) = 1 − (1 − ε) w/e, 0.963 at the
+    default w = 0.1; S within w e^{-5} of the saturated line from u = 1 + 4w on); 0 keeps
+    it sharp. Seen from the liquid content (the unknown), the stiffness 1/(dS/du) then
+    grows over a content interval ~ε w instead of the ~ε² w of a quadratic rounding,
+    which is what IDA's error test and Newton iteration stumble on each time a node
+    fills.
+
+    Implements :class:`~mol_paper.laws.base.GeneralisedSaturationLaw`.
+
+    Parameters
+    ----------
+    law : RetentionLaw
+        The layer's law in p_c (linear, Brooks–Corey, van Genuchten).
+    storage : float
+        Excess liquid at p_c = 0 as a fraction of the pore volume [-].
+    smoothing : float
+        Width of the rounding of S(u) at u = 1 for a law with L₀ ≥ 1 [-] (see
+        :attr:`rounding`); 0 = none.
+    """
+
+    law: RetentionLaw
+    storage: float = DEFAULT_STORAGE
+    smoothing: float = DEFAULT_SMOOTHING
+
+    @cached_property
+    def in_u(self) -> PressureInU:
+        """The law's p_c(u) beyond [0, 1] (``law.pressure_in_u()``)."""
+        return self.law.pressure_in_u()
+
+    @property
+    def saturation_length(self) -> float:
+        """L₀ = pc_min/|dp_c/du| at u = 1 [-] (see :attr:`rounding`)."""
+        return self.in_u.saturation_length
+
+    @cached_property
+    def slope(self) -> float:
+        """dS/du in the saturated zone, ε [-]: ``storage`` spread over the zone."""
+        return self.in_u.storage_slope(self.storage)
+
+    @property
+    def u_wet(self) -> float:
+        """Generalised saturation at p_c = 0 (a face in contact with liquid) [-]."""
+        return self.in_u.u_wet
+
+    @cached_property
+    def rounding(self) -> float:
+        """Width w of the rounding in u [-]: ``smoothing · min(1, max(L₀, 0.1))``.
+
+        ``L₀ = pc_min/|dp_c/du|`` at u = 1 is the law's own pressure length at
+        saturation (how far in u the pressure would take to fall from pc_min to 0 at
+        its slope there). Over the rounding p_c moves by ~w |dp_c/du| = smoothing ·
+        pc_min · min(1, L₀)/L₀ ≤ smoothing · pc_min on either side of pc_min, so
+        every law is rounded over the same small fraction of its saturated zone's
+        pressure range, and S_p(p_c) is the law's outside it. A law that is nearly
+        flat at saturation (van Genuchten with a far air entry: L₀ ~ 1e-10) would
+        otherwise be rounded over pressures up to ~1/α, where its permeability is
+        largest (a sorptivity 1.4 % low at smoothing 0.1). The floor 0.1 keeps such a
+        law rounded at all: there p_c(u) is so steep at u = 1 that IDA's error estimate
+        failed without it before the saturated nodes' deficit became IDA's unknown (that
+        sheet: S_p = 1.03 at smoothing·L₀, a 500 000-step stall at w = 0.001, none at
+        0.003); it costs < 0.1 % (sorptivity −0.073 % at smoothing 0.1). The linear law
+        has L₀ = 1/(1 − pc_min/pc_max) ≥ 1: w = smoothing.
+        """
+        return self.smoothing * min(1.0, max(self.saturation_length, 0.1))
+
+    def saturation(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Pore saturation S(u) [-] and dS/du of the layer that owns the node."""
+        return rounded_saturation(u, self.slope, self.rounding)
+
+    def inverse_saturation(self, s: ArrayLike, guess: ArrayLike | None = None) -> np.ndarray:
+        """u with S(u) = s (:func:`rounded_inverse_saturation`)."""
+        return rounded_inverse_saturation(s, self.slope, self.rounding, guess)
+
+    def saturation_scalar(self, u: float) -> tuple[float, float]:
+        """:meth:`saturation` at one u (floats)."""
+        return rounded_saturation_scalar(u, self.slope, self.rounding)
+
+    def saturation_at_pressure_scalar(self, p: float) -> tuple[float, float]:
+        """Pore saturation [-] and dS/dp_c [1/Pa] at a given p_c (across an interface).
+
+        The layer's own S(u(p_c)), rounding included, with u(p_c) the inverse of
+        its p_c(u) (``u_at_pressure_scalar``), so a layer holds the same liquid at
+        a given p_c whether or not it owns the node; 0 above pc_max. (Without the
+        rounding here, a foreign half-cell kinks at the layer's air entry where the
+        owned nodes beside it are smooth: an interface node held near that p_c
+        made IDA's error test fail on every other step.)
+        """
+        u, du_dp = self.u_at_pressure_scalar(p)
+        if u <= 0.0:
+            return 0.0, 0.0
+        s, ds = self.saturation_scalar(u)
+        return s, ds * du_dp
+
+    def saturation_at_pressure(self, p_c: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`saturation_at_pressure_scalar` on an array of p_c (off the hot path)."""
+        p = np.asarray(p_c, dtype=float)
+        s, ds = np.empty(p.shape), np.empty(p.shape)
+        for k, pk in np.ndenumerate(p):
+            s[k], ds[k] = self.saturation_at_pressure_scalar(float(pk))
+        return s, ds
+
+
+    def pressure(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing."""
+        return self.in_u.pressure(u)
+
+    def pressure_scalar(self, u: float) -> tuple[float, float]:
+        """:meth:`pressure` at one u (floats)."""
+        return self.in_u.pressure_scalar(u)
+
+    def u_at_pressure_scalar(self, p: float) -> tuple[float, float]:
+        """Inverse of :meth:`pressure_scalar`: u at p_c and du/dp_c [1/Pa] (floats)."""
+        return self.in_u.u_at_pressure_scalar(p)
+
+    def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
+        """The law's Kirchhoff potential ∫K_p dp [m² Pa]."""
+        return self.in_u.kirchhoff(p_c)
+
+    def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dΦ/dp_c = K_p(S(p_c)) [m²]: K_sat below pc_min, 0 above pc_max."""
+        return self.in_u.kirchhoff_derivative(p_c)
+
+
+# --- the continuation of any law beyond [0, 1] -------------------------------------------
+
+@dataclass(frozen=True)
+class GenericPressureInU:
+    """p_c(u) of any law (Brooks–Corey, van Genuchten): its inverse on [0, 1],
+    continued linearly with the slope p'(0) below 0 and into a saturated zone above 1
+    that ends at p_c = 0 at ``u_wet``:
+
+    * ``L₀ = pc_min/|p'(1)| ≥ 1``: ``p_c = pc_min + p'(1) (u − 1)``, u_wet = 1 + L₀
+      (as the linear law, whose L₀ = 1/k₁ ≥ 1);
+    * ``L₀ < 1`` (a law nearly flat at its air entry, e.g. van Genuchten with h_s in
+      its flat part, where L₀ can be 1e-4): the slope relaxes exponentially from
+      p'(1) to a gentle one, ``p_c = pc_min − a x − b w₂ (1 − e^{−x/w₂})``, x = u − 1,
+      w₂ = L₀/2, a + b = |p'(1)|, a fixed by p_c = 0 at u_wet = 2. C^∞, decreasing,
+      and the zone keeps length 1 in u, so the rounding (length ≤ smoothing) has
+      decayed there and the storage slope stays small.
+
+    The pores store ``1 + ε (u − 1)`` with ``ε = storage/(u_wet − 1)``
+    (:meth:`storage_slope`): the excess at p_c = 0 is ``storage`` of the pore volume,
+    as for the linear law.
+
+    Needs of the law, besides :class:`~mol_paper.laws.base.RetentionLaw`:
+    ``pressure_with_derivative(S) -> (p_c, dp_c/dS)`` and the float twins
+    ``pressure_scalar(S) -> (p_c, dp_c/dS)``, ``saturation_scalar(p_c) -> (S, dS/dp_c)``
+    (:class:`~mol_paper.laws.cutoff.CutOffLaw` has them).
+    """
+
+    law: RetentionLaw
+
+    @cached_property
+    def _constants(self) -> tuple[float, ...]:
+        """pc_min, pc_max, p'(0), p'(1), the saturated zone's a, b, w₂, u_wet, and p_c(1)."""
+        law = self.law
+        pc_min = law.pc_min
+        dp0 = float(law.pressure_derivative(0.0))
+        dp1 = float(law.pressure_derivative(1.0))
+        length = pc_min / (-dp1)
+        if length >= 1.0:
+            a, b, w2, u_wet = -dp1, 0.0, 1.0, 1.0 + length
+        else:
+            w2 = 0.5 * length
+            c = -math.expm1(-1.0 / w2)
+            a = (pc_min + dp1 * w2 * c) / (1.0 - w2 * c)
+            b = -dp1 - a
+            u_wet = 2.0
+        return pc_min, law.pc_max, dp0, dp1, a, b, w2, u_wet, float(law.pressure(1.0))
+
+    @property
+    def saturation_length(self) -> float:
+        """L₀ = pc_min/|p'(1)| [-] (see :attr:`RegularisedLaw.rounding`)."""
+        law = self.law
+        return law.pc_min / -float(law.pressure_derivative(1.0))
+
+    def storage_slope(self, storage: float) -> float:
+        """dS/du in the saturated zone, ε = storage/(u_wet − 1) [-]."""
+        return storage / (self.u_wet - 1.0)
+
+    @property
+    def u_wet(self) -> float:
+        """Generalised saturation at p_c = 0."""
+        return self._constants[7]
+
+    def pressure(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing."""
+        _, _, dp0, _, a, b, w2, _, _ = self._constants
+        u = np.asarray(u, dtype=float)
+        uc = np.minimum(np.maximum(u, 0.0), 1.0)
+        x = np.maximum(u - 1.0, 0.0)
+        p, dp = self.law.pressure_with_derivative(uc)
+        p = p + dp0 * np.minimum(u, 0.0) - a * x
+        if b:
+            e = np.exp(np.maximum(x * (-1.0 / w2), -700.0))
+            p = p - b * w2 * (1.0 - e)
+            return p, np.where(u > 1.0, -a - b * e, dp)
+        return p, np.where(u > 1.0, -a, dp)
+
+    def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
+        """The law's Kirchhoff potential ∫K_p dp [m² Pa]."""
+        return self.law.kirchhoff(p_c)
+
+    def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dΦ/dp_c = K_p(S(p_c)) [m²]."""
+        return self.law.kirchhoff_derivative(p_c)
+
+    def pressure_scalar(self, u: float) -> tuple[float, float]:
+        """:meth:`pressure` at one u (floats)."""
+        _, _, dp0, _, a, b, w2, _, p1 = self._constants
+        if u > 1.0:
+            x = u - 1.0
+            e = math.exp(max(-x / w2, -700.0))
+            return p1 - a * x - b * w2 * (1.0 - e), -a - b * e
+        p, dp = self.law.pressure_scalar(max(u, 0.0))
+        return p + dp0 * min(u, 0.0), dp
+
+    def u_at_pressure_scalar(self, p: float) -> tuple[float, float]:
+        """Inverse of :meth:`pressure_scalar`: u at p_c and du/dp_c [1/Pa] (floats).
+
+        In the saturated zone with the relaxing slope, Newton on x = u − 1 from 0:
+        p_c(x) is convex and decreasing, so the iterates rise monotonically to the root.
+        """
+        pc_min, pc_max, dp0, _, a, b, w2, _, p1 = self._constants
+        if p > pc_max:
+            return (p - pc_max) / dp0, 1.0 / dp0
+        if p >= pc_min:
+            return self.law.saturation_scalar(p)
+        if not b:
+            return 1.0 + (p1 - p) / a, -1.0 / a
+        x = 0.0
+        for _ in range(100):
+            e = math.exp(max(-x / w2, -700.0))
+            r = p1 - a * x - b * w2 * (1.0 - e) - p
+            x_new = x + r / (a + b * e)
+            if abs(x_new - x) <= 1e-15 * max(1.0, x):
+                x = x_new
+                break
+            x = x_new
+        e = math.exp(max(-x / w2, -700.0))
+        return 1.0 + x, -1.0 / (a + b * e)

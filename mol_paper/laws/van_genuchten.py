@@ -1,0 +1,288 @@
+"""The van Genuchten retention law (thesis eq. C.7–C.8) with its permeability.
+
+:class:`VanGenuchten`, the parameters of :attr:`Medium.retention
+<mol_paper.parameters.Medium>`, is a frozen dataclass checked on construction that
+builds the layer's :class:`VanGenuchtenLaw` for a liquid (m = 1 − 1/n), with the van
+Genuchten–Mualem permeability (eq. D.10–D.11) in the air-entry form of Vogel et al.
+(2001) and Ippisch et al. (2006), and a tabulated Kirchhoff potential. K_sat is that of
+the linear model of the same medium (eq. D.12), as in the thesis.
+
+The parameters are pore *radii* (Young–Laplace, eq. 2.6, p = 2γcosθ/r), like the linear
+model's r_min/r_max, so that one medium works with every liquid:
+``α = r_α/(2γcosθ)`` [1/Pa], i.e. ``α p_c = r_α/r``.
+
+Cut-offs: at the dry end a residual saturation (:mod:`~mol_paper.laws.cutoff`). At the
+wet end van Genuchten has no air entry: dS/dp_c = 0 at p_c = 0 and, for n < 2, an
+infinite slope of the Mualem conductivity at S = 1. The standard remedy (Vogel, van
+Genuchten & Cislerova 2001; Ippisch, Vogel & Bastian 2006) puts an air-entry pressure
+h_s = 2γcosθ/r_s: ``S_e = S_vg(p_c)/S_vg(h_s)`` for p_c ≥ h_s, 1 below, and
+``K_r = S_e^{1/2} [(1 − (1 − (S_c S_e)^{1/m})^m)/(1 − (1 − S_c^{1/m})^m)]²`` with
+``S_c = S_vg(h_s)``, finite-sloped at S_e = 1. Default r_s = the medium's r_max (the
+largest pore, where the linear law saturates), see :meth:`VanGenuchten.law`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .capillarity import young_laplace_constant
+from .cutoff import DEFAULT_CUTOFF, CutOffLaw, check_open
+from .linear import LinearRetention
+
+if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
+    from ..parameters import Liquid, Medium
+
+__all__ = ["VanGenuchten", "VanGenuchtenLaw"]
+
+
+@dataclass(frozen=True)
+class VanGenuchten:
+    """van Genuchten retention parameters (eq. C.7, m = 1 − 1/n, eq. C.8) of a medium.
+
+    Parameters
+    ----------
+    alpha_radius : float
+        r_α [m]: ``α = r_α/(2γcosθ)`` [1/Pa] for the liquid the law is built with
+        (α p_c = r_α/r); 1/α is the pressure of the inflexion region.
+    n : float
+        Shape exponent n [-], in [1.05, 20] (below 1.05 the cut-off pressure
+        overflows the floating-point range).
+    air_entry_radius : float or None
+        r_s [m] of the air-entry pressure h_s = 2γcosθ/r_s (Vogel/Ippisch, see
+        the module notes). None: the medium's r_max.
+    cutoff_saturation : float
+        Residual saturation s_c at which the law is cut off [-].
+    """
+
+    alpha_radius: float
+    n: float
+    air_entry_radius: float | None = None
+    cutoff_saturation: float = DEFAULT_CUTOFF
+
+    def __post_init__(self) -> None:
+        check_open("VanGenuchten", "alpha_radius", self.alpha_radius, 0.0, 1e-2)
+        check_open("VanGenuchten", "n", self.n, 1.0, 20.0)
+        if self.n < 1.05:
+            raise ValueError(f"VanGenuchten.n = {self.n!r} is outside the allowed range "
+                             "[1.05, 20] (m = 1 − 1/n must be positive)")
+        if self.air_entry_radius is not None:
+            check_open("VanGenuchten", "air_entry_radius", self.air_entry_radius, 0.0, 1e-2)
+        check_open("VanGenuchten", "cutoff_saturation", self.cutoff_saturation, 0.0, 1e-2)
+
+    @property
+    def m(self) -> float:
+        """m = 1 − 1/n (eq. C.8) [-]."""
+        return 1.0 - 1.0 / self.n
+
+    @classmethod
+    def from_pressure(cls, alpha: float, n: float, surface_tension: float,
+                      contact_angle_deg: float, **kwargs) -> VanGenuchten:
+        """The parameters of an α [1/Pa] measured with a liquid of surface tension γ
+        [N/m] and contact angle θ [°] (r_α = α 2γcosθ)."""
+        c = young_laplace_constant(surface_tension, contact_angle_deg)
+        return cls(alpha * abs(c), n, **kwargs)
+
+    def law(self, medium: Medium, liquid: Liquid) -> VanGenuchtenLaw:
+        """The law of ``medium`` wetted by ``liquid`` (K_sat from eq. D.12; the
+        air-entry radius defaults to ``medium.r_max``)."""
+        lin = LinearRetention.of(medium, liquid)
+        c = lin.young_laplace_constant
+        r_s = medium.r_max if self.air_entry_radius is None else self.air_entry_radius
+        return VanGenuchtenLaw(self.alpha_radius / c, self.n, c / r_s, lin.k_sat,
+                               self.cutoff_saturation)
+
+
+@dataclass(frozen=True)
+class VanGenuchtenLaw(CutOffLaw):
+    """van Genuchten law of one medium and liquid with an air entry h_s (module notes).
+
+    ``S_vg = (1 + (α p_c)^n)^{−m}`` (eq. C.7), m = 1 − 1/n (eq. C.8);
+    ``S_e = S_vg/S_c`` with S_c = S_vg(h_s); ``S = (S_e − s_c)/(1 − s_c)`` on
+    [h_s, pc_max], 1 below h_s, 0 above ``pc_max`` (S_e(pc_max) = s_c). Mualem
+    permeability with the air entry (eq. D.10–D.11, Ippisch et al. 2006)
+    ``K_r = S_e^{1/2} (f(S_c S_e)/f(S_c))²``, ``f(x) = 1 − (1 − x^{1/m})^m``. The Kirchhoff
+    potential is tabulated (:meth:`kirchhoff`).
+
+    Parameters
+    ----------
+    alpha : float
+        α [1/Pa].
+    n : float
+        n [-].
+    air_entry_pressure : float
+        h_s [Pa] (> 0).
+    k_sat : float
+        Saturated permeability [m²].
+    cutoff : float
+        s_c [-].
+    table_intervals : int
+        Intervals of the Kirchhoff table (uniform in ln p_c).
+    """
+
+    alpha: float
+    n: float
+    air_entry_pressure: float
+    k_sat: float
+    cutoff: float = DEFAULT_CUTOFF
+    table_intervals: int = 4000
+
+    @property
+    def m(self) -> float:
+        return 1.0 - 1.0 / self.n
+
+    @property
+    def pc_min(self) -> float:
+        """h_s [Pa]: the pores are full below it."""
+        return self.air_entry_pressure
+
+    @cached_property
+    def s_c(self) -> float:
+        """S_c = S_vg(h_s) [-]."""
+        return (1.0 + (self.alpha * self.air_entry_pressure) ** self.n) ** (-self.m)
+
+    @cached_property
+    def pc_max(self) -> float:
+        """The cut-off pressure, S_e(pc_max) = s_c [Pa]."""
+        x = self.s_c * self.cutoff
+        return (x ** (-1.0 / self.m) - 1.0) ** (1.0 / self.n) / self.alpha
+
+    @cached_property
+    def _f_c(self) -> float:
+        return self._mualem_f(self.s_c)
+
+    @cached_property
+    def _kr_cut(self) -> float:
+        return float(self.relative_permeability(self.cutoff))
+
+    def _mualem_f(self, x: ArrayLike) -> np.ndarray:
+        """f(x) = 1 − (1 − x^{1/m})^m, cancellation-free for small x."""
+        return -np.expm1(self.m * np.log1p(-np.asarray(x, dtype=float) ** (1.0 / self.m)))
+
+    def effective_saturation(self, p_c: ArrayLike) -> np.ndarray:
+        """S_e = S_vg(p_c)/S_c on [h_s, pc_max], 1 below, s_c above [-]."""
+        p = np.minimum(np.maximum(np.asarray(p_c, dtype=float), self.pc_min), self.pc_max)
+        return (1.0 + (self.alpha * p) ** self.n) ** (-self.m) / self.s_c
+
+    def saturation_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dS/dp_c [1/Pa]: ``−m n α (αp)^{n−1} (1 + (αp)^n)^{−m−1}/(S_c (1 − s_c))`` inside."""
+        p = np.asarray(p_c, dtype=float)
+        pc = np.minimum(np.maximum(p, self.pc_min), self.pc_max)
+        ap = self.alpha * pc
+        d = (-self.m * self.n * self.alpha * ap ** (self.n - 1.0)
+             * (1.0 + ap ** self.n) ** (-self.m - 1.0) / (self.s_c * (1.0 - self.cutoff)))
+        return np.where((p < self.pc_min) | (p > self.pc_max), 0.0, d)
+
+    def pressure(self, saturation: ArrayLike) -> np.ndarray:
+        """p_c(S) = ((S_c S_e)^{−1/m} − 1)^{1/n}/α [Pa], S_e = s_c + (1 − s_c) S, S clipped."""
+        s = np.clip(saturation, 0.0, 1.0)
+        x = self.s_c * (self.cutoff + (1.0 - self.cutoff) * s)
+        return (x ** (-1.0 / self.m) - 1.0) ** (1.0 / self.n) / self.alpha
+
+    def pressure_derivative(self, saturation: ArrayLike) -> np.ndarray:
+        """dp_c/dS [Pa] (at the clipped S)."""
+        s = np.clip(saturation, 0.0, 1.0)
+        x = self.s_c * (self.cutoff + (1.0 - self.cutoff) * s)
+        g = x ** (-1.0 / self.m) - 1.0
+        return (-(1.0 - self.cutoff) * self.s_c / (self.alpha * self.n * self.m)
+                * g ** (1.0 / self.n - 1.0) * x ** (-1.0 / self.m - 1.0))
+
+    def pressure_with_derivative(self, saturation: ArrayLike
+                                 ) -> tuple[np.ndarray, np.ndarray]:
+        """(p_c, dp_c/dS) at S clipped to [0, 1], sharing the powers [Pa, Pa]:
+        dp_c/dS = −(1 − s_c) S_c p_c (g + 1)/(n m g x), x = S_c S_e, g = x^{−1/m} − 1."""
+        x = self.s_c * (self.cutoff + (1.0 - self.cutoff) * np.clip(saturation, 0.0, 1.0))
+        xm = x ** (-1.0 / self.m)
+        g = xm - 1.0
+        p = g ** (1.0 / self.n) / self.alpha
+        return p, (-(1.0 - self.cutoff) * self.s_c / (self.n * self.m)) * p * xm / (g * x)
+
+    def relative_permeability(self, effective_saturation: ArrayLike) -> np.ndarray:
+        """K_r(S_e) = S_e^{1/2} (f(S_c S_e)/f(S_c))² [-] (eq. D.10–D.11 with the air entry)."""
+        se = np.clip(effective_saturation, 0.0, 1.0)
+        return np.sqrt(se) * (self._mualem_f(self.s_c * se) / self._f_c) ** 2
+
+    def relative_permeability_derivative(self, effective_saturation: ArrayLike) -> np.ndarray:
+        """dK_r/dS_e [-]: ``K_r/(2 S_e) + 2 S_e^{1/2} F (1 − y)^{m−1} y/(S_e f(S_c))``,
+        F = f(S_c S_e)/f(S_c), y = (S_c S_e)^{1/m}."""
+        se = np.clip(effective_saturation, self.cutoff, 1.0)   # (no underflow below s_c)
+        y = (self.s_c * se) ** (1.0 / self.m)
+        big_f = self._mualem_f(self.s_c * se) / self._f_c
+        df = (1.0 - y) ** (self.m - 1.0) * y / (se * self._f_c)
+        return 0.5 / np.sqrt(se) * big_f ** 2 + 2.0 * np.sqrt(se) * big_f * df
+
+
+    def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dΦ/dp_c = K_p(S(p_c)) [m²]: K_sat below h_s, 0 above pc_max."""
+        p = np.asarray(p_c, dtype=float)
+        k = self.k_sat * (self.relative_permeability(self.effective_saturation(p))
+                          - self._kr_cut) / (1.0 - self._kr_cut)
+        return np.where(p < self.pc_max, k, 0.0)
+
+    @cached_property
+    def _table(self) -> tuple:
+        """Φ at the nodes of a uniform grid in x = ln p_c on [ln h_s, ln pc_max]
+        (8-point Gauss–Legendre per interval of ∫K(e^x) e^x dx) and dΦ/dx = K p there."""
+        n = self.table_intervals
+        x0, x1 = math.log(self.pc_min), math.log(self.pc_max)
+        h = (x1 - x0) / n
+        xs = x0 + h * np.arange(n + 1)
+        g, wg = np.polynomial.legendre.leggauss(8)
+        xq = (xs[:-1, None] + 0.5 * h * (g[None, :] + 1.0)).ravel()
+        pq = np.exp(xq)
+        f = (self.kirchhoff_derivative(pq) * pq).reshape(n, 8)
+        phi = np.concatenate([[0.0], np.cumsum(0.5 * h * (f @ wg))])
+        ps = np.exp(xs)
+        ps[0], ps[-1] = self.pc_min, self.pc_max
+        dphi = self.kirchhoff_derivative(ps) * ps
+        dphi[-1] = 0.0
+        return x0, h, n, phi, dphi
+
+    def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
+        """Φ(p_c) = ∫_{h_s}^{p_c} K_p(S(p)) dp [m² Pa], tabulated.
+
+        Node values by Gauss–Legendre quadrature on a uniform grid in ln p_c
+        (``table_intervals`` intervals), interpolated by the cubic Hermite
+        spline through them with the exact slopes dΦ/d ln p = K p (C¹, error
+        O(h⁴); tested against adaptive quadrature); K_sat (p_c − h_s) below h_s,
+        constant above pc_max.
+        """
+        x0, h, n, phi, dphi = self._table
+        p = np.asarray(p_c, dtype=float)
+        pc = np.minimum(np.maximum(p, self.pc_min), self.pc_max)
+        t = (np.log(pc) - x0) / h
+        i = np.minimum(np.maximum(np.floor(t), 0), n - 1).astype(np.intp)
+        t = t - i
+        t2 = t * t
+        t3 = t2 * t
+        y = (phi[i] * (2.0 * t3 - 3.0 * t2 + 1.0) + phi[i + 1] * (3.0 * t2 - 2.0 * t3)
+             + h * (dphi[i] * (t3 - 2.0 * t2 + t) + dphi[i + 1] * (t3 - t2)))
+        return y + self.k_sat * np.minimum(p - self.pc_min, 0.0)
+
+    def pressure_scalar(self, s: float) -> tuple[float, float]:
+        """(p_c, dp_c/dS) at one S in [0, 1]."""
+        m, n = self.m, self.n
+        x = self.s_c * (self.cutoff + (1.0 - self.cutoff) * min(max(s, 0.0), 1.0))
+        g = x ** (-1.0 / m) - 1.0
+        p = g ** (1.0 / n) / self.alpha
+        dp = (-(1.0 - self.cutoff) * self.s_c / (self.alpha * n * m)
+              * g ** (1.0 / n - 1.0) * x ** (-1.0 / m - 1.0))
+        return p, dp
+
+    def saturation_scalar(self, p: float) -> tuple[float, float]:
+        """(S, dS/dp_c) at one p_c."""
+        if p > self.pc_max:
+            return 0.0, 0.0
+        if p < self.pc_min:
+            return 1.0, 0.0
+        ap = self.alpha * p
+        base = 1.0 + ap ** self.n
+        se = base ** (-self.m) / self.s_c
+        ds = (-self.m * self.n * self.alpha * ap ** (self.n - 1.0) * base ** (-self.m - 1.0)
+              / (self.s_c * (1.0 - self.cutoff)))
+        return (se - self.cutoff) / (1.0 - self.cutoff), ds
