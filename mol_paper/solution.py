@@ -68,7 +68,7 @@ class Solution:
         (``"half"`` or ``"whole"``); ``output_points`` = ``len(z)`` (a mirrored half
         gives ``2 mesh_nodes − 1``, and interface positions appear twice); and
         compiled_kernels (whether numba compiled the constitutive kernels,
-        :mod:`mol_paper.kernels`).
+        :mod:`mol_paper.laws.kernels`).
     status, message : int, str
         0 and "ok" for a completed run.
     success : bool

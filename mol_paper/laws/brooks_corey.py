@@ -48,7 +48,7 @@ class BrooksCorey:
         Relative permeability: Mualem (eq. D.10, K_r = S_e^{5/2 + 2/λ}) or
         Burdine (K_r = S_e^{3 + 2/λ}).
     cutoff_saturation : float
-        Residual saturation s_c at which the law is cut off (see the module notes) [-].
+        Residual saturation s_c at which the law is cut off (:mod:`~mol_paper.laws.cutoff`) [-].
     """
 
     bubbling_radius: float
@@ -83,7 +83,7 @@ class BrooksCorey:
 
 @dataclass(frozen=True)
 class BrooksCoreyLaw(CutOffLaw):
-    """Brooks–Corey law of one medium and liquid, cut off at s_c (module notes).
+    """Brooks–Corey law of one medium and liquid, cut off at s_c (:mod:`~mol_paper.laws.cutoff`).
 
     ``S_e = (p_b/p_c)^λ`` (eq. C.3), ``S = (S_e − s_c)/(1 − s_c)`` on
     [p_b, pc_max], 1 below p_b, 0 above ``pc_max = p_b s_c^{−1/λ}``;

@@ -33,7 +33,7 @@ check_open = partial(_check_range, low_open=True)
 
 
 class CutOffLaw:
-    """What Brooks–Corey and van Genuchten share: the cut-off at s_c (module notes).
+    """What Brooks–Corey and van Genuchten share: the cut-off at s_c (the module notes).
 
     Needs ``pc_min``, ``pc_max``, ``cutoff``, ``k_sat``, ``_kr_cut`` = K_r(s_c), and the
     law's ``effective_saturation(p_c)``, ``relative_permeability(S_e)`` and
