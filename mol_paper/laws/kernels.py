@@ -15,6 +15,7 @@ plain numpy even when numba is installed.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 
 __all__ = ["kernel", "JIT"]
 
@@ -29,7 +30,7 @@ except ImportError:
 JIT: bool = numba is not None
 
 
-def kernel(func):
+def kernel(func: Callable) -> Callable:
     """``func`` compiled by numba for 1-D float64 arrays (its first argument), or
     ``func`` itself without numba.
 
