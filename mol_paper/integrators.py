@@ -57,7 +57,7 @@ class SolverStats:
     newton_iterations_max: int = 0    #: most Newton iterations one step solve took
     line_search_backtracks: int = 0   #: halvings of a Newton update
     newton_residual_max: float = 0.0  #: largest scaled residual a step was accepted with
-    newton_stagnations: int = 0       #: steps accepted where the damped update stagnated
+    newton_stagnations: int = 0       #: step solves accepted on a stall rule (round-off floor)
     continuations: int = 0            #: step solves that needed the permeability continuation
 
     @property
@@ -799,7 +799,10 @@ class BackwardEuler:
             scaled residual decreases (Armijo). Converged when the full, undamped
             update changes no unknown by more than ``tol``; a damped update that
             changes none by more than ``tol`` is accepted too if the residual is at most
-            ``_STAGNATION_RESIDUAL`` (a floor the update cannot lower), and counted.
+            ``_STAGNATION_RESIDUAL`` (a floor the update cannot lower), and counted; so is
+            an iterate after two successive iterations that each lowered the residual by
+            less than 10 % if it is at the residual's round-off floor with the liquid
+            balance kept (``at_floor``).
             ``give_up``: True: stop early once two successive iterations reduce the
             residual by less than 10 %, the line search cut the update below 1 %, or
             it stagnated above that floor (the continuation then takes over); None:
@@ -889,6 +892,14 @@ class BackwardEuler:
                 if give_up is None and linear >= _LINEAR_STEPS:
                     return y_try, False, it
                 change = np.max(np.abs(y_try - y))
+                if slow >= 2 and tol == self.newton_tol and at_floor(new_norm, rows, vals, h):
+                    # two iterations in a row without a 10 % decrease, at the residual's
+                    # round-off floor with the balance kept: the full update there is
+                    # round-off amplified by the Newton matrix (saturated zones in
+                    # pressure coordinates), further iterations cannot improve the step
+                    stats.newton_stagnations += 1
+                    stats.newton_residual_max = max(stats.newton_residual_max, new_norm)
+                    return y_try, True, it
                 y, norm = y_try, new_norm
                 if change <= tol and tol == self.newton_tol and at_floor(norm, rows, vals, h):
                     # the line search stagnates at a point the full update does not improve

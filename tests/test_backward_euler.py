@@ -148,6 +148,25 @@ def test_brooks_corey_front_past_the_cut_off_converges(nodes, dt):
     assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
 
 
+_MONDI_NF_CURL = mp.CurlTest(mp.Sheet(P.MONDI_NF), P.ML4)
+
+
+@pytest.mark.parametrize("nodes,dt,most", [(200, 10.0, 26),
+                                           pytest.param(800, 1.0, 30, marks=pytest.mark.slow)])
+def test_stalled_final_newton_stops_at_the_round_off_floor(nodes, dt, most):
+    """MondiNF curl test at large steps: the final Newton in pressure coordinates reaches
+    the scaled residual's round-off floor (the saturated zone's p_c columns are ~1/ε
+    stiffer than the contents) and then creeps, the full update being round-off
+    amplified by the Newton matrix. It now stops after two iterations without a 10 %
+    decrease there (balance kept) instead of creeping on: at most 24 / 30 iterations in
+    a step (33 / 32 before); the liquid balance is kept as before."""
+    sol = mp.simulate(_MONDI_NF_CURL, 5 * dt, mesh=mp.Mesh(nodes), t_eval=[0.0, 5 * dt],
+                      solver=BackwardEuler(dt=dt))
+    assert sol.success and sol.stats["steps"] >= 5
+    assert sol.stats["newton_iterations_max"] <= most, sol.stats
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("growth", [1.05, 1.2])
 def test_coated_immersion_on_a_geometric_grid(growth):
