@@ -775,6 +775,27 @@ class Discretisation:
         np.add.at(scaled, target, vals[move] * dth_dv[k[move]])
         return x, rows, cols, scaled
 
+    def sweep_blocks(self, y, wet):
+        """The unknowns of each node (θ and, with fibers, S_f; index arrays) in the
+        potential ordering of a nonlinear Gauss–Seidel sweep, then each absorbed volume.
+
+        Liquid flows from low to high capillary pressure, so the nodes are ordered by
+        increasing p_c/pc_max of ``y`` (held face nodes first; ties, e.g. a dry region,
+        by the distance from the nearest held face): each node is solved after the
+        nodes that feed it (Kwok & Tchelepi, J. Comput. Phys. 227 (2007) 706–727).
+        """
+        p = self._fields(y, wet)[4] / self._pc_scale
+        dist = np.full(self.n_nodes, float(self.n_nodes))
+        for f in wet:
+            node = self.face_node[f]
+            p[node] = -np.inf
+            dist = np.minimum(dist, np.abs(np.arange(self.n_nodes) - node))
+        order = np.lexsort((dist, p))
+        blocks = [np.array([self.ith[i]] + ([self.im[self._fiber_of_node[i]]]
+                                             if self._fiber_of_node[i] >= 0 else []))
+                  for i in order]
+        return blocks + [np.array([ia]) for ia in self.iA.values()]
+
     def _pore_liquid(self, u):
         """Pore liquid per node [m] at generalised saturations ``u``, and its derivative
         in u (the inverse of :meth:`_owner_u`)."""

@@ -59,6 +59,7 @@ class SolverStats:
     newton_residual_max: float = 0.0  #: largest scaled residual a step was accepted with
     newton_stagnations: int = 0       #: step solves accepted on a stall rule (round-off floor)
     continuations: int = 0            #: step solves that needed the permeability continuation
+    ordered_sweeps: int = 0           #: ordered nonlinear Gauss–Seidel sweeps (backward Euler)
 
     @property
     def failed_steps(self) -> int:
@@ -69,7 +70,7 @@ class SolverStats:
         for name in ("steps", "step_attempts", "residual_evaluations",
                      "jacobian_evaluations", "wall_time", "newton_iterations",
                      "newton_solves", "line_search_backtracks", "continuations",
-                     "newton_stagnations"):
+                     "newton_stagnations", "ordered_sweeps"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         self.newton_iterations_max = max(self.newton_iterations_max,
                                          other.newton_iterations_max)
@@ -90,7 +91,8 @@ class SolverStats:
                      line_search_backtracks=self.line_search_backtracks,
                      continuations=self.continuations,
                      newton_residual_max=self.newton_residual_max,
-                     newton_stagnations=self.newton_stagnations)
+                     newton_stagnations=self.newton_stagnations,
+                     ordered_sweeps=self.ordered_sweeps)
         return d
 
 
@@ -694,10 +696,13 @@ class BackwardEuler:
     — the start is rebuilt by a continuation from the step's initial state, in
     capillary-pressure coordinates: a few iterations on the problem with a
     permeability floor δ K_sat (δ = 0.1, then 1e-3), then Newton on the step itself.
-    The accepted state always solves the requested step of the model (δ = 0) to
-    ``newton_tol``; no step is split. ``stats`` counts the Newton iterations (total,
-    mean and max per step solve), line-search halvings, continuations and the
-    largest scaled residual a step was accepted with (docs/backward_euler.md).
+    Where Newton in both coordinates still finds no descent, one ordered nonlinear
+    Gauss–Seidel sweep (each node's own rows solved in turn, in the direction liquid
+    flows) restarts it. The accepted state always solves the requested step of the
+    model (δ = 0) to ``newton_tol``; no step is split. ``stats`` counts the Newton
+    iterations (total, mean and max per step solve; a sweep counts as one), line-search
+    halvings, continuations, sweeps and the largest scaled residual a step was accepted
+    with (docs/backward_euler.md).
 
     Outputs between two steps are interpolated linearly (the scheme's own
     order). An event (a dose absorbed) inside a step is located by Brent's
@@ -912,6 +917,59 @@ class BackwardEuler:
                     return y, False, it
             return y, False, max_it
 
+        ordered = getattr(coordinates, "sweep_blocks", None) if regularise else None
+
+        def sweep(t1, y, y_old, h):
+            """One ordered nonlinear Gauss–Seidel sweep from ``y``: the new state.
+
+            Node by node in the potential ordering of ``sweep_blocks`` (from the held
+            faces into the sheet), each node's unknowns (θ, S_f) are solved on the
+            node's own rows with every other unknown fixed: damped Newton in u on the
+            node's 2×2 (1×1 without fibers) block of difference quotients, to a block
+            residual of ``_SWEEP_TOL`` or ``_SWEEP_LOCAL`` iterations; then each
+            absorbed volume on its own row."""
+            stats.ordered_sweeps += 1
+            kind = coordinates.kind
+            coordinates.use("u")
+            lo, hi = coordinates.bounds
+            try:
+                blocks = coordinates.sweep_blocks(y)
+                scaled_residual(t1, y, y_old, h)
+                r = last_scaled[0]
+                x = coordinates.to_coordinates(y)
+                for blk in blocks:
+                    for _ in range(_SWEEP_LOCAL):
+                        n_blk = float(np.sqrt(r[blk] @ r[blk]))
+                        if n_blk <= _SWEEP_TOL:
+                            break
+                        a = np.empty((len(blk), len(blk)))
+                        for j, c in enumerate(blk):
+                            e = 1e-7 * max(1.0, abs(x[c]))
+                            x_e = x.copy()
+                            x_e[c] += e
+                            scaled_residual(t1, coordinates.to_state(x_e), y_old, h)
+                            a[:, j] = (last_scaled[0][blk] - r[blk]) / e
+                        try:
+                            d = np.linalg.solve(a, r[blk])
+                        except np.linalg.LinAlgError:
+                            break
+                        lam = 1.0
+                        for _ in range(6):
+                            x_try = x.copy()
+                            x_try[blk] = np.clip(x[blk] - lam * d, lo[blk], hi[blk])
+                            y_try = coordinates.to_state(x_try)
+                            scaled_residual(t1, y_try, y_old, h)
+                            r_try = last_scaled[0]
+                            if float(np.sqrt(r_try[blk] @ r_try[blk])) < n_blk:
+                                x, y, r = x_try, y_try, r_try
+                                break
+                            lam *= 0.5
+                        else:
+                            break   # no decrease of this node's rows: leave it
+            finally:
+                coordinates.use(kind)
+            return y
+
         def step(t0, y_old, h, y_guess):
             """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
 
@@ -925,7 +983,8 @@ class BackwardEuler:
             tolerance), then Newton on the step itself (δ = 0) to ``newton_tol``; if
             that finds no descent or converges only linearly (nodes near a law's dry
             cut-off, where the content hardly depends on p_c), it goes on in u from
-            where it stopped.
+            where it stopped; if that stalls too, one ordered nonlinear Gauss–Seidel
+            sweep (``sweep``, counted as one iteration) and Newton in p, then in u.
             Every iteration counts against ``max_newton``."""
             t1 = t0 + h
             fallback = regularise is not None
@@ -957,8 +1016,27 @@ class BackwardEuler:
                         # the same nodes are well conditioned
                         coordinates.use("u")
                         y, ok, k = newton(t1, y, y_old, h, self.max_newton - used,
-                                          self.newton_tol, False)
+                                          self.newton_tol, ordered is not None)
                         used += k
+                    if not ok and ordered is not None and used < self.max_newton:
+                        # still no progress: an ordered sweep solves each node's own
+                        # rows, which no global Newton direction lowered (e.g. a node
+                        # whose content and inflow follow two layers' very different
+                        # laws); one iteration; then Newton in p, and in u, to the end
+                        norm = scaled_residual(t1, y, y_old, h)
+                        y_swept = sweep(t1, y, y_old, h)
+                        used += 1
+                        if scaled_residual(t1, y_swept, y_old, h) < norm:
+                            y = y_swept
+                            coordinates.use("p")
+                            y, ok, k = newton(t1, y, y_old, h, self.max_newton - used,
+                                              self.newton_tol, None)
+                            used += k
+                        if not ok and used < self.max_newton:
+                            coordinates.use("u")
+                            y, ok, k = newton(t1, y, y_old, h, self.max_newton - used,
+                                              self.newton_tol, False)
+                            used += k
             finally:
                 if fallback:
                     regularise(0.0)
@@ -1069,6 +1147,10 @@ _LINEAR_DIAGONAL = 1e-3   #: ... at a node whose scaled Jacobian diagonal is bel
 _BALANCE_TOL = 1e-12
 #: largest scaled residual (per-node content mismatch) a stagnated Newton is accepted at
 _STAGNATION_RESIDUAL = 1e-6
+#: the ordered sweep's local Newton: iterations per node, and the node's residual at which
+#: it stops (per-node content mismatch)
+_SWEEP_LOCAL = 4
+_SWEEP_TOL = 1e-8
 
 
 

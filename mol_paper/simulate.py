@@ -139,6 +139,12 @@ class _NewtonCoordinates:
     def set_permeability_floor(self, delta: float) -> None:
         self.disc.set_permeability_floor(delta)
 
+    def sweep_blocks(self, y):
+        return self.disc.sweep_blocks(y, self.wet)
+
+    def to_coordinates(self, y):
+        return self.disc.newton_coordinates(y, self.wet, self.kind)[0]
+
 
 class _Progress:
     """Simulated time reached (on a log scale) and steps taken, as a tqdm bar on stderr."""

@@ -237,3 +237,59 @@ def test_backward_euler_matrix_subset(name, scene, nodes, dts):
         assert sol.stats["newton_iterations_max"] <= 30, (name, dt, sol.stats)
         assert (np.abs(sol.mass_balance_error).max()
                 <= 1e-9 * max(sol.absorbed_volume[-1], 1e-30)), (name, dt)
+
+
+def test_interface_node_without_descent_is_solved_by_an_ordered_sweep():
+    """A 0.05 µm, nearly non-wetting coating (p_c,max 1.1e3 Pa) on both faces of 1 cm
+    of fine-pored paper (2.1e6 Pa), one step of 3.6 ms from the dry start (a set drawn
+    by the random property test): at the interface node no Newton direction in p or u
+    lowers the residual (‖F‖ crept 0.94 → 1.8 and the step failed after 50 iterations).
+    One ordered sweep, solving each node's own rows in turn, lowers it to 3e-2, and
+    Newton in p then converges quadratically (17 iterations in all); the step is solved
+    to the full-update tolerance with the liquid balance kept."""
+    from extreme_cases import Case
+    case = Case("coated",
+                paper=(("contact_angle_deg", 67.0914352556888), ("r_min", 1.7833094848636892e-08),
+                       ("r_max", 5.311785892889858e-07), ("porosity", 0.7721636322542486),
+                       ("fiber_diffusivity", 0.0), ("thickness", 0.01)),
+                coating=(("thickness", 5e-08), ("r_min", 1.0755140061608176e-06),
+                         ("r_max", 8.208923927579826e-06),
+                         ("contact_angle_deg", 89.29410761566523),
+                         ("porosity", 0.25830165438957525)),
+                liquid=(("viscosity", 0.013507460078405713),
+                        ("surface_tension", 0.04898295007602807)),
+                nodes=27, t_end=0.003624808276036244, euler=(("dt", 0.003624808276036244),))
+    scene, solver, mesh = case.build()
+    sol = mp.simulate(scene, case.t_end, solver=solver, mesh=mesh, t_eval=[0.0, case.t_end])
+    assert sol.success and sol.stats["steps"] == 1
+    assert sol.stats["ordered_sweeps"] == 1
+    assert sol.stats["newton_iterations_max"] <= 20, sol.stats
+    assert sol.stats["newton_residual_max"] <= 1e-8
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+
+
+def test_sweep_blocks_follow_the_capillary_potential():
+    """The ordered sweep's blocks: held face nodes first, then the free nodes by
+    increasing p_c (the direction liquid flows), each block a node's θ and S_f; every
+    unknown exactly once, the absorbed volumes last."""
+    from mol_paper.discretisation import Discretisation, TransportOptions
+    from mol_paper.stack import LayerStack
+
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "top"), P.DW)
+    disc = Discretisation(LayerStack.of(scene), mp.Mesh(20), P.DW.viscosity,
+                          TransportOptions())
+    wet = ("bottom", "top")
+    y, _ = disc.initial_state(wet)
+    rng = np.random.default_rng(3)
+    y[disc.ith] = np.maximum(y[disc.ith], rng.uniform(0.0, 0.6, disc.n_nodes))
+    blocks = disc.sweep_blocks(y, wet)
+    flat = np.concatenate(blocks)
+    assert np.array_equal(np.sort(flat), np.arange(disc.n_unknowns))
+    assert [int(b[0]) for b in blocks[-2:]] == list(disc.iA.values())
+    nodes = [int(np.flatnonzero(disc.ith == b[0])[0]) for b in blocks[:-2]]
+    assert set(nodes[:2]) == {0, disc.n_nodes - 1}
+    p = disc.newton_coordinates(y, wet, "p")[0][disc.ith]
+    assert np.all(np.diff(p[nodes[2:]]) >= 0.0)
+    for b, i in zip(blocks, nodes, strict=False):
+        fiber = disc.im[disc.fiber_node == i]
+        assert list(b) == [disc.ith[i], *fiber]
