@@ -12,7 +12,7 @@ import numpy as np
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.calibration import model_curve, with_parameters
+from mol_paper.analysis.calibration import model_curve, with_parameters
 
 
 def main() -> None:

@@ -16,7 +16,7 @@ from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder i
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.quantities import entry_time, t_dose_absorbed
+from mol_paper.analysis.quantities import entry_time, t_dose_absorbed
 
 
 def curl_numbers(sol) -> dict:

@@ -33,7 +33,7 @@ from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder i
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.quantities import mass_balance, penetration_time
+from mol_paper.analysis.quantities import mass_balance, penetration_time
 
 THICKNESS_UM = (0.05, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
 MESHES = (60, 100, 200, 400, 800)

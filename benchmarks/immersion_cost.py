@@ -18,7 +18,7 @@ from _results import RESULTS, spin, write_csv  # benchmarks/_results.py (this fo
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.quantities import mass_balance
+from mol_paper.analysis.quantities import mass_balance
 
 
 def run(scene, t_end, n, solver=None):

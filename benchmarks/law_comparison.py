@@ -1,7 +1,7 @@
 """The three retention laws side by side: linear (thesis), Brooks–Corey, van Genuchten.
 
 Brooks–Corey and van Genuchten are least-squares fits to the linear law's S(p_c) of the
-same medium (paper and coating each; :func:`mol_paper.fitting.fit_to_linear`), so the
+same medium (paper and coating each; :func:`mol_paper.analysis.fitting.fit_to_linear`), so the
 comparison is like for like; K_sat is the linear model's (eq. D.12) for all.
 
 Immersion in DW (plain and coated MondiCF, both faces) and the curl test (ML4,
@@ -23,8 +23,8 @@ from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder i
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper import quantities
-from mol_paper.fitting import fit_to_linear, with_fitted_law
-from mol_paper.quantities import entry_time
+from mol_paper.analysis.fitting import fit_to_linear, with_fitted_law
+from mol_paper.analysis.quantities import entry_time
 
 
 def mid_plane_time(sol, level=0.5):

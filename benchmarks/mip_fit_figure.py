@@ -22,7 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from _results import RESULTS  # noqa: E402  # benchmarks/_results.py (this folder is on sys.path)
 
-from mol_paper import fitting as F  # noqa: E402
+from mol_paper.analysis import fitting as F  # noqa: E402
 
 
 def main() -> None:

@@ -41,7 +41,7 @@ from _results import RESULTS, spin, write_csv  # benchmarks/_results.py (this fo
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.sweep import output_times
+from mol_paper.studies.sweep import output_times
 
 BASE = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW)
 

@@ -11,7 +11,7 @@ import numpy as np
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.quantities import entry_time
+from mol_paper.analysis.quantities import entry_time
 
 
 def main() -> None:

@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import mol_paper as mp  # noqa: E402
 from mol_paper import plots, quantities  # noqa: E402
 from mol_paper import presets as P  # noqa: E402
-from mol_paper.sweep import output_times  # noqa: E402
+from mol_paper.studies.sweep import output_times  # noqa: E402
 
 
 def main(argv=None) -> dict:

@@ -21,8 +21,8 @@ matplotlib.use("Agg")
 import mol_paper as mp  # noqa: E402
 from mol_paper import plots  # noqa: E402
 from mol_paper import presets as P  # noqa: E402
-from mol_paper.measured import misfit_span  # noqa: E402
-from mol_paper.sweep import output_times  # noqa: E402
+from mol_paper.analysis.measured import misfit_span  # noqa: E402
+from mol_paper.studies.sweep import output_times  # noqa: E402
 
 DATA = Path(__file__).parent / "data" / "curl_deflection_synthetic.csv"
 

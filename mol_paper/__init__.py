@@ -47,25 +47,59 @@ Figures
 Command line
     ``mol-paper run | sweep | presets`` (:mod:`mol_paper.cli`); ``python -m
     mol_paper`` runs the main job.
+
+Layout
+------
+:mod:`mol_paper.problem` (what is simulated: parameters, presets, scenes, their
+serialisation), :mod:`mol_paper.laws` and the transport and integrator modules (how),
+:mod:`mol_paper.simulate`, :mod:`mol_paper.solution`, :mod:`mol_paper.mechanics`,
+:mod:`mol_paper.analysis` (quantities, measured data, fitting, calibration),
+:mod:`mol_paper.studies` (parameter paths, sweeps), :mod:`mol_paper.io`,
+:mod:`mol_paper.plots`, :mod:`mol_paper.cli`. The names above are imported on first
+use, so that ``import mol_paper`` is quick and the modules that do not integrate
+(problem, laws, mechanics) work without SUNDIALS installed.
 """
 
-from . import io, mechanics, presets, quantities
-from .calibration import CalibrationResult, calibrate
-from .discretisation import TransportOptions
-from .fitting import fit_retention, read_mip_csv
-from .integrators import IDA, BackwardEuler
-from .io import load, save, save_csv
-from .laws import BrooksCorey, VanGenuchten
-from .measured import Measurement, misfit, read_measured
-from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
-from .mesh import Mesh
-from .parameters import Liquid, Medium, Sheet
-from .scenes import Bath, CurlTest, Dose, Immersion, Scene
-from .simulate import simulate
-from .solution import Solution, SolverError
-from .sweep import CaseRecord, SweepResult, sweep
+from __future__ import annotations
+
+import importlib
+import sys
+import types
+from typing import TYPE_CHECKING
+
+from ._compat import MovedModuleFinder
 
 __version__ = "0.1.0"
+
+# public name → the module that defines it (a module itself where the name is one)
+_LAZY = {
+    "CalibrationResult": "analysis.calibration", "calibrate": "analysis.calibration",
+    "TransportOptions": "discretisation",
+    "fit_retention": "analysis.fitting", "read_mip_csv": "analysis.fitting",
+    "IDA": "integrators", "BackwardEuler": "integrators",
+    "load": "io", "save": "io", "save_csv": "io",
+    "BrooksCorey": "laws", "VanGenuchten": "laws",
+    "Measurement": "analysis.measured", "misfit": "analysis.measured",
+    "read_measured": "analysis.measured",
+    "ModulusFloorWarning": "mechanics", "laminate": "mechanics",
+    "sheet_properties": "mechanics", "sheet_response": "mechanics",
+    "Mesh": "mesh",
+    "Liquid": "problem.parameters", "Medium": "problem.parameters",
+    "Sheet": "problem.parameters",
+    "Bath": "problem.scenes", "CurlTest": "problem.scenes", "Dose": "problem.scenes",
+    "Immersion": "problem.scenes", "Scene": "problem.scenes",
+    "simulate": "simulate",
+    "Solution": "solution", "SolverError": "solution",
+    "CaseRecord": "studies.sweep", "SweepResult": "studies.sweep", "sweep": "studies.sweep",
+}
+# the submodules that were attributes of the package when it imported them all eagerly
+_MODULES = {"io": "io", "mechanics": "mechanics", "presets": "problem.presets",
+            "quantities": "analysis.quantities", "scenes": "problem.scenes",
+            "parameters": "problem.parameters", "calibration": "analysis.calibration",
+            "fitting": "analysis.fitting", "measured": "analysis.measured",
+            "discretisation": "discretisation", "fibers": "fibers",
+            "integrators": "integrators", "kernels": "kernels", "laws": "laws", "mesh": "mesh",
+            "retention": "retention", "solution": "solution", "stack": "stack"}
 
 __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene", "Bath",
            "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
@@ -74,3 +108,66 @@ __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Sce
            "SweepResult", "CaseRecord", "read_measured", "Measurement", "misfit",
            "BrooksCorey", "VanGenuchten", "fit_retention", "read_mip_csv", "calibrate",
            "CalibrationResult", "__version__"]
+
+
+def __getattr__(name: str):
+    """Import a public name on first use (PEP 562) and keep it on the package."""
+    if name in _MODULES:
+        value = importlib.import_module(f"{__name__}.{_MODULES[name]}")
+    elif name in _LAZY:
+        value = getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__) | set(_MODULES))
+
+
+class _Package(types.ModuleType):
+    """The package's module type: the import system binds every loaded submodule on
+    its package, and the submodule ``mol_paper.simulate`` (or the deprecated alias
+    ``mol_paper.sweep``) must not hide the function of the same name."""
+
+    def __setattr__(self, name, value):
+        if name in _LAZY and isinstance(value, types.ModuleType):
+            return   # a function or class name is never bound to a module
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+if not any(isinstance(f, MovedModuleFinder) for f in sys.meta_path):
+    sys.meta_path.append(MovedModuleFinder())   # the old flat module paths, deprecated
+
+if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc tools
+    from . import (  # noqa: F401
+        discretisation,
+        fibers,
+        integrators,
+        io,
+        kernels,
+        laws,
+        mechanics,
+        mesh,
+        retention,
+        solution,
+        stack,
+    )
+    from .analysis import calibration, fitting, measured, quantities  # noqa: F401
+    from .analysis.calibration import CalibrationResult, calibrate
+    from .analysis.fitting import fit_retention, read_mip_csv
+    from .analysis.measured import Measurement, misfit, read_measured
+    from .discretisation import TransportOptions
+    from .integrators import IDA, BackwardEuler
+    from .io import load, save, save_csv
+    from .laws import BrooksCorey, VanGenuchten
+    from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
+    from .mesh import Mesh
+    from .problem import parameters, presets, scenes  # noqa: F401
+    from .problem.parameters import Liquid, Medium, Sheet
+    from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene
+    from .simulate import simulate
+    from .solution import Solution, SolverError
+    from .studies.sweep import CaseRecord, SweepResult, sweep

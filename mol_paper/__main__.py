@@ -11,10 +11,10 @@ import numpy as np
 
 import mol_paper as mp
 from mol_paper import plots
-from mol_paper import presets as P
-from mol_paper.quantities import entry_time, mass_balance, t_fiber_50, t_fiber_95
+from mol_paper.analysis.quantities import entry_time, mass_balance, t_fiber_50, t_fiber_95
+from mol_paper.problem import presets as P
 
-__all__ = ["main", "entry_time"]
+__all__ = ["main"]
 
 
 def main(argv=None) -> int:

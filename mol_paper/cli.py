@@ -29,8 +29,9 @@ from dataclasses import fields
 from pathlib import Path
 from typing import NamedTuple
 
-from . import presets as P
-from .sweep import PATH_FAMILIES
+from .problem import presets as P
+from .problem.scenes import CURL_TEST_DOSE
+from .studies.paths import PATH_FAMILIES
 
 __all__ = ["main", "build_run", "Run", "BASE_KEYS", "STUDY_KEYS"]
 
@@ -139,7 +140,8 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
 
     import mol_paper as mp
 
-    from .sweep import apply, output_times
+    from .studies.paths import apply
+    from .studies.sweep import output_times
     for key in spec:
         if key not in BASE_KEYS:
             raise UsageError(f"unknown key {where(key)!r}; known: "
@@ -154,7 +156,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     sheet = _build(where("coating"), lambda: mp.Sheet(
         paper, None if sides == "none" else coating, sides))
     if kind == "curl":
-        dose = _number(where("dose"), spec.get("dose", mp.scenes.CURL_TEST_DOSE),
+        dose = _number(where("dose"), spec.get("dose", CURL_TEST_DOSE),
                        low=-math.inf)
         scene = _build(where("dose"), lambda: mp.CurlTest(sheet, liquid, dose=dose))
     else:
@@ -204,7 +206,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
 
 def _parse_set(items) -> dict:
     """``PATH=VALUE`` items as ``{path: text}``: the text is converted to the type of
-    the field it sets (:func:`mol_paper.sweep.apply`)."""
+    the field it sets (:func:`mol_paper.studies.paths.apply`)."""
     out = {}
     for item in items or []:
         if "=" not in item:
@@ -217,7 +219,7 @@ def _parse_set(items) -> dict:
 # ---------------------------------------------------------------- commands
 
 def _summary(sol) -> str:
-    from .quantities import DEFAULT, evaluate
+    from .analysis.quantities import DEFAULT, evaluate
     q = evaluate(sol, DEFAULT)
     mb = float(abs(sol.mass_balance_error).max() / max(sol.absorbed_volume[-1], 1e-300))
 
@@ -310,7 +312,7 @@ def cmd_run(args) -> int:
     out = None if args.out is None else _check_output("--out", args.out, io.SAVE_SUFFIXES)
     if out is not None and out.suffix.lower() == ".nc":
         try:
-            io._xarray()
+            io.require_xarray()
         except ImportError as err:
             raise UsageError(f"--out {args.out!r}: {err}") from None
     plot = None if args.plot is None else _check_output("--plot", args.plot,
@@ -366,8 +368,9 @@ def _read_study(path: Path) -> dict:
 
 def cmd_sweep(args) -> int:
     from . import plots
-    from .quantities import DEFAULT, check_names
-    from .sweep import ParameterPathError, cases, parse_bool, sweep
+    from .analysis.quantities import DEFAULT, check_names
+    from .studies.paths import ParameterPathError, parse_bool
+    from .studies.sweep import cases, sweep
     path = Path(args.study)
     doc = _read_study(path)
     here = path.parent
@@ -409,7 +412,7 @@ def cmd_sweep(args) -> int:
         raise UsageError(f"study.plot = {study['plot']!r}: unknown file type "
                          f"{plot_path.suffix or '(none)'!r}; give one of "
                          f"{', '.join(_figure_suffixes())}")
-    from .io import check_output_path
+    from .formats import check_output_path
     for key, p in (("out", out), ("csv", csv_path), ("plot", plot_path)):
         if p is not None:   # folders are not created: a typo must not grow a tree
             try:
@@ -484,8 +487,8 @@ def _aligned(rows, right) -> list[str]:
 
 
 def cmd_presets(args) -> int:
-    from .parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
-    from .quantities import DESCRIPTIONS, UNITS
+    from .analysis.quantities import REGISTRY
+    from .problem.parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
     media = {**P.PAPERS, **P.COATINGS}
     names = [f.name for f in fields(Medium) if f.name != "name"]
     print("Media (paper.<field> / coating.<field> parameter paths):")
@@ -500,7 +503,7 @@ def cmd_presets(args) -> int:
              for name, liq in P.LIQUIDS.items()]
     print("\n".join(_aligned(rows, right=set(range(1, 1 + len(liquid_fields))))))
     print("\nQuantities (sweep quantities):")
-    rows = [["name", "unit", "meaning"]] + [[q, UNITS[q], d] for q, d in DESCRIPTIONS.items()]
+    rows = [["name", "unit", "meaning"]] + [[n, q.unit, q.description] for n, q in REGISTRY.items()]
     print("\n".join(_aligned(rows, right=set())))
     return 0
 

@@ -46,7 +46,7 @@ from functools import cached_property, partial
 
 import numpy as np
 
-from .parameters import _check as _check_range
+from .problem.validation import check_range as _check_range
 from .retention import (
     DEFAULT_SMOOTHING,
     DEFAULT_STORAGE,

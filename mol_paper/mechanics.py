@@ -44,7 +44,7 @@ from typing import Literal
 
 import numpy as np
 
-from .parameters import Medium, Sheet
+from .problem.parameters import Medium, Sheet
 
 __all__ = [
     "ModulusFloorWarning", "DEFAULT_FLOOR_FRACTION", "Integration",

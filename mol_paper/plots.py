@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .quantities import UNITS
+from .analysis.quantities import REGISTRY
 
 __all__ = ["save_transport_figures", "plot_profiles", "plot_mean_saturations",
            "plot_capillary_pressure", "overview",
@@ -266,7 +266,7 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
     import matplotlib.pyplot as plt
     from matplotlib.transforms import blended_transform_factory
 
-    from .sweep import parameter_unit
+    from .studies.paths import parameter_unit
     params = list(parameters or result.parameters)
     rows = [r.row() for r in result.records]
     if not rows:
@@ -333,7 +333,8 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
             ax.set_xticks(range(len(categories)), categories)
             ax.set_xlim(-0.5, len(categories) - 0.5)
             ax.set_xlabel(p)
-        ax.set_ylabel(f"{quantity} [{UNITS[quantity]}]" if quantity in UNITS else quantity)
+        ax.set_ylabel(f"{quantity} [{REGISTRY[quantity].unit}]" if quantity in REGISTRY
+                      else quantity)
         if len(keys) > 1 or failed_x or nan_x:
             ax.legend(fontsize="x-small")
     fig.tight_layout()
@@ -352,7 +353,7 @@ def _short(path: str) -> str:
 def _legend(path: str, value) -> str:
     if _short(path) in _LENGTHS and isinstance(value, float):
         return f"{_short(path)} = {value * 1e6:.3g} µm"
-    from .sweep import parameter_unit
+    from .studies.paths import parameter_unit
     unit = parameter_unit(path) if isinstance(value, (int, float)) else ""
     unit = "" if unit in ("", "-") else ("°" if unit == "°" else f" {unit}")
     return f"{_short(path)} = {_fmt(value)}{unit}"
@@ -391,12 +392,12 @@ def plot_measured(model, measured, ax=None, path=None):
     """Measured data (markers) over model curves (lines) vs log time.
 
     ``model``: a Solution or ``{label: Solution}``; ``measured``: a
-    :class:`mol_paper.measured.Measurement` (strain or curvature; a measured curl
+    :class:`mol_paper.analysis.measured.Measurement` (strain or curvature; a measured curl
     deflection is compared as curvature). The legend gives each curve's RMS misfit
     (:func:`mol_paper.misfit`); where a model does not cover the measured times the
     misfit is of the times it covers and the legend says which.
     """
-    from .measured import misfit, misfit_span
+    from .analysis.measured import misfit, misfit_span
     ax = _axes(ax)
     models = model if isinstance(model, dict) else {"model": model}
     q = measured.quantity

@@ -17,12 +17,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from .kernels import kernel
-from .parameters import Liquid, Medium
+
+if TYPE_CHECKING:   # annotations only (mol_paper.problem.parameters imports mol_paper.laws)
+    from .problem.parameters import Liquid, Medium
 
 __all__ = [
     "young_laplace_pressure", "young_laplace_radius",

@@ -11,7 +11,7 @@ from .discretisation import Discretisation, TransportOptions
 from .integrators import IDA, IntegrationError, Segment, default_output_times
 from .kernels import JIT
 from .mesh import Mesh
-from .scenes import Bath
+from .problem.scenes import Bath
 from .solution import Solution, SolverError
 from .stack import LayerStack
 

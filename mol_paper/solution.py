@@ -6,6 +6,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .formats import save, save_csv
 from .mechanics import laminate, sheet_properties
 
 __all__ = ["Solution", "SolverError"]
@@ -117,14 +118,12 @@ class Solution:
         """Write to NetCDF (``.nc``, needs xarray: ``pip install mol_paper[io]``) or the
         scalar time series to CSV (``.csv``), by the suffix (any case; others are refused:
         :data:`mol_paper.io.SAVE_SUFFIXES`); :func:`mol_paper.load` reads a ``.nc`` back."""
-        from . import io
-        io.save(self, path)
+        save(self, path)
 
     def to_csv(self, path) -> None:
         """The scalar time series (t, mean saturations, absorbed volume, strain,
         curvature) as CSV, for spreadsheets."""
-        from . import io
-        io.save_csv(self, path)
+        save_csv(self, path)
 
     def _mean(self, field, layer):
         if layer is None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .laws import RegularisedLaw
-from .parameters import Medium
+from .problem.parameters import Medium
 from .retention import DEFAULT_SMOOTHING, DEFAULT_STORAGE, LinearRetention, RegularisedRetention
 
 __all__ = ["Layer", "LayerStack"]

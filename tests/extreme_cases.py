@@ -37,7 +37,7 @@ from hypothesis import strategies as st
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.integrators import default_output_times
-from mol_paper.scenes import CURL_TEST_DOSE
+from mol_paper.problem.scenes import CURL_TEST_DOSE
 
 PAPER, COATING = P.MONDI_CF, P.COATING
 MASS_BALANCE = 1e-6      # |liquid in the sheet − absorbed| / final absorbed volume

@@ -49,7 +49,7 @@ def test_presets_lists_media_liquids_and_quantities(capsys):
 
 
 def test_presets_tables_have_units_and_aligned_columns(capsys):
-    from mol_paper.parameters import MEDIUM_UNITS
+    from mol_paper.problem.parameters import MEDIUM_UNITS
     main(["presets"])
     media, liquids, quantities = (b.splitlines()[1:] for b in
                                   capsys.readouterr().out.split("\n\n"))
@@ -229,7 +229,7 @@ def test_real_console_script_exit_status():
 # ---------------------------------------------------------------- every parameter path
 
 def _small_times():
-    from mol_paper.sweep import output_times
+    from mol_paper.studies.sweep import output_times
     return output_times(0.02, 10)
 
 
@@ -277,7 +277,7 @@ def _api_run(scene, mesh=MESH12, solver=None, options=None):
 
 
 def test_every_path_family_the_help_lists_has_a_case():
-    from mol_paper.sweep import PATH_FAMILIES
+    from mol_paper.studies.paths import PATH_FAMILIES
     assert set(PATH_CASES) == set(PATH_FAMILIES)
     with pytest.raises(SystemExit):
         main(["run", "--help"])

@@ -11,7 +11,7 @@ import pytest
 import mol_paper as mp
 from mol_paper import io
 from mol_paper import presets as P
-from mol_paper.sweep import output_times
+from mol_paper.studies.sweep import output_times
 
 xr = pytest.importorskip("xarray")
 

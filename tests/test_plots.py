@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 import mol_paper as mp
-from mol_paper import fitting, plots
+from mol_paper import plots
 from mol_paper import presets as P
-from mol_paper.measured import Measurement
-from mol_paper.sweep import output_times
+from mol_paper.analysis import fitting
+from mol_paper.analysis.measured import Measurement
+from mol_paper.studies.sweep import output_times
 
 
 @pytest.fixture(scope="module")

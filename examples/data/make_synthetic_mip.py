@@ -21,8 +21,8 @@ import pathlib
 import numpy as np
 
 import mol_paper as mp
-from mol_paper import fitting
 from mol_paper import presets as P
+from mol_paper.analysis import fitting
 
 PSIA = 6894.757293168   # Pa
 LAW = mp.VanGenuchten(alpha_radius=1.0e-6, n=2.5)   # air entry: the medium's r_max

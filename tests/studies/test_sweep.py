@@ -15,10 +15,11 @@ import numpy as np
 import pytest
 
 import mol_paper as mp
-import mol_paper.__main__ as main_job
 from mol_paper import plots, quantities
 from mol_paper import presets as P
-from mol_paper.sweep import ParameterPathError, apply, cases, output_times
+from mol_paper.studies import paths, sweep
+from mol_paper.studies.paths import ParameterPathError, apply
+from mol_paper.studies.sweep import cases, output_times
 
 MESH = mp.Mesh(12)
 T_END = 0.02
@@ -66,7 +67,7 @@ def test_apply_paths():
 
 
 @pytest.mark.parametrize("path, match", [
-    ("paper.porositty", "paper.porositty"), ("coating.thickness.x", "at most one dot"),
+    ("paper.porositty", "paper.porositty"), ("coating.thickness.x", "coating.thickness.x"),
     ("dose", "Immersion"), ("foo", "unknown parameter 'foo'"), ("liquid.eta", "liquid.eta")])
 def test_unknown_paths_name_the_path(path, match):
     with pytest.raises(ParameterPathError, match=match):
@@ -88,7 +89,6 @@ def test_bad_values_raise_value_error():
 
 def test_quantities_are_pure_functions_of_a_solution(coated_solution):
     sol = coated_solution
-    assert main_job.entry_time is quantities.entry_time
     q = quantities.evaluate(sol, list(quantities.QUANTITIES))
     assert set(q) == set(quantities.QUANTITIES) == set(quantities.UNITS)
     paper_max = np.max(sol.pore_saturation[:, sol.layer == "paper"], axis=1)
@@ -265,7 +265,7 @@ def test_an_interrupted_rewrite_leaves_the_old_file(tmp_path, monkeypatch):
 
     def crash(*args):
         raise KeyboardInterrupt   # the process dies between writing the copy and moving it
-    monkeypatch.setattr(sys.modules["mol_paper.sweep"].os, "replace", crash)
+    monkeypatch.setattr(sweep.os, "replace", crash)
     with pytest.raises(KeyboardInterrupt):
         mp.sweep(PLAIN, grid, **kw)                           # reruns the failed case
     assert out.read_text() == before
@@ -412,12 +412,12 @@ def test_plot_sweep_of_a_preset_parameter_is_categorical():
 
 
 def test_parameter_units():
-    from mol_paper.parameters import LIQUID_UNITS, MEDIUM_UNITS
+    from mol_paper.problem.parameters import LIQUID_UNITS, MEDIUM_UNITS
     numeric = {f.name for f in dataclasses.fields(mp.Medium) if f.type == "float"}
     assert set(MEDIUM_UNITS) == numeric
     assert set(LIQUID_UNITS) == {f.name for f in dataclasses.fields(mp.Liquid)
                                  if f.type == "float"}
-    unit = sys.modules["mol_paper.sweep"].parameter_unit
+    unit = paths.parameter_unit
     assert unit("coating.contact_angle_deg") == "°" and unit("liquid.viscosity") == "Pa s"
     assert unit("paper.fiber_diffusivity") == "m²/s" and unit("dose") == "m³/m²"
 
@@ -425,7 +425,7 @@ def test_parameter_units():
 # ---------------------------------------------------------------- text values
 
 def test_parse_bool_accepts_the_documented_words_only():
-    from mol_paper.sweep import parse_bool
+    from mol_paper.studies.paths import parse_bool
     for words, value in ((("true", "YES", " 1 ", "True"), True), (("false", "No", "0"), False)):
         for w in words:
             assert parse_bool(w) is value

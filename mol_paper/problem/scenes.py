@@ -16,6 +16,7 @@ decided elsewhere. Every scene is a list of face conditions:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -24,7 +25,8 @@ import numpy as np
 
 from .parameters import Liquid, Sheet
 
-__all__ = ["Face", "Bath", "Dose", "Scene", "Immersion", "CurlTest", "CURL_TEST_DOSE"]
+__all__ = ["Face", "Bath", "Dose", "Scene", "Immersion", "CurlTest", "CURL_TEST_DOSE",
+           "SCENE_TYPES", "CONDITION_TYPES", "scene_type", "scene_fields"]
 
 Face = Literal["bottom", "top"]
 FACES = ("bottom", "top")
@@ -44,7 +46,7 @@ def _check_start(owner: str, start) -> None:
 def _check_bool(owner: str, name: str, value) -> bool:
     """``value`` if it is a bool (numpy's too, returned as bool); ``ValueError`` naming
     the field otherwise (text such as ``"no"`` is converted by the command line and
-    :func:`mol_paper.sweep.apply`, not here)."""
+    :func:`mol_paper.studies.paths.apply`, not here)."""
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{owner}.{name} = {value!r} must be True or False "
                          f"(a bool, got {type(value).__name__})")
@@ -243,3 +245,33 @@ class CurlTest(_SceneBase):
     @property
     def conditions(self) -> tuple:
         return (Dose(self.face, self.dose, 0.0, "dose_absorbed"),)
+
+
+# ---------------------------------------------------------------- registries
+
+#: Every scene type by name, the ``type`` of a saved scene: the one list that files,
+#: studies and the command line consult.
+SCENE_TYPES = {"Immersion": Immersion, "CurlTest": CurlTest, "Scene": Scene}
+#: Every face condition by name, the ``kind`` of a saved condition.
+CONDITION_TYPES = {"Bath": Bath, "Dose": Dose}
+
+
+def _one_of(names) -> str:
+    names = list(names)
+    return ", ".join(names[:-1]) + " or " + names[-1]
+
+
+def scene_type(scene, what: str = "scene") -> str:
+    """The registered name of ``scene``'s type (:data:`SCENE_TYPES`); ``ValueError``
+    naming ``what`` for anything else."""
+    for name, cls in SCENE_TYPES.items():
+        if isinstance(scene, cls):
+            return name
+    raise ValueError(f"{what} = {scene!r} is not an {_one_of(SCENE_TYPES)}")
+
+
+def scene_fields(kind: str) -> tuple[str, ...]:
+    """The fields of the scene type ``kind`` besides ``sheet`` and ``liquid``: what
+    tells two scenes of one sheet and liquid apart (saved with the scene)."""
+    return tuple(f.name for f in dataclasses.fields(SCENE_TYPES[kind])
+                 if f.name not in ("sheet", "liquid"))

@@ -6,21 +6,27 @@ Times are read off the output grid by linear interpolation between outputs
 (:meth:`Solution.time_to`), so a dense output grid (``t_eval``) makes them sharp:
 with 100 outputs per decade they are within ~1 % of the integrator's own.
 
-:data:`QUANTITIES` maps the names used by :func:`mol_paper.sweep` and the
-command line to these functions; :func:`evaluate` computes several by name.
+:data:`REGISTRY` maps the names used by :func:`mol_paper.sweep`, the command
+line and the figures to a :class:`Quantity` (function, unit, description);
+:func:`evaluate` computes several by name. :data:`SERIES` names the time series a
+measured history is fitted against (:func:`mol_paper.calibrate`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
+from types import MappingProxyType
+from typing import NamedTuple
 
 import numpy as np
 
 __all__ = ["entry_time", "penetration_time", "fiber_time", "t_fiber_50", "t_fiber_95",
            "strain_final", "strain_max", "curvature_extreme", "curvature_abs_max",
            "t_curvature_max",
-           "t_dose_absorbed", "mass_balance", "wall_time", "QUANTITIES", "UNITS",
-           "DESCRIPTIONS", "evaluate", "check_names"]
+           "t_dose_absorbed", "mass_balance", "wall_time", "Quantity", "REGISTRY",
+           "QUANTITIES", "UNITS", "DESCRIPTIONS", "DEFAULT", "Series", "SERIES", "evaluate",
+           "check_names"]
 
 ENTRY_LEVEL = 1e-3   #: paper pore saturation that marks liquid entering the paper [-]
 
@@ -115,40 +121,60 @@ def wall_time(sol) -> float:
     return float(sol.stats.get("wall_time", math.nan))
 
 
-QUANTITIES = {
-    "t_penetration": penetration_time,
-    "t_fiber_50": t_fiber_50,
-    "t_fiber_95": t_fiber_95,
-    "strain_final": strain_final,
-    "strain_max": strain_max,
-    "curvature_extreme": curvature_extreme,
-    "curvature_abs_max": curvature_abs_max,
-    "t_curvature_max": t_curvature_max,
-    "t_dose_absorbed": t_dose_absorbed,
-    "mass_balance": mass_balance,
-    "wall_time": wall_time,
-}
-UNITS = {"t_penetration": "s", "t_fiber_50": "s", "t_fiber_95": "s", "strain_final": "-",
-         "strain_max": "-", "curvature_extreme": "1/m", "curvature_abs_max": "1/m",
-         "t_curvature_max": "s",
-         "t_dose_absorbed": "s", "mass_balance": "-", "wall_time": "s"}
-DESCRIPTIONS = {
-    "t_penetration": "penetration time through the coating (first paper S_p > 1e-3)",
-    "t_fiber_50": "time to 50 % mean fiber saturation",
-    "t_fiber_95": "time to 95 % mean fiber saturation",
-    "strain_final": "mean strain at the last output",
-    "strain_max": "largest mean strain",
-    "curvature_extreme": "signed curvature of largest magnitude (0: symmetric scene)",
-    "curvature_abs_max": "largest |curvature|",
-    "t_curvature_max": "time of the largest |curvature| (nan: no curl)",
-    "t_dose_absorbed": "time the (last) dose is absorbed",
-    "mass_balance": "max |mass-balance error| / absorbed volume",
-    "wall_time": "integration wall time",
-}
+class Quantity(NamedTuple):
+    """One quantity of interest: how it is computed, its unit and what it means."""
+
+    function: Callable      #: Solution → float
+    unit: str               #: SI unit ("-" for a dimensionless one)
+    description: str        #: one line, as the command line lists it
+
+
+#: The quantities of interest by name: the one table that :func:`evaluate`, the
+#: sweep, the command line (``mol-paper presets``) and the figures read.
+REGISTRY: Mapping[str, Quantity] = MappingProxyType({
+    "t_penetration": Quantity(penetration_time, "s",
+                              "penetration time through the coating (first paper S_p > 1e-3)"),
+    "t_fiber_50": Quantity(t_fiber_50, "s", "time to 50 % mean fiber saturation"),
+    "t_fiber_95": Quantity(t_fiber_95, "s", "time to 95 % mean fiber saturation"),
+    "strain_final": Quantity(strain_final, "-", "mean strain at the last output"),
+    "strain_max": Quantity(strain_max, "-", "largest mean strain"),
+    "curvature_extreme": Quantity(curvature_extreme, "1/m",
+                                  "signed curvature of largest magnitude (0: symmetric scene)"),
+    "curvature_abs_max": Quantity(curvature_abs_max, "1/m", "largest |curvature|"),
+    "t_curvature_max": Quantity(t_curvature_max, "s",
+                                "time of the largest |curvature| (nan: no curl)"),
+    "t_dose_absorbed": Quantity(t_dose_absorbed, "s", "time the (last) dose is absorbed"),
+    "mass_balance": Quantity(mass_balance, "-", "max |mass-balance error| / absorbed volume"),
+    "wall_time": Quantity(wall_time, "s", "integration wall time"),
+})
+# views of the registry by column, for code that reads one of them
+QUANTITIES: Mapping[str, Callable] = MappingProxyType({n: q.function for n, q in REGISTRY.items()})
+UNITS: Mapping[str, str] = MappingProxyType({n: q.unit for n, q in REGISTRY.items()})
+DESCRIPTIONS: Mapping[str, str] = MappingProxyType(
+    {n: q.description for n, q in REGISTRY.items()})
 DEFAULT = ("t_penetration", "t_fiber_50", "t_fiber_95", "strain_final", "strain_max",
            "curvature_extreme", "t_curvature_max", "t_dose_absorbed")
 # names no longer computed → what replaces them (a clear error instead of a changed meaning)
 _RENAMED = {"curvature_max": "curvature_extreme (signed) or curvature_abs_max (|κ|)"}
+
+
+class Series(NamedTuple):
+    """A time series of a solution that can be compared with a measured history."""
+
+    read: Callable          #: Solution → (n_t,) array
+    unit: str
+    description: str
+
+
+#: The time series a measurement is fitted against (:func:`mol_paper.calibrate`).
+SERIES: Mapping[str, Series] = MappingProxyType({
+    "strain": Series(lambda sol: sol.strain, "-", "mean (mid-plane) strain"),
+    "curvature": Series(lambda sol: sol.curvature, "1/m", "curvature (negative: downward curl)"),
+    "mean_fiber_saturation": Series(lambda sol: sol.mean_fiber_saturation(), "-",
+                                    "mean fiber saturation of the paper"),
+    "absorbed_volume": Series(lambda sol: sol.absorbed_volume, "m³/m²",
+                              "liquid that entered through the faces per area"),
+})
 
 
 def check_names(names) -> tuple[str, ...]:
@@ -159,11 +185,11 @@ def check_names(names) -> tuple[str, ...]:
     for n in names:
         if n in _RENAMED:
             raise ValueError(f"quantity {n!r} was renamed: use {_RENAMED[n]}")
-        if n not in QUANTITIES:
-            raise ValueError(f"unknown quantity {n!r}; known: {', '.join(QUANTITIES)}")
+        if n not in REGISTRY:
+            raise ValueError(f"unknown quantity {n!r}; known: {', '.join(REGISTRY)}")
     return names
 
 
 def evaluate(sol, names=DEFAULT) -> dict[str, float]:
     """``{name: value}`` of the named quantities of ``sol``."""
-    return {n: float(QUANTITIES[n](sol)) for n in check_names(names)}
+    return {n: float(REGISTRY[n].function(sol)) for n in check_names(names)}

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import mol_paper as mp
-from mol_paper import fitting as F
 from mol_paper import presets as P
+from mol_paper.analysis import fitting as F
 
 C_HG = 2 * F.MERCURY_SURFACE_TENSION * abs(math.cos(math.radians(F.MERCURY_CONTACT_ANGLE)))
 R = np.geomspace(0.01e-6, 10e-6, 80)

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq, least_squares
 
-from .laws import BrooksCorey, VanGenuchten
+from ..laws import BrooksCorey, VanGenuchten
 
 __all__ = ["MIPData", "RetentionFit", "read_mip_csv", "fit_retention", "fit_to_linear",
            "with_fitted_law",

@@ -8,8 +8,8 @@ import pytest
 import mol_paper as mp
 from mol_paper import plots
 from mol_paper import presets as P
-from mol_paper.measured import Measurement, deflection_to_curvature, misfit_span
-from mol_paper.sweep import output_times
+from mol_paper.analysis.measured import Measurement, deflection_to_curvature, misfit_span
+from mol_paper.studies.sweep import output_times
 
 
 @pytest.fixture(scope="module")

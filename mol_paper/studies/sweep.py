@@ -8,23 +8,13 @@
 ...                  t_end=1.0, quantities=["t_penetration"], out="coating.jsonl")
 >>> study.to_csv("coating.csv")
 
-Parameter paths (dotted; applied to the base scene in the order given;
-:data:`PATH_FAMILIES` lists them):
-
-* ``paper.<field>``, ``coating.<field>`` — a field of the paper / coating
-  :class:`~mol_paper.parameters.Medium`; ``paper`` / ``coating`` alone take a
-  Medium or a preset name (``"MondiNF"``; ``coating = "none"``: no coating medium);
-* ``liquid.<field>`` or ``liquid`` (a Liquid or a preset name, ``"ML1"``);
-* ``sheet.coated_sides`` (also ``coated_sides``): ``"none"|"top"|"both"``;
-* scene fields: ``dose`` and ``face`` (curl test), ``exploit_symmetry``;
-* run settings: ``mesh.<field>`` (e.g. ``mesh.n_nodes``), ``solver.<field>``
-  (e.g. ``solver.rtol``), ``options.<field>`` (:class:`TransportOptions`).
-
-A value given as text (the command line, a TOML string) is converted to the
-field's type: numbers for numeric fields (``"abc"`` is refused as not a
-number), ``true/false/yes/no/1/0`` (any case) for a boolean field
-(:func:`parse_bool`; anything else is refused). Other values are passed on
-as they are and checked by the dataclass they go into.
+Parameter paths (dotted; applied to the base scene in the order given) are the
+grammar of :mod:`mol_paper.studies.paths`, shared with :func:`mol_paper.calibrate`
+and ``mol-paper run --set`` (:data:`~mol_paper.studies.paths.PATH_FAMILIES` lists
+them): ``paper.<field>``, ``coating.<field>``, ``liquid.<field>``,
+``paper.retention.lambda_``, ``paper``/``coating``/``liquid`` as presets,
+``sheet.coated_sides``, scene fields (``dose``, ``face``, ``exploit_symmetry``),
+``mesh.<field>``, ``solver.<field>``, ``options.<field>``.
 
 Cases run through a :class:`concurrent.futures.Executor` (default: a local
 :class:`~concurrent.futures.ProcessPoolExecutor`, one worker per core; a
@@ -60,186 +50,25 @@ from pathlib import Path
 
 import numpy as np
 
-from . import presets
-from .discretisation import TransportOptions
-from .integrators import IDA, BackwardEuler, default_output_times
-from .io import check_output_path, scene_to_dict, to_json
-from .mesh import Mesh
-from .parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
-from .quantities import DEFAULT, check_names, evaluate
-from .scenes import CurlTest, Immersion, Scene
+from ..analysis.quantities import DEFAULT, check_names, evaluate
+from ..discretisation import TransportOptions
+from ..formats import check_output_path
+from ..integrators import IDA, BackwardEuler, default_output_times
+from ..mesh import Mesh
+from ..problem import presets
+from ..problem.parameters import Liquid, Medium
+from ..problem.scenes import scene_type
+from ..problem.serialise import scene_to_dict, to_json
+from .paths import (
+    PATH_FAMILIES,
+    ParameterPathError,
+    apply,
+    parameter_unit,
+    parse_bool,
+)
 
 __all__ = ["sweep", "cases", "apply", "SweepResult", "CaseRecord", "output_times",
            "ParameterPathError", "PATH_FAMILIES", "parse_bool", "parameter_unit"]
-
-_SCENE_FIELDS = ("dose", "face", "exploit_symmetry")
-
-#: The parameter-path families :func:`apply` understands: path → what it changes.
-PATH_FAMILIES = {
-    "paper.<field>": "a field of the paper Medium (e.g. paper.porosity)",
-    "coating.<field>": "a field of the coating Medium (e.g. coating.thickness)",
-    "liquid.<field>": "a field of the Liquid (e.g. liquid.viscosity)",
-    "paper": "the paper: a Medium or preset name (MondiCF, MondiNF)",
-    "coating": "the coating medium: a Medium, preset name (Coating) or none",
-    "liquid": "the liquid: a Liquid or preset name (DW, ML1…ML4)",
-    "sheet.coated_sides": "coated faces: none | top | both (also coated_sides)",
-    "dose": "curl test: liquid per area [m³/m²]",
-    "face": "curl test: the printed face, top | bottom",
-    "exploit_symmetry": "immersion/scene: solve half of a symmetric sheet (true/false)",
-    "mesh.<field>": "a Mesh setting (n_nodes, grading)",
-    "solver.<field>": "a solver setting (IDA: rtol, atol, …; BackwardEuler: dt, …)",
-    "options.<field>": "a TransportOptions setting (exchange, saturated_storage, "
-                       "kink_smoothing, fiber_floor)",
-}
-
-_TRUE, _FALSE = ("true", "yes", "1"), ("false", "no", "0")
-
-
-def parse_bool(text: str) -> bool:
-    """``true/yes/1`` → True, ``false/no/0`` → False (any case, surrounding blanks
-    ignored); ``ValueError`` for any other text."""
-    low = str(text).strip().lower()
-    if low in _TRUE:
-        return True
-    if low in _FALSE:
-        return False
-    raise ValueError(f"{text!r} is not a boolean: give one of "
-                     f"{', '.join(_TRUE + _FALSE)} (any case)")
-
-
-def _from_text(current, value):
-    """``value`` converted to the type of the field's ``current`` value if it is text."""
-    if not isinstance(value, str) or isinstance(current, str) or current is None:
-        return value
-    if isinstance(current, (bool, np.bool_)):
-        return parse_bool(value)
-    if isinstance(current, (int, float, np.integer, np.floating)):
-        text = value.strip()
-        try:
-            number = float(text)
-        except ValueError:
-            raise ValueError(f"{value!r} is not a number") from None
-        if isinstance(current, (int, np.integer)):
-            if not number.is_integer():
-                raise ValueError(f"{value!r} is not an integer")
-            return int(number)
-        return number
-    return value
-
-
-class ParameterPathError(ValueError):
-    """An unknown parameter path (as opposed to a bad value for a known one)."""
-
-
-# ---------------------------------------------------------------- parameter paths
-
-@dataclass(frozen=True)
-class _Run:
-    """Everything one case needs: the scene and the run settings."""
-
-    scene: object
-    mesh: Mesh
-    solver: object
-    options: TransportOptions
-
-
-def _replace(obj, owner: str, name: str, value):
-    fields = {f.name for f in dataclasses.fields(obj) if f.init}
-    if name not in fields:
-        raise ParameterPathError(f"unknown parameter '{owner}.{name}'; "
-                         f"{owner} has {', '.join(sorted(fields))}")
-    current = getattr(obj, name)
-    value = _from_text(current, value)
-    if isinstance(current, float) and isinstance(value, (int, np.integer)) \
-            and not isinstance(value, bool):
-        value = float(value)   # TOML / command-line integers for float fields
-    return dataclasses.replace(obj, **{name: value})
-
-
-def _as(kind: str, value):
-    """A Medium / Liquid from a preset name (or the object itself)."""
-    if kind == "liquid":
-        return value if isinstance(value, Liquid) else presets.liquid(value)
-    if isinstance(value, Medium):
-        return value
-    if kind == "paper":
-        return presets.paper(value)
-    if value is None or (isinstance(value, str) and value.strip().lower() == "none"):
-        return None
-    return presets.coating(value)
-
-
-def _apply_run(run: _Run, path: str, value) -> _Run:
-    parts = path.split(".")
-    head, rest = parts[0], parts[1:]
-    scene = run.scene
-    if len(parts) > 2:
-        raise ParameterPathError(f"unknown parameter {path!r}: at most one dot "
-                         "(e.g. 'coating.thickness')")
-    if (head == "sheet" and rest == ["coated_sides"]) or path == "coated_sides":
-        sheet = _replace(scene.sheet, "sheet", "coated_sides", value)
-        return dataclasses.replace(run, scene=dataclasses.replace(scene, sheet=sheet))
-    if head in ("paper", "coating"):
-        sheet = scene.sheet
-        if rest:
-            medium = getattr(sheet, head)
-            if medium is None:
-                raise ParameterPathError(
-                    f"parameter {path!r}: the base scene's sheet has no {head}")
-            medium = _replace(medium, head, rest[0], value)
-        else:
-            medium = _as(head, value)
-        sheet = dataclasses.replace(sheet, **{head: medium})
-        return dataclasses.replace(run, scene=dataclasses.replace(scene, sheet=sheet))
-    if head == "liquid":
-        liquid = _replace(scene.liquid, "liquid", rest[0], value) if rest else _as("liquid", value)
-        return dataclasses.replace(run, scene=dataclasses.replace(scene, liquid=liquid))
-    if head in ("mesh", "solver", "options") and rest:
-        obj = _replace(getattr(run, head), head, rest[0], value)
-        return dataclasses.replace(run, **{head: obj})
-    if not rest and head in _SCENE_FIELDS:
-        fields = {f.name for f in dataclasses.fields(scene) if f.init}
-        if head not in fields:
-            raise ParameterPathError(
-                f"parameter {path!r} does not apply to a {type(scene).__name__} "
-                             f"scene (it has {', '.join(sorted(fields))})")
-        return dataclasses.replace(run, scene=_replace(scene, type(scene).__name__, head, value))
-    raise ParameterPathError(f"unknown parameter {path!r}; use {', '.join(PATH_FAMILIES)}")
-
-
-def apply(scene, changes: dict, *, mesh: Mesh | None = None, solver=None,
-          options: TransportOptions | None = None):
-    """Apply ``{path: value}`` to a scene (and run settings), in order.
-
-    Returns ``(scene, mesh, solver, options)``; ``ValueError`` names a bad path or value.
-    """
-    run = _Run(scene, mesh or Mesh(), solver or IDA(), options or TransportOptions())
-    for path, value in changes.items():
-        try:
-            run = _apply_run(run, path, value)
-        except ValueError as err:
-            msg = str(err)
-            msg = msg if path in msg else f"parameter {path!r}: {msg}"
-            raise type(err)(msg) if isinstance(err, ParameterPathError) else ValueError(msg) \
-                from None
-    return run.scene, run.mesh, run.solver, run.options
-
-
-_RUN_UNITS = {"mesh.n_nodes": "-", "mesh.grading": "-", "solver.rtol": "-",
-              "solver.atol": "-", "solver.dt": "s", "solver.dt_max": "s",
-              "solver.max_wall_time": "s", "options.saturated_storage": "-",
-              "options.kink_smoothing": "-", "options.fiber_floor": "-", "dose": "m³/m²"}
-
-
-def parameter_unit(path: str) -> str:
-    """The unit of a numeric parameter path (``"coating.contact_angle_deg"`` → ``"°"``,
-    ``"-"`` for a dimensionless one), ``""`` if the path has none (e.g. ``face``)."""
-    head, _, name = path.rpartition(".")
-    if head in ("paper", "coating"):
-        return MEDIUM_UNITS.get(name, "")
-    if head == "liquid":
-        return LIQUID_UNITS.get(name, "")
-    return _RUN_UNITS.get(path, "")
 
 
 def cases(parameters: dict, mode: str = "product") -> list[dict]:
@@ -399,7 +228,7 @@ def _run_case(scene, t_end, t_eval, solver, mesh, options, names, keep):
 
     Never raises: a failure comes back as status "failed" with its message.
     """
-    from .simulate import simulate
+    from ..simulate import simulate
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -559,14 +388,14 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     base : Immersion, CurlTest or Scene
         The scene every case starts from.
     parameters : dict
-        ``{path: [values, ...]}``; paths as in the module docstring; values may be
+        ``{path: [values, ...]}``; paths of :mod:`mol_paper.studies.paths`; values may be
         presets or preset names (``"liquid": [P.DW, "ML1"]``).
     t_end : float
         Simulated time of every case [s].
     mode : {"product", "zip"}
         All combinations, or the i-th values together.
     quantities : sequence of str
-        Names from :data:`mol_paper.quantities.QUANTITIES` computed per case.
+        Names from :data:`mol_paper.analysis.quantities.REGISTRY` computed per case.
     t_eval : array_like, optional
         Output times; default :func:`output_times` (50 per decade, so that the
         times read off between outputs are sharp).
@@ -601,8 +430,7 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     names = check_names(quantities)
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
-    if not isinstance(base, (Immersion, CurlTest, Scene)):
-        raise ValueError(f"base = {base!r} must be an Immersion, CurlTest or Scene")
+    scene_type(base, "base")   # ValueError for anything but a registered scene type
     solver = IDA() if solver is None else solver
     if not isinstance(solver, (IDA, BackwardEuler)):
         raise ValueError(f"solver = {solver!r} must be IDA or BackwardEuler")
@@ -734,7 +562,7 @@ def _sol_path(sol_dir: Path, key: str) -> Path:
 
 
 def _save_solution(sol, sol_dir, key, rec):
-    from .io import save
+    from ..formats import save
     try:
         save(sol, _sol_path(sol_dir, key))
     except Exception as err:   # noqa: BLE001 - the quantities are still recorded
@@ -745,7 +573,7 @@ def _load_solution(sol_dir, key):
     path = _sol_path(sol_dir, key)
     if not path.exists():
         return None
-    from .io import load
+    from ..io import load
     return load(path)
 
 

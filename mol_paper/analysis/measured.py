@@ -28,7 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Measurement", "read_measured", "deflection_to_curvature", "misfit", "misfit_span"]
+__all__ = ["Measurement", "read_measured", "deflection_to_curvature", "misfit", "misfit_span",
+           "log_time_weights"]
 
 _TIME = ("t", "time")
 _KINDS = {"strain": ("strain", "eps", "epsilon"), "curvature": ("curvature", "kappa"),
@@ -168,7 +169,7 @@ def read_measured(path, *, L: float | None = None, name: str | None = None) -> M
     return Measurement(t[keep], np.asarray(v)[keep], quantity, name or path.stem)
 
 
-def _log_time_weights(t) -> np.ndarray:
+def log_time_weights(t) -> np.ndarray:
     """Trapezoid weights of ln t: half of each Δ ln t goes to either neighbour.
 
     ``t`` must be positive and increasing; a single time gets weight one.
@@ -247,7 +248,7 @@ def misfit(sol, measured: Measurement, *, relative: bool = False, t_range=None) 
         raise ValueError(f"misfit: no measured time lies within [{lo:.3g}, {hi:.3g}] s")
     lt = np.log(measured.t[inside])
     diff = np.interp(lt, np.log(t_model), model) - measured.values[inside]
-    w = _log_time_weights(measured.t[inside])
+    w = log_time_weights(measured.t[inside])
     rms = math.sqrt(float(np.sum(w * diff ** 2) / np.sum(w)))
     if relative:
         scale = float(np.max(np.abs(measured.values[inside])))

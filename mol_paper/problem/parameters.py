@@ -11,27 +11,14 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
-if TYPE_CHECKING:   # (mol_paper.laws imports this module)
-    from .laws import BrooksCorey, VanGenuchten
+from .validation import check_range as _check
+
+if TYPE_CHECKING:   # annotations only: mol_paper.laws builds on this package
+    from ..laws import BrooksCorey, VanGenuchten
 
 __all__ = ["Medium", "Liquid", "Sheet", "CoatedSides", "MEDIUM_UNITS", "LIQUID_UNITS"]
 
 CoatedSides = Literal["none", "top", "both"]
-
-
-def _check(owner: str, name: str, value: float, low: float, high: float,
-           *, low_open: bool = False, high_open: bool = False) -> None:
-    """Raise ``ValueError`` unless ``low (<|<=) value (<|<=) high``."""
-    lb = "(" if low_open else "["
-    hb = ")" if high_open else "]"
-    if not isinstance(value, (int, float)) or isinstance(value, bool):
-        raise ValueError(f"{owner}.{name} = {value!r} is not a number (allowed range "
-                         f"{lb}{low}, {high}{hb})")
-    ok = not math.isnan(value) and (value > low if low_open else value >= low) and (
-        value < high if high_open else value <= high)
-    if not ok:
-        raise ValueError(
-            f"{owner}.{name} = {value!r} is outside the allowed range {lb}{low}, {high}{hb}")
 
 
 @dataclass(frozen=True)
@@ -111,7 +98,7 @@ class Medium:
         if not isinstance(self.name, str):
             raise ValueError(f"Medium.name = {self.name!r} must be a string")
         if self.retention is not None:
-            from .laws import BrooksCorey, VanGenuchten
+            from ..laws import BrooksCorey, VanGenuchten
             if not isinstance(self.retention, (BrooksCorey, VanGenuchten)):
                 raise ValueError(f"Medium.retention = {self.retention!r} must be None, "
                                  "a BrooksCorey or a VanGenuchten")

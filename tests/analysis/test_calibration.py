@@ -6,7 +6,7 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.calibration import calibrate, model_curve, with_parameters
+from mol_paper.analysis.calibration import calibrate, model_curve, with_parameters
 
 MESH = mp.Mesh(20)
 SOLVER = mp.IDA(rtol=1e-6, atol=1e-8)
@@ -52,9 +52,9 @@ def test_with_parameters_and_errors():
                                            "retention": mp.VanGenuchten(4e-6, 2.1)}))
     s = with_parameters(mp.Immersion(vg, P.DW), {"paper.retention.n": 1.8})
     assert s.sheet.paper.retention.n == 1.8
-    with pytest.raises(ValueError, match="no parameter"):
+    with pytest.raises(ValueError, match="unknown parameter 'paper.nonsense'"):
         with_parameters(scene, {"paper.nonsense": 1.0})
-    with pytest.raises(ValueError, match="part"):
+    with pytest.raises(ValueError, match="unknown parameter 'sheet.porosity'"):
         with_parameters(scene, {"sheet.porosity": 1.0})
     t = np.geomspace(1e-3, 1.0, 5)
     with pytest.raises(ValueError, match="at least one"):

@@ -15,15 +15,16 @@ trust-region reflective) with one simulation per residual evaluation:
   s² = Σr²/(m − p) (linearised, noise assumed independent and uniform), mapped
   back to the physical parameters (a log parameter's σ is θ σ_ln θ).
 
-Parameter names are ``"<part>.<field>"`` with part ``paper``, ``coating`` or
-``liquid`` and a field of :class:`~mol_paper.parameters.Medium` or
-:class:`~mol_paper.parameters.Liquid` (``"paper.retention.lambda_"`` reaches into a
-layer's retention law; ``"scene.dose"`` into the scene).
+Parameter names are the parameter paths of :mod:`mol_paper.studies.paths`, as for
+:func:`mol_paper.sweep` and ``mol-paper run --set``: ``"<part>.<field>"`` with part
+``paper``, ``coating`` or ``liquid`` and a field of
+:class:`~mol_paper.problem.parameters.Medium` or
+:class:`~mol_paper.problem.parameters.Liquid`, ``"paper.retention.lambda_"`` into a
+layer's retention law, a scene field (``"dose"``, also ``"scene.dose"``).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -31,57 +32,33 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from .integrators import IDA
-from .measured import _log_time_weights
-from .mesh import Mesh
-from .simulate import simulate
-from .solution import SolverError
+from ..integrators import IDA
+from ..mesh import Mesh
+from ..simulate import simulate
+from ..solution import SolverError
+from ..studies.paths import apply_path, read_path
+from .measured import log_time_weights
+from .quantities import SERIES
 
 __all__ = ["calibrate", "CalibrationResult", "with_parameters", "model_curve"]
 
-_QUANTITIES = ("strain", "curvature", "mean_fiber_saturation", "absorbed_volume")
-
-
-def _replace_path(obj, path, value):
-    head, *rest = path
-    if not dataclasses.is_dataclass(obj) or head not in {f.name for f in dataclasses.fields(obj)}:
-        raise ValueError(f"{type(obj).__name__} has no parameter {head!r}")
-    new = value if not rest else _replace_path(getattr(obj, head), rest, value)
-    return dataclasses.replace(obj, **{head: new})
-
-
 def with_parameters(scene, values: dict):
     """``scene`` with the named parameters replaced, e.g.
-    ``{"paper.fiber_diffusivity": 1e-12, "liquid.viscosity": 2e-3}``."""
+    ``{"paper.fiber_diffusivity": 1e-12, "liquid.viscosity": 2e-3}`` (paths as in
+    :mod:`mol_paper.studies.paths`, applied in order)."""
     for name, value in values.items():
-        part, *path = name.split(".")
-        if not path:
-            raise ValueError(f"parameter {name!r} must be '<part>.<field>'")
-        if part == "liquid":
-            scene = dataclasses.replace(scene, liquid=_replace_path(scene.liquid, path, value))
-        elif part in ("paper", "coating"):
-            layer = getattr(scene.sheet, part)
-            if layer is None:
-                raise ValueError(f"parameter {name!r}: the sheet has no coating")
-            sheet = dataclasses.replace(scene.sheet, **{part: _replace_path(layer, path, value)})
-            scene = dataclasses.replace(scene, sheet=sheet)
-        elif part == "scene":
-            scene = _replace_path(scene, path, value)
-        else:
-            raise ValueError(f"parameter {name!r}: part must be paper, coating, liquid or scene")
+        scene = apply_path(scene, name, value)
     return scene
 
 
 def model_curve(scene, t, quantity: str = "strain", *, mesh=None, solver=None, options=None):
     """The model's ``quantity`` at the times ``t`` [s] (and the Solution)."""
-    if quantity not in _QUANTITIES:
-        raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(_QUANTITIES)}")
+    if quantity not in SERIES:
+        raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(SERIES)}")
     t = np.asarray(t, dtype=float)
     t_eval = np.concatenate([[0.0], t]) if t[0] > 0 else t
     sol = simulate(scene, float(t[-1]), t_eval=t_eval, mesh=mesh, solver=solver, options=options)
-    values = getattr(sol, quantity)
-    values = values() if callable(values) else values
-    return np.asarray(values)[-len(t):], sol
+    return np.asarray(SERIES[quantity].read(sol))[-len(t):], sol
 
 
 @dataclass(frozen=True)
@@ -178,8 +155,8 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
                          "than the number of parameters")
     if t[0] <= 0 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(y)):
         raise ValueError("data_t must be positive and strictly increasing, data finite")
-    if quantity not in _QUANTITIES:
-        raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(_QUANTITIES)}")
+    if quantity not in SERIES:
+        raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(SERIES)}")
     mesh = Mesh(40) if mesh is None else mesh
     solver = IDA(rtol=1e-6, atol=1e-8) if solver is None else solver
     names = list(parameters)
@@ -208,7 +185,7 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
     z0 = np.clip(to_z(np.array(theta0)), z_lo, z_hi)
     # weights: √(share of ln t) (trapezoid weights of ln t), residuals over the data range
     if log_time:   # len(t) >= 2 (checked above)
-        w = _log_time_weights(t)
+        w = log_time_weights(t)
         w = np.sqrt(w / w.mean())
     else:
         w = np.ones(len(t))
@@ -257,8 +234,10 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
 
 
 def _current(scene, name):
-    part, *path = name.split(".")
-    obj = {"liquid": scene.liquid, "scene": scene}.get(part) or getattr(scene.sheet, part, None)
-    for field in path:
-        obj = getattr(obj, field, None)
-    return float(obj) if isinstance(obj, (int, float)) and not isinstance(obj, bool) else None
+    """The scene's current value of the parameter ``name`` (None if it is not a number)."""
+    try:
+        value = read_path(scene, name)
+    except ValueError:
+        return None
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        else None

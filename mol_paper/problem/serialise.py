@@ -1,0 +1,138 @@
+"""Scenes as plain data and JSON, and back.
+
+:func:`scene_to_dict` writes a scene's parameters as plain (JSON-able) data and
+:func:`scene_from_dict` rebuilds an equal scene; a retention law is written as its
+fields plus its ``kind``, the name of its class (:data:`RETENTION_LAWS`), a scene as
+its fields plus its ``type`` (:data:`~mol_paper.problem.scenes.SCENE_TYPES`).
+:func:`to_json` / :func:`from_json` are the JSON encoding of saved files and study
+records: strict JSON by default, with inf, -inf and nan as the strings ``"inf"``,
+``"-inf"``, ``"nan"``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+
+from ..laws import BrooksCorey, VanGenuchten
+from .parameters import Liquid, Medium, Sheet
+from .scenes import CONDITION_TYPES, SCENE_TYPES, scene_fields, scene_type
+
+__all__ = ["RETENTION_LAWS", "medium_to_dict", "medium_from_dict", "scene_to_dict",
+           "scene_from_dict", "to_json", "from_json"]
+
+#: The retention laws a medium may carry, by class name (the ``kind`` in files).
+RETENTION_LAWS = {cls.__name__: cls for cls in (BrooksCorey, VanGenuchten)}
+
+
+def medium_to_dict(m: Medium | None) -> dict | None:
+    """A medium as plain data; a retention law as its fields plus its ``kind``."""
+    if m is None:
+        return None
+    d = dataclasses.asdict(m)
+    if m.retention is not None:
+        d["retention"] = {"kind": type(m.retention).__name__,
+                          **dataclasses.asdict(m.retention)}
+    return d
+
+
+def medium_from_dict(d: dict | None) -> Medium | None:
+    """Inverse of :func:`medium_to_dict`."""
+    if d is None:
+        return None
+    d = dict(d)
+    if d.get("retention") is not None:
+        law = dict(d["retention"])
+        d["retention"] = RETENTION_LAWS[law.pop("kind")](**law)
+    return Medium(**d)
+
+
+def scene_to_dict(scene) -> dict:
+    """The scene's parameters as plain (JSON-able) data; inverse :func:`scene_from_dict`."""
+    kind = scene_type(scene)
+    sheet = scene.sheet
+    out = {"type": kind,
+           "sheet": {"paper": medium_to_dict(sheet.paper),
+                     "coating": medium_to_dict(sheet.coating),
+                     "coated_sides": sheet.coated_sides},
+           "liquid": dataclasses.asdict(scene.liquid)}
+    for name in scene_fields(kind):
+        value = getattr(scene, name)
+        if name == "conditions":
+            value = [dict(kind=type(c).__name__, **dataclasses.asdict(c)) for c in value]
+        out[name] = value
+    return out
+
+
+def scene_from_dict(d: dict):
+    """Rebuild a scene from :func:`scene_to_dict`'s output."""
+    s = d["sheet"]
+    sheet = Sheet(medium_from_dict(s["paper"]), medium_from_dict(s["coating"]),
+                  s["coated_sides"])
+    liquid = Liquid(**d["liquid"])
+    kind = d["type"]
+    if kind not in SCENE_TYPES:
+        raise ValueError(f"scene type {kind!r} is not one of {', '.join(SCENE_TYPES)}")
+    kw = {name: d[name] for name in scene_fields(kind) if name in d}
+    if "conditions" in kw:
+        conds = []
+        for c in kw["conditions"]:
+            c = dict(c)
+            conds.append(CONDITION_TYPES[c.pop("kind")](**c))
+        kw["conditions"] = tuple(conds)
+    return SCENE_TYPES[kind](sheet, liquid, **kw)
+
+
+_NON_FINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}
+
+
+def _finite_only(x):
+    """``x`` with every non-finite float replaced by its name ("inf", "-inf", "nan")."""
+    if isinstance(x, float) and not math.isfinite(x):
+        return "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")
+    if isinstance(x, dict):
+        return {k: _finite_only(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite_only(v) for v in x]
+    return x
+
+
+def to_json(obj, *, strict: bool = True) -> str:
+    """``obj`` (dicts, lists, numbers, numpy scalars and arrays, dataclasses) as JSON, keys sorted.
+
+    ``strict=True``: valid JSON for any parser; inf, -inf and nan are written as the
+    strings ``"inf"``, ``"-inf"``, ``"nan"`` (:func:`from_json` reads them back as
+    floats). ``strict=False``: Python's extension ``Infinity``/``NaN`` (kept for the
+    keys and fingerprints of sweep files, which must not change).
+    """
+    if not strict:
+        return json.dumps(obj, default=_jsonable, sort_keys=True)
+    plain = json.loads(json.dumps(obj, default=_jsonable))   # numpy, dataclasses → plain
+    return json.dumps(_finite_only(plain), sort_keys=True, allow_nan=False)
+
+
+def from_json(text: str):
+    """Inverse of :func:`to_json`: the strings "inf", "-inf", "nan" become floats again
+    (and the extension ``Infinity`` of older files is read too)."""
+    def back(x):
+        if isinstance(x, str):
+            return _NON_FINITE.get(x, x)
+        if isinstance(x, dict):
+            return {k: back(v) for k, v in x.items()}
+        if isinstance(x, list):
+            return [back(v) for v in x]
+        return x
+    return back(json.loads(text))
+
+
+def _jsonable(x):
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if dataclasses.is_dataclass(x):
+        return dataclasses.asdict(x)
+    raise TypeError(f"{type(x).__name__} is not JSON serialisable")

@@ -1,0 +1,259 @@
+"""Parameter paths: the one grammar in which studies, calibrations and the command
+line name what they change.
+
+A path is dotted and names a field of the scene or of a run setting; it is applied
+to a copy (frozen dataclasses, :func:`dataclasses.replace`):
+
+* ``paper.<field>``, ``coating.<field>`` — a field of the paper / coating
+  :class:`~mol_paper.problem.parameters.Medium`; deeper paths reach into a field
+  that is itself a dataclass, e.g. ``paper.retention.lambda_`` (the paper's
+  :class:`~mol_paper.laws.BrooksCorey` law); ``paper`` / ``coating`` alone take a
+  Medium or a preset name (``"MondiNF"``; ``coating = "none"``: no coating medium);
+* ``liquid.<field>`` or ``liquid`` (a Liquid or a preset name, ``"ML1"``);
+* ``sheet.coated_sides`` (also ``coated_sides``): ``"none"|"top"|"both"``;
+* scene fields (of the scene types in
+  :data:`~mol_paper.problem.scenes.SCENE_TYPES`): ``dose`` and ``face`` (curl
+  test), ``exploit_symmetry``; also written ``scene.dose`` …;
+* run settings: ``mesh.<field>`` (e.g. ``mesh.n_nodes``), ``solver.<field>``
+  (e.g. ``solver.rtol``), ``options.<field>`` (:class:`TransportOptions`).
+
+A value given as text (the command line, a TOML string) is converted to the
+field's type: numbers for numeric fields (``"abc"`` is refused as not a
+number), ``true/false/yes/no/1/0`` (any case) for a boolean field
+(:func:`parse_bool`; anything else is refused). An integer for a float field
+becomes a float. Other values are passed on as they are and checked by the
+dataclass they go into. An unknown path raises :class:`ParameterPathError`, a bad
+value for a known one ``ValueError``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..discretisation import TransportOptions
+from ..integrators import IDA
+from ..mesh import Mesh
+from ..problem import presets
+from ..problem.parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
+from ..problem.scenes import SCENE_TYPES, scene_fields
+
+__all__ = ["PATH_FAMILIES", "ParameterPathError", "parse_bool", "apply", "apply_path",
+           "read_path", "parameter_unit"]
+
+#: The fields of the scene types that a path may name directly (``dose``) or as
+#: ``scene.<field>``; sheet, liquid and the conditions have their own paths.
+SCENE_FIELDS = tuple(dict.fromkeys(
+    name for kind in SCENE_TYPES for name in scene_fields(kind) if name != "conditions"))
+
+#: The parameter-path families: path → what it changes.
+PATH_FAMILIES = {
+    "paper.<field>": "a field of the paper Medium (e.g. paper.porosity; deeper into a "
+                     "retention law: paper.retention.lambda_)",
+    "coating.<field>": "a field of the coating Medium (e.g. coating.thickness)",
+    "liquid.<field>": "a field of the Liquid (e.g. liquid.viscosity)",
+    "paper": "the paper: a Medium or preset name (MondiCF, MondiNF)",
+    "coating": "the coating medium: a Medium, preset name (Coating) or none",
+    "liquid": "the liquid: a Liquid or preset name (DW, ML1…ML4)",
+    "sheet.coated_sides": "coated faces: none | top | both (also coated_sides)",
+    "dose": "curl test: liquid per area [m³/m²] (also scene.dose)",
+    "face": "curl test: the printed face, top | bottom",
+    "exploit_symmetry": "immersion/scene: solve half of a symmetric sheet (true/false)",
+    "mesh.<field>": "a Mesh setting (n_nodes, grading)",
+    "solver.<field>": "a solver setting (IDA: rtol, atol, …; BackwardEuler: dt, …)",
+    "options.<field>": "a TransportOptions setting (exchange, saturated_storage, "
+                       "kink_smoothing, fiber_floor)",
+}
+_RUN_SETTINGS = ("mesh", "solver", "options")
+
+_TRUE, _FALSE = ("true", "yes", "1"), ("false", "no", "0")
+
+
+class ParameterPathError(ValueError):
+    """An unknown parameter path (as opposed to a bad value for a known one)."""
+
+
+def parse_bool(text: str) -> bool:
+    """``true/yes/1`` → True, ``false/no/0`` → False (any case, surrounding blanks
+    ignored); ``ValueError`` for any other text."""
+    low = str(text).strip().lower()
+    if low in _TRUE:
+        return True
+    if low in _FALSE:
+        return False
+    raise ValueError(f"{text!r} is not a boolean: give one of "
+                     f"{', '.join(_TRUE + _FALSE)} (any case)")
+
+
+def _from_text(current, value):
+    """``value`` converted to the type of the field's ``current`` value if it is text."""
+    if not isinstance(value, str) or isinstance(current, str) or current is None:
+        return value
+    if isinstance(current, (bool, np.bool_)):
+        return parse_bool(value)
+    if isinstance(current, (int, float, np.integer, np.floating)):
+        text = value.strip()
+        try:
+            number = float(text)
+        except ValueError:
+            raise ValueError(f"{value!r} is not a number") from None
+        if isinstance(current, (int, np.integer)):
+            if not number.is_integer():
+                raise ValueError(f"{value!r} is not an integer")
+            return int(number)
+        return number
+    return value
+
+
+def _init_fields(obj) -> set[str]:
+    return {f.name for f in dataclasses.fields(obj) if f.init}
+
+
+def _replace(obj, owner: str, names: list[str], value):
+    """``obj`` with the field ``names[0]`` (and deeper, into a dataclass field) set."""
+    name, rest = names[0], names[1:]
+    fields = _init_fields(obj)
+    if name not in fields:
+        raise ParameterPathError(f"unknown parameter '{owner}.{name}'; "
+                                 f"{owner} has {', '.join(sorted(fields))}")
+    current = getattr(obj, name)
+    if rest:
+        if not dataclasses.is_dataclass(current):
+            raise ParameterPathError(
+                f"unknown parameter '{owner}.{name}.{rest[0]}': '{owner}.{name}' is "
+                f"{current!r}, which has no fields")
+        value = _replace(current, f"{owner}.{name}", rest, value)
+        return dataclasses.replace(obj, **{name: value})
+    value = _from_text(current, value)
+    if isinstance(current, float) and isinstance(value, (int, np.integer)) \
+            and not isinstance(value, bool):
+        value = float(value)   # TOML / command-line integers for float fields
+    return dataclasses.replace(obj, **{name: value})
+
+
+def _as(kind: str, value):
+    """A Medium / Liquid from a preset name (or the object itself)."""
+    if kind == "liquid":
+        return value if isinstance(value, Liquid) else presets.liquid(value)
+    if isinstance(value, Medium):
+        return value
+    if kind == "paper":
+        return presets.paper(value)
+    if value is None or (isinstance(value, str) and value.strip().lower() == "none"):
+        return None
+    return presets.coating(value)
+
+
+def _split(path: str) -> tuple[str, list[str]]:
+    """``(head, rest)`` of a path; ``scene.<field>`` is the bare scene field."""
+    head, *rest = path.split(".")
+    if head == "scene" and len(rest) == 1:
+        head, rest = rest[0], []
+    return head, rest
+
+
+def _apply_scene(scene, path: str, value):
+    head, rest = _split(path)
+    if (head == "sheet" and rest) or path == "coated_sides":
+        sheet = _replace(scene.sheet, "sheet", rest or ["coated_sides"], value)
+        return dataclasses.replace(scene, sheet=sheet)
+    if head in ("paper", "coating"):
+        sheet = scene.sheet
+        if rest:
+            medium = getattr(sheet, head)
+            if medium is None:
+                raise ParameterPathError(
+                    f"parameter {path!r}: the base scene's sheet has no {head}")
+            medium = _replace(medium, head, rest, value)
+        else:
+            medium = _as(head, value)
+        return dataclasses.replace(scene, sheet=dataclasses.replace(sheet, **{head: medium}))
+    if head == "liquid":
+        liquid = _replace(scene.liquid, "liquid", rest, value) if rest else _as("liquid", value)
+        return dataclasses.replace(scene, liquid=liquid)
+    if not rest and head in SCENE_FIELDS:
+        fields = _init_fields(scene)
+        if head not in fields:
+            raise ParameterPathError(
+                f"parameter {path!r} does not apply to a {type(scene).__name__} "
+                f"scene (it has {', '.join(sorted(fields))})")
+        return _replace(scene, type(scene).__name__, [head], value)
+    if head in _RUN_SETTINGS and rest:
+        raise ParameterPathError(f"parameter {path!r} is a run setting, not a parameter "
+                                 "of the scene")
+    raise ParameterPathError(f"unknown parameter {path!r}; use {', '.join(PATH_FAMILIES)}")
+
+
+def _named(path: str, err: ValueError) -> ValueError:
+    """``err`` with ``path`` named in its message (the same class of error)."""
+    msg = str(err)
+    msg = msg if path in msg else f"parameter {path!r}: {msg}"
+    return ParameterPathError(msg) if isinstance(err, ParameterPathError) else ValueError(msg)
+
+
+def apply_path(scene, path: str, value):
+    """``scene`` with the parameter ``path`` set to ``value`` (run-setting paths are
+    refused: they are not the scene's); ``ValueError`` names the path."""
+    try:
+        return _apply_scene(scene, path, value)
+    except ValueError as err:
+        raise _named(path, err) from None
+
+
+def apply(scene, changes: dict, *, mesh: Mesh | None = None, solver=None,
+          options: TransportOptions | None = None):
+    """Apply ``{path: value}`` to a scene (and run settings), in order.
+
+    Returns ``(scene, mesh, solver, options)``; ``ValueError`` names a bad path or value.
+    """
+    settings = {"mesh": mesh or Mesh(), "solver": solver or IDA(),
+                "options": options or TransportOptions()}
+    for path, value in changes.items():
+        head, rest = _split(path)
+        try:
+            if head in _RUN_SETTINGS and rest:
+                settings[head] = _replace(settings[head], head, rest, value)
+            else:
+                scene = _apply_scene(scene, path, value)
+        except ValueError as err:
+            raise _named(path, err) from None
+    return scene, settings["mesh"], settings["solver"], settings["options"]
+
+
+def read_path(scene, path: str):
+    """The scene's current value of the parameter ``path`` (a scene path, as for
+    :func:`apply_path`); :class:`ParameterPathError` if the scene has no such field."""
+    head, rest = _split(path)
+    if head in ("paper", "coating"):
+        obj, owner = getattr(scene.sheet, head), head
+    elif head in ("liquid", "sheet"):
+        obj, owner = getattr(scene, head), head
+    elif path == "coated_sides":
+        obj, owner, rest = scene.sheet, "sheet", ["coated_sides"]
+    elif not rest and head in SCENE_FIELDS:
+        obj, owner, rest = scene, type(scene).__name__, [head]
+    else:
+        raise ParameterPathError(f"unknown parameter {path!r}; use {', '.join(PATH_FAMILIES)}")
+    for name in rest:
+        if not dataclasses.is_dataclass(obj) or name not in _init_fields(obj):
+            raise ParameterPathError(f"unknown parameter {path!r}: {owner} has no {name!r}")
+        obj, owner = getattr(obj, name), f"{owner}.{name}"
+    return obj
+
+
+_RUN_UNITS = {"mesh.n_nodes": "-", "mesh.grading": "-", "solver.rtol": "-",
+              "solver.atol": "-", "solver.dt": "s", "solver.dt_max": "s",
+              "solver.max_wall_time": "s", "options.saturated_storage": "-",
+              "options.kink_smoothing": "-", "options.fiber_floor": "-", "dose": "m³/m²"}
+
+
+def parameter_unit(path: str) -> str:
+    """The unit of a numeric parameter path (``"coating.contact_angle_deg"`` → ``"°"``,
+    ``"-"`` for a dimensionless one), ``""`` if the path has none (e.g. ``face``)."""
+    head, _, name = path.rpartition(".")
+    if head in ("paper", "coating"):
+        return MEDIUM_UNITS.get(name, "")
+    if head == "liquid":
+        return LIQUID_UNITS.get(name, "")
+    return _RUN_UNITS.get(path, "")
