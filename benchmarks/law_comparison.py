@@ -26,6 +26,11 @@ from mol_paper import quantities
 from mol_paper.analysis.fitting import fit_to_linear, with_fitted_law
 from mol_paper.analysis.quantities import entry_time
 
+# the row label of each law → (its class, None for the linear law; the permeability)
+LAWS = {"linear": (None, None), "brooks_corey": (mp.BrooksCorey, None),
+        "brooks_corey_burdine": (mp.BrooksCorey, "burdine"),
+        "van_genuchten": (mp.VanGenuchten, None)}
+
 
 def mid_plane_time(sol, level=0.5):
     """First time the pore saturation at the sheet's mid-plane reaches ``level`` [s]."""
@@ -65,11 +70,11 @@ def main() -> None:
     print("fitted parameters (least squares to the linear law's S(r)):")
     for med in (P.MONDI_CF, P.COATING):
         for law in ("brooks_corey", "van_genuchten"):
-            f = fit_to_linear(med, law)
+            f = fit_to_linear(med, LAWS[law][0])
             print(f"  {med.name:8} {law:14} {f.parameters}  rms {f.rms:.4f}")
-    laws = ("linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten")
-    for law in () if args.air_entry_only else laws:
-        paper, coating = with_fitted_law(P.MONDI_CF, law), with_fitted_law(P.COATING, law)
+    for law, (cls, permeability) in () if args.air_entry_only else LAWS.items():
+        paper = with_fitted_law(P.MONDI_CF, cls, permeability=permeability)
+        coating = with_fitted_law(P.COATING, cls, permeability=permeability)
         for coated in ("none", "both"):
             r = immersion(mp.Sheet(paper, coating, coated), args.nodes, t)
             rows.append(dict(case=f"immersion_{coated}", law=law, **r))
@@ -80,7 +85,7 @@ def main() -> None:
             print(law, "curl", coated, {k: f"{v:.4g}" for k, v in r.items()})
     # air entry: α and n of the fit, r_s varied; and a soft n = 1.5 (infinite Mualem slope
     # at S = 1 without the air entry)
-    vg = fit_to_linear(P.MONDI_CF, "van_genuchten").retention
+    vg = fit_to_linear(P.MONDI_CF, mp.VanGenuchten).retention
     for n in (vg.n, 1.5):
         for factor in (0.5, 1.0, 2.0, 4.0, 16.0):
             ret = dataclasses.replace(vg, n=n, air_entry_radius=factor * P.MONDI_CF.r_max)
@@ -92,7 +97,7 @@ def main() -> None:
     # air entry with α, n refitted to the linear law for each r_s (the retention curve
     # kept as close as the law allows)
     for factor in (1.0, 2.0, 4.0, 16.0):   # (r_s < r_max cannot match S < 1 up to r_max)
-        fit = fit_to_linear(P.MONDI_CF, "van_genuchten",
+        fit = fit_to_linear(P.MONDI_CF, mp.VanGenuchten,
                             air_entry_radius=factor * P.MONDI_CF.r_max)
         sheet = mp.Sheet(fit.apply(P.MONDI_CF))
         r = immersion(sheet, args.nodes, t)

@@ -22,6 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from _results import RESULTS  # noqa: E402  # benchmarks/_results.py (this folder is on sys.path)
 
+import mol_paper as mp  # noqa: E402
 from mol_paper.analysis import fitting as F  # noqa: E402
 
 
@@ -36,12 +37,13 @@ def main() -> None:
     else:
         c = 2 * F.MERCURY_SURFACE_TENSION * abs(math.cos(math.radians(F.MERCURY_CONTACT_ANGLE)))
         r = np.geomspace(0.02e-6, 10e-6, 60)[::-1]
-        s = F._van_genuchten(r, 1.0e-6, 2.5)
+        s = F.van_genuchten_saturation(r, 1.0e-6, 2.5)
         p = c / r
         f = np.clip(1 - s + np.random.default_rng(0).normal(0, 0.01, len(r)), 0, 1)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2), sharey=True)
-    for ax, law in zip(axes, ("linear", "brooks_corey", "van_genuchten"), strict=True):
-        fits = [F.fit_retention(p, f, law=law, method=m) for m in ("thesis", "least_squares")]
+    laws = {"linear": None, "brooks_corey": mp.BrooksCorey, "van_genuchten": mp.VanGenuchten}
+    for ax, (law, cls) in zip(axes, laws.items(), strict=True):
+        fits = [F.fit_retention(p, f, law=cls, method=m) for m in ("thesis", "least_squares")]
         F.plot_retention_fits(fits, ax=ax)
         for fit in fits:
             print(law, fit.method, {k: f"{v:.4g}" for k, v in fit.parameters.items()},

@@ -67,7 +67,7 @@ def test_retention_fit_labels_lie_inside_the_saved_figure(tmp_path):
     r = np.geomspace(0.01e-6, 10e-6, 40)
     c = 2 * fitting.MERCURY_SURFACE_TENSION * abs(np.cos(np.radians(130.0)))
     s = 1 / (1 + (1e-6 / r) ** 2.5) ** 0.6
-    fit = mp.fit_retention(c / r, 1 - s, law="van_genuchten")
+    fit = mp.fit_retention(c / r, 1 - s, law=mp.VanGenuchten)
     ax = fitting.plot_retention_fits(fit)
     fig = ax.figure
     fig.savefig(tmp_path / "f.png")

@@ -27,6 +27,7 @@ import csv
 import dataclasses
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,7 +37,8 @@ from scipy.optimize import brentq, least_squares
 from ..laws import BrooksCorey, VanGenuchten
 
 __all__ = ["MIPData", "RetentionFit", "read_mip_csv", "fit_retention", "fit_to_linear",
-           "with_fitted_law",
+           "with_fitted_law", "linear_saturation", "brooks_corey_saturation",
+           "van_genuchten_saturation",
            "mip_saturation", "plot_retention_fits", "MERCURY_SURFACE_TENSION",
            "MERCURY_CONTACT_ANGLE"]
 
@@ -45,7 +47,27 @@ MERCURY_CONTACT_ANGLE = 130.0     #: θ_Hg [°] (130–140° are usual)
 
 _PRESSURE_UNITS = {"pa": 1.0, "kpa": 1e3, "mpa": 1e6, "gpa": 1e9, "bar": 1e5,
                    "psi": 6894.757293168, "psia": 6894.757293168}
-_LAWS = ("linear", "brooks_corey", "van_genuchten")
+# A law is named by its class (None: the thesis' linear law, whose parameters are a
+# medium's r_min and r_max); the former string names are accepted, with a
+# DeprecationWarning, for one release. Internally the fits are keyed by these strings.
+_KEYS = {None: "linear", BrooksCorey: "brooks_corey", VanGenuchten: "van_genuchten"}
+_CLASSES = {key: cls for cls, key in _KEYS.items()}
+
+
+def _key(law, *, extra=()) -> str:
+    """The internal key of ``law`` (a class, None or a deprecated string name)."""
+    if isinstance(law, str):
+        if law not in _CLASSES and law not in extra:
+            raise ValueError(f"law = {law!r} must be None (the linear law), BrooksCorey or "
+                             "VanGenuchten")
+        warnings.warn(f"law = {law!r} is deprecated: name the law by its class (None for "
+                      "the linear law, mol_paper.BrooksCorey, mol_paper.VanGenuchten)",
+                      DeprecationWarning, stacklevel=3)
+        return law
+    if law is None or law is BrooksCorey or law is VanGenuchten:
+        return _KEYS[law]
+    raise ValueError(f"law = {law!r} must be None (the linear law), BrooksCorey or "
+                     "VanGenuchten")
 
 
 # --- reading ---------------------------------------------------------------------------------
@@ -176,15 +198,20 @@ def mip_saturation(pressure, intruded_fraction,
 
 # --- models in radius --------------------------------------------------------------------------
 
-def _linear(r, r_min, r_max):
+def linear_saturation(r, r_min, r_max):
+    """The linear law's S(r) = (r − r_min)/(r_max − r_min), clipped to [0, 1] (eq. C.1)
+    [-] at pore radii ``r`` [m]."""
     return np.clip((r - r_min) / (r_max - r_min), 0.0, 1.0)
 
 
-def _brooks_corey(r, r_b, lam):
+def brooks_corey_saturation(r, r_b, lam):
+    """Brooks–Corey's S(r) = min(r/r_b, 1)^λ (eq. C.3 in radius) [-] at ``r`` [m]."""
     return np.minimum(r / r_b, 1.0) ** lam
 
 
-def _van_genuchten(r, r_a, n, r_s=None):
+def van_genuchten_saturation(r, r_a, n, r_s=None):
+    """van Genuchten's S(r) = (1 + (r_a/r)^n)^(−m), m = 1 − 1/n (eq. C.7 in radius) [-]
+    at ``r`` [m]; with an air-entry radius ``r_s`` [m] scaled to 1 at r_s and 1 above."""
     m = 1.0 - 1.0 / n
     s = (1.0 + (r_a / r) ** n) ** (-m)
     if r_s is None:
@@ -198,7 +225,8 @@ class RetentionFit:
 
     Attributes
     ----------
-    law : {"linear", "brooks_corey", "van_genuchten"}
+    law : None, BrooksCorey or VanGenuchten
+        The law's class (None: the linear law).
     method : {"thesis", "least_squares"}
     parameters : dict
         linear: ``r_min``, ``r_max`` [m]; Brooks–Corey: ``bubbling_radius`` [m],
@@ -215,7 +243,7 @@ class RetentionFit:
         van Genuchten's air entry used in the fit [m].
     """
 
-    law: str
+    law: type | None
     method: str
     parameters: dict
     radius: np.ndarray
@@ -228,26 +256,26 @@ class RetentionFit:
         """The fitted S(r) [-] at ``radius`` [m]."""
         q = self.parameters
         r = np.asarray(radius, dtype=float)
-        if self.law == "linear":
-            return _linear(r, q["r_min"], q["r_max"])
-        if self.law == "brooks_corey":
-            return _brooks_corey(r, q["bubbling_radius"], q["lambda_"])
-        return _van_genuchten(r, q["alpha_radius"], q["n"], self.air_entry_radius)
+        if self.law is None:
+            return linear_saturation(r, q["r_min"], q["r_max"])
+        if self.law is BrooksCorey:
+            return brooks_corey_saturation(r, q["bubbling_radius"], q["lambda_"])
+        return van_genuchten_saturation(r, q["alpha_radius"], q["n"], self.air_entry_radius)
 
     @property
     def retention(self):
         """The parameter object for :attr:`Medium.retention` (None for the linear law,
         whose parameters are the medium's r_min, r_max)."""
         q = self.parameters
-        if self.law == "brooks_corey":
+        if self.law is BrooksCorey:
             return BrooksCorey(q["bubbling_radius"], q["lambda_"])
-        if self.law == "van_genuchten":
+        if self.law is VanGenuchten:
             return VanGenuchten(q["alpha_radius"], q["n"], self.air_entry_radius)
         return None
 
     def apply(self, medium):
         """``medium`` with this law (linear: its r_min, r_max replaced)."""
-        if self.law == "linear":
+        if self.law is None:
             return dataclasses.replace(medium, r_min=self.parameters["r_min"],
                                        r_max=self.parameters["r_max"], retention=None)
         return dataclasses.replace(medium, retention=self.retention)
@@ -294,7 +322,7 @@ def _thesis_fit(law, r, s):
     return np.array([r_a, 1.0 / (1.0 - m)])
 
 
-def fit_retention(pressure, intruded_fraction, law: str = "linear",
+def fit_retention(pressure, intruded_fraction, law: type | None = None,
                   method: str = "least_squares",
                   surface_tension: float = MERCURY_SURFACE_TENSION,
                   contact_angle_deg: float = MERCURY_CONTACT_ANGLE,
@@ -307,9 +335,11 @@ def fit_retention(pressure, intruded_fraction, law: str = "linear",
         Applied mercury pressure [Pa].
     intruded_fraction : array_like
         Cumulative intruded volume / total intruded volume [-].
-    law : {"linear", "brooks_corey", "van_genuchten"}
-        Linear model (eq. C.1–C.2), Brooks–Corey (eq. C.3–C.6) or van Genuchten
-        (eq. C.7–C.17, m = 1 − 1/n).
+    law : None, BrooksCorey or VanGenuchten
+        The law, by its class: None for the linear model (eq. C.1–C.2),
+        :class:`~mol_paper.laws.BrooksCorey` (eq. C.3–C.6) or
+        :class:`~mol_paper.laws.VanGenuchten` (eq. C.7–C.17, m = 1 − 1/n). (The
+        strings "linear", "brooks_corey", "van_genuchten" are deprecated aliases.)
     method : {"least_squares", "thesis"}
         See the module notes.
     surface_tension, contact_angle_deg : float
@@ -322,8 +352,7 @@ def fit_retention(pressure, intruded_fraction, law: str = "linear",
     -------
     RetentionFit
     """
-    if law not in _LAWS:
-        raise ValueError(f"law = {law!r} must be one of {', '.join(_LAWS)}")
+    law = _key(law)
     if method not in ("least_squares", "thesis"):
         raise ValueError(f"method = {method!r} must be 'least_squares' or 'thesis'")
     r, s = mip_saturation(pressure, intruded_fraction, surface_tension, contact_angle_deg)
@@ -332,21 +361,21 @@ def fit_retention(pressure, intruded_fraction, law: str = "linear",
     r_s = air_entry_radius if law == "van_genuchten" else None
     if law == "linear":
         def model(q):
-            return _linear(r, q[0], q[1])
+            return linear_saturation(r, q[0], q[1])
         to_log = np.array([math.log(x0[0]), math.log(x0[1] - x0[0])])
 
         def from_log(z):
             return np.array([math.exp(z[0]), math.exp(z[0]) + math.exp(z[1])])
     elif law == "brooks_corey":
         def model(q):
-            return _brooks_corey(r, q[0], q[1])
+            return brooks_corey_saturation(r, q[0], q[1])
         to_log = np.log(x0)
 
         def from_log(z):
             return np.exp(z)
     else:
         def model(q):
-            return _van_genuchten(r, q[0], q[1], r_s)
+            return van_genuchten_saturation(r, q[0], q[1], r_s)
         to_log = np.array([math.log(x0[0]), math.log(x0[1] - 1.0)])
 
         def from_log(z):
@@ -372,10 +401,10 @@ def fit_retention(pressure, intruded_fraction, law: str = "linear",
     else:
         params = {"alpha_radius": float(q[0]), "n": float(q[1]), "m": 1.0 - 1.0 / float(q[1]),
                   "alpha": float(q[0]) / c}
-    return RetentionFit(law, method, params, r, s, rms, c, r_s)
+    return RetentionFit(_CLASSES[law], method, params, r, s, rms, c, r_s)
 
 
-def fit_to_linear(medium, law: str, n_points: int = 300,
+def fit_to_linear(medium, law: type | None, n_points: int = 300,
                   air_entry_radius: float | None = None) -> RetentionFit:
     """Least-squares fit of ``law`` to the linear model of ``medium`` (eq. C.1).
 
@@ -385,24 +414,30 @@ def fit_to_linear(medium, law: str, n_points: int = 300,
     medium's r_max, as in :meth:`VanGenuchten.law <mol_paper.laws.VanGenuchten.law>`.
     """
     r = np.geomspace(medium.r_min, 2.0 * medium.r_max, n_points)
-    s = _linear(r, medium.r_min, medium.r_max)
+    s = linear_saturation(r, medium.r_min, medium.r_max)
     c = _mercury_constant(MERCURY_SURFACE_TENSION, MERCURY_CONTACT_ANGLE)
-    if law == "van_genuchten" and air_entry_radius is None:
+    law = _CLASSES[_key(law)]
+    if law is VanGenuchten and air_entry_radius is None:
         air_entry_radius = medium.r_max
     return fit_retention(c / r, 1.0 - s, law, air_entry_radius=air_entry_radius)
 
 
-def with_fitted_law(medium, law: str):
+def with_fitted_law(medium, law: type | None, *, permeability: str | None = None):
     """``medium`` with ``law`` fitted to its linear retention curve (:func:`fit_to_linear`):
-    "linear" (unchanged), "brooks_corey" (Mualem permeability), "brooks_corey_burdine",
-    "van_genuchten" — the like-for-like comparison of laws."""
-    if law == "linear":
+    None (the linear law: unchanged), BrooksCorey, VanGenuchten — the like-for-like
+    comparison of laws. ``permeability`` replaces the fitted law's (e.g. ``"burdine"``
+    for Brooks–Corey; default: the law's own, Mualem). (The strings "linear",
+    "brooks_corey", "brooks_corey_burdine", "van_genuchten" are deprecated aliases.)"""
+    key = _key(law, extra=("brooks_corey_burdine",))
+    if key == "brooks_corey_burdine":
+        key, permeability = "brooks_corey", "burdine"
+    if key == "linear":
         return medium
-    if law == "brooks_corey_burdine":
-        fit = fit_to_linear(medium, "brooks_corey")
-        return dataclasses.replace(medium, retention=dataclasses.replace(
-            fit.retention, permeability="burdine"))
-    return fit_to_linear(medium, law).apply(medium)
+    fitted = fit_to_linear(medium, _CLASSES[key]).apply(medium)
+    if permeability is None:
+        return fitted
+    return dataclasses.replace(fitted, retention=dataclasses.replace(
+        fitted.retention, permeability=permeability))
 
 
 def plot_retention_fits(fits, ax=None, data_label: str = "MIP data"):
@@ -419,8 +454,8 @@ def plot_retention_fits(fits, ax=None, data_label: str = "MIP data"):
     first = fits[0]
     ax.semilogx(first.radius * 1e6, first.saturation, "k.", ms=3, label=data_label)
     rr = np.geomspace(first.radius.min(), first.radius.max(), 400)
-    names = {"linear": "linear (C.1)", "brooks_corey": "Brooks–Corey (C.3)",
-             "van_genuchten": "van Genuchten (C.7)"}
+    names = {None: "linear (C.1)", BrooksCorey: "Brooks–Corey (C.3)",
+             VanGenuchten: "van Genuchten (C.7)"}
     for f in fits:
         ax.semilogx(rr * 1e6, f.model(rr), label=f"{names[f.law]}, {f.method}, rms {f.rms:.3f}")
     ax.set_xlabel("pore radius r [µm]")

@@ -12,10 +12,11 @@ from mol_paper.analysis import fitting as F
 
 C_HG = 2 * F.MERCURY_SURFACE_TENSION * abs(math.cos(math.radians(F.MERCURY_CONTACT_ANGLE)))
 R = np.geomspace(0.01e-6, 10e-6, 80)
+LAW = {"linear": None, "brooks_corey": mp.BrooksCorey, "van_genuchten": mp.VanGenuchten}
 TRUE = {
-    "linear": ((0.05e-6, 2.05e-6), lambda r, q: F._linear(r, *q)),
-    "brooks_corey": ((1.5e-6, 0.7), lambda r, q: F._brooks_corey(r, *q)),
-    "van_genuchten": ((1.0e-6, 1.6), lambda r, q: F._van_genuchten(r, *q)),
+    "linear": ((0.05e-6, 2.05e-6), lambda r, q: F.linear_saturation(r, *q)),
+    "brooks_corey": ((1.5e-6, 0.7), lambda r, q: F.brooks_corey_saturation(r, *q)),
+    "van_genuchten": ((1.0e-6, 1.6), lambda r, q: F.van_genuchten_saturation(r, *q)),
 }
 
 
@@ -36,7 +37,7 @@ def _mip(law, noise=0.0, seed=0):
 @pytest.mark.parametrize("law", list(TRUE))
 def test_recovers_known_parameters(law, method):
     p, f = _mip(law)
-    fit = mp.fit_retention(p, f, law=law, method=method)
+    fit = mp.fit_retention(p, f, law=LAW[law], method=method)
     tol = 1e-8 if method == "least_squares" else 1e-2   # thesis' VG: slope at S = 1/2 by a fit
     np.testing.assert_allclose(_values(fit), TRUE[law][0], rtol=tol)
     assert fit.rms < (1e-10 if method == "least_squares" else 5e-3)
@@ -48,7 +49,7 @@ def test_recovers_parameters_from_noisy_data(law):
     # it is set by the few points near S = 0)
     for seed in range(5):
         p, f = _mip(law, 0.005, seed)
-        fit = mp.fit_retention(p, f, law=law)
+        fit = mp.fit_retention(p, f, law=LAW[law])
         tol = np.array([0.10, 0.02]) if law == "linear" else np.array([0.05, 0.05])
         assert np.all(np.abs(_values(fit) / TRUE[law][0] - 1) < tol), (seed, fit.parameters)
         assert 0.003 < fit.rms < 0.007
@@ -57,7 +58,7 @@ def test_recovers_parameters_from_noisy_data(law):
 def test_mercury_constants_are_configurable():
     p, f = _mip("brooks_corey")
     fit = mp.fit_retention(p * math.cos(math.radians(140)) / math.cos(math.radians(130)), f,
-                           law="brooks_corey", contact_angle_deg=140.0)
+                           law=mp.BrooksCorey, contact_angle_deg=140.0)
     np.testing.assert_allclose(_values(fit), TRUE["brooks_corey"][0], rtol=1e-8)
     assert fit.parameters["bubbling_pressure"] == pytest.approx(C_HG / 1.5e-6 * math.cos(
         math.radians(140)) / math.cos(math.radians(130)), rel=1e-8)
@@ -66,13 +67,13 @@ def test_mercury_constants_are_configurable():
 
 
 def test_fit_to_the_linear_law_and_apply():
-    vg = F.fit_to_linear(P.MONDI_CF, "van_genuchten")
+    vg = F.fit_to_linear(P.MONDI_CF, mp.VanGenuchten)
     assert vg.air_entry_radius == P.MONDI_CF.r_max
     assert vg.rms < 0.01
     med = vg.apply(P.MONDI_CF)
     assert med.retention == mp.VanGenuchten(vg.parameters["alpha_radius"], vg.parameters["n"],
                                             P.MONDI_CF.r_max)
-    lin = F.fit_to_linear(P.MONDI_CF, "linear")
+    lin = F.fit_to_linear(P.MONDI_CF, None)
     assert lin.apply(P.MONDI_CF).r_max == pytest.approx(P.MONDI_CF.r_max, rel=1e-10)
     with pytest.raises(ValueError, match="law"):
         mp.fit_retention(*_mip("linear"), law="gardner")
@@ -94,7 +95,7 @@ def test_read_mip_csv_round_trip(tmp_path):
     data = mp.read_mip_csv(path)
     np.testing.assert_allclose(data.pressure, p, rtol=1e-9)
     np.testing.assert_allclose(data.intruded_fraction, f / f[-1], rtol=1e-9)
-    fit = mp.fit_retention(data.pressure, data.intruded_fraction, law="linear")
+    fit = mp.fit_retention(data.pressure, data.intruded_fraction, law=None)
     np.testing.assert_allclose(_values(fit), TRUE["linear"][0], rtol=1e-8)
     semi = _write(tmp_path, "pressure [MPa];volume\n" + "\n".join(
         f"{a / 1e6};{b}" for a, b in zip(p, f, strict=True)), "semi.csv")
@@ -132,7 +133,21 @@ def test_missing_file_and_bad_arrays(tmp_path):
 
 def test_plot(tmp_path):
     p, f = _mip("linear", 0.01)
-    fits = [mp.fit_retention(p, f, law=law) for law in TRUE]
+    fits = [mp.fit_retention(p, f, law=LAW[law]) for law in TRUE]
     ax = F.plot_retention_fits(fits)
     assert len(ax.lines) == 4
     ax.figure.savefig(tmp_path / "fits.png")
+
+
+def test_a_law_is_named_by_its_class_and_the_old_strings_are_deprecated():
+    p, f = _mip("van_genuchten")
+    fit = mp.fit_retention(p, f, law=mp.VanGenuchten)
+    assert fit.law is mp.VanGenuchten and isinstance(fit.retention, mp.VanGenuchten)
+    with pytest.warns(DeprecationWarning, match="by its class"):
+        old = mp.fit_retention(p, f, law="van_genuchten")
+    assert old.law is fit.law and old.parameters == fit.parameters and old.rms == fit.rms
+    with pytest.warns(DeprecationWarning):
+        burdine = F.with_fitted_law(P.MONDI_CF, "brooks_corey_burdine")
+    assert burdine == F.with_fitted_law(P.MONDI_CF, mp.BrooksCorey, permeability="burdine")
+    assert burdine.retention.permeability == "burdine"
+    assert F.with_fitted_law(P.MONDI_CF, None) == P.MONDI_CF
