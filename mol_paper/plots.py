@@ -180,51 +180,83 @@ def plot_hygro_strain_profile(sol, ax=None, time: float | None = None):
     return ax
 
 
+#: The panels :func:`compose` draws, by name: ``(solution, times, ax)`` → the Axes.
+PANELS = {
+    "profiles": lambda sol, times, ax: plot_profiles(sol, times, ax),
+    "means": lambda sol, times, ax: plot_mean_saturations(sol, ax),
+    "pressure": lambda sol, times, ax: plot_capillary_pressure(sol, times, ax),
+    "strain": lambda sol, times, ax: plot_strain(sol, ax),
+    "curvature": lambda sol, times, ax: plot_curvature(sol, ax),
+}
+DEFAULT_TIMES = (1e-3, 1e-2, 0.1, 1.0)   #: profile times of the composed figures [s]
+
+
+def compose(sol, panels, *, times=DEFAULT_TIMES, shape=None, figsize=None, title=None,
+            adjust=None, path=None, dpi: int = 110):
+    """One figure of named panels (:data:`PANELS`) of a solution: the composer behind
+    :func:`overview`, :func:`summary` and :func:`save_transport_figures`.
+
+    Parameters
+    ----------
+    sol : Solution
+    panels : sequence of str
+        Panel names, filled row by row into ``shape`` (default one row).
+    times : sequence of float
+        Profile times [s] of the profile and pressure panels.
+    shape, figsize : tuple, optional
+        Rows × columns, and the figure size [in].
+    title : str, optional
+        A title over the panels.
+    adjust : dict, optional
+        ``Figure.subplots_adjust`` arguments (default: ``tight_layout``).
+    path : path, optional
+        Save the figure there (at ``dpi``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    unknown = [p for p in panels if p not in PANELS]
+    if unknown:
+        raise ValueError(f"panels {unknown} are not among {', '.join(PANELS)}")
+    fig, axes = plt.subplots(*(shape or (1, len(panels))), figsize=figsize, squeeze=False)
+    for name, ax in zip(panels, axes.flat, strict=True):
+        PANELS[name](sol, times, ax)
+    if title is not None:
+        fig.suptitle(title, fontsize="medium")
+    if adjust is None:
+        fig.tight_layout()
+    else:
+        fig.subplots_adjust(**adjust)
+    if path is not None:
+        fig.savefig(path, dpi=dpi)
+    return fig
+
+
 def save_transport_figures(sol, times, profiles_path, means_path, title: str) -> None:
     """Two figures of a run: saturation profiles at ``times`` (types 6.1/6.3/6.6/6.8), and
     mean saturations vs log time beside p_c profiles (6.2/6.4/6.7/6.9)."""
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 4))
-    plot_profiles(sol, times, ax)
-    fig.suptitle(f"{title}: saturation profiles", fontsize="medium")
-    fig.subplots_adjust(top=0.85)
-    fig.savefig(profiles_path, dpi=100)
-    plt.close(fig)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    plot_mean_saturations(sol, axes[0])
-    plot_capillary_pressure(sol, times, axes[1])
-    fig.suptitle(f"{title}: mean saturations and capillary pressure", fontsize="medium")
-    fig.subplots_adjust(wspace=0.3, bottom=0.14, top=0.83)
-    fig.savefig(means_path, dpi=100)
-    plt.close(fig)
+    plt.close(compose(sol, ["profiles"], times=times, figsize=(6, 4),
+                      title=f"{title}: saturation profiles", adjust=dict(top=0.85),
+                      path=profiles_path, dpi=100))
+    plt.close(compose(sol, ["means", "pressure"], times=times, figsize=(11, 4),
+                      title=f"{title}: mean saturations and capillary pressure",
+                      adjust=dict(wspace=0.3, bottom=0.14, top=0.83), path=means_path,
+                      dpi=100))
 
 
-def overview(sol, path=None, times=(1e-3, 1e-2, 0.1, 1.0)):
+def overview(sol, path=None, times=DEFAULT_TIMES):
     """A three-panel figure (profiles, means, p_c); saved to ``path`` if given."""
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
-    plot_profiles(sol, times, axes[0])
-    plot_mean_saturations(sol, axes[1])
-    plot_capillary_pressure(sol, times, axes[2])
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=110)
-    return fig
+    return compose(sol, ["profiles", "means", "pressure"], times=times, figsize=(15, 4.2),
+                   path=path)
 
 
-def summary(sol, path=None, times=(1e-3, 1e-2, 0.1, 1.0)):
+def summary(sol, path=None, times=DEFAULT_TIMES):
     """A 2×2 figure: profiles, mean saturations, strain and curvature; saved to ``path``."""
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
-    plot_profiles(sol, times, axes[0, 0])
-    plot_mean_saturations(sol, axes[0, 1])
-    plot_strain(sol, axes[1, 0])
-    plot_curvature(sol, axes[1, 1])
-    fig.suptitle(_scene_title(sol.scene), fontsize="medium")
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=110)
-    return fig
+    return compose(sol, ["profiles", "means", "strain", "curvature"], times=times,
+                   shape=(2, 2), figsize=(11, 8), title=_scene_title(sol.scene), path=path)
 
 
 def _scene_title(scene) -> str:

@@ -122,3 +122,15 @@ def test_summary_shows_the_final_profile(coated, tmp_path):
     assert _labels(fig.axes[0])[-1] == "t = 0.3 s (final)"
     assert "not reached" in fig.axes[0].get_title()
     plt.close("all")
+
+
+def test_one_composer_draws_the_three_composite_figures(coated, tmp_path):
+    import matplotlib.pyplot as plt
+    fig = plots.compose(coated, ["strain", "curvature"], path=tmp_path / "c.png")
+    assert len(fig.axes) == 2 and (tmp_path / "c.png").stat().st_size > 0
+    assert [ax.get_ylabel() for ax in fig.axes] == \
+        [ax.get_ylabel() for ax in plots.summary(coated).axes[2:]]
+    assert len(plots.overview(coated).axes) == 3
+    plt.close("all")
+    with pytest.raises(ValueError, match="'colour'"):
+        plots.compose(coated, ["colour"])
