@@ -9,7 +9,7 @@ import pytest
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper import similarity as sim
-from mol_paper.fitting import with_fitted_law
+from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.laws import VanGenuchten
 from mol_paper.stack import LayerStack
 

@@ -441,8 +441,41 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
         raise ValueError(f"workers = {workers!r} must be a positive integer")
 
     specs = cases(parameters, mode)
-    # build every case first: an unknown path stops the study here, before anything
-    # runs; a bad value (e.g. a contact angle of 95°) only fails its own case
+    runs, labels = _build_cases(base, specs, mesh, solver, options)
+    fingerprint = _fingerprint(base, t_end, t_eval, solver, mesh, options)
+    keys = [_case_key(lab) for lab in labels]
+    out = None if out is None else check_output_path(out, None, "out")
+    book = _Book(labels, keys, names, fingerprint, out, resume, keep_solutions)
+    todo = [i for i, r in enumerate(book.records) if r is None]
+
+    book.bar = _progress(len(specs), len(specs) - len(todo), progress)
+    if book.bar is not None:
+        book.bar.set_postfix(failed=0)
+    for i in todo:
+        if isinstance(runs[i], ValueError):
+            book.finish(i, _failed(names, f"ValueError: {runs[i]}", 0.0))
+    todo = [i for i in todo if not isinstance(runs[i], ValueError)]
+
+    def args(i):
+        scene, m, s, o = runs[i]
+        return (scene, t_end, t_eval, s, m, o, names, keep_solutions)
+
+    try:
+        _execute(todo, args, book.finish, executor, workers, names)
+    finally:
+        if book.bar is not None:
+            book.bar.close()
+    return SweepResult([r for r in book.records if r is not None], list(parameters), names,
+                       fingerprint)
+
+
+def _build_cases(base, specs, mesh, solver, options) -> tuple[list, list]:
+    """``(runs, labels)`` of the cases: each run is ``apply``'s (scene, mesh, solver,
+    options), or the ValueError of a bad value.
+
+    Every case is built first: an unknown path stops the study here, before anything
+    runs; a bad value (e.g. a contact angle of 95°) only fails its own case.
+    """
     runs, labels = [], []
     for spec in specs:
         try:
@@ -452,100 +485,97 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
         except ValueError as err:
             runs.append(err)
         labels.append({p: _label(v) for p, v in spec.items()})
-    fingerprint = _fingerprint(base, t_end, t_eval, solver, mesh, options)
-    keys = [_case_key(lab) for lab in labels]
+    return runs, labels
 
-    records: list[CaseRecord | None] = [None] * len(specs)
-    out = None if out is None else check_output_path(out, None, "out")
-    results = None
-    sol_dir = None if out is None or not keep_solutions else Path(f"{out}.solutions")
-    if out is not None:
+
+class _Book:
+    """The records of a study: those resumed from its results file, and each finished
+    case, written to the file (and its solution beside it) at once."""
+
+    def __init__(self, labels, keys, names, fingerprint, out, resume, keep_solutions):
+        self.labels, self.keys, self.names = labels, keys, names
+        self.fingerprint, self.out = fingerprint, out
+        self.records: list[CaseRecord | None] = [None] * len(keys)
+        self.results = None
+        self.sol_dir = None if out is None or not keep_solutions else Path(f"{out}.solutions")
+        self.bar = None
+        self.n_failed = 0
+        if out is not None:
+            self._resume(resume, keep_solutions)
+
+    def _resume(self, resume, keep_solutions) -> None:
         if resume:
-            done, results = _read_done(out, fingerprint)
+            done, self.results = _read_done(self.out, self.fingerprint)
         else:
-            done, results = {}, _ResultsFile(out)
-            out.write_text("")
-        for i, key in enumerate(keys):
+            done, self.results = {}, _ResultsFile(self.out)
+            self.out.write_text("")
+        names = self.names
+        for i, key in enumerate(self.keys):
             row = done.get(key)
             if row is not None and row["status"] == "ok" and all(
                     n in row["quantities"] for n in names):
-                rec = CaseRecord(i, labels[i], "ok", {n: _num(row["quantities"].get(n))
-                                                      for n in names},
+                rec = CaseRecord(i, self.labels[i], "ok", {n: _num(row["quantities"].get(n))
+                                                           for n in names},
                                  row.get("error", ""), _num(row.get("wall_time")),
                                  row.get("warnings", []), key=key)
                 if keep_solutions:
-                    rec.solution = _load_solution(sol_dir, key)
+                    rec.solution = _load_solution(self.sol_dir, key)
                     if rec.solution is None:
                         continue   # solution asked for but not on disk: run it again
-                records[i] = rec
-        if sol_dir is not None:
-            sol_dir.mkdir(exist_ok=True)
-    todo = [i for i, r in enumerate(records) if r is None]
+                self.records[i] = rec
+        if self.sol_dir is not None:
+            self.sol_dir.mkdir(exist_ok=True)
 
-    bar = _progress(len(specs), len(specs) - len(todo), progress)
-    n_failed = 0
-    if bar is not None:
-        bar.set_postfix(failed=0)
-
-    def finish(i, result):
-        nonlocal n_failed
+    def finish(self, i, result) -> None:
+        """Record case ``i``'s result (see :func:`_run_case`), and write it."""
         status, q, error, wall, msgs, sol = result
-        rec = CaseRecord(i, labels[i], status, q, error, wall, msgs, sol, keys[i])
-        records[i] = rec
-        if out is not None:
-            if sol is not None and sol_dir is not None:
-                _save_solution(sol, sol_dir, keys[i], rec)
-            results.put(keys[i], to_json(dict(
-                study=fingerprint, key=keys[i], case=i, parameters=labels[i], status=status,
-                error=error, quantities={n: _null(v) for n, v in q.items()},
+        key = self.keys[i]
+        rec = CaseRecord(i, self.labels[i], status, q, error, wall, msgs, sol, key)
+        self.records[i] = rec
+        if self.out is not None:
+            if sol is not None and self.sol_dir is not None:
+                _save_solution(sol, self.sol_dir, key, rec)
+            self.results.put(key, to_json(dict(
+                study=self.fingerprint, key=key, case=i, parameters=self.labels[i],
+                status=status, error=error, quantities={n: _null(v) for n, v in q.items()},
                 wall_time=_null(wall), warnings=msgs)))
-        n_failed += status != "ok"
-        if bar is not None:
-            bar.set_postfix(failed=n_failed, refresh=False)
-            bar.update(1)
+        self.n_failed += status != "ok"
+        if self.bar is not None:
+            self.bar.set_postfix(failed=self.n_failed, refresh=False)
+            self.bar.update(1)
 
-    def args(i):
-        scene, m, s, o = runs[i]
-        return (scene, t_end, t_eval, s, m, o, names, keep_solutions)
 
-    invalid = [i for i in todo if isinstance(runs[i], ValueError)]
-    for i in invalid:
-        finish(i, _failed(names, f"ValueError: {runs[i]}", 0.0))
-    todo = [i for i in todo if not isinstance(runs[i], ValueError)]
-
+def _execute(todo, args, finish, executor, workers, names) -> None:
+    """Run the cases ``todo`` (``args(i)`` for :func:`_run_case`) and ``finish`` each:
+    in this process (``workers=1``, no executor), on a pool of our own (shut down at
+    the end), or on the given executor or dask client (left running)."""
+    if not todo:
+        return
+    if executor is None and workers == 1:
+        for i in todo:
+            finish(i, _run_case(*args(i)))
+        return
+    own = executor is None
+    if own:
+        executor = cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
+                                          initializer=_worker_init)
+    elif _is_dask_client(executor):
+        executor = executor.get_executor()
+    elif not isinstance(executor, cf.Executor):
+        raise ValueError(f"executor = {executor!r} must be a concurrent.futures."
+                         "Executor or a dask.distributed Client")
     try:
-        if not todo:
-            pass
-        elif executor is None and workers == 1:
-            for i in todo:
-                finish(i, _run_case(*args(i)))
-        else:
-            own = executor is None
-            if own:
-                executor = cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
-                                                  initializer=_worker_init)
-            elif _is_dask_client(executor):
-                executor = executor.get_executor()
-            elif not isinstance(executor, cf.Executor):
-                raise ValueError(f"executor = {executor!r} must be a concurrent.futures."
-                                 "Executor or a dask.distributed Client")
+        futures = {executor.submit(_run_case, *args(i)): i for i in todo}
+        for fut in cf.as_completed(futures):
+            i = futures[fut]
             try:
-                futures = {executor.submit(_run_case, *args(i)): i for i in todo}
-                for fut in cf.as_completed(futures):
-                    i = futures[fut]
-                    try:
-                        result = fut.result()
-                    except Exception as err:   # noqa: BLE001 - a dead worker, pickling, ...
-                        result = _failed(names, f"{type(err).__name__}: {err}")
-                    finish(i, result)
-            finally:
-                if own:
-                    executor.shutdown(wait=True, cancel_futures=True)
+                result = fut.result()
+            except Exception as err:   # noqa: BLE001 - a dead worker, pickling, ...
+                result = _failed(names, f"{type(err).__name__}: {err}")
+            finish(i, result)
     finally:
-        if bar is not None:
-            bar.close()
-    return SweepResult([r for r in records if r is not None], list(parameters), names,
-                       fingerprint)
+        if own:
+            executor.shutdown(wait=True, cancel_futures=True)
 
 
 def _num(v):

@@ -310,7 +310,7 @@ def test_pool_workers_exit_when_the_study_is_killed(tmp_path):
         "base = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)\n"
         "mp.sweep(base, {'paper.porosity': [0.3 + 0.01 * k for k in range(40)]}, t_end=10.0,"
         " mesh=mp.Mesh(100), workers=2, quantities=['t_fiber_50'])\n")
-    env = {**os.environ, "PYTHONPATH": str(pathlib.Path(__file__).parents[1])}
+    env = {**os.environ, "PYTHONPATH": str(pathlib.Path(__file__).parents[2])}   # the repository
     proc = subprocess.Popen([sys.executable, str(script)], env=env)
     try:
         deadline = time.monotonic() + 60
