@@ -97,9 +97,8 @@ _MODULES = {"io": "io", "mechanics": "mechanics", "presets": "problem.presets",
             "quantities": "analysis.quantities", "scenes": "problem.scenes",
             "parameters": "problem.parameters", "calibration": "analysis.calibration",
             "fitting": "analysis.fitting", "measured": "analysis.measured",
-            "discretisation": "discretisation", "fibers": "fibers",
-            "integrators": "integrators", "kernels": "kernels", "laws": "laws", "mesh": "mesh",
-            "retention": "retention", "solution": "solution", "stack": "stack"}
+            "discretisation": "discretisation", "integrators": "integrators", "laws": "laws",
+            "mesh": "mesh", "solution": "solution", "stack": "stack"}
 
 __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene", "Bath",
            "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
@@ -144,14 +143,11 @@ if not any(isinstance(f, MovedModuleFinder) for f in sys.meta_path):
 if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc tools
     from . import (  # noqa: F401
         discretisation,
-        fibers,
         integrators,
         io,
-        kernels,
         laws,
         mechanics,
         mesh,
-        retention,
         solution,
         stack,
     )

@@ -76,11 +76,13 @@ def _graph() -> dict[str, set[str]]:
     graph = {}
     for name in MODULES:
         deps = set()
+        # the packages that hold this module: initialised before it, never by it
+        own = {".".join(name.split(".")[:k]) for k in range(1, name.count(".") + 1)}
         for target, _, _ in _imports(name):
             parts = target.split(".")
             # importing a module runs the __init__ of every package above it too
-            deps.update(".".join(parts[:k]) for k in range(1, len(parts) + 1)
-                        if ".".join(parts[:k]) in MODULES)
+            deps.update(p for p in (".".join(parts[:k]) for k in range(1, len(parts) + 1))
+                        if p in MODULES and (p not in own or p == target))
         deps.discard(name)
         graph[name] = deps
     return graph
