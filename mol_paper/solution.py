@@ -28,7 +28,7 @@ class Solution:
         p_c [Pa]. Where the pores are dry it is only known to be ≥ pc_max; the
         value of the node's owning layer's pc_max is shown.
     pore_saturation, fiber_saturation : ndarray, shape (n_t, n_z)
-        The physical saturations S_p and S_f, in [0, 1] [-]; S_f is nan where there
+        The physical saturations S_p and S_f [-], in [0, 1]; S_f is nan where there
         are no fibers.
     absorbed_volume : ndarray, shape (n_t,)
         Liquid that entered through the faces [m³/m²].

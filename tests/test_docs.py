@@ -1,0 +1,58 @@
+"""The documentation: the site builds with every warning an error, and the tables in
+docs/ are what benchmarks/make_tables.py generates from the committed results."""
+
+from __future__ import annotations
+
+import importlib.util
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def _make_tables():
+    spec = importlib.util.spec_from_file_location("make_tables",
+                                                  ROOT / "benchmarks" / "make_tables.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("make_tables", module)   # its dataclass looks itself up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_site_builds_strict(tmp_path):
+    """A broken link or anchor, an unresolved cross-reference or a docstring parameter
+    that is not in the signature fails the build (``--strict``)."""
+    out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict",
+                          "-f", str(ROOT / "mkdocs.yml"), "-d", str(tmp_path / "site")],
+                         cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-4000:]
+    api = (tmp_path / "site" / "api" / "index.html").read_text(encoding="utf-8")
+    # public names are documented under the path users import them by; `simulate` and
+    # `sweep` are the functions, not the modules of the same name
+    for name in ("simulate", "Sheet", "IDA", "BackwardEuler", "Solution", "sweep",
+                 "presets", "quantities", "mechanics", "io", "plots"):
+        assert f'id="mol_paper.{name}"' in api, name
+    assert 'id="mol_paper.simulate.simulate"' not in api
+    home = (tmp_path / "site" / "index.html").read_text(encoding="utf-8")
+    assert 'href="method/"' in home          # README's docs/method.md link, rewritten
+
+
+def test_tables_match_results():
+    """Every generated table in docs/ equals what the committed CSVs give."""
+    mt = _make_tables()
+    stale = [page for page, (old, new) in mt.generate().items() if old != new]
+    assert not stale, f"regenerate with `python benchmarks/make_tables.py`: {stale}"
+
+
+def test_a_stale_table_is_detected(tmp_path):
+    """The comparison can fail: a hand-edited cell makes the page stale."""
+    mt = _make_tables()
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    page = (ROOT / "docs" / "performance.md").read_text(encoding="utf-8")
+    assert "| plain MondiCF | 200 |" in page
+    (docs / "performance.md").write_text(page.replace("| plain MondiCF | 200 |",
+                                                      "| plain MondiCF | 201 |"))
+    (old, new), = mt.generate(docs, names=["immersion_cost"]).values()
+    assert old != new and "| plain MondiCF | 200 |" in new
