@@ -1,0 +1,193 @@
+"""Regenerate the tables of docs/ from the benchmark results in benchmarks/results/.
+
+Each table lives in its page between two marker comments; this script replaces what
+lies between them with the table built from the committed CSV file(s), so the numbers in
+the docs are those the benchmark wrote, never typed by hand:
+
+==========================  ==========================  =================================
+table                       page                        from
+==========================  ==========================  =================================
+immersion_cost_targets      docs/performance.md         immersion_cost.csv (rows "target")
+immersion_cost              docs/performance.md         immersion_cost.csv (mesh series)
+extremes                    docs/extremes.md            extremes.csv (extremes.py)
+stress_matrix               docs/stress_tests.md        stress_matrix.csv, stress_random.csv,
+                                                        stress_seconds.json (stress_matrix.py)
+==========================  ==========================  =================================
+
+Usage: python benchmarks/make_tables.py            # rewrite the pages
+       python benchmarks/make_tables.py --check    # exit 1 if a page is stale
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import json
+import pathlib
+import sys
+from collections.abc import Callable
+
+import numpy as np
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+RESULTS = HERE / "results"
+DOCS = ROOT / "docs"
+
+
+def read_csv(path: pathlib.Path) -> list[dict]:
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+# ---------------------------------------------------------------- immersion_cost.py
+
+_CASE = {"none": "plain MondiCF, DW", "both": "coated MondiCF, DW"}
+# the 200-node wall-time targets of the immersion to 10 s (requirements, not results)
+_TARGET_S = {"none": 0.5, "both": 1.0}
+
+
+def _mesh_rows(results: pathlib.Path) -> list[dict]:
+    return [r for r in read_csv(results / "immersion_cost.csv") if r["test"] == ""]
+
+
+def exponent(rows: list[dict], key: str, n_min: int = 100) -> float:
+    """Least-squares slope of log(key) against log(nodes) for nodes ≥ n_min."""
+    sel = [r for r in rows if int(r["nodes"]) >= n_min]
+    return float(np.polyfit(np.log([float(r["nodes"]) for r in sel]),
+                            np.log([float(r[key]) for r in sel]), 1)[0])
+
+
+def immersion_cost_targets(results: pathlib.Path) -> str:
+    rows = read_csv(results / "immersion_cost.csv")
+    series = {(r["coating"], r["nodes"]): r for r in rows if r["test"] == ""}
+    lines = ["| 200 nodes, to 10 s | wall, median of 7 (range) | target | steps (failed) "
+             "| max \\|error\\| of mean S_f vs rtol 1e-8 | reference loop before / after |",
+             "|---|---|---|---|---|---|"]
+    for r in (r for r in rows if r["test"] == "target"):
+        s = series.get((r["coating"], r["nodes"]))
+        steps = f"{s['steps']} ({s['failed']})" if s else "–"
+        lines.append(
+            f"| {_CASE[r['coating']]} | **{float(r['wall_median']):.2f} s** "
+            f"({float(r['wall_min']):.2f}–{float(r['wall_max']):.2f}) | "
+            f"≤ {_TARGET_S[r['coating']]:.1f} s | {steps} | "
+            f"{float(r['error_mean_fiber_saturation']):.1e} | "
+            f"{float(r['spin_before']):.2f} / {float(r['spin_after']):.2f} s |")
+    return "\n".join(lines)
+
+
+def immersion_cost(results: pathlib.Path) -> str:
+    rows = _mesh_rows(results)
+    lines = ["| case | nodes (half sheet) | CPU [s] | wall [s] | steps | failed steps | "
+             "residual / Jacobian evals | µs per residual | mass balance / absorbed |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(
+            f"| {_CASE[r['coating']].split(',')[0]} | {r['nodes']} | "
+            f"{float(r['cpu_s']):.3g} | {float(r['wall_s']):.3g} | {r['steps']} | "
+            f"{r['failed']} | {r['residuals']} / {r['jacobians']} | "
+            f"{float(r['us_per_residual']):.0f} | {float(r['mass_balance']):.1e} |")
+    fits = []
+    for coating in dict.fromkeys(r["coating"] for r in rows):
+        sel = [r for r in rows if r["coating"] == coating]
+        fits.append(f"{_CASE[coating].split(',')[0]}: wall ∝ N^{exponent(sel, 'wall_s'):.2f}, "
+                    f"CPU ∝ N^{exponent(sel, 'cpu_s'):.2f}, "
+                    f"steps ∝ N^{exponent(sel, 'steps'):.2f}")
+    lines += ["", "Fitted for N ≥ 100 (least squares in log–log): " + "; ".join(fits) + "."]
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------- extremes.py
+
+def extremes(results: pathlib.Path) -> str:
+    sys.path.insert(0, str(HERE))
+    import extremes as E  # benchmarks/extremes.py: its renderer, so there is one
+
+    rows = E.read_csv(results / "extremes.csv")
+    if any("step_ratio" not in r for r in rows):
+        E.add_ratios(rows)
+    return E.markdown(rows)
+
+
+# ---------------------------------------------------------------- stress_matrix.py
+
+def stress_matrix(results: pathlib.Path) -> str:
+    sys.path.insert(0, str(HERE))
+    import stress_matrix as S  # benchmarks/stress_matrix.py: its renderer
+
+    rows = S._read(results / "stress_matrix.csv")
+    random_rows = S._read(results / "stress_random.csv")
+    seconds = json.loads((results / "stress_seconds.json").read_text())
+    text = S.markdown(rows, random_rows, seconds)
+    # its output carries its own markers: keep what lies between them
+    return text[len(S.BEGIN):len(text) - len(S.END)]
+
+
+@dataclasses.dataclass(frozen=True)
+class Table:
+    page: str
+    begin: str
+    end: str
+    render: Callable[[pathlib.Path], str]
+    raw: bool = False   # the body is put between the markers as it is (its own blank lines)
+
+
+TABLES = {
+    "immersion_cost_targets": Table("performance.md", "<!-- table:immersion_cost_targets -->",
+                                    "<!-- /table -->", immersion_cost_targets),
+    "immersion_cost": Table("performance.md", "<!-- table:immersion_cost -->",
+                            "<!-- /table -->", immersion_cost),
+    # extremes.py and stress_matrix.py write these blocks themselves: same markers
+    "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
+                      extremes),
+    "stress_matrix": Table("stress_tests.md", "<!-- stress-matrix -->",
+                           "<!-- /stress-matrix -->", stress_matrix, raw=True),
+}
+
+
+def replace_block(text: str, table: Table, body: str, name: str = "") -> str:
+    """``text`` with what lies between the table's markers replaced by ``body``."""
+    a = text.find(table.begin)
+    if a < 0:
+        raise ValueError(f"table {name!r}: marker {table.begin!r} not found in {table.page}")
+    a += len(table.begin)
+    b = text.find(table.end, a)
+    if b < 0:
+        raise ValueError(f"table {name!r}: closing marker {table.end!r} not found after "
+                         f"{table.begin!r} in {table.page}")
+    body = body if table.raw else "\n" + body.strip("\n") + "\n"
+    return text[:a] + body + text[b:]
+
+
+def generate(docs: pathlib.Path = DOCS, results: pathlib.Path = RESULTS,
+             names=None) -> dict[str, tuple[str, str]]:
+    """Page name → (committed text, text with every table regenerated)."""
+    pages: dict[str, tuple[str, str]] = {}
+    for name in names or TABLES:
+        table = TABLES[name]
+        old, new = pages.get(table.page, (None, None))
+        if old is None:
+            old = new = (docs / table.page).read_text(encoding="utf-8")
+        pages[table.page] = (old, replace_block(new, table, table.render(results), name))
+    return pages
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="only report stale pages")
+    ap.add_argument("names", nargs="*", choices=[[], *TABLES], help="tables (default: all)")
+    args = ap.parse_args(argv)
+    stale = []
+    for page, (old, new) in generate(names=args.names or None).items():
+        if old != new:
+            stale.append(page)
+            if not args.check:
+                (DOCS / page).write_text(new, encoding="utf-8")
+    verb = "stale" if args.check else "rewritten"
+    print(f"{verb}: {', '.join(stale) or 'none'}")
+    return 1 if args.check and stale else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
