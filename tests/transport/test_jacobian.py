@@ -1,0 +1,317 @@
+"""The analytic Jacobian ∂F/∂y + cj ∂F/∂ẏ against central differences of the residual, on
+every path the residual has: the single-layer fast path (linear law), held faces whose
+node has fibers, interfaces between every pair of retention laws (both orders), the
+Brooks–Corey–Burdine law, the cj terms, free and held faces, and backward Euler's Newton
+coordinates (u and pressure, with and without the permeability floor) — each at states
+before, during and after the wetting front passes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import presets as P
+from mol_paper.discretisation import Discretisation, TransportOptions
+from mol_paper.fitting import with_fitted_law
+from mol_paper.stack import LayerStack
+
+LAWS = ("linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten")
+# where the front stands, as a fraction of the solved domain from the wetted face:
+# ahead of most nodes, in the middle, and passed (every node wet, fibers filling)
+FRONTS = {"before": 0.15, "during": 0.55, "after": None}
+CJ = (0.0, 3e3)          # 0: ∂F/∂y alone; 3e3 ~ 1/Δt of IDA's early steps
+
+# Central differences, Richardson-extrapolated ((4 D(h/2) − D(h))/3, error O(h⁴)), with
+# the step h_j = 1e-6 · max(1, |x_j|) per column (every unknown is O(1): a content per
+# capacity, a fiber saturation, an absorbed volume per domain capacity). Plain central
+# differences were measured to err as h², from 1e-2 of the entry at h = 1e-4 to 2e-8 at
+# h = 1e-7 (the rounding of S_p(u) at saturation curves θ ↦ F on a content scale ~3e-4);
+# below that round-off takes over: the residual is known to ~1e-16 of its row's largest
+# term (a saturated node's u is solved from θ to round-off of S_p), so a quotient carries
+# ~1e-16/h of its row's norm. Each entry is compared relative to max(its column's norm,
+# ROW × its row's norm), and must agree to TOL = 1e-6: the differencing error measured
+# on these states is ≤ 5e-9 (θ coordinates) and ≤ 3e-7 (Newton coordinates), while an
+# entry wrong by 1 % that matters (≥ 1e-2 of its column or 1e-4 of its row) is ≥ 10×
+# above TOL.
+H_REL = 1e-6
+TOL = 1e-6
+ROW = 1e-2
+H_NEWTON = 1e-5
+
+
+def _indices(disc):
+    """(θ unknown of each node, fiber unknown of each fiber entry, node of each fiber
+    entry): the one place that knows the layout of the unknowns."""
+    return disc.ith, disc.im, disc.fiber_node
+
+
+def _disc(scene, wettable, options=None):
+    return Discretisation(LayerStack.of(scene), mp.Mesh(10), scene.liquid.viscosity,
+                          options or TransportOptions(), wettable_faces=wettable)
+
+
+def _state(disc, from_faces, front, wet, seed):
+    """A state with the front at ``front`` (fraction of the domain from ``from_faces``;
+    None: passed), perturbed at random within the physical range, the faces ``wet``
+    held (their nodes' pores full, as :meth:`switch_faces` makes them).
+
+    Dry nodes ahead of the front hold a trace (u, S_f ~ 1e-3), not exactly 0: the laws
+    and the fiber uptake are continued through 0 with a kink there, where a central
+    difference straddles two one-sided derivatives."""
+    rng = np.random.default_rng(seed)
+    th, fib, fnode = _indices(disc)
+    height = disc.z[-1] - disc.z[0]
+    dist = np.min([(disc.z - disc.z[0]) if f == "bottom" else (disc.z[-1] - disc.z)
+                   for f in from_faces], axis=0) / height
+    behind = np.ones_like(dist) if front is None else np.clip(1.0 - dist / front, 0.0, 1.0)
+    u_wet = disc.newton_bounds((), "u")[1][th]
+    trace = 1e-3 * (1.0 + rng.random(disc.n_nodes))
+    if front is None:   # saturated near the faces, through the rounding's kink inwards
+        u = u_wet * (1.0 - 0.12 * dist * rng.random(disc.n_nodes) - 0.01)
+    else:
+        u = np.maximum(u_wet * behind ** 0.5 * (0.97 - 0.1 * rng.random(disc.n_nodes)),
+                       trace * u_wet)
+    x = np.zeros(disc.n_unknowns)
+    x[th] = u
+    fill = (0.95 if front is None else 0.6) * behind[fnode] ** 2
+    x[fib] = np.maximum(fill * (0.7 + 0.3 * rng.random(len(fnode))), trace[fnode])
+    for ia in disc.iA.values():
+        x[ia] = 0.3 * rng.random()
+    y = disc.from_newton_coordinates(x, (), "u")
+    return disc.switch_faces(y, (), wet)
+
+
+def _dense(n, rows, cols, vals):
+    jac = np.zeros((n, n))
+    np.add.at(jac, (rows, cols), vals)
+    return jac
+
+
+def _differences(fun, x, h_rel=None, unit=None):
+    """Richardson-extrapolated central differences of ``fun`` at ``x``, one column per
+    unknown, with the step ``h_rel_j · max(|x_j|, unit_j)`` (default H_REL, unit 1).
+
+    ``fun`` is evaluated at ``x`` before each perturbed evaluation: the residual's inner
+    solves (u from θ, u from p) start from the last call's solution, and so every
+    difference quotient differentiates one smooth map, not the jitter of warm starts."""
+    h_rel = np.full(len(x), H_REL) if h_rel is None else h_rel
+    unit = np.ones(len(x)) if unit is None else unit
+
+    def at(v):
+        fun(x)
+        return fun(v)
+
+    def central(j, h):
+        xp, xm = x.copy(), x.copy()
+        xp[j] += h
+        xm[j] -= h
+        return (at(xp) - at(xm)) / (2.0 * h)
+
+    cols = []
+    for j in range(len(x)):
+        h = h_rel[j] * max(unit[j], abs(x[j]))
+        cols.append((4.0 * central(j, 0.5 * h) - central(j, h)) / 3.0)
+    return np.column_stack(cols)
+
+
+def _relative_error(analytic, fd):
+    """Largest |analytic − differences| relative to max(column norm, ROW × row norm)
+    (the entries outside the analytic pattern included: a missing entry counts)."""
+    scale = np.maximum(np.abs(fd).max(axis=0)[None, :],
+                       ROW * np.abs(fd).max(axis=1)[:, None])
+    scale = np.where(scale > 0.0, scale, 1.0)
+    return float((np.abs(analytic - fd) / scale).max())
+
+
+def check_jacobian(disc, y, wet, cj, yp_seed=0):
+    """max relative error of :meth:`jacobian_entries` against the differences of
+    F(y, ẏ) in y plus cj times those in ẏ."""
+    yp = np.random.default_rng(yp_seed).normal(size=len(y))
+    res = np.empty(len(y))
+
+    def in_y(v):
+        disc.residual(0.0, v, yp, res, wet)
+        return res.copy()
+
+    def in_yp(v):
+        disc.residual(0.0, y, v, res, wet)
+        return res.copy()
+
+    fd = _differences(in_y, y) + cj * _differences(in_yp, yp)
+    disc.residual(0.0, y, yp, res, wet)     # the Jacobian is asked at the last residual's state
+    analytic = _dense(len(y), *disc.jacobian_entries(y, cj, wet))
+    # IDA's 2-D fill of the pattern gives the same matrix
+    jac = np.zeros((len(y), len(y)))
+    disc.jacobian(0.0, y, yp, cj, jac, wet)
+    assert np.array_equal(jac, analytic)
+    return _relative_error(analytic, fd)
+
+
+def check_newton(disc, y, wet, cj, kind):
+    """max relative error of :meth:`newton_jacobian_entries` against the differences of
+    x ↦ F(y(x), ẏ_old + cj (y(x) − y)), backward Euler's step residual in coordinates x."""
+    yp0 = np.random.default_rng(1).normal(size=len(y))
+    res = np.empty(len(y))
+    x, rows, cols, vals = disc.newton_jacobian_entries(y, cj, wet, kind)
+    assert np.allclose(disc.from_newton_coordinates(x, wet, kind), y, rtol=1e-12, atol=1e-14)
+
+    def step_residual(v):
+        yv = disc.from_newton_coordinates(v, wet, kind)
+        disc.residual(0.0, yv, yp0 + cj * (yv - y), res, wet)
+        return res.copy()
+
+    # In u the pore coordinates are O(1) like θ, but smoother: 10× the step keeps the
+    # round-off of the rows, whose entries are dθ/du ~ 1e-3 times smaller, below TOL.
+    # In p/pc_max the saturated zone sits at x ~ 1e-7…1e-5, next to θ(p)'s kink at p = 0,
+    # and x ↦ u is solved to a few 1e-15 in x (measured: the error of a difference
+    # quotient grows as 4e-15/h below h ~ 1e-8): there the step is 1e-4 of x, at least
+    # 3e-8 (round-off ≤ 1e-7 of the entry; truncation measured ≤ 1e-8 at 1e-2 of x).
+    h_rel = np.full(len(x), H_NEWTON)
+    unit = np.ones(len(x))
+    if kind == "p":
+        h_rel[_indices(disc)[0]] = 1e-4
+        unit[_indices(disc)[0]] = 3e-4
+    fd = _differences(step_residual, x, h_rel, unit)
+    return _relative_error(_dense(len(y), rows, cols, vals), fd)
+
+
+def _sheet(paper_law, coating_law=None, sides="both"):
+    paper = with_fitted_law(P.MONDI_CF, paper_law)
+    if coating_law is None:
+        return mp.Sheet(paper)
+    return mp.Sheet(paper, with_fitted_law(P.COATING, coating_law), sides)
+
+
+# (scene, wettable faces, the held-face sets to check, faces the front comes from)
+CASES = {
+    # mirrored half, one layer: the fast path; the held bottom face node has fibers
+    "plain immersion": (mp.Immersion(_sheet("linear"), P.DW), ("bottom",),
+                        [("bottom",), ()], ("bottom",)),
+    # whole sheet, one layer: each face free or held, both held
+    "plain curl": (mp.CurlTest(_sheet("linear"), P.ML4), ("bottom", "top"),
+                   [("top",), (), ("bottom", "top")], ("top",)),
+    # an interface; a held coating face on top, the paper face (fibers) at the bottom
+    "top-coated curl": (mp.CurlTest(_sheet("linear", "linear", "top"), P.ML4),
+                        ("bottom", "top"), [("top",), ("bottom", "top"), ()], ("top",)),
+}
+for _law in LAWS[1:]:
+    CASES[f"plain immersion {_law}"] = (mp.Immersion(_sheet(_law), P.DW), ("bottom",),
+                                        [("bottom",), ()], ("bottom",))
+
+
+@pytest.mark.parametrize("front", FRONTS)
+@pytest.mark.parametrize("case", CASES)
+def test_jacobian_matches_differences(case, front):
+    scene, wettable, wet_sets, from_faces = CASES[case]
+    disc = _disc(scene, wettable)
+    worst = 0.0
+    for k, wet in enumerate(wet_sets):
+        y = _state(disc, from_faces, FRONTS[front], wet, seed=k)
+        for cj in CJ:
+            worst = max(worst, check_jacobian(disc, y, wet, cj))
+    assert worst < TOL, worst
+
+
+@pytest.mark.parametrize("front", FRONTS)
+@pytest.mark.parametrize("coating_law", LAWS)
+@pytest.mark.parametrize("paper_law", LAWS)
+def test_jacobian_at_interfaces_of_every_pair_of_laws(paper_law, coating_law, front):
+    """Coated on both faces (mirrored half: the face node in the coating, one interface
+    node whose pores belong to two laws)."""
+    scene = mp.Immersion(_sheet(paper_law, coating_law), P.DW)
+    disc = _disc(scene, ("bottom",))
+    assert len(disc.stack.layers) == 2
+    worst = 0.0
+    for k, wet in enumerate([("bottom",), ()]):
+        y = _state(disc, ("bottom",), FRONTS[front], wet, seed=10 + k)
+        for cj in CJ:
+            worst = max(worst, check_jacobian(disc, y, wet, cj))
+    assert worst < TOL, worst
+
+
+@pytest.mark.parametrize("options", [TransportOptions(exchange="weak_form"),
+                                     TransportOptions(fiber_floor=1e-2)],
+                         ids=["weak_form", "floor_1e-2"])
+def test_jacobian_with_other_model_choices(options):
+    disc = _disc(mp.CurlTest(_sheet("van_genuchten", "brooks_corey", "top"), P.ML4),
+                 ("bottom", "top"), options)
+    worst = 0.0
+    for front in FRONTS.values():
+        for k, wet in enumerate([("top",), ()]):
+            y = _state(disc, ("top",), front, wet, seed=20 + k)
+            worst = max(worst, check_jacobian(disc, y, wet, CJ[1]))
+    assert worst < TOL, worst
+
+
+NEWTON_CASES = {
+    "plain immersion": CASES["plain immersion"],
+    "top-coated curl": CASES["top-coated curl"],
+    "coated immersion vg/bc": (mp.Immersion(_sheet("van_genuchten", "brooks_corey"), P.DW),
+                               ("bottom",), [("bottom",), ()], ("bottom",)),
+}
+
+
+@pytest.mark.parametrize("floor", [0.0, 1e-3, 0.1])
+@pytest.mark.parametrize("kind", ["u", "p"])
+@pytest.mark.parametrize("case", NEWTON_CASES)
+def test_newton_coordinates_jacobian_matches_differences(case, kind, floor):
+    """Backward Euler's Newton Jacobian (chain rule through θ(x, v)), in generalised
+    saturations and in pressures, on the model (floor 0) and on the continuation's
+    problems with a permeability floor δ K_sat (the residual carries the floor too)."""
+    scene, wettable, wet_sets, from_faces = NEWTON_CASES[case]
+    disc = _disc(scene, wettable)
+    disc.set_permeability_floor(floor)
+    worst = 0.0
+    for front in FRONTS.values():
+        for k, wet in enumerate(wet_sets):
+            y = _state(disc, from_faces, front, wet, seed=30 + k)
+            worst = max(worst, check_newton(disc, y, wet, 1e3, kind))
+    assert worst < TOL, worst
+
+
+def test_a_wrong_entry_is_caught():
+    """The comparison can fail: one analytic entry off by 1 % of its column is seen."""
+    scene, wettable, wet_sets, from_faces = CASES["plain immersion"]
+    disc = _disc(scene, wettable)
+    y = _state(disc, from_faces, FRONTS["during"], ("bottom",), seed=0)
+    rows, cols, vals = disc.jacobian_entries(y, 0.0, ("bottom",))
+    res = np.empty(len(y))
+    fd = _differences(lambda v: (disc.residual(0.0, v, np.zeros_like(v), res, ("bottom",)),
+                                 res.copy())[1], y)
+    analytic = _dense(len(y), rows, cols, vals)
+    assert _relative_error(analytic, fd) < TOL
+    j = int(np.argmax(np.abs(fd).max(axis=0)))
+    i = int(np.argmax(np.abs(fd[:, j])))
+    analytic[i, j] += 0.01 * np.abs(fd[:, j]).max()
+    assert _relative_error(analytic, fd) > 100 * TOL
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_jacobian_at_the_dry_start_is_a_one_sided_derivative(case):
+    """At t = 0 (pores and fibers exactly empty, the held faces full: the first Jacobian
+    of every run) the laws' and the uptake's continuations through 0 kink, and the
+    analytic Jacobian takes one side: each entry equals the forward or the backward
+    difference quotient, to its O(h / (S_f + s₀)) error (measured 1e-5 at h = 1e-9, so
+    ~1e-6 at h = 1e-10)."""
+    scene, wettable, wet_sets, _ = CASES[case]
+    disc = _disc(scene, wettable)
+    h = 1e-10
+    for wet in wet_sets:
+        y, yp = disc.initial_state(wet)
+        res = np.empty(len(y))
+
+        def residual(v, wet=wet, yp=yp, res=res):
+            disc.residual(0.0, v, yp, res, wet)
+            return res.copy()
+
+        f0 = residual(y)
+        analytic = _dense(len(y), *disc.jacobian_entries(y, 0.0, wet))
+        step = h * np.eye(len(y))
+        forward = np.column_stack([(residual(y + e) - f0) / h for e in step])
+        backward = np.column_stack([(f0 - residual(y - e)) / h for e in step])
+        scale = np.maximum(np.abs(forward).max(axis=0)[None, :],
+                           ROW * np.abs(forward).max(axis=1)[:, None])
+        scale = np.where(scale > 0.0, scale, 1.0)
+        err = np.minimum(np.abs(analytic - forward), np.abs(analytic - backward)) / scale
+        assert err.max() < 1e-5, (wet, err.max())
