@@ -21,8 +21,9 @@ def _make_tables():
 
 
 def test_site_builds_strict(tmp_path):
-    """A broken link or anchor, an unresolved cross-reference or a docstring parameter
-    that is not in the signature fails the build (``--strict``)."""
+    """A broken link or anchor, a docstring role (``:func:`x```) or cross-reference that
+    names nothing, or a docstring parameter that is not in the signature fails the
+    build (``--strict``)."""
     out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict",
                           "-f", str(ROOT / "mkdocs.yml"), "-d", str(tmp_path / "site")],
                          cwd=ROOT, capture_output=True, text=True)
@@ -34,6 +35,9 @@ def test_site_builds_strict(tmp_path):
                  "presets", "quantities", "mechanics", "io", "plots"):
         assert f'id="mol_paper.{name}"' in api, name
     assert 'id="mol_paper.simulate.simulate"' not in api
+    # the docstrings' Sphinx roles became links or names (docs/hooks/griffe_public.py)
+    assert ":class:`" not in api and ":func:`" not in api
+    assert 'href="#mol_paper.Sheet"' in api
     home = (tmp_path / "site" / "index.html").read_text(encoding="utf-8")
     assert 'href="method/"' in home          # README's docs/method.md link, rewritten
 
