@@ -12,6 +12,8 @@ immersion_cost              docs/performance.md         immersion_cost.csv (mesh
 extremes                    docs/extremes.md            extremes.csv (extremes.py)
 stress_matrix               docs/stress_tests.md        stress_matrix.csv, stress_random.csv,
                                                         stress_seconds.json (stress_matrix.py)
+thesis_strain               docs/validation.md          thesis_strain.csv
+                                                        (thesis_comparison.py)
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -98,6 +100,25 @@ def immersion_cost(results: pathlib.Path) -> str:
     return "\n".join(lines)
 
 
+# ---------------------------------------------------------------- thesis_comparison.py
+
+def _sig(x: float, digits: int = 4) -> str:
+    """``x`` to ``digits`` significant digits, positional (0.04100, 0.00002608)."""
+    return np.format_float_positional(x, precision=digits, unique=False, fractional=False,
+                                      trim="k")
+
+
+def thesis_strain(results: pathlib.Path) -> str:
+    rows = read_csv(results / "thesis_strain.csv")
+    times = [k for k in rows[0] if k.startswith("strain_")]
+    head = " | ".join(f"ε0({k[len('strain_'):-1]} s)" for k in times)
+    lines = [f"| paper | coating | {head} |", "|---|---|" + "---|" * len(times)]
+    for r in rows:
+        lines.append(f"| {r['paper']} | {r['coating']} | "
+                     + " | ".join(_sig(float(r[k])) for k in times) + " |")
+    return "\n".join(lines)
+
+
 # ---------------------------------------------------------------- extremes.py
 
 def extremes(results: pathlib.Path) -> str:
@@ -138,6 +159,8 @@ TABLES = {
                                     "<!-- /table -->", immersion_cost_targets),
     "immersion_cost": Table("performance.md", "<!-- table:immersion_cost -->",
                             "<!-- /table -->", immersion_cost),
+    "thesis_strain": Table("validation.md", "<!-- table:thesis_strain -->", "<!-- /table -->",
+                           thesis_strain),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),

@@ -1,4 +1,6 @@
-"""Immersion numbers of SPEC §6 (thesis §6.1) side by side with mol_paper's, at the defaults.
+"""Immersion numbers of the thesis (§6.1) side by side with mol_paper's, at the defaults,
+and the mean strain of plain and coated MondiCF and MondiNF in demi water at 0.1, 1 and
+10 s (written to benchmarks/results/thesis_strain.csv, the table of docs/validation.md).
 
 Usage: python benchmarks/thesis_comparison.py [--nodes 200]
 """
@@ -8,10 +10,13 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.quantities import entry_time
+
+STRAIN_TIMES = (0.1, 1.0, 10.0)   # [s], output times (exactly on the grid below)
 
 
 def main() -> None:
@@ -41,6 +46,19 @@ def main() -> None:
           f"{coated.time_to(fc, 0.95):.4g} s")
     sco = coated.mean_pore_saturation("coating")
     print(f"  mean coating pore saturation 0.99 at {coated.time_to(sco, 0.99):.4g} s")
+    rows = []
+    for name, paper in (("MondiCF", P.MONDI_CF), ("MondiNF", P.MONDI_NF)):
+        for sides in ("none", "both"):
+            sol = sols[sides] if paper is P.MONDI_CF else mp.simulate(
+                mp.Immersion(mp.Sheet(paper, P.COATING, sides), P.DW), 10.0, t_eval=t,
+                mesh=mp.Mesh(args.nodes))
+            rows.append(dict(paper=name, coating=sides, nodes=args.nodes,
+                             **{f"strain_{x:g}s": float(np.interp(x, sol.t, sol.strain))
+                                for x in STRAIN_TIMES}))
+            print(f"  {name} coating={sides}: mean strain "
+                  + ", ".join(f"{rows[-1][f'strain_{x:g}s']:.4g} at {x:g} s"
+                              for x in STRAIN_TIMES))
+    print("wrote", write_csv(RESULTS / "thesis_strain.csv", rows))
 
 
 if __name__ == "__main__":
