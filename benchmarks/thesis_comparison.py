@@ -14,7 +14,7 @@ from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder i
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.quantities import entry_time
+from mol_paper.analysis.quantities import entry_time
 
 STRAIN_TIMES = (0.1, 1.0, 10.0)   # [s], output times (exactly on the grid below)
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from .laws.linear import LinearRetention
 from .laws.regularisation import DEFAULT_SMOOTHING, DEFAULT_STORAGE, RegularisedLaw
-from .parameters import Medium
+from .problem.parameters import Medium
 
 __all__ = ["Layer", "LayerStack"]
 

@@ -21,7 +21,7 @@ from functools import partial
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..parameters import _check as _check_range
+from ..problem.validation import check_range as _check_range
 from .regularisation import GenericPressureInU
 
 __all__ = ["DEFAULT_CUTOFF", "CutOffLaw", "check_open"]
