@@ -6,6 +6,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .formats import save, save_csv
 from .mechanics import laminate, sheet_properties
 
 __all__ = ["Solution", "SolverError"]
@@ -28,7 +29,7 @@ class Solution:
         p_c [Pa]. Where the pores are dry it is only known to be ≥ pc_max; the
         value of the node's owning layer's pc_max is shown.
     pore_saturation, fiber_saturation : ndarray, shape (n_t, n_z)
-        The physical saturations S_p and S_f, in [0, 1] [-]; S_f is nan where there
+        The physical saturations S_p and S_f [-], in [0, 1]; S_f is nan where there
         are no fibers.
     absorbed_volume : ndarray, shape (n_t,)
         Liquid that entered through the faces [m³/m²].
@@ -117,14 +118,12 @@ class Solution:
         """Write to NetCDF (``.nc``, needs xarray: ``pip install mol_paper[io]``) or the
         scalar time series to CSV (``.csv``), by the suffix (any case; others are refused:
         :data:`mol_paper.io.SAVE_SUFFIXES`); :func:`mol_paper.load` reads a ``.nc`` back."""
-        from . import io
-        io.save(self, path)
+        save(self, path)
 
     def to_csv(self, path) -> None:
         """The scalar time series (t, mean saturations, absorbed volume, strain,
         curvature) as CSV, for spreadsheets."""
-        from . import io
-        io.save_csv(self, path)
+        save_csv(self, path)
 
     def _mean(self, field, layer):
         if layer is None:
