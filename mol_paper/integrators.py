@@ -15,8 +15,9 @@ integrator (both implementations are final; no subclassing):
    ``events(t, y, yp, out)``: functions whose first zero crossing ends the run.
    Optional: ``check_step(t, y) -> str | None``, called on every accepted step (a
    message refuses the run at that step: :class:`IntegrationError`), and
-   ``deficits`` (a linear map of the state whose values IDA's error test also holds,
-   see :class:`IDA`; it then uses ``jacobian_entries(t, y, yp, cj)`` too).
+   ``deficits`` (the linear maps of the state to its distances from the physical
+   bounds, whose values IDA's error test also holds, see :class:`IDA`; it then uses
+   ``jacobian_entries(t, y, yp, cj)`` too).
 3. ``run`` integrates to ``t_stop`` (default: the last output time) or to the
    first event, and returns the states at every output time reached, the
    final state (``t_end, y_end, yp_end``), which events fired, and its
@@ -308,42 +309,62 @@ class _StepWatch:
 
 
 class _DeficitUnknowns:
-    """IDA's unknowns: the system's ``y`` with one algebraic unknown per node interleaved,
-    ``e_k = y[theta[k]] − offset[k] − Σ coef · y[cols]`` (the node's pore liquid deficit;
-    ``cols``/``coef`` the fiber entries ``rows`` of that node adds back), placed right
-    after the node's last unknown so that the Jacobian stays banded.
+    """IDA's unknowns: the system's ``y`` with algebraic copies interleaved, each a
+    node's distance to one of its physical bounds: per node the pore liquid deficit
+    ``P_k − offset_k`` (0 with full pores at p_c = 0) and the pore liquid ``P_k =
+    y[theta[k]] − Σ coef · y[cols]`` (0 with empty pores, whatever the fibers hold;
+    ``cols``/``coef`` the fiber entries ``rows`` of that node takes off its content),
+    and per fiber entry ``S_f − 1`` (0 with full fibers). Each copy sits right after its
+    node's last unknown, so that the Jacobian stays banded.
 
-    The ``e_k`` enter no other equation; their rows ``e_k − deficit_k(y) = 0`` are linear,
-    so IDA's local error estimate of ``e_k`` is the same combination of those of ``y``:
-    its error test (which includes algebraic unknowns) then holds both the content θ
-    (to ``atol`` where it is ≈ 0: a dry node) and the deficit (to ``atol`` where it is ≈ 0:
-    a saturated node), while the equations and the integrated quantities stay those of
-    ``y`` (the map is linear: the discrete conservation of BDF is exact).
+    The copies enter no other equation; their rows ``c − (A y − b) = 0`` are linear, so
+    IDA's local error estimate of each is the same combination of those of ``y``: its
+    error test (which includes algebraic unknowns, with weights ``1/(rtol |·| + atol)``)
+    then holds each of these quantities, and the content θ and fiber unknown themselves,
+    to ``atol`` where it is ≈ 0 — at every bound — while the equations and the integrated
+    quantities stay those of ``y`` (the maps are linear: BDF's discrete conservation of
+    ``y`` is exact).
     """
 
     def __init__(self, n: int, spec, pattern, algebraic):
         theta, offset, rows, cols, coef = spec
-        theta = np.asarray(theta, int)
-        m = len(theta)
+        theta, rows, cols = (np.asarray(a, int) for a in (theta, rows, cols))
+        coef = np.asarray(coef, float)
+        m, mf = len(theta), len(cols)
         k_of = np.full(n, -1)
         k_of[theta] = np.arange(m)
-        self.kf = k_of[np.asarray(rows, int)]            # deficits with fibers
+        kf = k_of[rows]                                    # node of each fiber entry
         anchor = theta.copy()                              # the node's last unknown
-        np.maximum.at(anchor, self.kf, np.asarray(cols, int))
-        before = np.searchsorted(np.sort(anchor), np.arange(n), side="left")
-        self.n, self.size = n, n + m
+        np.maximum.at(anchor, kf, cols)
+        # the copies: (name, anchor, A's entries (copy, column, value), b)
+        k, f = np.arange(m), np.arange(mf)
+        self.names = np.array(["pore liquid deficit"] * m + ["pore liquid"] * m
+                              + ["fiber saturation deficit"] * mf)
+        self.node = np.concatenate([theta, theta, cols])   # the unknown each describes
+        c_anchor = np.concatenate([anchor, anchor, anchor[kf]])
+        a_rows = np.concatenate([k, kf, m + k, m + kf, 2 * m + f])
+        a_cols = np.concatenate([theta, cols, theta, cols, cols])
+        a_vals = np.concatenate([np.ones(m), -coef, np.ones(m), -coef, np.ones(mf)])
+        self.b = np.concatenate([np.asarray(offset, float), np.zeros(m), np.ones(mf)])
+        nc = len(self.b)
+        self.A = sparse.csr_matrix((a_vals, (a_rows, a_cols)), shape=(nc, n))
+        order = np.argsort(c_anchor, kind="stable")
+        sorted_anchor = c_anchor[order]
+        before = np.searchsorted(sorted_anchor, np.arange(n), side="left")
+        self.n, self.size = n, n + nc
         self.pos = np.arange(n) + before                   # y[j] is z[pos[j]]
-        self.epos = self.pos[anchor] + 1                   # e_k is z[epos[k]]
-        self.ptheta, self.pcols = self.pos[theta], self.pos[np.asarray(cols, int)]
-        self.offset, self.coef = np.asarray(offset, float), np.asarray(coef, float)
-        self.theta, self.cols = theta, np.asarray(cols, int)
+        rank = np.empty(nc, int)                           # place among its anchor's copies
+        rank[order] = np.arange(nc) - np.searchsorted(sorted_anchor, sorted_anchor, side="left")
+        self.epos = self.pos[c_anchor] + 1 + rank          # copy j is z[epos[j]]
         self._y, self._yp, self._res = np.empty(n), np.empty(n), np.empty(n)
         self.algebraic = np.sort(np.concatenate(
             [self.pos[np.asarray(algebraic, int)], self.epos])).astype(int)
-        # the rows of the e_k: 1 at e_k, −1 at θ_k, +coef at the fiber entries
-        self._e_rows = np.concatenate([self.epos, self.epos, self.epos[self.kf]])
-        self._e_cols = np.concatenate([self.epos, self.ptheta, self.pcols])
-        self._e_vals = np.concatenate([np.ones(m), -np.ones(m), self.coef])
+        # the rows of the copies: 1 at the copy, −A at the unknowns it combines
+        self._e_rows = np.concatenate([self.epos, self.epos[a_rows]])
+        self._e_cols = np.concatenate([self.epos, self.pos[a_cols]])
+        self._e_vals = np.concatenate([np.ones(nc), -a_vals])
+        self._Az = sparse.csr_matrix((a_vals, (a_rows, self.pos[a_cols])),
+                                     shape=(nc, self.size))
         pr, pc = pattern.nonzero()
         self.pattern = sparse.csr_matrix(
             (np.ones(len(pr) + len(self._e_rows), np.int8),
@@ -352,12 +373,6 @@ class _DeficitUnknowns:
         rr, cc = self.pattern.nonzero()
         self.lband, self.uband = int(max(0, (rr - cc).max())), int(max(0, (cc - rr).max()))
         self._flat_key, self._flat = None, None
-
-    def deficit(self, y) -> np.ndarray:
-        """The deficits of the states ``y`` (last axis: the system's unknowns)."""
-        d = y[..., self.theta] - self.offset
-        d[..., self.kf] -= self.coef * y[..., self.cols]
-        return d
 
     def state(self, z) -> np.ndarray:
         """y of ``z`` (a reused buffer)."""
@@ -368,30 +383,27 @@ class _DeficitUnknowns:
         return np.take(zp, self.pos, out=self._yp)
 
     def of_state(self, y) -> np.ndarray:
+        y = np.asarray(y, float)
         z = np.empty(self.size)
         z[self.pos] = y
-        z[self.epos] = self.deficit(np.asarray(y, float))
+        z[self.epos] = self.A @ y - self.b
         return z
 
     def of_rate(self, yp) -> np.ndarray:
         yp = np.asarray(yp, float)
         zp = np.empty(self.size)
         zp[self.pos] = yp
-        d = yp[self.theta].copy()
-        d[self.kf] -= self.coef * yp[self.cols]
-        zp[self.epos] = d
+        zp[self.epos] = self.A @ yp
         return zp
 
     def residual(self, residual, t, z, zp, res) -> None:
-        """The system's residual at the positions of ``y``, and the deficit rows."""
+        """The system's residual at the positions of ``y``, and the copies' rows."""
         residual(t, self.state(z), self.rate(zp), self._res)
         res[self.pos] = self._res
-        d = z[self.ptheta] - self.offset
-        d[self.kf] -= self.coef * z[self.pcols]
-        res[self.epos] = z[self.epos] - d
+        res[self.epos] = z[self.epos] - (self._Az @ z - self.b)
 
     def jacobian(self, entries, jac) -> None:
-        """Place the system's entries ``(rows, cols, values)`` and the deficit rows in
+        """Place the system's entries ``(rows, cols, values)`` and the copies' rows in
         the 2-D template ``jac``."""
         rows, cols, vals = entries
         if self._flat_key is not rows:    # the system's structure is cached: one per phase
@@ -404,13 +416,15 @@ class _DeficitUnknowns:
         """``describe`` (of the system's indices) for IDA's indices."""
         which = np.full(self.size, -1)
         which[self.pos] = np.arange(self.n)
-        node_of_e = dict(zip(self.epos.tolist(), self.theta.tolist(), strict=True))
+        copy_of = np.full(self.size, -1)
+        copy_of[self.epos] = np.arange(len(self.epos))
 
         def of(i: int) -> str:
             if which[i] >= 0:
                 return describe(int(which[i])) if describe else f"unknown {which[i]}"
-            j = node_of_e[i]
-            return "pore liquid deficit of " + (describe(j) if describe else f"unknown {j}")
+            j = int(copy_of[i])
+            node = int(self.node[j])
+            return f"{self.names[j]} of " + (describe(node) if describe else f"unknown {node}")
         return of
 
 
@@ -457,13 +471,16 @@ class IDA:
     -----
     With a system ``deficits`` map (the discretisation's
     :meth:`~mol_paper.discretisation.Discretisation.pore_deficits`) IDA integrates the
-    state ``y`` with one algebraic unknown per node interleaved, ``e = deficit(y)``
-    (rows ``e − deficit(y) = 0``, in no other equation). SUNDIALS includes algebraic
-    unknowns in its local error test, and the error estimate of ``e`` is the same
-    linear combination of those of ``y``: with weights ``1/(rtol |·| + atol)`` a dry
-    node (content θ ≈ 0) and a saturated node (deficit ≈ 0, whose content moves its
-    pressure by p_c,min/ε per unit) are both held to ``atol``. The map is linear, so
-    BDF's discrete conservation of ``y`` is exact.
+    state ``y`` with algebraic copies interleaved, linear in ``y`` and in no other
+    equation: per node the pore liquid deficit (0 with full pores) and the pore liquid
+    (0 with empty pores, whatever the fibers hold), per fiber unknown ``S_f − 1``.
+    SUNDIALS includes algebraic unknowns in its local error test, and the error estimate
+    of a copy is the same linear combination of those of ``y``: with weights
+    ``1/(rtol |·| + atol)`` each of these quantities, and the content θ and S_f, is held
+    to ``atol`` where it is ≈ 0, i.e. at each physical bound (a dry node, a saturated
+    node whose content moves its pressure by p_c,min/ε per unit, pores drained by wet
+    fibers, full fibers). The maps are linear, so BDF's discrete conservation of ``y`` is
+    exact.
 
     The system's ``check_step`` runs on every accepted step through IDA's root
     function (evaluated at the end of each successful step; its other evaluations,
