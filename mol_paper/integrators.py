@@ -15,8 +15,8 @@ integrator (both implementations are final; no subclassing):
    ``events(t, y, yp, out)``: functions whose first zero crossing ends the run.
    Optional: ``check_step(t, y) -> str | None``, called on every accepted step (a
    message refuses the run at that step: :class:`IntegrationError`), and
-   ``deficits`` (the linear maps of the state to its distances from the physical
-   bounds, whose values IDA's error test also holds, see :class:`IDA`; it then uses
+   ``deficits`` (the linear maps of the state to its pore liquid deficits, whose values
+   and pore liquids IDA's error test also holds, see :class:`IDA`; it then uses
    ``jacobian_entries(t, y, yp, cj)`` too).
 3. ``run`` integrates to ``t_stop`` (default: the last output time) or to the
    first event, and returns the states at every output time reached, the
@@ -309,62 +309,53 @@ class _StepWatch:
 
 
 class _DeficitUnknowns:
-    """IDA's unknowns: the system's ``y`` with algebraic copies interleaved, each a
-    node's distance to one of its physical bounds: per node the pore liquid deficit
-    ``P_k − offset_k`` (0 with full pores at p_c = 0) and the pore liquid ``P_k =
-    y[theta[k]] − Σ coef · y[cols]`` (0 with empty pores, whatever the fibers hold;
-    ``cols``/``coef`` the fiber entries ``rows`` of that node takes off its content),
-    and per fiber entry ``S_f − 1`` (0 with full fibers). Each copy sits right after its
-    node's last unknown, so that the Jacobian stays banded.
+    """IDA's unknowns: the system's ``y`` with two algebraic unknowns per node
+    interleaved, the node's pore liquid deficit ``e_k = P_k − offset[k]`` and its pore
+    liquid ``P_k = y[theta[k]] − Σ coef · y[cols]`` (``cols``/``coef`` the fiber entries
+    ``rows`` of that node takes off its content), placed right after the node's last
+    unknown so that the Jacobian stays banded.
 
-    The copies enter no other equation; their rows ``c − (A y − b) = 0`` are linear, so
-    IDA's local error estimate of each is the same combination of those of ``y``: its
-    error test (which includes algebraic unknowns, with weights ``1/(rtol |·| + atol)``)
-    then holds each of these quantities, and the content θ and fiber unknown themselves,
-    to ``atol`` where it is ≈ 0 — at every bound — while the equations and the integrated
-    quantities stay those of ``y`` (the maps are linear: BDF's discrete conservation of
-    ``y`` is exact).
+    The copies enter no other equation; their rows ``e_k − (P_k(y) − offset_k) = 0`` and
+    ``p_k − P_k(y) = 0`` are linear, so IDA's local error estimate of each is the same
+    combination of those of ``y``: its error test (which includes algebraic unknowns)
+    then holds the content θ (to ``atol`` where it is ≈ 0: a dry node), the deficit (to
+    ``atol`` where it is ≈ 0: a saturated node) and the pore liquid (to ``atol`` where it
+    is ≈ 0: pores drained by wet fibers), while the equations and the integrated
+    quantities stay those of ``y`` (the maps are linear: the discrete conservation of BDF
+    is exact).
     """
+
+    #: what each copy is, for a stall diagnosis
+    names = ("pore liquid deficit", "pore liquid")
 
     def __init__(self, n: int, spec, pattern, algebraic):
         theta, offset, rows, cols, coef = spec
-        theta, rows, cols = (np.asarray(a, int) for a in (theta, rows, cols))
-        coef = np.asarray(coef, float)
-        m, mf = len(theta), len(cols)
+        theta = np.asarray(theta, int)
+        m = len(theta)
+        nc = len(self.names)
         k_of = np.full(n, -1)
         k_of[theta] = np.arange(m)
-        kf = k_of[rows]                                    # node of each fiber entry
+        self.kf = k_of[np.asarray(rows, int)]            # nodes with fibers
         anchor = theta.copy()                              # the node's last unknown
-        np.maximum.at(anchor, kf, cols)
-        # the copies: (name, anchor, A's entries (copy, column, value), b)
-        k, f = np.arange(m), np.arange(mf)
-        self.names = np.array(["pore liquid deficit"] * m + ["pore liquid"] * m
-                              + ["fiber saturation deficit"] * mf)
-        self.node = np.concatenate([theta, theta, cols])   # the unknown each describes
-        c_anchor = np.concatenate([anchor, anchor, anchor[kf]])
-        a_rows = np.concatenate([k, kf, m + k, m + kf, 2 * m + f])
-        a_cols = np.concatenate([theta, cols, theta, cols, cols])
-        a_vals = np.concatenate([np.ones(m), -coef, np.ones(m), -coef, np.ones(mf)])
-        self.b = np.concatenate([np.asarray(offset, float), np.zeros(m), np.ones(mf)])
-        nc = len(self.b)
-        self.A = sparse.csr_matrix((a_vals, (a_rows, a_cols)), shape=(nc, n))
-        order = np.argsort(c_anchor, kind="stable")
-        sorted_anchor = c_anchor[order]
-        before = np.searchsorted(sorted_anchor, np.arange(n), side="left")
-        self.n, self.size = n, n + nc
+        np.maximum.at(anchor, self.kf, np.asarray(cols, int))
+        before = nc * np.searchsorted(np.sort(anchor), np.arange(n), side="left")
+        self.n, self.size = n, n + nc * m
         self.pos = np.arange(n) + before                   # y[j] is z[pos[j]]
-        rank = np.empty(nc, int)                           # place among its anchor's copies
-        rank[order] = np.arange(nc) - np.searchsorted(sorted_anchor, sorted_anchor, side="left")
-        self.epos = self.pos[c_anchor] + 1 + rank          # copy j is z[epos[j]]
+        # copy c of node k is z[epos[c, k]]
+        self.epos = self.pos[anchor] + 1 + np.arange(nc)[:, None]
+        self.ptheta, self.pcols = self.pos[theta], self.pos[np.asarray(cols, int)]
+        # the copies' offsets: the deficit's, and none for the pore liquid
+        self.offset = np.stack([np.asarray(offset, float), np.zeros(m)])
+        self.coef = np.asarray(coef, float)
+        self.theta, self.cols = theta, np.asarray(cols, int)
         self._y, self._yp, self._res = np.empty(n), np.empty(n), np.empty(n)
         self.algebraic = np.sort(np.concatenate(
-            [self.pos[np.asarray(algebraic, int)], self.epos])).astype(int)
-        # the rows of the copies: 1 at the copy, −A at the unknowns it combines
-        self._e_rows = np.concatenate([self.epos, self.epos[a_rows]])
-        self._e_cols = np.concatenate([self.epos, self.pos[a_cols]])
-        self._e_vals = np.concatenate([np.ones(nc), -a_vals])
-        self._Az = sparse.csr_matrix((a_vals, (a_rows, self.pos[a_cols])),
-                                     shape=(nc, self.size))
+            [self.pos[np.asarray(algebraic, int)], self.epos.ravel()])).astype(int)
+        # the rows of the copies: 1 at the copy, −1 at θ_k, +coef at the fiber entries
+        self._e_rows = np.concatenate([np.concatenate([e, e, e[self.kf]]) for e in self.epos])
+        self._e_cols = np.concatenate([np.concatenate([e, self.ptheta, self.pcols])
+                                       for e in self.epos])
+        self._e_vals = np.tile(np.concatenate([np.ones(m), -np.ones(m), self.coef]), nc)
         pr, pc = pattern.nonzero()
         self.pattern = sparse.csr_matrix(
             (np.ones(len(pr) + len(self._e_rows), np.int8),
@@ -373,6 +364,17 @@ class _DeficitUnknowns:
         rr, cc = self.pattern.nonzero()
         self.lband, self.uband = int(max(0, (rr - cc).max())), int(max(0, (cc - rr).max()))
         self._flat_key, self._flat = None, None
+
+    def pore_liquid(self, y) -> np.ndarray:
+        """The pore liquid per capacity of the states ``y`` (last axis: the system's
+        unknowns)."""
+        d = y[..., self.theta].copy()
+        d[..., self.kf] -= self.coef * y[..., self.cols]
+        return d
+
+    def deficit(self, y) -> np.ndarray:
+        """The deficits of the states ``y`` (last axis: the system's unknowns)."""
+        return self.pore_liquid(y) - self.offset[0]
 
     def state(self, z) -> np.ndarray:
         """y of ``z`` (a reused buffer)."""
@@ -386,21 +388,23 @@ class _DeficitUnknowns:
         y = np.asarray(y, float)
         z = np.empty(self.size)
         z[self.pos] = y
-        z[self.epos] = self.A @ y - self.b
+        z[self.epos] = self.pore_liquid(y) - self.offset
         return z
 
     def of_rate(self, yp) -> np.ndarray:
         yp = np.asarray(yp, float)
         zp = np.empty(self.size)
         zp[self.pos] = yp
-        zp[self.epos] = self.A @ yp
+        zp[self.epos] = self.pore_liquid(yp)
         return zp
 
     def residual(self, residual, t, z, zp, res) -> None:
         """The system's residual at the positions of ``y``, and the copies' rows."""
         residual(t, self.state(z), self.rate(zp), self._res)
         res[self.pos] = self._res
-        res[self.epos] = z[self.epos] - (self._Az @ z - self.b)
+        d = z[self.ptheta].copy()
+        d[self.kf] -= self.coef * z[self.pcols]
+        res[self.epos] = z[self.epos] - (d - self.offset)
 
     def jacobian(self, entries, jac) -> None:
         """Place the system's entries ``(rows, cols, values)`` and the copies' rows in
@@ -416,15 +420,15 @@ class _DeficitUnknowns:
         """``describe`` (of the system's indices) for IDA's indices."""
         which = np.full(self.size, -1)
         which[self.pos] = np.arange(self.n)
-        copy_of = np.full(self.size, -1)
-        copy_of[self.epos] = np.arange(len(self.epos))
+        copy_of = {int(e): (name, int(j)) for name, row in zip(self.names, self.epos,
+                                                                strict=True)
+                   for e, j in zip(row, self.theta, strict=True)}
 
         def of(i: int) -> str:
             if which[i] >= 0:
                 return describe(int(which[i])) if describe else f"unknown {which[i]}"
-            j = int(copy_of[i])
-            node = int(self.node[j])
-            return f"{self.names[j]} of " + (describe(node) if describe else f"unknown {node}")
+            name, j = copy_of[i]
+            return f"{name} of " + (describe(j) if describe else f"unknown {j}")
         return of
 
 
@@ -471,16 +475,14 @@ class IDA:
     -----
     With a system ``deficits`` map (the discretisation's
     :meth:`~mol_paper.discretisation.Discretisation.pore_deficits`) IDA integrates the
-    state ``y`` with algebraic copies interleaved, linear in ``y`` and in no other
-    equation: per node the pore liquid deficit (0 with full pores) and the pore liquid
-    (0 with empty pores, whatever the fibers hold), per fiber unknown ``S_f − 1``.
-    SUNDIALS includes algebraic unknowns in its local error test, and the error estimate
-    of a copy is the same linear combination of those of ``y``: with weights
-    ``1/(rtol |·| + atol)`` each of these quantities, and the content θ and S_f, is held
-    to ``atol`` where it is ≈ 0, i.e. at each physical bound (a dry node, a saturated
+    state ``y`` with two algebraic copies per node interleaved, linear in ``y`` and in no
+    other equation: the pore liquid deficit (0 with full pores) and the pore liquid (0
+    with empty pores, whatever the fibers hold). SUNDIALS includes algebraic unknowns in
+    its local error test, and the error estimate of a copy is the same linear combination
+    of those of ``y``: with weights ``1/(rtol |·| + atol)`` the content θ, the deficit and
+    the pore liquid are each held to ``atol`` where they are ≈ 0 (a dry node, a saturated
     node whose content moves its pressure by p_c,min/ε per unit, pores drained by wet
-    fibers, full fibers). The maps are linear, so BDF's discrete conservation of ``y`` is
-    exact.
+    fibers). The maps are linear, so BDF's discrete conservation of ``y`` is exact.
 
     The system's ``check_step`` runs on every accepted step through IDA's root
     function (evaluated at the end of each successful step; its other evaluations,

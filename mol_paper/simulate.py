@@ -359,8 +359,8 @@ def memory_estimate(solver, n_unknowns: int, n_outputs: int, n_points: int,
 
     scikit-sundae allocates a dense ``n × n`` float64 template for a user Jacobian
     whatever the linear solver, where IDA's ``n`` is ``n_unknowns`` plus its algebraic
-    copies of each node's distances to the physical bounds (``n_copies``: two per node and
-    one per fiber unknown; see :class:`~mol_paper.integrators.IDA`), so IDA's
+    copies of each node's pore liquid deficit and pore liquid (``n_copies``: two per
+    node; see :class:`~mol_paper.integrators.IDA`), so IDA's
     analytic band Jacobian costs 8 n² bytes, and SUNDIALS' dense solver holds one more
     dense matrix; IDA's band
     difference Jacobian, its sparse solver and backward Euler store only bands or
@@ -379,14 +379,14 @@ def _check_memory(solver, disc: Discretisation, n_outputs: int, mesh: Mesh) -> N
     naming its larger part: the mesh (the dense template) or the output times."""
     available = available_memory()
     points = 2 * len(disc.ln_z) if disc.stack.mirrored else len(disc.ln_z)
-    copies = 2 * disc.n_nodes + len(disc.im)   # IDA's copies at the physical bounds
+    copies = 2 * disc.n_nodes   # IDA's copies: pore liquid deficit and pore liquid
     need = memory_estimate(solver, disc.n_unknowns, n_outputs, points, copies)
     if available is None or need <= available:
         return
     template = memory_estimate(solver, disc.n_unknowns, 0, 0, copies)
     what = (f"about {need / 2**30:.3g} GiB ({disc.n_unknowns} unknowns, {n_outputs} "
             f"outputs" + (f", a dense {disc.n_unknowns + copies}² Jacobian template "
-                          "(the unknowns and their copies at the physical bounds)"
+                          "(the unknowns and two copies per node)"
                           if template else "")
             + f"), more than the {available / 2**30:.3g} GiB of memory available now")
     if template < need - template:

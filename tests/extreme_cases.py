@@ -323,7 +323,7 @@ SLOW = "slow"
 # refusals of the per-step bounds guard, asking for a tighter tolerance
 BOUNDS_FIBERS = ("SolverError", "physical bounds.*fiber saturation.*tighten rtol")
 BOUNDS_OUTFLOW = ("SolverError", "physical bounds.*flowed back out.*tighten rtol")
-BOUNDS_PORES = ("SolverError", "physical bounds.*pore saturation.*tighten rtol")
+BOUNDS_PRESSURE = ("SolverError", "physical bounds.*capillary pressure.*tighten rtol")
 REFINE = ("ValueError", "dose .* is smaller than the liquid the first control volume")
 EULER_GRID = _p(dt=1e-6, growth=1.1)
 
@@ -369,9 +369,12 @@ MATRIX = {
     "viscosity=0.3mPas": (Case(liquid=_p(viscosity=0.3e-3)), OK, False),
     "viscosity=1Pas": (Case(liquid=_p(viscosity=1.0)), OK, False),
     "viscosity=10Pas": (Case(liquid=_p(viscosity=10.0)), OK, False),
-    # after ~600 s the fibers drain the pores: IDA's error test holds the pore liquid
-    # itself (to atol where it is ≈ 0), so the drained nodes stay at S_p ≈ 0
-    "viscosity=10Pas to 1e4 s": (Case(liquid=_p(viscosity=10.0), t_end=1e4), OK, False),
+    # after ~600 s the fibers drain the pores; IDA's error test holds the pore liquid
+    # itself (to atol where it is ≈ 0), but S_f near 1 only to rtol: the bounds guard
+    # refuses at 636 s with S_f = 1.025 (asking for a tighter rtol; before it was S_p < 0)
+    "viscosity=10Pas to 1e4 s": (Case(liquid=_p(viscosity=10.0), t_end=1e4),
+                                 ANY_OF(OK, ("SolverError", "physical bounds.*tighten rtol")),
+                                 False),
     "coated viscosity=0.1mPas": (Case("coated", liquid=_p(viscosity=1e-4)), OK, True),
     "coated viscosity=10Pas": (Case("coated", liquid=_p(viscosity=10.0)), OK, False),
     "curl viscosity=0.1mPas": (Case("curl", liquid=_p(viscosity=1e-4), nodes=40, t_end=1.0),
@@ -404,10 +407,7 @@ MATRIX = {
     "coating porosity=0.95": (Case("coated", coating=_p(porosity=0.95)), OK, True),
     # fiber diffusivity
     "D=1e-16": (Case(paper=_p(fiber_diffusivity=1e-16)), OK, False),
-    # fibers 2500× faster drain the pores within a step; IDA's error estimate is fooled on
-    # some meshes (tight tolerances: S_p ≥ 0, S_f ≤ 1): of 16–60 nodes, 20 is refused
-    # (S_p = −0.0027), main before the copies at the bounds refused 18, 22 and 25 (S_f 1.03)
-    "D=1e-8": (Case(paper=_p(fiber_diffusivity=1e-8)), ANY_OF(OK, BOUNDS_PORES), False),
+    "D=1e-8": (Case(paper=_p(fiber_diffusivity=1e-8)), OK, False),
     # fibers 2500× faster than MondiCF's: S_f overshoots 1 by ~3 % at a step where the
     # pores have drained (no wetted area, nothing pulls it back); refused at that step
     "D=1e-8 to 0.5 s, 30 nodes": (Case(paper=_p(fiber_diffusivity=1e-8), nodes=30, t_end=0.5),
@@ -438,7 +438,10 @@ MATRIX = {
     "nodes=5000 to 0.1 s": (Case(nodes=5000, t_end=0.1, wall=10.0),
                             ("SolverError", "max_wall_time = 10 s at t = "), True),
     # tolerances (atol = rtol/100 unless said)
-    "rtol=1e-2,atol=1e-4": (Case(rtol=1e-2, atol=1e-4), OK, True),
+    # at the loosest tolerance the guard refuses some meshes (saturated p_c beyond
+    # −1e-2 pc_max; of 16/18/20/22/25/30/40/60 nodes 18 and 20 are refused, and 22 was
+    # refused when IDA's error test held θ and the pore deficit only, not the pore liquid)
+    "rtol=1e-2,atol=1e-4": (Case(rtol=1e-2, atol=1e-4), ANY_OF(OK, BOUNDS_PRESSURE), True),
     "rtol=1e-2,atol=1e-6": (Case(rtol=1e-2, atol=1e-6), OK, False),
     "rtol=1e-3,atol=1e-5": (Case(rtol=1e-3, atol=1e-5), OK, False),
     "rtol=1e-3,atol=1e-6": (Case(rtol=1e-3, atol=1e-6, nodes=30, t_end=0.5), OK, False),

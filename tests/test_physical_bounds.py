@@ -258,10 +258,10 @@ def test_coated_immersion_on_3200_nodes_passes_its_dry_side():
 def test_fast_fibers_draining_the_pores_finish_on_most_meshes():
     """Fibers 2500× faster than MondiCF's (D = 1e-8 m²/s) drain the pores within a step;
     at tight tolerances S_p ≥ 0 and S_f ≤ 1 throughout, but at the defaults IDA's error
-    estimate can be fooled. Holding the pore liquid and S_f − 1 in the error test too
-    (each to atol at its bound), 7 of these 8 meshes finish (20 nodes is refused, S_p =
-    −0.0027 at 0.043 s); with the content and the pore deficit only, 5 did (18, 22 and
-    25 nodes refused with S_f = 1.001…1.033)."""
+    estimate can be fooled. Holding the pore liquid in the error test too (to atol
+    where the pores are empty), 7 of these 8 meshes finish (18 nodes is refused, S_f =
+    1.11); with the content and the pore deficit only, 5 did (18, 22 and 25 nodes
+    refused with S_f = 1.001…1.033)."""
     scene = mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_CF, fiber_diffusivity=1e-8)),
                          P.DW)
     refused = []
