@@ -15,9 +15,8 @@ integrator (both implementations are final; no subclassing):
    ``events(t, y, yp, out)``: functions whose first zero crossing ends the run.
    Optional: ``check_step(t, y) -> str | None``, called on every accepted step (a
    message refuses the run at that step: :class:`IntegrationError`), and
-   ``deficits`` (the linear maps of the state to its pore liquid deficits, whose values
-   and pore liquids IDA's error test also holds, see :class:`IDA`; it then uses
-   ``jacobian_entries(t, y, yp, cj)`` too).
+   ``deficits`` (a linear map of the state whose values IDA's error test also holds,
+   see :class:`IDA`; it then uses ``jacobian_entries(t, y, yp, cj)`` too).
 3. ``run`` integrates to ``t_stop`` (default: the last output time) or to the
    first event, and returns the states at every output time reached, the
    final state (``t_end, y_end, yp_end``), which events fired, and its
@@ -309,53 +308,42 @@ class _StepWatch:
 
 
 class _DeficitUnknowns:
-    """IDA's unknowns: the system's ``y`` with two algebraic unknowns per node
-    interleaved, the node's pore liquid deficit ``e_k = P_k − offset[k]`` and its pore
-    liquid ``P_k = y[theta[k]] − Σ coef · y[cols]`` (``cols``/``coef`` the fiber entries
-    ``rows`` of that node takes off its content), placed right after the node's last
-    unknown so that the Jacobian stays banded.
+    """IDA's unknowns: the system's ``y`` with one algebraic unknown per node interleaved,
+    ``e_k = y[theta[k]] − offset[k] − Σ coef · y[cols]`` (the node's pore liquid deficit;
+    ``cols``/``coef`` the fiber entries ``rows`` of that node adds back), placed right
+    after the node's last unknown so that the Jacobian stays banded.
 
-    The copies enter no other equation; their rows ``e_k − (P_k(y) − offset_k) = 0`` and
-    ``p_k − P_k(y) = 0`` are linear, so IDA's local error estimate of each is the same
-    combination of those of ``y``: its error test (which includes algebraic unknowns)
-    then holds the content θ (to ``atol`` where it is ≈ 0: a dry node), the deficit (to
-    ``atol`` where it is ≈ 0: a saturated node) and the pore liquid (to ``atol`` where it
-    is ≈ 0: pores drained by wet fibers), while the equations and the integrated
-    quantities stay those of ``y`` (the maps are linear: the discrete conservation of BDF
-    is exact).
+    The ``e_k`` enter no other equation; their rows ``e_k − deficit_k(y) = 0`` are linear,
+    so IDA's local error estimate of ``e_k`` is the same combination of those of ``y``:
+    its error test (which includes algebraic unknowns) then holds both the content θ
+    (to ``atol`` where it is ≈ 0: a dry node) and the deficit (to ``atol`` where it is ≈ 0:
+    a saturated node), while the equations and the integrated quantities stay those of
+    ``y`` (the map is linear: the discrete conservation of BDF is exact).
     """
-
-    #: what each copy is, for a stall diagnosis
-    names = ("pore liquid deficit", "pore liquid")
 
     def __init__(self, n: int, spec, pattern, algebraic):
         theta, offset, rows, cols, coef = spec
         theta = np.asarray(theta, int)
         m = len(theta)
-        nc = len(self.names)
         k_of = np.full(n, -1)
         k_of[theta] = np.arange(m)
-        self.kf = k_of[np.asarray(rows, int)]            # nodes with fibers
+        self.kf = k_of[np.asarray(rows, int)]            # deficits with fibers
         anchor = theta.copy()                              # the node's last unknown
         np.maximum.at(anchor, self.kf, np.asarray(cols, int))
-        before = nc * np.searchsorted(np.sort(anchor), np.arange(n), side="left")
-        self.n, self.size = n, n + nc * m
+        before = np.searchsorted(np.sort(anchor), np.arange(n), side="left")
+        self.n, self.size = n, n + m
         self.pos = np.arange(n) + before                   # y[j] is z[pos[j]]
-        # copy c of node k is z[epos[c, k]]
-        self.epos = self.pos[anchor] + 1 + np.arange(nc)[:, None]
+        self.epos = self.pos[anchor] + 1                   # e_k is z[epos[k]]
         self.ptheta, self.pcols = self.pos[theta], self.pos[np.asarray(cols, int)]
-        # the copies' offsets: the deficit's, and none for the pore liquid
-        self.offset = np.stack([np.asarray(offset, float), np.zeros(m)])
-        self.coef = np.asarray(coef, float)
+        self.offset, self.coef = np.asarray(offset, float), np.asarray(coef, float)
         self.theta, self.cols = theta, np.asarray(cols, int)
         self._y, self._yp, self._res = np.empty(n), np.empty(n), np.empty(n)
         self.algebraic = np.sort(np.concatenate(
-            [self.pos[np.asarray(algebraic, int)], self.epos.ravel()])).astype(int)
-        # the rows of the copies: 1 at the copy, −1 at θ_k, +coef at the fiber entries
-        self._e_rows = np.concatenate([np.concatenate([e, e, e[self.kf]]) for e in self.epos])
-        self._e_cols = np.concatenate([np.concatenate([e, self.ptheta, self.pcols])
-                                       for e in self.epos])
-        self._e_vals = np.tile(np.concatenate([np.ones(m), -np.ones(m), self.coef]), nc)
+            [self.pos[np.asarray(algebraic, int)], self.epos])).astype(int)
+        # the rows of the e_k: 1 at e_k, −1 at θ_k, +coef at the fiber entries
+        self._e_rows = np.concatenate([self.epos, self.epos, self.epos[self.kf]])
+        self._e_cols = np.concatenate([self.epos, self.ptheta, self.pcols])
+        self._e_vals = np.concatenate([np.ones(m), -np.ones(m), self.coef])
         pr, pc = pattern.nonzero()
         self.pattern = sparse.csr_matrix(
             (np.ones(len(pr) + len(self._e_rows), np.int8),
@@ -365,16 +353,11 @@ class _DeficitUnknowns:
         self.lband, self.uband = int(max(0, (rr - cc).max())), int(max(0, (cc - rr).max()))
         self._flat_key, self._flat = None, None
 
-    def pore_liquid(self, y) -> np.ndarray:
-        """The pore liquid per capacity of the states ``y`` (last axis: the system's
-        unknowns)."""
-        d = y[..., self.theta].copy()
-        d[..., self.kf] -= self.coef * y[..., self.cols]
-        return d
-
     def deficit(self, y) -> np.ndarray:
         """The deficits of the states ``y`` (last axis: the system's unknowns)."""
-        return self.pore_liquid(y) - self.offset[0]
+        d = y[..., self.theta] - self.offset
+        d[..., self.kf] -= self.coef * y[..., self.cols]
+        return d
 
     def state(self, z) -> np.ndarray:
         """y of ``z`` (a reused buffer)."""
@@ -385,29 +368,30 @@ class _DeficitUnknowns:
         return np.take(zp, self.pos, out=self._yp)
 
     def of_state(self, y) -> np.ndarray:
-        y = np.asarray(y, float)
         z = np.empty(self.size)
         z[self.pos] = y
-        z[self.epos] = self.pore_liquid(y) - self.offset
+        z[self.epos] = self.deficit(np.asarray(y, float))
         return z
 
     def of_rate(self, yp) -> np.ndarray:
         yp = np.asarray(yp, float)
         zp = np.empty(self.size)
         zp[self.pos] = yp
-        zp[self.epos] = self.pore_liquid(yp)
+        d = yp[self.theta].copy()
+        d[self.kf] -= self.coef * yp[self.cols]
+        zp[self.epos] = d
         return zp
 
     def residual(self, residual, t, z, zp, res) -> None:
-        """The system's residual at the positions of ``y``, and the copies' rows."""
+        """The system's residual at the positions of ``y``, and the deficit rows."""
         residual(t, self.state(z), self.rate(zp), self._res)
         res[self.pos] = self._res
-        d = z[self.ptheta].copy()
+        d = z[self.ptheta] - self.offset
         d[self.kf] -= self.coef * z[self.pcols]
-        res[self.epos] = z[self.epos] - (d - self.offset)
+        res[self.epos] = z[self.epos] - d
 
     def jacobian(self, entries, jac) -> None:
-        """Place the system's entries ``(rows, cols, values)`` and the copies' rows in
+        """Place the system's entries ``(rows, cols, values)`` and the deficit rows in
         the 2-D template ``jac``."""
         rows, cols, vals = entries
         if self._flat_key is not rows:    # the system's structure is cached: one per phase
@@ -420,15 +404,13 @@ class _DeficitUnknowns:
         """``describe`` (of the system's indices) for IDA's indices."""
         which = np.full(self.size, -1)
         which[self.pos] = np.arange(self.n)
-        copy_of = {int(e): (name, int(j)) for name, row in zip(self.names, self.epos,
-                                                                strict=True)
-                   for e, j in zip(row, self.theta, strict=True)}
+        node_of_e = dict(zip(self.epos.tolist(), self.theta.tolist(), strict=True))
 
         def of(i: int) -> str:
             if which[i] >= 0:
                 return describe(int(which[i])) if describe else f"unknown {which[i]}"
-            name, j = copy_of[i]
-            return f"{name} of " + (describe(j) if describe else f"unknown {j}")
+            j = node_of_e[i]
+            return "pore liquid deficit of " + (describe(j) if describe else f"unknown {j}")
         return of
 
 
@@ -475,14 +457,13 @@ class IDA:
     -----
     With a system ``deficits`` map (the discretisation's
     :meth:`~mol_paper.discretisation.Discretisation.pore_deficits`) IDA integrates the
-    state ``y`` with two algebraic copies per node interleaved, linear in ``y`` and in no
-    other equation: the pore liquid deficit (0 with full pores) and the pore liquid (0
-    with empty pores, whatever the fibers hold). SUNDIALS includes algebraic unknowns in
-    its local error test, and the error estimate of a copy is the same linear combination
-    of those of ``y``: with weights ``1/(rtol |·| + atol)`` the content θ, the deficit and
-    the pore liquid are each held to ``atol`` where they are ≈ 0 (a dry node, a saturated
-    node whose content moves its pressure by p_c,min/ε per unit, pores drained by wet
-    fibers). The maps are linear, so BDF's discrete conservation of ``y`` is exact.
+    state ``y`` with one algebraic unknown per node interleaved, ``e = deficit(y)``
+    (rows ``e − deficit(y) = 0``, in no other equation). SUNDIALS includes algebraic
+    unknowns in its local error test, and the error estimate of ``e`` is the same
+    linear combination of those of ``y``: with weights ``1/(rtol |·| + atol)`` a dry
+    node (content θ ≈ 0) and a saturated node (deficit ≈ 0, whose content moves its
+    pressure by p_c,min/ε per unit) are both held to ``atol``. The map is linear, so
+    BDF's discrete conservation of ``y`` is exact.
 
     The system's ``check_step`` runs on every accepted step through IDA's root
     function (evaluated at the end of each successful step; its other evaluations,

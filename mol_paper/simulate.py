@@ -354,13 +354,12 @@ def available_memory() -> float | None:
 
 
 def memory_estimate(solver, n_unknowns: int, n_outputs: int, n_points: int,
-                    n_copies: int = 0) -> float:
+                    n_nodes: int = 0) -> float:
     """Bytes a run needs beyond the O(n) work arrays: the Jacobian matrices and the outputs.
 
     scikit-sundae allocates a dense ``n × n`` float64 template for a user Jacobian
-    whatever the linear solver, where IDA's ``n`` is ``n_unknowns`` plus its algebraic
-    copies of each node's pore liquid deficit and pore liquid (``n_copies``: two per
-    node; see :class:`~mol_paper.integrators.IDA`), so IDA's
+    whatever the linear solver, where IDA's ``n`` is ``n_unknowns`` plus one pore
+    deficit per node (``n_nodes``; see :class:`~mol_paper.integrators.IDA`), so IDA's
     analytic band Jacobian costs 8 n² bytes, and SUNDIALS' dense solver holds one more
     dense matrix; IDA's band
     difference Jacobian, its sparse solver and backward Euler store only bands or
@@ -370,7 +369,7 @@ def memory_estimate(solver, n_unknowns: int, n_outputs: int, n_points: int,
     dense = 0
     if isinstance(solver, IDA) and solver.linear_solver in ("band", "dense"):
         dense = (solver.jacobian == "analytic") + (solver.linear_solver == "dense")
-    n_ida = float(n_unknowns) + (n_copies if isinstance(solver, IDA) else 0)
+    n_ida = float(n_unknowns) + (n_nodes if isinstance(solver, IDA) else 0)
     return 8.0 * (dense * n_ida ** 2 + n_outputs * (n_unknowns + 8.0 * n_points))
 
 
@@ -379,24 +378,22 @@ def _check_memory(solver, disc: Discretisation, n_outputs: int, mesh: Mesh) -> N
     naming its larger part: the mesh (the dense template) or the output times."""
     available = available_memory()
     points = 2 * len(disc.ln_z) if disc.stack.mirrored else len(disc.ln_z)
-    copies = 2 * disc.n_nodes   # IDA's copies: pore liquid deficit and pore liquid
-    need = memory_estimate(solver, disc.n_unknowns, n_outputs, points, copies)
+    need = memory_estimate(solver, disc.n_unknowns, n_outputs, points, disc.n_nodes)
     if available is None or need <= available:
         return
-    template = memory_estimate(solver, disc.n_unknowns, 0, 0, copies)
+    template = memory_estimate(solver, disc.n_unknowns, 0, 0, disc.n_nodes)
     what = (f"about {need / 2**30:.3g} GiB ({disc.n_unknowns} unknowns, {n_outputs} "
-            f"outputs" + (f", a dense {disc.n_unknowns + copies}² Jacobian template "
-                          "(the unknowns and two copies per node)"
-                          if template else "")
+            f"outputs" + (f", a dense {disc.n_unknowns + disc.n_nodes}² Jacobian template "
+                          "(the unknowns and a pore deficit per node)" if template else "")
             + f"), more than the {available / 2**30:.3g} GiB of memory available now")
     if template < need - template:
-        per_output = memory_estimate(solver, disc.n_unknowns, 1, points, copies) - template
+        per_output = memory_estimate(solver, disc.n_unknowns, 1, points, disc.n_nodes) - template
         n_fit = max(0, int((available - template) / per_output))
         raise ValueError(f"t_eval: {n_outputs} output times need {what}; at most about "
                          f"{n_fit} output times fit on this mesh")
     # the largest mesh that fits: need grows like a n² + b n in the node count n
     per_node = disc.n_unknowns / disc.n_nodes
-    a = memory_estimate(solver, per_node, 0, 0, copies / disc.n_nodes)
+    a = memory_estimate(solver, per_node, 0, 0, 1)
     b = 8.0 * n_outputs * (per_node + 8.0 * points / disc.n_nodes)
     n_fit = int((-b + np.sqrt(b * b + 4 * a * available)) / (2 * a))
     raise ValueError(f"Mesh.n_nodes = {mesh.n_nodes} needs {what}; at most about {n_fit} "

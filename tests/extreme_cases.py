@@ -323,7 +323,6 @@ SLOW = "slow"
 # refusals of the per-step bounds guard, asking for a tighter tolerance
 BOUNDS_FIBERS = ("SolverError", "physical bounds.*fiber saturation.*tighten rtol")
 BOUNDS_OUTFLOW = ("SolverError", "physical bounds.*flowed back out.*tighten rtol")
-BOUNDS_PRESSURE = ("SolverError", "physical bounds.*capillary pressure.*tighten rtol")
 REFINE = ("ValueError", "dose .* is smaller than the liquid the first control volume")
 EULER_GRID = _p(dt=1e-6, growth=1.1)
 
@@ -369,9 +368,9 @@ MATRIX = {
     "viscosity=0.3mPas": (Case(liquid=_p(viscosity=0.3e-3)), OK, False),
     "viscosity=1Pas": (Case(liquid=_p(viscosity=1.0)), OK, False),
     "viscosity=10Pas": (Case(liquid=_p(viscosity=10.0)), OK, False),
-    # after ~600 s the fibers drain the pores; IDA's error test holds the pore liquid
-    # itself (to atol where it is ≈ 0), but S_f near 1 only to rtol: the bounds guard
-    # refuses at 636 s with S_f = 1.025 (asking for a tighter rtol; before it was S_p < 0)
+    # after ~600 s the fibers drain the pores: a node with empty pores but wet fibers has
+    # neither its content nor its deficit near zero, so IDA holds its pore liquid to rtol
+    # only and the bounds guard may refuse (asking for a tighter rtol)
     "viscosity=10Pas to 1e4 s": (Case(liquid=_p(viscosity=10.0), t_end=1e4),
                                  ANY_OF(OK, ("SolverError", "physical bounds.*tighten rtol")),
                                  False),
@@ -438,10 +437,7 @@ MATRIX = {
     "nodes=5000 to 0.1 s": (Case(nodes=5000, t_end=0.1, wall=10.0),
                             ("SolverError", "max_wall_time = 10 s at t = "), True),
     # tolerances (atol = rtol/100 unless said)
-    # at the loosest tolerance the guard refuses some meshes (saturated p_c beyond
-    # −1e-2 pc_max; of 16/18/20/22/25/30/40/60 nodes 18 and 20 are refused, and 22 was
-    # refused when IDA's error test held θ and the pore deficit only, not the pore liquid)
-    "rtol=1e-2,atol=1e-4": (Case(rtol=1e-2, atol=1e-4), ANY_OF(OK, BOUNDS_PRESSURE), True),
+    "rtol=1e-2,atol=1e-4": (Case(rtol=1e-2, atol=1e-4), OK, True),
     "rtol=1e-2,atol=1e-6": (Case(rtol=1e-2, atol=1e-6), OK, False),
     "rtol=1e-3,atol=1e-5": (Case(rtol=1e-3, atol=1e-5), OK, False),
     "rtol=1e-3,atol=1e-6": (Case(rtol=1e-3, atol=1e-6, nodes=30, t_end=0.5), OK, False),

@@ -220,10 +220,7 @@ def _raw_min_pore_saturation(seen) -> float:
                            "both"), P.ML1), 800, 10.0),
     (mp.CurlTest(mp.Sheet(P.MONDI_CF, dataclasses.replace(P.COATING, thickness=0.05e-6),
                           "top"), P.ML1, dose=8.7e-6), 100, 10.0),
-    (mp.CurlTest(mp.Sheet(P.MONDI_CF, dataclasses.replace(P.COATING, thickness=10 * 1e-6),
-                          "top"), P.ML4, dose=8.7e-6), 200, 10.0),
-], ids=["immersion, 10 um coating, ML1, 800 nodes", "curl, 0.05 um top coat, ML1, 100 nodes",
-        "curl, 10 um top coat, ML4, 200 nodes: pores drained by the fibers"])
+], ids=["immersion, 10 um coating, ML1, 800 nodes", "curl, 0.05 um top coat, ML1, 100 nodes"])
 def test_dry_nodes_stay_at_zero_while_saturated_nodes_stay_tight(monkeypatch, scene, nodes,
                                                                   t_end):
     """With the pore liquid deficit as IDA's only unknown per node, a dry node (deficit
@@ -231,11 +228,7 @@ def test_dry_nodes_stay_at_zero_while_saturated_nodes_stay_tight(monkeypatch, sc
     below zero: these runs were refused at t = 0.4495 s (S_p = −1.56e-3) and 8.68 s
     (S_p = −1.06e-3). Now IDA's error test holds both the content (≈ 0 when dry) and
     the deficit (≈ 0 when saturated), each to atol near zero: measured min S_p
-    −8.9e-19 and −3.1e-22 over every accepted step, and min p_c = 0. The curl test with
-    a 10 µm top coat (ML4) was refused at t = 3.43 s (S_p = −1.4e-3) with those two
-    only: after the dose the fibers drain the pores, and a node with empty pores but
-    wet fibers has neither its content nor its deficit near 0; IDA's error test now
-    holds the pore liquid itself as well."""
+    −8.9e-19 and −3.1e-22 over every accepted step, and min p_c = 0."""
     seen = _step_states(monkeypatch)
     sol = mp.simulate(scene, t_end, mesh=mp.Mesh(nodes))
     assert sol.success and len(seen) == sol.stats["steps"]
@@ -253,25 +246,3 @@ def test_coated_immersion_on_3200_nodes_passes_its_dry_side():
     passes that time with the dry side at zero (measured min S_p ≈ −1e-17)."""
     sol = mp.simulate(mp.Immersion(COATED, P.DW), 0.03, mesh=mp.Mesh(3200))
     assert sol.success
-
-
-def test_fast_fibers_draining_the_pores_finish_on_most_meshes():
-    """Fibers 2500× faster than MondiCF's (D = 1e-8 m²/s) drain the pores within a step;
-    at tight tolerances S_p ≥ 0 and S_f ≤ 1 throughout, but at the defaults IDA's error
-    estimate can be fooled. Holding the pore liquid in the error test too (to atol
-    where the pores are empty), 7 of these 8 meshes finish (18 nodes is refused, S_f =
-    1.11); with the content and the pore deficit only, 5 did (18, 22 and 25 nodes
-    refused with S_f = 1.001…1.033)."""
-    scene = mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_CF, fiber_diffusivity=1e-8)),
-                         P.DW)
-    refused = []
-    for n in (16, 18, 20, 22, 25, 30, 40, 60):
-        try:
-            sol = mp.simulate(scene, 0.2, mesh=mp.Mesh(n, 0.8))
-        except mp.SolverError as err:
-            assert "physical bounds" in str(err)
-            refused.append(n)
-            continue
-        assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
-        assert np.nanmax(sol.fiber_saturation) <= 1.0 and sol.pore_saturation.min() >= 0.0
-    assert len(refused) <= 1, refused

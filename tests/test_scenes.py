@@ -204,17 +204,9 @@ def test_curvature_extreme_keeps_the_sign(curl):
     assert q["curvature_extreme"] == curl.curvature[k] < 0          # swollen top: κ < 0
     assert q["curvature_abs_max"] == -q["curvature_extreme"]
     assert q["t_curvature_max"] == curl.t[k]
-    # the mirror image: the model is mirror-symmetric, IDA's step sequence only to
-    # round-off (at rtol 1e-4 one flipped step decision parts the faces by ~rtol: 682 and
-    # 693 steps, 497.187 / 497.226 1/m around the tight value 497.2242), so both faces
-    # are compared at tight tolerances
-    tight = mp.IDA(rtol=1e-9, atol=1e-11)
-    top, bottom = (mp.simulate(mp.CurlTest(PLAIN, P.ML4, face=f), 1.0, mesh=MESH,
-                               solver=tight) for f in ("top", "bottom"))
+    bottom = mp.simulate(mp.CurlTest(PLAIN, P.ML4, face="bottom"), 1.0, mesh=MESH)
     assert mp.quantities.curvature_extreme(bottom) == pytest.approx(
-        -mp.quantities.curvature_extreme(top), rel=1e-6)
-    assert -q["curvature_extreme"] == pytest.approx(
-        mp.quantities.curvature_extreme(bottom), rel=1e-4)        # within the solver's rtol
+        -q["curvature_extreme"], rel=1e-6)                         # the mirror image
 
 
 def test_a_mirror_symmetric_scene_has_exactly_zero_curvature():
