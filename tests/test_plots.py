@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 import mol_paper as mp
-from mol_paper import fitting, plots
+from mol_paper import plots
 from mol_paper import presets as P
-from mol_paper.measured import Measurement
-from mol_paper.sweep import output_times
+from mol_paper.analysis import fitting
+from mol_paper.analysis.measured import Measurement
+from mol_paper.studies.sweep import output_times
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +67,7 @@ def test_retention_fit_labels_lie_inside_the_saved_figure(tmp_path):
     r = np.geomspace(0.01e-6, 10e-6, 40)
     c = 2 * fitting.MERCURY_SURFACE_TENSION * abs(np.cos(np.radians(130.0)))
     s = 1 / (1 + (1e-6 / r) ** 2.5) ** 0.6
-    fit = mp.fit_retention(c / r, 1 - s, law="van_genuchten")
+    fit = mp.fit_retention(c / r, 1 - s, law=mp.VanGenuchten)
     ax = fitting.plot_retention_fits(fit)
     fig = ax.figure
     fig.savefig(tmp_path / "f.png")
@@ -121,3 +122,15 @@ def test_summary_shows_the_final_profile(coated, tmp_path):
     assert _labels(fig.axes[0])[-1] == "t = 0.3 s (final)"
     assert "not reached" in fig.axes[0].get_title()
     plt.close("all")
+
+
+def test_one_composer_draws_the_three_composite_figures(coated, tmp_path):
+    import matplotlib.pyplot as plt
+    fig = plots.compose(coated, ["strain", "curvature"], path=tmp_path / "c.png")
+    assert len(fig.axes) == 2 and (tmp_path / "c.png").stat().st_size > 0
+    assert [ax.get_ylabel() for ax in fig.axes] == \
+        [ax.get_ylabel() for ax in plots.summary(coated).axes[2:]]
+    assert len(plots.overview(coated).axes) == 3
+    plt.close("all")
+    with pytest.raises(ValueError, match="'colour'"):
+        plots.compose(coated, ["colour"])

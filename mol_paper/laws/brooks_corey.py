@@ -27,7 +27,7 @@ from .cutoff import DEFAULT_CUTOFF, CutOffLaw, check_open
 from .linear import LinearRetention
 
 if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
-    from ..parameters import Liquid, Medium
+    from ..problem.parameters import Liquid, Medium
 
 __all__ = ["BrooksCorey", "BrooksCoreyLaw"]
 

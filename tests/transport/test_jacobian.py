@@ -12,8 +12,8 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
+from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.discretisation import Discretisation, TransportOptions
-from mol_paper.fitting import with_fitted_law
 from mol_paper.stack import LayerStack
 
 LAWS = ("linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten")
