@@ -54,7 +54,7 @@ from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder i
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.analysis.quantities import mass_balance, t_dose_absorbed
-from mol_paper.integrators import default_output_times
+from mol_paper.integrate import default_output_times
 
 # --------------------------------------------------------------------------- scenes, QoIs
 

@@ -76,7 +76,7 @@ _LAZY = {
     "CalibrationResult": "analysis.calibration", "calibrate": "analysis.calibration",
     "TransportOptions": "discretisation",
     "fit_retention": "analysis.fitting", "read_mip_csv": "analysis.fitting",
-    "IDA": "integrators", "BackwardEuler": "integrators",
+    "IDA": "integrate", "BackwardEuler": "integrate",
     "load": "io", "save": "io", "save_csv": "io",
     "BrooksCorey": "laws", "VanGenuchten": "laws",
     "Measurement": "analysis.measured", "misfit": "analysis.measured",
@@ -97,7 +97,8 @@ _MODULES = {"io": "io", "mechanics": "mechanics", "presets": "problem.presets",
             "quantities": "analysis.quantities", "scenes": "problem.scenes",
             "parameters": "problem.parameters", "calibration": "analysis.calibration",
             "fitting": "analysis.fitting", "measured": "analysis.measured",
-            "discretisation": "discretisation", "integrators": "integrators", "laws": "laws",
+            "discretisation": "discretisation", "integrators": "integrate", "laws": "laws",
+            "integrate": "integrate",
             "mesh": "mesh", "solution": "solution", "stack": "stack"}
 
 __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene", "Bath",
@@ -143,7 +144,7 @@ if not any(isinstance(f, MovedModuleFinder) for f in sys.meta_path):
 if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc tools
     from . import (  # noqa: F401
         discretisation,
-        integrators,
+        integrate,
         io,
         laws,
         mechanics,
@@ -156,7 +157,7 @@ if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc too
     from .analysis.fitting import fit_retention, read_mip_csv
     from .analysis.measured import Measurement, misfit, read_measured
     from .discretisation import TransportOptions
-    from .integrators import IDA, BackwardEuler
+    from .integrate import IDA, BackwardEuler
     from .io import load, save, save_csv
     from .laws import BrooksCorey, VanGenuchten
     from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response

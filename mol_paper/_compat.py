@@ -19,7 +19,8 @@ MOVED = {f"mol_paper.{old}": f"mol_paper.{new}" for old, new in {
     "parameters": "problem.parameters", "presets": "problem.presets",
     "scenes": "problem.scenes", "quantities": "analysis.quantities",
     "measured": "analysis.measured", "fitting": "analysis.fitting",
-    "calibration": "analysis.calibration", "sweep": "studies.sweep"}.items()}
+    "calibration": "analysis.calibration", "sweep": "studies.sweep",
+    "integrators": "integrate"}.items()}
 
 
 class _Alias(importlib.abc.Loader):

@@ -8,7 +8,14 @@ import os
 import numpy as np
 
 from .discretisation import Discretisation, TransportOptions
-from .integrators import IDA, IntegrationError, Segment, default_output_times
+from .integrate import (
+    IDA,
+    DAESystem,
+    IntegrationError,
+    NewtonCoordinates,
+    Segment,
+    default_output_times,
+)
 from .laws.kernels import JIT
 from .mesh import Mesh
 from .problem.scenes import Bath
@@ -17,9 +24,9 @@ from .stack import LayerStack
 
 __all__ = ["simulate", "available_memory", "memory_estimate"]
 
-class _Phase:
+class _Phase(DAESystem):
     """The DAE of one discretisation with a fixed set of held faces, and the dose
-    events that end it (what integrators see)."""
+    events that end it (the :class:`~mol_paper.integrate.DAESystem` integrators see)."""
 
     def __init__(self, disc: Discretisation, wet, dose_targets: dict | None = None,
                  bounds: tuple[float, float] | None = None):
@@ -107,7 +114,7 @@ class _Phase:
             out[k] = (self.dose_targets[f] - absorbed[f]) / self.disc.volume_scale
 
 
-class _NewtonCoordinates:
+class _NewtonCoordinates(NewtonCoordinates):
     """The coordinates in which backward Euler's Newton iterates (see
     :meth:`Discretisation.newton_coordinates`): generalised saturations u (``kind="u"``)
     or capillary pressures (``"p"``), switched by :meth:`use`; and the permeability
@@ -311,10 +318,9 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
         wet = new_wet
         yp = disc.consistent_derivative(t, y, wet)
         phase = _Phase(disc, wet, log.dose_targets(), bounds)
-        phase.progress = bar
         t_stop = min(log.next_start(), t_end)
         try:
-            seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop)
+            seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop, progress=bar)
         except IntegrationError as err:
             segments.append((err.segment, wet))
             partial = _assemble(disc, scene, segments, events, settings,
@@ -365,7 +371,7 @@ def memory_estimate(solver, n_unknowns: int, n_outputs: int, n_points: int,
 
     scikit-sundae allocates a dense ``n × n`` float64 template for a user Jacobian
     whatever the linear solver, where IDA's ``n`` is ``n_unknowns`` plus one pore
-    deficit per node (``n_nodes``; see :class:`~mol_paper.integrators.IDA`), so IDA's
+    deficit per node (``n_nodes``; see :class:`~mol_paper.integrate.IDA`), so IDA's
     analytic band Jacobian costs 8 n² bytes, and SUNDIALS' dense solver holds one more
     dense matrix; IDA's band
     difference Jacobian, its sparse solver and backward Euler store only bands or

@@ -36,7 +36,7 @@ from hypothesis import strategies as st
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.integrators import default_output_times
+from mol_paper.integrate import default_output_times
 from mol_paper.problem.scenes import CURL_TEST_DOSE
 
 PAPER, COATING = P.MONDI_CF, P.COATING

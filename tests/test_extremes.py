@@ -40,7 +40,7 @@ from hypothesis import given, seed, settings
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.integrators import default_output_times
+from mol_paper.integrate import default_output_times
 
 SLOW = pytest.mark.slow
 

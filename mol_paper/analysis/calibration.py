@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..integrators import IDA
+from ..integrate import IDA
 from ..mesh import Mesh
 from ..simulate import simulate
 from ..solution import SolverError

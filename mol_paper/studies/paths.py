@@ -33,7 +33,7 @@ import dataclasses
 import numpy as np
 
 from ..discretisation import TransportOptions
-from ..integrators import IDA
+from ..integrate import IDA
 from ..mesh import Mesh
 from ..problem import presets
 from ..problem.parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium

@@ -53,7 +53,7 @@ import numpy as np
 from ..analysis.quantities import DEFAULT, check_names, evaluate
 from ..discretisation import TransportOptions
 from ..formats import check_output_path
-from ..integrators import IDA, BackwardEuler, default_output_times
+from ..integrate import IDA, BackwardEuler, default_output_times
 from ..mesh import Mesh
 from ..problem import presets
 from ..problem.parameters import Liquid, Medium

@@ -1,0 +1,611 @@
+"""Fixed-step backward Euler, the accuracy and speed baseline, on any
+:class:`~mol_paper.integrate.base.DAESystem`.
+
+:class:`BackwardEuler` holds the settings and marches; each step equation is solved by
+a per-run :class:`_StepSolver`: damped Newton (:meth:`_StepSolver.newton`, its line
+search and stall rules as named methods) and, when that stalls, the continuation in
+the system's :class:`~mol_paper.integrate.base.NewtonCoordinates` (permeability
+floors, the final Newton in p then u, the ordered sweep).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg, optimize
+
+from .base import DAESystem, check_system
+from .common import OutputRecorder, Segment, SolverStats
+
+__all__ = ["BackwardEuler"]
+
+#: backward Euler's continuation: permeability floors δ (× K_sat), iterations per stage,
+#: and the stage's loose tolerance (the largest update of an O(1) unknown)
+_FLOORS = (0.1, 1e-3)
+_STAGE_ITERATIONS = 4
+_STAGE_TOL = 1e-3
+#: the final Newton in pressure coordinates changes to u after this many successive full
+#: updates that each left more than ``_LINEAR_RATE`` of the residual, once it is below
+#: ``_LINEAR_BELOW`` (linear convergence: nodes near a law's dry cut-off, see above)
+_LINEAR_STEPS = 2
+_LINEAR_RATE = 0.3
+_LINEAR_BELOW = 1e-2
+_LINEAR_DIAGONAL = 1e-3   #: ... at a node whose scaled Jacobian diagonal is below this
+#: largest change of the liquid balance (per domain capacity) a stagnated step may make
+_BALANCE_TOL = 1e-12
+#: largest scaled residual (per-node content mismatch) a stagnated Newton is accepted at
+_STAGNATION_RESIDUAL = 1e-6
+#: the ordered sweep's local Newton: iterations per node, and the node's residual at which
+#: it stops (per-node content mismatch)
+_SWEEP_LOCAL = 4
+_SWEEP_TOL = 1e-8
+
+
+class _NewtonFailure(Exception):
+    """A backward-Euler step could not be solved."""
+
+
+# outcomes of a line search
+_CONVERGED, _DESCENT, _NO_DESCENT = "converged", "descent", "no descent"
+
+
+class _StepSolver:
+    """Solves backward-Euler step equations ``F(t+h, y, (y − y_old)/h) = 0`` for one run.
+
+    Holds what the run's solves share: the banded Newton matrix and residual buffers,
+    which rows are differential, the system's Newton coordinates (read once: each read
+    may build a new object) and balance weights, the last scaled residual, and the
+    run's statistics.
+    """
+
+    def __init__(self, settings: "BackwardEuler", system: DAESystem, n: int,
+                 stats: SolverStats):
+        self.system, self.stats = system, stats
+        self.newton_tol, self.max_newton = settings.newton_tol, settings.max_newton
+        self.lband, self.uband = system.lband, system.uband
+        self.res = np.empty(n)
+        self.ab = np.zeros((self.lband + self.uband + 1, n))
+        self.differential = np.ones(n, bool)
+        self.differential[system.algebraic] = False
+        self.coordinates = system.coordinates
+        # w · (scaled residual) = the step's change of the balance (per capacity)
+        self.balance = system.balance_weights
+        # the continuation needs a permeability floor and pressure coordinates
+        self.continuation = self.coordinates is not None
+        self.last_scaled = None
+        self.used = 0   # Newton iterations of the current step solve
+
+    # -- the scaled residual and the round-off floor ------------------------------------
+
+    def scaled_residual(self, t1, y, y_old, h) -> float:
+        """‖F(t1, y, (y − y_old)/h)‖₂ with the differential rows times h (every row
+        is then a dimensionless content mismatch); F is left in ``res``."""
+        self.system.residual(t1, y, (y - y_old) / h, self.res)
+        self.stats.residual_evaluations += 1
+        r = np.where(self.differential, h * self.res, self.res)
+        self.last_scaled = r
+        with np.errstate(under="ignore"):   # tiny rows of a nearly dry sheet
+            norm = float(np.sqrt(r @ r))
+        if not math.isfinite(norm):
+            raise _NewtonFailure("the residual became non-finite")
+        return norm
+
+    def balanced(self) -> bool:
+        """The last scaled residual keeps the balance to round-off."""
+        return (self.balance is None
+                or abs(float(self.balance @ self.last_scaled)) <= _BALANCE_TOL)
+
+    def at_floor(self, norm, rows, vals, h) -> bool:
+        """``norm`` is at the scaled residual's round-off floor (a few hundred ulps of
+        its largest Jacobian entry, rows scaled like the residual, times O(1)
+        unknowns; at least ``_STAGNATION_RESIDUAL``) and the step keeps the balance."""
+        if norm > _STAGNATION_RESIDUAL:
+            floor = 1e3 * np.finfo(float).eps * float(
+                np.abs(vals * np.where(self.differential[rows], h, 1.0)).max())
+            if norm > floor:
+                return False
+        return self.balanced()
+
+    def _stagnated(self, norm: float) -> None:
+        """Count a solve accepted on a stall rule, with its residual."""
+        self.stats.newton_stagnations += 1
+        self.stats.newton_residual_max = max(self.stats.newton_residual_max, norm)
+
+    # -- damped Newton ------------------------------------------------------------------
+
+    def newton(self, t1, y, y_old, h, max_it, tol, give_up):
+        """Damped Newton from ``y``: (y, converged, iterations).
+
+        In the system's Newton coordinates x(y) if it has them, clipped to their
+        physical box while far from the solution; the update is halved until the
+        scaled residual decreases (Armijo). Converged when the full, undamped
+        update changes no unknown by more than ``tol``; a damped update that
+        changes none by more than ``tol`` is accepted too if the residual is at most
+        ``_STAGNATION_RESIDUAL`` (a floor the update cannot lower), and counted; so is
+        an iterate after two successive iterations that each lowered the residual by
+        less than 10 % if it is at the residual's round-off floor with the liquid
+        balance kept (``at_floor``).
+        ``give_up``: True: stop early once two successive iterations reduce the
+        residual by less than 10 %, the line search cut the update below 1 %, or
+        it stagnated above that floor (the continuation then takes over); None:
+        stop when the line search finds no decrease at all, or full updates
+        converge only linearly (``_LINEAR_STEPS``; the caller then changes
+        coordinates); False: never stop early."""
+        norm = self.scaled_residual(t1, y, y_old, h)
+        slow = linear = 0
+        box = self.coordinates is not None
+        final = tol == self.newton_tol
+        for it in range(1, max_it + 1):
+            x, rows, cols, vals, dx = self._direction(t1, y, y_old, h)
+            found, y_try, new_norm, lam, box = self._line_search(t1, x, dx, y, y_old, h,
+                                                                 norm, tol, box)
+            if found is _CONVERGED:
+                return y_try, True, it
+            if found is _NO_DESCENT:
+                # no decrease even at λ = 1/4096: at the residual's round-off floor
+                # the iterate is converged (elsewhere the tiny step is taken)
+                if final and norm <= _STAGNATION_RESIDUAL * 1e6:
+                    self.scaled_residual(t1, y, y_old, h)   # the balance of y itself
+                    if self.at_floor(norm, rows, vals, h):
+                        self._stagnated(norm)
+                        return y, True, it
+                if give_up is not False:
+                    # no descent along the Newton direction: the linearisation in
+                    # these coordinates is not trustworthy here (a caller that can
+                    # change the coordinates does; an ascent step would not help)
+                    return y, False, it
+            slow = slow + 1 if new_norm > 0.9 * norm else 0
+            if give_up is None:
+                linear = self._linear_count(linear, lam, norm, new_norm, dx, rows, cols,
+                                            vals, h)
+                if linear >= _LINEAR_STEPS:
+                    return y_try, False, it
+            change = np.max(np.abs(y_try - y))
+            if slow >= 2 and final and self.at_floor(new_norm, rows, vals, h):
+                # two iterations in a row without a 10 % decrease, at the residual's
+                # round-off floor with the balance kept: the full update there is
+                # round-off amplified by the Newton matrix (saturated zones in
+                # pressure coordinates), further iterations cannot improve the step
+                self._stagnated(new_norm)
+                return y_try, True, it
+            y, norm = y_try, new_norm
+            if change <= tol and final and self.at_floor(norm, rows, vals, h):
+                # the line search stagnates at a point the full update does not improve
+                # (a residual floor): accepted as before, but counted and its residual
+                # reported
+                self._stagnated(norm)
+                return y, True, it
+            if give_up and (slow >= 2 or lam < 0.01 or change <= tol):
+                return y, False, it
+        return y, False, max_it
+
+    def _direction(self, t1, y, y_old, h):
+        """The Newton update at ``y`` (right-hand side: the residual left in ``res``):
+        ``(x, rows, cols, vals, dx)`` with the coordinates x and the Jacobian entries."""
+        yp = (y - y_old) / h
+        if self.coordinates is None:
+            x = y
+            rows, cols, vals = self.system.jacobian_entries(t1, y, yp, 1.0 / h)
+        else:
+            x, rows, cols, vals = self.coordinates.jacobian_entries(t1, y, yp, 1.0 / h)
+        self.stats.jacobian_evaluations += 1
+        ab = self.ab
+        ab[:] = 0.0
+        ab[self.uband + rows - cols, cols] = vals
+        try:
+            dx = linalg.solve_banded((self.lband, self.uband), ab, self.res,
+                                     overwrite_ab=True, check_finite=False)
+        except (linalg.LinAlgError, ValueError) as err:
+            raise _NewtonFailure(f"singular Newton matrix ({err})") from None
+        if not np.isfinite(dx).all():
+            raise _NewtonFailure("Newton produced a non-finite update")
+        return x, rows, cols, vals, dx
+
+    def _line_search(self, t1, x, dx, y, y_old, h, norm, tol, box):
+        """Halve the update ``dx`` until the scaled residual decreases (12 times at
+        most): ``(outcome, y_try, new_norm, lam, box)``, the outcome ``_CONVERGED``
+        (the full update is below ``tol``), ``_DESCENT`` or ``_NO_DESCENT`` (then the
+        last trial)."""
+        coordinates = self.coordinates
+        lam = 1.0
+        for _ in range(12):
+            x_try = x - lam * dx
+            clipped = False
+            if box:
+                x_kept = np.clip(x_try, *coordinates.bounds)
+                clipped = not np.array_equal(x_kept, x_try)
+                y_try = coordinates.to_state(x_kept)
+            elif coordinates is not None:
+                x_try = np.clip(x_try, *coordinates.relaxed_bounds)
+                y_try = coordinates.to_state(x_try)
+            else:
+                y_try = x_try
+            if lam == 1.0 and np.max(np.abs(y_try - y)) <= tol:
+                if not clipped:   # the full Newton update is below the tolerance
+                    norm = self.scaled_residual(t1, y_try, y_old, h)
+                    self.stats.newton_residual_max = max(self.stats.newton_residual_max,
+                                                         norm)
+                    return _CONVERGED, y_try, norm, lam, box
+                # a point on the box is no solution: the step's solution lies just
+                # outside (e.g. S_p < 0 where fast fibers drain a node); go on unboxed
+                box = False
+            new_norm = self.scaled_residual(t1, y_try, y_old, h)
+            if new_norm <= (1.0 - 1e-4 * lam) * norm or new_norm == 0.0:
+                return _DESCENT, y_try, new_norm, lam, box
+            if clipped and lam == 1.0:
+                # the clipped step fails: the solution may lie just outside the
+                # box (see above); the full update, if it decreases the residual
+                y_free = coordinates.to_state(np.clip(x_try, *coordinates.relaxed_bounds))
+                free_norm = self.scaled_residual(t1, y_free, y_old, h)
+                if free_norm <= (1.0 - 1e-4) * norm:
+                    return _DESCENT, y_free, free_norm, lam, False
+            lam *= 0.5
+            self.stats.line_search_backtracks += 1
+        return _NO_DESCENT, y_try, new_norm, lam, box
+
+    def _linear_count(self, linear, lam, norm, new_norm, dx, rows, cols, vals, h) -> int:
+        """Successive full updates that converged only linearly where the largest update
+        sits at a degenerate column (|∂F_k/∂x_k| small: a node near a law's dry
+        cut-off)."""
+        k_big = int(np.argmax(np.abs(dx)))
+        on_diag = (rows == k_big) & (cols == k_big)
+        degenerate = float(np.abs(vals[on_diag]).sum()) * (
+            h if self.differential[k_big] else 1.0) < _LINEAR_DIAGONAL
+        return linear + 1 if (lam == 1.0 and new_norm > _LINEAR_RATE * norm
+                              and new_norm < _LINEAR_BELOW and degenerate) else 0
+
+    # -- one step: Newton, then the continuation ----------------------------------------
+
+    def step(self, t0, y_old, h, y_guess):
+        """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
+
+        Newton in the generalised saturations u from ``y_guess``. If it stalls (a
+        wetting front crossing dry cells, where the linearisation moves it one
+        cell per iteration; or a wide zone near equilibrium whose pressures must
+        shift together, where the curvature of p_c(u) limits the step), a
+        continuation builds a start from ``y_old`` instead (:meth:`_continue`).
+        Every iteration counts against ``max_newton``."""
+        t1 = t0 + h
+        stats = self.stats
+        self.used = 0
+        ok = False
+        try:
+            y, ok, self.used = self.newton(t1, y_guess.copy(), y_old, h, self.max_newton,
+                                           self.newton_tol, self.continuation)
+            if not ok and self.continuation and self.used < self.max_newton:
+                y, ok = self._continue(t1, y_old, h)
+        finally:
+            if self.continuation:
+                self.coordinates.set_permeability_floor(0.0)
+                self.coordinates.use("u")
+            stats.newton_iterations += self.used
+            stats.newton_solves += 1
+            stats.newton_iterations_max = max(stats.newton_iterations_max, self.used)
+        if not ok:
+            raise _NewtonFailure(f"Newton did not converge in {self.max_newton} iterations")
+        return y, (y - y_old) / h
+
+    def _stage(self, t1, y, y_old, h, max_it, tol, give_up):
+        """One Newton stage of a continuation, counted in ``used``: (y, converged)."""
+        y, ok, k = self.newton(t1, y, y_old, h, max_it, tol, give_up)
+        self.used += k
+        return y, ok
+
+    def _continue(self, t1, y_old, h):
+        """The continuation from ``y_old``: (y, converged).
+
+        In pressure coordinates: Newton on the problem with δ K_sat added to every
+        permeability, δ = 10⁻¹ then 10⁻³ (a few iterations each, to a loose
+        tolerance), then Newton on the step itself (δ = 0) to ``newton_tol``; if
+        that finds no descent or converges only linearly (nodes near a law's dry
+        cut-off, where the content hardly depends on p_c), it goes on in u from
+        where it stopped; if that stalls too, one ordered nonlinear Gauss–Seidel
+        sweep (counted as one iteration) and Newton in p, then in u."""
+        self.stats.continuations += 1
+        y = self._permeability_floors(t1, y_old, h)
+        y, ok = self._final_newton(t1, y, y_old, h)
+        if not ok and self.used < self.max_newton:
+            y, ok = self._after_sweep(t1, y, y_old, h)
+        return y, ok
+
+    def _permeability_floors(self, t1, y_old, h):
+        """The continuation's start: a few Newton iterations in p on the problem with
+        each permeability floor of ``_FLOORS`` in turn, from ``y_old``."""
+        coordinates = self.coordinates
+        coordinates.use("p")
+        y = y_old.copy()
+        for delta in _FLOORS:
+            coordinates.set_permeability_floor(delta)
+            y, _ = self._stage(t1, y, y_old, h, min(_STAGE_ITERATIONS,
+                                                    self.max_newton - self.used),
+                               _STAGE_TOL, False)
+        coordinates.set_permeability_floor(0.0)
+        return y
+
+    def _final_newton(self, t1, y, y_old, h):
+        """Newton on the step itself in p, then (no descent, or only linear
+        convergence) in u from where it stopped: (y, converged)."""
+        y, ok = self._stage(t1, y, y_old, h, max(self.max_newton - self.used, 0),
+                            self.newton_tol, None)
+        if not ok and self.used < self.max_newton:
+            # no descent, or only linear convergence, in pressure coordinates: at
+            # nodes near the Brooks–Corey / van Genuchten dry cut-off the content
+            # hardly depends on p_c (dθ/dx ~ λ s_c with x = p_c/p_c,max), the Newton
+            # matrix is nearly singular there and the full update overshoots past the
+            # cut-off; in u the same nodes are well conditioned
+            self.coordinates.use("u")
+            y, ok = self._stage(t1, y, y_old, h, self.max_newton - self.used,
+                                self.newton_tol, True)
+        return y, ok
+
+    def _after_sweep(self, t1, y, y_old, h):
+        """Still no progress: an ordered sweep solves each node's own rows, which no
+        global Newton direction lowered (e.g. a node whose content and inflow follow
+        two layers' very different laws); one iteration; then Newton in p, and in u,
+        to the end: (y, converged)."""
+        ok = False
+        norm = self.scaled_residual(t1, y, y_old, h)
+        y_swept = self.sweep(t1, y, y_old, h)
+        self.used += 1
+        if self.scaled_residual(t1, y_swept, y_old, h) < norm:
+            y = y_swept
+            self.coordinates.use("p")
+            y, ok = self._stage(t1, y, y_old, h, self.max_newton - self.used,
+                                self.newton_tol, None)
+        if not ok and self.used < self.max_newton:
+            self.coordinates.use("u")
+            y, ok = self._stage(t1, y, y_old, h, self.max_newton - self.used,
+                                self.newton_tol, False)
+        return y, ok
+
+    def sweep(self, t1, y, y_old, h):
+        """One ordered nonlinear Gauss–Seidel sweep from ``y``: the new state.
+
+        Node by node in the potential ordering of ``sweep_blocks`` (from the held
+        faces into the sheet), each node's unknowns (θ, S_f) are solved on the
+        node's own rows with every other unknown fixed: damped Newton in u on the
+        node's 2×2 (1×1 without fibers) block of difference quotients, to a block
+        residual of ``_SWEEP_TOL`` or ``_SWEEP_LOCAL`` iterations; then each
+        absorbed volume on its own row."""
+        self.stats.ordered_sweeps += 1
+        coordinates = self.coordinates
+        kind = coordinates.kind
+        coordinates.use("u")
+        try:
+            blocks = coordinates.sweep_blocks(y)
+            self.scaled_residual(t1, y, y_old, h)
+            r = self.last_scaled
+            x = coordinates.to_coordinates(y)
+            for blk in blocks:
+                x, y, r = self._solve_block(t1, y_old, h, blk, x, y, r)
+        finally:
+            coordinates.use(kind)
+        return y
+
+    def _solve_block(self, t1, y_old, h, blk, x, y, r):
+        """The sweep's local damped Newton on the rows ``blk``: (x, y, r) after it."""
+        coordinates = self.coordinates
+        lo, hi = coordinates.bounds
+        for _ in range(_SWEEP_LOCAL):
+            n_blk = float(np.sqrt(r[blk] @ r[blk]))
+            if n_blk <= _SWEEP_TOL:
+                break
+            a = np.empty((len(blk), len(blk)))
+            for j, c in enumerate(blk):
+                e = 1e-7 * max(1.0, abs(x[c]))
+                x_e = x.copy()
+                x_e[c] += e
+                self.scaled_residual(t1, coordinates.to_state(x_e), y_old, h)
+                a[:, j] = (self.last_scaled[blk] - r[blk]) / e
+            try:
+                d = np.linalg.solve(a, r[blk])
+            except np.linalg.LinAlgError:
+                break
+            lam = 1.0
+            for _ in range(6):
+                x_try = x.copy()
+                x_try[blk] = np.clip(x[blk] - lam * d, lo[blk], hi[blk])
+                y_try = coordinates.to_state(x_try)
+                self.scaled_residual(t1, y_try, y_old, h)
+                r_try = self.last_scaled
+                if float(np.sqrt(r_try[blk] @ r_try[blk])) < n_blk:
+                    x, y, r = x_try, y_try, r_try
+                    break
+                lam *= 0.5
+            else:
+                break   # no decrease of this node's rows: leave it
+        return x, y, r
+
+
+@dataclass(frozen=True)
+class BackwardEuler:
+    """Fixed-step backward Euler (thesis ch. 3): the accuracy and speed baseline.
+
+    Each step solves ``F(t+Δt, y, (y − y_n)/Δt) = 0`` for ``y`` by Newton's
+    method with the system's analytic Jacobian (``∂F/∂y + ∂F/∂ẏ / Δt``) in
+    banded form (LAPACK ``gbsv`` through :func:`scipy.linalg.solve_banded`).
+    The residual is the one IDA sees; its storage term is the change of the
+    liquid content, so each step conserves liquid up to the Newton tolerance.
+
+    Parameters
+    ----------
+    dt : float
+        Step [s] (the first step, if ``growth`` > 1).
+    growth : float
+        Each step is ``growth`` times the previous one (1: uniform steps; > 1: a
+        geometric grid, the second baseline), up to ``dt_max``.
+    dt_max : float
+        Largest step of a geometric grid [s].
+    newton_tol : float
+        Newton has converged when the full (undamped) Newton update changes no
+        unknown (all O(1)) by more than this.
+    max_newton : int
+        Newton iterations per step solve before the run fails (all of them: the
+        continuation's included).
+    max_wall_time : float
+        Seconds after which the run is aborted with an error [s].
+
+    Notes
+    -----
+    Newton iterates in generalised saturations u (smooth pressures and fluxes). When
+    it stalls — a wetting front crossing many dry cells in one step (the linearisation
+    at a dry node does not see its dry neighbour, so Newton moves the front one cell
+    per iteration), or a wide zone near equilibrium whose pressures must shift together
+    — the start is rebuilt by a continuation from the step's initial state, in
+    capillary-pressure coordinates: a few iterations on the problem with a
+    permeability floor δ K_sat (δ = 0.1, then 1e-3), then Newton on the step itself.
+    Where Newton in both coordinates still finds no descent, one ordered nonlinear
+    Gauss–Seidel sweep (each node's own rows solved in turn, in the direction liquid
+    flows) restarts it. The accepted state always solves the requested step of the
+    model (δ = 0) to ``newton_tol``; no step is split. ``stats`` counts the Newton
+    iterations (total, mean and max per step solve; a sweep counts as one), line-search
+    halvings, continuations, sweeps and the largest scaled residual a step was accepted
+    with (docs/backward_euler.md).
+
+    Outputs between two steps are interpolated linearly (the scheme's own
+    order). An event (a dose absorbed) inside a step is located by Brent's
+    method on the step fraction: each trial is a backward-Euler step of that
+    fraction of Δt from the step's start, and the run ends at the root, so the
+    absorbed volume at the switch matches the dose to the root tolerance
+    (1e-12 Δt in time).
+    """
+
+    dt: float = 1e-4
+    growth: float = 1.0
+    dt_max: float = math.inf
+    newton_tol: float = 1e-10
+    max_newton: int = 50
+    max_steps: int = 50_000_000
+    max_wall_time: float = 600.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.dt) and 0.0 < self.dt):
+            raise ValueError(f"BackwardEuler.dt = {self.dt!r} must be a positive finite step [s]")
+        if not (math.isfinite(self.growth) and 1.0 <= self.growth <= 10.0):
+            raise ValueError(f"BackwardEuler.growth = {self.growth!r} is outside the allowed "
+                             "range [1, 10]")
+        if not self.dt_max >= self.dt:
+            raise ValueError(f"BackwardEuler.dt_max = {self.dt_max!r} must be ≥ dt = {self.dt!r}")
+        if not (0.0 < self.newton_tol < 1e-2):
+            raise ValueError(f"BackwardEuler.newton_tol = {self.newton_tol!r} is outside the "
+                             "allowed range (0, 1e-2)")
+        if not (isinstance(self.max_newton, int) and self.max_newton >= 1):
+            raise ValueError(f"BackwardEuler.max_newton = {self.max_newton!r} must be a "
+                             "positive integer")
+
+    def run(self, system: DAESystem, t_start: float, y0, yp0, t_out,
+            t_stop: float | None = None, *, progress=None) -> Segment:
+        """Integrate ``system`` from ``t_start`` [s] to ``t_stop`` [s] (or an event),
+        recording the states at the increasing output times ``t_out`` [s] on the way.
+
+        ``y0``, ``yp0``: initial state and derivative, ``(n,)``; ``progress(t, steps)``,
+        if given, is called on every accepted step.
+        """
+        check_system(system, "BackwardEuler")
+        stats = SolverStats()
+        n = len(y0)
+        rec = OutputRecorder(t_out, t_stop, n, stats)
+        solver = _StepSolver(self, system, n, stats)
+        events = _Events(system)
+
+        def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):
+            stats.step_attempts = stats.steps
+            return rec.finish(failed_message, t_now, y_now, yp_now)
+
+        y = np.asarray(y0, float).copy()
+        yp = np.asarray(yp0, float).copy()
+        t = float(t_start)
+        while rec.pending and rec.next_output <= t:
+            rec.add(y)
+        g_old = events(t, y, yp) if events.n else None
+        h = self.dt
+        deadline = rec.clock + self.max_wall_time
+        t_end = rec.t_end
+        while t < t_end:
+            h_now = min(h, t_end - t)
+            if t_end - (t + h_now) <= 1e-12 * max(t_end, 1.0):
+                h_now = t_end - t        # do not leave a sliver of a step
+            try:
+                y_new, yp_new = solver.step(t, y, h_now, y)
+            except _NewtonFailure as err:
+                return finish(f"backward Euler failed at t = {t:.6g} s (step {h_now:.3g} s, "
+                              f"after {stats.steps} steps): {err}", t, y, yp)
+            t_new = t + h_now
+            fired = ()
+            if events.n:
+                g_new = events(t_new, y_new, yp_new)
+                crossed = np.flatnonzero((np.sign(g_new) != np.sign(g_old)) | (g_new == 0))
+                if len(crossed):
+                    try:
+                        frac, y_new, yp_new, fired = self._locate(
+                            events, solver.step, t, y, h_now, g_old, g_new, crossed)
+                    except _NewtonFailure as err:
+                        return finish(f"backward Euler failed locating an event after "
+                                      f"t = {t:.6g} s: {err}", t, y, yp)
+                    t_new = t + frac * h_now
+                g_old = g_new
+            if (problem := system.check_step(t_new, y_new)) is not None:
+                return finish(problem, t_new, y_new, yp_new)
+            stats.steps += 1
+            if progress is not None:
+                progress(t_new, stats.steps)
+            while rec.pending and rec.next_output <= t_new:
+                w = (rec.next_output - t) / (t_new - t)
+                rec.add((1 - w) * y + w * y_new)
+            t, y, yp = t_new, y_new, yp_new
+            if fired:
+                rec.seg.fired = fired
+                break
+            h = min(h * self.growth, self.dt_max)
+            if (problem := self._over_budget(stats, t, deadline)) is not None:
+                return finish(problem, t, y, yp)
+        return finish(None, t, y, yp)
+
+    def _over_budget(self, stats: SolverStats, t: float, deadline: float) -> str | None:
+        """Why the run must stop after the step to ``t`` (max_steps, wall time), or None."""
+        if stats.steps >= self.max_steps:
+            return f"backward Euler reached max_steps = {self.max_steps} at t = {t:.6g} s"
+        if time.perf_counter() > deadline:
+            return (f"backward Euler exceeded max_wall_time = {self.max_wall_time:g} s at "
+                    f"t = {t:.6g} s after {stats.steps} steps")
+        return None
+
+    @staticmethod
+    def _locate(events, step, t, y, h, g_old, g_new, crossed):
+        """Earliest root inside the step: (fraction, y, ẏ, fired event indices).
+
+        The step's ends are known (``g_old`` at its start, ``g_new`` after the full
+        step), so Brent's method only solves the steps inside it."""
+        best = None
+        for i in crossed:
+            def g(frac, i=i):
+                if frac <= 0.0:
+                    return g_old[i]
+                if frac >= 1.0:
+                    return g_new[i]
+                y1, yp1 = step(t, y, frac * h, y)
+                return events(t + frac * h, y1, yp1)[i]
+            frac = 0.0 if g_old[i] == 0 else optimize.brentq(g, 0.0, 1.0, xtol=1e-12,
+                                                            rtol=1e-14)
+            if best is None or frac < best[0]:
+                best = (frac, [int(i)])
+            elif frac == best[0]:
+                best[1].append(int(i))
+        frac = max(best[0], 1e-14)
+        y1, yp1 = step(t, y, frac * h, y)
+        return frac, y1, yp1, tuple(best[1])
+
+
+class _Events:
+    """The system's event functions as a fresh array per call (``n`` of them)."""
+
+    def __init__(self, system: DAESystem):
+        self.system, self.n = system, system.n_events
+        self.out = np.empty(self.n)
+
+    def __call__(self, t, y, yp) -> np.ndarray:
+        self.system.events(t, y, yp, self.out)
+        return self.out.copy()
