@@ -139,7 +139,9 @@ class _Package(types.ModuleType):
 
 sys.modules[__name__].__class__ = _Package
 if not any(isinstance(f, MovedModuleFinder) for f in sys.meta_path):
-    sys.meta_path.append(MovedModuleFinder())   # the old flat module paths, deprecated
+    # the old flat module paths, deprecated; first, so that a stale file at an old path
+    # (an older install, another checkout's editable install) never wins over the alias
+    sys.meta_path.insert(0, MovedModuleFinder())
 
 if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc tools
     from . import (  # noqa: F401

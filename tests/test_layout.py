@@ -126,6 +126,17 @@ def test_no_import_cycles_among_the_modules():
     assert _cycle(graph) is None, " → ".join(_cycle(graph))
 
 
+def test_integrate_knows_nothing_about_paper():
+    """``mol_paper.integrate`` imports only its own modules: nothing of problem/, laws/,
+    the transport, or any other part of the package (also inside functions)."""
+    modules = [m for m in MODULES if m.startswith("mol_paper.integrate")]
+    assert "mol_paper.integrate.backward_euler" in modules
+    outside = sorted({f"{m} → {target}" for m in modules for target, _, _ in _imports(m)
+                      if not (target == "mol_paper.integrate"
+                              or target.startswith("mol_paper.integrate."))})
+    assert outside == [], outside
+
+
 def _private(name: str) -> bool:
     return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
 
@@ -176,7 +187,7 @@ def test_problem_laws_and_mechanics_work_without_sundials():
             "z = np.linspace(0.0, plain.thickness, 5)\n"
             "eps, kappa = mp.sheet_response(plain, z, np.full(5, 'paper'), np.zeros((2, 5)))\n"
             "assert np.all(eps == 0.0) and np.all(kappa == 0.0)\n"
-            "assert 'mol_paper.integrators' not in sys.modules\n"
+            "assert 'mol_paper.integrate' not in sys.modules\n"
             "try:\n"
             "    mp.simulate\n"
             "except ImportError:\n"
@@ -190,7 +201,8 @@ def test_problem_laws_and_mechanics_work_without_sundials():
 OLD_PATHS = {"parameters": "problem.parameters", "presets": "problem.presets",
              "scenes": "problem.scenes", "quantities": "analysis.quantities",
              "measured": "analysis.measured", "fitting": "analysis.fitting",
-             "calibration": "analysis.calibration", "sweep": "studies.sweep"}
+             "calibration": "analysis.calibration", "sweep": "studies.sweep",
+             "integrators": "integrate"}
 
 
 @pytest.mark.parametrize("old", list(OLD_PATHS))

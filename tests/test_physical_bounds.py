@@ -21,7 +21,13 @@ import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper import quantities as Q
 from mol_paper.discretisation import Discretisation
-from mol_paper.integrators import IDA, BackwardEuler, IntegrationError, default_output_times
+from mol_paper.integrate import (
+    IDA,
+    BackwardEuler,
+    DAESystem,
+    IntegrationError,
+    default_output_times,
+)
 
 COATED = mp.Sheet(P.MONDI_CF, P.COATING, "both")
 THIN = dataclasses.replace(P.COATING, thickness=5e-6, contact_angle_deg=20)
@@ -143,7 +149,7 @@ def test_a_violating_run_is_refused_at_its_first_bad_step():
     assert partial.status == -1 and partial.t[-1] < t_bad
 
 
-class _Ramp:
+class _Ramp(DAESystem):
     """ẏ = 1 from y = 0: a check refuses y > 0.35 (not at an output time)."""
 
     algebraic = np.zeros(0, int)

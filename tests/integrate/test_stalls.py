@@ -12,7 +12,8 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.integrators import IDA, IntegrationError, _StepWatch, _Stop
+from mol_paper.integrate import IDA, DAESystem, IntegrationError
+from mol_paper.integrate.common import StepWatch, StopRun
 from mol_paper.laws import BrooksCorey, LinearRetention, RegularisedLaw, VanGenuchten
 
 # --- the cause: a layer holds the same liquid at a p_c whether or not it owns the node ---
@@ -103,7 +104,7 @@ def test_thinnest_coatings_cost_at_most_three_times_the_uncoated_sheet(
 
 # --- the stall detector -----------------------------------------------------------------
 
-class _Sliding:
+class _Sliding(DAESystem):
     """y₀' = −sign(y₀ − ½), y₁' = 1: from y₀ = 1 the solution reaches ½ at t = ½ and
     stays there (a sliding mode); no BDF step across the switch passes the error test."""
 
@@ -136,7 +137,7 @@ def test_a_crawling_run_is_stopped_with_a_diagnosis_of_where():
 
 def test_step_watch_crawl_criterion_and_healthy_geometric_steps():
     # geometric steps (a healthy run) advance ~all of the elapsed time per window
-    w = _StepWatch(0.0, stall_steps=200, max_steps=10**6, report=None, window=100,
+    w = StepWatch(0.0, stall_steps=200, max_steps=10**6, report=None, window=100,
                    progress=0.02)
     t = 1e-12
     for _ in range(3000):
@@ -144,24 +145,24 @@ def test_step_watch_crawl_criterion_and_healthy_geometric_steps():
         w.attempt(t)
     assert w.stall is None and w.slowest > 0.5
     # constant steps of 1e-4 of the time reached: 100 steps advance 1 % < 2 %
-    w = _StepWatch(0.0, stall_steps=200, max_steps=10**6, report=None, window=100,
+    w = StepWatch(0.0, stall_steps=200, max_steps=10**6, report=None, window=100,
                    progress=0.02, diagnose=0)
     for t in np.linspace(0.01, 1.0, 100):
         w.attempt(float(t))
-    with pytest.raises(_Stop, match=r"stalled at t = 1\.00\d+ s: its last 100 steps advanced"):
+    with pytest.raises(StopRun, match=r"stalled at t = 1\.00\d+ s: its last 100 steps advanced"):
         for k in range(1, 300):
             w.attempt(1.0 + 1e-4 * k)
 
 
 def test_step_watch_names_the_unknowns_of_the_rejected_attempts():
-    w = _StepWatch(0.0, stall_steps=200, max_steps=10**6, report=None, window=10,
+    w = StepWatch(0.0, stall_steps=200, max_steps=10**6, report=None, window=10,
                    progress=0.5, diagnose=40, rtol=1e-4, atol=1e-6,
                    describe=lambda i: f"u{i}")
     y = np.zeros(3)
     for t in np.linspace(0.1, 1.0, 10):
         w.attempt(float(t), y)
     t = 1.0
-    with pytest.raises(_Stop) as info:
+    with pytest.raises(StopRun) as info:
         for _ in range(200):
             # each accepted step of 1e-6 s is preceded by a rejected try of 2e-6 s whose
             # Newton iterates move unknown 2 (by 1e-3) and unknown 0 (by 1e-4)

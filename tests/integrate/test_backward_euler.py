@@ -5,14 +5,14 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.integrators import BackwardEuler, IntegrationError
+from mol_paper.integrate import BackwardEuler, DAESystem, IntegrationError
 
 PLAIN = mp.Sheet(P.MONDI_CF)
 COATED = mp.Sheet(P.MONDI_CF, P.COATING, "both")
 MESH = mp.Mesh(24)
 
 
-class Decay:
+class Decay(DAESystem):
     """y' = −y as a 1-unknown DAE with its Jacobian (no Newton coordinates)."""
 
     algebraic = np.array([], dtype=int)

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from mol_paper.integrators import IDA, IntegrationError, default_output_times
+from mol_paper.integrate import IDA, DAESystem, IntegrationError, default_output_times
 
 
-class Toy:
+class Toy(DAESystem):
     """y0' = -k y0 (differential), y1 = 2 y0 (algebraic)."""
 
     algebraic = np.array([1])
