@@ -834,7 +834,7 @@ class Discretisation:
         Exact for the capped fiber law, where the fiber unknown is S_f; with
         ``fiber_floor = 0`` (unknown S_f²) the same linear map is used and it is the
         pore deficit only up to C⁻¹ coef (S_f − S_f²). IDA's error test holds these
-        deficits as well as the unknowns (see :class:`~mol_paper.integrators.IDA`).
+        deficits as well as the unknowns (see :class:`~mol_paper.integrate.IDA`).
 
         Returns
         -------

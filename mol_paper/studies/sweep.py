@@ -113,7 +113,7 @@ def _label(value):
 
 
 def output_times(t_end: float, per_decade: int = 50) -> np.ndarray:
-    """The output grid of studies: :func:`~mol_paper.integrators.default_output_times`
+    """The output grid of studies: :func:`~mol_paper.integrate.default_output_times`
     with ``per_decade`` outputs per decade (sharper times read off between outputs)."""
     return default_output_times(t_end, per_decade)
 
