@@ -52,8 +52,9 @@ class _NewtonFailure(Exception):
 _CONVERGED, _DESCENT, _NO_DESCENT = "converged", "descent", "no descent"
 
 
-class _StepSolver:
-    """Solves backward-Euler step equations ``F(t+h, y, (y − y_old)/h) = 0`` for one run.
+class _Newton:
+    """Damped Newton on backward-Euler step equations ``F(t+h, y, (y − y_old)/h) = 0``,
+    for one run.
 
     Holds what the run's solves share: the banded Newton matrix and residual buffers,
     which rows are differential, the system's Newton coordinates (read once: each read
@@ -73,10 +74,7 @@ class _StepSolver:
         self.coordinates = system.coordinates
         # w · (scaled residual) = the step's change of the balance (per capacity)
         self.balance = system.balance_weights
-        # the continuation needs a permeability floor and pressure coordinates
-        self.continuation = self.coordinates is not None
         self.last_scaled = None
-        self.used = 0   # Newton iterations of the current step solve
 
     # -- the scaled residual and the round-off floor ------------------------------------
 
@@ -113,8 +111,6 @@ class _StepSolver:
         """Count a solve accepted on a stall rule, with its residual."""
         self.stats.newton_stagnations += 1
         self.stats.newton_residual_max = max(self.stats.newton_residual_max, norm)
-
-    # -- damped Newton ------------------------------------------------------------------
 
     def newton(self, t1, y, y_old, h, max_it, tol, give_up):
         """Damped Newton from ``y``: (y, converged, iterations).
@@ -257,7 +253,20 @@ class _StepSolver:
         return linear + 1 if (lam == 1.0 and new_norm > _LINEAR_RATE * norm
                               and new_norm < _LINEAR_BELOW and degenerate) else 0
 
-    # -- one step: Newton, then the continuation ----------------------------------------
+
+class _StepSolver:
+    """One backward-Euler step solve after another for one run: Newton from the guess,
+    and the continuation when it stalls (its stages, and the ordered sweep)."""
+
+    def __init__(self, settings: "BackwardEuler", system: DAESystem, n: int,
+                 stats: SolverStats):
+        self.nt = _Newton(settings, system, n, stats)
+        self.stats = stats
+        self.newton_tol, self.max_newton = settings.newton_tol, settings.max_newton
+        self.coordinates = self.nt.coordinates
+        # the continuation needs a permeability floor and pressure coordinates
+        self.continuation = self.coordinates is not None
+        self.used = 0   # Newton iterations of the current step solve
 
     def step(self, t0, y_old, h, y_guess):
         """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
@@ -273,7 +282,7 @@ class _StepSolver:
         self.used = 0
         ok = False
         try:
-            y, ok, self.used = self.newton(t1, y_guess.copy(), y_old, h, self.max_newton,
+            y, ok, self.used = self.nt.newton(t1, y_guess.copy(), y_old, h, self.max_newton,
                                            self.newton_tol, self.continuation)
             if not ok and self.continuation and self.used < self.max_newton:
                 y, ok = self._continue(t1, y_old, h)
@@ -290,7 +299,7 @@ class _StepSolver:
 
     def _stage(self, t1, y, y_old, h, max_it, tol, give_up):
         """One Newton stage of a continuation, counted in ``used``: (y, converged)."""
-        y, ok, k = self.newton(t1, y, y_old, h, max_it, tol, give_up)
+        y, ok, k = self.nt.newton(t1, y, y_old, h, max_it, tol, give_up)
         self.used += k
         return y, ok
 
@@ -347,10 +356,10 @@ class _StepSolver:
         two layers' very different laws); one iteration; then Newton in p, and in u,
         to the end: (y, converged)."""
         ok = False
-        norm = self.scaled_residual(t1, y, y_old, h)
+        norm = self.nt.scaled_residual(t1, y, y_old, h)
         y_swept = self.sweep(t1, y, y_old, h)
         self.used += 1
-        if self.scaled_residual(t1, y_swept, y_old, h) < norm:
+        if self.nt.scaled_residual(t1, y_swept, y_old, h) < norm:
             y = y_swept
             self.coordinates.use("p")
             y, ok = self._stage(t1, y, y_old, h, self.max_newton - self.used,
@@ -376,8 +385,8 @@ class _StepSolver:
         coordinates.use("u")
         try:
             blocks = coordinates.sweep_blocks(y)
-            self.scaled_residual(t1, y, y_old, h)
-            r = self.last_scaled
+            self.nt.scaled_residual(t1, y, y_old, h)
+            r = self.nt.last_scaled
             x = coordinates.to_coordinates(y)
             for blk in blocks:
                 x, y, r = self._solve_block(t1, y_old, h, blk, x, y, r)
@@ -398,8 +407,8 @@ class _StepSolver:
                 e = 1e-7 * max(1.0, abs(x[c]))
                 x_e = x.copy()
                 x_e[c] += e
-                self.scaled_residual(t1, coordinates.to_state(x_e), y_old, h)
-                a[:, j] = (self.last_scaled[blk] - r[blk]) / e
+                self.nt.scaled_residual(t1, coordinates.to_state(x_e), y_old, h)
+                a[:, j] = (self.nt.last_scaled[blk] - r[blk]) / e
             try:
                 d = np.linalg.solve(a, r[blk])
             except np.linalg.LinAlgError:
@@ -409,8 +418,8 @@ class _StepSolver:
                 x_try = x.copy()
                 x_try[blk] = np.clip(x[blk] - lam * d, lo[blk], hi[blk])
                 y_try = coordinates.to_state(x_try)
-                self.scaled_residual(t1, y_try, y_old, h)
-                r_try = self.last_scaled
+                self.nt.scaled_residual(t1, y_try, y_old, h)
+                r_try = self.nt.last_scaled
                 if float(np.sqrt(r_try[blk] @ r_try[blk])) < n_blk:
                     x, y, r = x_try, y_try, r_try
                     break
