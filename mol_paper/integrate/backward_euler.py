@@ -2,10 +2,10 @@
 :class:`~mol_paper.integrate.base.DAESystem`.
 
 :class:`BackwardEuler` holds the settings and marches; each step equation is solved by
-a per-run :class:`_StepSolver`: damped Newton (:meth:`_StepSolver.newton`, its line
-search and stall rules as named methods) and, when that stalls, the continuation in
-the system's :class:`~mol_paper.integrate.base.NewtonCoordinates` (permeability
-floors, the final Newton in p then u, the ordered sweep).
+a per-run ``_StepSolver``: damped Newton (``_Newton``, its line search and stall rules
+as named methods) and, when that stalls, the continuation in the system's
+:class:`~mol_paper.integrate.base.NewtonCoordinates` (permeability floors, the final
+Newton in p then u, the ordered sweep).
 """
 
 from __future__ import annotations
@@ -275,7 +275,7 @@ class _StepSolver:
         wetting front crossing dry cells, where the linearisation moves it one
         cell per iteration; or a wide zone near equilibrium whose pressures must
         shift together, where the curvature of p_c(u) limits the step), a
-        continuation builds a start from ``y_old`` instead (:meth:`_continue`).
+        continuation builds a start from ``y_old`` instead (``_continue``).
         Every iteration counts against ``max_newton``."""
         t1 = t0 + h
         stats = self.stats

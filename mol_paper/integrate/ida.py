@@ -2,10 +2,10 @@
 
 :class:`IDA` integrates a :class:`~mol_paper.integrate.base.DAESystem`; its pieces:
 the unknowns IDA sees (the system's own, or with the deficits interleaved:
-:class:`_DeficitUnknowns`), the residual hook that counts steps and guards the run
-(:class:`_ResidualHook`), the root function that checks every accepted step and holds
-the events (:func:`_root_function`), and the stepping to the output times
-(:meth:`IDA._advance`).
+``_DeficitUnknowns``), the residual hook that counts steps and guards the run
+(``_ResidualHook``), the root function that checks every accepted step and holds
+the events (``_root_function``), and the stepping to the output times
+(``IDA._advance``).
 """
 
 from __future__ import annotations
