@@ -41,6 +41,15 @@ def test_the_paper_phase_is_a_dae_system_with_newton_coordinates():
     for phase in SEEN:
         assert isinstance(phase, DAESystem) and missing_members(phase) == []
         assert isinstance(phase.coordinates, NewtonCoordinates)
+        # the adapter's own members, not the protocol's neutral ones
+        for name in ("residual", "jacobian", "jacobian_entries", "events", "check_step",
+                     "describe_unknown", "coordinates"):
+            assert getattr(type(phase), name) is not getattr(DAESystem, name), name
+        for name in dir(NewtonCoordinates):
+            if not name.startswith("_") and callable(getattr(NewtonCoordinates, name)):
+                assert (getattr(type(phase.coordinates), name)
+                        is not getattr(NewtonCoordinates, name)), name
+        assert phase.describe_unknown(0) != "unknown 0"   # says where it sits
     assert SEEN[0].n_events == 1 and SEEN[-1].n_events == 0
     assert SEEN[0].deficits is not None
     assert SEEN[0].balance_weights.shape == (sol.stats["n_unknowns"],)
