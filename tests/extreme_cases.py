@@ -368,12 +368,9 @@ MATRIX = {
     "viscosity=0.3mPas": (Case(liquid=_p(viscosity=0.3e-3)), OK, False),
     "viscosity=1Pas": (Case(liquid=_p(viscosity=1.0)), OK, False),
     "viscosity=10Pas": (Case(liquid=_p(viscosity=10.0)), OK, False),
-    # after ~600 s the fibers drain the pores: a node with empty pores but wet fibers has
-    # neither its content nor its deficit near zero, so IDA holds its pore liquid to rtol
-    # only and the bounds guard may refuse (asking for a tighter rtol)
-    "viscosity=10Pas to 1e4 s": (Case(liquid=_p(viscosity=10.0), t_end=1e4),
-                                 ANY_OF(OK, ("SolverError", "physical bounds.*tighten rtol")),
-                                 False),
+    # a slow front into fast fibers: with the wetted area continued only linearly below
+    # S_p = 0 it was overdrawn (S_p = −2.0e-3 at 625.6 s) and refused
+    "viscosity=10Pas to 1e4 s": (Case(liquid=_p(viscosity=10.0), t_end=1e4), OK, False),
     "coated viscosity=0.1mPas": (Case("coated", liquid=_p(viscosity=1e-4)), OK, True),
     "coated viscosity=10Pas": (Case("coated", liquid=_p(viscosity=10.0)), OK, False),
     "curl viscosity=0.1mPas": (Case("curl", liquid=_p(viscosity=1e-4), nodes=40, t_end=1.0),

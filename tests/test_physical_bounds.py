@@ -239,6 +239,23 @@ def test_dry_nodes_stay_at_zero_while_saturated_nodes_stay_tight(monkeypatch, sc
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
 
 
+def test_a_slow_dry_front_into_fast_fibers_is_not_overdrawn(monkeypatch):
+    """Curl test, ML4, 10 µm top coating, 200 nodes: after the dose the front creeps
+    into the paper with its pores at S_p ~ 1e-3 while the fibers behind it take up fast.
+    With the wetted area continued linearly below S_p = 0 (restoring an overdraw only at
+    the fibers' draining rate) two accepted steps overdrew the front node to
+    S_p = −1.41e-3 and the run was refused at t = 3.43 s; with the steeper, C²
+    continuation the overdrawn trial steps fail IDA's error test (measured min raw
+    S_p −1.1e-18 over every accepted step to 10 s)."""
+    coat = dataclasses.replace(P.COATING, thickness=10 * 1e-6)
+    scene = mp.CurlTest(mp.Sheet(P.MONDI_CF, coat, "top"), P.ML4, dose=8.7e-6)
+    seen = _step_states(monkeypatch)
+    sol = mp.simulate(scene, 4.0, mesh=mp.Mesh(200))
+    assert sol.success and len(seen) == sol.stats["steps"]
+    assert _raw_min_pore_saturation(seen) >= -1e-5
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+
+
 @pytest.mark.slow
 def test_coated_immersion_on_3200_nodes_passes_its_dry_side():
     """The coated MondiCF immersion in DW on 3200 nodes was refused at t = 0.0228 s

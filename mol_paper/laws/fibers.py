@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike
 from .kernels import kernel
 
 __all__ = [
-    "FIT_A", "FIT_B", "fiber_inflow", "fiber_uptake_rate", "fiber_state",
+    "FIT_A", "FIT_B", "DRY_RESTORE_SCALE", "fiber_inflow", "fiber_uptake_rate", "fiber_state",
     "wetted_area_ratio", "wetted_area_ratio_derivative", "wetted_area_constants",
     "wetted_area_shape", "exchange_sign",
     "fourier_fiber_uptake", "time_to_fiber_saturation",
@@ -26,6 +26,10 @@ __all__ = [
 
 FIT_A = 1.45  #: fitted constant a of eq. 2.18
 FIT_B = 0.6   #: fitted constant b of eq. 2.18
+#: s_r of the wetted area's continuation below S_p = 0 (:func:`wetted_area_ratio`) [-]:
+#: the overdraw at which the restoring exchange is 4× its rate at S_p = 0 (the
+#: tolerance scale of the default rtol 1e-4; the bounds guard allows −1e-3 there)
+DRY_RESTORE_SCALE = 1e-4
 
 
 def fiber_inflow(fiber_saturation: ArrayLike, diffusivity: float, half_thickness: float,
@@ -100,11 +104,20 @@ def wetted_area_ratio(pore_saturation: ArrayLike, r_min: float, r_max: float,
 
     ``ln(1 + S_p (r_max − r_min)/r_min) / (ln(r_max/r_min) d)``: 0 when dry, 1/d when full.
     Below S_p = 0 (reached only through the time discretisation, when fast fibers
-    drain a filling node) it is continued linearly with its slope at 0, so it
-    turns negative and the fibers hand the overdrawn liquid back: S_p = 0 is then
-    a smooth, attracting state. (Clipped at 0, the exchange had a kink there and
-    IDA's higher-order BDF steps overdrew the pores by up to 2 % of their volume
-    at D = 1e-8 m²/s without noticing.)
+    drain a filling node) it turns negative, so the fibers hand the overdrawn liquid
+    back: S_p = 0 is then a smooth, attracting state. (Clipped at 0, the exchange had
+    a kink there and IDA's higher-order BDF steps overdrew the pores by up to 2 % of
+    their volume at D = 1e-8 m²/s without noticing.) The continuation is
+    ``k s − k² s²/2 + k s³/s_r²`` (``s = S_p``, ``k = (r_max − r_min)/r_min``,
+    ``s_r`` = :data:`DRY_RESTORE_SCALE`): it matches ``ln(1 + k s)`` to second order
+    at 0 (C², no kink for the BDF steps), and its slope, the rate at which an
+    overdrawn node is refilled, is 4× the slope at 0 at ``s = −s_r`` and 301× at
+    ``−10 s_r``. Continued linearly, an overdraw was pulled back only at the rate
+    at which the fibers drain the node, which BDF's extrapolated history could
+    outrun: a slowly advancing dry front (pores at S_p ~ 1e-3, fibers taking up
+    fast) was overdrawn to S_p = −1.4e-3 in two accepted steps. Steeper, the
+    overdrawn trial step's corrector moves far from its predictor and fails the
+    error test. For ``S_p ≥ 0`` the function is eq. 2.21 unchanged.
     """
     k, _ = wetted_area_constants(r_min, r_max, half_thickness)
     return wetted_area_shape(pore_saturation, k) / (np.log(r_max / r_min) * half_thickness)
@@ -119,7 +132,8 @@ def wetted_area_constants(r_min: float, r_max: float,
 
 
 def wetted_area_shape(pore_saturation: ArrayLike, k: float) -> np.ndarray:
-    """``ln(1 + k S_p)`` with S_p capped at 1 and continued linearly below 0 [-]
+    """``ln(1 + k S_p)`` with S_p capped at 1 and continued below 0 as in
+    :func:`wetted_area_ratio` [-]
     (the S_p-dependence of :func:`wetted_area_ratio`)."""
     return _wetted_area_shape(np.asarray(pore_saturation, dtype=float), k)
 
@@ -127,16 +141,23 @@ def wetted_area_shape(pore_saturation: ArrayLike, k: float) -> np.ndarray:
 @kernel
 def _wetted_area_shape(s, k):
     s = np.minimum(s, 1.0)
-    return np.where(s < 0.0, k * s, np.log1p(np.maximum(s, 0.0) * k))
+    n = np.minimum(s, 0.0)
+    # below 0: ln(1 + k s)'s Taylor polynomial to second order (C² at 0) plus a cubic
+    # that makes the restoring slope 4k at −DRY_RESTORE_SCALE and 301k at −10× it
+    below = n * (k - n * (0.5 * k * k - k / DRY_RESTORE_SCALE ** 2 * n))
+    return np.where(s < 0.0, below, np.log1p(np.maximum(s, 0.0) * k))
 
 
 def wetted_area_ratio_derivative(pore_saturation: ArrayLike, r_min: float, r_max: float,
                                  half_thickness: float) -> np.ndarray:
-    """d/dS_p of :func:`wetted_area_ratio` [1/m] (0 above S_p = 1, the slope at 0 below 0)."""
+    """d/dS_p of :func:`wetted_area_ratio` [1/m] (0 above S_p = 1; below 0 that of the
+    continuation, ``k − k² S_p + 3 k S_p²/s_r²`` times ``1/(ln(r_max/r_min) d)``)."""
     s = np.asarray(pore_saturation, dtype=float)
     k = (r_max - r_min) / r_min
-    d = k / (1.0 + np.clip(s, 0.0, 1.0) * k) / (np.log(r_max / r_min) * half_thickness)
-    return np.where(s > 1.0, 0.0, d)
+    n = np.minimum(s, 0.0)
+    below = k - k * k * n + 3.0 * k / DRY_RESTORE_SCALE ** 2 * n * n
+    d = np.where(s < 0.0, below, k / (1.0 + np.clip(s, 0.0, 1.0) * k))
+    return np.where(s > 1.0, 0.0, d / (np.log(r_max / r_min) * half_thickness))
 
 
 def exchange_sign(area: ArrayLike, uptake: ArrayLike) -> np.ndarray:

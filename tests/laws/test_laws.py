@@ -131,13 +131,39 @@ def test_closed_form_uptake_time_solves_the_ode():
     assert np.all(np.diff(t) > 0)
 
 
-def test_wetted_area_ratio_is_continued_linearly_below_dry():
-    """Below S_p = 0 (time-discretisation undershoot) the area turns negative with the
-    slope at 0, so that fibers hand overdrawn liquid back (no kink at S_p = 0)."""
-    args = (0.05e-6, 2.05e-6, 5e-6)
+def test_wetted_area_ratio_is_continued_smoothly_and_steeply_below_dry():
+    """Below S_p = 0 (time-discretisation undershoot) the area turns negative, so that
+    fibers hand overdrawn liquid back: C² at S_p = 0 (value, slope and curvature of
+    eq. 2.21's ln(1 + k S_p)), and steeper than linear (4× the slope at 0 at
+    S_p = −s_r, 301× at −10 s_r), so an overdraw is refilled faster than the fibers
+    drain. For S_p ≥ 0 eq. 2.21 unchanged."""
+    r_min, r_max, d = 0.05e-6, 2.05e-6, 5e-6
+    args = (r_min, r_max, d)
+    k, c = fibers.wetted_area_constants(*args)
+    s_r = fibers.DRY_RESTORE_SCALE
+    s = np.linspace(0.0, 1.0, 1001)
+    # (compiled, log1p may differ from numpy's in the last bit)
+    np.testing.assert_allclose(fibers.wetted_area_shape(s, k), np.log1p(s * k), rtol=1e-15)
+    np.testing.assert_allclose(fibers.wetted_area_ratio_derivative(s, *args),
+                               c * k / (1.0 + s * k), rtol=1e-15)
     slope0 = fibers.wetted_area_ratio_derivative(0.0, *args)
-    s = np.array([-1e-3, -1e-6])
-    np.testing.assert_allclose(fibers.wetted_area_ratio(s, *args), slope0 * s, rtol=1e-12)
-    np.testing.assert_allclose(fibers.wetted_area_ratio_derivative(s, *args), slope0)
+    assert slope0 == pytest.approx(c * k, rel=1e-14)
+    # second order at 0: the slope's one-sided differences agree (the cubic adds
+    # 3 k h/s_r² = 1.2 to the −k² = −1600 at h = 1e-10)
+    h = 1e-10
+    slope = fibers.wetted_area_ratio_derivative(np.array([-h, 0.0, h]), *args)
+    assert (slope[1] - slope[0]) / h == pytest.approx(-c * k * k, rel=2e-3)
+    assert (slope[2] - slope[1]) / h == pytest.approx(-c * k * k, rel=2e-3)
+    neg = np.array([-1e-2, -1e-3, -1e-4, -1e-6, -1e-12])
+    np.testing.assert_allclose(fibers.wetted_area_ratio(neg, *args),
+                               c * (k * neg - 0.5 * k * k * neg ** 2 + k * neg ** 3 / s_r ** 2),
+                               rtol=1e-12)
+    np.testing.assert_allclose(fibers.wetted_area_ratio_derivative(neg, *args),
+                               fd(lambda x: fibers.wetted_area_ratio(x, *args), neg,
+                                  1e-9 * np.abs(neg)),
+                               rtol=1e-6)
+    ratio = fibers.wetted_area_ratio_derivative(np.array([-s_r, -10 * s_r]), *args) / slope0
+    np.testing.assert_allclose(ratio, [4.0 + k * s_r, 301.0 + 10 * k * s_r], rtol=1e-12)
+    assert np.all(np.diff(fibers.wetted_area_ratio(np.linspace(-0.1, 1.0, 2001), *args)) > 0)
     assert fibers.wetted_area_ratio(1.5, *args) == fibers.wetted_area_ratio(1.0, *args)
     assert fibers.wetted_area_ratio_derivative(1.5, *args) == 0.0
