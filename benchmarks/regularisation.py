@@ -29,7 +29,7 @@ from mol_paper import presets as P
 from mol_paper import similarity as sim
 from mol_paper.fitting import with_fitted_law
 from mol_paper.laws import BrooksCorey, VanGenuchten
-from mol_paper.stack import LayerStack
+from mol_paper.transport.stack import LayerStack
 
 VG_SHEET = dataclasses.replace(P.MONDI_CF, thickness=2e-3, fiber_capacity=0.0,
                                fiber_diffusivity=0.0,

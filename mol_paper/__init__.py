@@ -51,19 +51,19 @@ Command line
 
 from . import io, mechanics, presets, quantities
 from .calibration import CalibrationResult, calibrate
-from .discretisation import TransportOptions
 from .fitting import fit_retention, read_mip_csv
 from .integrators import IDA, BackwardEuler
 from .io import load, save, save_csv
 from .laws import BrooksCorey, VanGenuchten
 from .measured import Measurement, misfit, read_measured
 from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
-from .mesh import Mesh
 from .parameters import Liquid, Medium, Sheet
 from .scenes import Bath, CurlTest, Dose, Immersion, Scene
 from .simulate import simulate
 from .solution import Solution, SolverError
 from .sweep import CaseRecord, SweepResult, sweep
+from .transport.mesh import Mesh
+from .transport.options import TransportOptions
 
 __version__ = "0.1.0"
 

@@ -33,9 +33,9 @@ from scipy.optimize import least_squares
 
 from .integrators import IDA
 from .measured import _log_time_weights
-from .mesh import Mesh
 from .simulate import simulate
 from .solution import SolverError
+from .transport.mesh import Mesh
 
 __all__ = ["calibrate", "CalibrationResult", "with_parameters", "model_curve"]
 

@@ -456,7 +456,7 @@ class IDA:
     Notes
     -----
     With a system ``deficits`` map (the discretisation's
-    :meth:`~mol_paper.discretisation.Discretisation.pore_deficits`) IDA integrates the
+    :meth:`~mol_paper.transport.dae.Discretisation.pore_deficits`) IDA integrates the
     state ``y`` with one algebraic unknown per node interleaved, ``e = deficit(y)``
     (rows ``e − deficit(y) = 0``, in no other equation). SUNDIALS includes algebraic
     unknowns in its local error test, and the error estimate of ``e`` is the same

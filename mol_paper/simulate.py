@@ -7,137 +7,17 @@ import os
 
 import numpy as np
 
-from .discretisation import Discretisation, TransportOptions
 from .integrators import IDA, IntegrationError, Segment, default_output_times
 from .laws.kernels import JIT
-from .mesh import Mesh
 from .scenes import Bath
 from .solution import Solution, SolverError
-from .stack import LayerStack
+from .transport.dae import Discretisation
+from .transport.mesh import Mesh
+from .transport.options import TransportOptions
+from .transport.phase import Phase
+from .transport.stack import LayerStack
 
 __all__ = ["simulate", "available_memory", "memory_estimate"]
-
-class _Phase:
-    """The DAE of one discretisation with a fixed set of held faces, and the dose
-    events that end it (what integrators see)."""
-
-    def __init__(self, disc: Discretisation, wet, dose_targets: dict | None = None,
-                 bounds: tuple[float, float] | None = None):
-        self.disc = disc
-        self.wet = tuple(wet)
-        self.algebraic = disc.algebraic_indices(self.wet)
-        self.lband, self.uband, self.pattern = disc.lband, disc.uband, disc.pattern
-        self.deficits = disc.pore_deficits()
-        # face → liquid [m] it must have taken up (from t = 0) when its doses are absorbed
-        self.dose_targets = dict(dose_targets or {})
-        self.event_faces = tuple(self.dose_targets)
-        self.n_events = len(self.event_faces)
-        # (allowed overpressure [Pa], saturation excursion [-], relative uptake decrease [-])
-        self.bounds = bounds
-        self._absorbed_max = -np.inf   # most liquid taken up at an accepted step so far [m]
-        # backward Euler's scaled residual (balance rows × Δt) weighted by these sums to
-        # the step's change of liquid held minus liquid absorbed, per domain capacity:
-        # free nodes' balance rows by C_i/V, absorbed-volume rows by −1 (a held face
-        # node's row fixes its content, which counts on both sides)
-        w = np.zeros(disc.n_unknowns)
-        w[disc.ith] = disc.capacity / disc.volume_scale
-        for f in self.wet:
-            w[disc.ith[disc.face_node[f]]] = 0.0
-        for ia in disc.iA.values():
-            w[ia] = -1.0
-        self.balance_weights = w
-
-    def check_step(self, t, y):
-        """Refusal message if accepted state ``y`` leaves its physical bounds, else None.
-
-        IDA controls the local error only; a step that breaks a bound by more than
-        the tolerance scale means its error estimate was fooled, and such a
-        solution is refused rather than returned.
-        """
-        if self.bounds is None:
-            return None
-        problem = self.disc.bounds_violation(y, self.wet, *self.bounds[:2])
-        if problem is None:
-            problem = self._uptake_decrease(y, self.bounds[2])
-        if problem is None:
-            return None
-        return (f"the solution left its physical bounds at t = {t:.6g} s: {problem}; the "
-                "solver's error estimate was fooled: tighten rtol (or atol) or refine the mesh")
-
-    def _uptake_decrease(self, y, allowed: float):
-        """What flowed back out, if the liquid taken up fell by more than ``allowed``
-        of the most taken up so far (else None).
-
-        Liquid only enters: a face is held at p_c = 0 and the sheet inside has p_c ≥ 0,
-        so the flux through a held face points inwards. An outflow means an
-        overpressure that the error test let through (seen at rtol = 1e-2).
-        """
-        absorbed = sum(self.disc.absorbed(y, self.wet).values())
-        top = self._absorbed_max
-        if absorbed >= top:
-            self._absorbed_max = absorbed
-            return None
-        # round-off floor: the liquid counts of a full domain are summed to ~1e-13
-        if top - absorbed <= allowed * top + 1e-13 * self.disc.volume_scale:
-            return None
-        return (f"the liquid taken up fell from {top:.6g} to {absorbed:.6g} m³/m² "
-                f"(by {(top - absorbed) / top:.2g} of it; allowed {allowed:g}): "
-                "liquid flowed back out through a wetted face")
-
-    def residual(self, t, y, yp, res):
-        self.disc.residual(t, y, yp, res, self.wet)
-
-    def jacobian(self, t, y, yp, res, cj, jac):
-        self.disc.jacobian(t, y, yp, cj, jac, self.wet)
-
-    def jacobian_entries(self, t, y, yp, cj):
-        return self.disc.jacobian_entries(y, cj, self.wet)
-
-    @property
-    def coordinates(self):
-        return _NewtonCoordinates(self.disc, self.wet)
-
-    def describe_unknown(self, i: int) -> str:
-        return self.disc.describe_unknown(i)
-
-    def events(self, t, y, yp, out):
-        # outstanding dose, normalised like the absorbed-volume unknowns (O(1))
-        absorbed = self.disc.absorbed(y, self.wet)
-        for k, f in enumerate(self.event_faces):
-            out[k] = (self.dose_targets[f] - absorbed[f]) / self.disc.volume_scale
-
-
-class _NewtonCoordinates:
-    """The coordinates in which backward Euler's Newton iterates (see
-    :meth:`Discretisation.newton_coordinates`): generalised saturations u (``kind="u"``)
-    or capillary pressures (``"p"``), switched by :meth:`use`; and the permeability
-    floor of its continuation."""
-
-    def __init__(self, disc: Discretisation, wet):
-        self.disc, self.wet = disc, wet
-        self._bounds = {k: disc.newton_bounds(wet, k) for k in ("u", "p")}
-        self.kind = "u"
-        # only the fibers' box: pore coordinates may leave theirs (the model continues
-        # beyond it) once Newton is close to a solution that lies just outside
-        lo, hi = (b.copy() for b in self._bounds["u"])
-        lo[disc.ith], hi[disc.ith] = -np.inf, np.inf
-        self.relaxed_bounds = (lo, hi)
-
-    def use(self, kind: str) -> None:
-        self.kind = kind
-
-    @property
-    def bounds(self):
-        return self._bounds[self.kind]
-
-    def jacobian_entries(self, t, y, yp, cj):
-        return self.disc.newton_jacobian_entries(y, cj, self.wet, self.kind)
-
-    def to_state(self, x):
-        return self.disc.from_newton_coordinates(x, self.wet, self.kind)
-
-    def set_permeability_floor(self, delta: float) -> None:
-        self.disc.set_permeability_floor(delta)
 
 
 class _Progress:
@@ -304,8 +184,7 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
         y = disc.switch_faces(y, wet, new_wet)
         wet = new_wet
         yp = disc.consistent_derivative(t, y, wet)
-        phase = _Phase(disc, wet, log.dose_targets(), bounds)
-        phase.progress = bar
+        phase = Phase(disc, wet, log.dose_targets(), bounds, progress=bar)
         t_stop = min(log.next_start(), t_end)
         try:
             seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop)
@@ -377,7 +256,7 @@ def _check_memory(solver, disc: Discretisation, n_outputs: int, mesh: Mesh) -> N
     """Refuse a run whose :func:`memory_estimate` exceeds :func:`available_memory`,
     naming its larger part: the mesh (the dense template) or the output times."""
     available = available_memory()
-    points = 2 * len(disc.ln_z) if disc.stack.mirrored else len(disc.ln_z)
+    points = 2 * len(disc.layout.ln_z) if disc.stack.mirrored else len(disc.layout.ln_z)
     need = memory_estimate(solver, disc.n_unknowns, n_outputs, points, disc.n_nodes)
     if available is None or need <= available:
         return
@@ -418,8 +297,8 @@ def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]]
               settings, status=0, message="ok") -> Solution:
     """Turn integrator segments into a Solution over the whole sheet."""
     stack = disc.stack
-    roles = np.array([layer.role for layer in stack.layers])[disc.ln_layer]
-    z, w = disc.ln_z, disc.ln_vol
+    roles = np.array([layer.role for layer in stack.layers])[disc.layout.ln_layer]
+    z, w = disc.layout.ln_z, disc.layout.ln_vol
     ts, p, sp, sf, absorbed, liquid, excess = [], [], [], [], [], [], []
     stats = None
     for seg, wet in segments:

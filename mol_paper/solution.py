@@ -57,7 +57,7 @@ class Solution:
     settings : dict
         The run's settings as plain data: ``solver`` (the integrator's fields),
         ``solver_name`` ("IDA" or "BackwardEuler"), ``mesh`` (n_nodes, grading)
-        and ``options`` (the :class:`~mol_paper.discretisation.TransportOptions`).
+        and ``options`` (the :class:`~mol_paper.transport.options.TransportOptions`).
     events : dict
         Event name → time [s].
     stats : dict

@@ -61,13 +61,13 @@ from pathlib import Path
 import numpy as np
 
 from . import presets
-from .discretisation import TransportOptions
 from .integrators import IDA, BackwardEuler, default_output_times
 from .io import check_output_path, scene_to_dict, to_json
-from .mesh import Mesh
 from .parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
 from .quantities import DEFAULT, check_names, evaluate
 from .scenes import CurlTest, Immersion, Scene
+from .transport.mesh import Mesh
+from .transport.options import TransportOptions
 
 __all__ = ["sweep", "cases", "apply", "SweepResult", "CaseRecord", "output_times",
            "ParameterPathError", "PATH_FAMILIES", "parse_bool", "parameter_unit"]

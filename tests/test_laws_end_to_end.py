@@ -58,8 +58,9 @@ def test_bc_parameters_default_to_mualem():
 
 
 def test_analytic_jacobian_matches_differences_with_the_new_laws():
-    from mol_paper.discretisation import Discretisation, TransportOptions
-    from mol_paper.stack import LayerStack
+    from mol_paper.transport.dae import Discretisation
+    from mol_paper.transport.options import TransportOptions
+    from mol_paper.transport.stack import LayerStack
 
     paper = with_fitted_law(P.MONDI_CF, "van_genuchten")
     coating = with_fitted_law(P.COATING, "brooks_corey")
@@ -72,8 +73,8 @@ def test_analytic_jacobian_matches_differences_with_the_new_laws():
     y, _ = disc.initial_state(wet)
     n = disc.n_nodes
     frac = np.linspace(1.0, 0.2, n)
-    y[disc.ith] = np.maximum(y[disc.ith], 0.6 * frac)
-    y[disc.im] = 0.3 * frac[disc.fiber_node]
+    y[disc.layout.content] = np.maximum(y[disc.layout.content], 0.6 * frac)
+    y[disc.layout.fiber] = 0.3 * frac[disc.layout.fiber_node]
     rows, cols, vals = disc.jacobian_entries(y, 0.0, wet)
     jac = np.zeros((disc.n_unknowns, disc.n_unknowns))
     jac[rows, cols] = vals

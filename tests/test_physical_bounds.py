@@ -20,8 +20,8 @@ import pytest
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper import quantities as Q
-from mol_paper.discretisation import Discretisation
 from mol_paper.integrators import IDA, BackwardEuler, IntegrationError, default_output_times
+from mol_paper.transport.dae import Discretisation
 
 COATED = mp.Sheet(P.MONDI_CF, P.COATING, "both")
 THIN = dataclasses.replace(P.COATING, thickness=5e-6, contact_angle_deg=20)
@@ -207,8 +207,8 @@ def _raw_min_pore_saturation(seen) -> float:
     accepted steps, held face nodes excluded (their content is set by their equation)."""
     least = np.inf
     for y, wet, d in seen:
-        sat = d._state(y, wet)[1]
-        held = np.isin(d.ln_node, [d.face_node[f] for f in wet])
+        sat = d.fields.evaluate(y, wet).pore_saturation
+        held = np.isin(d.layout.ln_node, [d.layout.face_node[f] for f in wet])
         least = min(least, float(sat[~held].min()))
     return least
 

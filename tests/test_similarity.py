@@ -11,7 +11,7 @@ from mol_paper import presets as P
 from mol_paper import similarity as sim
 from mol_paper.fitting import with_fitted_law
 from mol_paper.laws import VanGenuchten
-from mol_paper.stack import LayerStack
+from mol_paper.transport.stack import LayerStack
 
 
 def test_constant_diffusivity_gives_the_erfc_sorptivity():

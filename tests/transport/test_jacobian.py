@@ -12,9 +12,10 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.discretisation import Discretisation, TransportOptions
 from mol_paper.fitting import with_fitted_law
-from mol_paper.stack import LayerStack
+from mol_paper.transport.dae import Discretisation
+from mol_paper.transport.options import TransportOptions
+from mol_paper.transport.stack import LayerStack
 
 LAWS = ("linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten")
 # where the front stands, as a fraction of the solved domain from the wetted face:
@@ -43,7 +44,8 @@ H_NEWTON = 1e-5
 def _indices(disc):
     """(θ unknown of each node, fiber unknown of each fiber entry, node of each fiber
     entry): the one place that knows the layout of the unknowns."""
-    return disc.ith, disc.im, disc.fiber_node
+    lay = disc.layout
+    return lay.content, lay.fiber, lay.fiber_node
 
 
 def _disc(scene, wettable, options=None):
@@ -65,7 +67,7 @@ def _state(disc, from_faces, front, wet, seed):
     dist = np.min([(disc.z - disc.z[0]) if f == "bottom" else (disc.z[-1] - disc.z)
                    for f in from_faces], axis=0) / height
     behind = np.ones_like(dist) if front is None else np.clip(1.0 - dist / front, 0.0, 1.0)
-    u_wet = disc.newton_bounds((), "u")[1][th]
+    u_wet = disc.newton.bounds((), "u")[1][th]
     trace = 1e-3 * (1.0 + rng.random(disc.n_nodes))
     if front is None:   # saturated near the faces, through the rounding's kink inwards
         u = u_wet * (1.0 - 0.12 * dist * rng.random(disc.n_nodes) - 0.01)
@@ -76,9 +78,9 @@ def _state(disc, from_faces, front, wet, seed):
     x[th] = u
     fill = (0.95 if front is None else 0.6) * behind[fnode] ** 2
     x[fib] = np.maximum(fill * (0.7 + 0.3 * rng.random(len(fnode))), trace[fnode])
-    for ia in disc.iA.values():
+    for ia in disc.layout.absorbed.values():
         x[ia] = 0.3 * rng.random()
-    y = disc.from_newton_coordinates(x, (), "u")
+    y = disc.newton.to_state(x, (), "u")
     return disc.switch_faces(y, (), wet)
 
 
@@ -153,11 +155,11 @@ def check_newton(disc, y, wet, cj, kind):
     x ↦ F(y(x), ẏ_old + cj (y(x) − y)), backward Euler's step residual in coordinates x."""
     yp0 = np.random.default_rng(1).normal(size=len(y))
     res = np.empty(len(y))
-    x, rows, cols, vals = disc.newton_jacobian_entries(y, cj, wet, kind)
-    assert np.allclose(disc.from_newton_coordinates(x, wet, kind), y, rtol=1e-12, atol=1e-14)
+    x, rows, cols, vals = disc.newton.jacobian_entries(y, cj, wet, kind)
+    assert np.allclose(disc.newton.to_state(x, wet, kind), y, rtol=1e-12, atol=1e-14)
 
     def step_residual(v):
-        yv = disc.from_newton_coordinates(v, wet, kind)
+        yv = disc.newton.to_state(v, wet, kind)
         disc.residual(0.0, yv, yp0 + cj * (yv - y), res, wet)
         return res.copy()
 
@@ -261,7 +263,7 @@ def test_newton_coordinates_jacobian_matches_differences(case, kind, floor):
     problems with a permeability floor δ K_sat (the residual carries the floor too)."""
     scene, wettable, wet_sets, from_faces = NEWTON_CASES[case]
     disc = _disc(scene, wettable)
-    disc.set_permeability_floor(floor)
+    disc.fields.set_permeability_floor(floor)
     worst = 0.0
     for front in FRONTS.values():
         for k, wet in enumerate(wet_sets):

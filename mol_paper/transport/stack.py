@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .laws.linear import LinearRetention
-from .laws.regularisation import DEFAULT_SMOOTHING, DEFAULT_STORAGE, RegularisedLaw
-from .parameters import Medium
+from ..laws.linear import LinearRetention
+from ..laws.regularisation import DEFAULT_SMOOTHING, DEFAULT_STORAGE, RegularisedLaw
+from ..parameters import Medium
 
 __all__ = ["Layer", "LayerStack"]
 
@@ -76,7 +76,3 @@ class LayerStack:
             if z >= end * (1 - 1e-12):
                 break
         return cls(tuple(layers), height, mirrored)
-
-    @property
-    def domain_thickness(self) -> float:
-        return self.layers[-1].z_top

@@ -1,0 +1,176 @@
+"""Backward Euler's Newton coordinates: the state with each free node's θ replaced by
+its generalised saturation u or its capillary pressure.
+
+Liquid content is a kinked function of pressure at saturation and a degenerate one at
+the dry front; in u the pressure and the fluxes are smooth, so Newton's method
+converges where in θ it crawls. Where a wide zone is near equilibrium (its pressures
+shift together while small differences carry large fluxes, e.g. a saturated coating
+feeding an unsaturated paper across a fine interface element), the curvature of p(u)
+limits Newton's step in u; in p the fluxes are nearly linear.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..laws.fibers import fiber_state
+
+if TYPE_CHECKING:
+    from .dae import Discretisation
+
+__all__ = ["NewtonMap", "NewtonCoordinates"]
+
+
+class NewtonMap:
+    """The map between states and Newton coordinates of one discretisation, with its
+    Jacobian and its box, for either kind of coordinate: ``"u"`` (generalised
+    saturations) or ``"p"`` (capillary pressures over the owner's p_c at u = 0)."""
+
+    def __init__(self, disc: Discretisation):
+        self.disc = disc
+        self.layout, self.fields = disc.layout, disc.fields
+        # p_c at u = 0 of each node's owner: the scale of the pressure coordinates
+        scale = [float(b.retention.pressure(0.0)[0]) for b in self.fields.blocks]
+        self.pc_scale = np.array(scale)[self.layout.owner]
+
+    def coordinates(self, y, wet, kind: str = "u"):
+        """``x``: the state with each free node's θ replaced by its generalised
+        saturation u (``kind="u"``) or by its capillary pressure over the owner's
+        p_c at u = 0 (``kind="p"``; held face nodes keep θ), and ``(dθ/dx per node,
+        dθ/dv per fiber entry)`` (1 and 0 at held nodes)."""
+        lay = self.layout
+        fld = self.fields.evaluate(y, wet)    # u as the residual solved it
+        dth_du = self.fields.pore_liquid(fld.u)[1] / lay.capacity
+        dth_dv = lay.fiber_content_coef * fld.fiber_slope / lay.capacity[lay.fiber_node]
+        x = np.array(y, dtype=float)
+        if kind == "p":
+            x[lay.content] = fld.pressure / self.pc_scale
+            dth_du = dth_du * self.pc_scale / fld.pressure_slope
+        else:
+            x[lay.content] = fld.u
+        for f in wet:
+            node = lay.face_node[f]
+            x[lay.content[node]] = y[lay.content[node]]
+            dth_du[node] = 1.0
+            if lay.fiber_of_node[node] >= 0:
+                dth_dv[lay.fiber_of_node[node]] = 0.0
+        return x, dth_du, dth_dv
+
+    def to_state(self, x, wet, kind: str = "u"):
+        """The state y of coordinates ``x`` (inverse of :meth:`coordinates`)."""
+        lay = self.layout
+        y = np.array(x, dtype=float)
+        u = x[lay.content]
+        if kind == "p":
+            u = self.u_of_pressure(u * self.pc_scale)
+        pore = self.fields.pore_liquid(u)[0]
+        s_f = fiber_state(x[lay.fiber], self.disc.options.fiber_floor)[0]
+        pore[lay.fiber_node] += lay.fiber_content_coef * s_f
+        y[lay.content] = pore / lay.capacity
+        for f in wet:
+            node = lay.content[lay.face_node[f]]
+            y[node] = x[node]
+        return y
+
+    def u_of_pressure(self, p):
+        """u per node with p_c(u) = ``p`` of the node's owner (safeguarded Newton on the
+        strictly decreasing p_c(u), bracketed by [−1, u_wet + 1])."""
+        u = np.empty(self.layout.n_nodes)
+        guess = self.fields.u_guess
+        for b in self.fields.blocks:
+            own = b.owned_global
+            target = p[own]
+            lo = np.full(len(own), -1.0)
+            hi = np.full(len(own), b.retention.u_wet + 1.0)
+            x = np.clip(guess[own] if guess is not None else 0.5 * hi, lo, hi)
+            scale = float(b.retention.pressure(0.0)[0])
+            for _ in range(100):
+                f, df = b.retention.pressure(x)
+                f = f - target
+                done = np.abs(f) <= 1e-14 * scale
+                if done.all():
+                    break
+                hi = np.where(f < 0.0, x, hi)      # p_c decreasing: too low means u too high
+                lo = np.where(f > 0.0, x, lo)
+                xn = x - f / df
+                xn = np.where((xn > lo) & (xn < hi), xn, 0.5 * (lo + hi))
+                x = np.where(done, x, xn)
+            u[own] = x
+        return u
+
+    def jacobian_entries(self, y, cj, wet, kind: str = "u"):
+        """``(x, rows, cols, values)``: the coordinates of :meth:`coordinates` and the
+        entries of ∂F/∂x + cj ∂F/∂ẋ (chain rule through θ(x, v); the pattern is that of
+        :meth:`~mol_paper.transport.dae.Discretisation.jacobian_entries`)."""
+        lay = self.layout
+        rows, cols, vals = self.disc.jacobian_entries(y, cj, wet)
+        x, dth_du, dth_dv = self.coordinates(y, wet, kind)
+        col_node = lay.node_of_content[cols]          # node whose θ a column is, or −1
+        is_th = col_node >= 0
+        scaled = vals.copy()
+        scaled[is_th] *= dth_du[col_node[is_th]]
+        # ∂F/∂v|_x = ∂F/∂v|_θ + ∂F/∂θ · ∂θ/∂v: add each θ column onto its node's v column
+        k = lay.fiber_of_node[np.where(is_th, col_node, 0)]
+        move = is_th & (k >= 0)
+        flat = self.disc.jacobian_structure(wet).flat   # row·n + col, sorted (np.unique)
+        target = np.searchsorted(flat, rows[move] * lay.n_unknowns + lay.fiber[k[move]])
+        np.add.at(scaled, target, vals[move] * dth_dv[k[move]])
+        return x, rows, cols, scaled
+
+    def bounds(self, wet, kind: str = "u"):
+        """Box (lo, hi) of the Newton coordinates that holds every physical state:
+        0 ≤ u ≤ u at p_c = 0 of the node's owner (``kind="p"``: 0 ≤ p_c/pc_max ≤ 1),
+        0 ≤ S_f ≤ 1."""
+        lay = self.layout
+        lo = np.full(lay.n_unknowns, -np.inf)
+        hi = np.full(lay.n_unknowns, np.inf)
+        lo[lay.content] = 0.0
+        if kind == "p":
+            hi[lay.content] = 1.0
+        else:
+            hi[lay.content] = self.disc.owner_u_wet()
+        for f in wet:
+            lo[lay.content[lay.face_node[f]]] = -np.inf
+            hi[lay.content[lay.face_node[f]]] = np.inf
+        lo[lay.fiber], hi[lay.fiber] = 0.0, 1.0
+        return lo, hi
+
+
+class NewtonCoordinates:
+    """The coordinates in which backward Euler's Newton iterates for one set of held
+    faces ``wet`` (:class:`NewtonMap`): generalised saturations u (``kind="u"``) or
+    capillary pressures (``"p"``), switched by :meth:`use`; and the permeability floor
+    of its continuation."""
+
+    def __init__(self, disc: Discretisation, wet):
+        self.disc, self.wet = disc, wet
+        self._bounds = {k: disc.newton.bounds(wet, k) for k in ("u", "p")}
+        self.kind = "u"
+        # only the fibers' box: pore coordinates may leave theirs (the model continues
+        # beyond it) once Newton is close to a solution that lies just outside
+        lo, hi = (b.copy() for b in self._bounds["u"])
+        lo[disc.layout.content], hi[disc.layout.content] = -np.inf, np.inf
+        self.relaxed_bounds = (lo, hi)
+
+    def use(self, kind: str) -> None:
+        """Iterate in ``kind`` coordinates from now on (``"u"`` or ``"p"``)."""
+        self.kind = kind
+
+    @property
+    def bounds(self):
+        """Box (lo, hi) of the coordinates of the current kind."""
+        return self._bounds[self.kind]
+
+    def jacobian_entries(self, t, y, yp, cj):
+        """``(x, rows, cols, values)`` of :meth:`NewtonMap.jacobian_entries`."""
+        return self.disc.newton.jacobian_entries(y, cj, self.wet, self.kind)
+
+    def to_state(self, x):
+        """The state of coordinates ``x``."""
+        return self.disc.newton.to_state(x, self.wet, self.kind)
+
+    def set_permeability_floor(self, delta: float) -> None:
+        """See :meth:`~mol_paper.transport.fields.FieldEvaluator.set_permeability_floor`."""
+        self.disc.fields.set_permeability_floor(delta)

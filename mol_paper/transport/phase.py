@@ -1,0 +1,107 @@
+"""One phase of a run: the DAE of a discretisation with a fixed set of held faces, and
+the dose events that end it — the system the integrators see (residual, Jacobian,
+bands and pattern, algebraic unknowns, events, the physical-bounds check, backward
+Euler's Newton coordinates and liquid balance)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .dae import Discretisation
+from .newton import NewtonCoordinates
+
+__all__ = ["Phase"]
+
+
+class Phase:
+    """The DAE of one discretisation with a fixed set of held faces, and the dose
+    events that end it (what integrators see)."""
+
+    def __init__(self, disc: Discretisation, wet, dose_targets: dict | None = None,
+                 bounds: tuple[float, float] | None = None, progress=None):
+        self.disc = disc
+        # called with (t reached, steps taken) at every accepted step, or None
+        self.progress = progress
+        self.wet = tuple(wet)
+        self.algebraic = disc.algebraic_indices(self.wet)
+        self.lband, self.uband, self.pattern = disc.lband, disc.uband, disc.pattern
+        self.deficits = disc.pore_deficits()
+        # face → liquid [m] it must have taken up (from t = 0) when its doses are absorbed
+        self.dose_targets = dict(dose_targets or {})
+        self.event_faces = tuple(self.dose_targets)
+        self.n_events = len(self.event_faces)
+        # (allowed overpressure [Pa], saturation excursion [-], relative uptake decrease [-])
+        self.bounds = bounds
+        self._absorbed_max = -np.inf   # most liquid taken up at an accepted step so far [m]
+        # backward Euler's scaled residual (balance rows × Δt) weighted by these sums to
+        # the step's change of liquid held minus liquid absorbed, per domain capacity:
+        # free nodes' balance rows by C_i/V, absorbed-volume rows by −1 (a held face
+        # node's row fixes its content, which counts on both sides)
+        w = np.zeros(disc.n_unknowns)
+        lay = disc.layout
+        w[lay.content] = lay.capacity / disc.volume_scale
+        for f in self.wet:
+            w[lay.content[lay.face_node[f]]] = 0.0
+        for ia in lay.absorbed.values():
+            w[ia] = -1.0
+        self.balance_weights = w
+
+    def check_step(self, t, y):
+        """Refusal message if accepted state ``y`` leaves its physical bounds, else None.
+
+        IDA controls the local error only; a step that breaks a bound by more than
+        the tolerance scale means its error estimate was fooled, and such a
+        solution is refused rather than returned.
+        """
+        if self.bounds is None:
+            return None
+        problem = self.disc.bounds_violation(y, self.wet, *self.bounds[:2])
+        if problem is None:
+            problem = self._uptake_decrease(y, self.bounds[2])
+        if problem is None:
+            return None
+        return (f"the solution left its physical bounds at t = {t:.6g} s: {problem}; the "
+                "solver's error estimate was fooled: tighten rtol (or atol) or refine the mesh")
+
+    def _uptake_decrease(self, y, allowed: float):
+        """What flowed back out, if the liquid taken up fell by more than ``allowed``
+        of the most taken up so far (else None).
+
+        Liquid only enters: a face is held at p_c = 0 and the sheet inside has p_c ≥ 0,
+        so the flux through a held face points inwards. An outflow means an
+        overpressure that the error test let through (seen at rtol = 1e-2).
+        """
+        absorbed = sum(self.disc.absorbed(y, self.wet).values())
+        top = self._absorbed_max
+        if absorbed >= top:
+            self._absorbed_max = absorbed
+            return None
+        # round-off floor: the liquid counts of a full domain are summed to ~1e-13
+        if top - absorbed <= allowed * top + 1e-13 * self.disc.volume_scale:
+            return None
+        return (f"the liquid taken up fell from {top:.6g} to {absorbed:.6g} m³/m² "
+                f"(by {(top - absorbed) / top:.2g} of it; allowed {allowed:g}): "
+                "liquid flowed back out through a wetted face")
+
+    def residual(self, t, y, yp, res):
+        self.disc.residual(t, y, yp, res, self.wet)
+
+    def jacobian(self, t, y, yp, res, cj, jac):
+        self.disc.jacobian(t, y, yp, cj, jac, self.wet)
+
+    def jacobian_entries(self, t, y, yp, cj):
+        return self.disc.jacobian_entries(y, cj, self.wet)
+
+    @property
+    def coordinates(self):
+        """Backward Euler's Newton coordinates (a new object at each read)."""
+        return NewtonCoordinates(self.disc, self.wet)
+
+    def describe_unknown(self, i: int) -> str:
+        return self.disc.describe_unknown(i)
+
+    def events(self, t, y, yp, out):
+        # outstanding dose, normalised like the absorbed-volume unknowns (O(1))
+        absorbed = self.disc.absorbed(y, self.wet)
+        for k, f in enumerate(self.event_faces):
+            out[k] = (self.dose_targets[f] - absorbed[f]) / self.disc.volume_scale
