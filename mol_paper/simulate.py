@@ -9,7 +9,7 @@ import numpy as np
 
 from .integrators import IDA, IntegrationError, Segment, default_output_times
 from .laws.kernels import JIT
-from .scenes import Bath
+from .problem.scenes import Bath
 from .solution import Solution, SolverError
 from .transport.dae import Discretisation
 from .transport.mesh import Mesh

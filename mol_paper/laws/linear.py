@@ -21,7 +21,7 @@ from .capillarity import young_laplace_constant
 from .kernels import kernel
 
 if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
-    from ..parameters import Liquid, Medium
+    from ..problem.parameters import Liquid, Medium
 
 __all__ = [
     "linear_saturation", "linear_saturation_derivative",

@@ -7,12 +7,12 @@ half-elements that may belong to two layers, so the grid is described by its
 
 Unknowns, interleaved node by node so that the Jacobian is banded:
 
-* :attr:`DofLayout.content` — per node, θ: the liquid of its control volume
+* ``DofLayout.content`` — per node, θ: the liquid of its control volume
   (pores and fibers) divided by its capacity [-];
-* :attr:`DofLayout.fiber` — per fiber entry (a layer-node entry of a layer with
+* ``DofLayout.fiber`` — per fiber entry (a layer-node entry of a layer with
   fibers), the fiber unknown (S_f, or S_f² for the exact form), right after its
   node's θ;
-* :attr:`DofLayout.absorbed` — per wettable face, ``A'_f``: the liquid that has
+* ``DofLayout.absorbed`` — per wettable face, ``A'_f``: the liquid that has
   crossed from the face node into the interior [normalised by the domain's
   capacity], first (bottom) or last (top).
 """

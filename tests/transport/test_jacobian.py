@@ -12,7 +12,7 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.fitting import with_fitted_law
+from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.transport.dae import Discretisation
 from mol_paper.transport.options import TransportOptions
 from mol_paper.transport.stack import LayerStack
