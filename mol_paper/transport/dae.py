@@ -92,6 +92,9 @@ class Discretisation:
             self._wet_pore_liquid[f] = float(layout.ln_vol[ent] * layout.ln_porosity[ent]
                                              * self.fields.wet_saturation[f])
         self._inv_capacity = 1.0 / layout.capacity
+        # bound here for the residual (overhead-bound: a few µs per numpy call)
+        self._evaluate = self.fields.evaluate
+        self._content_s, self._fiber_s = layout.content_slice, layout.fiber_slice
         self._net = np.zeros(layout.n_nodes)
         self._jac_cache = {}   # held faces → their JacobianStructure
         # per block of balance rows (left neighbour, right neighbour, the node itself):
@@ -109,16 +112,17 @@ class Discretisation:
     # -- the residual ---------------------------------------------------------------------
     def residual(self, t, y, yp, res, wet) -> None:
         """Fill ``res`` with F(t, y, ẏ) for the faces in ``wet`` held at p_c = 0."""
-        lay, fx = self.layout, self.fields.exchange
-        fld = self.fields.evaluate(y, wet)
+        lay = self.layout
+        fld = self._evaluate(y, wet)
         s_f, q = fld.fiber_saturation, fld.flux
         net = self._net
         net[0] = 0.0
         net[1:] = q
         net[:-1] -= q
-        res[lay.content_slice] = yp[lay.content_slice] - net * self._inv_capacity
+        th, fib = self._content_s, self._fiber_s
+        res[th] = yp[th] - net * self._inv_capacity
         if len(s_f):
-            res[lay.fiber_slice] = yp[lay.fiber_slice] - fx.rate_area * (
+            res[fib] = yp[fib] - self.fields.exchange.rate_area * (
                 fld.exchange_sign * fld.wetted_area * fld.fiber_inflow)
         for f, ia in lay.absorbed.items():
             if f in wet:

@@ -140,6 +140,12 @@ class FieldEvaluator:
             ent = np.flatnonzero(lay.ln_node == lay.face_node[f])[0]
             s, _ = stack.layers[lay.ln_layer[ent]].retention.saturation(self.u_wet[f])
             self.wet_saturation[f] = float(s)
+        # the layout's arrays the fields read at every call, bound here (the residual is
+        # overhead-bound: an attribute hop costs ~1 % of a single-layer residual)
+        self._content_s, self._fiber_s = lay.content_slice, lay.fiber_slice
+        self._fiber_node_s, self._fiber_ln_s = lay.fiber_node_slice, lay.fiber_ln_slice
+        self._capacity, self._coef = lay.capacity, lay.fiber_content_coef
+        self._own_pore_volume = lay.own_pore_volume
         self._cache = None
         #: the last state's u per node: the warm start of the next inversion
         self.u_guess = None
@@ -247,19 +253,18 @@ class FieldEvaluator:
         key = y.tobytes()   # the state's bytes: a cheaper test than np.array_equal
         if cache is not None and cache[0] == wet and cache[1] == key:
             return cache[2]
-        lay = self.layout
-        s_f, ds_dm, g, _ = fiber_state(y[lay.fiber_slice], self.options.fiber_floor,
+        s_f, ds_dm, g, _ = fiber_state(y[self._fiber_s], self.options.fiber_floor,
                                        derivative=False)
-        pore_liquid = lay.capacity * y[lay.content_slice]
+        pore_liquid = self._capacity * y[self._content_s]
         if len(s_f):
-            pore_liquid[lay.fiber_node_slice] -= lay.fiber_content_coef * s_f
+            pore_liquid[self._fiber_node_s] -= self._coef * s_f
         if self.single:
             u, p, dp, sat, dsat, q = self._single_layer(pore_liquid, wet)
         else:
             u, p, dp, sat, dsat, q = self._layers(pore_liquid, wet)
         if len(s_f):
             # the exchange's S_p-dependence, for the residual and the Jacobian alike
-            area = wetted_area_shape(sat[lay.fiber_ln_slice], self.exchange.area_k)
+            area = wetted_area_shape(sat[self._fiber_ln_s], self.exchange.area_k)
             sign = exchange_sign(area, g)
         else:
             area = sign = None
@@ -272,7 +277,7 @@ class FieldEvaluator:
         b = self.blocks[0]
         # S_p(u) is the pore liquid per pore volume that u is solved from (to round-off;
         # held faces: S_p(u_wet)); dS_p/du only when the Jacobian asks for it
-        sat = pore_liquid / self.layout.own_pore_volume
+        sat = pore_liquid / self._own_pore_volume
         u = self.owner_u(pore_liquid, wet, sat)
         p, dp = b.retention.pressure(u)
         for f in wet:
