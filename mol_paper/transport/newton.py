@@ -119,6 +119,28 @@ class NewtonMap:
         np.add.at(scaled, target, vals[move] * dth_dv[k[move]])
         return x, rows, cols, scaled
 
+    def sweep_blocks(self, y, wet):
+        """The unknowns of each node (θ and, with fibers, S_f; index arrays) in the
+        potential ordering of a nonlinear Gauss–Seidel sweep, then each absorbed volume.
+
+        Liquid flows from low to high capillary pressure, so the nodes are ordered by
+        increasing p_c/pc_max of ``y`` (held face nodes first; ties, e.g. a dry region,
+        by the distance from the nearest held face): each node is solved after the
+        nodes that feed it (Kwok & Tchelepi, J. Comput. Phys. 227 (2007) 706–727).
+        """
+        lay = self.layout
+        p = self.fields.evaluate(y, wet).pressure / self.pc_scale
+        dist = np.full(lay.n_nodes, float(lay.n_nodes))
+        for f in wet:
+            node = lay.face_node[f]
+            p[node] = -np.inf
+            dist = np.minimum(dist, np.abs(np.arange(lay.n_nodes) - node))
+        order = np.lexsort((dist, p))
+        blocks = [np.array([lay.content[i]] + ([lay.fiber[lay.fiber_of_node[i]]]
+                                                if lay.fiber_of_node[i] >= 0 else []))
+                  for i in order]
+        return blocks + [np.array([ia]) for ia in lay.absorbed.values()]
+
     def bounds(self, wet, kind: str = "u"):
         """Box (lo, hi) of the Newton coordinates that holds every physical state:
         0 ≤ u ≤ u at p_c = 0 of the node's owner (``kind="p"``: 0 ≤ p_c/pc_max ≤ 1),
@@ -174,3 +196,11 @@ class NewtonCoordinates:
     def set_permeability_floor(self, delta: float) -> None:
         """See :meth:`~mol_paper.transport.fields.FieldEvaluator.set_permeability_floor`."""
         self.disc.fields.set_permeability_floor(delta)
+
+    def sweep_blocks(self, y):
+        """The node blocks of :meth:`NewtonMap.sweep_blocks` for state ``y``."""
+        return self.disc.newton.sweep_blocks(y, self.wet)
+
+    def to_coordinates(self, y):
+        """The coordinates ``x`` of state ``y`` (of the current kind)."""
+        return self.disc.newton.coordinates(y, self.wet, self.kind)[0]
