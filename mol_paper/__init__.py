@@ -51,7 +51,7 @@ Command line
 Layout
 ------
 :mod:`mol_paper.problem` (what is simulated: parameters, presets, scenes, their
-serialisation), :mod:`mol_paper.laws` and the transport and integrator modules (how),
+serialisation), :mod:`mol_paper.laws`, :mod:`mol_paper.transport` and the integrators (how),
 :mod:`mol_paper.simulate`, :mod:`mol_paper.solution`, :mod:`mol_paper.mechanics`,
 :mod:`mol_paper.analysis` (quantities, measured data, fitting, calibration),
 :mod:`mol_paper.studies` (parameter paths, sweeps), :mod:`mol_paper.io`,
@@ -74,7 +74,7 @@ __version__ = "0.1.0"
 # public name → the module that defines it (a module itself where the name is one)
 _LAZY = {
     "CalibrationResult": "analysis.calibration", "calibrate": "analysis.calibration",
-    "TransportOptions": "discretisation",
+    "TransportOptions": "transport.options",
     "fit_retention": "analysis.fitting", "read_mip_csv": "analysis.fitting",
     "IDA": "integrators", "BackwardEuler": "integrators",
     "load": "io", "save": "io", "save_csv": "io",
@@ -83,7 +83,7 @@ _LAZY = {
     "read_measured": "analysis.measured",
     "ModulusFloorWarning": "mechanics", "laminate": "mechanics",
     "sheet_properties": "mechanics", "sheet_response": "mechanics",
-    "Mesh": "mesh",
+    "Mesh": "transport.mesh",
     "Liquid": "problem.parameters", "Medium": "problem.parameters",
     "Sheet": "problem.parameters",
     "Bath": "problem.scenes", "CurlTest": "problem.scenes", "Dose": "problem.scenes",
@@ -97,8 +97,9 @@ _MODULES = {"io": "io", "mechanics": "mechanics", "presets": "problem.presets",
             "quantities": "analysis.quantities", "scenes": "problem.scenes",
             "parameters": "problem.parameters", "calibration": "analysis.calibration",
             "fitting": "analysis.fitting", "measured": "analysis.measured",
-            "discretisation": "discretisation", "integrators": "integrators", "laws": "laws",
-            "mesh": "mesh", "solution": "solution", "stack": "stack"}
+            "discretisation": "transport.dae", "integrators": "integrators", "laws": "laws",
+            "mesh": "transport.mesh", "solution": "solution",
+            "stack": "transport.stack", "transport": "transport"}
 
 __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene", "Bath",
            "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
@@ -138,32 +139,27 @@ class _Package(types.ModuleType):
 
 sys.modules[__name__].__class__ = _Package
 if not any(isinstance(f, MovedModuleFinder) for f in sys.meta_path):
-    sys.meta_path.append(MovedModuleFinder())   # the old flat module paths, deprecated
+    # the old module paths, deprecated; first, so that a stale file left at an old path
+    # (an earlier install, an editable install of an older checkout) cannot shadow it
+    sys.meta_path.insert(0, MovedModuleFinder())
 
 if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc tools
-    from . import (  # noqa: F401
-        discretisation,
-        integrators,
-        io,
-        laws,
-        mechanics,
-        mesh,
-        solution,
-        stack,
-    )
+    from . import integrators, io, laws, mechanics, solution, transport  # noqa: F401
     from .analysis import calibration, fitting, measured, quantities  # noqa: F401
     from .analysis.calibration import CalibrationResult, calibrate
     from .analysis.fitting import fit_retention, read_mip_csv
     from .analysis.measured import Measurement, misfit, read_measured
-    from .discretisation import TransportOptions
     from .integrators import IDA, BackwardEuler
     from .io import load, save, save_csv
     from .laws import BrooksCorey, VanGenuchten
     from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
-    from .mesh import Mesh
     from .problem import parameters, presets, scenes  # noqa: F401
     from .problem.parameters import Liquid, Medium, Sheet
     from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene
     from .simulate import simulate
     from .solution import Solution, SolverError
     from .studies.sweep import CaseRecord, SweepResult, sweep
+    from .transport import dae as discretisation  # noqa: F401
+    from .transport import mesh, stack  # noqa: F401
+    from .transport.mesh import Mesh
+    from .transport.options import TransportOptions

@@ -33,10 +33,10 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..integrators import IDA
-from ..mesh import Mesh
 from ..simulate import simulate
 from ..solution import SolverError
 from ..studies.paths import apply_path, read_path
+from ..transport.mesh import Mesh
 from .measured import log_time_weights
 from .quantities import SERIES
 

@@ -51,14 +51,14 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.quantities import DEFAULT, check_names, evaluate
-from ..discretisation import TransportOptions
 from ..formats import check_output_path
 from ..integrators import IDA, BackwardEuler, default_output_times
-from ..mesh import Mesh
 from ..problem import presets
 from ..problem.parameters import Liquid, Medium
 from ..problem.scenes import scene_type
 from ..problem.serialise import scene_to_dict, to_json
+from ..transport.mesh import Mesh
+from ..transport.options import TransportOptions
 from .paths import (
     PATH_FAMILIES,
     ParameterPathError,
