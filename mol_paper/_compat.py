@@ -20,7 +20,8 @@ MOVED = {f"mol_paper.{old}": f"mol_paper.{new}" for old, new in {
     "scenes": "problem.scenes", "quantities": "analysis.quantities",
     "measured": "analysis.measured", "fitting": "analysis.fitting",
     "calibration": "analysis.calibration", "sweep": "studies.sweep",
-    "integrators": "integrate"}.items()}
+    "discretisation": "transport.dae", "mesh": "transport.mesh",
+    "stack": "transport.stack", "integrators": "integrate"}.items()}
 
 
 class _Alias(importlib.abc.Loader):

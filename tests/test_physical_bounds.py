@@ -20,7 +20,6 @@ import pytest
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper import quantities as Q
-from mol_paper.discretisation import Discretisation
 from mol_paper.integrate import (
     IDA,
     BackwardEuler,
@@ -28,6 +27,7 @@ from mol_paper.integrate import (
     IntegrationError,
     default_output_times,
 )
+from mol_paper.transport.dae import Discretisation
 
 COATED = mp.Sheet(P.MONDI_CF, P.COATING, "both")
 THIN = dataclasses.replace(P.COATING, thickness=5e-6, contact_angle_deg=20)
@@ -213,8 +213,8 @@ def _raw_min_pore_saturation(seen) -> float:
     accepted steps, held face nodes excluded (their content is set by their equation)."""
     least = np.inf
     for y, wet, d in seen:
-        sat = d._state(y, wet)[1]
-        held = np.isin(d.ln_node, [d.face_node[f] for f in wet])
+        sat = d.fields.evaluate(y, wet).pore_saturation
+        held = np.isin(d.layout.ln_node, [d.layout.face_node[f] for f in wet])
         least = min(least, float(sat[~held].min()))
     return least
 
@@ -242,6 +242,23 @@ def test_dry_nodes_stay_at_zero_while_saturated_nodes_stay_tight(monkeypatch, sc
     assert _raw_min_pore_saturation(seen) >= -1e-5
     bound = -1e-4 * _pc_max(scene.sheet, scene.liquid)
     assert min(float(d.observe(y, w)["capillary_pressure"].min()) for y, w, d in seen) >= bound
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+
+
+def test_a_slow_dry_front_into_fast_fibers_is_not_overdrawn(monkeypatch):
+    """Curl test, ML4, 10 µm top coating, 200 nodes: after the dose the front creeps
+    into the paper with its pores at S_p ~ 1e-3 while the fibers behind it take up fast.
+    With the wetted area continued linearly below S_p = 0 (restoring an overdraw only at
+    the fibers' draining rate) two accepted steps overdrew the front node to
+    S_p = −1.41e-3 and the run was refused at t = 3.43 s; with the steeper, C²
+    continuation the overdrawn trial steps fail IDA's error test (measured min raw
+    S_p −1.1e-18 over every accepted step to 10 s)."""
+    coat = dataclasses.replace(P.COATING, thickness=10 * 1e-6)
+    scene = mp.CurlTest(mp.Sheet(P.MONDI_CF, coat, "top"), P.ML4, dose=8.7e-6)
+    seen = _step_states(monkeypatch)
+    sol = mp.simulate(scene, 4.0, mesh=mp.Mesh(200))
+    assert sol.success and len(seen) == sol.stats["steps"]
+    assert _raw_min_pore_saturation(seen) >= -1e-5
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
 
 
