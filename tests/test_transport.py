@@ -7,7 +7,9 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.laws import fibers
+from mol_paper.analysis.fitting import with_fitted_law
+from mol_paper.analysis.quantities import penetration_time
+from mol_paper.laws import BrooksCorey, VanGenuchten, fibers
 from mol_paper.laws.linear import LinearRetention
 
 FAST = dict(mesh=mp.Mesh(30))
@@ -135,26 +137,49 @@ def _quantities(sol):
                      sol.time_to(sp, 0.01)])
 
 
-@pytest.mark.parametrize("coated,nodes,t_end", [("none", 20, 5.0), ("both", 24, 10.0)])
-def test_ten_times_smaller_regularisation_changes_results_by_less_than_half_a_percent(
-        coated, nodes, t_end):
-    """SPEC §2: each regularisation made 10× smaller moves the quantities of interest < 0.5 %.
+def _law_quantities(sol, coated):
+    """Every quantity of interest of an immersion: times to 50 %/95 % mean fiber saturation
+    [s]; plain: time to 50 % mean pore saturation [s] and the mean pore saturation at 10 and
+    30 ms [-]; coated: the paper-penetration time [s] and the mean paper-pore saturation at
+    1 and 5 s [-] (just after the onset a saturation near 0 would magnify a time shift)."""
+    fs, sp = sol.mean_fiber_saturation(), sol.mean_pore_saturation("paper")
+    q = [sol.time_to(fs, 0.5), sol.time_to(fs, 0.95)]
+    if coated:
+        return np.array(q + [penetration_time(sol), np.interp(1.0, sol.t, sp),
+                             np.interp(5.0, sol.t, sp)])
+    return np.array(q + [sol.time_to(sp, 0.5), np.interp(0.01, sol.t, sp),
+                         np.interp(0.03, sol.t, sp)])
 
-    Measured (plain, 20 nodes): ≤ 0.14 %; (coated, 24 nodes): ≤ 0.21 % (the onset, under
-    kink_smoothing 0.1 → 0.005).
+
+@pytest.mark.slow
+@pytest.mark.parametrize("coated", [False, True], ids=["plain", "coated"])
+@pytest.mark.parametrize("law,permeability", [(None, None), (BrooksCorey, None),
+                                              (BrooksCorey, "burdine"), (VanGenuchten, None)],
+                         ids=["linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten"])
+def test_ten_times_smaller_regularisation_changes_every_law_by_less_than_0_1_percent(
+        law, permeability, coated):
+    """Each regularisation (kink smoothing, saturated storage, fiber floor) made 10× smaller
+    moves every quantity of interest of every law (fitted to MondiCF and the coating) by
+    < 0.1 %: the defaults sit within 0.1 % of the regularisation-free limit.
+
+    Measured (60 nodes, rtol 1e-6): largest 0.078 % (van Genuchten coated, the penetration
+    time under kink_smoothing 0.03 → 0.003); with the former default kink_smoothing 0.1
+    every case fails, 0.17 … 0.84 % (Brooks–Corey–Burdine coated penetration time).
     """
-    scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, coated), P.DW)
-    t = np.concatenate([[0], np.logspace(-5, np.log10(t_end), 241)])
-    run = [mp.simulate(scene, t_end, t_eval=t, mesh=mp.Mesh(nodes),
-                       options=mp.TransportOptions(**kw))
-           for kw in ({}, dict(saturated_storage=1e-4), dict(kink_smoothing=0.005),
-                      dict(fiber_floor=1e-5))]
-    base = _quantities(run[0])
-    if coated == "none":
-        base = base[:3]   # plain paper: pores start filling at once, no onset to speak of
-    for sol in run[1:]:
-        q = _quantities(sol)[:len(base)]
-        np.testing.assert_array_less(np.abs(q / base - 1), 5e-3)
+    paper = with_fitted_law(P.MONDI_CF, law, permeability=permeability)
+    sheet = (mp.Sheet(paper, with_fitted_law(P.COATING, law, permeability=permeability),
+                      "both") if coated else mp.Sheet(paper))
+    t_end = 10.0 if coated else 5.0
+    t = np.concatenate([[0], np.logspace(-5, np.log10(t_end), 601)])
+    defaults = mp.TransportOptions()
+    run = [_law_quantities(mp.simulate(mp.Immersion(sheet, P.DW), t_end, t_eval=t,
+                                       mesh=mp.Mesh(60), solver=mp.IDA(rtol=1e-6, atol=1e-8),
+                                       options=mp.TransportOptions(**kw)), coated)
+           for kw in ({}, dict(saturated_storage=defaults.saturated_storage / 10),
+                      dict(kink_smoothing=defaults.kink_smoothing / 10),
+                      dict(fiber_floor=defaults.fiber_floor / 10))]
+    for q in run[1:]:
+        np.testing.assert_array_less(np.abs(q / run[0] - 1), 1e-3)
 
 
 def test_capped_fiber_singularity_matches_the_exact_form():

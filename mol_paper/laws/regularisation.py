@@ -29,7 +29,7 @@ __all__ = [
 ]
 
 DEFAULT_STORAGE = 1e-3   #: pseudo-compressibility of the saturated zone [-]
-DEFAULT_SMOOTHING = 0.1  #: length of the exponential rounding of S(u) at full saturation [-]
+DEFAULT_SMOOTHING = 0.03  #: length of the exponential rounding of S(u) at full saturation [-]
 
 
 # --- the rounding of S(u) at full saturation -------------------------------------------
