@@ -159,9 +159,12 @@ def test_stalled_final_newton_stops_at_the_round_off_floor(nodes, dt, most):
     stiffer than the contents) and then creeps, the full update being round-off
     amplified by the Newton matrix. It now stops after two iterations without a 10 %
     decrease there (balance kept) instead of creeping on: at most 24 / 30 iterations in
-    a step (33 / 32 before); the liquid balance is kept as before."""
+    a step (33 / 32 before); the liquid balance is kept as before. These counts were
+    measured at kink_smoothing 0.1, pinned here; at the default 0.03 the 200-node case
+    takes at most 31 (mean 15.9 against 15.4 per Newton solve)."""
     sol = mp.simulate(_MONDI_NF_CURL, 5 * dt, mesh=mp.Mesh(nodes), t_eval=[0.0, 5 * dt],
-                      solver=BackwardEuler(dt=dt))
+                      solver=BackwardEuler(dt=dt),
+                      options=mp.TransportOptions(kink_smoothing=0.1))
     assert sol.success and sol.stats["steps"] >= 5
     assert sol.stats["newton_iterations_max"] <= most, sol.stats
     assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]

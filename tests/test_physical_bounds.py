@@ -22,6 +22,7 @@ from mol_paper import presets as P
 from mol_paper import quantities as Q
 from mol_paper.discretisation import Discretisation
 from mol_paper.integrators import IDA, BackwardEuler, IntegrationError, default_output_times
+from mol_paper.laws import LinearRetention, RegularisedLaw
 
 COATED = mp.Sheet(P.MONDI_CF, P.COATING, "both")
 THIN = dataclasses.replace(P.COATING, thickness=5e-6, contact_angle_deg=20)
@@ -63,8 +64,13 @@ def test_saturated_immersion_reports_full_pores_and_the_excess_separately():
     np.testing.assert_allclose(sol.pore_saturation[-1], 1.0, atol=1e-6)
     pore_volume = P.MONDI_CF.thickness * P.MONDI_CF.porosity
     eps = mp.TransportOptions().saturated_storage
-    # at p_c between 0 and pc_min the pores hold between 1 and 1 + ε of their volume
-    assert 0.5 * eps * pore_volume < sol.excess_liquid_volume[-1] <= eps * pore_volume
+    # at p_c between 0 and pc_min the pores hold between 1 and 1 + ε of their volume, and
+    # up to the content at the overpressure the bounds guard lets through (1e-4 pc_max at
+    # default rtol): measured 1.000145 ε, the 0.03-wide rounding leaving no margin below ε
+    law = RegularisedLaw(LinearRetention.of(P.MONDI_CF, P.DW), eps)
+    most = law.saturation_at_pressure_scalar(-1e-4 * law.law.pc_max)[0] - 1.0
+    assert eps < most < 1.005 * eps
+    assert 0.5 * eps * pore_volume < sol.excess_liquid_volume[-1] <= most * pore_volume
     missing = sol.absorbed_volume[-1] - sol.liquid_volume[-1]
     assert missing == pytest.approx(sol.excess_liquid_volume[-1], rel=1e-9)
 

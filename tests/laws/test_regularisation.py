@@ -24,16 +24,19 @@ REFERENCE = np.load(Path(__file__).with_name("data") / "regularisation_reference
 
 def _laws():
     m, c, dw = P.MONDI_CF, P.COATING, P.DW
+    # the reference was made at storage 1e-3 and smoothing 0.1 (the defaults then): pinned
+    # here so that a change of default does not touch this check of the refactoring
+    kw = dict(storage=1e-3, smoothing=0.1)
     return {
-        "linear_paper": RegularisedLaw(LinearRetention.of(m, dw)),
-        "linear_coating": RegularisedLaw(LinearRetention.of(c, dw)),
+        "linear_paper": RegularisedLaw(LinearRetention.of(m, dw), **kw),
+        "linear_coating": RegularisedLaw(LinearRetention.of(c, dw), **kw),
         "linear_sharp": RegularisedLaw(LinearRetention.of(m, dw), 1e-4, 0.0),
-        "bc_mualem": RegularisedLaw(BrooksCorey(2.0e-6, 1.1).law(m, dw)),
+        "bc_mualem": RegularisedLaw(BrooksCorey(2.0e-6, 1.1).law(m, dw), **kw),
         "bc_burdine": RegularisedLaw(BrooksCorey(2.0e-6, 1.1, permeability="burdine")
-                                     .law(m, dw)),
-        "vg": RegularisedLaw(VanGenuchten(1.2244e-6, 2.712).law(m, dw)),
+                                     .law(m, dw), **kw),
+        "vg": RegularisedLaw(VanGenuchten(1.2244e-6, 2.712).law(m, dw), **kw),
         "vg_flat_air_entry": RegularisedLaw(
-            VanGenuchten(1.2244e-6, 2.712, air_entry_radius=16 * 2.05e-6).law(m, dw)),
+            VanGenuchten(1.2244e-6, 2.712, air_entry_radius=16 * 2.05e-6).law(m, dw), **kw),
         "vg_sharp": RegularisedLaw(VanGenuchten(4.3e-6, 1.4).law(m, dw), 1e-4, 0.0),
     }
 

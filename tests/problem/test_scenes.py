@@ -109,19 +109,33 @@ def test_bottom_dose_is_the_mirror_image_of_a_top_dose():
     np.testing.assert_allclose(bottom.strain, top.strain, atol=1e-6)
 
 
-def test_curl_test_converges_at_second_order_in_the_mesh():
-    """Curvature, strain and the dose time at 1 s on 20/40/80 nodes: the observed order
-    from successive differences, log2(|q20 − q40| / |q40 − q80|), is about 2 (measured 2.05,
-    2.05, 2.07 against a 640-node reference)."""
+def _curl_orders(nodes):
+    """Curvature, strain and the dose time at 1 s on three meshes, each twice the last: the
+    observed orders log2(|q1 − q2| / |q2 − q3|) from successive differences."""
     t = np.concatenate([[0.0], np.logspace(-4, 0, 41)])
     q = []
-    for n in (20, 40, 80):
+    for n in nodes:
         sol = mp.simulate(mp.CurlTest(PLAIN, P.ML4), 1.0, mesh=mp.Mesh(n), t_eval=t,
                           solver=mp.IDA(rtol=1e-7, atol=1e-9))
         q.append([sol.curvature[-1], sol.strain[-1], sol.events["dose_absorbed"]])
     q = np.array(q)
-    order = np.log2(np.abs(q[0] - q[1]) / np.abs(q[1] - q[2]))
+    return np.log2(np.abs(q[0] - q[1]) / np.abs(q[1] - q[2]))
+
+
+def test_curl_test_converges_at_second_order_in_the_mesh():
+    """Curvature and strain at 1 s from 20/40/80 nodes: order about 2 (measured 2.02, 1.95;
+    80/160/320: 2.02, 2.04; 160/320/640: 1.97, 1.96)."""
+    order = _curl_orders((20, 40, 80))[:2]
     assert np.all((1.6 < order) & (order < 2.6)), order
+
+
+@pytest.mark.slow
+def test_curl_dose_time_converges_at_second_order_in_the_mesh():
+    """The dose time's order from 80/160/320 nodes, where it is asymptotic: measured 1.93
+    (160/320/640: 2.03). On 20/40/80 it is pre-asymptotic (2.74, 40/80/160: 1.77; with the
+    former kink_smoothing 0.1: 2.39, 1.86, 2.01, 1.99)."""
+    order = _curl_orders((80, 160, 320))[2]
+    assert 1.6 < order < 2.6, order
 
 
 def test_symmetric_doses_use_the_half_domain():
@@ -204,9 +218,14 @@ def test_curvature_extreme_keeps_the_sign(curl):
     assert q["curvature_extreme"] == curl.curvature[k] < 0          # swollen top: κ < 0
     assert q["curvature_abs_max"] == -q["curvature_extreme"]
     assert q["t_curvature_max"] == curl.t[k]
-    bottom = mp.simulate(mp.CurlTest(PLAIN, P.ML4, face="bottom"), 1.0, mesh=MESH)
+    # the mirror image, at a tolerance where IDA's error is far below 1e-6: at the default
+    # rtol the mirrored system's round-off takes IDA on another step sequence (750 / 782
+    # steps, κ differing by 7e-6 relative, within rtol); at rtol 1e-7 by 4e-9
+    tight = mp.IDA(rtol=1e-7, atol=1e-9)
+    top, bottom = (mp.simulate(mp.CurlTest(PLAIN, P.ML4, face=face), 1.0, mesh=MESH,
+                               solver=tight) for face in ("top", "bottom"))
     assert mp.quantities.curvature_extreme(bottom) == pytest.approx(
-        -q["curvature_extreme"], rel=1e-6)                         # the mirror image
+        -mp.quantities.curvature_extreme(top), rel=1e-6)
 
 
 def test_a_mirror_symmetric_scene_has_exactly_zero_curvature():
