@@ -62,7 +62,8 @@ def test_every_readme_and_docs_page_is_covered():
 @pytest.mark.slow
 def test_readme_python_snippets_run_and_say_what_they_claim(workdir):
     env = _run(README, _blocks(README))
-    assert env["curl"].events["dose_absorbed"] == pytest.approx(0.0242, abs=5e-5)
+    # "0.02413 s" (kink_smoothing 0.03; 0.02418 at the former 0.1, 0.02413 at no rounding)
+    assert env["curl"].events["dose_absorbed"] == pytest.approx(0.02413, abs=5e-6)
     np.testing.assert_allclose(env["strain"], env["sol"].strain)
     fit = env["fit"]                                    # "r_α ≈ 1.00 µm, n ≈ 2.47"
     assert fit.parameters["alpha_radius"] == pytest.approx(1.00e-6, abs=0.005e-6)
