@@ -7,7 +7,7 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.fitting import with_fitted_law
+from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.laws import BrooksCorey
 
 LAWS = ["linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten"]
