@@ -275,8 +275,9 @@ def test_sweep_blocks_follow_the_capillary_potential():
     """The ordered sweep's blocks: held face nodes first, then the free nodes by
     increasing p_c (the direction liquid flows), each block a node's θ and S_f; every
     unknown exactly once, the absorbed volumes last."""
-    from mol_paper.discretisation import Discretisation, TransportOptions
-    from mol_paper.stack import LayerStack
+    from mol_paper.transport.dae import Discretisation
+    from mol_paper.transport.options import TransportOptions
+    from mol_paper.transport.stack import LayerStack
 
     scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "top"), P.DW)
     disc = Discretisation(LayerStack.of(scene), mp.Mesh(20), P.DW.viscosity,
@@ -284,15 +285,16 @@ def test_sweep_blocks_follow_the_capillary_potential():
     wet = ("bottom", "top")
     y, _ = disc.initial_state(wet)
     rng = np.random.default_rng(3)
-    y[disc.ith] = np.maximum(y[disc.ith], rng.uniform(0.0, 0.6, disc.n_nodes))
-    blocks = disc.sweep_blocks(y, wet)
+    content = disc.layout.content
+    y[content] = np.maximum(y[content], rng.uniform(0.0, 0.6, disc.n_nodes))
+    blocks = disc.newton.sweep_blocks(y, wet)
     flat = np.concatenate(blocks)
     assert np.array_equal(np.sort(flat), np.arange(disc.n_unknowns))
-    assert [int(b[0]) for b in blocks[-2:]] == list(disc.iA.values())
-    nodes = [int(np.flatnonzero(disc.ith == b[0])[0]) for b in blocks[:-2]]
+    assert [int(b[0]) for b in blocks[-2:]] == list(disc.layout.absorbed.values())
+    nodes = [int(np.flatnonzero(content == b[0])[0]) for b in blocks[:-2]]
     assert set(nodes[:2]) == {0, disc.n_nodes - 1}
-    p = disc.newton_coordinates(y, wet, "p")[0][disc.ith]
+    p = disc.newton.coordinates(y, wet, "p")[0][content]
     assert np.all(np.diff(p[nodes[2:]]) >= 0.0)
     for b, i in zip(blocks, nodes, strict=False):
-        fiber = disc.im[disc.fiber_node == i]
-        assert list(b) == [disc.ith[i], *fiber]
+        fiber = disc.layout.fiber[disc.layout.fiber_node == i]
+        assert list(b) == [content[i], *fiber]

@@ -190,7 +190,9 @@ def test_problem_laws_and_mechanics_work_without_sundials():
 OLD_PATHS = {"parameters": "problem.parameters", "presets": "problem.presets",
              "scenes": "problem.scenes", "quantities": "analysis.quantities",
              "measured": "analysis.measured", "fitting": "analysis.fitting",
-             "calibration": "analysis.calibration", "sweep": "studies.sweep"}
+             "calibration": "analysis.calibration", "sweep": "studies.sweep",
+             "discretisation": "transport.dae", "mesh": "transport.mesh",
+             "stack": "transport.stack"}
 
 
 @pytest.mark.parametrize("old", list(OLD_PATHS))

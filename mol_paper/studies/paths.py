@@ -32,12 +32,12 @@ import dataclasses
 
 import numpy as np
 
-from ..discretisation import TransportOptions
 from ..integrators import IDA
-from ..mesh import Mesh
 from ..problem import presets
 from ..problem.parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
 from ..problem.scenes import SCENE_TYPES, scene_fields
+from ..transport.mesh import Mesh
+from ..transport.options import TransportOptions
 
 __all__ = ["PATH_FAMILIES", "ParameterPathError", "parse_bool", "apply", "apply_path",
            "read_path", "parameter_unit"]
