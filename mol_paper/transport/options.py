@@ -33,10 +33,11 @@ class TransportOptions:
         :class:`~mol_paper.laws.regularisation.RegularisedLaw`), scaled down for a law
         whose pressure falls steeply at saturation
         (:attr:`~mol_paper.laws.regularisation.RegularisedLaw.rounding`); 0 = none.
-        Measured against the regularisation-free limit (200 nodes): the fiber times
-        move ≤ 0.05 %, the coated penetration time −0.56 % and the plain time to 50 %
-        pore saturation +0.19 % at the default 0.1; 0.03 brings every quantity of
-        every law within 0.06 % at 1.7×/1.25× the steps (docs/regularisation.md).
+        Measured against the regularisation-free limit (200 nodes): at the default
+        0.03 every quantity of every law within 0.06 %; at the former 0.1 the coated
+        penetration time moved −0.56 % and the plain time to 50 % pore saturation
+        +0.19 %, with 1/1.36 (plain) and 1/1.17 (coated) of the steps
+        (docs/regularisation.md).
     fiber_floor : float
         s₀ of :func:`~mol_paper.laws.fibers.fiber_state`: the fiber inflow's 1/S_f
         singularity (eq. 2.18) is capped at 1/s₀ and S_f is the unknown. 0 integrates
