@@ -367,13 +367,11 @@ def _read_study(path: Path) -> dict:
 
 
 def cmd_sweep(args) -> int:
-    from . import plots
     from .analysis.quantities import DEFAULT, check_names
-    from .studies.paths import ParameterPathError, parse_bool
+    from .studies.paths import ParameterPathError
     from .studies.sweep import cases, sweep
     path = Path(args.study)
     doc = _read_study(path)
-    here = path.parent
     base = doc.get("base", {})
     if not isinstance(base, dict):
         raise UsageError(f"{path}: 'base' must be a table")
@@ -396,29 +394,8 @@ def cmd_sweep(args) -> int:
     workers = args.workers if args.workers is not None else study.get("workers")
     if workers is not None:
         workers = _number("study.workers", workers, integer=True)
-    resume = study.get("resume", True)
-    if isinstance(resume, str):
-        try:
-            resume = parse_bool(resume)
-        except ValueError as err:
-            raise UsageError(f"study.resume: {err}") from None
-    if not isinstance(resume, bool):
-        raise UsageError(f"study.resume = {resume!r} must be true or false")
-    resume = resume and not args.no_resume
-    out = here / study.get("out", path.with_suffix(".jsonl").name)
-    csv_path = here / study["csv"] if "csv" in study else None
-    plot_path = here / study["plot"] if "plot" in study else None
-    if plot_path is not None and plot_path.suffix.lower() not in _figure_suffixes():
-        raise UsageError(f"study.plot = {study['plot']!r}: unknown file type "
-                         f"{plot_path.suffix or '(none)'!r}; give one of "
-                         f"{', '.join(_figure_suffixes())}")
-    from .formats import check_output_path
-    for key, p in (("out", out), ("csv", csv_path), ("plot", plot_path)):
-        if p is not None:   # folders are not created: a typo must not grow a tree
-            try:
-                check_output_path(p, None, f"study.{key}")
-            except ValueError as err:
-                raise UsageError(str(err)) from None
+    resume = _study_resume(study) and not args.no_resume
+    out, csv_path, plot_path = _study_outputs(study, path)
     # --quiet: errors only (failed cases and a figure that could not be drawn, on stderr)
     say = (lambda *a, **k: None) if args.quiet else print
     say(f"{path.name}: {n} cases of {type(scene).__name__} ({mode} of "
@@ -434,23 +411,65 @@ def cmd_sweep(args) -> int:
         raise UsageError(f"{'vary.' + key if key else '[vary]'}: {err}") from None
     except ValueError as err:   # e.g. a results file of another study
         raise UsageError(str(err)) from None
+    _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)
+    return 1 if result.failed else 0
+
+
+def _study_resume(study: dict) -> bool:
+    """``study.resume`` of a study file: a boolean or its text (default true)."""
+    from .studies.paths import parse_bool
+    resume = study.get("resume", True)
+    if isinstance(resume, str):
+        try:
+            resume = parse_bool(resume)
+        except ValueError as err:
+            raise UsageError(f"study.resume: {err}") from None
+    if not isinstance(resume, bool):
+        raise UsageError(f"study.resume = {resume!r} must be true or false")
+    return resume
+
+
+def _study_outputs(study: dict, path: Path) -> tuple[Path, Path | None, Path | None]:
+    """The results file, table and figure of a study file at ``path`` (relative to its
+    folder), checked: a known figure type, folders that exist."""
+    from .formats import check_output_path
+    here = path.parent
+    out = here / study.get("out", path.with_suffix(".jsonl").name)
+    csv_path = here / study["csv"] if "csv" in study else None
+    plot_path = here / study["plot"] if "plot" in study else None
+    if plot_path is not None and plot_path.suffix.lower() not in _figure_suffixes():
+        raise UsageError(f"study.plot = {study['plot']!r}: unknown file type "
+                         f"{plot_path.suffix or '(none)'!r}; give one of "
+                         f"{', '.join(_figure_suffixes())}")
+    for key, p in (("out", out), ("csv", csv_path), ("plot", plot_path)):
+        if p is not None:   # folders are not created: a typo must not grow a tree
+            try:
+                check_output_path(p, None, f"study.{key}")
+            except ValueError as err:
+                raise UsageError(str(err)) from None
+    return out, csv_path, plot_path
+
+
+def _report_sweep(result, quantity: str, csv_path, plot_path, say, *, table: bool) -> None:
+    """Print a finished sweep's counts (failed cases on stderr) and table, write its CSV
+    table and its figure of ``quantity`` where the study file asks for them."""
+    from . import plots
     wall = [r.wall_time for r in result if r.ok and math.isfinite(r.wall_time)]
     say(f"  {len(result) - len(result.failed)} ok, {len(result.failed)} failed; "
         f"case wall time total {sum(wall):.1f} s")
     for r in result.failed:
         print(f"  failed case {r.index} {r.parameters}: {r.error}", file=sys.stderr)
-    if not args.quiet:
+    if table:
         _print_table(result)
     if csv_path is not None:
         result.to_csv(csv_path)
         say(f"  table {csv_path}")
     if plot_path is not None:
         try:
-            plots.plot_sweep(result, names[0], path=plot_path)
+            plots.plot_sweep(result, quantity, path=plot_path)
             say(f"  figure {plot_path}")
         except ValueError as err:
             print(f"  no figure: {err}", file=sys.stderr)
-    return 1 if result.failed else 0
 
 
 def _print_table(result):

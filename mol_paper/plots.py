@@ -296,9 +296,7 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
     with their names. Returns the figure.
     """
     import matplotlib.pyplot as plt
-    from matplotlib.transforms import blended_transform_factory
 
-    from .studies.paths import parameter_unit
     params = list(parameters or result.parameters)
     rows = [r.row() for r in result.records]
     if not rows:
@@ -320,59 +318,69 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
         fig = axes[0].figure
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, p in zip(axes, params, strict=False):
-        others = [o for o in result.parameters if o != p]
-        numeric = _numeric([row[p] for row in rows])
-        categories = None if numeric else _unique(str(row[p]) for row in rows)
-        f = scale.get(p, 1.0) if numeric else 1.0
-        # every combination of the other parameters, in grid order (failed ones too)
-        keys = _unique(tuple(row[o] for o in others) for row in rows)
-        failed_x, nan_x = [], []
-        for n, key in enumerate(keys):
-            pts = []
-            for rec, row in zip(result.records, rows, strict=True):
-                if tuple(row[o] for o in others) != key:
-                    continue
-                x = row[p] * f if numeric else categories.index(str(row[p]))
-                y = rec.quantities.get(quantity, np.nan)
-                if rec.ok and np.isfinite(y):
-                    pts.append((x, y))
-                elif rec.ok:
-                    nan_x.append(x)
-                else:
-                    failed_x.append(x)
-            label = ", ".join(_legend(o, v) for o, v in zip(others, key, strict=True))
-            if pts:
-                pts.sort()
-                x, y = np.array(pts).T
-            else:
-                x = y = np.array([])
-            # categories are not a continuum: markers joined by a faint dotted guide
-            ax.plot(x, y, "o-" if numeric else "o:", color=colours[n % len(colours)],
-                    label=label or None)
-        edge = blended_transform_factory(ax.transData, ax.transAxes)
-        if failed_x:
-            ax.plot(failed_x, np.full(len(failed_x), 0.03), "x", color="tab:red", ms=9,
-                    mew=2, transform=edge, clip_on=False,
-                    label=f"failed ({len(failed_x)}, no value)")
-        if nan_x:
-            ax.plot(nan_x, np.full(len(nan_x), 0.97), "v", color="tab:gray", ms=7,
-                    transform=edge, clip_on=False,
-                    label=f"ran, {quantity} not reached ({len(nan_x)})")
-        if numeric:
-            unit = "µm" if f == 1e6 else parameter_unit(p) if f == 1.0 else f"×{1 / f:g}"
-            ax.set_xlabel(f"{p} [{unit}]" if unit else p)
-        else:
-            ax.set_xticks(range(len(categories)), categories)
-            ax.set_xlim(-0.5, len(categories) - 0.5)
-            ax.set_xlabel(p)
-        ax.set_ylabel(f"{quantity} [{REGISTRY[quantity].unit}]" if quantity in REGISTRY
-                      else quantity)
-        if len(keys) > 1 or failed_x or nan_x:
-            ax.legend(fontsize="x-small")
+        _sweep_panel(ax, result, rows, p, quantity, scale.get(p, 1.0), colours)
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=110)
     return fig
+
+
+def _sweep_panel(ax, result, rows: list[dict], p: str, quantity: str, factor: float,
+                 colours: list) -> None:
+    """One panel of :func:`plot_sweep`: ``quantity`` vs the parameter ``p`` (numeric
+    values times ``factor``), one line per combination of the other parameters."""
+    from matplotlib.transforms import blended_transform_factory
+
+    from .studies.paths import parameter_unit
+    others = [o for o in result.parameters if o != p]
+    numeric = _numeric([row[p] for row in rows])
+    categories = None if numeric else _unique(str(row[p]) for row in rows)
+    f = factor if numeric else 1.0
+    # every combination of the other parameters, in grid order (failed ones too)
+    keys = _unique(tuple(row[o] for o in others) for row in rows)
+    failed_x, nan_x = [], []
+    for n, key in enumerate(keys):
+        pts = []
+        for rec, row in zip(result.records, rows, strict=True):
+            if tuple(row[o] for o in others) != key:
+                continue
+            x = row[p] * f if numeric else categories.index(str(row[p]))
+            y = rec.quantities.get(quantity, np.nan)
+            if rec.ok and np.isfinite(y):
+                pts.append((x, y))
+            elif rec.ok:
+                nan_x.append(x)
+            else:
+                failed_x.append(x)
+        label = ", ".join(_legend(o, v) for o, v in zip(others, key, strict=True))
+        if pts:
+            pts.sort()
+            x, y = np.array(pts).T
+        else:
+            x = y = np.array([])
+        # categories are not a continuum: markers joined by a faint dotted guide
+        ax.plot(x, y, "o-" if numeric else "o:", color=colours[n % len(colours)],
+                label=label or None)
+    edge = blended_transform_factory(ax.transData, ax.transAxes)
+    if failed_x:
+        ax.plot(failed_x, np.full(len(failed_x), 0.03), "x", color="tab:red", ms=9,
+                mew=2, transform=edge, clip_on=False,
+                label=f"failed ({len(failed_x)}, no value)")
+    if nan_x:
+        ax.plot(nan_x, np.full(len(nan_x), 0.97), "v", color="tab:gray", ms=7,
+                transform=edge, clip_on=False,
+                label=f"ran, {quantity} not reached ({len(nan_x)})")
+    if numeric:
+        unit = "µm" if f == 1e6 else parameter_unit(p) if f == 1.0 else f"×{1 / f:g}"
+        ax.set_xlabel(f"{p} [{unit}]" if unit else p)
+    else:
+        ax.set_xticks(range(len(categories)), categories)
+        ax.set_xlim(-0.5, len(categories) - 0.5)
+        ax.set_xlabel(p)
+    ax.set_ylabel(f"{quantity} [{REGISTRY[quantity].unit}]" if quantity in REGISTRY
+                  else quantity)
+    if len(keys) > 1 or failed_x or nan_x:
+        ax.legend(fontsize="x-small")
 
 
 _LENGTHS = ("thickness", "r_min", "r_max")   #: parameters shown in µm

@@ -206,6 +206,14 @@ out = "no/such/s.jsonl"
     (BASE.replace('"immersion"', '"curl"') + "liquid = 'X'\n[vary]\n'dose' = [1e-5]\n",
      ["base.liquid"]),
     (BASE + "[vary]\n'paper.porosity' = [0.4]\n[extra]\n", ["extra"]),
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\nresume = 3\n",
+     ["study.resume", "true or false"]),
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\nresume = 'perhaps'\n",
+     ["study.resume"]),
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\nplot = 'f.xyz'\n",
+     ["study.plot", ".xyz"]),
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\ncsv = 'nope/t.csv'\n",
+     ["study.csv", "does not exist"]),
     ("[base\nx=1", ["not valid TOML"]),
 ])
 def test_study_file_errors_name_the_key(tmp_path, capsys, text, fragments):

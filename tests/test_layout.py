@@ -206,3 +206,51 @@ def test_old_module_paths_are_deprecated_aliases_of_the_new_modules(old):
         warnings.simplefilter("error")
         assert mol_paper.presets is importlib.import_module(
             "mol_paper.problem.presets")
+
+
+MAX_FUNCTION_LINES = 80
+MAX_CLASS_LINES = 300
+# Functions and classes over the limits, to be split; the list only shrinks: an entry
+# that is gone or within its limit fails the test until it is removed from here.
+TOO_LONG = {
+    "mol_paper.discretisation:Discretisation",
+    "mol_paper.discretisation:Discretisation.__init__",
+    "mol_paper.integrators:BackwardEuler",
+    "mol_paper.integrators:BackwardEuler.run",
+    "mol_paper.integrators:IDA.run",
+    "mol_paper.integrators:BackwardEuler.run.newton",
+}
+
+
+def _definitions(name: str):
+    """``(qualified name, ast node)`` of every function and class defined in ``name``."""
+    def walk(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                qualname = f"{prefix}{child.name}"
+                yield qualname, child
+                yield from walk(child, qualname + ".")
+            else:
+                yield from walk(child, prefix)
+    yield from walk(ast.parse(MODULES[name].read_text()), "")
+
+
+def _too_long() -> dict[str, int]:
+    found = {}
+    for name in MODULES:
+        for qualname, node in _definitions(name):
+            lines = node.end_lineno - node.lineno + 1    # docstring included
+            limit = MAX_CLASS_LINES if isinstance(node, ast.ClassDef) else MAX_FUNCTION_LINES
+            if lines > limit:
+                found[f"{name}:{qualname}"] = lines
+    return found
+
+
+def test_no_function_over_80_lines_and_no_class_over_300():
+    found = _too_long()
+    assert "mol_paper.analysis.calibration:calibrate" in {   # the scan sees functions
+        f"{n}:{q}" for n in MODULES for q, _ in _definitions(n)}
+    new = {k: v for k, v in found.items() if k not in TOO_LONG}
+    assert new == {}, f"split these (lines): {new}"
+    done = sorted(TOO_LONG - set(found))
+    assert done == [], f"within the limits now: remove {done} from TOO_LONG"

@@ -150,77 +150,29 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
         raise ValueError("parameters must name at least one parameter with its bounds")
     t = np.asarray(data_t, dtype=float)
     y = np.asarray(data_values, dtype=float)
-    if t.ndim != 1 or t.shape != y.shape or len(t) < len(parameters) + 1:
-        raise ValueError("data_t and data_values must be 1-D of the same length, longer "
-                         "than the number of parameters")
-    if t[0] <= 0 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(y)):
-        raise ValueError("data_t must be positive and strictly increasing, data finite")
-    if quantity not in SERIES:
-        raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(SERIES)}")
+    _check_data(t, y, quantity, len(parameters))
     mesh = Mesh(40) if mesh is None else mesh
     solver = IDA(rtol=1e-6, atol=1e-8) if solver is None else solver
-    names = list(parameters)
-    lo = np.array([float(parameters[k][0]) for k in names])
-    hi = np.array([float(parameters[k][1]) for k in names])
-    if np.any(~(lo < hi)):
-        raise ValueError("every parameter needs bounds (lower, upper) with lower < upper")
-    is_log = lo > 0
-
-    def to_z(theta):
-        return np.where(is_log, np.log(np.where(is_log, theta, 1.0)), (theta - lo) / (hi - lo))
-
-    def from_z(z):
-        return np.where(is_log, np.exp(z), lo + z * (hi - lo))
-
-    z_lo, z_hi = to_z(lo), to_z(hi)
-    theta0 = []
-    for k, name in enumerate(names):
-        if initial and name in initial:
-            v = float(initial[name])
-        else:
-            v = _current(scene, name)
-            if not (v is not None and lo[k] <= v <= hi[k]):
-                v = math.sqrt(lo[k] * hi[k]) if is_log[k] else 0.5 * (lo[k] + hi[k])
-        theta0.append(min(max(v, lo[k]), hi[k]))
-    z0 = np.clip(to_z(np.array(theta0)), z_lo, z_hi)
-    # weights: √(share of ln t) (trapezoid weights of ln t), residuals over the data range
-    if log_time:   # len(t) >= 2 (checked above)
-        w = log_time_weights(t)
-        w = np.sqrt(w / w.mean())
-    else:
-        w = np.ones(len(t))
+    coords = _Coordinates.from_bounds(parameters)
+    names = coords.names
+    z_lo, z_hi = coords.to_z(coords.lo), coords.to_z(coords.hi)
+    theta0 = _starting_values(scene, coords, initial)
+    z0 = np.clip(coords.to_z(np.array(theta0)), z_lo, z_hi)
+    w = _residual_weights(t, log_time)
     scale = float(np.ptp(y)) or float(np.abs(y).max()) or 1.0
-    cache = {}
-
-    def curve(z):
-        key = tuple(np.round(z, 14))
-        if key not in cache:
-            values = dict(zip(names, from_z(z).tolist(), strict=True))
-            try:
-                cache[key] = model_curve(with_parameters(scene, values), t, quantity,
-                                         mesh=mesh, solver=solver, options=options)
-            except SolverError as err:
-                raise RuntimeError(f"calibrate: the simulation failed at {values}: {err}") from err
-        return cache[key]
+    curve = _Simulations(scene, t, quantity, coords,
+                         dict(mesh=mesh, solver=solver, options=options))
 
     def residuals(z):
         return w * (curve(z)[0] - y) / scale
 
     res = least_squares(residuals, z0, bounds=(z_lo, z_hi), method="trf", diff_step=diff_step,
                         x_scale=1.0, max_nfev=max_nfev, xtol=xtol, ftol=1e-10, gtol=1e-10)
-    theta = from_z(res.x)
+    theta = coords.from_z(res.x)
     fitted, sol = curve(res.x)
-    m, p = len(t), len(names)
-    jac = res.jac
-    s2 = 2.0 * res.cost / max(m - p, 1)
-    try:
-        cov = np.linalg.inv(jac.T @ jac) * s2
-    except np.linalg.LinAlgError:
-        cov = np.full((p, p), np.nan)
-    sd_z = np.sqrt(np.abs(np.diag(cov)))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = cov / np.outer(sd_z, sd_z)
-    std = np.where(is_log, theta * sd_z, sd_z * (hi - lo))
+    sd_z, corr = _uncertainty(res, len(t))
+    std = coords.std(theta, sd_z)
+    is_log = coords.is_log
     return CalibrationResult(
         values=dict(zip(names, theta.tolist(), strict=True)),
         std=dict(zip(names, std.tolist(), strict=True)),
@@ -229,8 +181,116 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
         initial=dict(zip(names, theta0, strict=True)),
         t=t, data=y, fitted=fitted,
         rms=float(np.sqrt(np.mean((fitted - y) ** 2))), cost=float(res.cost),
-        nfev=len(cache), success=bool(res.success), message=str(res.message),
+        nfev=len(curve.cache), success=bool(res.success), message=str(res.message),
         wall_time=time.perf_counter() - start, solution=sol)
+
+
+def _check_data(t: np.ndarray, y: np.ndarray, quantity: str, n_parameters: int) -> None:
+    """Refuse measurements :func:`calibrate` cannot fit (shape, order, finiteness) and an
+    unknown quantity."""
+    if t.ndim != 1 or t.shape != y.shape or len(t) < n_parameters + 1:
+        raise ValueError("data_t and data_values must be 1-D of the same length, longer "
+                         "than the number of parameters")
+    if t[0] <= 0 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(y)):
+        raise ValueError("data_t must be positive and strictly increasing, data finite")
+    if quantity not in SERIES:
+        raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(SERIES)}")
+
+
+@dataclass(frozen=True)
+class _Coordinates:
+    """The fitting coordinates z of bounded parameters: z = ln θ for a parameter with a
+    positive lower bound, z = (θ − lo)/(hi − lo) ∈ [0, 1] for any other."""
+
+    names: list
+    lo: np.ndarray
+    hi: np.ndarray
+
+    @classmethod
+    def from_bounds(cls, parameters: dict) -> _Coordinates:
+        names = list(parameters)
+        lo = np.array([float(parameters[k][0]) for k in names])
+        hi = np.array([float(parameters[k][1]) for k in names])
+        if np.any(~(lo < hi)):
+            raise ValueError("every parameter needs bounds (lower, upper) with lower < upper")
+        return cls(names, lo, hi)
+
+    @property
+    def is_log(self) -> np.ndarray:
+        return self.lo > 0
+
+    def to_z(self, theta):
+        is_log, lo, hi = self.is_log, self.lo, self.hi
+        return np.where(is_log, np.log(np.where(is_log, theta, 1.0)), (theta - lo) / (hi - lo))
+
+    def from_z(self, z):
+        return np.where(self.is_log, np.exp(z), self.lo + z * (self.hi - self.lo))
+
+    def std(self, theta, sd_z):
+        """σ of θ from σ of z (linearised: a log parameter's σ is θ σ_ln θ)."""
+        return np.where(self.is_log, theta * sd_z, sd_z * (self.hi - self.lo))
+
+
+class _Simulations:
+    """The model curve and Solution at fitting coordinates z, each simulated once (the
+    forward differences and the final evaluation at the optimum reuse them)."""
+
+    def __init__(self, scene, t: np.ndarray, quantity: str, coords: _Coordinates,
+                 settings: dict):
+        self.scene, self.t, self.quantity, self.coords = scene, t, quantity, coords
+        self.settings = settings   # mesh, solver, options of simulate
+        self.cache = {}
+
+    def __call__(self, z):
+        key = tuple(np.round(z, 14))
+        if key not in self.cache:
+            values = dict(zip(self.coords.names, self.coords.from_z(z).tolist(), strict=True))
+            try:
+                self.cache[key] = model_curve(with_parameters(self.scene, values), self.t,
+                                              self.quantity, **self.settings)
+            except SolverError as err:
+                raise RuntimeError(f"calibrate: the simulation failed at {values}: {err}") from err
+        return self.cache[key]
+
+
+def _starting_values(scene, coords: _Coordinates, initial: dict | None) -> list[float]:
+    """The starting θ: ``initial``'s value, else the scene's current value, else the
+    geometric (log parameter) or arithmetic mean of the bounds; clipped into them."""
+    lo, hi, is_log = coords.lo, coords.hi, coords.is_log
+    theta0 = []
+    for k, name in enumerate(coords.names):
+        if initial and name in initial:
+            v = float(initial[name])
+        else:
+            v = _current(scene, name)
+            if not (v is not None and lo[k] <= v <= hi[k]):
+                v = math.sqrt(lo[k] * hi[k]) if is_log[k] else 0.5 * (lo[k] + hi[k])
+        theta0.append(min(max(v, lo[k]), hi[k]))
+    return theta0
+
+
+def _residual_weights(t: np.ndarray, log_time: bool) -> np.ndarray:
+    """√(share of ln t) (trapezoid weights of ln t, mean 1), or ones."""
+    if log_time:   # len(t) >= 2 (checked by _check_data)
+        w = log_time_weights(t)
+        return np.sqrt(w / w.mean())
+    return np.ones(len(t))
+
+
+def _uncertainty(res, n_data: int) -> tuple[np.ndarray, np.ndarray]:
+    """σ of the fitting coordinates and their correlation matrix from the Jacobian J of
+    the least-squares result ``res``: cov = s² (JᵀJ)⁻¹, s² = Σr²/(m − p)."""
+    jac = res.jac
+    p = jac.shape[1]
+    s2 = 2.0 * res.cost / max(n_data - p, 1)
+    try:
+        cov = np.linalg.inv(jac.T @ jac) * s2
+    except np.linalg.LinAlgError:
+        cov = np.full((p, p), np.nan)
+    sd_z = np.sqrt(np.abs(np.diag(cov)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(sd_z, sd_z)
+    return sd_z, corr
 
 
 def _current(scene, name):

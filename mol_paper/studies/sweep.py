@@ -428,18 +428,8 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     SweepResult
     """
     names = check_names(quantities)
-    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
-        raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
-    scene_type(base, "base")   # ValueError for anything but a registered scene type
-    solver = IDA() if solver is None else solver
-    if not isinstance(solver, (IDA, BackwardEuler)):
-        raise ValueError(f"solver = {solver!r} must be IDA or BackwardEuler")
-    mesh = Mesh() if mesh is None else mesh
-    options = TransportOptions() if options is None else options
-    t_eval = output_times(float(t_end)) if t_eval is None else np.asarray(t_eval, float)
-    if workers is not None and (not isinstance(workers, int) or workers < 1):
-        raise ValueError(f"workers = {workers!r} must be a positive integer")
-
+    t_eval, solver, mesh, options = _settings(base, t_end, t_eval, solver, mesh, options,
+                                              workers)
     specs = cases(parameters, mode)
     runs, labels = _build_cases(base, specs, mesh, solver, options)
     fingerprint = _fingerprint(base, t_end, t_eval, solver, mesh, options)
@@ -449,8 +439,6 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     todo = [i for i, r in enumerate(book.records) if r is None]
 
     book.bar = _progress(len(specs), len(specs) - len(todo), progress)
-    if book.bar is not None:
-        book.bar.set_postfix(failed=0)
     for i in todo:
         if isinstance(runs[i], ValueError):
             book.finish(i, _failed(names, f"ValueError: {runs[i]}", 0.0))
@@ -467,6 +455,23 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
             book.bar.close()
     return SweepResult([r for r in book.records if r is not None], list(parameters), names,
                        fingerprint)
+
+
+def _settings(base, t_end, t_eval, solver, mesh, options, workers) -> tuple:
+    """The checked settings shared by every case of :func:`sweep`, defaults filled in:
+    ``(t_eval, solver, mesh, options)``."""
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
+    scene_type(base, "base")   # ValueError for anything but a registered scene type
+    solver = IDA() if solver is None else solver
+    if not isinstance(solver, (IDA, BackwardEuler)):
+        raise ValueError(f"solver = {solver!r} must be IDA or BackwardEuler")
+    mesh = Mesh() if mesh is None else mesh
+    options = TransportOptions() if options is None else options
+    t_eval = output_times(float(t_end)) if t_eval is None else np.asarray(t_eval, float)
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"workers = {workers!r} must be a positive integer")
+    return t_eval, solver, mesh, options
 
 
 def _build_cases(base, specs, mesh, solver, options) -> tuple[list, list]:
@@ -616,5 +621,7 @@ def _progress(total, initial, progress):
         return None
     if progress is None and not sys.stderr.isatty():
         return None   # default: a bar only on a terminal
-    return tqdm(total=total, initial=initial, unit="case", desc="sweep",
-                file=sys.stderr, dynamic_ncols=True, smoothing=0.1)
+    bar = tqdm(total=total, initial=initial, unit="case", desc="sweep",
+               file=sys.stderr, dynamic_ncols=True, smoothing=0.1)
+    bar.set_postfix(failed=0)
+    return bar

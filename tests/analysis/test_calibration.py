@@ -65,3 +65,37 @@ def test_with_parameters_and_errors():
         calibrate(scene, t, t, "strain", {"paper.porosity": (0.6, 0.3)})
     with pytest.raises(ValueError, match="increasing"):
         calibrate(scene, t[::-1], t, "strain", {"paper.porosity": (0.3, 0.6)})
+
+
+def test_fitting_coordinates_starting_values_and_weights():
+    """The pieces of a calibration that need no simulation: the scaled coordinates
+    (ln θ for a positive lower bound, [0, 1] otherwise) invert each other, the
+    linearised σ is dθ/dz σ_z, a start outside the bounds is the (geometric) mean of
+    the bounds, and log-spaced times get equal weights."""
+    from mol_paper.analysis.calibration import (
+        _Coordinates,
+        _residual_weights,
+        _starting_values,
+    )
+    coords = _Coordinates.from_bounds({"paper.fiber_diffusivity": (1e-13, 1e-10),
+                                       "paper.contact_angle_deg": (-10.0, 80.0)})
+    assert list(coords.is_log) == [True, False]
+    theta = np.array([4e-12, 35.0])
+    z = coords.to_z(theta)
+    assert z == pytest.approx([np.log(4e-12), 0.5], rel=1e-15)
+    assert coords.from_z(z) == pytest.approx(theta, rel=1e-14)
+    h = 1e-6
+    slope = (coords.from_z(z + h) - coords.from_z(z - h)) / (2 * h)
+    assert coords.std(theta, np.array([0.1, 0.01])) == pytest.approx(
+        slope * [0.1, 0.01], rel=1e-8)
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)          # D = 0.4e-11, θ = 65°
+    assert _starting_values(scene, coords, None) == pytest.approx([4e-12, 65.0])
+    far = _Coordinates.from_bounds({"paper.fiber_diffusivity": (1e-9, 1e-7),
+                                    "paper.contact_angle_deg": (0.0, 20.0)})
+    assert _starting_values(scene, far, None) == pytest.approx([1e-8, 10.0])
+    assert _starting_values(scene, far, {"paper.contact_angle_deg": 50.0})[1] == 20.0
+    assert _residual_weights(np.geomspace(1e-3, 1.0, 7), True)[1:-1] == pytest.approx(
+        np.full(5, np.sqrt(7 / 6)))
+    assert list(_residual_weights(np.geomspace(1e-3, 1.0, 7), False)) == [1.0] * 7
+    with pytest.raises(ValueError, match="lower < upper"):
+        _Coordinates.from_bounds({"paper.porosity": (0.5, 0.5)})

@@ -107,6 +107,20 @@ def test_quantities_are_pure_functions_of_a_solution(coated_solution):
         quantities.check_names(["curvature_max"])
 
 
+@pytest.mark.parametrize("kw, match", [
+    (dict(t_end=-1.0), "t_end = -1.0 must be a positive finite"),
+    (dict(t_end=math.inf), "t_end = inf"),
+    (dict(solver="ida"), "solver = 'ida' must be IDA or BackwardEuler"),
+    (dict(workers=0), "workers = 0 must be a positive integer"),
+    (dict(workers=1.5), "workers = 1.5"),
+])
+def test_sweep_settings_are_checked_before_anything_runs(kw, match):
+    with pytest.raises(ValueError, match=match):
+        mp.sweep(PLAIN, {"paper.porosity": [0.4]}, **{"t_end": T_END, **kw})
+    with pytest.raises(ValueError, match="base"):
+        mp.sweep(PLAIN.sheet, {"paper.porosity": [0.4]}, t_end=T_END)
+
+
 # ---------------------------------------------------------------- running studies
 
 def test_serial_study_equals_direct_runs():
