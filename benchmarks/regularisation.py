@@ -40,9 +40,11 @@ CANDIDATES = (0.1, 0.03, 0.01, 0.0)
 def media():
     """Name → medium: the fitted laws of both presets and variants across the ranges."""
     out = {}
-    for law in ("linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten"):
-        out[f"MondiCF {law}"] = with_fitted_law(P.MONDI_CF, law)
-        out[f"Coating {law}"] = with_fitted_law(P.COATING, law)
+    for law, cls, permeability in (("linear", None, None), ("brooks_corey", BrooksCorey, None),
+                                   ("brooks_corey_burdine", BrooksCorey, "burdine"),
+                                   ("van_genuchten", VanGenuchten, None)):
+        out[f"MondiCF {law}"] = with_fitted_law(P.MONDI_CF, cls, permeability=permeability)
+        out[f"Coating {law}"] = with_fitted_law(P.COATING, cls, permeability=permeability)
     out["VG n=2.5, air entry 1 cm"] = VG_SHEET
     for n in (1.1, 1.5, 4.0, 10.0):
         out[f"VG n={n}"] = dataclasses.replace(P.MONDI_CF, retention=VanGenuchten(1e-6, n))

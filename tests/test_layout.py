@@ -254,3 +254,61 @@ def test_no_function_over_80_lines_and_no_class_over_300():
     assert new == {}, f"split these (lines): {new}"
     done = sorted(TOO_LONG - set(found))
     assert done == [], f"within the limits now: remove {done} from TOO_LONG"
+
+
+def test_a_deprecated_alias_reached_by_a_test_fails_it():
+    """pyproject.toml turns mol_paper's own DeprecationWarnings into errors in the tests
+    (the tests of the aliases catch them with pytest.warns); other packages' stay
+    warnings."""
+    from mol_paper.analysis.fitting import with_fitted_law
+    from mol_paper.problem import presets as P
+    with pytest.raises(DeprecationWarning, match="by its class"):
+        with_fitted_law(P.MONDI_CF, "brooks_corey")
+    sys.modules.pop("mol_paper.fitting", None)
+    with pytest.raises(DeprecationWarning, match="import mol_paper.analysis.fitting"):
+        importlib.import_module("mol_paper.fitting")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.warn("numpy.thing is deprecated", DeprecationWarning, stacklevel=1)
+    assert [str(w.message) for w in caught] == ["numpy.thing is deprecated"]
+
+
+TESTS = Path(__file__).parent
+
+
+def _test_module_imports(path: Path, test_modules: set[str]) -> list[str]:
+    """The test modules (and conftests) a test file imports."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            names = [node.module or ""] + [alias.name for alias in node.names
+                                           if not node.module]
+        else:
+            continue
+        found += [n for n in names if set(n.split(".")) & (test_modules | {"conftest"})]
+    return found
+
+
+def test_no_test_module_imports_another(tmp_path):
+    """Shared test code lives in helper modules (``tests/extreme_cases.py``,
+    ``tests/laws/law_cases.py``) or fixtures, not in another test module: importing
+    one collects its tests twice over and ties the two files' layout together."""
+    paths = sorted(TESTS.rglob("test_*.py"))
+    test_modules = {p.stem for p in paths}
+    assert "test_layout" in test_modules and "test_laws_curl" in test_modules
+    found = {str(p.relative_to(TESTS)): _test_module_imports(p, test_modules)
+             for p in paths}
+    assert {k: v for k, v in found.items() if v} == {}
+    # the check sees what it looks for
+    probe = tmp_path / "test_probe.py"
+    probe.write_text("import numpy\nfrom law_cases import LAWS\n"
+                     "from test_laws_end_to_end import x\nimport conftest\n")
+    assert _test_module_imports(probe, test_modules) == ["test_laws_end_to_end", "conftest"]
+
+
+def test_test_basenames_are_unique_and_folders_are_not_packages():
+    """pytest imports test files by basename (rootdir-relative, no ``__init__.py``)."""
+    stems = [p.stem for p in TESTS.rglob("test_*.py")]
+    assert len(stems) == len(set(stems)), sorted(s for s in stems if stems.count(s) > 1)
+    assert list(TESTS.rglob("__init__.py")) == []

@@ -3,7 +3,7 @@ completion, the dose event is found, liquid is conserved."""
 
 import numpy as np
 import pytest
-from test_laws_end_to_end import LAWS, _sheet
+from law_cases import LAWS, sheet_with_law
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -12,7 +12,7 @@ from mol_paper import presets as P
 @pytest.mark.parametrize("coated", [False, True], ids=["plain", "coated"])
 @pytest.mark.parametrize("law", LAWS)
 def test_curl_test_with_every_law(law, coated):
-    sheet = _sheet(law, coated)
+    sheet = sheet_with_law(law, coated)
     if coated:
         sheet = mp.Sheet(sheet.paper, sheet.coating, "top")
     sol = mp.simulate(mp.CurlTest(sheet, P.ML4, dose=8.7e-6), 8.0 if coated else 1.0,

@@ -4,26 +4,18 @@ they run to completion, conserve liquid, and a law fitted to the linear one beha
 
 import numpy as np
 import pytest
+from law_cases import LAWS, sheet_with_law
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper.fitting import with_fitted_law
-from mol_paper.laws import BrooksCorey
-
-LAWS = ["linear", "brooks_corey", "brooks_corey_burdine", "van_genuchten"]
-
-
-def _sheet(law, coated):
-    paper = with_fitted_law(P.MONDI_CF, law)
-    if not coated:
-        return mp.Sheet(paper)
-    return mp.Sheet(paper, with_fitted_law(P.COATING, law), "both")
+from mol_paper.analysis.fitting import with_fitted_law
+from mol_paper.laws import BrooksCorey, VanGenuchten
 
 
 @pytest.mark.parametrize("coated", [False, True], ids=["plain", "coated"])
 @pytest.mark.parametrize("law", LAWS)
 def test_immersion_with_every_law(law, coated):
-    sol = mp.simulate(mp.Immersion(_sheet(law, coated), P.DW), 2.0, mesh=mp.Mesh(30))
+    sol = mp.simulate(mp.Immersion(sheet_with_law(law, coated), P.DW), 2.0, mesh=mp.Mesh(30))
     assert sol.success and sol.t[-1] == 2.0
     absorbed = sol.absorbed_volume[-1]
     assert absorbed > 0
@@ -33,7 +25,7 @@ def test_immersion_with_every_law(law, coated):
 
 
 def test_coating_and_paper_may_use_different_laws():
-    paper = with_fitted_law(P.MONDI_CF, "van_genuchten")
+    paper = with_fitted_law(P.MONDI_CF, VanGenuchten)
     sheet = mp.Sheet(paper, P.COATING, "both")            # linear coating, VG paper
     sol = mp.simulate(mp.Immersion(sheet, P.DW), 1.0, mesh=mp.Mesh(30))
     assert sol.success
@@ -45,7 +37,7 @@ def test_fitted_laws_track_the_linear_one():
     # law's time and the fibers' 95 % time (set by fiber diffusion) within 2 %
     out = {}
     for law in ("linear", "brooks_corey", "van_genuchten"):
-        sol = mp.simulate(mp.Immersion(_sheet(law, False), P.DW), 2.0, mesh=mp.Mesh(30))
+        sol = mp.simulate(mp.Immersion(sheet_with_law(law, False), P.DW), 2.0, mesh=mp.Mesh(30))
         out[law] = (sol.time_to(sol.mean_pore_saturation("paper"), 0.9),
                     sol.time_to(sol.mean_fiber_saturation(), 0.9))
     for law in ("brooks_corey", "van_genuchten"):
@@ -61,8 +53,8 @@ def test_analytic_jacobian_matches_differences_with_the_new_laws():
     from mol_paper.discretisation import Discretisation, TransportOptions
     from mol_paper.stack import LayerStack
 
-    paper = with_fitted_law(P.MONDI_CF, "van_genuchten")
-    coating = with_fitted_law(P.COATING, "brooks_corey")
+    paper = with_fitted_law(P.MONDI_CF, VanGenuchten)
+    coating = with_fitted_law(P.COATING, BrooksCorey)
     scene = mp.Immersion(mp.Sheet(paper, coating, "both"), P.DW)
     stack = LayerStack.of(scene)
     disc = Discretisation(stack, mp.Mesh(20), P.DW.viscosity, TransportOptions(),
@@ -93,7 +85,7 @@ def test_analytic_jacobian_matches_differences_with_the_new_laws():
 
 
 def test_backward_euler_runs_with_brooks_corey():
-    sheet = _sheet("brooks_corey", False)
+    sheet = sheet_with_law("brooks_corey", False)
     be = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, mesh=mp.Mesh(30),
                      solver=mp.BackwardEuler(dt=1e-3))
     ida = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, t_eval=be.t, mesh=mp.Mesh(30))
