@@ -10,7 +10,7 @@ import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper import similarity as sim
 from mol_paper.analysis.fitting import with_fitted_law
-from mol_paper.laws import BrooksCorey, VanGenuchten
+from mol_paper.laws import VanGenuchten
 from mol_paper.stack import LayerStack
 
 
@@ -40,8 +40,8 @@ def _fiber_free(medium, **kw):
 
 SHEETS = {
     "linear": _fiber_free(P.MONDI_CF),
-    "brooks_corey": _fiber_free(with_fitted_law(P.MONDI_CF, BrooksCorey)),
-    "brooks_corey_burdine": _fiber_free(with_fitted_law(P.MONDI_CF, BrooksCorey,
+    "brooks_corey": _fiber_free(with_fitted_law(P.MONDI_CF, mp.BrooksCorey)),
+    "brooks_corey_burdine": _fiber_free(with_fitted_law(P.MONDI_CF, mp.BrooksCorey,
                                                         permeability="burdine")),
     "van_genuchten": _fiber_free(with_fitted_law(P.MONDI_CF, VanGenuchten)),
     # a law nearly flat at saturation: the default rounding once took 1.4 % off its uptake

@@ -9,7 +9,7 @@ from law_cases import LAWS, sheet_with_law
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.analysis.fitting import with_fitted_law
-from mol_paper.laws import BrooksCorey, VanGenuchten
+from mol_paper.laws import BrooksCorey
 
 
 @pytest.mark.parametrize("coated", [False, True], ids=["plain", "coated"])
@@ -25,7 +25,7 @@ def test_immersion_with_every_law(law, coated):
 
 
 def test_coating_and_paper_may_use_different_laws():
-    paper = with_fitted_law(P.MONDI_CF, VanGenuchten)
+    paper = with_fitted_law(P.MONDI_CF, mp.VanGenuchten)
     sheet = mp.Sheet(paper, P.COATING, "both")            # linear coating, VG paper
     sol = mp.simulate(mp.Immersion(sheet, P.DW), 1.0, mesh=mp.Mesh(30))
     assert sol.success
@@ -53,7 +53,7 @@ def test_analytic_jacobian_matches_differences_with_the_new_laws():
     from mol_paper.discretisation import Discretisation, TransportOptions
     from mol_paper.stack import LayerStack
 
-    paper = with_fitted_law(P.MONDI_CF, VanGenuchten)
+    paper = with_fitted_law(P.MONDI_CF, mp.VanGenuchten)
     coating = with_fitted_law(P.COATING, BrooksCorey)
     scene = mp.Immersion(mp.Sheet(paper, coating, "both"), P.DW)
     stack = LayerStack.of(scene)
