@@ -215,8 +215,7 @@ MAX_CLASS_LINES = 300
 # Functions and classes over the limits, to be split; the list only shrinks: an entry
 # that is gone or within its limit fails the test until it is removed from here.
 TOO_LONG = {
-    "mol_paper.discretisation:Discretisation",
-    "mol_paper.discretisation:Discretisation.__init__",
+    "mol_paper.transport.dae:Discretisation",        # 301 lines
     "mol_paper.integrators:BackwardEuler",
     "mol_paper.integrators:BackwardEuler.run",
     "mol_paper.integrators:IDA.run",
