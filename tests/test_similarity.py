@@ -40,9 +40,10 @@ def _fiber_free(medium, **kw):
 
 SHEETS = {
     "linear": _fiber_free(P.MONDI_CF),
-    "brooks_corey": _fiber_free(with_fitted_law(P.MONDI_CF, "brooks_corey")),
-    "brooks_corey_burdine": _fiber_free(with_fitted_law(P.MONDI_CF, "brooks_corey_burdine")),
-    "van_genuchten": _fiber_free(with_fitted_law(P.MONDI_CF, "van_genuchten")),
+    "brooks_corey": _fiber_free(with_fitted_law(P.MONDI_CF, mp.BrooksCorey)),
+    "brooks_corey_burdine": _fiber_free(with_fitted_law(P.MONDI_CF, mp.BrooksCorey,
+                                                        permeability="burdine")),
+    "van_genuchten": _fiber_free(with_fitted_law(P.MONDI_CF, VanGenuchten)),
     # a law nearly flat at saturation: the default rounding once took 1.4 % off its uptake
     "van_genuchten_far_air_entry": _fiber_free(
         P.MONDI_CF, retention=VanGenuchten(1e-6, 2.5, air_entry_radius=1e-2)),
