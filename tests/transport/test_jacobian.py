@@ -178,11 +178,22 @@ def check_newton(disc, y, wet, cj, kind):
     return _relative_error(_dense(len(y), rows, cols, vals), fd)
 
 
+#: law id → (law class or None for the linear law, permeability or None for the law's own)
+LAW_CLASSES = {"linear": (None, None), "brooks_corey": (mp.BrooksCorey, None),
+               "brooks_corey_burdine": (mp.BrooksCorey, "burdine"),
+               "van_genuchten": (mp.VanGenuchten, None)}
+
+
+def _fitted(medium, law):
+    cls, permeability = LAW_CLASSES[law]
+    return with_fitted_law(medium, cls, permeability=permeability)
+
+
 def _sheet(paper_law, coating_law=None, sides="both"):
-    paper = with_fitted_law(P.MONDI_CF, paper_law)
+    paper = _fitted(P.MONDI_CF, paper_law)
     if coating_law is None:
         return mp.Sheet(paper)
-    return mp.Sheet(paper, with_fitted_law(P.COATING, coating_law), sides)
+    return mp.Sheet(paper, _fitted(P.COATING, coating_law), sides)
 
 
 # (scene, wettable faces, the held-face sets to check, faces the front comes from)
