@@ -216,10 +216,6 @@ MAX_CLASS_LINES = 300
 # that is gone or within its limit fails the test until it is removed from here.
 TOO_LONG = {
     "mol_paper.transport.dae:Discretisation",        # 301 lines
-    "mol_paper.integrators:BackwardEuler",
-    "mol_paper.integrators:BackwardEuler.run",
-    "mol_paper.integrators:IDA.run",
-    "mol_paper.integrators:BackwardEuler.run.newton",
 }
 
 
