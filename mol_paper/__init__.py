@@ -76,7 +76,7 @@ _LAZY = {
     "CalibrationResult": "analysis.calibration", "calibrate": "analysis.calibration",
     "TransportOptions": "transport.options",
     "fit_retention": "analysis.fitting", "read_mip_csv": "analysis.fitting",
-    "IDA": "integrators", "BackwardEuler": "integrators",
+    "IDA": "integrate", "BackwardEuler": "integrate",
     "load": "io", "save": "io", "save_csv": "io",
     "BrooksCorey": "laws", "VanGenuchten": "laws",
     "Measurement": "analysis.measured", "misfit": "analysis.measured",
@@ -97,7 +97,8 @@ _MODULES = {"io": "io", "mechanics": "mechanics", "presets": "problem.presets",
             "quantities": "analysis.quantities", "scenes": "problem.scenes",
             "parameters": "problem.parameters", "calibration": "analysis.calibration",
             "fitting": "analysis.fitting", "measured": "analysis.measured",
-            "discretisation": "transport.dae", "integrators": "integrators", "laws": "laws",
+            "discretisation": "transport.dae", "integrators": "integrate", "laws": "laws",
+            "integrate": "integrate",
             "mesh": "transport.mesh", "solution": "solution",
             "stack": "transport.stack", "transport": "transport"}
 
@@ -144,12 +145,12 @@ if not any(isinstance(f, MovedModuleFinder) for f in sys.meta_path):
     sys.meta_path.insert(0, MovedModuleFinder())
 
 if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc tools
-    from . import integrators, io, laws, mechanics, solution, transport  # noqa: F401
+    from . import integrate, io, laws, mechanics, solution, transport  # noqa: F401
     from .analysis import calibration, fitting, measured, quantities  # noqa: F401
     from .analysis.calibration import CalibrationResult, calibrate
     from .analysis.fitting import fit_retention, read_mip_csv
     from .analysis.measured import Measurement, misfit, read_measured
-    from .integrators import IDA, BackwardEuler
+    from .integrate import IDA, BackwardEuler
     from .io import load, save, save_csv
     from .laws import BrooksCorey, VanGenuchten
     from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response

@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from .integrators import IDA, IntegrationError, Segment, default_output_times
+from .integrate import IDA, IntegrationError, Segment, default_output_times
 from .laws.kernels import JIT
 from .problem.scenes import Bath
 from .solution import Solution, SolverError
@@ -184,10 +184,10 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
         y = disc.switch_faces(y, wet, new_wet)
         wet = new_wet
         yp = disc.consistent_derivative(t, y, wet)
-        phase = Phase(disc, wet, log.dose_targets(), bounds, progress=bar)
+        phase = Phase(disc, wet, log.dose_targets(), bounds)
         t_stop = min(log.next_start(), t_end)
         try:
-            seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop)
+            seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop, progress=bar)
         except IntegrationError as err:
             segments.append((err.segment, wet))
             partial = _assemble(disc, scene, segments, events, settings,
@@ -238,7 +238,7 @@ def memory_estimate(solver, n_unknowns: int, n_outputs: int, n_points: int,
 
     scikit-sundae allocates a dense ``n × n`` float64 template for a user Jacobian
     whatever the linear solver, where IDA's ``n`` is ``n_unknowns`` plus one pore
-    deficit per node (``n_nodes``; see :class:`~mol_paper.integrators.IDA`), so IDA's
+    deficit per node (``n_nodes``; see :class:`~mol_paper.integrate.IDA`), so IDA's
     analytic band Jacobian costs 8 n² bytes, and SUNDIALS' dense solver holds one more
     dense matrix; IDA's band
     difference Jacobian, its sparse solver and backward Euler store only bands or

@@ -176,7 +176,7 @@ def test_problem_laws_and_mechanics_work_without_sundials():
             "z = np.linspace(0.0, plain.thickness, 5)\n"
             "eps, kappa = mp.sheet_response(plain, z, np.full(5, 'paper'), np.zeros((2, 5)))\n"
             "assert np.all(eps == 0.0) and np.all(kappa == 0.0)\n"
-            "assert 'mol_paper.integrators' not in sys.modules\n"
+            "assert 'mol_paper.integrate' not in sys.modules\n"
             "try:\n"
             "    mp.simulate\n"
             "except ImportError:\n"
@@ -192,7 +192,7 @@ OLD_PATHS = {"parameters": "problem.parameters", "presets": "problem.presets",
              "measured": "analysis.measured", "fitting": "analysis.fitting",
              "calibration": "analysis.calibration", "sweep": "studies.sweep",
              "discretisation": "transport.dae", "mesh": "transport.mesh",
-             "stack": "transport.stack"}
+             "stack": "transport.stack", "integrators": "integrate"}
 
 
 @pytest.mark.parametrize("old", list(OLD_PATHS))
@@ -216,10 +216,6 @@ MAX_CLASS_LINES = 300
 # that is gone or within its limit fails the test until it is removed from here.
 TOO_LONG = {
     "mol_paper.transport.dae:Discretisation",        # 301 lines
-    "mol_paper.integrators:BackwardEuler",
-    "mol_paper.integrators:BackwardEuler.run",
-    "mol_paper.integrators:IDA.run",
-    "mol_paper.integrators:BackwardEuler.run.newton",
 }
 
 

@@ -20,7 +20,13 @@ import pytest
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper import quantities as Q
-from mol_paper.integrators import IDA, BackwardEuler, IntegrationError, default_output_times
+from mol_paper.integrate import (
+    IDA,
+    BackwardEuler,
+    DAESystem,
+    IntegrationError,
+    default_output_times,
+)
 from mol_paper.laws import LinearRetention, RegularisedLaw
 from mol_paper.transport.dae import Discretisation
 
@@ -149,7 +155,7 @@ def test_a_violating_run_is_refused_at_its_first_bad_step():
     assert partial.status == -1 and partial.t[-1] < t_bad
 
 
-class _Ramp:
+class _Ramp(DAESystem):
     """ẏ = 1 from y = 0: a check refuses y > 0.35 (not at an output time)."""
 
     algebraic = np.zeros(0, int)

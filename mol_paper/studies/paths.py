@@ -32,7 +32,7 @@ import dataclasses
 
 import numpy as np
 
-from ..integrators import IDA
+from ..integrate import IDA
 from ..problem import presets
 from ..problem.parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
 from ..problem.scenes import SCENE_TYPES, scene_fields

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..integrate import base as contract
 from ..laws.fibers import fiber_state
 
 if TYPE_CHECKING:
@@ -160,7 +161,7 @@ class NewtonMap:
         return lo, hi
 
 
-class NewtonCoordinates:
+class NewtonCoordinates(contract.NewtonCoordinates):
     """The coordinates in which backward Euler's Newton iterates for one set of held
     faces ``wet`` (:class:`NewtonMap`): generalised saturations u (``kind="u"``) or
     capillary pressures (``"p"``), switched by :meth:`use`; and the permeability floor

@@ -7,21 +7,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..integrate import DAESystem
 from .dae import Discretisation
 from .newton import NewtonCoordinates
 
 __all__ = ["Phase"]
 
 
-class Phase:
+class Phase(DAESystem):
     """The DAE of one discretisation with a fixed set of held faces, and the dose
-    events that end it (what integrators see)."""
+    events that end it (the :class:`~mol_paper.integrate.DAESystem` integrators see)."""
 
     def __init__(self, disc: Discretisation, wet, dose_targets: dict | None = None,
-                 bounds: tuple[float, float] | None = None, progress=None):
+                 bounds: tuple[float, float] | None = None):
         self.disc = disc
-        # called with (t reached, steps taken) at every accepted step, or None
-        self.progress = progress
         self.wet = tuple(wet)
         self.algebraic = disc.algebraic_indices(self.wet)
         self.lband, self.uband, self.pattern = disc.lband, disc.uband, disc.pattern

@@ -1,0 +1,445 @@
+"""SUNDIALS IDA (variable-order, variable-step BDF) through scikit-sundae.
+
+:class:`IDA` integrates a :class:`~mol_paper.integrate.base.DAESystem`; its pieces:
+the unknowns IDA sees (the system's own, or with the deficits interleaved:
+``_DeficitUnknowns``), the residual hook that counts steps and guards the run
+(``_ResidualHook``), the root function that checks every accepted step and holds
+the events (``_root_function``), and the stepping to the output times
+(``IDA._advance``).
+"""
+
+from __future__ import annotations
+
+import inspect
+import time
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import sksundae
+from scipy import sparse
+
+from .base import DAESystem, check_system
+from .common import OutputRecorder, Segment, SolverStats, StepWatch, StopRun
+
+__all__ = ["IDA"]
+
+
+class _Guard(Exception):
+    """Raised inside the residual to abort a solve that runs over its wall-time budget."""
+
+
+class _NonFinite(Exception):
+    """Raised inside the residual when it returns nan or inf (IDA would retry forever)."""
+
+
+class _Refused(Exception):
+    """Raised inside IDA's root function when an accepted step fails ``check_step``."""
+
+
+class _OwnUnknowns:
+    """IDA's unknowns are the system's own ``y`` (no deficit map)."""
+
+    def __init__(self, system):
+        self.system = system
+        self.algebraic, self.pattern = system.algebraic, system.pattern
+        self.lband, self.uband = system.lband, system.uband
+        self.residual = system.residual
+
+    @staticmethod
+    def state(w):
+        return w
+
+    rate = of_state = of_rate = state
+
+    def jacobian(self, t, w, wp, res, cj, jac):
+        self.system.jacobian(t, w, wp, res, cj, jac)
+
+    def describe(self, describe):
+        return describe
+
+
+class _DeficitUnknowns:
+    """IDA's unknowns: the system's ``y`` with one algebraic unknown per node interleaved,
+    ``e_k = y[theta[k]] − offset[k] − Σ coef · y[cols]`` (the node's pore liquid deficit;
+    ``cols``/``coef`` the fiber entries ``rows`` of that node adds back), placed right
+    after the node's last unknown so that the Jacobian stays banded.
+
+    The ``e_k`` enter no other equation; their rows ``e_k − deficit_k(y) = 0`` are linear,
+    so IDA's local error estimate of ``e_k`` is the same combination of those of ``y``:
+    its error test (which includes algebraic unknowns) then holds both the content θ
+    (to ``atol`` where it is ≈ 0: a dry node) and the deficit (to ``atol`` where it is ≈ 0:
+    a saturated node), while the equations and the integrated quantities stay those of
+    ``y`` (the map is linear: the discrete conservation of BDF is exact).
+    """
+
+    def __init__(self, n: int, spec, pattern, algebraic):
+        theta, offset, rows, cols, coef = spec
+        theta = np.asarray(theta, int)
+        m = len(theta)
+        k_of = np.full(n, -1)
+        k_of[theta] = np.arange(m)
+        self.kf = k_of[np.asarray(rows, int)]            # deficits with fibers
+        anchor = theta.copy()                              # the node's last unknown
+        np.maximum.at(anchor, self.kf, np.asarray(cols, int))
+        before = np.searchsorted(np.sort(anchor), np.arange(n), side="left")
+        self.n, self.size = n, n + m
+        self.pos = np.arange(n) + before                   # y[j] is z[pos[j]]
+        self.epos = self.pos[anchor] + 1                   # e_k is z[epos[k]]
+        self.ptheta, self.pcols = self.pos[theta], self.pos[np.asarray(cols, int)]
+        self.offset, self.coef = np.asarray(offset, float), np.asarray(coef, float)
+        self.theta, self.cols = theta, np.asarray(cols, int)
+        self._y, self._yp, self._res = np.empty(n), np.empty(n), np.empty(n)
+        self.algebraic = np.sort(np.concatenate(
+            [self.pos[np.asarray(algebraic, int)], self.epos])).astype(int)
+        # the rows of the e_k: 1 at e_k, −1 at θ_k, +coef at the fiber entries
+        self._e_rows = np.concatenate([self.epos, self.epos, self.epos[self.kf]])
+        self._e_cols = np.concatenate([self.epos, self.ptheta, self.pcols])
+        self._e_vals = np.concatenate([np.ones(m), -np.ones(m), self.coef])
+        pr, pc = pattern.nonzero()
+        self.pattern = sparse.csr_matrix(
+            (np.ones(len(pr) + len(self._e_rows), np.int8),
+             (np.concatenate([self.pos[pr], self._e_rows]),
+              np.concatenate([self.pos[pc], self._e_cols]))), shape=(self.size, self.size))
+        rr, cc = self.pattern.nonzero()
+        self.lband, self.uband = int(max(0, (rr - cc).max())), int(max(0, (cc - rr).max()))
+        self._flat_key, self._flat = None, None
+
+    def deficit(self, y) -> np.ndarray:
+        """The deficits of the states ``y`` (last axis: the system's unknowns)."""
+        d = y[..., self.theta] - self.offset
+        d[..., self.kf] -= self.coef * y[..., self.cols]
+        return d
+
+    def state(self, z) -> np.ndarray:
+        """y of ``z`` (a reused buffer)."""
+        return np.take(z, self.pos, out=self._y)
+
+    def rate(self, zp) -> np.ndarray:
+        """ẏ of ``ż`` (a reused buffer)."""
+        return np.take(zp, self.pos, out=self._yp)
+
+    def of_state(self, y) -> np.ndarray:
+        z = np.empty(self.size)
+        z[self.pos] = y
+        z[self.epos] = self.deficit(np.asarray(y, float))
+        return z
+
+    def of_rate(self, yp) -> np.ndarray:
+        yp = np.asarray(yp, float)
+        zp = np.empty(self.size)
+        zp[self.pos] = yp
+        d = yp[self.theta].copy()
+        d[self.kf] -= self.coef * yp[self.cols]
+        zp[self.epos] = d
+        return zp
+
+    def residual(self, residual, t, z, zp, res) -> None:
+        """The system's residual at the positions of ``y``, and the deficit rows."""
+        residual(t, self.state(z), self.rate(zp), self._res)
+        res[self.pos] = self._res
+        d = z[self.ptheta] - self.offset
+        d[self.kf] -= self.coef * z[self.pcols]
+        res[self.epos] = z[self.epos] - d
+
+    def jacobian(self, entries, jac) -> None:
+        """Place the system's entries ``(rows, cols, values)`` and the deficit rows in
+        the 2-D template ``jac``."""
+        rows, cols, vals = entries
+        if self._flat_key is not rows:    # the system's structure is cached: one per phase
+            self._flat_key = rows
+            self._flat = self.pos[rows] * self.size + self.pos[cols]
+        np.put(jac, self._flat, vals)
+        jac[self._e_rows, self._e_cols] = self._e_vals
+
+    def describe(self, describe):
+        """``describe`` (of the system's indices) for IDA's indices."""
+        which = np.full(self.size, -1)
+        which[self.pos] = np.arange(self.n)
+        node_of_e = dict(zip(self.epos.tolist(), self.theta.tolist(), strict=True))
+
+        def of(i: int) -> str:
+            if which[i] >= 0:
+                return describe(int(which[i])) if describe else f"unknown {which[i]}"
+            j = node_of_e[i]
+            return "pore liquid deficit of " + (describe(j) if describe else f"unknown {j}")
+        return of
+
+
+class _WithDeficits:
+    """IDA's unknowns are ``y`` with the system's deficits interleaved."""
+
+    def __init__(self, system, n: int):
+        self.aug = aug = _DeficitUnknowns(n, system.deficits, system.pattern,
+                                          system.algebraic)
+        self.system = system
+        self.algebraic, self.pattern = aug.algebraic, aug.pattern
+        self.lband, self.uband = aug.lband, aug.uband
+        self.state, self.rate = aug.state, aug.rate
+        self.of_state, self.of_rate = aug.of_state, aug.of_rate
+        self.describe = aug.describe
+        self._sys_residual = system.residual
+
+    def residual(self, t, z, zp, res):
+        self.aug.residual(self._sys_residual, t, z, zp, res)
+
+    def jacobian(self, t, w, wp, res, cj, jac):
+        self.aug.jacobian(self.system.jacobian_entries(t, self.state(w), self.rate(wp), cj),
+                          jac)
+
+
+class _ResidualHook:
+    """IDA's residual function: counts the evaluations, tells the watch of each new
+    attempt (and of the Newton iterates while it diagnoses a stall), guards the wall
+    time and refuses a non-finite residual."""
+
+    def __init__(self, residual, watch: StepWatch, deadline: float):
+        self.residual, self.watch, self.deadline = residual, watch, deadline
+
+    def __call__(self, t, w, wp, res):
+        watch = self.watch
+        watch.nfev += 1
+        if t != watch.last:
+            watch.attempt(t, w)   # IDA's own unknowns: its error weights
+            if time.perf_counter() > self.deadline:
+                raise _Guard(t)
+        elif watch.diagnosing:
+            watch.iterate(w)
+        self.residual(t, w, wp, res)
+        if not np.isfinite(res).all():
+            raise _NonFinite(t)
+
+
+def _checks_steps(system) -> bool:
+    """The system has its own ``check_step`` (the neutral one accepts every step, so
+    IDA needs no root function for it)."""
+    return inspect.getattr_static(system, "check_step") is not DAESystem.check_step
+
+
+def _root_function(system, unknowns, watch: StepWatch):
+    """IDA's root function: the system's events, and (last, never a root) the check of
+    every accepted step; None if there is neither."""
+    n_events, check = system.n_events, _checks_steps(system)
+    if not (n_events or check):
+        return None, 0
+
+    def eventsfn(t, w, wp, ev):
+        if n_events:
+            system.events(t, unknowns.state(w), unknowns.rate(wp), ev)
+        if check:
+            ev[n_events] = 1.0   # never a root: the check is the side effect
+            # the root function at the time of the last attempt is the end of an
+            # accepted step; at other times it sees IDA's interpolant
+            if t == watch.last:
+                problem = system.check_step(t, unknowns.state(w))
+                if problem is not None:
+                    raise _Refused(t, problem)
+    n_total = n_events + check
+    eventsfn.terminal = [True] * n_total
+    eventsfn.direction = [0] * n_total
+    return eventsfn, n_total
+
+
+@dataclass(frozen=True)
+class IDA:
+    """SUNDIALS IDA (variable-order, variable-step BDF) through scikit-sundae.
+
+    Parameters
+    ----------
+    rtol : float
+        Relative tolerance, in [1e-14, 1e-2].
+    atol : float
+        Absolute tolerance, in (0, 1e-2]. One scalar for every unknown: a system's
+        unknowns are O(1) (:mod:`~mol_paper.integrate.base`).
+    linear_solver : {"band", "sparse", "dense"}
+        Band (default; the unknowns are interleaved per node) and "dense" use the
+        Jacobian chosen by ``jacobian`` (default analytic); "sparse" uses SuperLU_MT
+        with scikit-sundae's sparsity-aware difference Jacobian.
+    max_order : int
+        Highest BDF order (1–5).
+    max_steps : int
+        Most accepted steps in one run (scikit-sundae's default of 500 per
+        output interval is lifted: this is the limit of the whole run).
+    max_wall_time : float
+        Seconds after which the run is aborted with an error [s].
+    jacobian : {"analytic", "difference"}
+        With "band"/"dense": the system's analytic Jacobian, or IDA's
+        internal difference quotients. (IDA's quotients use increments of the
+        size of the tolerance, which straddle the kinks of the regularised
+        laws; on this problem they fail where the analytic one does not.)
+    stall_steps : int
+        A run whose last ``stall_steps`` accepted steps were each shorter than
+        1e-13 of the time reached has stalled and is aborted.
+    stall_window, stall_progress : int, float
+        A run whose last ``stall_window`` accepted steps advanced the time by less
+        than ``stall_progress`` (at rtol ≤ 1e-4: times (rtol/1e-4)^(1/3), see
+        :attr:`stall_share`) of the time elapsed since its start crawls: it has
+        stalled too and is aborted (at the default rtol, finished runs advance
+        ≥ 0.12 of it per 1000 steps; ``stats["slowest_progress"]`` is a run's least
+        share).
+
+    Notes
+    -----
+    With a system :attr:`~mol_paper.integrate.base.DAESystem.deficits` map (the paper
+    model's pore liquid deficits) IDA integrates the state ``y`` with one algebraic
+    unknown per deficit interleaved, ``e = deficit(y)``
+    (rows ``e − deficit(y) = 0``, in no other equation). SUNDIALS includes algebraic
+    unknowns in its local error test, and the error estimate of ``e`` is the same
+    linear combination of those of ``y``: with weights ``1/(rtol |·| + atol)`` a dry
+    node (content θ ≈ 0) and a saturated node (deficit ≈ 0, whose content moves its
+    pressure by p_c,min/ε per unit) are both held to ``atol``. The map is linear, so
+    BDF's discrete conservation of ``y`` is exact.
+
+    The system's ``check_step`` runs on every accepted step through IDA's root
+    function (evaluated at the end of each successful step; its other evaluations,
+    at interpolated output and root-search times, are not checked), so what a
+    check decides does not depend on the output times.
+
+    A stalled run is stopped after 200 more attempts that diagnose it: the error
+    names the time, the step size, and the unknowns with the largest weighted local
+    error estimates in the rejected attempts, with their node, position and layer.
+    """
+
+    rtol: float = 1e-4
+    atol: float = 1e-6
+    linear_solver: Literal["band", "sparse", "dense"] = "band"
+    max_order: int = 5
+    max_steps: int = 500_000
+    max_wall_time: float = 600.0
+    stall_steps: int = 200
+    stall_window: int = 1000
+    stall_progress: float = 0.02
+    jacobian: Literal["analytic", "difference"] = "analytic"
+
+    def __post_init__(self) -> None:
+        # Beyond 1e-2 the unknowns (saturations, O(1)) are not controlled at all: on plain
+        # MondiCF/DW rtol = 0.05 gave S_p = −0.54, and rtol or atol ≥ 0.1 crawled through
+        # 10⁴ steps to the wall-time guard (20 nodes, to 0.2 s).
+        if not (1e-14 <= self.rtol <= 1e-2):
+            raise ValueError(f"IDA.rtol = {self.rtol!r} is outside the allowed range "
+                             "[1e-14, 0.01]")
+        if not (0.0 < self.atol <= 1e-2):
+            raise ValueError(f"IDA.atol = {self.atol!r} is outside the allowed range (0, 0.01]")
+        if self.linear_solver not in ("band", "sparse", "dense"):
+            raise ValueError(f"IDA.linear_solver = {self.linear_solver!r} must be 'band', "
+                             "'sparse' or 'dense'")
+        if self.max_order not in (1, 2, 3, 4, 5):
+            raise ValueError(f"IDA.max_order = {self.max_order!r} must be 1..5")
+        if not (isinstance(self.stall_window, int) and self.stall_window >= 1):
+            raise ValueError(f"IDA.stall_window = {self.stall_window!r} must be a positive "
+                             "integer")
+        if not 0.0 <= self.stall_progress < 1.0:
+            raise ValueError(f"IDA.stall_progress = {self.stall_progress!r} is outside the "
+                             "allowed range [0, 1)")
+
+    @property
+    def stall_share(self) -> float:
+        """The crawl threshold at this rtol: ``stall_progress · min(1, rtol/1e-4)^(1/3)``.
+
+        IDA's steps per e-fold of time grow like rtol^(−1/(q+1)) at order q: a healthy
+        run's least share per 1000 steps falls from ≥ 0.19 at rtol 1e-4 to 0.020 at
+        1e-10 (plain MondiCF, 200 nodes), so the threshold falls with it (to 2e-4 there).
+        """
+        return self.stall_progress * min(1.0, self.rtol / 1e-4) ** (1.0 / 3.0)
+
+    def run(self, system: DAESystem, t_start: float, y0, yp0, t_out,
+            t_stop: float | None = None, *, progress=None) -> Segment:
+        """Integrate ``system`` from ``t_start`` [s] to ``t_stop`` [s] (or an event),
+        recording the states at the increasing output times ``t_out`` [s] on the way.
+
+        ``y0``, ``yp0``: consistent initial state and derivative, ``(n,)``;
+        ``progress(t, steps)``, if given, is called on every accepted step.
+        """
+        check_system(system, "IDA")
+        stats = SolverStats()
+        rec = OutputRecorder(t_out, t_stop, len(y0), stats)
+        unknowns = (_OwnUnknowns(system) if system.deficits is None
+                    else _WithDeficits(system, len(y0)))
+        watch = StepWatch(t_start, self.stall_steps, self.max_steps, progress,
+                          self.stall_window, self.stall_share, rtol=self.rtol,
+                          atol=self.atol, describe=unknowns.describe(system.describe_unknown))
+        hook = _ResidualHook(unknowns.residual, watch, rec.clock + self.max_wall_time)
+        solver = sksundae.ida.IDA(hook, **self._options(system, unknowns, watch))
+
+        def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):
+            if failed_message is None:
+                watch.close()
+            stats.steps = watch.steps
+            stats.step_attempts = watch.attempts
+            stats.residual_evaluations = watch.nfev
+            stats.slowest_progress = watch.slowest
+            return rec.finish(failed_message, t_now, y_now, yp_now)
+
+        try:
+            solver.init_step(t_start, unknowns.of_state(y0), unknowns.of_rate(yp0))
+        except (RuntimeError, ValueError) as err:
+            return finish(f"IDA could not start at t = {t_start:.6g} s: {err}", t_start)
+        except _Refused as bad:
+            return finish(bad.args[1], bad.args[0])
+        while rec.pending and rec.next_output <= t_start:
+            rec.add(y0)
+        try:
+            return finish(*self._advance(solver, rec, watch, unknowns, stats, t_start,
+                                         y0, yp0))
+        except _Guard:
+            return finish(f"IDA exceeded max_wall_time = {self.max_wall_time:g} s at "
+                          f"t = {watch.reached:.6g} s after {watch.steps} steps", watch.reached)
+        except _NonFinite as bad:
+            return finish(f"the residual became non-finite at t = {bad.args[0]:.6g} s "
+                          f"(last accepted step t = {watch.reached:.6g} s)", watch.reached)
+        except StopRun as stop:
+            return finish(str(stop), watch.reached)
+        except _Refused as bad:
+            return finish(bad.args[1], bad.args[0])
+
+    def _options(self, system, unknowns, watch: StepWatch) -> dict:
+        """scikit-sundae's options for this run: tolerances, linear solver, Jacobian,
+        the root function."""
+        options = dict(rtol=self.rtol, atol=self.atol, algebraic_idx=unknowns.algebraic,
+                       max_num_steps=self.max_steps + 1, max_order=self.max_order,
+                       linsolver=self.linear_solver, max_nonlin_iters=4, max_conv_fails=20)
+        if self.linear_solver == "band":
+            options.update(lband=unknowns.lband, uband=unknowns.uband)
+        if self.linear_solver in ("band", "dense") and self.jacobian == "analytic":
+            options.update(jacfn=unknowns.jacobian)
+        elif self.linear_solver == "sparse":
+            options.update(sparsity=unknowns.pattern)
+        eventsfn, n_total = _root_function(system, unknowns, watch)
+        if eventsfn is not None:
+            options.update(eventsfn=eventsfn, num_events=n_total)
+        return options
+
+    @staticmethod
+    def _advance(solver, rec: OutputRecorder, watch: StepWatch, unknowns, stats,
+                 t_start, y0, yp0) -> tuple:
+        """IDA's own stepping to each output time (one Python round trip per output,
+        not per step: per step that cost ~40 % of a run; the residual hook counts the
+        steps and watches for stalls): the arguments of ``finish``."""
+        t_now, t_end = t_start, rec.t_end
+        y_new, yp_new = np.asarray(y0, float), np.asarray(yp0, float)
+        while t_now < t_end:
+            r = solver.step(rec.next_output if rec.pending else t_end, method="normal",
+                            tstop=t_end)
+            stats.jacobian_evaluations = int(r.njev)
+            if r.status < 0:
+                return (f"IDA failed at t = {watch.reached:.6g} s after {watch.steps} "
+                        f"steps: {r.message} (status {r.status})", watch.reached)
+            if watch.stall is not None:      # ended while diagnosing a stall
+                return watch.stall_message(), watch.reached
+            t_new = float(np.atleast_1d(r.t)[-1])
+            y_new = unknowns.state(np.atleast_2d(r.y)[-1]).copy()
+            yp_new = unknowns.rate(np.atleast_2d(r.yp)[-1]).copy()
+            if not np.all(np.isfinite(y_new)):
+                return f"IDA produced a non-finite state at t = {t_new:.6g} s", t_new
+            while rec.pending and rec.next_output <= t_new:
+                if rec.next_output == t_new:
+                    rec.add(y_new)
+                else:
+                    w = solver.step(rec.next_output, method="normal").y
+                    rec.add(unknowns.state(np.atleast_2d(w)[-1]))
+            t_now = t_new
+            if r.status == 2:   # an event
+                rec.seg.fired = tuple(int(i) for i in
+                                      np.flatnonzero(np.atleast_2d(r.i_events)[-1]))
+                break
+        return None, t_now, y_new, yp_new
