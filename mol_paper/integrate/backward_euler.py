@@ -453,7 +453,11 @@ class BackwardEuler:
         unknown (all O(1)) by more than this.
     max_newton : int
         Newton iterations per step solve before the run fails (all of them: the
-        continuation's included).
+        continuation's included). 100: where the exact Newton has to carry a wetting
+        front across many cells it advances about one cell per iteration (the
+        permeability vanishes in dry pores), which took 66 iterations in the hardest
+        case measured (plain curl test, 800 nodes, Δt = 10 s); a solve that makes no
+        progress is stopped earlier by the stall rules.
     max_wall_time : float
         Seconds after which the run is aborted with an error [s].
 
@@ -486,7 +490,7 @@ class BackwardEuler:
     growth: float = 1.0
     dt_max: float = math.inf
     newton_tol: float = 1e-10
-    max_newton: int = 50
+    max_newton: int = 100
     max_steps: int = 50_000_000
     max_wall_time: float = 600.0
 
