@@ -391,9 +391,13 @@ def cmd_sweep(args) -> int:
         n = len(cases(vary, mode))
     except ValueError as err:
         raise UsageError(f"[vary]: {err}") from None
-    workers = args.workers if args.workers is not None else study.get("workers")
-    if workers is not None:
-        workers = _number("study.workers", workers, integer=True)
+    # 0 is refused like any count below 1 (not read as "all cores": omit the key for that)
+    if args.workers is not None:
+        workers = _number("--workers", args.workers, integer=True)
+    elif study.get("workers") is not None:
+        workers = _number("study.workers", study["workers"], integer=True)
+    else:
+        workers = None
     resume = _study_resume(study) and not args.no_resume
     out, csv_path, plot_path = _study_outputs(study, path)
     # --quiet: errors only (failed cases and a figure that could not be drawn, on stderr)

@@ -508,3 +508,17 @@ def test_curl_summary_gives_the_signed_extreme_and_a_symmetric_scene_zero(capsys
     out = capsys.readouterr().out
     assert "curvature 0 (mirror-symmetric scene)" in out and "κ" not in out
     assert "12 mesh nodes on the half sheet, mirrored to 23 output points" in out
+
+
+@pytest.mark.parametrize("argv_tail, study_line, name", [
+    (["--workers=0"], "", "--workers = 0"),
+    (["--workers", "-3"], "workers = 2\n", "--workers = -3"),
+    ([], "workers = 0\n", "study.workers = 0"),
+])
+def test_sweep_worker_count_below_one_is_refused_naming_the_option_as_typed(
+        tmp_path, capsys, argv_tail, study_line, name):
+    # 0 is not "all cores" (that is: leave study.workers out); nothing runs or prints
+    toml = _study(tmp_path, BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\n" + study_line)
+    err = _error(capsys, ["sweep", toml, *argv_tail], name, "must be > 0")
+    assert "--workers" not in err or name.startswith("--workers")
+    assert not (tmp_path / "study.jsonl").exists()
