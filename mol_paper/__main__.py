@@ -6,30 +6,73 @@ Run ``python -m mol_paper [--nodes N] [--out FILE.png]``.
 from __future__ import annotations
 
 import argparse
+import math
+import sys
 
 import numpy as np
 
 import mol_paper as mp
 from mol_paper import plots
 from mol_paper.analysis.quantities import entry_time, mass_balance, t_fiber_50, t_fiber_95
+from mol_paper.formats import check_output_path
 from mol_paper.problem import presets as P
 
 __all__ = ["main"]
 
+PROG = "python -m mol_paper"
+T_FIRST = 1e-5   # [s] the first output time after 0
+
+
+class _UsageError(Exception):
+    """A bad argument: one line ``python -m mol_paper: error: …``, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):   # one line, no usage dump
+        raise _UsageError(message)
+
+
+def _check(args) -> None:
+    """The arguments checked before anything runs, as ``mol-paper run`` checks its own:
+    the mesh as :class:`mol_paper.Mesh` takes it, a finite end time after the first
+    output time, a figure file of a type matplotlib writes in a folder that exists."""
+    from matplotlib.figure import Figure
+    try:
+        mp.Mesh(args.nodes)
+    except ValueError as err:
+        raise _UsageError(f"--nodes {args.nodes}: {err}") from None
+    if not (math.isfinite(args.t_end) and args.t_end > T_FIRST):
+        raise _UsageError(f"--t-end {args.t_end:g} must be a finite time > {T_FIRST:g} s "
+                          "(the first output time)")
+    suffixes = tuple("." + k for k in Figure().canvas.get_supported_filetypes())
+    try:
+        check_output_path(args.out, suffixes, "--out")
+    except ValueError as err:
+        raise _UsageError(str(err)) from None
+
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m mol_paper", description=__doc__)
+    try:
+        return _main(argv)
+    except _UsageError as err:
+        print(f"{PROG}: error: {err}", file=sys.stderr)
+        return 2
+
+
+def _main(argv) -> int:
+    ap = _Parser(prog=PROG, description=__doc__)
     ap.add_argument("--nodes", type=int, default=mp.Mesh().n_nodes,
                     help="mesh nodes on the half sheet")
     ap.add_argument("--t-end", type=float, default=10.0, help="simulated time [s]")
     ap.add_argument("--out", default="immersion_coated_mondicf.png", help="figure path")
     args = ap.parse_args(argv)
+    _check(args)
 
     coated = mp.Sheet(P.MONDI_CF, P.COATING, "both")
     plain = mp.Sheet(P.MONDI_CF)
     mesh = mp.Mesh(args.nodes)
     # 100 outputs per decade, so that the times read off by interpolation are sharp
-    t = np.concatenate([[0.0], np.logspace(-5, np.log10(args.t_end), 601)])
+    t = np.concatenate([[0.0], np.logspace(np.log10(T_FIRST), np.log10(args.t_end), 601)])
     sol = mp.simulate(mp.Immersion(coated, P.DW), args.t_end, t_eval=t, mesh=mesh)
     ref = mp.simulate(mp.Immersion(plain, P.DW), args.t_end, t_eval=t, mesh=mesh)
     onset, onset_plain = entry_time(sol), entry_time(ref)
