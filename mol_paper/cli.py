@@ -388,9 +388,11 @@ def cmd_sweep(args) -> int:
         if not isinstance(values, list) or not values:
             raise UsageError(f"vary.{key} = {values!r} must be a non-empty list of values")
     try:
-        n = len(cases(vary, mode))
+        specs = cases(vary, mode)
     except ValueError as err:
         raise UsageError(f"[vary]: {err}") from None
+    _check_cases(run, specs)
+    n = len(specs)
     # 0 is refused like any count below 1 (not read as "all cores": omit the key for that)
     if args.workers is not None:
         workers = _number("--workers", args.workers, integer=True)
@@ -417,6 +419,25 @@ def cmd_sweep(args) -> int:
         raise UsageError(str(err)) from None
     _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)
     return 1 if result.failed else 0
+
+
+def _check_cases(run: Run, specs: list[dict]) -> None:
+    """Build every case of a study before anything is printed or run: an unknown path
+    or an out-of-range value is a usage error naming the path and the value, as for
+    ``--set`` (the Python :func:`~mol_paper.studies.sweep.sweep` instead records a bad
+    value as that case's failure)."""
+    from .studies.paths import ParameterPathError, apply
+    for spec in specs:
+        scene, mesh, solver, options = run.scene, run.mesh, run.solver, run.options
+        for path, value in spec.items():   # one at a time, to name the one that fails
+            try:
+                scene, mesh, solver, options = apply(scene, {path: value}, mesh=mesh,
+                                                     solver=solver, options=options)
+            except ParameterPathError as err:   # the path is wrong whatever the value
+                raise UsageError(f"vary.{path}: {err}") from None
+            except ValueError as err:
+                msg = str(err).removeprefix(f"parameter {path!r}: ")
+                raise UsageError(f'vary."{path}" = {value!r}: {msg}') from None
 
 
 def _study_resume(study: dict) -> bool:

@@ -450,9 +450,10 @@ def test_warnings_are_one_line(capsys):
 
 
 def test_a_sweep_with_a_failed_case_exits_1(tmp_path, capsys):
+    # case 1 fails in the solver (3 steps allowed)
     toml = _study(tmp_path, BASE + """
 [vary]
-"coating.contact_angle_deg" = [0, 95]
+"solver.max_steps" = [500000, 3]
 [study]
 quantities = ["t_penetration"]
 workers = 1
@@ -521,4 +522,20 @@ def test_sweep_worker_count_below_one_is_refused_naming_the_option_as_typed(
     toml = _study(tmp_path, BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\n" + study_line)
     err = _error(capsys, ["sweep", toml, *argv_tail], name, "must be > 0")
     assert "--workers" not in err or name.startswith("--workers")
+    assert not (tmp_path / "study.jsonl").exists()
+
+
+@pytest.mark.parametrize("vary, fragments", [
+    ("'paper.porsity' = [0.4]", ["vary.paper.porsity", "unknown parameter"]),
+    ("'paper.porosity' = [0.4, 1.4]", ['vary."paper.porosity" = 1.4', "porosity", "(0.0, 1.0)"]),
+    ("'coating.contact_angle_deg' = [0, 95]", ['vary."coating.contact_angle_deg" = 95']),
+])
+def test_sweep_bad_vary_is_one_line_before_the_header_or_any_run(tmp_path, capsys,
+                                                                 vary, fragments):
+    toml = _study(tmp_path, BASE + f"[vary]\n{vary}\n[study]\nworkers = 1\n")
+    assert main(["sweep", toml]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""                                   # no header
+    err = captured.err.strip()
+    assert len(err.splitlines()) == 1 and all(f in err for f in fragments), err
     assert not (tmp_path / "study.jsonl").exists()
