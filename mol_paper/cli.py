@@ -140,6 +140,8 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
 
     import mol_paper as mp
 
+    from .integrate import output_count
+    from .simulate import check_memory
     from .studies.paths import apply
     from .studies.sweep import output_times
     for key in spec:
@@ -201,6 +203,17 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     scene, mesh, solver, options = run
     per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
                          integer=True)
+    # the memory check counts the outputs first: 1e8 per decade is gigabytes of times
+    try:
+        check_memory(scene, output_count(t_end, per_decade), solver=solver, mesh=mesh,
+                     options=options)
+    except ValueError as err:
+        msg = str(err)
+        key = next((k for p, k in _SIMULATE_ERRORS.items() if msg.startswith(p)), None)
+        if key == "nodes" and "mesh.n_nodes" in changes:
+            raise UsageError(f"{where_set('mesh.n_nodes', changes['mesh.n_nodes'])}: "
+                             f"{msg}") from None
+        raise UsageError(f"{where(key)}: {msg}" if key else msg) from None
     return Run(scene, t_end, output_times(t_end, per_decade), solver, mesh, options)
 
 

@@ -17,7 +17,7 @@ from .transport.options import TransportOptions
 from .transport.phase import Phase
 from .transport.stack import LayerStack
 
-__all__ = ["simulate", "available_memory", "memory_estimate"]
+__all__ = ["simulate", "available_memory", "check_memory", "memory_estimate"]
 
 
 class _Progress:
@@ -153,10 +153,7 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
 
-    stack = LayerStack.of(scene, options.saturated_storage, options.kink_smoothing)
-    faces = ("bottom",) if stack.mirrored else ("bottom", "top")
-    wettable = tuple(f for f in faces if f in scene.wetted_faces)
-    disc = Discretisation(stack, mesh, scene.liquid.viscosity, options, wettable_faces=wettable)
+    stack, faces, wettable, disc = _discretise(scene, mesh, options)
     _check_memory(solver, disc, len(t_eval), mesh)
     log = _FaceLog(scene, wettable, stack.mirrored)
     _check_doses(scene, disc, faces)
@@ -213,6 +210,27 @@ def _bounds(disc: Discretisation, solver) -> tuple[float, float, float]:
     scale = max(getattr(solver, "rtol", 1e-4), 1e-4)
     pc_max = max(layer.retention.law.pc_max for layer in disc.stack.layers)
     return scale * pc_max, 10.0 * scale, 1e-5
+
+
+def _discretise(scene, mesh: Mesh, options: TransportOptions) -> tuple:
+    """``(stack, faces, wettable faces, Discretisation)`` of a scene on a mesh."""
+    stack = LayerStack.of(scene, options.saturated_storage, options.kink_smoothing)
+    faces = ("bottom",) if stack.mirrored else ("bottom", "top")
+    wettable = tuple(f for f in faces if f in scene.wetted_faces)
+    disc = Discretisation(stack, mesh, scene.liquid.viscosity, options, wettable_faces=wettable)
+    return stack, faces, wettable, disc
+
+
+def check_memory(scene, n_outputs: int, *, solver=None, mesh: Mesh | None = None,
+                 options: TransportOptions | None = None) -> None:
+    """The memory check :func:`simulate` makes, for ``n_outputs`` output times, without
+    building them or running: ``ValueError`` (starting ``Mesh.n_nodes`` or ``t_eval``,
+    the larger part of the need) if :func:`memory_estimate` exceeds
+    :func:`available_memory`."""
+    solver = IDA() if solver is None else solver
+    mesh = Mesh() if mesh is None else mesh
+    options = TransportOptions() if options is None else options
+    _check_memory(solver, _discretise(scene, mesh, options)[3], int(n_outputs), mesh)
 
 
 def available_memory() -> float | None:

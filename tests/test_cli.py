@@ -484,21 +484,23 @@ def test_boolean_text_on_the_command_line(tmp_path, capsys, text, whole):
 def test_boolean_text_in_toml(tmp_path, capsys):
     toml = _study(tmp_path, BASE + """
 [vary]
-exploit_symmetry = ["no", "maybe", true]
+exploit_symmetry = ["no", true]
 [study]
 quantities = ["strain_final"]
 workers = 1
 resume = "no"
 """)
-    assert main(["sweep", toml]) == 1
-    captured = capsys.readouterr()       # failed cases are listed on stderr
-    assert "2 ok, 1 failed" in captured.out and "'maybe' is not a boolean" in captured.err
+    assert main(["sweep", toml]) == 0
+    assert "2 ok, 0 failed" in capsys.readouterr().out
     rows = [json.loads(x) for x in (tmp_path / "study.jsonl").read_text().splitlines()]
     by = {r["parameters"]["exploit_symmetry"]: r for r in rows}
     assert by["no"]["status"] == by[True]["status"] == "ok"
     # the whole thickness and its mirrored half agree to the solver's tolerance
     assert by["no"]["quantities"]["strain_final"] == pytest.approx(
         by[True]["quantities"]["strain_final"], rel=1e-3)
+    # text that is no boolean is refused before anything runs
+    bad = _study(tmp_path, BASE + '[vary]\nexploit_symmetry = ["no", "maybe"]\n')
+    _error(capsys, ["sweep", bad], 'vary."exploit_symmetry" = \'maybe\'', "not a boolean")
 
 
 def test_curl_summary_gives_the_signed_extreme_and_a_symmetric_scene_zero(capsys):
@@ -539,3 +541,27 @@ def test_sweep_bad_vary_is_one_line_before_the_header_or_any_run(tmp_path, capsy
     err = captured.err.strip()
     assert len(err.splitlines()) == 1 and all(f in err for f in fragments), err
     assert not (tmp_path / "study.jsonl").exists()
+
+
+def test_output_count_is_checked_against_memory_before_the_times_are_built(
+        capsys, monkeypatch):
+    # `--outputs-per-decade 100000000` once built all the times (t_end 10 s: 6e8, ~5 GiB)
+    # before refusing them
+    import importlib
+
+    import mol_paper.studies.sweep as sw
+    sim = importlib.import_module("mol_paper.simulate")   # (mp.simulate is the function)
+    from mol_paper.integrate import default_output_times, output_count
+    for t_end, per_decade in ((10.0, 50), (0.02, 10), (1e-3, 7), (1e-9, 1)):
+        assert output_count(t_end, per_decade) == len(default_output_times(t_end, per_decade))
+    monkeypatch.setattr(sim, "available_memory", lambda: 50e6)   # 50 MB left
+
+    def no_grid(*a, **k):
+        raise AssertionError("output times built before the memory check")
+    monkeypatch.setattr(sw, "output_times", no_grid)
+    err = _error(capsys, ["run", "curl", *SMALL, "--outputs-per-decade", "100000000"],
+                 # 0, then 1e8 × log10(0.02 s / 1e-5 s) + 1 times
+                 "--outputs-per-decade: t_eval: 330103002 output times need about")
+    assert "output times fit on this mesh" in err
+    _error(capsys, ["run", "curl", *SMALL, "--set", "mesh.n_nodes=3000"],
+           "--set mesh.n_nodes=3000: Mesh.n_nodes = 3000 needs about", "nodes fit")

@@ -18,8 +18,14 @@ from __future__ import annotations
 
 from .backward_euler import BackwardEuler
 from .base import DAESystem, NewtonCoordinates
-from .common import IntegrationError, Segment, SolverStats, default_output_times
+from .common import (
+    IntegrationError,
+    Segment,
+    SolverStats,
+    default_output_times,
+    output_count,
+)
 from .ida import IDA
 
 __all__ = ["IDA", "BackwardEuler", "DAESystem", "NewtonCoordinates", "Segment",
-           "IntegrationError", "SolverStats", "default_output_times"]
+           "IntegrationError", "SolverStats", "default_output_times", "output_count"]

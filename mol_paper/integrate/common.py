@@ -278,13 +278,20 @@ class StepWatch:
         return h
 
 
-def default_output_times(t_end: float, per_decade: int = 20) -> np.ndarray:
-    """0 plus ``per_decade`` log-spaced outputs per decade from 1e-5 s (or t_end/1e3 if
-    smaller) to ``t_end`` [s], the last exactly at ``t_end``."""
+def output_count(t_end: float, per_decade: int = 20) -> int:
+    """The number of times :func:`default_output_times` returns, counted without building
+    them (a memory check comes first: 1e8 per decade would be gigabytes of times)."""
     if not (isinstance(t_end, numbers.Real) and math.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
     lo = min(1e-5, t_end * 1e-3)
-    n = max(2, int(round(per_decade * math.log10(t_end / lo))) + 1)
+    return 1 + max(2, int(round(per_decade * math.log10(t_end / lo))) + 1)
+
+
+def default_output_times(t_end: float, per_decade: int = 20) -> np.ndarray:
+    """0 plus ``per_decade`` log-spaced outputs per decade from 1e-5 s (or t_end/1e3 if
+    smaller) to ``t_end`` [s], the last exactly at ``t_end``."""
+    n = output_count(t_end, per_decade) - 1
+    lo = min(1e-5, t_end * 1e-3)
     grid = np.logspace(math.log10(lo), math.log10(t_end), n)
     grid[-1] = t_end   # 10**log10(t_end) can round above t_end (and be dropped)
     return np.concatenate(([0.0], grid))
