@@ -93,7 +93,7 @@ _LAZY = {
     "CaseRecord": "studies.sweep", "SweepResult": "studies.sweep", "sweep": "studies.sweep",
 }
 # the submodules that were attributes of the package when it imported them all eagerly
-_MODULES = {"io": "io", "mechanics": "mechanics", "presets": "problem.presets",
+_MODULES = {"io": "io", "mechanics": "mechanics", "plots": "plots", "presets": "problem.presets",
             "quantities": "analysis.quantities", "scenes": "problem.scenes",
             "parameters": "problem.parameters", "calibration": "analysis.calibration",
             "fitting": "analysis.fitting", "measured": "analysis.measured",

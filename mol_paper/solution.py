@@ -69,7 +69,12 @@ class Solution:
         (``"half"`` or ``"whole"``); ``output_points`` = ``len(z)`` (a mirrored half
         gives ``2 mesh_nodes − 1``, and interface positions appear twice); and
         compiled_kernels (whether numba compiled the constitutive kernels,
-        :mod:`mol_paper.laws.kernels`).
+        :mod:`mol_paper.laws.kernels`); ``lband``, ``uband`` (the Jacobian's bands).
+        ``slowest_progress``: the least fraction of the elapsed time any window of the
+        stall detector advanced. Backward Euler adds ``newton_iterations``,
+        ``newton_solves``, ``newton_iterations_mean``, ``newton_iterations_max`` (per step
+        solve), ``line_search_backtracks``, ``continuations``, ``newton_stagnations``,
+        ``newton_residual_max`` and ``ordered_sweeps`` (docs/backward_euler.md).
     status, message : int, str
         0 and "ok" for a completed run.
     success : bool

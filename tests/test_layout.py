@@ -210,6 +210,15 @@ def test_old_module_paths_are_deprecated_aliases_of_the_new_modules(old):
             "mol_paper.problem.presets")
 
 
+@pytest.mark.parametrize("name", ["io", "mechanics", "plots", "presets", "quantities"])
+def test_the_documented_modules_are_attributes_of_the_package(name):
+    """docs/api.md documents these as ``mol_paper.<name>``: ``mp.<name>`` must work
+    without an explicit submodule import (the package is lazy)."""
+    code = (f"import mol_paper as mp; m = mp.{name}; import types; "
+            f"assert isinstance(m, types.ModuleType), m")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
 MAX_FUNCTION_LINES = 80
 MAX_CLASS_LINES = 300
 # Functions and classes over the limits, to be split; the list only shrinks: an entry
