@@ -141,7 +141,6 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     import mol_paper as mp
 
     from .integrate import output_count
-    from .simulate import check_memory
     from .studies.paths import apply
     from .studies.sweep import output_times
     for key in spec:
@@ -204,9 +203,19 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
                          integer=True)
     # the memory check counts the outputs first: 1e8 per decade is gigabytes of times
+    _check_memory((scene, mesh, solver, options), output_count(t_end, per_decade),
+                  changes, where, where_set)
+    return Run(scene, t_end, output_times(t_end, per_decade), solver, mesh, options)
+
+
+def _check_memory(run: tuple, n_outputs: int, changes: dict, where, where_set) -> None:
+    """:func:`mol_paper.simulate.check_memory` of ``run`` = (scene, mesh, solver,
+    options) with ``n_outputs`` output times, its refusal a UsageError naming the
+    option that sets the larger part."""
+    from .simulate import check_memory
+    scene, mesh, solver, options = run
     try:
-        check_memory(scene, output_count(t_end, per_decade), solver=solver, mesh=mesh,
-                     options=options)
+        check_memory(scene, n_outputs, solver=solver, mesh=mesh, options=options)
     except ValueError as err:
         msg = str(err)
         key = next((k for p, k in _SIMULATE_ERRORS.items() if msg.startswith(p)), None)
@@ -214,7 +223,6 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
             raise UsageError(f"{where_set('mesh.n_nodes', changes['mesh.n_nodes'])}: "
                              f"{msg}") from None
         raise UsageError(f"{where(key)}: {msg}" if key else msg) from None
-    return Run(scene, t_end, output_times(t_end, per_decade), solver, mesh, options)
 
 
 def _parse_set(items) -> dict:
