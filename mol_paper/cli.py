@@ -140,6 +140,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
 
     import mol_paper as mp
 
+    from .integrate import output_count
     from .studies.paths import apply
     from .studies.sweep import output_times
     for key in spec:
@@ -201,7 +202,27 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     scene, mesh, solver, options = run
     per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
                          integer=True)
+    # the memory check counts the outputs first: 1e8 per decade is gigabytes of times
+    _check_memory((scene, mesh, solver, options), output_count(t_end, per_decade),
+                  changes, where, where_set)
     return Run(scene, t_end, output_times(t_end, per_decade), solver, mesh, options)
+
+
+def _check_memory(run: tuple, n_outputs: int, changes: dict, where, where_set) -> None:
+    """:func:`mol_paper.simulate.check_memory` of ``run`` = (scene, mesh, solver,
+    options) with ``n_outputs`` output times, its refusal a UsageError naming the
+    option that sets the larger part."""
+    from .simulate import check_memory
+    scene, mesh, solver, options = run
+    try:
+        check_memory(scene, n_outputs, solver=solver, mesh=mesh, options=options)
+    except ValueError as err:
+        msg = str(err)
+        key = next((k for p, k in _SIMULATE_ERRORS.items() if msg.startswith(p)), None)
+        if key == "nodes" and "mesh.n_nodes" in changes:
+            raise UsageError(f"{where_set('mesh.n_nodes', changes['mesh.n_nodes'])}: "
+                             f"{msg}") from None
+        raise UsageError(f"{where(key)}: {msg}" if key else msg) from None
 
 
 def _parse_set(items) -> dict:
@@ -388,12 +409,18 @@ def cmd_sweep(args) -> int:
         if not isinstance(values, list) or not values:
             raise UsageError(f"vary.{key} = {values!r} must be a non-empty list of values")
     try:
-        n = len(cases(vary, mode))
+        specs = cases(vary, mode)
     except ValueError as err:
         raise UsageError(f"[vary]: {err}") from None
-    workers = args.workers if args.workers is not None else study.get("workers")
-    if workers is not None:
-        workers = _number("study.workers", workers, integer=True)
+    _check_cases(run, specs)
+    n = len(specs)
+    # 0 is refused like any count below 1 (not read as "all cores": omit the key for that)
+    if args.workers is not None:
+        workers = _number("--workers", args.workers, integer=True)
+    elif study.get("workers") is not None:
+        workers = _number("study.workers", study["workers"], integer=True)
+    else:
+        workers = None
     resume = _study_resume(study) and not args.no_resume
     out, csv_path, plot_path = _study_outputs(study, path)
     # --quiet: errors only (failed cases and a figure that could not be drawn, on stderr)
@@ -413,6 +440,25 @@ def cmd_sweep(args) -> int:
         raise UsageError(str(err)) from None
     _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)
     return 1 if result.failed else 0
+
+
+def _check_cases(run: Run, specs: list[dict]) -> None:
+    """Build every case of a study before anything is printed or run: an unknown path
+    or an out-of-range value is a usage error naming the path and the value, as for
+    ``--set`` (the Python :func:`~mol_paper.studies.sweep.sweep` instead records a bad
+    value as that case's failure)."""
+    from .studies.paths import ParameterPathError, apply
+    for spec in specs:
+        scene, mesh, solver, options = run.scene, run.mesh, run.solver, run.options
+        for path, value in spec.items():   # one at a time, to name the one that fails
+            try:
+                scene, mesh, solver, options = apply(scene, {path: value}, mesh=mesh,
+                                                     solver=solver, options=options)
+            except ParameterPathError as err:   # the path is wrong whatever the value
+                raise UsageError(f"vary.{path}: {err}") from None
+            except ValueError as err:
+                msg = str(err).removeprefix(f"parameter {path!r}: ")
+                raise UsageError(f'vary."{path}" = {value!r}: {msg}') from None
 
 
 def _study_resume(study: dict) -> bool:
