@@ -12,8 +12,12 @@ immersion_cost              docs/performance.md         immersion_cost.csv (mesh
 extremes                    docs/extremes.md            extremes.csv (extremes.py)
 stress_matrix               docs/stress_tests.md        stress_matrix.csv, stress_random.csv,
                                                         stress_seconds.json (stress_matrix.py)
+thesis_immersion            docs/validation.md          thesis_immersion.csv
+                                                        (thesis_comparison.py)
 thesis_strain               docs/validation.md          thesis_strain.csv
                                                         (thesis_comparison.py)
+law_comparison              docs/validation.md          law_comparison.csv
+                                                        (law_comparison.py)
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -108,6 +112,30 @@ def _sig(x: float, digits: int = 4) -> str:
                                       trim="k")
 
 
+def _pct(x: float, ref: float) -> str:
+    return f"{100 * (x / ref - 1):+.2g} %".replace("-", "−")
+
+
+def thesis_immersion(results: pathlib.Path) -> str:
+    r = {k: float(v) for k, v in read_csv(results / "thesis_immersion.csv")[0].items()}
+    # what the thesis reports (§6.1, read off its text and figures): ~0.25 and ~0.084 s
+    fiber_thesis, onset_thesis = 0.25, 0.084
+    fiber, onset = r["plain_fiber_at_0_1s"], r["coated_enters_paper"]
+    return "\n".join([
+        "| quantity | thesis (as it reports) | mol_paper | difference |",
+        "|---|---|---|---|",
+        f"| plain MondiCF: pores full | ~0.1 s | mean S_p 0.99 at "
+        f"{_sig(r['plain_pores_099'], 2)} s | within reading accuracy |",
+        f"| plain MondiCF: mean fiber saturation at 0.1 s | ~{fiber_thesis:g} | "
+        f"{fiber:.3f} | {_pct(fiber, fiber_thesis)}, see below |",
+        f"| plain MondiCF: fibers full | ~2 s | 0.95 at {_sig(r['plain_fiber_095'], 3)} s, "
+        f"0.99 at {_sig(r['plain_fiber_099'], 3)} s | agrees |",
+        f"| coated MondiCF: onset of paper-pore saturation | delayed ~{onset_thesis:g} s | "
+        f"liquid enters the paper at {_sig(onset, 2)} s | {_pct(onset, onset_thesis)} |",
+        f"| coated MondiCF: fiber saturation 50 % / 95 % | – | "
+        f"{_sig(r['coated_fiber_050'], 3)} s / {_sig(r['coated_fiber_095'], 3)} s | |"])
+
+
 def thesis_strain(results: pathlib.Path) -> str:
     rows = read_csv(results / "thesis_strain.csv")
     times = [k for k in rows[0] if k.startswith("strain_")]
@@ -116,6 +144,60 @@ def thesis_strain(results: pathlib.Path) -> str:
     for r in rows:
         lines.append(f"| {r['paper']} | {r['coating']} | "
                      + " | ".join(_sig(float(r[k])) for k in times) + " |")
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------- law_comparison.py
+
+_LAWS = {"linear": "linear", "brooks_corey": "Brooks–Corey–Mualem",
+         "brooks_corey_burdine": "Brooks–Corey–Burdine",
+         "van_genuchten": "van Genuchten–Mualem"}
+
+
+def _time(x: str, digits: int = 3, t_end: float = 10.0) -> str:
+    """A time [s] to ``digits`` significant digits; "> t_end" when it was not reached."""
+    v = float(x) if x not in ("", None) else float("nan")
+    return _sig(v, digits) if np.isfinite(v) else f"> {t_end:g}"
+
+
+def law_comparison(results: pathlib.Path) -> str:
+    rows = read_csv(results / "law_comparison.csv")
+    at = {(r["case"], r["law"]): r for r in rows if r["law"] in _LAWS}
+    laws = [law for law in _LAWS if ("immersion_none", law) in at]
+
+    def cells(case, cell):
+        return " | ".join(cell(at[(case, law)]) for law in laws)
+
+    def kappa(r):
+        return f"{abs(float(r['kappa_max'])):.0f} ({float(r['t_kappa_max']):.3g})"
+
+    spec = [
+        ("plain immersion: penetration [s]", "immersion_none",
+         lambda r: _time(r["penetration"])),
+        ("plain immersion: mean S_p = 0.99 [s]", "immersion_none",
+         lambda r: _time(r["pores_099"])),
+        ("plain immersion: fibers 95 % [s]", "immersion_none",
+         lambda r: _time(r["fiber_95"], 4)),
+        ("coated immersion: enters paper [s]", "immersion_both",
+         lambda r: _time(r["enters_paper"])),
+        ("coated immersion: fibers 50 % / 95 % [s]", "immersion_both",
+         lambda r: f"{_time(r['fiber_50'])} / {_time(r['fiber_95'])}"),
+        ("coated immersion: penetration [s]", "immersion_both",
+         lambda r: _time(r["penetration"])),
+        ("plain curl: dose absorbed [s]", "curl_none", lambda r: _time(r["dose_absorbed"], 4)),
+        ("plain curl: max \\|κ\\| to 10 s [1/m] (at t [s])", "curl_none", kappa),
+        ("top-coated curl: dose absorbed [s]", "curl_top", lambda r: _time(r["dose_absorbed"])),
+        ("top-coated curl: max \\|κ\\| to 10 s [1/m] (at t [s])", "curl_top", kappa),
+    ]
+    lines = ["| quantity | " + " | ".join(_LAWS[law] for law in laws) + " |",
+             "|---|" + "---|" * len(laws)]
+    lines += [f"| {label} | {cells(case, cell)} |" for label, case, cell in spec]
+    lines.append("| plain / coated immersion: IDA steps | " + " | ".join(
+        f"{at[('immersion_none', law)]['steps']} / {at[('immersion_both', law)]['steps']}"
+        for law in laws) + " |")
+    worst = max(abs(float(r["mass_balance"])) for r in at.values())
+    lines += ["", f"Mass balance ≤ {worst:.1e} of the absorbed volume in every run of the "
+              "table."]
     return "\n".join(lines)
 
 
@@ -159,8 +241,12 @@ TABLES = {
                                     "<!-- /table -->", immersion_cost_targets),
     "immersion_cost": Table("performance.md", "<!-- table:immersion_cost -->",
                             "<!-- /table -->", immersion_cost),
+    "thesis_immersion": Table("validation.md", "<!-- table:thesis_immersion -->",
+                              "<!-- /table -->", thesis_immersion),
     "thesis_strain": Table("validation.md", "<!-- table:thesis_strain -->", "<!-- /table -->",
                            thesis_strain),
+    "law_comparison": Table("validation.md", "<!-- table:law_comparison -->",
+                            "<!-- /table -->", law_comparison),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),

@@ -1,6 +1,7 @@
 """Immersion numbers of the thesis (§6.1) side by side with mol_paper's, at the defaults,
 and the mean strain of plain and coated MondiCF and MondiNF in demi water at 0.1, 1 and
-10 s (written to benchmarks/results/thesis_strain.csv, the table of docs/validation.md).
+10 s (written to benchmarks/results/thesis_immersion.csv and thesis_strain.csv, the tables
+of docs/validation.md).
 
 Usage: python benchmarks/thesis_comparison.py [--nodes 200]
 """
@@ -46,6 +47,12 @@ def main() -> None:
           f"{coated.time_to(fc, 0.95):.4g} s")
     sco = coated.mean_pore_saturation("coating")
     print(f"  mean coating pore saturation 0.99 at {coated.time_to(sco, 0.99):.4g} s")
+    write_csv(RESULTS / "thesis_immersion.csv", [dict(
+        nodes=args.nodes, plain_pores_099=plain.time_to(sp, 0.99),
+        plain_fiber_at_0_1s=float(np.interp(0.1, plain.t, fs)),
+        plain_fiber_095=plain.time_to(fs, 0.95), plain_fiber_099=plain.time_to(fs, 0.99),
+        coated_enters_paper=entry_time(coated), coated_fiber_050=coated.time_to(fc, 0.5),
+        coated_fiber_095=coated.time_to(fc, 0.95))])
     rows = []
     for name, paper in (("MondiCF", P.MONDI_CF), ("MondiNF", P.MONDI_NF)):
         for sides in ("none", "both"):
