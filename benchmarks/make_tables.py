@@ -14,6 +14,9 @@ stress_matrix               docs/stress_tests.md        stress_matrix.csv, stres
                                                         stress_seconds.json (stress_matrix.py)
 thesis_immersion            docs/validation.md          thesis_immersion.csv
                                                         (thesis_comparison.py)
+curl_comparison             docs/validation.md          curl_comparison.csv
+                                                        (curl_comparison.py)
+curl_cost                   docs/validation.md          curl_comparison.csv
 thesis_strain               docs/validation.md          thesis_strain.csv
                                                         (thesis_comparison.py)
 law_comparison              docs/validation.md          law_comparison.csv
@@ -136,6 +139,48 @@ def thesis_immersion(results: pathlib.Path) -> str:
         f"{_sig(r['coated_fiber_050'], 3)} s / {_sig(r['coated_fiber_095'], 3)} s | |"])
 
 
+def _curl_rows(results: pathlib.Path) -> dict[str, dict]:
+    return {r["case"]: r for r in read_csv(results / "curl_comparison.csv")}
+
+
+def curl_comparison(results: pathlib.Path) -> str:
+    r = _curl_rows(results)
+    plain, top = r["curl_none"], r["curl_top"]
+    # what the thesis reports (§6.2, read off its figures): ~0.02 s and ~0.0165 s
+    dose_thesis, entry_thesis = 0.02, 0.0165
+    dose, entry = float(plain["dose_absorbed"]), float(top["enters_paper"])
+
+    def k(row, key):
+        return f"{float(row[key]):.0f}".replace("-", "−")
+
+    return "\n".join([
+        "| quantity | thesis (as it reports) | plain MondiCF | MondiCF coated on top "
+        "| difference |",
+        "|---|---|---|---|---|",
+        f"| dose absorbed | ~{dose_thesis:g} s (plain) | {_sig(dose, 4)} s | "
+        f"{_sig(float(top['dose_absorbed']), 3)} s | plain {_pct(dose, dose_thesis)}, "
+        "see below |",
+        f"| liquid enters the paper | ~{entry_thesis:g} s (coated) | – (wetted directly) | "
+        f"{_sig(entry, 3)} s | {entry / entry_thesis:.0f}×, see below |",
+        f"| maximum curvature κ_max | coated curls more than plain | {k(plain, 'kappa_max')}"
+        f" 1/m at {float(plain['t_kappa_max']):.3g} s | {k(top, 'kappa_max')} 1/m at "
+        f"{float(top['t_kappa_max']):.3g} s | agrees qualitatively |",
+        f"| κ(1 s), κ(10 s) | – | {k(plain, 'kappa_1s')}, {k(plain, 'kappa_10s')} 1/m | "
+        f"{k(top, 'kappa_1s')}, {k(top, 'kappa_10s')} 1/m | |"])
+
+
+def curl_cost(results: pathlib.Path) -> str:
+    r = _curl_rows(results)
+
+    def run(row):
+        return (f"{float(row['wall_time']):.2f} s wall, {row['steps']} steps "
+                f"({row['failed_steps']} failed)")
+
+    return (f"plain curl test {run(r['curl_none'])}, versus {run(r['top_bath_none'])} for "
+            f"the same scene with the top face wet for good; coated {run(r['curl_top'])} "
+            f"versus {run(r['top_bath_top'])}.")
+
+
 def thesis_strain(results: pathlib.Path) -> str:
     rows = read_csv(results / "thesis_strain.csv")
     times = [k for k in rows[0] if k.startswith("strain_")]
@@ -243,6 +288,10 @@ TABLES = {
                             "<!-- /table -->", immersion_cost),
     "thesis_immersion": Table("validation.md", "<!-- table:thesis_immersion -->",
                               "<!-- /table -->", thesis_immersion),
+    "curl_comparison": Table("validation.md", "<!-- table:curl_comparison -->",
+                             "<!-- /table -->", curl_comparison),
+    "curl_cost": Table("validation.md", "<!-- table:curl_cost -->", "<!-- /table -->",
+                       curl_cost),
     "thesis_strain": Table("validation.md", "<!-- table:thesis_strain -->", "<!-- /table -->",
                            thesis_strain),
     "law_comparison": Table("validation.md", "<!-- table:law_comparison -->",
