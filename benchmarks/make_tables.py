@@ -21,6 +21,8 @@ thesis_strain               docs/validation.md          thesis_strain.csv
                                                         (thesis_comparison.py)
 law_comparison              docs/validation.md          law_comparison.csv
                                                         (law_comparison.py)
+air_entry                   docs/validation.md          law_comparison.csv (rows
+                                                        "air_entry", "air_entry_refit")
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -246,6 +248,34 @@ def law_comparison(results: pathlib.Path) -> str:
     return "\n".join(lines)
 
 
+def air_entry(results: pathlib.Path) -> str:
+    rows = read_csv(results / "law_comparison.csv")
+    refit = {r["law"]: r for r in rows if r["case"] == "air_entry_refit"}
+    fixed = [r for r in rows if r["case"] == "air_entry"]
+    n_fit = float(refit["vg_rs1rmax"]["n"])   # r_s = r_max: the fit of the comparison
+
+    def times(r):
+        return f"{_time(r['penetration'])} / {_time(r['fiber_95'], 4)}"
+
+    def at(n_label, factor):
+        return next(r for r in fixed if r["law"] == f"vg_n{n_label}_rs{factor}rmax")
+
+    n_label = f"{n_fit:.3g}"   # law_comparison.py's row label
+    factors = [r["law"][len(f"vg_n{n_label}_rs"):-len("rmax")] for r in fixed
+               if r["law"].startswith(f"vg_n{n_label}_rs")]
+    lines = [f"| r_s / r_max | α, n fixed (n = {n_fit:.4g}): penetration / fibers 95 % [s] | "
+             "n = 1.5: penetration / fibers 95 % [s] | α, n refitted: n, fit rms, "
+             "penetration / fibers 95 % [s] |", "|---|---|---|---|"]
+    for f in factors:
+        r = refit.get(f"vg_rs{f}rmax")
+        fit = (f"{_sig(float(r['n']), 4)}, {float(r['fit_rms']):.3f}, {times(r)}" if r else
+               "– (S < 1 up to r_max cannot be matched)")
+        label = "1 (default)" if f == "1" else f
+        lines.append(f"| {label} | {times(at(n_label, f))} | {times(at('1.5', f))} | {fit} |")
+    # the table sits in a list item: indented, and so is the closing marker
+    return "\n" + "\n".join("  " + line for line in lines) + "\n  "
+
+
 # ---------------------------------------------------------------- extremes.py
 
 def extremes(results: pathlib.Path) -> str:
@@ -296,6 +326,8 @@ TABLES = {
                            thesis_strain),
     "law_comparison": Table("validation.md", "<!-- table:law_comparison -->",
                             "<!-- /table -->", law_comparison),
+    "air_entry": Table("validation.md", "<!-- table:air_entry -->", "<!-- /table -->",
+                       air_entry, raw=True),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),
