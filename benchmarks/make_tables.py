@@ -12,8 +12,17 @@ immersion_cost              docs/performance.md         immersion_cost.csv (mesh
 extremes                    docs/extremes.md            extremes.csv (extremes.py)
 stress_matrix               docs/stress_tests.md        stress_matrix.csv, stress_random.csv,
                                                         stress_seconds.json (stress_matrix.py)
+thesis_immersion            docs/validation.md          thesis_immersion.csv
+                                                        (thesis_comparison.py)
+curl_comparison             docs/validation.md          curl_comparison.csv
+                                                        (curl_comparison.py)
+curl_cost                   docs/validation.md          curl_comparison.csv
 thesis_strain               docs/validation.md          thesis_strain.csv
                                                         (thesis_comparison.py)
+law_comparison              docs/validation.md          law_comparison.csv
+                                                        (law_comparison.py)
+air_entry                   docs/validation.md          law_comparison.csv (rows
+                                                        "air_entry", "air_entry_refit")
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -108,6 +117,72 @@ def _sig(x: float, digits: int = 4) -> str:
                                       trim="k")
 
 
+def _pct(x: float, ref: float) -> str:
+    return f"{100 * (x / ref - 1):+.2g} %".replace("-", "−")
+
+
+def thesis_immersion(results: pathlib.Path) -> str:
+    r = {k: float(v) for k, v in read_csv(results / "thesis_immersion.csv")[0].items()}
+    # what the thesis reports (§6.1, read off its text and figures): ~0.25 and ~0.084 s
+    fiber_thesis, onset_thesis = 0.25, 0.084
+    fiber, onset = r["plain_fiber_at_0_1s"], r["coated_enters_paper"]
+    return "\n".join([
+        "| quantity | thesis (as it reports) | mol_paper | difference |",
+        "|---|---|---|---|",
+        f"| plain MondiCF: pores full | ~0.1 s | mean S_p 0.99 at "
+        f"{_sig(r['plain_pores_099'], 2)} s | within reading accuracy |",
+        f"| plain MondiCF: mean fiber saturation at 0.1 s | ~{fiber_thesis:g} | "
+        f"{fiber:.3f} | {_pct(fiber, fiber_thesis)}, see below |",
+        f"| plain MondiCF: fibers full | ~2 s | 0.95 at {_sig(r['plain_fiber_095'], 3)} s, "
+        f"0.99 at {_sig(r['plain_fiber_099'], 3)} s | agrees |",
+        f"| coated MondiCF: onset of paper-pore saturation | delayed ~{onset_thesis:g} s | "
+        f"liquid enters the paper at {_sig(onset, 2)} s | {_pct(onset, onset_thesis)} |",
+        f"| coated MondiCF: fiber saturation 50 % / 95 % | – | "
+        f"{_sig(r['coated_fiber_050'], 3)} s / {_sig(r['coated_fiber_095'], 3)} s | |"])
+
+
+def _curl_rows(results: pathlib.Path) -> dict[str, dict]:
+    return {r["case"]: r for r in read_csv(results / "curl_comparison.csv")}
+
+
+def curl_comparison(results: pathlib.Path) -> str:
+    r = _curl_rows(results)
+    plain, top = r["curl_none"], r["curl_top"]
+    # what the thesis reports (§6.2, read off its figures): ~0.02 s and ~0.0165 s
+    dose_thesis, entry_thesis = 0.02, 0.0165
+    dose, entry = float(plain["dose_absorbed"]), float(top["enters_paper"])
+
+    def k(row, key):
+        return f"{float(row[key]):.0f}".replace("-", "−")
+
+    return "\n".join([
+        "| quantity | thesis (as it reports) | plain MondiCF | MondiCF coated on top "
+        "| difference |",
+        "|---|---|---|---|---|",
+        f"| dose absorbed | ~{dose_thesis:g} s (plain) | {_sig(dose, 4)} s | "
+        f"{_sig(float(top['dose_absorbed']), 3)} s | plain {_pct(dose, dose_thesis)}, "
+        "see below |",
+        f"| liquid enters the paper | ~{entry_thesis:g} s (coated) | – (wetted directly) | "
+        f"{_sig(entry, 3)} s | {entry / entry_thesis:.0f}×, see below |",
+        f"| maximum curvature κ_max | coated curls more than plain | {k(plain, 'kappa_max')}"
+        f" 1/m at {float(plain['t_kappa_max']):.3g} s | {k(top, 'kappa_max')} 1/m at "
+        f"{float(top['t_kappa_max']):.3g} s | agrees qualitatively |",
+        f"| κ(1 s), κ(10 s) | – | {k(plain, 'kappa_1s')}, {k(plain, 'kappa_10s')} 1/m | "
+        f"{k(top, 'kappa_1s')}, {k(top, 'kappa_10s')} 1/m | |"])
+
+
+def curl_cost(results: pathlib.Path) -> str:
+    r = _curl_rows(results)
+
+    def run(row):
+        return (f"{float(row['wall_time']):.2f} s wall, {row['steps']} steps "
+                f"({row['failed_steps']} failed)")
+
+    return (f"plain curl test {run(r['curl_none'])}, versus {run(r['top_bath_none'])} for "
+            f"the same scene with the top face wet for good; coated {run(r['curl_top'])} "
+            f"versus {run(r['top_bath_top'])}.")
+
+
 def thesis_strain(results: pathlib.Path) -> str:
     rows = read_csv(results / "thesis_strain.csv")
     times = [k for k in rows[0] if k.startswith("strain_")]
@@ -117,6 +192,88 @@ def thesis_strain(results: pathlib.Path) -> str:
         lines.append(f"| {r['paper']} | {r['coating']} | "
                      + " | ".join(_sig(float(r[k])) for k in times) + " |")
     return "\n".join(lines)
+
+
+# ---------------------------------------------------------------- law_comparison.py
+
+_LAWS = {"linear": "linear", "brooks_corey": "Brooks–Corey–Mualem",
+         "brooks_corey_burdine": "Brooks–Corey–Burdine",
+         "van_genuchten": "van Genuchten–Mualem"}
+
+
+def _time(x: str, digits: int = 3, t_end: float = 10.0) -> str:
+    """A time [s] to ``digits`` significant digits; "> t_end" when it was not reached."""
+    v = float(x) if x not in ("", None) else float("nan")
+    return _sig(v, digits) if np.isfinite(v) else f"> {t_end:g}"
+
+
+def law_comparison(results: pathlib.Path) -> str:
+    rows = read_csv(results / "law_comparison.csv")
+    at = {(r["case"], r["law"]): r for r in rows if r["law"] in _LAWS}
+    laws = [law for law in _LAWS if ("immersion_none", law) in at]
+
+    def cells(case, cell):
+        return " | ".join(cell(at[(case, law)]) for law in laws)
+
+    def kappa(r):
+        return f"{abs(float(r['kappa_max'])):.0f} ({float(r['t_kappa_max']):.3g})"
+
+    spec = [
+        ("plain immersion: penetration [s]", "immersion_none",
+         lambda r: _time(r["penetration"])),
+        ("plain immersion: mean S_p = 0.99 [s]", "immersion_none",
+         lambda r: _time(r["pores_099"])),
+        ("plain immersion: fibers 95 % [s]", "immersion_none",
+         lambda r: _time(r["fiber_95"], 4)),
+        ("coated immersion: enters paper [s]", "immersion_both",
+         lambda r: _time(r["enters_paper"])),
+        ("coated immersion: fibers 50 % / 95 % [s]", "immersion_both",
+         lambda r: f"{_time(r['fiber_50'])} / {_time(r['fiber_95'])}"),
+        ("coated immersion: penetration [s]", "immersion_both",
+         lambda r: _time(r["penetration"])),
+        ("plain curl: dose absorbed [s]", "curl_none", lambda r: _time(r["dose_absorbed"], 4)),
+        ("plain curl: max \\|κ\\| to 10 s [1/m] (at t [s])", "curl_none", kappa),
+        ("top-coated curl: dose absorbed [s]", "curl_top", lambda r: _time(r["dose_absorbed"])),
+        ("top-coated curl: max \\|κ\\| to 10 s [1/m] (at t [s])", "curl_top", kappa),
+    ]
+    lines = ["| quantity | " + " | ".join(_LAWS[law] for law in laws) + " |",
+             "|---|" + "---|" * len(laws)]
+    lines += [f"| {label} | {cells(case, cell)} |" for label, case, cell in spec]
+    lines.append("| plain / coated immersion: IDA steps | " + " | ".join(
+        f"{at[('immersion_none', law)]['steps']} / {at[('immersion_both', law)]['steps']}"
+        for law in laws) + " |")
+    worst = max(abs(float(r["mass_balance"])) for r in at.values())
+    lines += ["", f"Mass balance ≤ {worst:.1e} of the absorbed volume in every run of the "
+              "table."]
+    return "\n".join(lines)
+
+
+def air_entry(results: pathlib.Path) -> str:
+    rows = read_csv(results / "law_comparison.csv")
+    refit = {r["law"]: r for r in rows if r["case"] == "air_entry_refit"}
+    fixed = [r for r in rows if r["case"] == "air_entry"]
+    n_fit = float(refit["vg_rs1rmax"]["n"])   # r_s = r_max: the fit of the comparison
+
+    def times(r):
+        return f"{_time(r['penetration'])} / {_time(r['fiber_95'], 4)}"
+
+    def at(n_label, factor):
+        return next(r for r in fixed if r["law"] == f"vg_n{n_label}_rs{factor}rmax")
+
+    n_label = f"{n_fit:.3g}"   # law_comparison.py's row label
+    factors = [r["law"][len(f"vg_n{n_label}_rs"):-len("rmax")] for r in fixed
+               if r["law"].startswith(f"vg_n{n_label}_rs")]
+    lines = [f"| r_s / r_max | α, n fixed (n = {n_fit:.4g}): penetration / fibers 95 % [s] | "
+             "n = 1.5: penetration / fibers 95 % [s] | α, n refitted: n, fit rms, "
+             "penetration / fibers 95 % [s] |", "|---|---|---|---|"]
+    for f in factors:
+        r = refit.get(f"vg_rs{f}rmax")
+        fit = (f"{_sig(float(r['n']), 4)}, {float(r['fit_rms']):.3f}, {times(r)}" if r else
+               "– (S < 1 up to r_max cannot be matched)")
+        label = "1 (default)" if f == "1" else f
+        lines.append(f"| {label} | {times(at(n_label, f))} | {times(at('1.5', f))} | {fit} |")
+    # the table sits in a list item: indented, and so is the closing marker
+    return "\n" + "\n".join("  " + line for line in lines) + "\n  "
 
 
 # ---------------------------------------------------------------- extremes.py
@@ -159,8 +316,18 @@ TABLES = {
                                     "<!-- /table -->", immersion_cost_targets),
     "immersion_cost": Table("performance.md", "<!-- table:immersion_cost -->",
                             "<!-- /table -->", immersion_cost),
+    "thesis_immersion": Table("validation.md", "<!-- table:thesis_immersion -->",
+                              "<!-- /table -->", thesis_immersion),
+    "curl_comparison": Table("validation.md", "<!-- table:curl_comparison -->",
+                             "<!-- /table -->", curl_comparison),
+    "curl_cost": Table("validation.md", "<!-- table:curl_cost -->", "<!-- /table -->",
+                       curl_cost),
     "thesis_strain": Table("validation.md", "<!-- table:thesis_strain -->", "<!-- /table -->",
                            thesis_strain),
+    "law_comparison": Table("validation.md", "<!-- table:law_comparison -->",
+                            "<!-- /table -->", law_comparison),
+    "air_entry": Table("validation.md", "<!-- table:air_entry -->", "<!-- /table -->",
+                       air_entry, raw=True),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),
