@@ -389,7 +389,6 @@ def _read_study(path: Path) -> dict:
 
 def cmd_sweep(args) -> int:
     from .analysis.quantities import DEFAULT, check_names
-    from .studies.paths import ParameterPathError
     from .studies.sweep import cases, sweep
     path = Path(args.study)
     doc = _read_study(path)
@@ -433,10 +432,7 @@ def cmd_sweep(args) -> int:
                        t_eval=run.t_eval, solver=run.solver, mesh=mesh, options=run.options,
                        workers=workers, out=out, resume=resume,
                        progress=False if args.quiet else None)
-    except ParameterPathError as err:
-        key = next((k for k in vary if repr(k) in str(err) or k in str(err)), None)
-        raise UsageError(f"{'vary.' + key if key else '[vary]'}: {err}") from None
-    except ValueError as err:   # e.g. a results file of another study
+    except ValueError as err:   # e.g. a results file of another study (paths: _check_cases)
         raise UsageError(str(err)) from None
     _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)
     return 1 if result.failed else 0
