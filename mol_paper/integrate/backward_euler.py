@@ -42,6 +42,15 @@ _STAGNATION_RESIDUAL = 1e-6
 #: it stops (per-node content mismatch)
 _SWEEP_LOCAL = 4
 _SWEEP_TOL = 1e-8
+#: Newton in u from the step's start is abandoned for the continuation once the wetted
+#: set has grown by exactly one node in each of this many successive iterations (a
+#: front crossing dry cells one per iteration) while the residual is above
+#: ``_CRAWL_RESIDUAL``
+_CRAWL_STEPS = 3
+_CRAWL_RESIDUAL = 1.0
+#: a first Newton that stops below this scaled residual hands its iterate to the final
+#: Newton (p, then u) instead of restarting the continuation from the step's start
+_NEAR_RESIDUAL = 1e-4
 
 
 class _NewtonFailure(Exception):
@@ -112,7 +121,7 @@ class _Newton:
         self.stats.newton_stagnations += 1
         self.stats.newton_residual_max = max(self.stats.newton_residual_max, norm)
 
-    def newton(self, t1, y, y_old, h, max_it, tol, give_up):
+    def newton(self, t1, y, y_old, h, max_it, tol, give_up, crawl=False):
         """Damped Newton from ``y``: (y, converged, iterations).
 
         In the system's Newton coordinates x(y) if it has them, clipped to their
@@ -129,10 +138,12 @@ class _Newton:
         it stagnated above that floor (the continuation then takes over); None:
         stop when the line search finds no decrease at all, or full updates
         converge only linearly (``_LINEAR_STEPS``; the caller then changes
-        coordinates); False: never stop early."""
+        coordinates); False: never stop early. ``crawl`` (with ``give_up`` True):
+        stop too once a front crawls one cell per iteration (``_Crawl``)."""
         norm = self.scaled_residual(t1, y, y_old, h)
         slow = linear = 0
         box = self.coordinates is not None
+        crawl = _Crawl(self.coordinates if give_up and crawl else None, y)
         final = tol == self.newton_tol
         for it in range(1, max_it + 1):
             x, rows, cols, vals, dx = self._direction(t1, y, y_old, h)
@@ -174,7 +185,8 @@ class _Newton:
                 # reported
                 self._stagnated(norm)
                 return y, True, it
-            if give_up and (slow >= 2 or lam < 0.01 or change <= tol):
+            if give_up and (slow >= 2 or lam < 0.01 or change <= tol
+                            or crawl.crawling(y, norm)):
                 return y, False, it
         return y, False, max_it
 
@@ -254,6 +266,28 @@ class _Newton:
                               and new_norm < _LINEAR_BELOW and degenerate) else 0
 
 
+class _Crawl:
+    """Whether Newton is carrying a wetting front across dry cells one per iteration
+    (the linearisation at a dry node does not see its dry neighbour): the wetted set
+    grew by exactly one node in each of the last ``_CRAWL_STEPS`` iterations while the
+    residual stayed above ``_CRAWL_RESIDUAL``. Such a solve needs as many iterations
+    as the front has cells to cross; the continuation places the front at once."""
+
+    def __init__(self, coordinates, y):
+        self.coordinates = coordinates
+        self.wetted = coordinates.wetted(y) if coordinates is not None else 0
+        self.run = 0
+
+    def crawling(self, y, norm) -> bool:
+        """Record the iterate ``y`` (residual ``norm``): is the front crawling?"""
+        if self.coordinates is None:
+            return False
+        wetted = self.coordinates.wetted(y)
+        self.run = self.run + 1 if wetted == self.wetted + 1 else 0
+        self.wetted = wetted
+        return self.run >= _CRAWL_STEPS and norm > _CRAWL_RESIDUAL
+
+
 class _StepSolver:
     """One backward-Euler step solve after another for one run: Newton from the guess,
     and the continuation when it stalls (its stages, and the ordered sweep)."""
@@ -267,6 +301,7 @@ class _StepSolver:
         # the continuation needs a permeability floor and pressure coordinates
         self.continuation = self.coordinates is not None
         self.used = 0   # Newton iterations of the current step solve
+        self.held_since = None   # start of the segment [s]: when its faces became held
 
     def step(self, t0, y_old, h, y_guess):
         """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
@@ -282,8 +317,20 @@ class _StepSolver:
         self.used = 0
         ok = False
         try:
-            y, ok, self.used = self.nt.newton(t1, y_guess.copy(), y_old, h, self.max_newton,
-                                           self.newton_tol, self.continuation)
+            start, held = self._predict(t0, t1, y_old, h, y_guess)
+            # a front crawling from a predicted start (the front did not move as √t)
+            # or with no face held (liquid redistributing after a dose) is handed to
+            # the continuation at once
+            y, ok, self.used = self.nt.newton(t1, start.copy(), y_old, h, self.max_newton,
+                                           self.newton_tol, self.continuation,
+                                           crawl=start is not y_guess or not held)
+            if (not ok and self.continuation and self.used < self.max_newton
+                    and self.nt.scaled_residual(t1, y, y_old, h) < _NEAR_RESIDUAL):
+                # stalled next to the solution (a law's degenerate dry end, where
+                # Newton in u converges only linearly): finish it in p, then u
+                self.coordinates.use("p")
+                y_near, ok = self._final_newton(t1, y, y_old, h)
+                y = y_near if ok else y
             if not ok and self.continuation and self.used < self.max_newton:
                 y, ok = self._continue(t1, y_old, h)
         finally:
@@ -296,6 +343,28 @@ class _StepSolver:
         if not ok:
             raise _NewtonFailure(f"Newton did not converge in {self.max_newton} iterations")
         return y, (y - y_old) / h
+
+    def _predict(self, t0, t1, y_old, h, y_guess):
+        """Newton's start and whether a face is held: ``y_guess``, or, where faces are
+        held since t_s = ``held_since`` < t0 and a front is still inside the sheet,
+        ``y_old`` stretched away from them by √((t1 − t_s)/(t0 − t_s)) (where the
+        similarity solution of a sheet wetted from held faces has its front at t1).
+
+        From ``y_old`` Newton moves a front across dry cells one cell per iteration
+        (the linearisation at a dry node does not see its dry neighbour); a start with
+        the front near its new position needs no crawl. Only the start changes: the
+        step's equations and their solution do not."""
+        ts = self.held_since
+        if not self.continuation:
+            return y_guess, True
+        ratio = math.sqrt((t1 - ts) / (t0 - ts)) if t0 > ts else 1.0
+        guess = self.coordinates.stretched(y_old, ratio)
+        if guess is None:
+            return y_guess, False
+        if ratio == 1.0 or self.coordinates.wetted(guess) <= self.coordinates.wetted(y_old):
+            return y_guess, True     # no front to carry (e.g. the sheet is all wet)
+        self.stats.predictions += 1
+        return guess, True
 
     def _stage(self, t1, y, y_old, h, max_it, tol, give_up):
         """One Newton stage of a continuation, counted in ``used``: (y, converged)."""
@@ -522,6 +591,7 @@ class BackwardEuler:
         n = len(y0)
         rec = OutputRecorder(t_out, t_stop, n, stats)
         solver = _StepSolver(self, system, n, stats)
+        solver.held_since = float(t_start)
         events = _Events(system)
 
         def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):

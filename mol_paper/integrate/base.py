@@ -84,6 +84,14 @@ class NewtonCoordinates(Protocol):
         together on their own rows, in the order they are solved (in the direction
         the solution propagates)."""
 
+    def stretched(self, y: np.ndarray, ratio: float) -> np.ndarray | None:
+        """State ``y`` stretched away from the held faces by ``ratio`` (> 1): the
+        profile a front moving as (distance from the faces)/√t has at ``ratio``² times
+        the time since the faces were held (backward Euler's predictor)."""
+
+    def wetted(self, y: np.ndarray) -> int:
+        """How many nodes of state ``y`` hold liquid (the extent of a wetting front)."""
+
 
 @runtime_checkable
 class DAESystem(Protocol):

@@ -40,6 +40,7 @@ class SolverStats:
     newton_stagnations: int = 0       #: step solves accepted on a stall rule (round-off floor)
     continuations: int = 0            #: step solves that needed the permeability continuation
     ordered_sweeps: int = 0           #: ordered nonlinear Gauss–Seidel sweeps (backward Euler)
+    predictions: int = 0              #: step solves started from the similarity predictor
 
     @property
     def failed_steps(self) -> int:
@@ -50,7 +51,7 @@ class SolverStats:
         for name in ("steps", "step_attempts", "residual_evaluations",
                      "jacobian_evaluations", "wall_time", "newton_iterations",
                      "newton_solves", "line_search_backtracks", "continuations",
-                     "newton_stagnations", "ordered_sweeps"):
+                     "newton_stagnations", "ordered_sweeps", "predictions"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         self.newton_iterations_max = max(self.newton_iterations_max,
                                          other.newton_iterations_max)
@@ -72,7 +73,8 @@ class SolverStats:
                      continuations=self.continuations,
                      newton_residual_max=self.newton_residual_max,
                      newton_stagnations=self.newton_stagnations,
-                     ordered_sweeps=self.ordered_sweeps)
+                     ordered_sweeps=self.ordered_sweeps,
+                     predictions=self.predictions)
         return d
 
 

@@ -21,7 +21,12 @@ from ..laws.fibers import fiber_state
 if TYPE_CHECKING:
     from .dae import Discretisation
 
-__all__ = ["NewtonMap", "NewtonCoordinates"]
+__all__ = ["NewtonMap", "NewtonCoordinates", "WET_CONTENT"]
+
+#: content θ (per node capacity) above which a node counts as wetted by a front
+WET_CONTENT = 1e-6
+#: |u| and S_f below this are a dry node's round-off (set to 0 by the predictor's stretch)
+_DRY_ROUND_OFF = 1e-30
 
 
 class NewtonMap:
@@ -142,6 +147,38 @@ class NewtonMap:
                   for i in order]
         return blocks + [np.array([ia]) for ia in lay.absorbed.values()]
 
+    def stretched(self, y, wet, ratio: float):
+        """State ``y`` stretched away from the held faces ``wet`` by ``ratio`` (> 1):
+        each node at distance ξ from its nearest held face takes the generalised
+        saturation u and fiber state S_f that ``y`` has at ξ/ratio (linear
+        interpolation), each held face's absorbed volume is multiplied by ``ratio``,
+        the held face nodes keep their content. A profile that moves as a function of
+        ξ/√t alone (the similarity solution of a sheet wetted from held faces) is
+        carried from t to t·ratio² exactly, up to the interpolation."""
+        lay = self.layout
+        x, _, _ = self.coordinates(y, wet, "u")
+        out = x.copy()
+        faces = list(wet)
+        dist = np.abs(lay.z[:, None] - np.array([lay.z[lay.face_node[f]] for f in faces]))
+        nearest = np.argmin(dist, axis=1)
+        for j, f in enumerate(faces):
+            nodes = np.flatnonzero(nearest == j)
+            nodes = nodes[np.argsort(dist[nodes, j], kind="stable")]
+            xi = dist[nodes, j]
+            out[lay.content[nodes]] = np.interp(xi / ratio, xi, x[lay.content[nodes]])
+            fib = lay.fiber_of_node[nodes]
+            has = fib >= 0
+            if has.any():
+                cols = lay.fiber[fib[has]]
+                out[cols] = np.interp(xi[has] / ratio, xi[has], x[cols])
+            if f in lay.absorbed:
+                out[lay.absorbed[f]] = x[lay.absorbed[f]] * ratio
+        # round-off of a dry region (|u|, S_f ~ 1e-40 … 1e-180) is dry: interpolated, its
+        # products would underflow in the laws
+        cols = np.concatenate([lay.content, lay.fiber])
+        out[cols] = np.where(np.abs(out[cols]) < _DRY_ROUND_OFF, 0.0, out[cols])
+        return self.to_state(out, wet, "u")
+
     def bounds(self, wet, kind: str = "u"):
         """Box (lo, hi) of the Newton coordinates that holds every physical state:
         0 ≤ u ≤ u at p_c = 0 of the node's owner (``kind="p"``: 0 ≤ p_c/pc_max ≤ 1),
@@ -201,6 +238,17 @@ class NewtonCoordinates(contract.NewtonCoordinates):
     def sweep_blocks(self, y):
         """The node blocks of :meth:`NewtonMap.sweep_blocks` for state ``y``."""
         return self.disc.newton.sweep_blocks(y, self.wet)
+
+    def stretched(self, y, ratio: float):
+        """See :meth:`NewtonMap.stretched`; None if no face is held."""
+        if not self.wet:
+            return None
+        return self.disc.newton.stretched(y, self.wet, ratio)
+
+    def wetted(self, y) -> int:
+        """How many nodes of state ``y`` hold liquid: pore-and-fiber content θ above
+        ``WET_CONTENT`` (a dimensionless fraction of the node's capacity)."""
+        return int(np.count_nonzero(y[self.disc.layout.content] > WET_CONTENT))
 
     def to_coordinates(self, y):
         """The coordinates ``x`` of state ``y`` (of the current kind)."""

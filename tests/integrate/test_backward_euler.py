@@ -148,6 +148,35 @@ def test_brooks_corey_front_past_the_cut_off_converges(nodes, dt):
     assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
 
 
+def _vg_sheet():
+    from dataclasses import replace
+    return mp.Sheet(replace(P.MONDI_CF, retention=mp.VanGenuchten(alpha_radius=4.29e-6,
+                                                                  n=2.145)))
+
+
+@pytest.mark.parametrize("sheet,nodes,solver", [
+    (_bc_sheet, 800, BackwardEuler(dt=1e-3)),
+    (_vg_sheet, 100, BackwardEuler(dt=1e-6, growth=1.2, dt_max=10.0))],
+    ids=["brooks-corey-800-uniform", "van-genuchten-100-geometric"])
+def test_similarity_predictor_keeps_every_step_within_30_iterations(sheet, nodes, solver):
+    """Immersion fronts advance as (distance from the face)/√t. From the last state
+    Newton carried the front one cell per iteration (or the continuation smeared it
+    over the sheet and the final Newton dried it back one cell per iteration): 46
+    (Brooks–Corey, Mesh(800), Δt = 1e-3 s) and 41 (van Genuchten, Mesh(100), growth 1.2)
+    iterations in the worst step. Started from the last state stretched by
+    √(t_{n+1}/t_n), every step after the first takes at most 30, and the step is still
+    solved to the Newton tolerance (liquid conserved as before)."""
+    t_end = 5e-3 if solver.growth == 1.0 else 10.0
+    sol = mp.simulate(mp.Immersion(sheet(), P.DW), t_end, mesh=mp.Mesh(nodes),
+                      t_eval=[0.0, t_end], solver=solver)
+    st = sol.stats
+    assert sol.success
+    assert st["predictions"] >= 4     # the steps after the dry start, while a front moves
+    assert st["newton_iterations_max"] <= 30, st
+    assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
+
+
+
 _MONDI_NF_CURL = mp.CurlTest(mp.Sheet(P.MONDI_NF), P.ML4)
 
 
