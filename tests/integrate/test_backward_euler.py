@@ -171,8 +171,8 @@ def test_similarity_predictor_keeps_every_step_within_30_iterations(sheet, nodes
                       t_eval=[0.0, t_end], solver=solver)
     st = sol.stats
     assert sol.success
-    assert st["predictions"] >= 4     # the steps after the dry start, while a front moves
     assert st["newton_iterations_max"] <= 30, st
+    assert st["predictions"] >= 4     # the steps after the dry start, while a front moves
     assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
 
 
