@@ -194,11 +194,12 @@ class _Newton:
         """The Newton update at ``y`` (right-hand side: the residual left in ``res``):
         ``(x, rows, cols, vals, dx)`` with the coordinates x and the Jacobian entries."""
         yp = (y - y_old) / h
-        if self.coordinates is None:
-            x = y
-            rows, cols, vals = self.system.jacobian_entries(t1, y, yp, 1.0 / h)
-        else:
-            x, rows, cols, vals = self.coordinates.jacobian_entries(t1, y, yp, 1.0 / h)
+        with np.errstate(under="ignore"):   # products of a dry node's round-off (~1e-160)
+            if self.coordinates is None:
+                x = y
+                rows, cols, vals = self.system.jacobian_entries(t1, y, yp, 1.0 / h)
+            else:
+                x, rows, cols, vals = self.coordinates.jacobian_entries(t1, y, yp, 1.0 / h)
         self.stats.jacobian_evaluations += 1
         ab = self.ab
         ab[:] = 0.0
