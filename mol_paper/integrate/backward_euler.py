@@ -525,15 +525,20 @@ class BackwardEuler:
         Newton iterations per step solve before the run fails (all of them: the
         continuation's included). 100: where the exact Newton has to carry a wetting
         front across many cells it advances about one cell per iteration (the
-        permeability vanishes in dry pores), which took 66 iterations in the hardest
-        case measured (plain curl test, 800 nodes, Δt = 10 s); a solve that makes no
-        progress is stopped earlier by the stall rules.
+        permeability vanishes in dry pores), which took 62 iterations in the hardest
+        case measured (plain curl test, 800 nodes, Δt = 10 s: liquid redistributing
+        after the dose, where no predictor applies); a solve that makes no progress is
+        stopped earlier by the stall rules.
     max_wall_time : float
         Seconds after which the run is aborted with an error [s].
 
     Notes
     -----
-    Newton iterates in generalised saturations u (smooth pressures and fluxes). When
+    Newton iterates in generalised saturations u (smooth pressures and fluxes), from
+    the last state or, while faces are held and a front is inside the sheet, from the
+    last state stretched away from the held faces by √((t_{n+1} − t_s)/(t_n − t_s))
+    (t_s: when the faces became held; the front of a sheet wetted from held faces
+    moves as distance/√t), so that Newton need not carry the front cell by cell. When
     it stalls — a wetting front crossing many dry cells in one step (the linearisation
     at a dry node does not see its dry neighbour, so Newton moves the front one cell
     per iteration), or a wide zone near equilibrium whose pressures must shift together
@@ -545,8 +550,8 @@ class BackwardEuler:
     flows) restarts it. The accepted state always solves the requested step of the
     model (δ = 0) to ``newton_tol``; no step is split. ``stats`` counts the Newton
     iterations (total, mean and max per step solve; a sweep counts as one), line-search
-    halvings, continuations, sweeps and the largest scaled residual a step was accepted
-    with (docs/backward_euler.md).
+    halvings, continuations, sweeps, predicted starts and the largest scaled residual a
+    step was accepted with (docs/backward_euler.md).
 
     Outputs between two steps are interpolated linearly (the scheme's own
     order). An event (a dose absorbed) inside a step is located by Brent's
