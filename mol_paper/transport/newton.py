@@ -151,8 +151,10 @@ class NewtonMap:
         """State ``y`` stretched away from the held faces ``wet`` by ``ratio`` (> 1):
         each node at distance ξ from its nearest held face takes the generalised
         saturation u and fiber state S_f that ``y`` has at ξ/ratio (linear
-        interpolation), each held face's absorbed volume is multiplied by ``ratio``,
-        the held face nodes keep their content. A profile that moves as a function of
+        interpolation) if that point lies in the node's own layer (else the node keeps
+        its value: u and S_f mean different contents in different layers), each held
+        face's absorbed volume is multiplied by ``ratio``, the held face nodes keep
+        their content. A profile that moves as a function of
         ξ/√t alone (the similarity solution of a sheet wetted from held faces) is
         carried from t to t·ratio² exactly, up to the interpolation."""
         lay = self.layout
@@ -165,12 +167,21 @@ class NewtonMap:
             nodes = np.flatnonzero(nearest == j)
             nodes = nodes[np.argsort(dist[nodes, j], kind="stable")]
             xi = dist[nodes, j]
-            out[lay.content[nodes]] = np.interp(xi / ratio, xi, x[lay.content[nodes]])
+            # a node whose source point ξ/ratio lies in another layer keeps its value
+            # (u and S_f mean different contents in different layers)
+            upper = np.clip(np.searchsorted(xi, xi / ratio), 1, len(xi) - 1)
+            owner = lay.owner[nodes]
+            same = (owner[upper] == owner) & (owner[upper - 1] == owner)
+            keep = nodes[same]
+            out[lay.content[keep]] = np.interp(xi[same] / ratio, xi,
+                                               x[lay.content[nodes]])
             fib = lay.fiber_of_node[nodes]
-            has = fib >= 0
+            has = (fib >= 0) & same
             if has.any():
                 cols = lay.fiber[fib[has]]
-                out[cols] = np.interp(xi[has] / ratio, xi[has], x[cols])
+                has_any = fib >= 0
+                out[cols] = np.interp(xi[has] / ratio, xi[has_any],
+                                      x[lay.fiber[fib[has_any]]])
             if f in lay.absorbed:
                 out[lay.absorbed[f]] = x[lay.absorbed[f]] * ratio
         # round-off of a dry region (|u|, S_f ~ 1e-40 … 1e-180) is dry: interpolated, its
