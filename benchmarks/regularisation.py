@@ -3,7 +3,7 @@
 1. Sorptivity: for every retention law (fitted to MondiCF and to the coating, and
    variants across the parameter ranges) the sorptivity of the regularised equation
    the model solves, from the independent similarity solver
-   (:mod:`mol_paper.similarity`), against the regularisation-free law.
+   (:mod:`mol_paper.analysis.similarity`), against the regularisation-free law.
 2. The finite-volume model against it: V/√t of a fiber-free 2 mm van Genuchten sheet
    (n = 2.5, α-radius 1 µm, air entry at 1 cm) on 200 and 400 nodes.
 3. Cost side by side: steps, failed steps, residual calls and wall time of plain and
@@ -26,7 +26,7 @@ from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder i
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper import similarity as sim
+from mol_paper.analysis import similarity as sim
 from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.laws import BrooksCorey, VanGenuchten
 from mol_paper.transport.stack import LayerStack

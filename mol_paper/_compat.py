@@ -21,7 +21,8 @@ MOVED = {f"mol_paper.{old}": f"mol_paper.{new}" for old, new in {
     "measured": "analysis.measured", "fitting": "analysis.fitting",
     "calibration": "analysis.calibration", "sweep": "studies.sweep",
     "discretisation": "transport.dae", "mesh": "transport.mesh",
-    "stack": "transport.stack", "integrators": "integrate"}.items()}
+    "stack": "transport.stack", "integrators": "integrate",
+    "similarity": "analysis.similarity"}.items()}
 
 
 class _Alias(importlib.abc.Loader):

@@ -192,7 +192,8 @@ OLD_PATHS = {"parameters": "problem.parameters", "presets": "problem.presets",
              "measured": "analysis.measured", "fitting": "analysis.fitting",
              "calibration": "analysis.calibration", "sweep": "studies.sweep",
              "discretisation": "transport.dae", "mesh": "transport.mesh",
-             "stack": "transport.stack", "integrators": "integrate"}
+             "stack": "transport.stack", "integrators": "integrate",
+             "similarity": "analysis.similarity"}
 
 
 @pytest.mark.parametrize("old", list(OLD_PATHS))

@@ -1,5 +1,5 @@
 """The transport model against the independent Boltzmann similarity solution of
-horizontal uptake (mol_paper.similarity): the sorptivity of every retention law."""
+horizontal uptake (mol_paper.analysis.similarity): the sorptivity of every retention law."""
 
 import dataclasses
 
@@ -8,7 +8,7 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
-from mol_paper import similarity as sim
+from mol_paper.analysis import similarity as sim
 from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.laws import VanGenuchten
 from mol_paper.transport.stack import LayerStack
