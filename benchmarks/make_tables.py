@@ -23,6 +23,13 @@ law_comparison              docs/validation.md          law_comparison.csv
                                                         (law_comparison.py)
 air_entry                   docs/validation.md          law_comparison.csv (rows
                                                         "air_entry", "air_entry_refit")
+work_precision              docs/validation.md          work_precision_speedups.csv,
+                                                        work_precision.csv
+                                                        (work_precision.py)
+work_precision_uniform      docs/validation.md          work_precision.csv
+long_curl                   docs/validation.md          long_curl.csv (long_curl.py)
+curl_top_now_extremes       docs/extremes.md            curl_comparison.csv
+curl_top_now_bounds         docs/physical_bounds.md     curl_comparison.csv
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -276,6 +283,149 @@ def air_entry(results: pathlib.Path) -> str:
     return "\n" + "\n".join("  " + line for line in lines) + "\n  "
 
 
+# ---------------------------------------------------------------- work_precision.py
+
+_WP_SCENES = ("plain immersion", "coated immersion", "curl test")
+
+
+def _float(x) -> float:
+    return float(x) if x not in ("", None) else float("nan")
+
+
+def _two(x: float) -> str:
+    """Two significant digits, no exponent (0.048, 5.7, 51, 133 → 130)."""
+    return f"{x:.2g}" if x < 10 else f"{float(f'{x:.2g}'):.0f}"
+
+
+def _best_error(runs: list[dict], scene: str, method: str) -> float:
+    errs = [_float(r["err_fiber"]) for r in runs if r["scene"] == scene
+            and r["method"] == method and r["role"] == "run" and r["status"] == "ok"]
+    return min(errs) if errs else float("nan")
+
+
+def work_precision(results: pathlib.Path) -> str:
+    sp = read_csv(results / "work_precision_speedups.csv")
+    runs = read_csv(results / "work_precision.csv")
+    at = {(r["scene"], float(r["error"]), r["baseline"]): r for r in sp}
+
+    def wall(x: float) -> str:
+        return f"{_two(x)} s"
+
+    def be(scene, error, baseline):
+        r = at[(scene, error, baseline)]
+        if np.isfinite(_float(r["be_wall"])):
+            return wall(_float(r["be_wall"])), f"{_two(_float(r['speedup_wall']))}×"
+        ext = _float(r["be_wall_extrapolated"])
+        best = _best_error(runs, scene, baseline)
+        if np.isfinite(ext):
+            return (f"not reached (best {best:.1e}); extrapolated {wall(ext)}",
+                    f"~{_two(_float(r['speedup_wall_extrapolated']))}×")
+        return f"not reached (best {best:.1e})", "–"
+
+    lines = ["| scene | error | IDA | uniform BE | speed-up | geometric BE | speed-up |",
+             "|---|---|---|---|---|---|---|"]
+    for scene in _WP_SCENES:
+        for error in (1e-3, 1e-4):
+            if (scene, error, "BE uniform") not in at:
+                continue
+            r = at[(scene, error, "BE uniform")]
+            ida = wall(_float(r["ida_wall"]))
+            if r["note"].startswith("IDA: cheapest"):
+                ida += " (cheapest run)"
+            uni, uni_x = be(scene, error, "BE uniform")
+            geo, geo_x = be(scene, error, "BE geometric")
+            lines.append(f"| {scene} | {error:.0e} | {ida} | {uni} | {uni_x} | {geo} | "
+                         f"{geo_x} |")
+    # the reference against the next looser one (IDA at rtol 1e-9)
+    check = {r["scene"]: _float(r["err_fiber"]) for r in runs
+             if r["method"] == "IDA" and r["role"] == "run" and r["status"] == "ok"
+             and r["settings"].startswith("rtol=1e-09")}
+    ref = {r["scene"]: r["settings"].split()[0][len("rtol="):] for r in runs
+           if r["role"] == "reference" and r["status"] == "ok"}
+    lines += ["", "Reference: IDA at rtol " + ", ".join(
+        f"{ref[sc]} ({sc})" for sc in _WP_SCENES if sc in ref)
+        + "; IDA at rtol 1e-9 differs from it by " + ", ".join(
+        f"{check[sc]:.1e} ({sc})" for sc in _WP_SCENES if sc in check) + "."]
+    return "\n".join(lines)
+
+
+def work_precision_uniform(results: pathlib.Path) -> str:
+    """Uniform backward Euler at every step size run: error and wall time per scene."""
+    runs = [r for r in read_csv(results / "work_precision.csv")
+            if r["method"] == "BE uniform" and r["role"] == "run"]
+    scenes = [s for s in _WP_SCENES if any(r["scene"] == s for r in runs)]
+    dts = sorted({float(r["settings"].split("=")[1]) for r in runs}, reverse=True)
+    cell = {(r["scene"], float(r["settings"].split("=")[1])): r for r in runs}
+
+    def text(r):
+        if r is None:
+            return "–"
+        if r["status"] == "skipped":
+            return f"skipped (predicted {_float(r['predicted_wall_time']):.0f} s)"
+        if r["status"] != "ok":
+            return f"{r['status']} at t = {_float(r['t_reached']):.3g} s"
+        return f"{_float(r['err_fiber']):.1e} / {_two(_float(r['wall_time']))} s"
+
+    lines = ["| Δt [s] | " + " | ".join(f"{s}: error / wall" for s in scenes) + " |",
+             "|---|" + "---|" * len(scenes)]
+    for dt in dts:
+        lines.append(f"| {dt:g} | " + " | ".join(text(cell.get((s, dt))) for s in scenes)
+                     + " |")
+    return "\n".join(lines)
+
+
+# ---------------------------------------------------------------- long_curl.py
+
+def _long_curl_rows(results: pathlib.Path) -> dict[tuple[str, str], dict]:
+    """(law, coated) → the run that finished (the last one of each pair)."""
+    out = {}
+    for r in read_csv(results / "long_curl.csv"):
+        out.setdefault((r["law"], r["coated"]), []).append(r)
+    return {k: v[-1] for k, v in out.items()}
+
+
+def long_curl(results: pathlib.Path) -> str:
+    at = _long_curl_rows(results)
+    laws = [law for law in _LAWS if (law, "none") in at]
+
+    def k(x) -> str:
+        return f"{abs(_float(x)):.1f}"
+
+    def note(r):
+        return "" if _float(r["rtol"]) == 1e-4 else f" (rtol {_float(r['rtol']):g})"
+
+    lines = ["| law | plain: max \\|κ\\| [1/m] (at t [s]) | top-coated: \\|κ\\| at 10 / 100 / "
+             "300 s [1/m] | steps plain / top-coated |", "|---|---|---|---|"]
+    for law in laws:
+        p, c = at[(law, "none")], at[(law, "top")]
+        lines.append(f"| {_LAWS[law]} | {k(p['kappa_max'])} ({_float(p['t_kappa_max']):.3g})"
+                     f"{note(p)} | {k(c['kappa_10s'])} / {k(c['kappa_100s'])} / "
+                     f"{k(c['kappa_end'])}{note(c)} | {p['steps']} / {c['steps']} |")
+    refused = [f"{_LAWS[r['law']]} {'plain' if r['coated'] == 'none' else 'top-coated'}"
+               for r in read_csv(results / "long_curl.csv") if r["status"] != "ok"]
+    smoothing = {r["kink_smoothing"] for r in at.values()}
+    lines += ["", f"kink_smoothing {', '.join(sorted(smoothing))}; runs refused at the "
+              f"default rtol 1e-4 and repeated at 1e-5: {', '.join(refused) or 'none'}."]
+    return "\n".join(lines)
+
+
+def curl_top_now(results: pathlib.Path) -> str:
+    """The plain and top-coated curl tests at the default kink_smoothing
+    (curl_comparison.csv)."""
+    r = _curl_rows(results)
+    plain, top = r["curl_none"], r["curl_top"]
+
+    def k(row):
+        return f"{float(row['kappa_10s']):.2f}".replace("-", "−")
+
+    return (f"At the default kink_smoothing 0.03 (`benchmarks/curl_comparison.py`, ML4, "
+            f"200 nodes, IDA defaults, to 10 s), plain / top-coated curl test: κ(10 s) = "
+            f"{k(plain)} / {k(top)} 1/m, dose absorbed at "
+            f"{float(plain['dose_absorbed']):.6f} / {float(top['dose_absorbed']):.5f} s, "
+            f"{plain['steps']} ({plain['failed_steps']}) / {top['steps']} "
+            f"({top['failed_steps']}) steps (failed).")
+
+
 # ---------------------------------------------------------------- extremes.py
 
 def extremes(results: pathlib.Path) -> str:
@@ -328,6 +478,16 @@ TABLES = {
                             "<!-- /table -->", law_comparison),
     "air_entry": Table("validation.md", "<!-- table:air_entry -->", "<!-- /table -->",
                        air_entry, raw=True),
+    "work_precision": Table("validation.md", "<!-- table:work_precision -->",
+                            "<!-- /table -->", work_precision),
+    "work_precision_uniform": Table("validation.md", "<!-- table:work_precision_uniform -->",
+                                    "<!-- /table -->", work_precision_uniform),
+    "long_curl": Table("validation.md", "<!-- table:long_curl -->", "<!-- /table -->",
+                       long_curl),
+    "curl_top_now_extremes": Table("extremes.md", "<!-- table:curl_top_now -->",
+                                   "<!-- /table -->", curl_top_now),
+    "curl_top_now_bounds": Table("physical_bounds.md", "<!-- table:curl_top_now -->",
+                                 "<!-- /table -->", curl_top_now),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),

@@ -7,7 +7,7 @@ versus wall time and residual evaluations, for
 
 * IDA with rtol = 1e-2 … 1e-9 (half decades down to 1e-5) and atol = rtol/100 (every
   unknown is O(1));
-* uniform backward Euler, dt = 1e-2 … 1e-6 s (half decades down to 1e-4; runs whose
+* uniform backward Euler, dt = 1 … 1e-6 s (half decades down to 1e-4; runs whose
   predicted wall time exceeds the per-run budget are skipped and recorded as such; the
   prediction is the measured cost per step of the previous, larger dt times the number
   of steps);
@@ -29,7 +29,9 @@ Part 2 (--spatial): plain immersion, IDA(rtol=1e-7, atol=1e-9), nodes 25 … 160
 and of the mean fiber saturation at 1 s against the finest mesh, with fitted orders;
 and wall time versus nodes at the default tolerance with the fitted exponent.
 
-Outputs (benchmarks/results/): work_precision.csv/.json/.png and, with --spatial,
+Outputs (benchmarks/results/): work_precision.csv/.json/.png, the speed-ups at equal
+error work_precision_speedups.csv (docs/validation.md's table is generated from it by
+make_tables.py) and, with --spatial,
 spatial_convergence.csv/.json/.png (a "_quick" suffix in --quick mode).
 
 Usage:
@@ -183,7 +185,8 @@ def work_precision(args) -> list[dict]:
         # half decades: the speed-ups at equal error are interpolated along the curves
         rtols = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
         ref_rtols = [1e-10, 3e-10]
-        dts = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 1e-5, 1e-6]
+        # the large steps too: backward Euler's Newton converges at any step
+        dts = [1.0, 0.3, 0.1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 1e-5, 1e-6]
         geometric = [(1e-6, 1.05, 1e-2), (1e-6, 1.02, 1e-2), (1e-6, 1.01, 1e-2),
                      (1e-6, 1.005, 3e-3), (1e-6, 1.002, 1e-3)]
     rtols = args.ida_rtols or rtols
@@ -659,6 +662,7 @@ def main() -> None:
             report(rows, sp)
             doc["speedups"] = sp
             path.write_text(json.dumps(doc, indent=1, default=float))
+            write_csv(path.with_name(path.stem + "_speedups.csv"), sp)
             ns = argparse.Namespace(**doc["meta"]["args"])
             plot_work_precision(rows, path.with_suffix(".png"), ns)
         return
@@ -667,6 +671,7 @@ def main() -> None:
         sp = speedups(rows)
         report(rows, sp)
         write(rows, f"work_precision{suffix}", dict(meta=meta, speedups=sp))
+        write_csv(RESULTS / f"work_precision_speedups{suffix}.csv", sp)
         plot_work_precision(rows, RESULTS / f"work_precision{suffix}.png", args)
     if args.spatial or args.all:
         print(f"\n=== spatial convergence: plain immersion, t_end = {args.spatial_t_end:g} s")
