@@ -32,7 +32,10 @@ class TransportOptions:
         (the storage dS_p/du decays from 1 to ε as e^{−(u − 1 + w)/w}; see
         :class:`~mol_paper.laws.regularisation.RegularisedLaw`), scaled down for a law
         whose pressure falls steeply at saturation
-        (:attr:`~mol_paper.laws.regularisation.RegularisedLaw.rounding`); 0 = none.
+        (:attr:`~mol_paper.laws.regularisation.RegularisedLaw.rounding`); 0 = none
+        (then IDA crawls where many nodes fill at once, and its stall detector
+        refuses the plain immersion on 200–800 nodes; 0.001 passes it narrowly,
+        ≥ 0.01 comfortably: docs/regularisation.md).
         Measured against the regularisation-free limit (200 nodes): at the default
         0.03 every quantity of every law within 0.06 %; at the former 0.1 the coated
         penetration time moved −0.56 % and the plain time to 50 % pore saturation
