@@ -327,3 +327,32 @@ def test_sweep_blocks_follow_the_capillary_potential():
     for b, i in zip(blocks, nodes, strict=False):
         fiber = disc.layout.fiber[disc.layout.fiber_node == i]
         assert list(b) == [content[i], *fiber]
+
+
+def test_stretched_state_carries_a_profile_from_the_held_face():
+    """The predictor's stretch of a single-layer sheet held at the bottom face: ratio 1
+    is the identity; ratio 2 puts u(ξ) of the stretched state at u(ξ/2) of the original
+    (to interpolation), doubles the absorbed volume and keeps the face node's content."""
+    from mol_paper.transport.dae import Discretisation
+    from mol_paper.transport.options import TransportOptions
+    from mol_paper.transport.stack import LayerStack
+
+    scene = mp.Immersion(PLAIN, P.DW)
+    disc = Discretisation(LayerStack.of(scene), mp.Mesh(81, 0.0), P.DW.viscosity,
+                          TransportOptions())
+    lay = disc.layout
+    wet = ("bottom",)
+    y, _ = disc.initial_state(wet)
+    xi = lay.z - lay.z[0]
+    u_of = lambda s: 0.8 * np.clip(1.0 - s / (0.3 * xi[-1]), 0.0, 1.0)   # noqa: E731
+    x, _, _ = disc.newton.coordinates(y, wet, "u")
+    x[lay.content[1:]] = u_of(xi[1:])
+    x[lay.absorbed["bottom"]] = 0.25
+    y = disc.newton.to_state(x, wet, "u")
+    assert np.allclose(disc.newton.stretched(y, wet, 1.0), y, rtol=0.0, atol=1e-14)
+    y2 = disc.newton.stretched(y, wet, 2.0)
+    u2 = disc.newton.coordinates(y2, wet, "u")[0][lay.content]
+    h = xi[2] - xi[1]
+    assert np.abs(u2[1:] - u_of(xi[1:] / 2.0)).max() <= 0.8 * h / (0.3 * xi[-1])
+    assert y2[lay.absorbed["bottom"]] == pytest.approx(2.0 * y[lay.absorbed["bottom"]])
+    assert y2[lay.content[0]] == y[lay.content[0]]
