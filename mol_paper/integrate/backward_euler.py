@@ -3,9 +3,9 @@
 
 :class:`BackwardEuler` holds the settings and marches; each step equation is solved by
 a per-run ``_StepSolver``: damped Newton (``_Newton``, its line search and stall rules
-as named methods) and, when that stalls, the continuation in the system's
-:class:`~mol_paper.integrate.base.NewtonCoordinates` (permeability floors, the final
-Newton in p then u, the ordered sweep).
+as named methods) from the last state or its similarity stretch and, when that stalls,
+the continuation in the system's :class:`~mol_paper.integrate.base.NewtonCoordinates`
+(permeability floors, the final Newton in p then u, the ordered sweep).
 """
 
 from __future__ import annotations
@@ -307,7 +307,9 @@ class _StepSolver:
     def step(self, t0, y_old, h, y_guess):
         """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
 
-        Newton in the generalised saturations u from ``y_guess``. If it stalls (a
+        Newton in the generalised saturations u from ``y_guess`` or the similarity
+        predictor (``_predict``). If it stops next to the solution (residual below
+        ``_NEAR_RESIDUAL``), the final Newton finishes from there; if it stalls (a
         wetting front crossing dry cells, where the linearisation moves it one
         cell per iteration; or a wide zone near equilibrium whose pressures must
         shift together, where the curvature of p_c(u) limits the step), a
