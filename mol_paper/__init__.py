@@ -86,6 +86,7 @@ _LAZY = {
     "Mesh": "transport.mesh",
     "Liquid": "problem.parameters", "Medium": "problem.parameters",
     "Sheet": "problem.parameters",
+    "InitialState": "problem.initial", "fiber_saturation_from_moisture": "problem.initial",
     "Bath": "problem.scenes", "CurlTest": "problem.scenes", "Dose": "problem.scenes",
     "Immersion": "problem.scenes", "Scene": "problem.scenes",
     "simulate": "simulate",
@@ -108,7 +109,8 @@ __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Sce
            "ModulusFloorWarning", "io", "quantities", "load", "save", "save_csv", "sweep",
            "SweepResult", "CaseRecord", "read_measured", "Measurement", "misfit",
            "BrooksCorey", "VanGenuchten", "fit_retention", "read_mip_csv", "calibrate",
-           "CalibrationResult", "__version__"]
+           "CalibrationResult", "InitialState", "fiber_saturation_from_moisture",
+           "__version__"]
 
 
 def __getattr__(name: str):
@@ -155,6 +157,7 @@ if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc too
     from .laws import BrooksCorey, VanGenuchten
     from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
     from .problem import parameters, presets, scenes  # noqa: F401
+    from .problem.initial import InitialState, fiber_saturation_from_moisture
     from .problem.parameters import Liquid, Medium, Sheet
     from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene
     from .simulate import simulate

@@ -82,7 +82,8 @@ def to_dataset(sol):
              "title": f"mol_paper solution: {type(sol.scene).__name__}",
              "scene": to_json(scene_to_dict(sol.scene)), "settings": to_json(sol.settings),
              "stats": to_json(sol.stats), "events": to_json(sol.events),
-             "status": int(sol.status), "message": str(sol.message)}
+             "status": int(sol.status), "message": str(sol.message),
+             "initial_liquid_volume": float(sol.initial_liquid_volume)}
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 

@@ -15,7 +15,8 @@ NetCDF (``.nc``)
     dimension because a layer interface appears twice (once per layer, with the
     saturation on either side of the jump). The scene (sheet, liquid, face
     conditions), solver settings, statistics, events and the package version are
-    JSON attributes, strict JSON: an infinite number (e.g. ``chi_E`` of a medium
+    JSON attributes, as is the liquid held at t = 0 (``initial_liquid_volume``
+    [m³/m²], a number), strict JSON: an infinite number (e.g. ``chi_E`` of a medium
     whose modulus does not soften, ``dt_max``) is written as the string
     ``"inf"`` (``"-inf"``, and nan as ``"nan"``), which :func:`from_json` turns
     back into a float. :func:`load` rebuilds an equal Solution (the scene from
@@ -76,7 +77,9 @@ def from_dataset(ds):
                     events=from_json(ds.attrs["events"]), stats=from_json(ds.attrs["stats"]),
                     scene=scene_from_dict(from_json(ds.attrs["scene"])),
                     settings=from_json(ds.attrs["settings"]),
-                    status=int(ds.attrs["status"]), message=str(ds.attrs["message"]))
+                    status=int(ds.attrs["status"]), message=str(ds.attrs["message"]),
+                    # (files of a dry start written before the attribute: 0)
+                    initial_liquid_volume=float(ds.attrs.get("initial_liquid_volume", 0.0)))
 
 
 def load(path):

@@ -45,6 +45,7 @@ from typing import Literal
 import numpy as np
 
 from .problem.parameters import Medium, Sheet
+from .problem.validation import check_range
 
 __all__ = [
     "ModulusFloorWarning", "DEFAULT_FLOOR_FRACTION", "Integration",
@@ -92,8 +93,9 @@ def fiber_moisture_content_derivative(fiber_saturation, medium: Medium) -> np.nd
     return np.full(s.shape, medium.fiber_capacity * (1.0 - medium.porosity))
 
 
-def hygro_expansive_strain(fiber_saturation, medium: Medium) -> np.ndarray:
-    """Hygro-expansive strain ``ε_h = β φ_f S_f`` [-] (eq. 2.23, S_f = 0 as reference).
+def hygro_expansive_strain(fiber_saturation, medium: Medium,
+                           reference: float = 0.0) -> np.ndarray:
+    """Hygro-expansive strain ``ε_h = β φ_f (S_f − S_f*)`` [-] (eq. 2.23, Δχ = χ − χ*).
 
     Parameters
     ----------
@@ -101,8 +103,13 @@ def hygro_expansive_strain(fiber_saturation, medium: Medium) -> np.ndarray:
         S_f [-], any shape.
     medium : Medium
         Supplies β (``hygro_coefficient``) and φ_f (``fiber_capacity``).
+    reference : float
+        S_f* [-], the fiber saturation of the stress-free reference state (0: dry,
+        the thesis; a conditioned sheet's initial S_f0).
     """
     s = np.asarray(fiber_saturation, dtype=float)
+    if reference:
+        s = s - reference
     return medium.hygro_coefficient * medium.fiber_capacity * s
 
 
@@ -326,7 +333,8 @@ def _check_layer(sheet: Sheet, layer, n_z: int) -> tuple[np.ndarray, np.ndarray]
 
 
 def sheet_properties(sheet: Sheet, layer, fiber_saturation, *,
-                     floor_fraction: float = DEFAULT_FLOOR_FRACTION
+                     floor_fraction: float = DEFAULT_FLOOR_FRACTION,
+                     reference_fiber_saturation: float = 0.0
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Modulus and hygro-expansive strain at every position of a sheet.
 
@@ -345,6 +353,10 @@ def sheet_properties(sheet: Sheet, layer, fiber_saturation, *,
         (``not sheet.paper.has_fibers``) may carry nan, read as dry (S_f = 0).
     floor_fraction : float
         Floor of the paper modulus as a fraction of its E0 (see :func:`elastic_modulus`).
+    reference_fiber_saturation : float
+        S_f* of the paper's stress-free reference state [-] (the hygro-strain is
+        relative to it; the modulus is not): 0, the dry sheet, or a conditioned
+        sheet's initial S_f0, in [0, 1].
 
     Returns
     -------
@@ -356,6 +368,8 @@ def sheet_properties(sheet: Sheet, layer, fiber_saturation, *,
     if not isinstance(sheet, Sheet):
         raise ValueError(f"sheet = {sheet!r} must be a Sheet")
     _check_floor(floor_fraction)
+    check_range("sheet_properties", "reference_fiber_saturation", reference_fiber_saturation,
+                0.0, 1.0)
     s = _as_float_array("fiber_saturation", fiber_saturation)
     if s.ndim not in (1, 2):
         raise ValueError(f"fiber_saturation must have shape (n_z,) or (n_t, n_z), "
@@ -371,7 +385,8 @@ def sheet_properties(sheet: Sheet, layer, fiber_saturation, *,
     e_paper, floored, rel = _floored_modulus(s_paper, sheet.paper, floor_fraction)
     _warn_if_floored(sheet.paper, floor_fraction, rel, floored)
     modulus[..., paper] = e_paper
-    hygro[..., paper] = hygro_expansive_strain(s_paper, sheet.paper)
+    hygro[..., paper] = hygro_expansive_strain(s_paper, sheet.paper,
+                                               reference_fiber_saturation)
     if np.any(coating):
         modulus[..., coating] = sheet.coating.elastic_modulus
     return modulus, hygro
@@ -379,7 +394,8 @@ def sheet_properties(sheet: Sheet, layer, fiber_saturation, *,
 
 def sheet_response(sheet: Sheet, z, layer, fiber_saturation, *,
                    integration: Integration = "exact",
-                   floor_fraction: float = DEFAULT_FLOOR_FRACTION
+                   floor_fraction: float = DEFAULT_FLOOR_FRACTION,
+                   reference_fiber_saturation: float = 0.0
                    ) -> tuple[np.ndarray, np.ndarray]:
     """Mean strain ε0 and curvature κ of a sheet from its fiber-saturation profiles.
 
@@ -405,6 +421,8 @@ def sheet_response(sheet: Sheet, z, layer, fiber_saturation, *,
         Integration rule of :func:`laminate`.
     floor_fraction : float
         Floor of the paper modulus as a fraction of its E0 (see :func:`elastic_modulus`).
+    reference_fiber_saturation : float
+        S_f* of the stress-free reference state (see :func:`sheet_properties`) [-].
 
     Returns
     -------
@@ -438,5 +456,6 @@ def sheet_response(sheet: Sheet, z, layer, fiber_saturation, *,
         raise ValueError(
             f"fiber_saturation must lie in [0, 1] (to within {tol:g}), got values from "
             f"{finite.min():.4g} to {finite.max():.4g}")
-    modulus, hygro = sheet_properties(sheet, layer, s, floor_fraction=floor_fraction)
+    modulus, hygro = sheet_properties(sheet, layer, s, floor_fraction=floor_fraction,
+                                      reference_fiber_saturation=reference_fiber_saturation)
     return laminate(z, modulus, hygro, integration=integration)

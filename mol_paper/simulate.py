@@ -12,6 +12,7 @@ from .laws.kernels import JIT
 from .problem.scenes import Bath
 from .solution import Solution, SolverError
 from .transport.dae import Discretisation
+from .transport.initial import initial_unknowns
 from .transport.mesh import Mesh
 from .transport.options import TransportOptions
 from .transport.phase import Phase
@@ -98,7 +99,8 @@ class _FaceLog:
 
 def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None = None,
              options: TransportOptions | None = None, progress: bool = False) -> Solution:
-    """Simulate a scene from a dry sheet at t = 0 to ``t_end``.
+    """Simulate a scene from its initial state at t = 0 (``scene.initial``; default a
+    dry sheet) to ``t_end``.
 
     The run is split into phases at every change of the held faces: the start
     of a bath or dose, and the absorption of a dose (located by the
@@ -156,23 +158,27 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     stack, faces, wettable, disc = _discretise(scene, mesh, options)
     _check_memory(solver, disc, len(t_eval), mesh)
     log = _FaceLog(scene, wettable, stack.mirrored)
-    _check_doses(scene, disc, faces)
+    y0 = initial_unknowns(disc, scene.initial)
+    _check_doses(scene, disc, faces, y0)
     settings = dict(solver=dataclasses.asdict(solver), solver_name=type(solver).__name__,
                     mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options))
 
     bar = _Progress(float(t_end)) if progress else None
     try:
-        return _run_phases(scene, float(t_end), t_eval, solver, disc, log, settings, bar)
+        return _run_phases(scene, float(t_end), t_eval, solver, disc, log, settings, bar, y0)
     finally:
         if bar is not None:
             bar.close()
 
 
-def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solution:
-    """Integrate phase after phase (the held faces change between phases)."""
+def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar, y0) -> Solution:
+    """Integrate phase after phase (the held faces change between phases) from the
+    state ``y0`` (no face held)."""
     segments, events = [], {}
     t, wet = 0.0, ()
-    y = np.zeros(disc.n_unknowns)
+    obs = disc.observe(y0, ())
+    initial = obs["liquid"] + obs["excess"]   # what the sheet holds at t = 0 [m]
+    y = y0
     bounds = _bounds(disc, solver)
     k_out = 0   # first output time not yet recorded
     while True:
@@ -187,7 +193,7 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
             seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop, progress=bar)
         except IntegrationError as err:
             segments.append((err.segment, wet))
-            partial = _assemble(disc, scene, segments, events, settings,
+            partial = _assemble(disc, scene, segments, events, settings, initial,
                                 status=-1, message=str(err))
             raise SolverError(str(err), err.t, partial) from None
         segments.append((seg, wet))
@@ -199,7 +205,7 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
             events.update(dict.fromkeys(log.absorbed(phase.event_faces[i]), t))
         if t >= t_end:
             break
-    return _assemble(disc, scene, segments, events, settings)
+    return _assemble(disc, scene, segments, events, settings, initial)
 
 
 def _bounds(disc: Discretisation, solver) -> tuple[float, float, float]:
@@ -298,12 +304,13 @@ def _check_memory(solver, disc: Discretisation, n_outputs: int, mesh: Mesh) -> N
                      "dense template)")
 
 
-def _check_doses(scene, disc: Discretisation, faces) -> None:
-    """Refuse a dose the mesh cannot resolve: less than its face node fills at once."""
+def _check_doses(scene, disc: Discretisation, faces, y0) -> None:
+    """Refuse a dose the mesh cannot resolve: less than its face node fills at once
+    from the initial state ``y0``."""
     for c, name in scene.dose_names():
         if c.face not in faces:
             continue
-        first = disc.held_face_content(c.face)
+        first = disc.absorbed(disc.switch_faces(y0, (), (c.face,)), (c.face,))[c.face]
         if c.volume < first:
             raise ValueError(
                 f"dose {name!r} = {c.volume:.3g} m³/m² is smaller than the liquid the first "
@@ -312,8 +319,9 @@ def _check_doses(scene, disc: Discretisation, faces) -> None:
 
 
 def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]], events,
-              settings, status=0, message="ok") -> Solution:
-    """Turn integrator segments into a Solution over the whole sheet."""
+              settings, initial: float = 0.0, status=0, message="ok") -> Solution:
+    """Turn integrator segments into a Solution over the whole sheet (``initial``: the
+    liquid the solved domain holds at t = 0 [m])."""
     stack = disc.stack
     roles = np.array([layer.role for layer in stack.layers])[disc.layout.ln_layer]
     z, w = disc.layout.ln_z, disc.layout.ln_vol
@@ -347,6 +355,7 @@ def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]]
         roles = mirror(roles)
         p, sp, sf = mirror(p), mirror(sp), mirror(sf)
         absorbed, liquid, excess = 2 * absorbed, 2 * liquid, 2 * excess
+        initial = 2 * initial
     st = stats.as_dict() if stats is not None else {}
     # n_nodes (kept for readers of earlier versions) means the mesh's nodes, as mesh_nodes
     st.update(n_nodes=disc.n_nodes, mesh_nodes=disc.n_nodes, output_points=len(z),
@@ -356,5 +365,5 @@ def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]]
     return Solution(t=np.array(ts), z=z, layer=roles, weights=w, capillary_pressure=p,
                     pore_saturation=sp, fiber_saturation=sf, absorbed_volume=absorbed,
                     liquid_volume=liquid, excess_liquid_volume=excess, events=events,
-                    stats=st, scene=scene,
-                    settings=settings, status=status, message=message)
+                    stats=st, scene=scene, settings=settings, status=status,
+                    message=message, initial_liquid_volume=initial)

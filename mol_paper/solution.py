@@ -32,9 +32,12 @@ class Solution:
         The physical saturations S_p and S_f [-], in [0, 1]; S_f is nan where there
         are no fibers.
     absorbed_volume : ndarray, shape (n_t,)
-        Liquid that entered through the faces [m³/m²].
+        Liquid that entered through the faces since t = 0 [m³/m²].
     liquid_volume : ndarray, shape (n_t,)
-        Liquid in the sheet, from the reported saturations [m³/m²].
+        Liquid in the sheet, from the reported saturations [m³/m²] (the liquid of the
+        initial state included).
+    initial_liquid_volume : float
+        Liquid the sheet held at t = 0 (``scene.initial``; 0 for a dry start) [m³/m²].
     excess_liquid_volume : ndarray, shape (n_t,)
         Liquid the solved state holds beyond the reported saturations [m³/m²]: the
         saturated zone's pseudo-compressibility (pores at p_c < pc_min hold up to
@@ -43,7 +46,8 @@ class Solution:
         saturation outside [0, 1]. ≥ 0 up to such excursions; ≤ ε times the pore
         volume.
     mass_balance_error : ndarray, shape (n_t,)
-        ``liquid_volume + excess_liquid_volume − absorbed_volume`` [m³/m²]: the
+        ``liquid_volume + excess_liquid_volume − initial_liquid_volume −
+        absorbed_volume`` [m³/m²]: the
         discrete scheme conserves liquid, so this is round-off (|error| / absorbed
         ≲ 1e-12).
     strain, curvature : ndarray, shape (n_t,)
@@ -51,8 +55,12 @@ class Solution:
         :func:`mol_paper.mechanics.sheet_response`, computed on first access. κ is
         exactly 0 for a mirror-symmetric scene (``scene.is_mirror_symmetric``: a
         symmetric sheet with mirrored face conditions, half or whole thickness solved).
+        Both are relative to the initial state (``scene.initial``), the stress-free
+        reference: the hygro-strain is ``β φ_f (S_f − S_f0)`` (eq. 2.23 with the
+        reference moisture of the initial fibers), the modulus follows the actual S_f.
     hygro_strain : ndarray, shape (n_t, n_z)
-        Hygro-expansive strain ε_h [-] (0 in coatings), computed on first access.
+        Hygro-expansive strain ε_h [-] relative to the initial state (0 in coatings),
+        computed on first access.
     scene : Immersion, CurlTest or Scene
         The scene that was simulated (sheet, liquid, face conditions).
     settings : dict
@@ -86,7 +94,8 @@ class Solution:
 
     def __init__(self, *, t, z, layer, weights, capillary_pressure, pore_saturation,
                  fiber_saturation, absorbed_volume, liquid_volume, events, stats, scene,
-                 settings, status=0, message="ok", excess_liquid_volume=None):
+                 settings, status=0, message="ok", excess_liquid_volume=None,
+                 initial_liquid_volume=0.0):
         self.t = np.asarray(t)
         self.z = np.asarray(z)
         self.layer = np.asarray(layer)
@@ -99,8 +108,9 @@ class Solution:
         self.excess_liquid_volume = (np.zeros_like(self.liquid_volume)
                                      if excess_liquid_volume is None
                                      else np.asarray(excess_liquid_volume))
+        self.initial_liquid_volume = float(initial_liquid_volume)
         self.mass_balance_error = (self.liquid_volume + self.excess_liquid_volume
-                                   - self.absorbed_volume)
+                                   - self.initial_liquid_volume - self.absorbed_volume)
         self.events = dict(events)
         self.stats = dict(stats)
         self.scene = scene
@@ -153,7 +163,11 @@ class Solution:
     @cached_property
     def _properties(self) -> tuple[np.ndarray, np.ndarray]:
         # modulus and hygro-strain profiles, shared by the laminate solve and hygro_strain
-        return sheet_properties(self.scene.sheet, self.layer, self.fiber_saturation)
+        # the hygro-strain relative to the initial fibers (the paper is the fibrous layer)
+        reference = self.scene.initial.fiber_saturation_of(
+            "paper", self.scene.sheet.paper.has_fibers)
+        return sheet_properties(self.scene.sheet, self.layer, self.fiber_saturation,
+                                reference_fiber_saturation=reference)
 
     @cached_property
     def _mechanics(self) -> tuple[np.ndarray, np.ndarray]:

@@ -4,12 +4,13 @@
 <mol_paper.parameters.Medium>`, is a frozen dataclass checked on construction that
 builds the layer's :class:`BrooksCoreyLaw` for a liquid: the Burdine or Mualem
 permeability (K_r = S_e^{3+2/λ} or S_e^{5/2+2/λ}, eq. D.10 for Mualem) and a
-closed-form Kirchhoff potential. K_sat is that of the linear model of the same medium
-(eq. D.12), as in the thesis.
+closed-form Kirchhoff potential. K_sat is the medium's ``permeability`` if given, else
+that of the linear model of the same medium (eq. D.12), as in the thesis.
 
 The parameter is a pore *radius* (Young–Laplace, eq. 2.6, p = 2γcosθ/r), like the
 linear model's r_min/r_max, so that one medium works with every liquid: the bubbling
-pressure is ``p_b = 2γcosθ/r_b``. The law saturates at p_b (pc_min = p_b) and is cut
+pressure is ``p_b = 2γcosθ/r_b``; or p_b [Pa] given directly, for the liquid simulated.
+The law saturates at p_b (pc_min = p_b) and is cut
 off at a residual saturation at its dry end (:mod:`~mol_paper.laws.cutoff`).
 """
 
@@ -24,7 +25,7 @@ from numpy.typing import ArrayLike
 
 from .capillarity import young_laplace_constant
 from .cutoff import DEFAULT_CUTOFF, CutOffLaw, check_open
-from .linear import LinearRetention
+from .hydraulics import saturated_permeability
 
 if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
     from ..problem.parameters import Liquid, Medium
@@ -38,7 +39,7 @@ class BrooksCorey:
 
     Parameters
     ----------
-    bubbling_radius : float
+    bubbling_radius : float or None
         r_b [m]: the largest pore; the bubbling (air-entry) pressure is
         ``p_b = 2γcosθ/r_b`` [Pa] for the liquid the law is built with.
     lambda_ : float
@@ -48,16 +49,32 @@ class BrooksCorey:
         Relative permeability: Mualem (eq. D.10, K_r = S_e^{5/2 + 2/λ}) or
         Burdine (K_r = S_e^{3 + 2/λ}).
     cutoff_saturation : float
-        Residual saturation s_c at which the law is cut off (:mod:`~mol_paper.laws.cutoff`) [-].
+        Residual saturation s_c at which the law is cut off (:mod:`~mol_paper.laws.cutoff`)
+        [-] (numerical; the medium's physical one is ``Medium.residual_saturation``).
+    bubbling_pressure : float or None
+        p_b [Pa] directly (instead of ``bubbling_radius``), used as given for the
+        liquid simulated, in (0, 1e9].
     """
 
-    bubbling_radius: float
-    lambda_: float
+    bubbling_radius: float | None = None
+    lambda_: float | None = None
     permeability: str = "mualem"
     cutoff_saturation: float = DEFAULT_CUTOFF
+    bubbling_pressure: float | None = None
 
     def __post_init__(self) -> None:
-        check_open("BrooksCorey", "bubbling_radius", self.bubbling_radius, 0.0, 1e-2)
+        if (self.bubbling_radius is None) == (self.bubbling_pressure is None):
+            raise ValueError(
+                "BrooksCorey: give exactly one of bubbling_radius [m] and bubbling_pressure "
+                f"[Pa] (got bubbling_radius = {self.bubbling_radius!r}, bubbling_pressure = "
+                f"{self.bubbling_pressure!r})")
+        if self.bubbling_radius is not None:
+            check_open("BrooksCorey", "bubbling_radius", self.bubbling_radius, 0.0, 1e-2)
+        else:
+            check_open("BrooksCorey", "bubbling_pressure", self.bubbling_pressure, 0.0, 1e9)
+        if self.lambda_ is None:
+            raise ValueError("BrooksCorey.lambda_ is missing: give the pore-size "
+                             "distribution index λ in (0.05, 50]")
         check_open("BrooksCorey", "lambda_", self.lambda_, 0.05, 50.0)
         if self.permeability not in ("mualem", "burdine"):
             raise ValueError(f"BrooksCorey.permeability = {self.permeability!r} must be "
@@ -73,11 +90,14 @@ class BrooksCorey:
         return cls(abs(c) / bubbling_pressure, lambda_, **kwargs)
 
     def law(self, medium: Medium, liquid: Liquid) -> BrooksCoreyLaw:
-        """The law of ``medium`` wetted by ``liquid`` (K_sat from eq. D.12)."""
-        # C = 2 γ cos θ (eq. 2.6) and K_sat (eq. D.12) as the linear model has them
-        lin = LinearRetention.of(medium, liquid)
-        c = lin.young_laplace_constant
-        return BrooksCoreyLaw(c / self.bubbling_radius, self.lambda_, lin.k_sat,
+        """The law of ``medium`` wetted by ``liquid`` (K_sat: ``medium.permeability``,
+        else eq. D.12)."""
+        if self.bubbling_pressure is not None:
+            p_b = float(self.bubbling_pressure)
+        else:   # C = 2 γ cos θ (eq. 2.6)
+            p_b = young_laplace_constant(liquid.surface_tension,
+                                         medium.contact_angle_deg) / self.bubbling_radius
+        return BrooksCoreyLaw(p_b, self.lambda_, saturated_permeability(medium),
                               self.permeability, self.cutoff_saturation)
 
 

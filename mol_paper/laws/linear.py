@@ -129,9 +129,15 @@ class LinearRetention:
 
     @classmethod
     def of(cls, medium: Medium, liquid: Liquid) -> LinearRetention:
-        """The law of ``medium`` wetted by ``liquid``."""
+        """The law of ``medium`` wetted by ``liquid``; with ``medium.permeability`` = k
+        given, the tube bundle's c_perm is the one for which K_sat (eq. D.12) = k."""
         c = young_laplace_constant(liquid.surface_tension, medium.contact_angle_deg)
-        return cls(medium.r_min, medium.r_max, medium.porosity, medium.c_perm, c)
+        c_perm = medium.c_perm
+        if medium.permeability is not None:
+            dr = medium.r_max - medium.r_min
+            c_perm = (medium.porosity * (medium.r_max ** 3 - medium.r_min ** 3)
+                      / (24.0 * dr * medium.permeability))
+        return cls(medium.r_min, medium.r_max, medium.porosity, c_perm, c)
 
     @property
     def pc_min(self) -> float:

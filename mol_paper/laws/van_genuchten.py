@@ -3,22 +3,29 @@
 :class:`VanGenuchten`, the parameters of :attr:`Medium.retention
 <mol_paper.parameters.Medium>`, is a frozen dataclass checked on construction that
 builds the layer's :class:`VanGenuchtenLaw` for a liquid (m = 1 − 1/n), with the van
-Genuchten–Mualem permeability (eq. D.10–D.11) in the air-entry form of Vogel et al.
-(2001) and Ippisch et al. (2006), and a tabulated Kirchhoff potential. K_sat is that of
-the linear model of the same medium (eq. D.12), as in the thesis.
+Genuchten–Mualem permeability (eq. D.10–D.11, pore connectivity l) in the air-entry
+form of Vogel et al. (2001) and Ippisch et al. (2006), and a tabulated Kirchhoff
+potential. K_sat is the medium's ``permeability`` if given, else that of the linear
+model of the same medium (eq. D.12), as in the thesis.
 
 The parameters are pore *radii* (Young–Laplace, eq. 2.6, p = 2γcosθ/r), like the linear
 model's r_min/r_max, so that one medium works with every liquid:
-``α = r_α/(2γcosθ)`` [1/Pa], i.e. ``α p_c = r_α/r``.
+``α = r_α/(2γcosθ)`` [1/Pa], i.e. ``α p_c = r_α/r``; or α [1/Pa] and h_s [Pa] given
+directly, for the liquid simulated.
 
 Cut-offs: at the dry end a residual saturation (:mod:`~mol_paper.laws.cutoff`). At the
 wet end van Genuchten has no air entry: dS/dp_c = 0 at p_c = 0 and, for n < 2, an
 infinite slope of the Mualem conductivity at S = 1. The standard remedy (Vogel, van
 Genuchten & Cislerova 2001; Ippisch, Vogel & Bastian 2006) puts an air-entry pressure
 h_s = 2γcosθ/r_s: ``S_e = S_vg(p_c)/S_vg(h_s)`` for p_c ≥ h_s, 1 below, and
-``K_r = S_e^{1/2} [(1 − (1 − (S_c S_e)^{1/m})^m)/(1 − (1 − S_c^{1/m})^m)]²`` with
+``K_r = S_e^l [(1 − (1 − (S_c S_e)^{1/m})^m)/(1 − (1 − S_c^{1/m})^m)]²`` with
 ``S_c = S_vg(h_s)``, finite-sloped at S_e = 1. Default r_s = the medium's r_max (the
-largest pore, where the linear law saturates), see :meth:`VanGenuchten.law`.
+largest pore, where the linear law saturates), see :meth:`VanGenuchten.air_entry`.
+As h_s → 0 the law tends to pure van Genuchten–Mualem, where (1 − S_e ≈ m (α p_c)^n,
+dK_r/dS_e ~ (α p_c)^{−1}) the permeability's slope in pressure near saturation,
+dK/dp_c ~ (α p_c)^{n−2}, is finite for n ≥ 2 and unbounded for n < 2, the case in which
+the solution depends on h_s (Ippisch et al. 2006); measured uptakes for decreasing h_s
+are in docs/decisions.md.
 """
 
 from __future__ import annotations
@@ -31,23 +38,32 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..problem.validation import check_range as _check_range
 from .capillarity import young_laplace_constant
 from .cutoff import DEFAULT_CUTOFF, CutOffLaw, check_open
-from .linear import LinearRetention
+from .hydraulics import saturated_permeability
 
 if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
     from ..problem.parameters import Liquid, Medium
 
-__all__ = ["VanGenuchten", "VanGenuchtenLaw"]
+__all__ = ["VanGenuchten", "VanGenuchtenLaw", "NO_AIR_ENTRY"]
+
+#: (α h_s)^n of "no air entry" (n ≥ 2): S_e within 1e-12 of pure van Genuchten [-]
+NO_AIR_ENTRY = 1e-12
 
 
 @dataclass(frozen=True)
 class VanGenuchten:
     """van Genuchten retention parameters (eq. C.7, m = 1 − 1/n, eq. C.8) of a medium.
 
+    α is given either as a pore radius (``alpha_radius``, scaled with the liquid by
+    Young–Laplace) or directly in 1/Pa (``alpha``, used as given for whichever liquid
+    the law is built with: the law of the liquid simulated, as a retention curve
+    fitted in pressure units is). The air entry likewise as a radius or a pressure.
+
     Parameters
     ----------
-    alpha_radius : float
+    alpha_radius : float or None
         r_α [m]: ``α = r_α/(2γcosθ)`` [1/Pa] for the liquid the law is built with
         (α p_c = r_α/r); 1/α is the pressure of the inflexion region.
     n : float
@@ -55,25 +71,63 @@ class VanGenuchten:
         overflows the floating-point range).
     air_entry_radius : float or None
         r_s [m] of the air-entry pressure h_s = 2γcosθ/r_s (Vogel/Ippisch, see
-        the module notes). None: the medium's r_max.
+        the module notes).
     cutoff_saturation : float
-        Residual saturation s_c at which the law is cut off [-].
+        Residual saturation s_c at which the law is cut off [-] (numerical; the
+        medium's physical residual saturation is ``Medium.residual_saturation``).
+    alpha : float or None
+        α [1/Pa] directly (instead of ``alpha_radius``), in (0, 1].
+    air_entry_pressure : float or None
+        h_s [Pa] directly (instead of ``air_entry_radius``), ≥ 0 and as small as
+        wanted. 0 means no air entry, which needs n ≥ 2 (see :meth:`air_entry`).
+    l : float
+        Mualem's pore-connectivity exponent [-] (K_r = S_e^l (…)², eq. D.10), in
+        (−2, 10]; 0.5 is Mualem's value.
+
+    Notes
+    -----
+    Without an air entry given, h_s is the medium's r_max (as a radius), or, for a
+    medium without tube-bundle radii, none (n ≥ 2 only).
     """
 
-    alpha_radius: float
-    n: float
+    alpha_radius: float | None = None
+    n: float | None = None
     air_entry_radius: float | None = None
     cutoff_saturation: float = DEFAULT_CUTOFF
+    alpha: float | None = None
+    air_entry_pressure: float | None = None
+    l: float = 0.5
 
     def __post_init__(self) -> None:
-        check_open("VanGenuchten", "alpha_radius", self.alpha_radius, 0.0, 1e-2)
-        check_open("VanGenuchten", "n", self.n, 1.0, 20.0)
+        o = "VanGenuchten"
+        if (self.alpha_radius is None) == (self.alpha is None):
+            raise ValueError(f"{o}: give exactly one of alpha_radius [m] and alpha [1/Pa] "
+                             f"(got alpha_radius = {self.alpha_radius!r}, alpha = "
+                             f"{self.alpha!r})")
+        if self.alpha_radius is not None:
+            check_open(o, "alpha_radius", self.alpha_radius, 0.0, 1e-2)
+        else:
+            check_open(o, "alpha", self.alpha, 0.0, 1.0)
+        if self.n is None:
+            raise ValueError(f"{o}.n is missing: give the shape exponent n in [1.05, 20]")
+        check_open(o, "n", self.n, 1.0, 20.0)
         if self.n < 1.05:
-            raise ValueError(f"VanGenuchten.n = {self.n!r} is outside the allowed range "
+            raise ValueError(f"{o}.n = {self.n!r} is outside the allowed range "
                              "[1.05, 20] (m = 1 − 1/n must be positive)")
+        if self.air_entry_radius is not None and self.air_entry_pressure is not None:
+            raise ValueError(f"{o}: give at most one of air_entry_radius [m] and "
+                             "air_entry_pressure [Pa]")
         if self.air_entry_radius is not None:
-            check_open("VanGenuchten", "air_entry_radius", self.air_entry_radius, 0.0, 1e-2)
-        check_open("VanGenuchten", "cutoff_saturation", self.cutoff_saturation, 0.0, 1e-2)
+            check_open(o, "air_entry_radius", self.air_entry_radius, 0.0, 1e-2)
+        if self.air_entry_pressure is not None:
+            _check_range(o, "air_entry_pressure", self.air_entry_pressure, 0.0, 1e9)
+            if self.air_entry_pressure == 0.0 and self.n < 2.0:
+                raise ValueError(
+                    f"{o}.air_entry_pressure = 0 (no air entry) needs n ≥ 2, got n = "
+                    f"{self.n!r}: below 2 the Mualem permeability has an infinite slope at "
+                    "saturation; give a positive air_entry_pressure (as small as wanted)")
+        check_open(o, "cutoff_saturation", self.cutoff_saturation, 0.0, 1e-2)
+        check_open(o, "l", self.l, -2.0, 10.0)
 
     @property
     def m(self) -> float:
@@ -84,18 +138,46 @@ class VanGenuchten:
     def from_pressure(cls, alpha: float, n: float, surface_tension: float,
                       contact_angle_deg: float, **kwargs) -> VanGenuchten:
         """The parameters of an α [1/Pa] measured with a liquid of surface tension γ
-        [N/m] and contact angle θ [°] (r_α = α 2γcosθ)."""
+        [N/m] and contact angle θ [°] (r_α = α 2γcosθ), to be used with any liquid."""
         c = young_laplace_constant(surface_tension, contact_angle_deg)
         return cls(alpha * abs(c), n, **kwargs)
 
+    def alpha_for(self, young_laplace: float) -> float:
+        """α [1/Pa] for a liquid whose 2γcosθ is ``young_laplace`` [N/m]."""
+        return self.alpha if self.alpha is not None else self.alpha_radius / young_laplace
+
+    def air_entry(self, medium: Medium, young_laplace: float) -> float:
+        """h_s [Pa] in ``medium`` for a liquid whose 2γcosθ is ``young_laplace`` [N/m].
+
+        ``air_entry_pressure`` or ``2γcosθ/air_entry_radius`` if given; else
+        ``2γcosθ/r_max`` of a medium with tube-bundle radii. No air entry
+        (``air_entry_pressure = 0``, or a medium without radii) is taken as
+        (α h_s)^n = :data:`NO_AIR_ENTRY` = 1e-12: S_e differs from pure van
+        Genuchten's by < 1e-12 and, for n ≥ 2, K_r by < 2·1e-12^m ≤ 2e-6 (relative),
+        while the regularisation keeps a finite air-entry slope to work with. A
+        smaller h_s is raised to that floor: below it S_vg(h_s) rounds to 1 in floating
+        point and the law's slope at saturation is infinite.
+        """
+        floor = NO_AIR_ENTRY ** (1.0 / self.n) / self.alpha_for(young_laplace)
+        if self.air_entry_pressure is not None and self.air_entry_pressure > 0.0:
+            return max(float(self.air_entry_pressure), floor)
+        if self.air_entry_radius is not None:
+            return max(young_laplace / self.air_entry_radius, floor)
+        if self.air_entry_pressure is None and medium.r_max is not None:
+            return young_laplace / medium.r_max
+        if self.n < 2.0:
+            raise ValueError(
+                f"VanGenuchten with n = {self.n!r} < 2 needs an air entry in a medium without "
+                "tube-bundle radii: give air_entry_pressure [Pa] or air_entry_radius [m]")
+        return floor
+
     def law(self, medium: Medium, liquid: Liquid) -> VanGenuchtenLaw:
-        """The law of ``medium`` wetted by ``liquid`` (K_sat from eq. D.12; the
-        air-entry radius defaults to ``medium.r_max``)."""
-        lin = LinearRetention.of(medium, liquid)
-        c = lin.young_laplace_constant
-        r_s = medium.r_max if self.air_entry_radius is None else self.air_entry_radius
-        return VanGenuchtenLaw(self.alpha_radius / c, self.n, c / r_s, lin.k_sat,
-                               self.cutoff_saturation)
+        """The law of ``medium`` wetted by ``liquid`` (K_sat: ``medium.permeability``,
+        else eq. D.12; the air entry: :meth:`air_entry`)."""
+        c = young_laplace_constant(liquid.surface_tension, medium.contact_angle_deg)
+        return VanGenuchtenLaw(self.alpha_for(c), self.n, self.air_entry(medium, c),
+                               saturated_permeability(medium), self.cutoff_saturation,
+                               l=self.l)
 
 
 @dataclass(frozen=True)
@@ -123,6 +205,8 @@ class VanGenuchtenLaw(CutOffLaw):
         s_c [-].
     table_intervals : int
         Intervals of the Kirchhoff table (uniform in ln p_c).
+    l : float
+        Mualem's pore-connectivity exponent [-]: ``K_r = S_e^l (f(S_c S_e)/f(S_c))²``.
     """
 
     alpha: float
@@ -131,6 +215,7 @@ class VanGenuchtenLaw(CutOffLaw):
     k_sat: float
     cutoff: float = DEFAULT_CUTOFF
     table_intervals: int = 4000
+    l: float = 0.5
 
     @property
     def m(self) -> float:
@@ -202,19 +287,26 @@ class VanGenuchtenLaw(CutOffLaw):
         p = g ** (1.0 / self.n) / self.alpha
         return p, (-(1.0 - self.cutoff) * self.s_c / (self.n * self.m)) * p * xm / (g * x)
 
+    def _power_l(self, se: np.ndarray) -> np.ndarray:
+        # S_e^l; Mualem's l = 1/2 as the square root (bit for bit the law before l)
+        return np.sqrt(se) if self.l == 0.5 else se ** self.l
+
     def relative_permeability(self, effective_saturation: ArrayLike) -> np.ndarray:
-        """K_r(S_e) = S_e^{1/2} (f(S_c S_e)/f(S_c))² [-] (eq. D.10–D.11 with the air entry)."""
+        """K_r(S_e) = S_e^l (f(S_c S_e)/f(S_c))² [-] (eq. D.10–D.11 with the air entry)."""
         se = np.clip(effective_saturation, 0.0, 1.0)
-        return np.sqrt(se) * (self._mualem_f(self.s_c * se) / self._f_c) ** 2
+        return self._power_l(se) * (self._mualem_f(self.s_c * se) / self._f_c) ** 2
 
     def relative_permeability_derivative(self, effective_saturation: ArrayLike) -> np.ndarray:
-        """dK_r/dS_e [-]: ``K_r/(2 S_e) + 2 S_e^{1/2} F (1 − y)^{m−1} y/(S_e f(S_c))``,
+        """dK_r/dS_e [-]: ``l K_r/S_e + 2 S_e^l F (1 − y)^{m−1} y/(S_e f(S_c))``,
         F = f(S_c S_e)/f(S_c), y = (S_c S_e)^{1/m}."""
         se = np.clip(effective_saturation, self.cutoff, 1.0)   # (no underflow below s_c)
         y = (self.s_c * se) ** (1.0 / self.m)
         big_f = self._mualem_f(self.s_c * se) / self._f_c
         df = (1.0 - y) ** (self.m - 1.0) * y / (se * self._f_c)
-        return 0.5 / np.sqrt(se) * big_f ** 2 + 2.0 * np.sqrt(se) * big_f * df
+        if self.l == 0.5:
+            return 0.5 / np.sqrt(se) * big_f ** 2 + 2.0 * np.sqrt(se) * big_f * df
+        pl = se ** self.l
+        return self.l * pl / se * big_f ** 2 + 2.0 * pl * big_f * df
 
 
     def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:

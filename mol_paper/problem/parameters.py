@@ -29,10 +29,13 @@ class Medium:
     ----------
     thickness : float
         Layer thickness H [m].
-    r_min, r_max : float
+    r_min, r_max : float or None
         Smallest and largest pore radius of the linear retention model (eq. 2.8) [m].
-        With another ``retention`` law they still give K_sat (eq. D.12), the fibers'
-        wetted area (eq. 2.21) and van Genuchten's default air entry (r_max).
+        With another ``retention`` law they still give K_sat (eq. D.12, unless
+        ``permeability`` is given), the fibers' wetted area (eq. 2.21) and van
+        Genuchten's default air entry (r_max). Both None: a medium given by its
+        hydraulic properties (:meth:`from_hydraulics`), which then needs
+        ``permeability`` and ``retention`` and has no fibers.
     porosity : float
         Pore volume fraction φ_p [-], in (0, 1).
     contact_angle_deg : float
@@ -58,14 +61,23 @@ class Medium:
     retention : BrooksCorey, VanGenuchten or None
         The retention and permeability law of the pores
         (:mod:`mol_paper.laws`). None (default): the thesis' linear model
-        (eq. 2.9–2.13) from r_min and r_max. Whatever the law, K_sat is the linear
-        model's (eq. D.12, as in the thesis) and the fibers' wetted area keeps
-        eq. 2.21 in S_p with r_min, r_max.
+        (eq. 2.9–2.13) from r_min and r_max. Whatever the law, K_sat is
+        ``permeability`` or the linear model's (eq. D.12, as in the thesis) and the
+        fibers' wetted area keeps eq. 2.21 in S_p with r_min, r_max.
+    residual_saturation : float
+        Residual pore saturation S_r [-], in [0, 1): liquid below it does not move;
+        the retention law is read in the effective saturation
+        S_e = (S_p − S_r)/(1 − S_r) and the relative permeability is K_r(S_e)
+        (:mod:`mol_paper.laws.hydraulics`). 0 (default): the thesis' model.
+    permeability : float or None
+        Intrinsic (saturated) permeability k = K_p(S_p = 1) [m²], in (0, 1e-3], e.g.
+        from a permeameter; it replaces eq. D.12 with c_perm (the linear law keeps
+        its shape, scaled to k). None (default): eq. D.12.
     """
 
     thickness: float
-    r_min: float
-    r_max: float
+    r_min: float | None
+    r_max: float | None
     porosity: float
     contact_angle_deg: float
     fiber_capacity: float = 0.0
@@ -77,15 +89,23 @@ class Medium:
     hygro_coefficient: float = 0.0
     name: str = ""
     retention: BrooksCorey | VanGenuchten | None = None
+    residual_saturation: float = 0.0
+    permeability: float | None = None
 
     def __post_init__(self) -> None:
         o = "Medium"
         _check(o, "thickness", self.thickness, 0.0, 1.0, low_open=True)
-        _check(o, "r_min", self.r_min, 0.0, 1e-2, low_open=True)
-        _check(o, "r_max", self.r_max, 0.0, 1e-2, low_open=True)
-        if not self.r_min < self.r_max:
-            raise ValueError(
-                f"Medium.r_min = {self.r_min!r} must be smaller than Medium.r_max = {self.r_max!r}")
+        if self.r_min is None or self.r_max is None:
+            self._check_without_radii()
+        else:
+            _check(o, "r_min", self.r_min, 0.0, 1e-2, low_open=True)
+            _check(o, "r_max", self.r_max, 0.0, 1e-2, low_open=True)
+            if not self.r_min < self.r_max:
+                raise ValueError(f"Medium.r_min = {self.r_min!r} must be smaller than "
+                                 f"Medium.r_max = {self.r_max!r}")
+        _check(o, "residual_saturation", self.residual_saturation, 0.0, 1.0, high_open=True)
+        if self.permeability is not None:
+            _check(o, "permeability", self.permeability, 0.0, 1e-3, low_open=True)
         _check(o, "porosity", self.porosity, 0.0, 1.0, low_open=True, high_open=True)
         _check(o, "contact_angle_deg", self.contact_angle_deg, 0.0, 90.0, high_open=True)
         _check(o, "fiber_capacity", self.fiber_capacity, 0.0, 1.0)
@@ -102,6 +122,54 @@ class Medium:
             if not isinstance(self.retention, (BrooksCorey, VanGenuchten)):
                 raise ValueError(f"Medium.retention = {self.retention!r} must be None, "
                                  "a BrooksCorey or a VanGenuchten")
+
+    def _check_without_radii(self) -> None:
+        """A medium without tube-bundle radii: both None, a law and k given, no fibers."""
+        if (self.r_min is None) != (self.r_max is None):
+            raise ValueError(f"Medium.r_min = {self.r_min!r} and Medium.r_max = "
+                             f"{self.r_max!r}: give both pore radii or neither")
+        missing = [n for n in ("retention", "permeability") if getattr(self, n) is None]
+        if missing:
+            raise ValueError(f"Medium without pore radii (r_min = r_max = None) needs "
+                             f"{' and '.join(missing)}: its law and K_sat cannot come from the "
+                             "tube bundle (see Medium.from_hydraulics)")
+        if self.has_fibers:
+            raise ValueError("Medium without pore radii (r_min = r_max = None) cannot have "
+                             "fibers: their wetted area (eq. 2.21) needs r_min and r_max")
+
+    @classmethod
+    def from_hydraulics(cls, thickness: float, porosity: float, permeability: float,
+                        retention: BrooksCorey | VanGenuchten,
+                        residual_saturation: float = 0.0, *, contact_angle_deg: float = 0.0,
+                        r_min: float | None = None, r_max: float | None = None,
+                        **kwargs) -> Medium:
+        """A medium given by its hydraulic properties, without tube-bundle radii (a
+        nitrocellulose membrane, filter paper, a soil column).
+
+        Parameters
+        ----------
+        thickness : float
+            Layer thickness (or strip length's medium depth) H [m].
+        porosity : float
+            φ_p [-], in (0, 1).
+        permeability : float
+            Intrinsic permeability k [m²] (K_p at S_p = 1).
+        retention : BrooksCorey or VanGenuchten
+            The retention law, best in pressure units (``VanGenuchten(alpha=…, n=…)``
+            [1/Pa], ``BrooksCorey(bubbling_pressure=…, lambda_=…)`` [Pa]); van Genuchten
+            with n < 2 needs an ``air_entry_pressure``.
+        residual_saturation : float
+            S_r [-], in [0, 1).
+        contact_angle_deg : float
+            θ [°]; only the radius forms of a law read it (default 0).
+        r_min, r_max : float or None
+            Pore radii [m], needed only for fibers (their wetted area, eq. 2.21).
+        **kwargs
+            Any other :class:`Medium` field (``name``, mechanics, fibers with radii).
+        """
+        return cls(thickness, r_min, r_max, porosity, contact_angle_deg, retention=retention,
+                   residual_saturation=residual_saturation, permeability=permeability,
+                   **kwargs)
 
     @property
     def has_fibers(self) -> bool:
@@ -131,24 +199,30 @@ class Liquid:
         Surface tension γ [N/m].
     name : str
         Label.
+    density : float
+        Density ρ [kg/m³], in (0, 1e5] (gravity's ρ g; and the moisture recipe of
+        :func:`~mol_paper.problem.initial.fiber_saturation_from_moisture`). Default 1000.
     """
 
     viscosity: float
     surface_tension: float
     name: str = ""
+    density: float = 1000.0
 
     def __post_init__(self) -> None:
         _check("Liquid", "viscosity", self.viscosity, 0.0, 1e6, low_open=True)
         _check("Liquid", "surface_tension", self.surface_tension, 0.0, 10.0, low_open=True)
+        _check("Liquid", "density", self.density, 0.0, 1e5, low_open=True)
 
 
 #: unit of each numeric :class:`Medium` field (for tables and axis labels)
 MEDIUM_UNITS = {"thickness": "m", "r_min": "m", "r_max": "m", "porosity": "-",
                 "contact_angle_deg": "°", "fiber_capacity": "-", "fiber_half_thickness": "m",
                 "fiber_diffusivity": "m²/s", "c_perm": "-", "elastic_modulus": "Pa",
-                "chi_E": "-", "hygro_coefficient": "-"}
+                "chi_E": "-", "hygro_coefficient": "-", "residual_saturation": "-",
+                "permeability": "m²"}
 #: unit of each numeric :class:`Liquid` field
-LIQUID_UNITS = {"viscosity": "Pa s", "surface_tension": "N/m"}
+LIQUID_UNITS = {"viscosity": "Pa s", "surface_tension": "N/m", "density": "kg/m³"}
 
 
 @dataclass(frozen=True)

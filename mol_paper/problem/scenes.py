@@ -11,7 +11,9 @@ decided elsewhere. Every scene is a list of face conditions:
   in ``Solution.events`` under the dose's name.
 
 :class:`Immersion` and :class:`CurlTest` are the thesis' two scenes (§4.1,
-§4.2); :class:`Scene` composes any other (e.g. duplex printing).
+§4.2); :class:`Scene` composes any other (e.g. duplex printing). Every scene starts
+from its ``initial`` state (:class:`~mol_paper.problem.initial.InitialState`; default
+bone dry, the thesis).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from typing import Literal
 
 import numpy as np
 
+from .initial import InitialState
 from .parameters import Liquid, Sheet
 
 __all__ = ["Face", "Bath", "Dose", "Scene", "Immersion", "CurlTest", "CURL_TEST_DOSE",
@@ -122,6 +125,9 @@ class _SceneBase:
         for c in conditions:
             if not isinstance(c, (Bath, Dose)):
                 raise ValueError(f"{name}.conditions: {c!r} is not a Bath or a Dose")
+        if not isinstance(self.initial, InitialState):
+            raise ValueError(f"{name}.initial = {self.initial!r} must be an InitialState")
+        self.initial.check_layers(self.sheet.layers, name)
         names = [n for _, n in self.dose_names()]
         if len(set(names)) != len(names):
             raise ValueError(f"{name}.conditions: dose names {names} are not unique")
@@ -178,12 +184,15 @@ class Scene(_SceneBase):
         E.g. duplex printing: ``(Dose("top", 8.7e-6), Dose("bottom", 8.7e-6, start=1.0))``.
     exploit_symmetry : bool
         Solve half of a mirror-symmetric scene (False: always the whole thickness).
+    initial : InitialState
+        The state at t = 0 (default: dry).
     """
 
     sheet: Sheet
     liquid: Liquid
     conditions: tuple = ()
     exploit_symmetry: bool = True
+    initial: InitialState = InitialState()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "conditions", tuple(self.conditions))
@@ -203,6 +212,7 @@ class Immersion(_SceneBase):
     sheet: Sheet
     liquid: Liquid
     exploit_symmetry: bool = True  #: solve half of a symmetric sheet (False: whole thickness)
+    initial: InitialState = InitialState()   #: the state at t = 0 (default: dry)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "exploit_symmetry",
@@ -229,12 +239,15 @@ class CurlTest(_SceneBase):
         Liquid per sheet area [m³/m²]; default the thesis' 8.7 ml/m².
     face : {"top", "bottom"}
         The printed face.
+    initial : InitialState
+        The state at t = 0 (default: dry).
     """
 
     sheet: Sheet
     liquid: Liquid
     dose: float = CURL_TEST_DOSE
     face: Face = "top"
+    initial: InitialState = InitialState()
     exploit_symmetry = False   # one printed face: never symmetric (not a field)
 
     def __post_init__(self) -> None:

@@ -3,7 +3,11 @@
 :func:`scene_to_dict` writes a scene's parameters as plain (JSON-able) data and
 :func:`scene_from_dict` rebuilds an equal scene; a retention law is written as its
 fields plus its ``kind``, the name of its class (:data:`RETENTION_LAWS`), a scene as
-its fields plus its ``type`` (:data:`~mol_paper.problem.scenes.SCENE_TYPES`).
+its fields plus its ``type`` (:data:`~mol_paper.problem.scenes.SCENE_TYPES`). Fields
+added since the layout was fixed (:data:`ADDED_FIELDS`: a medium's residual saturation
+and permeability, the laws' pressure forms and pore connectivity, a liquid's density,
+a scene's initial state) are left out at their defaults, so that everything that could
+be written before is written exactly as before (study fingerprints depend on it).
 :func:`to_json` / :func:`from_json` are the JSON encoding of saved files and study
 records: strict JSON by default, with inf, -inf and nan as the strings ``"inf"``,
 ``"-inf"``, ``"nan"``.
@@ -18,24 +22,63 @@ import math
 import numpy as np
 
 from ..laws import BrooksCorey, VanGenuchten
+from .initial import InitialState
 from .parameters import Liquid, Medium, Sheet
 from .scenes import CONDITION_TYPES, SCENE_TYPES, scene_fields, scene_type
 
-__all__ = ["RETENTION_LAWS", "medium_to_dict", "medium_from_dict", "scene_to_dict",
-           "scene_from_dict", "to_json", "from_json"]
+__all__ = ["RETENTION_LAWS", "ADDED_FIELDS", "medium_to_dict", "medium_from_dict",
+           "retention_to_dict", "retention_from_dict", "scene_to_dict", "scene_from_dict",
+           "to_json", "from_json"]
 
 #: The retention laws a medium may carry, by class name (the ``kind`` in files).
 RETENTION_LAWS = {cls.__name__: cls for cls in (BrooksCorey, VanGenuchten)}
+
+#: Fields added after the layout was fixed → their defaults, at which they are not written.
+ADDED_FIELDS = {Medium: {"residual_saturation": 0.0, "permeability": None},
+                BrooksCorey: {"bubbling_pressure": None},
+                VanGenuchten: {"alpha": None, "air_entry_pressure": None, "l": 0.5},
+                Liquid: {"density": 1000.0}}
+
+
+def _fields(obj) -> dict:
+    """``obj``'s fields as plain data, without the added ones at their defaults."""
+    d = dataclasses.asdict(obj)
+    for name, default in ADDED_FIELDS.get(type(obj), {}).items():
+        if d[name] == default and type(d[name]) is type(default):
+            del d[name]
+    return d
+
+
+def retention_to_dict(law) -> dict | None:
+    """A retention law as its fields plus its ``kind`` (None: the linear law)."""
+    return None if law is None else {"kind": type(law).__name__, **_fields(law)}
+
+
+def retention_from_dict(d: dict | None):
+    """Inverse of :func:`retention_to_dict`: ``{"kind": "BrooksCorey", …fields}`` → the
+    law; ``ValueError`` naming an unknown kind or field."""
+    if d is None:
+        return None
+    law = dict(d)
+    kind = law.pop("kind", None)
+    if kind not in RETENTION_LAWS:
+        raise ValueError(f"retention law kind = {kind!r} must be one of "
+                         f"{', '.join(RETENTION_LAWS)}")
+    cls = RETENTION_LAWS[kind]
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(law) - names)
+    if unknown:
+        raise ValueError(f"{kind} has no field {', '.join(map(repr, unknown))}; its fields: "
+                         f"{', '.join(sorted(names))}")
+    return cls(**law)
 
 
 def medium_to_dict(m: Medium | None) -> dict | None:
     """A medium as plain data; a retention law as its fields plus its ``kind``."""
     if m is None:
         return None
-    d = dataclasses.asdict(m)
-    if m.retention is not None:
-        d["retention"] = {"kind": type(m.retention).__name__,
-                          **dataclasses.asdict(m.retention)}
+    d = _fields(m)
+    d["retention"] = retention_to_dict(m.retention)
     return d
 
 
@@ -44,9 +87,7 @@ def medium_from_dict(d: dict | None) -> Medium | None:
     if d is None:
         return None
     d = dict(d)
-    if d.get("retention") is not None:
-        law = dict(d["retention"])
-        d["retention"] = RETENTION_LAWS[law.pop("kind")](**law)
+    d["retention"] = retention_from_dict(d.get("retention"))
     return Medium(**d)
 
 
@@ -58,11 +99,15 @@ def scene_to_dict(scene) -> dict:
            "sheet": {"paper": medium_to_dict(sheet.paper),
                      "coating": medium_to_dict(sheet.coating),
                      "coated_sides": sheet.coated_sides},
-           "liquid": dataclasses.asdict(scene.liquid)}
+           "liquid": _fields(scene.liquid)}
     for name in scene_fields(kind):
         value = getattr(scene, name)
         if name == "conditions":
             value = [dict(kind=type(c).__name__, **dataclasses.asdict(c)) for c in value]
+        elif name == "initial":
+            if value == InitialState():
+                continue   # (an added field, left out at its default)
+            value = dataclasses.asdict(value)
         out[name] = value
     return out
 
@@ -83,6 +128,8 @@ def scene_from_dict(d: dict):
             c = dict(c)
             conds.append(CONDITION_TYPES[c.pop("kind")](**c))
         kw["conditions"] = tuple(conds)
+    if "initial" in kw:
+        kw["initial"] = InitialState(**kw["initial"])
     return SCENE_TYPES[kind](sheet, liquid, **kw)
 
 

@@ -9,7 +9,18 @@ to a copy (frozen dataclasses, :func:`dataclasses.replace`):
   that is itself a dataclass, e.g. ``paper.retention.lambda_`` (the paper's
   :class:`~mol_paper.laws.BrooksCorey` law); ``paper`` / ``coating`` alone take a
   Medium or a preset name (``"MondiNF"``; ``coating = "none"``: no coating medium);
+* ``paper.retention`` / ``coating.retention`` — the layer's retention law: ``linear``
+  (the thesis' law), a law's class name, ``BrooksCorey`` or ``VanGenuchten`` (any case:
+  that law fitted to the medium's linear law, :func:`~mol_paper.analysis.fitting.with_fitted_law`),
+  or a table of its fields with its ``kind``, as a saved scene writes it:
+  ``{kind = "BrooksCorey", bubbling_radius = 2e-6, lambda_ = 1.1}`` (a TOML inline
+  table; on the command line the same text); then ``paper.retention.<field>`` changes
+  one of its fields;
 * ``liquid.<field>`` or ``liquid`` (a Liquid or a preset name, ``"ML1"``);
+* ``initial.pore_saturation``, ``initial.fiber_saturation`` — the initial state
+  (:class:`~mol_paper.problem.initial.InitialState`), uniform; ``initial.<field>.paper``
+  (``.coating``) one layer's; ``initial`` alone an InitialState, a table of its fields
+  or ``dry``;
 * ``sheet.coated_sides`` (also ``coated_sides``): ``"none"|"top"|"both"``;
 * scene fields (of the scene types in
   :data:`~mol_paper.problem.scenes.SCENE_TYPES`): ``dose`` and ``face`` (curl
@@ -29,11 +40,13 @@ value for a known one ``ValueError``.
 from __future__ import annotations
 
 import dataclasses
+import tomllib
 
 import numpy as np
 
 from ..integrate import IDA
 from ..problem import presets
+from ..problem.initial import LAYER_ROLES, InitialState
 from ..problem.parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
 from ..problem.scenes import SCENE_TYPES, scene_fields
 from ..transport.mesh import Mesh
@@ -45,14 +58,21 @@ __all__ = ["PATH_FAMILIES", "ParameterPathError", "parse_bool", "apply", "apply_
 #: The fields of the scene types that a path may name directly (``dose``) or as
 #: ``scene.<field>``; sheet, liquid and the conditions have their own paths.
 SCENE_FIELDS = tuple(dict.fromkeys(
-    name for kind in SCENE_TYPES for name in scene_fields(kind) if name != "conditions"))
+    name for kind in SCENE_TYPES for name in scene_fields(kind)
+    if name not in ("conditions", "initial")))
 
 #: The parameter-path families: path → what it changes.
 PATH_FAMILIES = {
     "paper.<field>": "a field of the paper Medium (e.g. paper.porosity; deeper into a "
                      "retention law: paper.retention.lambda_)",
     "coating.<field>": "a field of the coating Medium (e.g. coating.thickness)",
+    "paper.retention": "the paper's retention law: linear, BrooksCorey or VanGenuchten "
+                       "(fitted to the linear law), or {kind = \"BrooksCorey\", "
+                       "bubbling_radius = 2e-6, lambda_ = 1.1} (also coating.retention)",
     "liquid.<field>": "a field of the Liquid (e.g. liquid.viscosity)",
+    "initial.<field>": "the initial state: initial.pore_saturation, "
+                       "initial.fiber_saturation (uniform), initial.fiber_saturation.paper "
+                       "(one layer)",
     "paper": "the paper: a Medium or preset name (MondiCF, MondiNF)",
     "coating": "the coating medium: a Medium, preset name (Coating) or none",
     "liquid": "the liquid: a Liquid or preset name (DW, ML1…ML4)",
@@ -120,9 +140,12 @@ def _replace(obj, owner: str, names: list[str], value):
     current = getattr(obj, name)
     if rest:
         if not dataclasses.is_dataclass(current):
+            hint = ("(the linear law): set it to BrooksCorey or VanGenuchten first (fitted "
+                    "to the linear law) or to a table {kind = …, …}"
+                    if name == "retention" and current is None else "")
             raise ParameterPathError(
                 f"unknown parameter '{owner}.{name}.{rest[0]}': '{owner}.{name}' is "
-                f"{current!r}, which has no fields")
+                f"{current!r}{' ' + hint if hint else ''}, which has no fields")
         value = _replace(current, f"{owner}.{name}", rest, value)
         return dataclasses.replace(obj, **{name: value})
     value = _from_text(current, value)
@@ -145,6 +168,81 @@ def _as(kind: str, value):
     return presets.coating(value)
 
 
+def _table(value):
+    """A dict from a TOML inline table given as text (``{kind = "BrooksCorey", …}``);
+    anything else unchanged."""
+    if isinstance(value, str) and value.strip().startswith("{"):
+        try:
+            return tomllib.loads(f"value = {value.strip()}")["value"]
+        except tomllib.TOMLDecodeError as err:
+            raise ValueError(f"{value!r} is not a TOML inline table: {err}") from None
+    return value
+
+
+def _retention(medium: Medium, value):
+    """A retention law from a path value: None / ``linear``, a law, a table of its fields
+    with its ``kind``, or a class name (the law fitted to the medium's linear law)."""
+    from ..laws import BrooksCorey, VanGenuchten
+    from ..problem.serialise import RETENTION_LAWS, retention_from_dict
+    value = _table(value)
+    if value is None or isinstance(value, (BrooksCorey, VanGenuchten)):
+        return value
+    if isinstance(value, dict):
+        return retention_from_dict(value)
+    if isinstance(value, str):
+        name = value.strip().lower()
+        if name == "linear":
+            return None
+        classes = {k.lower(): cls for k, cls in RETENTION_LAWS.items()}
+        if name in classes:
+            if medium.r_min is None:
+                raise ValueError(f"{value!r} would fit the law to the medium's linear law, "
+                                 "but the medium has no pore radii: give the law's fields, "
+                                 f'{{kind = "{classes[name].__name__}", …}}')
+            from ..analysis.fitting import with_fitted_law
+            return with_fitted_law(dataclasses.replace(medium, retention=None),
+                                   classes[name]).retention
+    raise ValueError(f"{value!r} is not a retention law: give linear, "
+                     f"{' or '.join(RETENTION_LAWS)} (fitted to the linear law), or a table "
+                     '{kind = "BrooksCorey", bubbling_radius = …, lambda_ = …}')
+
+
+def _initial(scene, rest: list[str], value) -> InitialState:
+    """The scene's initial state with the path ``initial[.<field>[.<layer>]]`` set."""
+    current = scene.initial
+    value = _table(value)
+    if not rest:
+        if isinstance(value, InitialState):
+            return value
+        if isinstance(value, dict):
+            return InitialState(**value)
+        if isinstance(value, str) and value.strip().lower() == "dry":
+            return InitialState()
+        raise ValueError(f"{value!r} is not an initial state: give an InitialState, a table "
+                         "{pore_saturation = …, fiber_saturation = …} or dry")
+    fields = [f.name for f in dataclasses.fields(InitialState)]
+    name = rest[0]
+    if name not in fields or len(rest) > 2:
+        raise ParameterPathError(f"unknown parameter 'initial.{'.'.join(rest)}'; initial has "
+                                 f"{', '.join(fields)} (and <field>.<layer>: "
+                                 f"{', '.join(LAYER_ROLES)})")
+    if len(rest) == 1:
+        new = value if isinstance(value, dict) else _from_text(0.0, value)
+        return dataclasses.replace(current, **{name: new})
+    role = rest[1]
+    if role not in LAYER_ROLES:
+        raise ParameterPathError(f"unknown parameter 'initial.{name}.{role}': the layers "
+                                 f"are {', '.join(LAYER_ROLES)}")
+    old = getattr(current, name)
+    if isinstance(old, dict):
+        per_layer = dict(old)
+    else:   # the uniform value, on the layers it applies to
+        per_layer = {r: old for r, m in scene.sheet.layers
+                     if name == "pore_saturation" or m.has_fibers}
+    per_layer[role] = _from_text(0.0, value)
+    return dataclasses.replace(current, **{name: per_layer})
+
+
 def _split(path: str) -> tuple[str, list[str]]:
     """``(head, rest)`` of a path; ``scene.<field>`` is the bare scene field."""
     head, *rest = path.split(".")
@@ -165,13 +263,18 @@ def _apply_scene(scene, path: str, value):
             if medium is None:
                 raise ParameterPathError(
                     f"parameter {path!r}: the base scene's sheet has no {head}")
-            medium = _replace(medium, head, rest, value)
+            if rest == ["retention"]:
+                medium = dataclasses.replace(medium, retention=_retention(medium, value))
+            else:
+                medium = _replace(medium, head, rest, value)
         else:
             medium = _as(head, value)
         return dataclasses.replace(scene, sheet=dataclasses.replace(sheet, **{head: medium}))
     if head == "liquid":
         liquid = _replace(scene.liquid, "liquid", rest, value) if rest else _as("liquid", value)
         return dataclasses.replace(scene, liquid=liquid)
+    if head == "initial":
+        return dataclasses.replace(scene, initial=_initial(scene, rest, value))
     if not rest and head in SCENE_FIELDS:
         fields = _init_fields(scene)
         if head not in fields:
@@ -231,6 +334,11 @@ def read_path(scene, path: str):
         obj, owner = getattr(scene, head), head
     elif path == "coated_sides":
         obj, owner, rest = scene.sheet, "sheet", ["coated_sides"]
+    elif head == "initial":
+        if len(rest) == 2 and rest[1] in LAYER_ROLES and rest[0] in (
+                "pore_saturation", "fiber_saturation"):
+            return getattr(scene.initial, f"{rest[0]}_of")(rest[1])
+        obj, owner = scene.initial, "initial"
     elif not rest and head in SCENE_FIELDS:
         obj, owner, rest = scene, type(scene).__name__, [head]
     else:
@@ -256,4 +364,7 @@ def parameter_unit(path: str) -> str:
         return MEDIUM_UNITS.get(name, "")
     if head == "liquid":
         return LIQUID_UNITS.get(name, "")
+    if path.startswith("initial.") and path.split(".")[1] in ("pore_saturation",
+                                                              "fiber_saturation"):
+        return "-"
     return _RUN_UNITS.get(path, "")

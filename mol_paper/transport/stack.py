@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..laws.linear import LinearRetention
+from ..laws.hydraulics import medium_law
 from ..laws.regularisation import DEFAULT_SMOOTHING, DEFAULT_STORAGE, RegularisedLaw
 from ..problem.parameters import Medium
 
@@ -28,7 +28,9 @@ class Layer:
         Its material.
     retention : RegularisedLaw
         Its retention/permeability law for the scene's liquid, in the
-        generalised saturation (the linear law, or ``medium.retention``'s).
+        generalised saturation (:func:`~mol_paper.laws.hydraulics.medium_law`: the
+        linear law or ``medium.retention``'s, with the medium's K_sat and residual
+        saturation).
     z_bottom, z_top : float
         Its extent in the sheet coordinate (0 at the bottom face) [m].
     """
@@ -66,11 +68,7 @@ class LayerStack:
         layers, z = [], 0.0
         for role, medium in sheet.layers:
             top = min(z + medium.thickness, end)
-            if medium.retention is None:
-                pc_law = LinearRetention.of(medium, liquid)
-            else:
-                pc_law = medium.retention.law(medium, liquid)
-            law = RegularisedLaw(pc_law, saturated_storage, smoothing)
+            law = RegularisedLaw(medium_law(medium, liquid), saturated_storage, smoothing)
             layers.append(Layer(role, medium, law, z, top))
             z += medium.thickness
             if z >= end * (1 - 1e-12):

@@ -43,8 +43,16 @@ def test_scene_round_trips_exactly_and_encodes_as_before(kind):
     scene = SCENES[kind]
     assert scene_type(scene) == kind
     d = scene_to_dict(scene)
-    assert d["type"] == kind and set(scene_fields(kind)) <= set(d)
+    # (the initial state was added later: at its default, dry, it is not written)
+    assert d["type"] == kind and set(scene_fields(kind)) - {"initial"} <= set(d)
     assert scene_from_dict(d) == scene
+    # the demineralised water preset has had a density since (998 kg/m³, written because
+    # it is not the default 1000): with the earlier preset's implicit 1000 the scene is
+    # encoded as before
+    if scene.liquid.name == "DW":
+        scene = dataclasses.replace(scene, liquid=dataclasses.replace(scene.liquid,
+                                                                      density=1000.0))
+        d = scene_to_dict(scene)
     assert (_sha1(to_json(d, strict=False)), _sha1(to_json(d))) == ENCODED[kind]
 
 

@@ -427,7 +427,8 @@ def test_plot_sweep_of_a_preset_parameter_is_categorical():
 
 def test_parameter_units():
     from mol_paper.problem.parameters import LIQUID_UNITS, MEDIUM_UNITS
-    numeric = {f.name for f in dataclasses.fields(mp.Medium) if f.type == "float"}
+    numeric = {f.name for f in dataclasses.fields(mp.Medium)
+               if f.type in ("float", "float | None")}
     assert set(MEDIUM_UNITS) == numeric
     assert set(LIQUID_UNITS) == {f.name for f in dataclasses.fields(mp.Liquid)
                                  if f.type == "float"}

@@ -7,6 +7,8 @@ before, during and after the wetting front passes."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -212,6 +214,38 @@ for _law in LAWS[1:]:
     CASES[f"plain immersion {_law}"] = (mp.Immersion(_sheet(_law), P.DW), ("bottom",),
                                         [("bottom",), ()], ("bottom",))
 
+# the hydraulic parameters given directly: a residual saturation (the linear law and
+# van Genuchten read in S_e), a permeability instead of eq. D.12, van Genuchten's α and
+# air entry in pressure units with another pore connectivity, Brooks–Corey's bubbling
+# pressure, and a medium without tube-bundle radii. (At a node ahead of the front the
+# law's K_p may be ~1e-11 K_sat: where a whole row and column are that small, a
+# difference quotient is round-off. The residual saturation keeps such nodes' K_p at 0
+# in the membrane; and van Genuchten without an air entry, n ≥ 2, runs the same code
+# as with one, its p_c(u) bending by ~1e12 pc_min per unit u at saturation, which a
+# difference of step 1e-6 straddles: it is checked by the laws' tests.)
+_VG_P = mp.VanGenuchten(alpha=3e-5, n=1.6, air_entry_pressure=2e3, l=-0.5)
+_BC_P = mp.BrooksCorey(bubbling_pressure=2e5, lambda_=0.9)
+_MEMBRANE = mp.Medium.from_hydraulics(
+    120e-6, 0.7, 1e-14, mp.VanGenuchten(alpha=1e-4, n=2.5, l=1.0, air_entry_pressure=3e3),
+    0.1)
+HYDRAULIC = {
+    "linear S_r": dataclasses.replace(P.MONDI_CF, residual_saturation=0.2),
+    "vg pressure form l": dataclasses.replace(P.MONDI_CF, retention=_VG_P),
+    "vg pressure form S_r k": dataclasses.replace(P.MONDI_CF, retention=_VG_P,
+                                                  residual_saturation=0.1,
+                                                  permeability=2e-14),
+}
+for _name, _paper in HYDRAULIC.items():
+    CASES[f"plain curl {_name}"] = (mp.CurlTest(mp.Sheet(_paper), P.ML4), ("bottom", "top"),
+                                    [("top",), ()], ("top",))
+CASES["membrane immersion, no radii"] = (
+    mp.Immersion(mp.Sheet(_MEMBRANE), P.DW), ("bottom",), [("bottom",), ()], ("bottom",))
+CASES["top-coated curl S_r both, bc pressure form"] = (
+    mp.CurlTest(mp.Sheet(HYDRAULIC["vg pressure form S_r k"],
+                         dataclasses.replace(P.COATING, retention=_BC_P,
+                                             residual_saturation=0.3), "top"), P.ML4),
+    ("bottom", "top"), [("top",), ("bottom", "top"), ()], ("top",))
+
 
 @pytest.mark.parametrize("front", FRONTS)
 @pytest.mark.parametrize("case", CASES)
@@ -262,6 +296,7 @@ NEWTON_CASES = {
     "top-coated curl": CASES["top-coated curl"],
     "coated immersion vg/bc": (mp.Immersion(_sheet("van_genuchten", "brooks_corey"), P.DW),
                                ("bottom",), [("bottom",), ()], ("bottom",)),
+    "plain curl linear S_r": CASES["plain curl linear S_r"],
 }
 
 

@@ -1,0 +1,176 @@
+"""A medium's hydraulics for a liquid: its saturated permeability, its residual
+saturation, and the one function that builds its law (:func:`medium_law`).
+
+* **Saturated permeability** K_sat = K_p(S_p = 1) [m²]: ``Medium.permeability`` if
+  given (a permeameter's intrinsic k), else the tube bundle's eq. D.12 from r_min,
+  r_max, φ_p and c_perm (the thesis). Every law takes it from
+  :func:`saturated_permeability`.
+* **Residual saturation** S_r [-] (``Medium.residual_saturation``): liquid below it
+  does not move. The law of the medium (linear, Brooks–Corey, van Genuchten) is read
+  as a law in the effective saturation ``S_e = (S_p − S_r)/(1 − S_r)``: retention
+  ``S_p(p_c) = S_r + (1 − S_r) S_e(p_c)`` and permeability ``K_p = K_sat K_r(S_e)``
+  (:class:`ResidualSaturationLaw`). Below S_r, K_p = 0 and p_c continues linearly in
+  S_p beyond the law's dry end p_e(0), to 2 p_e(0) at S_p = 0, so that a medium drier
+  than S_r (e.g. a dry start) is a state like any other: liquid entering it first fills
+  the immobile part, held by capillarity. The flux does not see the shape of that
+  continuation (Φ = ∫K_p dp is constant beyond the law's dry end, and K_p p_c' → 0 at
+  S_r from above, so Φ(p_c(u)) stays C¹ through S_r although p_c(u) kinks there); a
+  continuation with the law's own slope at its dry end (~10⁶ p_e(0) per unit S_p for
+  the cut-off laws) would put p_c(0) at ~10⁵ p_e(0), and with it the scale of every
+  pressure bound. S_r = 0 is the law itself (no wrapper).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .base import RetentionLaw
+from .linear import LinearRetention, linear_permeability
+from .regularisation import GenericPressureInU
+
+if TYPE_CHECKING:   # (mol_paper.problem builds on this package)
+    from ..problem.parameters import Liquid, Medium
+
+__all__ = ["saturated_permeability", "medium_law", "ResidualSaturationLaw"]
+
+
+def saturated_permeability(medium: Medium) -> float:
+    """K_sat [m²]: ``medium.permeability``, else eq. D.12 (the tube bundle)."""
+    if medium.permeability is not None:
+        return float(medium.permeability)
+    return float(linear_permeability(1.0, medium.r_min, medium.r_max, medium.porosity,
+                                     medium.c_perm))
+
+
+def medium_law(medium: Medium, liquid: Liquid) -> RetentionLaw:
+    """The retention and permeability law in p_c of ``medium`` wetted by ``liquid``:
+    the linear law (``retention`` None) or ``medium.retention``'s, with the medium's
+    K_sat, read in the effective saturation when ``residual_saturation`` > 0."""
+    if medium.retention is None:
+        law = LinearRetention.of(medium, liquid)
+    else:
+        law = medium.retention.law(medium, liquid)
+    if medium.residual_saturation > 0.0:
+        return ResidualSaturationLaw(law, float(medium.residual_saturation))
+    return law
+
+
+@dataclass(frozen=True)
+class ResidualSaturationLaw:
+    """A law ``inner`` in the effective saturation S_e, for a medium with residual
+    saturation S_r (module notes). Implements
+    :class:`~mol_paper.laws.base.RetentionLaw` in the pore saturation S_p.
+
+    On [S_r, 1]: ``S_p = S_r + (1 − S_r) S_e(p_c)``, ``p_c(S_p) = p_e(S_e)``,
+    ``K_p = K_e(S_e)`` (``inner``'s). On [0, S_r): ``p_c = p_e(0) (2 − S_p/S_r)``,
+    ``K_p = 0``. ``pc_max`` = p_c(0) = 2 p_e(0).
+
+    Parameters
+    ----------
+    inner : RetentionLaw
+        The medium's law in S_e (linear, Brooks–Corey, van Genuchten).
+    residual : float
+        S_r [-], in (0, 1).
+    """
+
+    inner: RetentionLaw
+    residual: float
+
+    @property
+    def pc_min(self) -> float:
+        """The inner law's pc_min [Pa]: the pores are full below it."""
+        return self.inner.pc_min
+
+    @property
+    def k_sat(self) -> float:
+        """K_sat [m²] (the inner law's)."""
+        return self.inner.k_sat
+
+    @cached_property
+    def _dry(self) -> tuple[float, float]:
+        """(p_e(0) [Pa], dp_c/dS_p below S_r [Pa])."""
+        p0 = float(self.inner.pressure(0.0))
+        return p0, -p0 / self.residual
+
+    @cached_property
+    def pc_max(self) -> float:
+        """p_c at S_p = 0, 2 p_e(0) [Pa]: above it the pores are empty."""
+        return 2.0 * self._dry[0]
+
+    def _effective(self, saturation: ArrayLike) -> np.ndarray:
+        s = np.clip(np.asarray(saturation, dtype=float), 0.0, 1.0)
+        return (s - self.residual) / (1.0 - self.residual)
+
+    def saturation(self, p_c: ArrayLike) -> np.ndarray:
+        """S_p(p_c) [-]: 1 below pc_min, S_r at the inner law's dry end, 0 above pc_max."""
+        p = np.asarray(p_c, dtype=float)
+        p0, slope = self._dry
+        wet = self.residual + (1.0 - self.residual) * self.inner.saturation(p)
+        dry = np.maximum(self.residual + (p - p0) / slope, 0.0)
+        return np.where(p <= p0, wet, dry)
+
+    def saturation_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dS_p/dp_c [1/Pa] (0 outside [pc_min, pc_max])."""
+        p = np.asarray(p_c, dtype=float)
+        p0, slope = self._dry
+        wet = (1.0 - self.residual) * self.inner.saturation_derivative(p)
+        return np.where(p <= p0, wet, np.where(p <= self.pc_max, 1.0 / slope, 0.0))
+
+    def pressure(self, saturation: ArrayLike) -> np.ndarray:
+        """p_c(S_p) [Pa], S_p clipped to [0, 1]."""
+        return self.pressure_with_derivative(saturation)[0]
+
+    def pressure_derivative(self, saturation: ArrayLike) -> np.ndarray:
+        """dp_c/dS_p [Pa] (< 0)."""
+        return self.pressure_with_derivative(saturation)[1]
+
+    def pressure_with_derivative(self, saturation: ArrayLike
+                                 ) -> tuple[np.ndarray, np.ndarray]:
+        """(p_c, dp_c/dS_p) at S_p clipped to [0, 1] [Pa, Pa]."""
+        se = self._effective(saturation)
+        p0, slope = self._dry
+        ce = np.maximum(se, 0.0)
+        p = self.inner.pressure(ce)
+        dp = self.inner.pressure_derivative(ce) / (1.0 - self.residual)
+        below = se < 0.0
+        s = np.clip(np.asarray(saturation, dtype=float), 0.0, 1.0)
+        return (np.where(below, p0 + slope * (s - self.residual), p),
+                np.where(below, slope, dp))
+
+    def permeability(self, saturation: ArrayLike) -> np.ndarray:
+        """K_p(S_p) = K_e(S_e) [m²]: 0 below S_r, K_sat when full."""
+        return self.inner.permeability(np.maximum(self._effective(saturation), 0.0))
+
+    def permeability_derivative(self, saturation: ArrayLike) -> np.ndarray:
+        """dK_p/dS_p [m²] (0 below S_r and above 1)."""
+        s = np.asarray(saturation, dtype=float)
+        se = self._effective(s)
+        d = self.inner.permeability_derivative(np.maximum(se, 0.0)) / (1.0 - self.residual)
+        return np.where((s < self.residual) | (s > 1.0), 0.0, d)
+
+    def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
+        """Φ(p_c) [m² Pa]: the inner law's (K_p = 0 beyond its dry end)."""
+        return self.inner.kirchhoff(p_c)
+
+    def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
+        """dΦ/dp_c = K_p [m²] (the inner law's)."""
+        return self.inner.kirchhoff_derivative(p_c)
+
+    # float twins for the interface solve (few calls per residual)
+    def pressure_scalar(self, s: float) -> tuple[float, float]:
+        """(p_c, dp_c/dS_p) at one S_p."""
+        p, dp = self.pressure_with_derivative(s)
+        return float(p), float(dp)
+
+    def saturation_scalar(self, p: float) -> tuple[float, float]:
+        """(S_p, dS_p/dp_c) at one p_c."""
+        return float(self.saturation(p)), float(self.saturation_derivative(p))
+
+    def pressure_in_u(self) -> GenericPressureInU:
+        """p_c(u) in the generalised saturation (:class:`GenericPressureInU`)."""
+        return GenericPressureInU(self)

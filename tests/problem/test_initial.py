@@ -1,0 +1,190 @@
+"""Starting from a conditioned sheet: the initial state's validation, serialisation and
+parameter paths; the integrators start from it; the mass balance counts what entered;
+strain and curvature are relative to it; the moisture-content recipe."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import presets as P
+from mol_paper.problem.serialise import scene_from_dict, scene_to_dict
+from mol_paper.studies.paths import ParameterPathError, apply, apply_path, read_path
+
+PLAIN = mp.Sheet(P.MONDI_CF)
+TOP = mp.Sheet(P.MONDI_CF, P.COATING, "top")
+MESH = mp.Mesh(40)
+CF = P.MONDI_CF
+
+
+# ---------------------------------------------------------------- the parameters
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(pore_saturation=1.0), r"InitialState.pore_saturation = 1.0 .*\[0.0, 1.0\)"),
+    (dict(pore_saturation=-0.1), r"pore_saturation = -0.1"),
+    (dict(fiber_saturation=1.2), r"InitialState.fiber_saturation = 1.2 .*\[0.0, 1.0\]"),
+    (dict(fiber_saturation={"paper": 1.5}), r"fiber_saturation\['paper'\] = 1.5"),
+    (dict(pore_saturation={"fibres": 0.1}), "unknown layer 'fibres'"),
+    (dict(fiber_saturation="wet"), "not a number"),
+])
+def test_initial_state_is_validated_by_name(kw, match):
+    with pytest.raises(ValueError, match=match):
+        mp.InitialState(**kw)
+
+
+def test_initial_state_must_fit_the_sheet():
+    with pytest.raises(ValueError, match="names the layer 'coating', which this sheet"):
+        mp.Immersion(PLAIN, P.DW, initial=mp.InitialState(pore_saturation={"coating": 0.1}))
+    with pytest.raises(ValueError, match=r"fiber_saturation\['coating'\] = 0.2: the coating "
+                                         "has no fibers"):
+        mp.CurlTest(TOP, P.ML4, initial=mp.InitialState(fiber_saturation={"coating": 0.2}))
+    no_fibers = mp.Sheet(dataclasses.replace(CF, fiber_diffusivity=0.0))
+    with pytest.raises(ValueError, match="no layer of this sheet has fibers"):
+        mp.Immersion(no_fibers, P.DW, initial=mp.InitialState(fiber_saturation=0.3))
+    with pytest.raises(ValueError, match="must be an InitialState"):
+        mp.Immersion(PLAIN, P.DW, initial=0.3)
+    # uniform S_f0 applies to the layers with fibers: fine on a coated sheet
+    mp.CurlTest(TOP, P.ML4, initial=mp.InitialState(0.1, 0.4))
+
+
+def test_initial_state_is_saved_with_the_scene_and_hashable():
+    initial = mp.InitialState(pore_saturation={"paper": 0.1, "coating": 0.3},
+                              fiber_saturation=0.5)
+    for scene in (mp.CurlTest(TOP, P.ML4, initial=initial),
+                  mp.Immersion(TOP, P.DW, initial=initial),
+                  mp.Scene(TOP, P.ML1, (mp.Dose("top", 8.7e-6),), initial=initial)):
+        d = scene_to_dict(scene)
+        assert d["initial"] == {"pore_saturation": {"paper": 0.1, "coating": 0.3},
+                                "fiber_saturation": 0.5}
+        assert scene_from_dict(d) == scene
+    assert hash(initial) == hash(mp.InitialState({"coating": 0.3, "paper": 0.1}, 0.5))
+    assert "initial" not in scene_to_dict(mp.Immersion(PLAIN, P.DW))   # dry: not written
+
+
+def test_initial_state_paths():
+    scene = mp.CurlTest(TOP, P.ML4)
+    s = apply_path(scene, "initial.fiber_saturation", "0.4")
+    assert s.initial == mp.InitialState(fiber_saturation=0.4)
+    assert read_path(s, "initial.fiber_saturation") == 0.4
+    s = apply_path(s, "initial.pore_saturation.coating", 0.2)
+    assert s.initial.pore_saturation == {"paper": 0.0, "coating": 0.2}
+    assert read_path(s, "initial.pore_saturation.coating") == 0.2
+    s = apply_path(s, "initial.fiber_saturation.paper", 0.6)
+    assert s.initial.fiber_saturation == {"paper": 0.6}   # (the coating has no fibers)
+    assert apply_path(s, "initial", "dry").initial == mp.InitialState()
+    assert apply_path(scene, "initial", {"fiber_saturation": 0.3}).initial.fiber_saturation == 0.3
+    with pytest.raises(ParameterPathError, match="unknown parameter 'initial.moisture'"):
+        apply_path(scene, "initial.moisture", 0.1)
+    with pytest.raises(ValueError, match=r"'initial.pore_saturation': .* = 1.0 is outside"):
+        apply(scene, {"initial.pore_saturation": 1.0})
+
+
+# ---------------------------------------------------------------- runs
+
+def _run(scene, t_end=0.5, **kw):
+    return mp.simulate(scene, t_end, mesh=MESH, **kw)
+
+
+def test_an_explicit_dry_state_is_the_default_run_bit_for_bit():
+    a = _run(mp.CurlTest(TOP, P.ML4))
+    b = _run(mp.CurlTest(TOP, P.ML4, initial=mp.InitialState(0.0, {"paper": 0.0})))
+    for name in ("absorbed_volume", "liquid_volume", "pore_saturation", "fiber_saturation",
+                 "curvature", "mass_balance_error"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert a.initial_liquid_volume == 0.0 and a.events == b.events
+
+
+@pytest.mark.parametrize("solver", [mp.IDA(), mp.BackwardEuler(dt=1e-2)], ids=["ida", "be"])
+def test_a_run_starts_from_the_initial_state_and_counts_only_what_entered(solver):
+    s_p0, s_f0 = {"paper": 0.3, "coating": 0.1}, 0.4
+    scene = mp.CurlTest(TOP, P.ML4, initial=mp.InitialState(s_p0, s_f0))
+    sol = _run(scene, 8.0, solver=solver, t_eval=np.array([0.0, 1e-3, 0.01, 0.1, 1.0, 8.0]))
+    paper, coating = sol.layer == "paper", sol.layer == "coating"
+    inside = sol.z < 0.9 * CF.thickness            # away from the wetted top face
+    np.testing.assert_allclose(sol.pore_saturation[0, paper & inside], 0.3, rtol=1e-12)
+    np.testing.assert_allclose(sol.fiber_saturation[0, paper], 0.4, rtol=1e-12)
+    assert np.all(sol.pore_saturation[0, coating][:-1] > 0.099)
+    held = CF.porosity * 0.3 * CF.thickness + CF.fiber_volume_fraction * 0.4 * CF.thickness \
+        + P.COATING.porosity * 0.1 * P.COATING.thickness
+    assert sol.initial_liquid_volume == pytest.approx(held, rel=1e-12)
+    # the balance counts what entered through the top (not the liquid already held)
+    assert np.abs(sol.mass_balance_error).max() <= 1e-10 * sol.absorbed_volume[-1]
+    np.testing.assert_allclose(sol.liquid_volume + sol.excess_liquid_volume,
+                               held + sol.absorbed_volume, rtol=1e-10)
+    # the dose (8.7 ml/m²) is taken up in full (measured: at 5.2 s, 2.0 s from dry: the
+    # wet paper draws less) and the curl is relative to t = 0
+    assert 4.0 < sol.events["dose_absorbed"] < 8.0
+    assert sol.absorbed_volume[-1] == pytest.approx(mp.CurlTest(TOP, P.ML4).dose, rel=1e-4)
+    assert sol.strain[0] == 0.0 and sol.curvature[0] == 0.0
+
+
+def test_strain_is_relative_to_the_initial_fibers():
+    """Plain paper (one material): the laminate's ε0 = ∫E ε_h/∫E, so the strain relative
+    to the initial fibers is that from dry minus β φ_f S_f0, with the modulus at the
+    actual S_f in both."""
+    s_f0 = 0.5
+    sol = _run(mp.Immersion(PLAIN, P.DW, initial=mp.InitialState(0.0, s_f0)), 1.0)
+    from_dry = mp.sheet_response(PLAIN, sol.z, sol.layer, sol.fiber_saturation)[0]
+    np.testing.assert_allclose(sol.strain, from_dry - CF.hygro_coefficient
+                               * CF.fiber_capacity * s_f0, rtol=0, atol=1e-15)
+    assert sol.strain[0] == 0.0 and sol.strain[-1] > 0.0
+    ref = mp.sheet_response(PLAIN, sol.z, sol.layer, sol.fiber_saturation,
+                            reference_fiber_saturation=s_f0)[0]
+    np.testing.assert_array_equal(ref, sol.strain)
+
+
+def test_full_fibers_take_nothing_up_and_the_pores_fill():
+    """S_f0 = 1: the fibers hold their capacity, so a long immersion takes up the
+    pores' room alone, φ_p H (1 − S_p0), plus the saturated zone's pseudo-compressed
+    excess (≤ 1e-3 of the pore volume)."""
+    s_p0 = 0.25
+    sol = _run(mp.Immersion(PLAIN, P.DW, initial=mp.InitialState(s_p0, 1.0)), 5.0)
+    room = CF.porosity * CF.thickness * (1 - s_p0)
+    assert sol.liquid_volume[-1] - sol.initial_liquid_volume == pytest.approx(room, rel=1e-6)
+    assert 0.0 <= sol.absorbed_volume[-1] - room <= 1e-3 * CF.porosity * CF.thickness
+    np.testing.assert_allclose(sol.fiber_saturation[:, sol.layer == "paper"], 1.0, atol=1e-9)
+    np.testing.assert_allclose(sol.strain, 0.0, atol=1e-15)   # fibers did not change
+
+
+def test_a_sweep_varies_the_initial_fiber_saturation():
+    base = mp.Immersion(PLAIN, P.DW)
+    result = mp.sweep(base, {"initial.fiber_saturation": [0.0, 0.5]}, t_end=0.5, mesh=MESH,
+                      quantities=["strain_final"], workers=1, progress=False)
+    assert [r.ok for r in result] == [True, True]
+    dry, moist = (r.quantities["strain_final"] for r in result)
+    assert 0.0 < moist < dry   # less room left to swell into
+
+
+def test_saved_solutions_keep_the_initial_liquid(tmp_path):
+    pytest.importorskip("xarray")
+    sol = _run(mp.CurlTest(PLAIN, P.ML4, initial=mp.InitialState(0.2, 0.3)), 0.1)
+    sol.save(tmp_path / "s.nc")
+    back = mp.load(tmp_path / "s.nc")
+    assert back.initial_liquid_volume == sol.initial_liquid_volume > 0
+    assert back.scene == sol.scene
+    np.testing.assert_array_equal(back.mass_balance_error, sol.mass_balance_error)
+    np.testing.assert_array_equal(back.strain, sol.strain)
+
+
+# ---------------------------------------------------------------- moisture content
+
+def test_fiber_saturation_from_moisture():
+    # default: cell walls of cellulose (1500 kg/m³) fill (1 − φ_f) of the fiber volume
+    s = mp.fiber_saturation_from_moisture(CF, 0.07)
+    assert s == pytest.approx(0.07 * 1500 * (1 - 0.164) / (1000 * 0.164), rel=1e-14)
+    assert s == pytest.approx(0.535, abs=5e-4)
+    # round trip: the fibers then hold X g per g of dry fiber
+    chi_f = CF.fiber_capacity * (1 - CF.porosity) * s        # volume per sheet volume
+    dry = 1500 * (1 - CF.fiber_capacity) * (1 - CF.porosity)   # dry fiber kg per m³
+    assert 1000 * chi_f / dry == pytest.approx(0.07, rel=1e-14)
+    # with the sheet's apparent density (grammage / thickness)
+    rho_s = 80e-3 / CF.thickness
+    s2 = mp.fiber_saturation_from_moisture(CF, 0.07, sheet_density=rho_s)
+    assert 1000 * CF.fiber_capacity * (1 - CF.porosity) * s2 / rho_s == pytest.approx(0.07)
+    with pytest.raises(ValueError, match=r"more than the fibers of MondiCF hold \(0.1308"):
+        mp.fiber_saturation_from_moisture(CF, 0.2)
+    with pytest.raises(ValueError, match="has no fibers"):
+        mp.fiber_saturation_from_moisture(P.COATING, 0.05)
+    with pytest.raises(ValueError, match="moisture_content = -0.1"):
+        mp.fiber_saturation_from_moisture(CF, -0.1)
