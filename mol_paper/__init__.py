@@ -16,10 +16,13 @@ Parameters (frozen dataclasses, checked on construction)
     :class:`Medium` (a paper or coating layer), :class:`Liquid`, :class:`Sheet`
     (coating | paper | coating); :mod:`presets` (MONDI_CF, MONDI_NF, COATING; DW,
     ML1–ML4; ``presets.paper("MondiCF")`` …); retention laws per layer
-    :class:`BrooksCorey`, :class:`VanGenuchten` (default: the thesis' linear law).
+    :class:`BrooksCorey`, :class:`VanGenuchten` (default: the thesis' linear law);
+    ``Medium.from_hydraulics`` for a medium given by k, a law and S_r.
 Scenes (what happens at the faces)
     :class:`Immersion` (both faces in a bath), :class:`CurlTest` (a dose on one
-    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex).
+    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex);
+    each from its ``initial`` :class:`InitialState` (default dry;
+    :func:`fiber_saturation_from_moisture` for conditioned paper).
 Running
     :func:`simulate` (scene, t_end → :class:`Solution`; raises :class:`SolverError`
     with the partial solution); integrators :class:`IDA` (default) and

@@ -529,10 +529,11 @@ def _cell(v) -> str:
     return str(v)
 
 
-def _preset_value(v) -> str:
-    """A medium field for the presets table (retention law: ``linear`` when None)."""
+def _preset_value(v, name: str = "retention") -> str:
+    """A medium field for the presets table (None: ``linear`` for the retention law,
+    ``eq. D.12`` for the permeability)."""
     if v is None:
-        return "linear"
+        return {"retention": "linear", "permeability": "eq. D.12"}.get(name, "–")
     if isinstance(v, (int, float)):
         return f"{v:.6g}"
     return type(v).__name__
@@ -554,7 +555,8 @@ def cmd_presets(args) -> int:
     names = [f.name for f in fields(Medium) if f.name != "name"]
     print("Media (paper.<field> / coating.<field> parameter paths):")
     rows = [["field", "unit", *media]]
-    rows += [[n, MEDIUM_UNITS.get(n, ""), *(_preset_value(getattr(m, n)) for m in media.values())]
+    rows += [[n, MEDIUM_UNITS.get(n, ""), *(_preset_value(getattr(m, n), n)
+                                            for m in media.values())]
              for n in names]
     print("\n".join(_aligned(rows, right=set(range(2, 2 + len(media))))))
     print("\nLiquids (liquid.<field> parameter paths; liquid = name):")

@@ -2,7 +2,9 @@
 
 Per position the fibers' moisture swells the paper and softens it:
 
-* hygro-expansive strain ``ε_h = β φ_f S_f`` (eq. 2.23) in paper; the coating
+* hygro-expansive strain ``ε_h = β φ_f (S_f − S_f*)`` (eq. 2.23) in paper, relative to
+  the fibers of the stress-free reference state (S_f* = 0, dry, unless a scene starts
+  from a conditioned sheet: its initial S_f0, ``reference_fiber_saturation``); the coating
   neither absorbs nor swells (``ε_h = 0``);
 * elastic modulus ``E = E0 (1 − χ_f/χ_E)`` (eq. 2.25) with the fiber moisture
   content ``χ_f = φ_f (1 − φ_p) S_f`` (eq. 2.1/2.3) in paper; ``E = E0`` of the

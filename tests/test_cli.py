@@ -13,6 +13,7 @@ import pytest
 
 import mol_paper as mp
 from mol_paper import presets as P
+from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.cli import main
 
 SMALL = ["--nodes", "12", "--t-end", "0.02", "--outputs-per-decade", "10"]
@@ -276,6 +277,15 @@ PATH_CASES = {
                        (CURL, MESH12, mp.IDA(rtol=1e-6))),
     "options.<field>": (["immersion"], {}, ["options.exchange=weak_form"],
                         (IMM, MESH12, mp.IDA(), mp.TransportOptions(exchange="weak_form"))),
+    # a law by its class name (fitted to the linear law), then one of its fields
+    "paper.retention": (["immersion"], {}, ["paper.retention=BrooksCorey",
+                                            "paper.retention.lambda_=2"],
+                        (mp.Immersion(mp.Sheet(R(P.MONDI_CF, retention=R(
+                            with_fitted_law(P.MONDI_CF, mp.BrooksCorey).retention,
+                            lambda_=2.0))), P.DW),)),
+    "initial.<field>": (["curl"], {"scene": "curl"}, ["initial.fiber_saturation=0.3"],
+                        (mp.CurlTest(PLAIN, P.ML4,
+                                     initial=mp.InitialState(fiber_saturation=0.3)),)),
 }
 
 
@@ -565,3 +575,64 @@ def test_output_count_is_checked_against_memory_before_the_times_are_built(
     assert "output times fit on this mesh" in err
     _error(capsys, ["run", "curl", *SMALL, "--set", "mesh.n_nodes=3000"],
            "--set mesh.n_nodes=3000: Mesh.n_nodes = 3000 needs about", "nodes fit")
+
+
+# ---------------------------------------------------------------- retention laws
+
+def test_a_law_given_by_its_fields_on_the_command_line_and_in_toml(tmp_path, capsys):
+    """``--set 'paper.retention={kind = "VanGenuchten", …}'`` (a TOML inline table, the
+    layout of a saved scene) and the same table in a study file's [base.set] give the
+    Python API's run; [vary] can compare laws by name."""
+    pytest.importorskip("xarray")
+    law = mp.VanGenuchten(alpha=2e-5, n=2.5, l=1.0)
+    table = '{kind = "VanGenuchten", alpha = 2e-5, n = 2.5, l = 1.0}'
+    expected = _api_run(mp.Immersion(mp.Sheet(R(P.MONDI_CF, retention=law)), P.DW))
+    got = mp.load(_cli_run(tmp_path / "r.nc", ["immersion"], [f"paper.retention={table}"]))
+    assert got.scene == expected.scene
+    np.testing.assert_array_equal(got.absorbed_volume, expected.absorbed_volume)
+    toml = _study(tmp_path, BASE.replace('coating = "both"\n', "") + f"""
+[base.set]
+"paper.retention" = {table}
+
+[vary]
+"paper.retention.n" = [2.5, 3.0]
+
+[study]
+quantities = ["t_penetration"]
+workers = 1
+""")
+    assert main(["sweep", toml, "--quiet"]) == 0, capsys.readouterr()
+    rows = [json.loads(x) for x in (tmp_path / "study.jsonl").read_text().splitlines()]
+    assert rows[0]["quantities"]["t_penetration"] == pytest.approx(
+        mp.quantities.evaluate(expected, ["t_penetration"])["t_penetration"], rel=1e-12)
+    toml = _study(tmp_path, BASE.replace('coating = "both"\n', "") + """
+[vary]
+"paper.retention" = ["linear", "BrooksCorey", "vangenuchten"]
+
+[study]
+quantities = ["strain_final"]
+out = "laws.jsonl"
+workers = 1
+""")
+    assert main(["sweep", toml, "--quiet"]) == 0, capsys.readouterr()
+    rows = [json.loads(x) for x in (tmp_path / "laws.jsonl").read_text().splitlines()]
+    assert [r["parameters"]["paper.retention"] for r in rows] == [
+        "linear", "BrooksCorey", "vangenuchten"]
+    strain = [r["quantities"]["strain_final"] for r in rows]
+    assert len(set(strain)) == 3 and all(v > 0 for v in strain)
+
+
+@pytest.mark.parametrize("item, fragments", [
+    ("paper.retention.lambda_=2", ["'paper.retention' is None (the linear law): set it to "
+                                   "BrooksCorey or VanGenuchten first"]),
+    ("paper.retention=Gardner", ["'Gardner' is not a retention law: give linear, "
+                                 "BrooksCorey or VanGenuchten"]),
+    ("paper.retention={kind = \"BrooksCorey\", lambda = 2}",
+     ["BrooksCorey has no field 'lambda'"]),
+    ("paper.retention={kind = \"VanGenuchten\", alpha = 1e-4, n = 1.5, "
+     "air_entry_pressure = 0}", ["air_entry_pressure = 0 (no air entry) needs n ≥ 2"]),
+    ("initial.pore_saturation=1", ["InitialState.pore_saturation = 1.0 is outside the "
+                                   "allowed range [0.0, 1.0)"]),
+])
+def test_law_and_initial_state_errors_name_the_path(capsys, item, fragments):
+    _error(capsys, ["run", "immersion", *SMALL, "--set", item], f"--set {item}", *fragments)

@@ -15,9 +15,15 @@ BC = BrooksCorey(2.0e-6, 1.1)
 BCB = BrooksCorey(2.0e-6, 1.1, permeability="burdine")
 VG = VanGenuchten(4.3e-6, 2.15)
 VG_SOFT = VanGenuchten(4.3e-6, 1.4)    # n < 2: the Mualem slope at S = 1 would be infinite
-PARAMS = [BC, BCB, VG, VG_SOFT]
+# the pressure forms: van Genuchten's α and air entry in Pa with another pore
+# connectivity, without an air entry (n ≥ 2), Brooks–Corey's bubbling pressure
+VG_P = VanGenuchten(alpha=3e-5, n=1.8, air_entry_pressure=2e3, l=-0.5)
+VG_NONE = VanGenuchten(alpha=2e-5, n=3.0, air_entry_pressure=0.0, l=1.0)
+BC_P = BrooksCorey(bubbling_pressure=4e4, lambda_=0.8)
+PARAMS = [BC, BCB, VG, VG_SOFT, VG_P, VG_NONE, BC_P]
 LAWS = [p.law(P.MONDI_CF, P.DW) for p in PARAMS]
-IDS = ["bc_mualem", "bc_burdine", "vg", "vg_n1.4"]
+IDS = ["bc_mualem", "bc_burdine", "vg", "vg_n1.4", "vg_pressure_n1.8_l-0.5", "vg_no_air_entry",
+       "bc_pressure"]
 
 
 def fd(f, x, h):
@@ -129,10 +135,26 @@ def test_regularised_law_is_c1_and_inverts(law):
     u = np.linspace(-0.2, reg.u_wet, 4001)
     p, dp = reg.pressure(u)
     assert np.all(np.diff(p) < 0) and np.all(dp < 0)
-    assert float(reg.pressure(reg.u_wet)[0]) == pytest.approx(0.0, abs=1e-9 * law.pc_min)
+    # p_c(u_wet) = p_c(1) − pc_min (the saturated zone's line): van Genuchten's p_c(1)
+    # carries the cancellation of x^{−1/m} − 1 = (α h_s)^n, ~1e-16/(α h_s)^n of pc_min
+    # (1e-4 without an air entry, (α h_s)^n = 1e-12)
+    cancel = 1e-16 / (law.alpha * law.pc_min) ** law.n if hasattr(law, "alpha") else 0.0
+    assert float(reg.pressure(reg.u_wet)[0]) == pytest.approx(
+        0.0, abs=max(1e-9, cancel) * law.pc_min)
     assert float(reg.pressure(0.0)[0]) == pytest.approx(law.pc_max, rel=1e-12)
     inner = u > 0.05      # (the slope at u = 0 is ~p/s_c: too steep for a difference check)
+    if reg.saturation_length < 1.0:
+        # the saturated zone's slope relaxes from p'(1) over L₀/2 in u, below this grid's
+        # spacing for the pressure forms: checked at u = 1 itself below
+        inner &= np.abs(u - 1.0) > 3.0 * (u[1] - u[0])
     np.testing.assert_allclose(dp[inner][1:-1], np.gradient(p, u)[inner][1:-1], rtol=2e-2)
+    # C¹ at u = 1, seen from 1e-3 L₀ either side (without an air entry L₀ = 1.8e-12: then
+    # the bend is finer than the spacing of doubles at 1, 2.2e-16, and not resolvable)
+    if reg.saturation_length > 1e-9:
+        d = 1e-3 * min(reg.saturation_length, 1e-10)
+        below, above = reg.pressure(1.0 - d), reg.pressure(1.0 + d)
+        assert above[0] == pytest.approx(below[0], rel=1e-6)
+        assert above[1] == pytest.approx(below[1], rel=1e-5)
     s, _ = reg.saturation(reg.u_wet)
     # 1 + storage: the saturated zone is ≥ 1 long in u, the rounding has decayed
     assert reg.u_wet >= 2.0
