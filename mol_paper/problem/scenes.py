@@ -111,7 +111,10 @@ class Dose:
 
 class _SceneBase:
     """What every scene offers the simulation driver (needs ``sheet``, ``liquid``,
-    ``exploit_symmetry`` and ``conditions``)."""
+    ``exploit_symmetry`` and ``conditions``; ``initial``, the state at t = 0, is dry
+    unless the scene has a field of that name)."""
+
+    initial = InitialState()
 
     def _validate(self) -> None:
         name = type(self).__name__
