@@ -224,10 +224,10 @@ def test_permeability_given_as_eq_d12_reproduces_the_default_run(retention):
 
 def test_permeability_scales_time():
     """Without fibers the pores' Richards equation has time only in K/η: K/3 takes 3 t
-    for the same uptake."""
+    for the same uptake (measured: to 3.6e-9 at rtol 1e-7)."""
     k = saturated_permeability(NO_FIBERS)
     slow = _uptake(rep(NO_FIBERS, permeability=k / 3), 3 * TIMES)
-    np.testing.assert_allclose(slow, _uptake(NO_FIBERS, TIMES), rtol=1e-5)
+    np.testing.assert_allclose(slow, _uptake(NO_FIBERS, TIMES), rtol=1e-7)
 
 
 def test_residual_saturation_scales_uptake_as_the_effective_saturation_predicts():
