@@ -40,7 +40,10 @@ from mol_paper.integrate import default_output_times
 from mol_paper.problem.scenes import CURL_TEST_DOSE
 
 PAPER, COATING = P.MONDI_CF, P.COATING
-MASS_BALANCE = 1e-6      # |liquid in the sheet − absorbed| / final absorbed volume
+# |liquid in the sheet − absorbed| / final absorbed volume: conservation is exact up to
+# round-off, which grows with extreme parameter ratios (largest over the 500 random cases
+# 3.8e-10, over the matrix 3.1e-11, benchmarks/results/stress_*.csv); 26× the largest
+MASS_BALANCE = 1e-8
 ROUND_OFF = 1e-12        # how far a reported saturation may stray out of [0, 1]
 UPTAKE_DROP = 1e-6       # largest decrease of the absorbed volume / final absorbed volume
 MAX_WALL = 30.0          # the solver's max_wall_time of every case [s]

@@ -2,7 +2,7 @@
 (and beyond), plus random valid parameter sets.
 
 Every case either completes with the invariants of a sound solution, recomputed from
-its raw fields (liquid conserved to 1e-6 of the absorbed volume, saturations in
+its raw fields (liquid conserved to 1e-8 of the absorbed volume, saturations in
 [0, 1] to round-off, cumulative uptake non-decreasing, everything finite) or fails
 with a clear exception (``ValueError`` naming the parameter, ``mp.SolverError`` saying
 what failed) -- never a hang, a NaN or a silently wrong answer. The cases, the harness

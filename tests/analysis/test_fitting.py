@@ -38,9 +38,13 @@ def _mip(law, noise=0.0, seed=0):
 def test_recovers_known_parameters(law, method):
     p, f = _mip(law)
     fit = mp.fit_retention(p, f, law=LAW[law], method=method)
-    tol = 1e-8 if method == "least_squares" else 1e-2   # thesis' VG: slope at S = 1/2 by a fit
-    np.testing.assert_allclose(_values(fit), TRUE[law][0], rtol=tol)
-    assert fit.rms < (1e-10 if method == "least_squares" else 5e-3)
+    # exact up to the solver's tolerance (measured ≤ 5e-15), except the thesis' VG, whose
+    # slope at S = 1/2 is itself a local fit: r_α 0.55 %, n 0.17 % (measured) within the
+    # published 0.6 % / 0.2 %
+    exact = method == "least_squares" or law != "van_genuchten"
+    tol = 1e-8 if exact else np.array([6e-3, 2e-3])
+    np.testing.assert_array_less(np.abs(_values(fit) / TRUE[law][0] - 1), tol)
+    assert fit.rms < (1e-10 if exact else 1e-3)
 
 
 @pytest.mark.parametrize("law", list(TRUE))

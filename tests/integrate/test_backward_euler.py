@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from tolerances import MASS_BALANCE
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -66,7 +67,7 @@ def test_immersion_converges_to_ida_at_first_order(reference):
 def test_backward_euler_conserves_liquid_in_every_scene(scene):
     sol = mp.simulate(scene, 0.3, mesh=MESH, solver=BackwardEuler(dt=2e-3))
     assert sol.success
-    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * sol.absorbed_volume[-1]
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
     assert np.all(np.diff(sol.absorbed_volume) >= -1e-12 * sol.absorbed_volume[-1])
     # S_p may exceed 1 by the saturated zone's pseudo-compressible excess ε/k₁ (< 1.3e-3)
     assert sol.pore_saturation.min() >= -1e-9 and sol.pore_saturation.max() <= 1 + 1.3e-3

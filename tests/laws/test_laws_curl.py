@@ -4,6 +4,7 @@ completion, the dose event is found, liquid is conserved."""
 import numpy as np
 import pytest
 from law_cases import LAWS, sheet_with_law
+from tolerances import MASS_BALANCE
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -19,5 +20,5 @@ def test_curl_test_with_every_law(law, coated):
                       mesh=mp.Mesh(40))
     assert sol.success and "dose_absorbed" in sol.events
     assert sol.absorbed_volume[-1] == pytest.approx(8.7e-6, rel=1e-6)
-    assert np.max(np.abs(sol.mass_balance_error)) <= 1e-6 * 8.7e-6
+    assert np.max(np.abs(sol.mass_balance_error)) <= MASS_BALANCE * 8.7e-6
     assert sol.curvature.min() < 0   # a wetted top curls downwards

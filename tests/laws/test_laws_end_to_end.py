@@ -5,6 +5,7 @@ they run to completion, conserve liquid, and a law fitted to the linear one beha
 import numpy as np
 import pytest
 from law_cases import LAWS, sheet_with_law
+from tolerances import MASS_BALANCE
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -19,7 +20,7 @@ def test_immersion_with_every_law(law, coated):
     assert sol.success and sol.t[-1] == 2.0
     absorbed = sol.absorbed_volume[-1]
     assert absorbed > 0
-    assert np.max(np.abs(sol.mass_balance_error)) <= 1e-6 * absorbed
+    assert np.max(np.abs(sol.mass_balance_error)) <= MASS_BALANCE * absorbed
     assert np.all(np.diff(sol.mean_fiber_saturation()) >= -1e-9)
     assert 0.3 < sol.mean_fiber_saturation()[-1] < 1.0
 
@@ -29,20 +30,27 @@ def test_coating_and_paper_may_use_different_laws():
     sheet = mp.Sheet(paper, P.COATING, "both")            # linear coating, VG paper
     sol = mp.simulate(mp.Immersion(sheet, P.DW), 1.0, mesh=mp.Mesh(30))
     assert sol.success
-    assert np.max(np.abs(sol.mass_balance_error)) <= 1e-6 * sol.absorbed_volume[-1]
+    assert np.max(np.abs(sol.mass_balance_error)) <= MASS_BALANCE * sol.absorbed_volume[-1]
 
 
 def test_fitted_laws_track_the_linear_one():
-    # fitted to the same S(p_c), the pores of plain MondiCF fill within ~20 % of the linear
-    # law's time and the fibers' 95 % time (set by fiber diffusion) within 2 %
+    """Fitted to the same S(p_c), the laws' plain immersion (docs/validation.md, the law
+    comparison at 200 nodes): mean S_p = 0.99 at 0.0719 / 0.0804 / 0.0805 s and fibers
+    95 % at 1.270 / 1.277 / 1.276 s (linear / Brooks–Corey / van Genuchten). The ratios
+    to the linear law agree on 30 nodes within 2e-3: the table's 3 digits round each
+    ratio by ≤ 1.4e-3 (measured on 30 nodes: 1.1182, 1.1189; 1.0045, 1.0043)."""
+    t = np.concatenate([[0], np.geomspace(1e-5, 2.0, 1500)])
     out = {}
     for law in ("linear", "brooks_corey", "van_genuchten"):
-        sol = mp.simulate(mp.Immersion(sheet_with_law(law, False), P.DW), 2.0, mesh=mp.Mesh(30))
-        out[law] = (sol.time_to(sol.mean_pore_saturation("paper"), 0.9),
-                    sol.time_to(sol.mean_fiber_saturation(), 0.9))
+        sol = mp.simulate(mp.Immersion(sheet_with_law(law, False), P.DW), 2.0, t_eval=t,
+                          mesh=mp.Mesh(30))
+        out[law] = np.array([sol.time_to(sol.mean_pore_saturation("paper"), 0.99),
+                             sol.time_to(sol.mean_fiber_saturation(), 0.95)])
+    table = {"linear": (0.0719, 1.270), "brooks_corey": (0.0804, 1.277),
+             "van_genuchten": (0.0805, 1.276)}
     for law in ("brooks_corey", "van_genuchten"):
-        assert out[law][0] == pytest.approx(out["linear"][0], rel=0.25)
-        assert out[law][1] == pytest.approx(out["linear"][1], rel=0.03)
+        np.testing.assert_allclose(out[law] / out["linear"],
+                                   np.divide(table[law], table["linear"]), rtol=2e-3)
 
 
 def test_bc_parameters_default_to_mualem():
@@ -85,11 +93,20 @@ def test_analytic_jacobian_matches_differences_with_the_new_laws():
     assert np.max(np.abs(jac - fd) / scale) < 1e-4
 
 
-def test_backward_euler_runs_with_brooks_corey():
+def test_backward_euler_follows_ida_with_brooks_corey():
+    """Backward Euler against a tight IDA on the mean fiber saturation at 201 times to
+    0.2 s (the transient, not the saturated end state both reach): first order, the
+    largest error 1.04e-3 at Δt = 1e-3 and 5.4e-4 at 5e-4 (measured); a wrong transient
+    (e.g. the fibers 1 % slower: 3e-3) fails the bound."""
     sheet = sheet_with_law("brooks_corey", False)
-    be = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, mesh=mp.Mesh(30),
-                     solver=mp.BackwardEuler(dt=1e-3))
-    ida = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, t_eval=be.t, mesh=mp.Mesh(30))
-    assert np.max(np.abs(be.mass_balance_error)) <= 1e-9 * be.absorbed_volume[-1]
-    np.testing.assert_allclose(be.mean_pore_saturation()[-1], ida.mean_pore_saturation()[-1],
-                               rtol=0.05)
+    t = np.linspace(0.0, 0.2, 201)
+    ida = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, t_eval=t, mesh=mp.Mesh(30),
+                      solver=mp.IDA(rtol=1e-8, atol=1e-10))
+    errors = []
+    for dt in (1e-3, 5e-4):
+        be = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, t_eval=t, mesh=mp.Mesh(30),
+                         solver=mp.BackwardEuler(dt=dt))
+        assert np.max(np.abs(be.mass_balance_error)) <= MASS_BALANCE * be.absorbed_volume[-1]
+        errors.append(np.abs(be.mean_fiber_saturation() - ida.mean_fiber_saturation()).max())
+    assert errors[0] <= 1.2e-3, errors
+    assert 1.8 <= errors[0] / errors[1] <= 2.1, errors     # first order: Δt halved

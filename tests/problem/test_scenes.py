@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from tolerances import MASS_BALANCE
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -31,7 +32,9 @@ def test_dose_event_is_located_to_solver_tolerance(curl):
     again = mp.simulate(mp.CurlTest(PLAIN, P.ML4), 1.0, mesh=MESH, t_eval=t)
     assert again.events["dose_absorbed"] == t_ev
     k = int(np.searchsorted(t, t_ev))
-    assert abs(again.absorbed_volume[k] - DOSE) <= 1e-4 * DOSE   # rtol of the solve
+    # IDA's root finder stops within 100 ε (|t| + |h|) of the sign change of the outstanding
+    # dose, ≤ ~1e-13 of the dose at the absorption rate there (measured 2e-16: 1.7e-21 m³/m²)
+    assert abs(again.absorbed_volume[k] - DOSE) <= 1e-12 * DOSE
     after = again.t > t_ev
     np.testing.assert_allclose(again.absorbed_volume[after], DOSE, rtol=1e-12)
     np.testing.assert_allclose(again.liquid_volume[after], DOSE, rtol=1e-9)
@@ -49,7 +52,7 @@ def test_liquid_redistributes_after_the_switch(curl):
     assert top[k0 - 1] > 0.99 and top[-1] < 0.5
     fs = curl.mean_fiber_saturation()
     assert np.all(np.diff(fs[k0:]) >= -1e-9)
-    assert np.abs(curl.mass_balance_error).max() <= 1e-6 * DOSE
+    assert np.abs(curl.mass_balance_error).max() <= MASS_BALANCE * DOSE
 
 
 def test_doses_on_a_face_still_absorbing_add_up():
@@ -75,7 +78,7 @@ def test_a_later_dose_on_a_dry_face_restarts_absorption():
     plateau = (sol.t > t1) & (sol.t < 0.05)
     np.testing.assert_allclose(sol.absorbed_volume[plateau], 4e-6, rtol=1e-12)
     assert sol.absorbed_volume[-1] == pytest.approx(8e-6, rel=1e-10)
-    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * 8e-6
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * 8e-6
 
 
 def test_duplex_printing_conserves_both_doses():
@@ -86,7 +89,7 @@ def test_duplex_printing_conserves_both_doses():
     mid = (sol.t > sol.events["dose_absorbed_top"]) & (sol.t < 1.0)
     np.testing.assert_allclose(sol.absorbed_volume[mid], DOSE, rtol=1e-12)
     assert sol.absorbed_volume[-1] == pytest.approx(2 * DOSE, rel=1e-12)
-    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * 2 * DOSE
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * 2 * DOSE
     # before the second dose the bottom face is still dry
     k = int(np.searchsorted(sol.t, 1.0))
     assert sol.pore_saturation[k - 1, 0] < sol.pore_saturation[k - 1, -1]
@@ -159,7 +162,7 @@ def test_dose_beyond_the_sheet_capacity_stays_on_the_surface():
     assert "dose_absorbed" not in sol.events
     assert sol.absorbed_volume[-1] < 3 * capacity
     assert sol.absorbed_volume[-1] == pytest.approx(capacity, rel=0.02)
-    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * sol.absorbed_volume[-1]
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
 
 
 def test_dose_the_mesh_cannot_resolve_is_refused():

@@ -4,6 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from tolerances import MASS_BALANCE
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -23,7 +24,7 @@ def plain():
 def test_plain_immersion_conserves_liquid(plain):
     # the balance law is written for the liquid content, so the scheme conserves it exactly
     err = np.abs(plain.mass_balance_error).max()
-    assert err <= 1e-6 * plain.absorbed_volume[-1]
+    assert err <= MASS_BALANCE * plain.absorbed_volume[-1]
     assert plain.success and plain.stats["steps"] > 0
 
 
@@ -50,31 +51,43 @@ def test_output_is_mirrored_and_whole_sheet(plain):
 
 
 def test_pores_fill_before_fibers(plain):
-    # thesis §6.1: pores full after ~0.1 s, fibers at about a quarter then
+    # thesis §6.1: pores full after ~0.1 s; the fibers then at 0.334 (docs/validation.md,
+    # 200 nodes, 3 digits: ±5e-4); on these 30 nodes 0.33405
     sp = plain.mean_pore_saturation()
     sf = plain.mean_fiber_saturation()
-    k = np.argmin(abs(plain.t - 0.1))
-    assert sp[k] > 0.99
-    assert 0.15 < sf[k] < 0.5
+    assert np.interp(0.1, plain.t, sp) > 0.99
+    assert np.interp(0.1, plain.t, sf) == pytest.approx(0.334, abs=5e-4)
+
+
+def _fibers_alone(exchange):
+    """Huge permeability → S_p = 1 at once: the simulated times to the mean S_f at 10
+    outputs and the closed-form times of eq. 2.18 integrated, with the capacity the
+    exchange reading puts in front of dS_f/dt (φ_f, or φ_f (1 − φ_p) for the weak form)."""
+    paper = dataclasses.replace(P.MONDI_CF, c_perm=1e-6, thickness=10e-6)
+    sol = mp.simulate(mp.Immersion(mp.Sheet(paper), P.DW), 1.0, mesh=mp.Mesh(12),
+                      t_eval=np.linspace(0, 1.0, 11), solver=mp.IDA(rtol=1e-7, atol=1e-9),
+                      options=mp.TransportOptions(exchange=exchange))
+    sf = sol.mean_fiber_saturation()[1:]
+    capacity = paper.fiber_capacity * ((1 - paper.porosity) if exchange == "weak_form" else 1)
+    t_exact = fibers.time_to_fiber_saturation(sf, 1 / paper.fiber_half_thickness,
+                                              paper.fiber_diffusivity,
+                                              paper.fiber_half_thickness, capacity)
+    return sol.t[1:], t_exact
 
 
 def test_fiber_uptake_matches_closed_form_when_pores_fill_instantly():
-    """Analytic limit: huge permeability → S_p = 1 at once → S_f(t) of eq. 2.18 integrated."""
-    paper = dataclasses.replace(P.MONDI_CF, c_perm=1e-6, thickness=10e-6)
-    sol = mp.simulate(mp.Immersion(mp.Sheet(paper), P.DW), 1.0, mesh=mp.Mesh(12),
-                      t_eval=np.linspace(0, 1.0, 11), solver=mp.IDA(rtol=1e-7, atol=1e-9))
-    sf = sol.mean_fiber_saturation()[1:]
-    t_exact = fibers.time_to_fiber_saturation(sf, 1 / 5e-6, 0.4e-11, 5e-6, 0.164)
-    np.testing.assert_allclose(t_exact, sol.t[1:], rtol=2e-3)
+    """Analytic limit: S_f(t) of eq. 2.18 integrated. The pores take a finite time to
+    fill (c_perm finite): measured 4.6e-4 relative, tolerance 1e-3."""
+    t, t_exact = _fibers_alone("consistent")
+    np.testing.assert_allclose(t_exact, t, rtol=1e-3)
 
 
-def test_weak_form_fills_fibers_faster():
-    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
-    t = np.array([0, 0.05, 0.2])
-    a = mp.simulate(scene, 0.2, t_eval=t, **FAST).mean_fiber_saturation()
-    b = mp.simulate(scene, 0.2, t_eval=t, options=mp.TransportOptions(exchange="weak_form"),
-                    **FAST).mean_fiber_saturation()
-    assert np.all(b[1:] > a[1:])
+def test_weak_form_fills_fibers_one_over_one_minus_porosity_faster():
+    """The weak-form reading (thesis eq. 3.4b) puts φ_f (1 − φ_p) in front of dS_f/dt:
+    in the analytic limit every time to a fiber saturation is (1 − φ_p) = 0.548× the
+    consistent reading's (measured 3.3e-4 from its closed form; a factor off by 1 % fails)."""
+    t, t_exact = _fibers_alone("weak_form")
+    np.testing.assert_allclose(t_exact, t, rtol=1e-3)
 
 
 def test_failure_raises_with_partial_solution():
@@ -104,7 +117,7 @@ def test_invalid_input():
 def test_coated_sheet_conserves_and_delays_paper():
     sheet = mp.Sheet(P.MONDI_CF, P.COATING, "both")
     sol = mp.simulate(mp.Immersion(sheet, P.DW), 0.3, mesh=mp.Mesh(24))
-    assert np.abs(sol.mass_balance_error).max() <= 1e-6 * sol.absorbed_volume[-1]
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
     assert set(sol.layer) == {"paper", "coating"}
     assert np.all(np.isnan(sol.fiber_saturation[:, sol.layer == "coating"]))
     # the coating saturates before the paper pores start to fill
@@ -190,14 +203,16 @@ def test_capped_fiber_singularity_matches_the_exact_form():
     exact = mp.simulate(scene, 3.0, t_eval=t, mesh=mp.Mesh(20),
                         options=mp.TransportOptions(fiber_floor=0.0))
     np.testing.assert_allclose(_quantities(capped)[:2], _quantities(exact)[:2], rtol=1e-3)
-    assert np.abs(exact.mass_balance_error).max() <= 1e-6 * exact.absorbed_volume[-1]
+    assert np.abs(exact.mass_balance_error).max() <= MASS_BALANCE * exact.absorbed_volume[-1]
 
 
 def test_mesh_convergence_order():
     """Fitted observed order of the quantities of interest under mesh halving.
 
-    Measured with 10…160 nodes: ~1.63 for the fiber quantities, ~1.2–1.6 for the
-    time to 50 % pore saturation (the degenerate front limits it below 2).
+    Measured with 10…80 nodes (rtol 1e-6): 1.70 (time to 50 % fiber saturation), 1.75
+    (S_f at 0.05 s), 1.40 (time to 50 % pore saturation; successive orders 1.90, 0.89:
+    the degenerate pore front crosses cells, not yet asymptotic); each within ±0.15.
+    Below 2 because the solution is not smooth (docs/validation.md, "Space").
     """
     scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
     t = np.concatenate([[0], np.logspace(-5, np.log10(2.0), 241)])
@@ -211,6 +226,5 @@ def test_mesh_convergence_order():
                   sol.time_to(sol.mean_pore_saturation(), 0.5)])
     diffs = np.abs(np.diff(np.array(q), axis=0))
     h = 1.0 / nodes[1:]
-    order = [np.polyfit(np.log(h), np.log(d), 1)[0] for d in diffs.T]
-    assert 1.4 < order[0] < 2.2 and 1.4 < order[1] < 2.2
-    assert order[2] > 1.0
+    order = np.array([np.polyfit(np.log(h), np.log(d), 1)[0] for d in diffs.T])
+    np.testing.assert_allclose(order, [1.70, 1.75, 1.40], atol=0.15)
