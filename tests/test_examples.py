@@ -27,14 +27,16 @@ def test_immersion_figures_6_1_to_6_5(tmp_path):
                                   "--out-dir", str(tmp_path)])
     assert len(list(tmp_path.glob("fig6_*.png"))) == 5
     fs = {k: s.mean_fiber_saturation()[-1] for k, s in sols.items()}
-    assert 0.3 < fs["plain"] < 0.7 and fs["coated"] < fs["plain"]
+    # plain S_f(0.3 s): 0.6079 on 200 nodes; these 12 nodes 1.3e-3 above
+    assert fs["plain"] == pytest.approx(0.6079, rel=3e-3) and fs["coated"] < fs["plain"]
 
 
 def test_curl_test_figures_6_6_to_6_10(tmp_path):
     sols = _main("curl_test.py")(["--nodes", "24", "--t-end", "0.3", "--per-decade", "10",
                                   "--out-dir", str(tmp_path)])
     assert len(list(tmp_path.glob("fig6_*.png"))) == 5
-    assert sols["plain"].events["dose_absorbed"] == pytest.approx(0.024, rel=0.1)
+    # the dose time 0.02413 s on 200 nodes (docs/validation.md); these 24 nodes 0.9 % early
+    assert sols["plain"].events["dose_absorbed"] == pytest.approx(0.02413, rel=0.02)
     assert sols["plain"].curvature.min() < 0          # the printed top swells: downward curl
 
 
@@ -45,6 +47,8 @@ def test_coating_study_figure_6_11(tmp_path):
     t = study.column("t_penetration")
     assert len(study) == 4 and not study.failed and all(math.isfinite(x) for x in t)
     assert t[0] < t[1] < t[3] and t[0] < t[2]
+    # 3 µm at 0°: 0.002511 s on 200 nodes; these 12 nodes 1.1 % late
+    assert t[0] == pytest.approx(0.002511, rel=0.025)
     assert (tmp_path / "fig6_11_coating_study.png").exists()
     assert (tmp_path / "coating_study.csv").read_text().count("\n") == 5
 
@@ -55,6 +59,8 @@ def test_liquid_study_figure_6_12(tmp_path):
                                       "ML1", "--workers", "1", "--out-dir", str(tmp_path)])
     s = study.column("strain_final")
     assert s[1] < s[0]                 # viscous, low surface tension ML1 swells later
+    # DW strain at 0.2 s: 0.001840 on 200 nodes; these 12 nodes 4.4 % above
+    assert s[0] == pytest.approx(0.001840, rel=0.1)
     assert (tmp_path / "fig6_12_liquids.png").exists()
 
 
@@ -62,6 +68,9 @@ def test_measured_overlay(tmp_path):
     misfits = _main("measured_overlay.py")(["--nodes", "24", "--t-end", "1",
                                             "--out-dir", str(tmp_path)])
     assert set(misfits) == {"ML4", "ML1"} and all(math.isfinite(m) for m in misfits.values())
+    # the ML4 model against its own synthetic data (3 % noise): 1.431 1/m on 200 nodes,
+    # 7 % more on these 24; ML1's parameters miss their data by 71 1/m
+    assert misfits["ML4"] == pytest.approx(1.431, rel=0.15)
     assert (tmp_path / "measured_overlay.png").exists()
 
 

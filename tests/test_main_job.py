@@ -1,13 +1,34 @@
+import re
+
 import pytest
+from tolerances import MASS_BALANCE
 
 import mol_paper.__main__ as main_job
 
 
-def test_readme_main_job_runs(tmp_path, capsys):
+def _number(pattern, text):
+    match = re.search(pattern, text)
+    assert match, (pattern, text)
+    return float(match.group(1))
+
+
+def test_readme_main_job_prints_the_converged_numbers(tmp_path, capsys):
+    """The printed summary on 24 nodes to 4 s against the same job on the default 200
+    nodes (measured: liquid enters the paper at 0.08614 s, fibers 50 % / 95 % at 1.115 /
+    3.159 s, 31.03 ml/m² absorbed). 24 nodes are within 1.5e-3 (the onset) and the
+    4-digit print (the others) of that; the tolerances are 2× that."""
     out = tmp_path / "fig.png"
-    assert main_job.main(["--nodes", "16", "--t-end", "0.5", "--out", str(out)]) == 0
+    assert main_job.main(["--nodes", "24", "--t-end", "4", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "onset delay" in text and "mass balance" in text
+    onset = _number(r"liquid enters the paper at ([0-9.e+-]+) s", text)
+    assert _number(r"plain paper: ([0-9.e+-]+) s", text) == 0.0
+    assert _number(r"onset delay ([0-9.e+-]+) s", text) == onset
+    assert onset == pytest.approx(0.08614, rel=3e-3)
+    assert _number(r"50 % at ([0-9.e+-]+) s", text) == pytest.approx(1.115, rel=1e-3)
+    assert _number(r"95 % at ([0-9.e+-]+) s", text) == pytest.approx(3.159, rel=1e-3)
+    assert _number(r"absorbed ([0-9.e+-]+) ml/m²", text) == pytest.approx(31.03, rel=1e-3)
+    assert _number(r"/ absorbed = ([0-9.e+-]+)", text) <= MASS_BALANCE
+    assert _number(r"IDA: ([0-9]+) steps", text) > 0
     assert out.stat().st_size > 10_000
 
 
