@@ -2,6 +2,8 @@
 they run to completion, conserve liquid, and a law fitted to the linear one behaves alike."""
 
 
+import dataclasses
+
 import numpy as np
 import pytest
 from law_cases import LAWS, sheet_with_law
@@ -10,6 +12,7 @@ from tolerances import MASS_BALANCE
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.analysis.fitting import with_fitted_law
+from mol_paper.analysis.quantities import penetration_time
 from mol_paper.laws import BrooksCorey
 
 
@@ -110,3 +113,38 @@ def test_backward_euler_follows_ida_with_brooks_corey():
         errors.append(np.abs(be.mean_fiber_saturation() - ida.mean_fiber_saturation()).max())
     assert errors[0] <= 1.2e-3, errors
     assert 1.8 <= errors[0] / errors[1] <= 2.1, errors     # first order: Δt halved
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("coated", [False, True], ids=["plain", "coated"])
+@pytest.mark.parametrize("law", ["brooks_corey", "van_genuchten"])
+def test_dry_cut_off_ten_times_smaller_changes_nothing_measurable(law, coated):
+    """The dry cut-off s_c = 1e-6 → 1e-7: the penetration time (plain: mean pore
+    saturation 0.5; coated: the liquid enters the paper) and the times to 50 % (and, plain,
+    95 %) fiber saturation move by ≤ 1.1e-5 relative (measured, 40 nodes, rtol 1e-7:
+    Brooks–Corey coated, the entry into the paper; the fiber times ≤ 1.4e-6, the size of
+    the rtol-1e-7 solve's own noise); tolerance 5e-5.
+
+    With s_c = 1e-7 the van Genuchten coated run carries subnormal contents ahead of the
+    dry front; numpy's default ignores their underflow to 0, the suite's strict mode
+    raises on it (in the residual's field evaluation and the step's bounds check): here
+    underflow alone is let through, as outside the tests."""
+    def cut(medium):
+        return dataclasses.replace(medium, retention=dataclasses.replace(
+            medium.retention, cutoff_saturation=1e-7))
+
+    sheet = sheet_with_law(law, coated)
+    other = mp.Sheet(cut(sheet.paper), cut(sheet.coating), "both") if coated else \
+        mp.Sheet(cut(sheet.paper))
+    t_end = 3.0 if coated else 1.5
+    t = np.concatenate([[0], np.geomspace(1e-5, t_end, 1500)])
+    q = []
+    for s in (sheet, other):
+        with np.errstate(under="ignore"):
+            sol = mp.simulate(mp.Immersion(s, P.DW), t_end, t_eval=t, mesh=mp.Mesh(40),
+                              solver=mp.IDA(rtol=1e-7, atol=1e-9))
+        fs = sol.mean_fiber_saturation()
+        entry = (penetration_time(sol) if coated
+                 else sol.time_to(sol.mean_pore_saturation(), 0.5))
+        q.append([entry, sol.time_to(fs, 0.5)] + ([] if coated else [sol.time_to(fs, 0.95)]))
+    np.testing.assert_allclose(q[1], q[0], rtol=5e-5)

@@ -1,0 +1,41 @@
+"""IDA's global error on the transport model: proportional to rtol, and the event time
+as accurate as the solution (the published error at the default tolerance)."""
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import presets as P
+
+PLAIN = mp.Sheet(P.MONDI_CF)
+TIGHT = mp.IDA(rtol=1e-10, atol=1e-12)
+
+
+def test_error_falls_in_proportion_to_rtol_over_two_decades():
+    """Plain immersion, 20 nodes, to 2 s: the largest error of the mean fiber saturation
+    against rtol 1e-10 on the same mesh, at rtol 1e-4 (the default), 1e-5, 1e-6 with
+    atol = rtol/100. Measured 8.2e-5, 8.1e-6, 8.5e-7: error ≈ 0.8 rtol, fitted slope 1.00
+    (the 200-node error at the default, 9.2e-5, is in the README)."""
+    scene = mp.Immersion(PLAIN, P.DW)
+    t = np.concatenate([[0.0], np.geomspace(1e-5, 2.0, 200)])
+    ref = mp.simulate(scene, 2.0, t_eval=t, mesh=mp.Mesh(20), solver=TIGHT)
+    rtols = np.array([1e-4, 1e-5, 1e-6])
+    errors = np.array([np.abs(mp.simulate(scene, 2.0, t_eval=t, mesh=mp.Mesh(20),
+                                          solver=mp.IDA(rtol=r, atol=r / 100))
+                              .mean_fiber_saturation() - ref.mean_fiber_saturation()).max()
+                       for r in rtols])
+    slope = np.polyfit(np.log(rtols), np.log(errors), 1)[0]
+    assert 0.9 <= slope <= 1.1, (errors, slope)
+    assert np.all((0.3 * rtols <= errors) & (errors <= 1.5 * rtols)), errors
+
+
+@pytest.mark.parametrize("sheet", [PLAIN, mp.Sheet(P.MONDI_CF, P.COATING, "top")],
+                         ids=["plain", "top-coated"])
+def test_event_time_at_the_default_tolerance(sheet):
+    """The dose time at the default rtol 1e-4 against rtol 1e-10, 40 nodes: measured
+    9.5e-7 (plain, 0.024066 s) and 1.1e-5 (top-coated, 2.0239 s) relative; within rtol."""
+    scene = mp.CurlTest(sheet, P.ML4)
+    t_end = 0.05 if sheet.coating is None else 2.5
+    default, tight = (mp.simulate(scene, t_end, mesh=mp.Mesh(40), solver=s)
+                      .events["dose_absorbed"] for s in (mp.IDA(), TIGHT))
+    assert default == pytest.approx(tight, rel=mp.IDA().rtol)
