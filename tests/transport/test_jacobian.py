@@ -328,3 +328,33 @@ def test_jacobian_at_the_dry_start_is_a_one_sided_derivative(case):
         scale = np.where(scale > 0.0, scale, 1.0)
         err = np.minimum(np.abs(analytic - forward), np.abs(analytic - backward)) / scale
         assert err.max() < 1e-5, (wet, err.max())
+
+
+_ONE_LAYER = [c for c in CASES if CASES[c][0].sheet.coating is None]
+
+
+@pytest.mark.parametrize("front", FRONTS)
+@pytest.mark.parametrize("case", _ONE_LAYER)
+def test_single_layer_fast_path_equals_the_general_path(case, front):
+    """A one-layer sheet takes the closed-form fast path; the general multi-layer path
+    (per-layer blocks, no interface) on the same discretisation gives the same residual
+    and the same Jacobian: measured residuals within 1.7e-14 of their largest entry
+    (round-off of differently ordered sums; tolerance 1e-12), Jacobians identical
+    (tolerance 1e-13 of each row)."""
+    scene, wettable, wet_sets, from_faces = CASES[case]
+    fast, general = _disc(scene, wettable), _disc(scene, wettable)
+    assert fast.fields.single
+    general.fields.single = False
+    yp = np.random.default_rng(5).normal(size=fast.n_unknowns)
+    r_fast, r_general = np.empty(fast.n_unknowns), np.empty(fast.n_unknowns)
+    for k, wet in enumerate(wet_sets):
+        y = _state(fast, from_faces, FRONTS[front], wet, seed=30 + k)
+        fast.residual(0.0, y, yp, r_fast, wet)
+        general.residual(0.0, y, yp, r_general, wet)
+        np.testing.assert_allclose(r_general, r_fast, rtol=0,
+                                   atol=1e-12 * np.abs(r_fast).max())
+        for cj in CJ:
+            a = _dense(len(y), *fast.jacobian_entries(y, cj, wet))
+            b = _dense(len(y), *general.jacobian_entries(y, cj, wet))
+            scale = np.abs(a).max(axis=1, keepdims=True)
+            assert np.all(np.abs(a - b) <= 1e-13 * scale), (wet, cj)
