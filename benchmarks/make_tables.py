@@ -23,6 +23,11 @@ law_comparison              docs/validation.md          law_comparison.csv
                                                         (law_comparison.py)
 air_entry                   docs/validation.md          law_comparison.csv (rows
                                                         "air_entry", "air_entry_refit")
+sensitivity_audit           docs/validation.md          sensitivity_audit.csv
+                                                        (sensitivity_audit.py audit)
+pins                        docs/validation.md          pins.csv (sensitivity_audit.py pins)
+calibration_realism         docs/validation.md          calibration_realism.csv
+                                                        (calibration_realism.py)
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -302,6 +307,52 @@ def stress_matrix(results: pathlib.Path) -> str:
     return text[len(S.BEGIN):len(text) - len(S.END)]
 
 
+# ---------------------------------------------------------------- sensitivity_audit.py
+
+def sensitivity_audit(results: pathlib.Path) -> str:
+    """Pins outside their tolerance per parameter × 1.003."""
+    rows = read_csv(results / "sensitivity_audit.csv")
+    out = ["| parameter (× 1.003) | value | pins outside tolerance | (scene, law) runs with "
+           "one | smallest / largest relative change |", "|---|---|---|---|---|"]
+    for r in rows:
+        out.append(f"| `{r['parameter']}` | {r['value']} | {r['pins_broken']} of "
+                   f"{r['pins_checked']} | {r['scenes_broken']} | {r['smallest_change']} / "
+                   f"{r['largest_change']} |")
+    worst = min(rows, key=lambda r: (int(r["scenes_broken"]), int(r["pins_broken"])))
+    out.append("")
+    out.append(f"Fewest: `{worst['parameter']}`, {worst['pins_broken']} pins in "
+               f"{worst['scenes_broken']} runs.")
+    return "\n".join(out)
+
+
+def pins(results: pathlib.Path) -> str:
+    """The pinned values, their tolerance, floor and mesh error."""
+    rows = read_csv(results / "pins.csv")
+    out = ["| scene | law | quantity | pinned (40 nodes) | tolerance | rtol 1e-7 → 1e-9 | "
+           "160 nodes | mesh error of the pin |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        ref = f" (closed form {_sig(float(r['closed_form']), 6)})" if r["closed_form"] else ""
+        out.append(f"| {r['scene']} | {r['law'].replace('_', ' ')} | {r['quantity']} | "
+                   f"{_sig(float(r['pinned']), 7)}{ref} | {r['tolerance']} | "
+                   f"{r['rtol_1e9_change']} | {_sig(float(r['fine_mesh_value']), 7)} | "
+                   f"{r['mesh_error']} |")
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------- calibration_realism.py
+
+def calibration_realism(results: pathlib.Path) -> str:
+    """The 10-seed summaries of each data variant."""
+    rows = [r for r in read_csv(results / "calibration_realism.csv") if r["seed"] == "summary"]
+    out = ["| data made by | mean error of D | scatter of D (10 seeds) | mean reported σ | "
+           "error within 2σ | rms misfit / noise |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        out.append(f"| {r['variant']} | {float(r['mean_error']):+.2%} | "
+                   f"{float(r['scatter']):.2%} | {float(r['mean_sigma']):.2%} | "
+                   f"{r['within_2_sigma']} of {r['seeds']} | {r['rms_over_noise']} |")
+    return "\n".join(out)
+
+
 @dataclasses.dataclass(frozen=True)
 class Table:
     page: str
@@ -328,6 +379,11 @@ TABLES = {
                             "<!-- /table -->", law_comparison),
     "air_entry": Table("validation.md", "<!-- table:air_entry -->", "<!-- /table -->",
                        air_entry, raw=True),
+    "sensitivity_audit": Table("validation.md", "<!-- table:sensitivity_audit -->",
+                               "<!-- /table -->", sensitivity_audit),
+    "pins": Table("validation.md", "<!-- table:pins -->", "<!-- /table -->", pins),
+    "calibration_realism": Table("validation.md", "<!-- table:calibration_realism -->",
+                                 "<!-- /table -->", calibration_realism),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),

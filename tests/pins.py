@@ -10,10 +10,12 @@ pores fill at once, against the closed form of eq. 2.18).
 
 Every run uses :data:`MESH` and :data:`SOLVER`: a coarse mesh, so that the suite stays
 quick, at a tolerance 1000× tighter than IDA's default, so that a pinned value is the
-discrete solution on that mesh to ~1e-6 of itself (measured against rtol 1e-9: see
-:data:`TOLERANCE`). The mesh error of each pinned value (against four times the nodes) is
-tabulated in ``docs/validation.md`` by the audit; it is the same for the unperturbed and
-perturbed runs, so a pin detects a change of the model, not of the mesh.
+discrete solution on that mesh to ≤ 1.5e-6 of itself (measured against rtol 1e-9: see
+:data:`TOL_TIME`, :data:`TOL_VALUE`). The mesh error of each pinned value (against four
+times the nodes) is tabulated in ``docs/validation.md``; it is the same for the
+unperturbed and perturbed runs, so a pin detects a change of the model, not of the mesh.
+Other integrator settings (step control, error weights) change a pin by at most its
+rtol-1e-7 error, 20–30× below its tolerance.
 """
 
 from __future__ import annotations
