@@ -19,6 +19,7 @@ import numpy as np
 import sksundae
 from scipy import sparse
 
+from ..laws.kernels import kernel
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats, StepWatch, StopRun
 
@@ -137,10 +138,8 @@ class _DeficitUnknowns:
     def residual(self, residual, t, z, zp, res) -> None:
         """The system's residual at the positions of ``y``, and the deficit rows."""
         residual(t, self.state(z), self.rate(zp), self._res)
-        res[self.pos] = self._res
-        d = z[self.ptheta] - self.offset
-        d[self.kf] -= self.coef * z[self.pcols]
-        res[self.epos] = z[self.epos] - d
+        _place_with_deficits(self._res, z, self.pos, self.ptheta, self.offset, self.kf,
+                             self.coef, self.pcols, self.epos, res)
 
     def jacobian(self, entries, jac) -> None:
         """Place the system's entries ``(rows, cols, values)`` and the deficit rows in
@@ -164,6 +163,22 @@ class _DeficitUnknowns:
             j = node_of_e[i]
             return "pore liquid deficit of " + (describe(j) if describe else f"unknown {j}")
         return of
+
+
+@kernel
+def _place_with_deficits(res_y, z, pos, ptheta, offset, kf, coef, pcols, epos, res):
+    """The system's residual ``res_y`` at the positions ``pos`` of ``res``, and the rows
+    ``e_k − (θ_k − offset_k − Σ coef · v)`` of the deficits (one compiled loop: the
+    numpy scatter cost ~10 µs per residual)."""
+    for j in range(pos.size):
+        res[pos[j]] = res_y[j]
+    for k in range(epos.size):
+        res[epos[k]] = z[ptheta[k]] - offset[k]
+    for r in range(kf.size):
+        res[epos[kf[r]]] -= coef[r] * z[pcols[r]]
+    for k in range(epos.size):
+        res[epos[k]] = z[epos[k]] - res[epos[k]]
+    return 0
 
 
 class _WithDeficits:

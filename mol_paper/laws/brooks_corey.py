@@ -24,12 +24,14 @@ from numpy.typing import ArrayLike
 
 from .capillarity import young_laplace_constant
 from .cutoff import DEFAULT_CUTOFF, CutOffLaw, check_open
+from .kernels import kernel, pointwise
 from .linear import LinearRetention
 
 if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
     from ..problem.parameters import Liquid, Medium
 
-__all__ = ["BrooksCorey", "BrooksCoreyLaw"]
+__all__ = ["BrooksCorey", "BrooksCoreyLaw", "bc_pressure_of_s", "bc_saturation_of",
+           "bc_kirchhoff_of", "bc_conductivity_of"]
 
 
 @dataclass(frozen=True)
@@ -153,10 +155,22 @@ class BrooksCoreyLaw(CutOffLaw):
 
     def pressure_with_derivative(self, saturation: ArrayLike
                                  ) -> tuple[np.ndarray, np.ndarray]:
-        """(p_c, dp_c/dS) at S clipped to [0, 1], sharing the power [Pa, Pa]."""
-        se = self.cutoff + (1.0 - self.cutoff) * np.clip(saturation, 0.0, 1.0)
-        p = self.pc_min * se ** (-1.0 / self.lambda_)
-        return p, (-(1.0 - self.cutoff) / self.lambda_) * p / se
+        """(p_c, dp_c/dS) at S clipped to [0, 1], sharing the power [Pa, Pa]
+        (:func:`bc_pressure_of_s`)."""
+        return _pressure_of_s(saturation, self.kernel_parameters())
+
+    #: the law's code in the compiled residual's dispatch
+    kernel_kind = 1
+
+    @cached_property
+    def _parameters(self) -> np.ndarray:
+        return np.array([self.pc_min, self.lambda_, self.cutoff, self.eta, self.k_sat,
+                         self._kr_cut, self.pc_max])
+
+    def kernel_parameters(self) -> np.ndarray:
+        """``[p_b, λ, s_c, η, K_sat, K_r(s_c), pc_max]``: the constants of the pointwise
+        functions (what the compiled residual reads)."""
+        return self._parameters
 
     def relative_permeability(self, effective_saturation: ArrayLike) -> np.ndarray:
         """K_r(S_e) = S_e^η [-] (Mualem: eq. D.10 integrated with eq. C.3)."""
@@ -167,25 +181,13 @@ class BrooksCoreyLaw(CutOffLaw):
         return self.eta * np.clip(effective_saturation, 0.0, 1.0) ** (self.eta - 1.0)
 
     def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
-        """Φ(p_c) = ∫_{p_b}^{p_c} K_p(S(p)) dp [m² Pa], closed form.
-
-        With a = λη: ``K_sat/(1 − K_rc) [p_b/(a − 1) (1 − (p_b/p)^{a−1}) − K_rc (p − p_b)]``
-        on [p_b, pc_max], K_sat (p_c − p_b) below, constant above.
-        """
-        p = np.asarray(p_c, dtype=float)
-        pb, a, krc = self.pc_min, self.lambda_ * self.eta, self._kr_cut
-        pc = np.minimum(np.maximum(p, pb), self.pc_max)
-        inner = self.k_sat / (1.0 - krc) * (pb / (a - 1.0) * (1.0 - (pb / pc) ** (a - 1.0))
-                                            - krc * (pc - pb))
-        return inner + self.k_sat * np.minimum(p - pb, 0.0)
+        """Φ(p_c) = ∫_{p_b}^{p_c} K_p(S(p)) dp [m² Pa], closed form (:func:`bc_kirchhoff_of`)."""
+        return _kirchhoff_of(p_c, self._parameters)
 
     def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
-        """dΦ/dp_c = K_p(S(p_c)) [m²]: K_sat below p_b, 0 above pc_max."""
-        p = np.asarray(p_c, dtype=float)
-        pb, krc = self.pc_min, self._kr_cut
-        pc = np.minimum(np.maximum(p, pb), self.pc_max)
-        k = self.k_sat * ((pb / pc) ** (self.lambda_ * self.eta) - krc) / (1.0 - krc)
-        return np.where(p < self.pc_max, k, 0.0)
+        """dΦ/dp_c = K_p(S(p_c)) [m²]: K_sat below p_b, 0 above pc_max
+        (:func:`bc_conductivity_of`)."""
+        return _conductivity_of(p_c, self._parameters)
 
     # scalar twins (Python floats) for the interface solve
     def pressure_scalar(self, s: float) -> tuple[float, float]:
@@ -195,11 +197,74 @@ class BrooksCoreyLaw(CutOffLaw):
         return p, -(1.0 - self.cutoff) * p / (self.lambda_ * se)
 
     def saturation_scalar(self, p: float) -> tuple[float, float]:
-        """(S, dS/dp_c) at one p_c."""
-        if p > self.pc_max:
-            return 0.0, 0.0
-        if p < self.pc_min:
-            return 1.0, 0.0
-        se = (self.pc_min / p) ** self.lambda_
-        return (se - self.cutoff) / (1.0 - self.cutoff), -self.lambda_ * se / (
-            p * (1.0 - self.cutoff))
+        """(S, dS/dp_c) at one p_c (:func:`bc_saturation_of`)."""
+        s, ds = bc_saturation_of(float(p), self._parameters, 0)
+        return float(s), float(ds)
+
+
+# --- the pointwise functions (compiled with numba); q = BrooksCoreyLaw.kernel_parameters():
+# p_b, λ, s_c, η, K_sat, K_r(s_c), pc_max
+
+@pointwise
+def bc_pressure_of_s(s, q, o):
+    """(p_c [Pa], dp_c/dS [Pa]) at S clipped to [0, 1]: ``p_b (s_c + (1 − s_c) S)^{−1/λ}``."""
+    pb, lam, cut = q[o], q[o + 1], q[o + 2]
+    se = cut + (1.0 - cut) * min(max(s, 0.0), 1.0)
+    p = pb * se ** (-1.0 / lam)
+    return p, (-(1.0 - cut) / lam) * p / se
+
+
+@pointwise
+def bc_saturation_of(p, q, o):
+    """(S [-], dS/dp_c [1/Pa]) at one p_c (1 below p_b, 0 above pc_max)."""
+    pb, lam, cut, pc_max = q[o], q[o + 1], q[o + 2], q[o + 6]
+    if p > pc_max:
+        return 0.0, 0.0
+    if p < pb:
+        return 1.0, 0.0
+    se = (pb / p) ** lam
+    return (se - cut) / (1.0 - cut), -lam * se / (p * (1.0 - cut))
+
+
+@pointwise
+def bc_kirchhoff_of(p, q, o):
+    """Φ(p_c) [m² Pa]: with a = λη, ``K_sat/(1 − K_rc) [p_b/(a − 1) (1 − (p_b/p)^{a−1})
+    − K_rc (p − p_b)]`` on [p_b, pc_max], K_sat (p_c − p_b) below, constant above."""
+    pb, a, k_sat, krc, pc_max = q[o], q[o + 1] * q[o + 3], q[o + 4], q[o + 5], q[o + 6]
+    pc = min(max(p, pb), pc_max)
+    inner = k_sat / (1.0 - krc) * (pb / (a - 1.0) * (1.0 - (pb / pc) ** (a - 1.0))
+                                   - krc * (pc - pb))
+    return inner + k_sat * min(p - pb, 0.0)
+
+
+@pointwise
+def bc_conductivity_of(p, q, o):
+    """dΦ/dp_c = K_sat ((p_b/p)^{λη} − K_rc)/(1 − K_rc) [m²], 0 above pc_max."""
+    pb, k_sat, krc, pc_max = q[o], q[o + 4], q[o + 5], q[o + 6]
+    pc = min(max(p, pb), pc_max)
+    k = k_sat * ((pb / pc) ** (q[o + 1] * q[o + 3]) - krc) / (1.0 - krc)
+    return k if p < pc_max else 0.0
+
+
+@kernel
+def _pressure_of_s(s, q):
+    p, dp = np.empty(s.size), np.empty(s.size)
+    for i in range(s.size):
+        p[i], dp[i] = bc_pressure_of_s(s[i], q, 0)
+    return p, dp
+
+
+@kernel
+def _kirchhoff_of(p, q):
+    out = np.empty(p.size)
+    for i in range(p.size):
+        out[i] = bc_kirchhoff_of(p[i], q, 0)
+    return out
+
+
+@kernel
+def _conductivity_of(p, q):
+    out = np.empty(p.size)
+    for i in range(p.size):
+        out[i] = bc_conductivity_of(p[i], q, 0)
+    return out

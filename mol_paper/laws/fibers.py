@@ -12,15 +12,18 @@ the tests show the quantities of interest move by < 0.1 % from the exact form.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .kernels import kernel
+from .kernels import kernel, pointwise
 
 __all__ = [
     "FIT_A", "FIT_B", "DRY_RESTORE_SCALE", "fiber_inflow", "fiber_uptake_rate", "fiber_state",
     "wetted_area_ratio", "wetted_area_ratio_derivative", "wetted_area_constants",
-    "wetted_area_shape", "exchange_sign",
+    "wetted_area_shape", "exchange_sign", "fiber_uptake_at", "wetted_area_shape_at",
+    "wetted_area_shape_slope_at", "exchange_sign_at",
     "fourier_fiber_uptake", "time_to_fiber_saturation",
 ]
 
@@ -71,31 +74,30 @@ def fiber_state(v: ArrayLike, floor: float = 0.0, a: float = FIT_A, b: float = F
     S_f, dS_f/dv, G, dG/dv : ndarray
         (dG/dv is None with ``derivative=False``: the residual does not need it.)
     """
-    v = np.asarray(v, dtype=float)
+    s, ds, g, dg = _fiber_state(v, floor, a, b)
+    return s, ds, g, (dg if derivative else None)
+
+
+@pointwise
+def fiber_uptake_at(v, floor, a, b):
+    """:func:`fiber_state` at one fiber unknown v: (S_f, dS_f/dv, G, dG/dv)."""
     if floor == 0.0:
-        s = np.sqrt(np.maximum(v, 0.0))
-        ds = 0.5 / np.sqrt(np.maximum(v, 1e-16))
-        sc = np.minimum(s, 1.0)
+        s = math.sqrt(max(v, 0.0))
+        ds = 0.5 / math.sqrt(max(v, 1e-16))
+        sc = min(s, 1.0)
         g = 2.0 * (1.0 - sc) * (a * sc + b)
-        dg = np.where(s < 1.0, 2.0 * (a - b - 2.0 * a * sc), 0.0) * ds
-        return s, ds, g, dg
-    if derivative:
-        g, dg = _capped_uptake(v, floor, a, b)
-    else:
-        g, dg = _capped_uptake_value(v, floor, a, b), None
-    return v, np.ones_like(v), g, dg
-
-
-@kernel
-def _capped_uptake_value(v, floor, a, b):
-    return a * (1.0 - v) + b * (1.0 / (np.maximum(v, 0.0) + floor) - 1.0 / (1.0 + floor))
-
-
-@kernel
-def _capped_uptake(v, floor, a, b):
-    inv = 1.0 / (np.maximum(v, 0.0) + floor)
+        return s, ds, g, (2.0 * (a - b - 2.0 * a * sc) if s < 1.0 else 0.0) * ds
+    inv = 1.0 / (max(v, 0.0) + floor)
     g = a * (1.0 - v) + b * (inv - 1.0 / (1.0 + floor))
-    return g, -a - np.where(v >= 0.0, b * inv * inv, 0.0)
+    return v, 1.0, g, -a - (b * inv * inv if v >= 0.0 else 0.0)
+
+
+@kernel
+def _fiber_state(v, floor, a, b):
+    s, ds, g, dg = np.empty(v.size), np.empty(v.size), np.empty(v.size), np.empty(v.size)
+    for i in range(v.size):
+        s[i], ds[i], g[i], dg[i] = fiber_uptake_at(v[i], floor, a, b)
+    return s, ds, g, dg
 
 
 def wetted_area_ratio(pore_saturation: ArrayLike, r_min: float, r_max: float,
@@ -134,30 +136,61 @@ def wetted_area_constants(r_min: float, r_max: float,
 def wetted_area_shape(pore_saturation: ArrayLike, k: float) -> np.ndarray:
     """``ln(1 + k S_p)`` with S_p capped at 1 and continued below 0 as in
     :func:`wetted_area_ratio` [-]
-    (the S_p-dependence of :func:`wetted_area_ratio`)."""
-    return _wetted_area_shape(np.asarray(pore_saturation, dtype=float), k)
+    (the S_p-dependence of :func:`wetted_area_ratio`: :func:`wetted_area_shape_at`)."""
+    return _wetted_area_shape(pore_saturation, k)
+
+
+@pointwise
+def wetted_area_shape_at(s, k):
+    """:func:`wetted_area_shape` at one S_p [-]."""
+    s = min(s, 1.0)
+    n = min(s, 0.0)
+    if s < 0.0:
+        # below 0: ln(1 + k s)'s Taylor polynomial to second order (C² at 0) plus a cubic
+        # that makes the restoring slope 4k at −DRY_RESTORE_SCALE and 301k at −10× it
+        return n * (k - n * (0.5 * k * k - k / DRY_RESTORE_SCALE ** 2 * n))
+    return math.log1p(max(s, 0.0) * k)
+
+
+@pointwise
+def wetted_area_shape_slope_at(s, k):
+    """d/dS_p of :func:`wetted_area_shape_at` [-] (0 above S_p = 1)."""
+    if s > 1.0:
+        return 0.0
+    n = min(s, 0.0)
+    if s < 0.0:
+        return k - k * k * n + 3.0 * k / DRY_RESTORE_SCALE ** 2 * n * n
+    return k / (1.0 + min(max(s, 0.0), 1.0) * k)
+
+
+@pointwise
+def exchange_sign_at(area, uptake):
+    """:func:`exchange_sign` of one fiber entry."""
+    return -1.0 if area < 0.0 and uptake < 0.0 else 1.0
 
 
 @kernel
 def _wetted_area_shape(s, k):
-    s = np.minimum(s, 1.0)
-    n = np.minimum(s, 0.0)
-    # below 0: ln(1 + k s)'s Taylor polynomial to second order (C² at 0) plus a cubic
-    # that makes the restoring slope 4k at −DRY_RESTORE_SCALE and 301k at −10× it
-    below = n * (k - n * (0.5 * k * k - k / DRY_RESTORE_SCALE ** 2 * n))
-    return np.where(s < 0.0, below, np.log1p(np.maximum(s, 0.0) * k))
+    out = np.empty(s.size)
+    for i in range(s.size):
+        out[i] = wetted_area_shape_at(s[i], k)
+    return out
+
+
+@kernel
+def _wetted_area_slope(s, k):
+    out = np.empty(s.size)
+    for i in range(s.size):
+        out[i] = wetted_area_shape_slope_at(s[i], k)
+    return out
 
 
 def wetted_area_ratio_derivative(pore_saturation: ArrayLike, r_min: float, r_max: float,
                                  half_thickness: float) -> np.ndarray:
     """d/dS_p of :func:`wetted_area_ratio` [1/m] (0 above S_p = 1; below 0 that of the
     continuation, ``k − k² S_p + 3 k S_p²/s_r²`` times ``1/(ln(r_max/r_min) d)``)."""
-    s = np.asarray(pore_saturation, dtype=float)
-    k = (r_max - r_min) / r_min
-    n = np.minimum(s, 0.0)
-    below = k - k * k * n + 3.0 * k / DRY_RESTORE_SCALE ** 2 * n * n
-    d = np.where(s < 0.0, below, k / (1.0 + np.clip(s, 0.0, 1.0) * k))
-    return np.where(s > 1.0, 0.0, d / (np.log(r_max / r_min) * half_thickness))
+    k, _ = wetted_area_constants(r_min, r_max, half_thickness)
+    return _wetted_area_slope(pore_saturation, k) / (np.log(r_max / r_min) * half_thickness)
 
 
 def exchange_sign(area: ArrayLike, uptake: ArrayLike) -> np.ndarray:
@@ -169,12 +202,16 @@ def exchange_sign(area: ArrayLike, uptake: ArrayLike) -> np.ndarray:
     (more uptake) when both overshoot at once; the exchange ``sign · A_w · G`` keeps
     returning liquid there (the sign is piecewise constant: its derivative is 0).
     """
-    return _exchange_sign(np.asarray(area, dtype=float), np.asarray(uptake, dtype=float))
+    area, uptake = np.broadcast_arrays(np.asarray(area, float), np.asarray(uptake, float))
+    return _exchange_sign(area, np.ascontiguousarray(uptake))
 
 
 @kernel
 def _exchange_sign(area, uptake):
-    return np.where((area < 0.0) & (uptake < 0.0), -1.0, 1.0)
+    out = np.empty(area.size)
+    for i in range(area.size):
+        out[i] = exchange_sign_at(area[i], uptake[i])
+    return out
 
 
 def fourier_fiber_uptake(t: ArrayLike, diffusivity: float, half_thickness: float,

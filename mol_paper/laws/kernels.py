@@ -1,15 +1,16 @@
-"""Optional compilation of the hot constitutive kernels (extra ``fast``: numba).
+"""Compilation of the hot constitutive functions and of the residual (numba).
 
-The residual evaluates a handful of small vectorised laws thousands of times per
-simulation on arrays of a few hundred entries; in numpy each costs ~10 ufunc calls of
-~1–2 µs, which is most of a residual. With numba installed (``pip install
-mol_paper[fast]``), :func:`kernel` compiles such a function once (cached on disk), so
-that each costs one call. The source is the same numpy code either way, and the
+The residual evaluates the laws at a few hundred nodes thousands of times per
+simulation. Each law is written once, as a pointwise function of floats with its
+analytic derivative beside it in the law's module (:func:`pointwise`); the vectorised
+methods of the laws and the transport residual and Jacobian are loops over those
+functions (:func:`kernel`). numba (a runtime dependency) compiles both, cached on disk,
+so that a residual is one call. The source is the same Python either way, and the
 Python function stays the reference: ``f.py_func`` is always the uncompiled one, and
 the tests compare the two.
 
-Set the environment variable ``MOL_PAPER_JIT=0`` (before importing mol_paper) to use
-plain numpy even when numba is installed.
+Set the environment variable ``MOL_PAPER_JIT=0`` (before importing mol_paper) to run
+the same source as plain Python (for debugging: a residual then costs milliseconds).
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 
-__all__ = ["kernel", "JIT"]
+import numpy as np
+
+__all__ = ["kernel", "pointwise", "JIT"]
 
 try:
     if os.environ.get("MOL_PAPER_JIT", "1").strip() in ("0", "false", "no", "off"):
@@ -30,23 +33,40 @@ except ImportError:
 JIT: bool = numba is not None
 
 
+def pointwise(func: Callable) -> Callable:
+    """``func`` (a function of floats and parameter arrays, called from compiled loops)
+    compiled by numba, or ``func`` itself without numba. Division follows numpy's
+    rules (inf/nan, no exception) in the compiled code."""
+    if numba is None:
+        func.py_func = func
+        return func
+    return numba.njit(cache=True, error_model="numpy")(func)
+
+
 def kernel(func: Callable) -> Callable:
     """``func`` compiled by numba for 1-D float64 arrays (its first argument), or
     ``func`` itself without numba.
 
-    The compiled function is called for 1-D first arguments only; 0-d inputs (a law
-    evaluated at a scalar) take the Python function, which numba does not index.
+    The compiled function is called on 1-D arrays: other inputs (a law evaluated at a
+    scalar or on a grid) are raveled to 1-D, with every array argument of the same
+    shape, and the results reshaped.
     Division follows numpy's rules (inf/nan, no exception) in both.
     """
-    if numba is None:
-        func.py_func = func
-        return func
-    compiled = numba.njit(cache=True, error_model="numpy")(func)
+    compiled = func if numba is None else numba.njit(cache=True, error_model="numpy")(func)
 
     def call(x, *args):
-        return compiled(x, *args) if x.ndim == 1 else func(x, *args)
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1:
+            return compiled(x, *args)
+        args = tuple(np.ravel(a).astype(float) if isinstance(a, np.ndarray)
+                     and a.shape == x.shape else a for a in args)
+        out = compiled(np.ravel(x), *args)
+        if isinstance(out, tuple):
+            return tuple(o.reshape(x.shape) if o.ndim else o for o in out)
+        return out.reshape(x.shape)
 
     call.__name__, call.__qualname__, call.__doc__ = func.__name__, func.__qualname__, func.__doc__
     call.__module__ = func.__module__
     call.py_func = func
+    call.compiled = compiled
     return call

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .capillarity import young_laplace_constant
-from .kernels import kernel
+from .kernels import kernel, pointwise
 
 if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
     from ..problem.parameters import Liquid, Medium
@@ -28,6 +28,8 @@ __all__ = [
     "linear_pressure", "linear_pressure_derivative",
     "linear_permeability", "linear_permeability_derivative",
     "linear_kirchhoff", "LinearRetention", "LinearPressureInU",
+    "linear_pressure_of_u", "linear_u_at_pressure", "linear_kirchhoff_of",
+    "linear_conductivity_of",
 ]
 
 # --- linear retention (eq. 2.9–2.10) -----------------------------------------------------
@@ -211,12 +213,6 @@ class LinearPressureInU:
 
     law: LinearRetention
 
-    @cached_property
-    def _constants(self) -> tuple[float, float, float, float, float]:
-        law = self.law
-        return (law.pc_min, law.pc_max, law.pc_max / law.pc_min - 1.0,
-                float(law.pressure_derivative(0.0)), float(law.pressure_derivative(1.0)))
-
     @property
     def saturation_length(self) -> float:
         """L₀ = pc_min/|dp_c/du| at u = 1, ``1/k₁`` ≥ 1 [-]."""
@@ -232,18 +228,12 @@ class LinearPressureInU:
         return 1.0 + 1.0 / (1.0 - self.law.pc_min / self.law.pc_max)
 
     def pressure(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing.
-
-        On [0, 1] the linear law's inverse ``pc_max/(1 + u (pc_max/pc_min − 1))``
-        (eq. 2.9); linear continuation with the end slopes outside. (Written without
-        branches: the end slopes are the law's slope at u = 0 and u = 1, so
-        ``dp_c/du = −pc_max k/den²`` with ``den`` at the clipped u holds everywhere.)
-        """
-        _, pc_max, k, dp0, dp1 = self._constants
-        return _pressure_of_u(np.asarray(u, dtype=float), pc_max, k, dp0, dp1)
+        """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing
+        (:func:`linear_pressure_of_u`)."""
+        return _pressure_of_u(u, self._parameters)
 
     @cached_property
-    def _kirchhoff_constants(self) -> tuple[float, ...]:
+    def _parameters(self) -> np.ndarray:
         law = self.law
         c = law.young_laplace_constant
         dr = law.r_max - law.r_min
@@ -251,57 +241,105 @@ class LinearPressureInU:
         base = scale * (0.5 * law.r_max ** 2 + law.r_min ** 3 / law.r_max)
         k_sat = law.porosity / (24.0 * law.c_perm) * (law.r_max ** 3 - law.r_min ** 3) / dr
         kp = law.porosity / (24.0 * law.c_perm * dr)
-        return c, scale, base, k_sat, law.pc_min, law.pc_max, law.r_min, kp
+        return np.array([law.pc_min, law.pc_max, law.pc_max / law.pc_min - 1.0,
+                         float(law.pressure_derivative(0.0)),
+                         float(law.pressure_derivative(1.0)),
+                         c, scale, base, k_sat, law.r_min, kp])
+
+    def kernel_parameters(self) -> np.ndarray:
+        """The constants of the pointwise functions, folded once: ``[pc_min, pc_max,
+        k = pc_max/pc_min − 1, p'(0), p'(1), C, Φ's scale, Φ's base, K_sat, r_min,
+        K's factor]`` (what the compiled residual reads)."""
+        return self._parameters
 
     def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
         """The layer law's Kirchhoff potential ∫K_p dp [m² Pa] (:func:`linear_kirchhoff`,
-        constants folded once)."""
-        c, scale, base, k_sat, pc_min, pc_max, r_min, _ = self._kirchhoff_constants
-        return _linear_kirchhoff_folded(np.asarray(p_c, dtype=float), c, scale, base, k_sat,
-                                        pc_min, pc_max, r_min)
+        constants folded once: :func:`linear_kirchhoff_of`)."""
+        return _kirchhoff_of(p_c, self._parameters)
 
     def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
-        """dΦ/dp_c = K_p(S_p(p_c)) [m²]: K_sat below pc_min, 0 above pc_max."""
-        c, _, _, _, pc_min, pc_max, r_min, kp = self._kirchhoff_constants
-        return _linear_kirchhoff_derivative_folded(np.asarray(p_c, dtype=float), c, pc_min,
-                                                   pc_max, r_min, kp)
+        """dΦ/dp_c = K_p(S_p(p_c)) [m²]: K_sat below pc_min, 0 above pc_max
+        (:func:`linear_conductivity_of`)."""
+        return _conductivity_of(p_c, self._parameters)
 
     def pressure_scalar(self, u: float) -> tuple[float, float]:
         """:meth:`pressure` at one u (floats)."""
-        pc_min, pc_max, k, dp0, dp1 = self._constants
-        inv = 1.0 / (1.0 + k * min(max(u, 0.0), 1.0))
-        return (pc_max * inv + dp0 * min(u, 0.0) + dp1 * max(u - 1.0, 0.0),
-                (-pc_max * k) * (inv * inv))
+        p, dp = linear_pressure_of_u(float(u), self._parameters, 0)
+        return float(p), float(dp)
 
     def u_at_pressure_scalar(self, p: float) -> tuple[float, float]:
         """Inverse of :meth:`pressure_scalar`: u at p_c and du/dp_c [1/Pa] (floats)."""
-        pc_min, pc_max, k, dp0, dp1 = self._constants
-        if p < pc_min:
-            return 1.0 + (p - pc_min) / dp1, 1.0 / dp1
-        if p > pc_max:
-            return (p - pc_max) / dp0, 1.0 / dp0
-        return (pc_max / p - 1.0) / k, -pc_max / (p * p) / k
+        u, du = linear_u_at_pressure(float(p), self._parameters, 0)
+        return float(u), float(du)
 
 
-# --- the linear law's hot paths with their constants folded (compiled with numba) -------
+# --- the linear law's pointwise functions in u, constants folded (compiled with numba) ---
+# q = LinearPressureInU.kernel_parameters(): pc_min, pc_max, k, p'(0), p'(1), C, scale,
+# base, K_sat, r_min, K's factor
 
-@kernel
-def _pressure_of_u(u, pc_max, k, dp0, dp1):
-    den = 1.0 + k * np.minimum(np.maximum(u, 0.0), 1.0)
-    inv = 1.0 / den
-    p = pc_max * inv + dp0 * np.minimum(u, 0.0) + dp1 * np.maximum(u - 1.0, 0.0)
-    return p, (-pc_max * k) * (inv * inv)
+@pointwise
+def linear_pressure_of_u(u, q, o):
+    """p_c(u) [Pa] and dp_c/du [Pa] of the linear law in u.
+
+    On [0, 1] the linear law's inverse ``pc_max/(1 + u (pc_max/pc_min − 1))``
+    (eq. 2.9); linear continuation with the end slopes outside. (Written without
+    branches: the end slopes are the law's slope at u = 0 and u = 1, so
+    ``dp_c/du = −pc_max k/den²`` with ``den`` at the clipped u holds everywhere.)
+    """
+    pc_max, k, dp0, dp1 = q[o + 1], q[o + 2], q[o + 3], q[o + 4]
+    inv = 1.0 / (1.0 + k * min(max(u, 0.0), 1.0))
+    return (pc_max * inv + dp0 * min(u, 0.0) + dp1 * max(u - 1.0, 0.0),
+            (-pc_max * k) * (inv * inv))
 
 
-@kernel
-def _linear_kirchhoff_folded(p, c, scale, base, k_sat, pc_min, pc_max, r_min):
-    r = c / np.minimum(np.maximum(p, pc_min), pc_max)
-    return base - scale * (0.5 * r * r + r_min ** 3 / r) + k_sat * np.minimum(p - pc_min, 0.0)
+@pointwise
+def linear_u_at_pressure(p, q, o):
+    """The inverse of :func:`linear_pressure_of_u`: u at p_c and du/dp_c [1/Pa]."""
+    pc_min, pc_max, k, dp0, dp1 = q[o], q[o + 1], q[o + 2], q[o + 3], q[o + 4]
+    if p < pc_min:
+        return 1.0 + (p - pc_min) / dp1, 1.0 / dp1
+    if p > pc_max:
+        return (p - pc_max) / dp0, 1.0 / dp0
+    return (pc_max / p - 1.0) / k, -pc_max / (p * p) / k
 
 
-@kernel
-def _linear_kirchhoff_derivative_folded(p, c, pc_min, pc_max, r_min, kp):
-    r = c / np.minimum(np.maximum(p, pc_min), pc_max)   # the largest filled radius
+@pointwise
+def linear_kirchhoff_of(p, q, o):
+    """:func:`linear_kirchhoff` [m² Pa] with its constants folded."""
+    pc_min, pc_max, c, scale = q[o], q[o + 1], q[o + 5], q[o + 6]
+    base, k_sat, r_min = q[o + 7], q[o + 8], q[o + 9]
+    r = c / min(max(p, pc_min), pc_max)
+    return base - scale * (0.5 * r * r + r_min ** 3 / r) + k_sat * min(p - pc_min, 0.0)
+
+
+@pointwise
+def linear_conductivity_of(p, q, o):
+    """dΦ/dp_c = K_p(S_p(p_c)) [m²] of :func:`linear_kirchhoff_of`."""
+    pc_min, pc_max, c, r_min, kp = q[o], q[o + 1], q[o + 5], q[o + 9], q[o + 10]
+    r = c / min(max(p, pc_min), pc_max)   # the largest filled radius
     # exactly 0 when dry (c/pc_max need not round to r_min)
-    return np.where(p < pc_max, kp * (r * r * r - r_min ** 3), 0.0)
+    return kp * (r * r * r - r_min ** 3) if p < pc_max else 0.0
 
+
+@kernel
+def _pressure_of_u(u, q):
+    p, dp = np.empty(u.size), np.empty(u.size)
+    for i in range(u.size):
+        p[i], dp[i] = linear_pressure_of_u(u[i], q, 0)
+    return p, dp
+
+
+@kernel
+def _kirchhoff_of(p, q):
+    out = np.empty(p.size)
+    for i in range(p.size):
+        out[i] = linear_kirchhoff_of(p[i], q, 0)
+    return out
+
+
+@kernel
+def _conductivity_of(p, q):
+    out = np.empty(p.size)
+    for i in range(p.size):
+        out[i] = linear_conductivity_of(p[i], q, 0)
+    return out

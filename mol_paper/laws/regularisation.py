@@ -20,11 +20,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .base import PressureInU, RetentionLaw
-from .kernels import kernel
+from .kernels import kernel, pointwise
 
 __all__ = [
     "DEFAULT_STORAGE", "DEFAULT_SMOOTHING",
     "rounded_saturation", "rounded_inverse_saturation", "rounded_saturation_scalar",
+    "rounded_saturation_at", "rounded_inverse_at", "generic_continuation",
     "RegularisedLaw", "GenericPressureInU",
 ]
 
@@ -38,6 +39,44 @@ DEFAULT_SMOOTHING = 0.03  #: length of the exponential rounding of S(u) at full 
 _LINEAR_TAIL = 40.0
 
 
+@pointwise
+def rounded_saturation_at(u, eps, w):
+    """:func:`rounded_saturation` at one u: (S [-], dS/du [-])."""
+    if w > 0.0:
+        x = max(u - (1.0 - w), 0.0)
+        e = math.exp(max(x * (-1.0 / w), -700.0))   # no underflow; e^{−700} ≈ 0
+        return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
+    if u > 1.0:
+        return 1.0 + eps * (u - 1.0), eps
+    return u, 1.0
+
+
+@pointwise
+def rounded_inverse_at(s, eps, w, guess):
+    """u with :func:`rounded_saturation_at` (u) = s (see :func:`rounded_inverse_saturation`);
+    ``guess`` starts the Newton solve in the rounding."""
+    if w <= 0.0:
+        return 1.0 + (s - 1.0) / eps if s > 1.0 else s
+    lo = 1.0 - w
+    a = (1.0 - eps) * w
+    # the saturated line inverted: a lower bound of x, exact once e^{−x/w} < e^{−40}
+    x_lin = (s - lo - a) / eps
+    if x_lin > _LINEAR_TAIL * w:
+        return lo + x_lin
+    if not s > lo:
+        return s
+    t = s - lo
+    lb = max(max(t, x_lin), 0.0)   # lower bound of the root
+    x = max(lb, guess - lo)
+    for _ in range(100):
+        e = math.exp(max(x * (-1.0 / w), -700.0))
+        r = t - eps * x - a * (1.0 - e)
+        x = max(x + r / (eps + (1.0 - eps) * e), lb)
+        if abs(r) <= 4e-16:   # S matched to round-off
+            break
+    return lo + x
+
+
 def rounded_saturation(u: ArrayLike, eps: float, w: float) -> tuple[np.ndarray, np.ndarray]:
     """Pore saturation S(u) [-] and dS/du of a regularised law.
 
@@ -46,27 +85,22 @@ def rounded_saturation(u: ArrayLike, eps: float, w: float) -> tuple[np.ndarray, 
     the saturated-zone storage ε with length w, and S approaches the saturated
     line ``1 + ε (u − 1)`` from below. w = 0: S = u up to 1, the saturated line above.
     """
-    u = np.asarray(u, dtype=float)
-    if w > 0.0:
-        return _rounded_saturation(u, eps, w)
-    above = u > 1.0
-    s = np.where(above, 1.0 + eps * (u - 1.0), u)
-    ds = np.where(above, eps, 1.0)
-    return s, ds
+    return _rounded_saturation(u, eps, w)
 
 
 @kernel
 def _rounded_saturation(u, eps, w):
-    x = np.maximum(u - (1.0 - w), 0.0)
-    e = np.exp(np.maximum(x * (-1.0 / w), -700.0))   # no underflow; e^{−700} ≈ 0
-    return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
+    s, ds = np.empty(u.size), np.empty(u.size)
+    for i in range(u.size):
+        s[i], ds[i] = rounded_saturation_at(u[i], eps, w)
+    return s, ds
 
 
 def rounded_inverse_saturation(s: ArrayLike, eps: float, w: float,
                                guess: ArrayLike | None = None) -> np.ndarray:
     """u with :func:`rounded_saturation` (u) = s.
 
-    Closed form outside the rounding; inside it a vectorised Newton solve
+    Closed form outside the rounding; inside it a Newton solve per entry
     (ε x + (1 − ε) w (1 − e^{−x/w}) is concave and increasing in x: from below the
     root the iterates increase monotonically to it, from above the first step lands
     below it). ``guess`` (an earlier u of the same entries, e.g. the last residual's)
@@ -74,41 +108,22 @@ def rounded_inverse_saturation(s: ArrayLike, eps: float, w: float,
     max(s − (1 − w), the saturated line's inverse).
     """
     s = np.asarray(s, dtype=float)
-    if w <= 0.0:
-        return np.where(s > 1.0, 1.0 + (s - 1.0) / eps, s)
     # guess = s starts every entry at its lower bound, the same as no guess
     return _rounded_inverse(s, eps, w, s if guess is None else np.asarray(guess, dtype=float))
 
 
 @kernel
 def _rounded_inverse(s, eps, w, guess):
-    lo = 1.0 - w
-    a = (1.0 - eps) * w
-    # the saturated line inverted: a lower bound of x, exact once e^{−x/w} < e^{−40}
-    x_lin = (s - lo - a) / eps
-    u = np.where(x_lin > _LINEAR_TAIL * w, lo + x_lin, s)
-    band = np.flatnonzero((s > lo) & (x_lin <= _LINEAR_TAIL * w))
-    if band.size:
-        t = s[band] - lo
-        lb = np.maximum(np.maximum(t, x_lin[band]), 0.0)   # lower bound of the root
-        x = np.maximum(lb, guess[band] - lo)
-        for _ in range(100):
-            e = np.exp(np.maximum(x * (-1.0 / w), -700.0))
-            r = t - eps * x - a * (1.0 - e)
-            x = np.maximum(x + r / (eps + (1.0 - eps) * e), lb)
-            if np.abs(r).max() <= 4e-16:   # S matched to round-off
-                break
-        u[band] = lo + x
+    u = np.empty(s.size)
+    for i in range(s.size):
+        u[i] = rounded_inverse_at(s[i], eps, w, guess[i])
     return u
 
 
 def rounded_saturation_scalar(u: float, eps: float, w: float) -> tuple[float, float]:
     """:func:`rounded_saturation` at one u (Python floats)."""
-    if w > 0.0:
-        x = max(u - (1.0 - w), 0.0)
-        e = math.exp(x * (-1.0 / w))
-        return u - (1.0 - eps) * (x - w * (1.0 - e)), eps + (1.0 - eps) * e
-    return (1.0 + eps * (u - 1.0), eps) if u > 1.0 else (u, 1.0)
+    s, ds = rounded_saturation_at(float(u), eps, w)
+    return float(s), float(ds)
 
 
 # --- a law in the generalised saturation u -------------------------------------------------
@@ -318,15 +333,17 @@ class GenericPressureInU:
         """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing."""
         _, _, dp0, _, a, b, w2, _, _ = self._constants
         u = np.asarray(u, dtype=float)
-        uc = np.minimum(np.maximum(u, 0.0), 1.0)
-        x = np.maximum(u - 1.0, 0.0)
-        p, dp = self.law.pressure_with_derivative(uc)
-        p = p + dp0 * np.minimum(u, 0.0) - a * x
-        if b:
-            e = np.exp(np.maximum(x * (-1.0 / w2), -700.0))
-            p = p - b * w2 * (1.0 - e)
-            return p, np.where(u > 1.0, -a - b * e, dp)
-        return p, np.where(u > 1.0, -a, dp)
+        p, dp = self.law.pressure_with_derivative(np.minimum(np.maximum(u, 0.0), 1.0))
+        return _continued(u, np.asarray(p, dtype=float), np.asarray(dp, dtype=float),
+                          dp0, a, b, w2)
+
+    def kernel_parameters(self) -> np.ndarray:
+        """``[p'(0), a, b, w₂, pc_min, pc_max, p_c(1)]`` of :func:`generic_continuation`
+        and :func:`generic_saturated_u`, then the law's own
+        ``kernel_parameters()`` (what the compiled residual reads)."""
+        pc_min, pc_max, dp0, _, a, b, w2, _, p1 = self._constants
+        return np.concatenate([[dp0, a, b, w2, pc_min, pc_max, p1],
+                               self.law.kernel_parameters()])
 
     def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
         """The law's Kirchhoff potential ∫K_p dp [m² Pa]."""
@@ -357,16 +374,45 @@ class GenericPressureInU:
             return (p - pc_max) / dp0, 1.0 / dp0
         if p >= pc_min:
             return self.law.saturation_scalar(p)
-        if not b:
-            return 1.0 + (p1 - p) / a, -1.0 / a
-        x = 0.0
-        for _ in range(100):
-            e = math.exp(max(-x / w2, -700.0))
-            r = p1 - a * x - b * w2 * (1.0 - e) - p
-            x_new = x + r / (a + b * e)
-            if abs(x_new - x) <= 1e-15 * max(1.0, x):
-                x = x_new
-                break
-            x = x_new
+        u, du = generic_saturated_u(float(p), a, b, w2, p1)
+        return float(u), float(du)
+
+@pointwise
+def generic_continuation(u, p, dp, dp0, a, b, w2):
+    """p_c(u) and dp_c/du of :class:`GenericPressureInU` from the law's (p_c, dp_c/dS)
+    at u clipped to [0, 1]: the slope p'(0) below 0, the saturated zone above 1."""
+    x = max(u - 1.0, 0.0)
+    p = p + dp0 * min(u, 0.0) - a * x
+    if b != 0.0:
+        e = math.exp(max(x * (-1.0 / w2), -700.0))
+        p = p - b * w2 * (1.0 - e)
+        return p, (-a - b * e) if u > 1.0 else dp
+    return p, -a if u > 1.0 else dp
+
+
+@kernel
+def _continued(u, p, dp, dp0, a, b, w2):
+    out, dout = np.empty(u.size), np.empty(u.size)
+    for i in range(u.size):
+        out[i], dout[i] = generic_continuation(u[i], p[i], dp[i], dp0, a, b, w2)
+    return out, dout
+
+
+@pointwise
+def generic_saturated_u(p, a, b, w2, p1):
+    """u [-] and du/dp_c [1/Pa] at p_c < pc_min in the saturated zone of
+    :class:`GenericPressureInU` (with the relaxing slope, Newton on x = u − 1 from 0:
+    p_c(x) is convex and decreasing, so the iterates rise monotonically to the root)."""
+    if b == 0.0:
+        return 1.0 + (p1 - p) / a, -1.0 / a
+    x = 0.0
+    for _ in range(100):
         e = math.exp(max(-x / w2, -700.0))
-        return 1.0 + x, -1.0 / (a + b * e)
+        r = p1 - a * x - b * w2 * (1.0 - e) - p
+        x_new = x + r / (a + b * e)
+        if abs(x_new - x) <= 1e-15 * max(1.0, x):
+            x = x_new
+            break
+        x = x_new
+    e = math.exp(max(-x / w2, -700.0))
+    return 1.0 + x, -1.0 / (a + b * e)

@@ -33,12 +33,14 @@ from numpy.typing import ArrayLike
 
 from .capillarity import young_laplace_constant
 from .cutoff import DEFAULT_CUTOFF, CutOffLaw, check_open
+from .kernels import kernel, pointwise
 from .linear import LinearRetention
 
 if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its media)
     from ..problem.parameters import Liquid, Medium
 
-__all__ = ["VanGenuchten", "VanGenuchtenLaw"]
+__all__ = ["VanGenuchten", "VanGenuchtenLaw", "vg_pressure_of_s", "vg_saturation_of",
+           "vg_conductivity_of", "vg_kirchhoff_of"]
 
 
 @dataclass(frozen=True)
@@ -195,12 +197,29 @@ class VanGenuchtenLaw(CutOffLaw):
     def pressure_with_derivative(self, saturation: ArrayLike
                                  ) -> tuple[np.ndarray, np.ndarray]:
         """(p_c, dp_c/dS) at S clipped to [0, 1], sharing the powers [Pa, Pa]:
-        dp_c/dS = −(1 − s_c) S_c p_c (g + 1)/(n m g x), x = S_c S_e, g = x^{−1/m} − 1."""
-        x = self.s_c * (self.cutoff + (1.0 - self.cutoff) * np.clip(saturation, 0.0, 1.0))
-        xm = x ** (-1.0 / self.m)
-        g = xm - 1.0
-        p = g ** (1.0 / self.n) / self.alpha
-        return p, (-(1.0 - self.cutoff) * self.s_c / (self.n * self.m)) * p * xm / (g * x)
+        dp_c/dS = −(1 − s_c) S_c p_c (g + 1)/(n m g x), x = S_c S_e, g = x^{−1/m} − 1
+        (:func:`vg_pressure_of_s`)."""
+        return _pressure_of_s(saturation, self._header)
+
+    #: the law's code in the compiled residual's dispatch
+    kernel_kind = 2
+
+    @cached_property
+    def _header(self) -> np.ndarray:
+        """The constants of the pointwise functions but the table."""
+        return np.array([self.alpha, self.n, self.m, self.s_c, self.cutoff, self.k_sat,
+                         self._kr_cut, self._f_c, self.pc_min, self.pc_max])
+
+    @cached_property
+    def _parameters(self) -> np.ndarray:
+        x0, h, n, phi, dphi = self._table
+        return np.concatenate([self._header, [x0, h, n], phi, dphi])
+
+    def kernel_parameters(self) -> np.ndarray:
+        """``[α, n, m, S_c, s_c, K_sat, K_r(s_c), f(S_c), h_s, pc_max, ln h_s, h, N,
+        Φ at the N + 1 table nodes, dΦ/d ln p there]``: the constants of the pointwise
+        functions (what the compiled residual reads)."""
+        return self._parameters
 
     def relative_permeability(self, effective_saturation: ArrayLike) -> np.ndarray:
         """K_r(S_e) = S_e^{1/2} (f(S_c S_e)/f(S_c))² [-] (eq. D.10–D.11 with the air entry)."""
@@ -218,11 +237,9 @@ class VanGenuchtenLaw(CutOffLaw):
 
 
     def kirchhoff_derivative(self, p_c: ArrayLike) -> np.ndarray:
-        """dΦ/dp_c = K_p(S(p_c)) [m²]: K_sat below h_s, 0 above pc_max."""
-        p = np.asarray(p_c, dtype=float)
-        k = self.k_sat * (self.relative_permeability(self.effective_saturation(p))
-                          - self._kr_cut) / (1.0 - self._kr_cut)
-        return np.where(p < self.pc_max, k, 0.0)
+        """dΦ/dp_c = K_p(S(p_c)) [m²]: K_sat below h_s, 0 above pc_max
+        (:func:`vg_conductivity_of`)."""
+        return _conductivity_of(p_c, self._header)
 
     @cached_property
     def _table(self) -> tuple:
@@ -244,7 +261,7 @@ class VanGenuchtenLaw(CutOffLaw):
         return x0, h, n, phi, dphi
 
     def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
-        """Φ(p_c) = ∫_{h_s}^{p_c} K_p(S(p)) dp [m² Pa], tabulated.
+        """Φ(p_c) = ∫_{h_s}^{p_c} K_p(S(p)) dp [m² Pa], tabulated (:func:`vg_kirchhoff_of`).
 
         Node values by Gauss–Legendre quadrature on a uniform grid in ln p_c
         (``table_intervals`` intervals), interpolated by the cubic Hermite
@@ -252,17 +269,7 @@ class VanGenuchtenLaw(CutOffLaw):
         O(h⁴); tested against adaptive quadrature); K_sat (p_c − h_s) below h_s,
         constant above pc_max.
         """
-        x0, h, n, phi, dphi = self._table
-        p = np.asarray(p_c, dtype=float)
-        pc = np.minimum(np.maximum(p, self.pc_min), self.pc_max)
-        t = (np.log(pc) - x0) / h
-        i = np.minimum(np.maximum(np.floor(t), 0), n - 1).astype(np.intp)
-        t = t - i
-        t2 = t * t
-        t3 = t2 * t
-        y = (phi[i] * (2.0 * t3 - 3.0 * t2 + 1.0) + phi[i + 1] * (3.0 * t2 - 2.0 * t3)
-             + h * (dphi[i] * (t3 - 2.0 * t2 + t) + dphi[i + 1] * (t3 - t2)))
-        return y + self.k_sat * np.minimum(p - self.pc_min, 0.0)
+        return _kirchhoff_of(p_c, self._parameters)
 
     def pressure_scalar(self, s: float) -> tuple[float, float]:
         """(p_c, dp_c/dS) at one S in [0, 1]."""
@@ -275,14 +282,93 @@ class VanGenuchtenLaw(CutOffLaw):
         return p, dp
 
     def saturation_scalar(self, p: float) -> tuple[float, float]:
-        """(S, dS/dp_c) at one p_c."""
-        if p > self.pc_max:
-            return 0.0, 0.0
-        if p < self.pc_min:
-            return 1.0, 0.0
-        ap = self.alpha * p
-        base = 1.0 + ap ** self.n
-        se = base ** (-self.m) / self.s_c
-        ds = (-self.m * self.n * self.alpha * ap ** (self.n - 1.0) * base ** (-self.m - 1.0)
-              / (self.s_c * (1.0 - self.cutoff)))
-        return (se - self.cutoff) / (1.0 - self.cutoff), ds
+        """(S, dS/dp_c) at one p_c (:func:`vg_saturation_of`)."""
+        s, ds = vg_saturation_of(float(p), self._header, 0)
+        return float(s), float(ds)
+
+
+# --- the pointwise functions (compiled with numba); q = VanGenuchtenLaw.kernel_parameters():
+# α, n, m, S_c, s_c, K_sat, K_r(s_c), f(S_c), h_s, pc_max, then the Kirchhoff table
+
+@pointwise
+def vg_pressure_of_s(s, q, o):
+    """(p_c [Pa], dp_c/dS [Pa]) at S clipped to [0, 1]."""
+    alpha, n, m, s_c, cut = q[o], q[o + 1], q[o + 2], q[o + 3], q[o + 4]
+    x = s_c * (cut + (1.0 - cut) * min(max(s, 0.0), 1.0))
+    xm = x ** (-1.0 / m)
+    g = xm - 1.0
+    p = g ** (1.0 / n) / alpha
+    return p, (-(1.0 - cut) * s_c / (n * m)) * p * xm / (g * x)
+
+
+@pointwise
+def vg_saturation_of(p, q, o):
+    """(S [-], dS/dp_c [1/Pa]) at one p_c (1 below h_s, 0 above pc_max)."""
+    alpha, n, m, s_c, cut = q[o], q[o + 1], q[o + 2], q[o + 3], q[o + 4]
+    pc_min, pc_max = q[o + 8], q[o + 9]
+    if p > pc_max:
+        return 0.0, 0.0
+    if p < pc_min:
+        return 1.0, 0.0
+    ap = alpha * p
+    base = 1.0 + ap ** n
+    se = base ** (-m) / s_c
+    ds = -m * n * alpha * ap ** (n - 1.0) * base ** (-m - 1.0) / (s_c * (1.0 - cut))
+    return (se - cut) / (1.0 - cut), ds
+
+
+@pointwise
+def vg_conductivity_of(p, q, o):
+    """dΦ/dp_c = K_sat (K_r(S_e(p_c)) − K_r(s_c))/(1 − K_r(s_c)) [m²], 0 above pc_max;
+    ``K_r = S_e^{1/2} (f(S_c S_e)/f(S_c))²``, ``f(x) = 1 − (1 − x^{1/m})^m`` computed
+    without cancellation for small x."""
+    alpha, n, m, s_c = q[o], q[o + 1], q[o + 2], q[o + 3]
+    k_sat, krc, f_c = q[o + 5], q[o + 6], q[o + 7]
+    pc_min, pc_max = q[o + 8], q[o + 9]
+    pc = min(max(p, pc_min), pc_max)
+    se = min(max((1.0 + (alpha * pc) ** n) ** (-m) / s_c, 0.0), 1.0)
+    f = -math.expm1(m * math.log1p(-(s_c * se) ** (1.0 / m)))
+    k = k_sat * (math.sqrt(se) * (f / f_c) ** 2 - krc) / (1.0 - krc)
+    return k if p < pc_max else 0.0
+
+
+@pointwise
+def vg_kirchhoff_of(p, q, o):
+    """Φ(p_c) [m² Pa]: the cubic Hermite spline in ln p_c through the table of
+    :meth:`VanGenuchtenLaw.kirchhoff`, K_sat (p_c − h_s) below h_s."""
+    k_sat, pc_min, pc_max, x0, h = q[o + 5], q[o + 8], q[o + 9], q[o + 10], q[o + 11]
+    n = int(q[o + 12])
+    phi0, dphi0 = o + 13, o + 14 + n
+    pc = min(max(p, pc_min), pc_max)
+    t = (math.log(pc) - x0) / h
+    i = int(min(max(math.floor(t), 0.0), n - 1.0))
+    t = t - i
+    t2 = t * t
+    t3 = t2 * t
+    y = (q[phi0 + i] * (2.0 * t3 - 3.0 * t2 + 1.0) + q[phi0 + i + 1] * (3.0 * t2 - 2.0 * t3)
+         + h * (q[dphi0 + i] * (t3 - 2.0 * t2 + t) + q[dphi0 + i + 1] * (t3 - t2)))
+    return y + k_sat * min(p - pc_min, 0.0)
+
+
+@kernel
+def _pressure_of_s(s, q):
+    p, dp = np.empty(s.size), np.empty(s.size)
+    for i in range(s.size):
+        p[i], dp[i] = vg_pressure_of_s(s[i], q, 0)
+    return p, dp
+
+
+@kernel
+def _kirchhoff_of(p, q):
+    out = np.empty(p.size)
+    for i in range(p.size):
+        out[i] = vg_kirchhoff_of(p[i], q, 0)
+    return out
+
+
+@kernel
+def _conductivity_of(p, q):
+    out = np.empty(p.size)
+    for i in range(p.size):
+        out[i] = vg_conductivity_of(p[i], q, 0)
+    return out

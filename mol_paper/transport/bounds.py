@@ -57,17 +57,14 @@ class BoundsCheck:
             hi[held], lo[held] = np.inf, -np.inf
             self._key, self._range = key, (hi, lo)
         hi, lo = self._range
+        if not disc.fields.breached(y, hi, lo, tol):
+            return None
         v = y[lay.fiber_slice]
         s_f = v if disc.options.fiber_floor > 0 else np.sqrt(np.maximum(v, 0.0))
         pore = lay.capacity * y[lay.content_slice]
-        fibers_ok = True
         if len(s_f):
             pore[lay.fiber_node_slice] -= lay.fiber_content_coef * s_f
-            fibers_ok = s_f.min() >= -tol and s_f.max() <= 1.0 + tol
-        over = (pore > hi).any()
-        if fibers_ok and not over and not (pore < lo).any():
-            return None
-        return self._describe(y, wet, p_tol, tol, pore, hi, lo, over)
+        return self._describe(y, wet, p_tol, tol, pore, hi, lo, (pore > hi).any())
 
     def _describe(self, y, wet, p_tol, tol, pore, hi, lo, over) -> str:
         """The message of a breach."""

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..laws.fibers import fiber_state, wetted_area_ratio_derivative
+from ..laws.fibers import FIT_A, FIT_B, fiber_uptake_at
 from .bounds import BoundsCheck
 from .fields import FieldEvaluator
 from .layout import DofLayout
@@ -91,19 +91,7 @@ class Discretisation:
             ent = np.flatnonzero(layout.ln_node == layout.face_node[f])[0]
             self._wet_pore_liquid[f] = float(layout.ln_vol[ent] * layout.ln_porosity[ent]
                                              * self.fields.wet_saturation[f])
-        self._inv_capacity = 1.0 / layout.capacity
-        # bound here for the residual (overhead-bound: a few µs per numpy call)
-        self._evaluate = self.fields.evaluate
-        self._content_s, self._fiber_s = layout.content_slice, layout.fiber_slice
-        self._net = np.zeros(layout.n_nodes)
-        self._jac_cache = {}   # held faces → their JacobianStructure
-        # per block of balance rows (left neighbour, right neighbour, the node itself):
-        # the nodes whose unknowns enter, 1/C of the rows, and the same where j has fibers
-        self._coupling = []
-        for i_row, j_node, has in layout.coupled_nodes():
-            inv_c = 1.0 / layout.capacity[i_row]
-            self._coupling.append((j_node, inv_c, has, layout.fiber_of_node[j_node[has]],
-                                   inv_c[has]))
+        self._jac_cache = {}   # held faces → (JacobianStructure, slots, values)
 
     def algebraic_indices(self, wet) -> np.ndarray:
         """Indices of algebraic unknowns when the faces in ``wet`` are held at p_c = 0."""
@@ -111,28 +99,9 @@ class Discretisation:
 
     # -- the residual ---------------------------------------------------------------------
     def residual(self, t, y, yp, res, wet) -> None:
-        """Fill ``res`` with F(t, y, ẏ) for the faces in ``wet`` held at p_c = 0."""
-        lay = self.layout
-        fld = self._evaluate(y, wet)
-        s_f, q = fld.fiber_saturation, fld.flux
-        net = self._net
-        net[0] = 0.0
-        net[1:] = q
-        net[:-1] -= q
-        th, fib = self._content_s, self._fiber_s
-        res[th] = yp[th] - net * self._inv_capacity
-        if len(s_f):
-            res[fib] = yp[fib] - self.fields.exchange.rate_area * (
-                fld.exchange_sign * fld.wetted_area * fld.fiber_inflow)
-        for f, ia in lay.absorbed.items():
-            if f in wet:
-                node = lay.face_node[f]
-                held = self._face_content(f, y, s_f) / lay.capacity[node]
-                res[lay.content[node]] = y[lay.content[node]] - held
-                inflow = q[0] if f == "bottom" else -q[-1]
-                res[ia] = yp[ia] - inflow / self.volume_scale
-            else:
-                res[ia] = yp[ia]
+        """Fill ``res`` with F(t, y, ẏ) for the faces in ``wet`` held at p_c = 0
+        (one compiled evaluation: :mod:`mol_paper.transport.compiled`)."""
+        self.fields.residual(y, yp, res, wet)
 
     def _face_content(self, f, y, s_f=None):
         """Liquid in a held face node's control volume (pores full at p_c = 0) [m]."""
@@ -140,85 +109,46 @@ class Discretisation:
         c = self._wet_pore_liquid[f]
         k = lay.fiber_of_node[lay.face_node[f]]
         if k >= 0:
-            s_fk = (fiber_state(y[lay.fiber[k]], self.options.fiber_floor)[0] if s_f is None
-                    else s_f[k])
+            s_fk = (fiber_uptake_at(float(y[lay.fiber[k]]), self.options.fiber_floor, FIT_A,
+                                    FIT_B)[0] if s_f is None else s_f[k])
             c = c + lay.fiber_content_coef[k] * float(s_fk)
         return c
 
     # -- the Jacobian ---------------------------------------------------------------------
     def jacobian(self, t, y, yp, cj, jac, wet) -> None:
         """Fill the pattern entries of ``jac`` (2-D) with ∂F/∂y + cj ∂F/∂ẏ (analytic)."""
-        vals = self.jacobian_entries(y, cj, wet)[2]
-        np.put(jac, self._jac_cache[wet].flat, vals)   # row·n + col: places in the 2-D jac
+        vals = self._jacobian_into(y, cj, wet)[2]
+        np.put(jac, self._jac_cache[wet][0].flat, vals)   # row·n + col: places in the 2-D jac
 
     def jacobian_structure(self, wet):
         """The :class:`~mol_paper.transport.layout.JacobianStructure` for the held
         faces ``wet`` (cached)."""
-        if wet not in self._jac_cache:
-            self._jac_cache[wet] = self.layout.jacobian_structure(wet)
-        return self._jac_cache[wet]
+        return self._jacobian_plan(wet)[0]
+
+    def _jacobian_plan(self, wet):
+        """The structure for ``wet``, where each entry of the layout's blocks and of the
+        held rows adds (−1: a dropped row), the held faces in order, a value buffer."""
+        plan = self._jac_cache.get(wet)
+        if plan is None:
+            st = self.layout.jacobian_structure(wet)
+            n_keep = int(st.keep.sum())
+            slot = np.full(len(st.keep), -1, np.int64)
+            slot[st.keep] = st.inverse[:n_keep]
+            order = np.array([0 if f == "bottom" else 1 for f in wet], np.int64)
+            plan = self._jac_cache[wet] = (st, slot, st.inverse[n_keep:].astype(np.int64),
+                                           order, np.zeros(len(st.rows)))
+        return plan
 
     def jacobian_entries(self, y, cj, wet):
-        """(rows, cols, values) of ∂F/∂y + cj ∂F/∂ẏ, repeated (row, col) pairs summed."""
-        st = self.jacobian_structure(wet)
-        vals = np.concatenate([self._jacobian_values(y, cj, wet)[st.keep],
-                               self._held_values(y, wet)])
-        return st.rows, st.cols, np.bincount(st.inverse, vals, len(st.rows))  # duplicates add up
+        """(rows, cols, values) of ∂F/∂y + cj ∂F/∂ẏ, sorted by (row, col)."""
+        rows, cols, vals = self._jacobian_into(y, cj, wet)
+        return rows, cols, vals.copy()
 
-    def _held_values(self, y, wet):
-        """Entries of the rows θ − content(S_f)/C of held face nodes."""
-        lay = self.layout
-        ds_dm = self.fields.evaluate(y, wet).fiber_slope
-        v = []
-        for f in wet:
-            node = lay.face_node[f]
-            v.append(1.0)
-            k = lay.fiber_of_node[node]
-            if k >= 0:
-                v.append(-lay.fiber_content_coef[k] * ds_dm[k] / lay.capacity[node])
-        return np.array(v)
-
-    def _jacobian_values(self, y, cj, wet) -> np.ndarray:
-        """∂F/∂y + cj ∂F/∂ẏ at the entries of
-        :meth:`~mol_paper.transport.layout.DofLayout.jacobian_blocks`, in their order."""
-        lay, fx = self.layout, self.fields.exchange
-        fld = self.fields.evaluate(y, wet)
-        sl = self.fields.slopes(y, wet, fld)
-        dql, dqr, du_dth, du_dm = sl.flux_left, sl.flux_right, sl.du_dcontent, sl.du_dfiber
-        n, fib_of = self.n_nodes, lay.fiber_of_node
-        vals = [np.full(n, cj)]
-        # R1_i = θ̇_i − (q_{i−1} − q_i)/C_i, and q_e depends on u_e and u_{e+1}
-        diag = np.zeros(n)
-        diag[1:] += dqr
-        diag[:-1] -= dql
-        for (j_node, inv_c, has, fib_has, inv_c_has), dnet in zip(
-                self._coupling, (dql, -dqr, diag), strict=True):
-            vals += [-dnet * du_dth[j_node] * inv_c,
-                     -dnet[has] * du_dm[fib_has] * inv_c_has]
-        if len(fld.fiber_saturation):
-            g = fld.fiber_inflow
-            sp = fld.pore_saturation[lay.fiber_ln]
-            area = fld.wetted_area / fx.area_divisor   # fibers.wetted_area_ratio
-            darea = (wetted_area_ratio_derivative(sp, *fx.area_args)
-                     * sl.pore_saturation_slope[lay.fiber_ln])
-            c = fx.rate_coef * fld.exchange_sign
-            vals += [cj - c * (area * sl.fiber_inflow_slope + g * darea * du_dm),
-                     -c * g * darea * du_dth[lay.fiber_node]]
-        else:
-            vals += [np.empty(0), np.empty(0)]
-        for f in lay.absorbed:
-            # the flux through the face element, by the unknowns of its two nodes (the
-            # face node's are 0: held, its u is fixed; free, the row is Ȧ'_f alone)
-            node, nb = lay.face_node[f], lay.face_neighbour(f)
-            dq_node, dq_nb = ((dql[0], dqr[0]) if f == "bottom" else (-dqr[-1], -dql[-1])) \
-                if f in wet else (0.0, 0.0)
-            v = [cj]
-            for m, dq in ((node, dq_node), (nb, dq_nb)):
-                v.append(-dq * du_dth[m] / self.volume_scale)
-                if fib_of[m] >= 0:
-                    v.append(-dq * du_dm[fib_of[m]] / self.volume_scale)
-            vals.append(np.array(v))
-        return np.concatenate(vals)
+    def _jacobian_into(self, y, cj, wet):
+        """:meth:`jacobian_entries` in the plan's value buffer (reused by the next call)."""
+        st, slot, held_slot, order, vals = self._jacobian_plan(wet)
+        self.fields.jacobian_values(y, float(cj), wet, vals, slot, held_slot, order)
+        return st.rows, st.cols, vals
 
     # -- states ---------------------------------------------------------------------------
     def initial_state(self, wet):

@@ -7,6 +7,11 @@ closed form (a single layer) or per layer, and an interface node, whose pores be
 two layers with one capillary pressure, is solved by a safeguarded Newton iteration on
 its monotone pore content(u). Fluxes are the two-point Kirchhoff fluxes
 ``q_{i+½} = (Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` of the element's layer (thesis eq. 2.4).
+
+:class:`FieldEvaluator` packs the discretisation into the index tables and parameter
+arrays of :mod:`mol_paper.transport.compiled` once, and holds the work arrays the
+compiled residual writes the fields of the last state into (the Jacobian at the same
+state reads them; nothing is allocated per call).
 """
 
 from __future__ import annotations
@@ -17,41 +22,35 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..laws.fibers import exchange_sign, fiber_state, wetted_area_constants, wetted_area_shape
+from ..laws.fibers import FIT_A, FIT_B, wetted_area_constants
+from . import compiled as cc
 from .layout import DofLayout
 from .options import TransportOptions
 from .stack import LayerStack
 
-__all__ = ["LayerBlock", "FiberExchange", "Fields", "Slopes", "FieldEvaluator"]
+__all__ = ["LayerBlock", "FiberExchange", "Fields", "FieldEvaluator"]
 
 
 @dataclass(frozen=True)
 class LayerBlock:
-    """Per-layer data the residual loops over (at most three layers)."""
+    """A layer's nodes and law (at most three layers)."""
 
     start: int                 # first global node of the layer
     stop: int                  # one past its last global node
-    ln_start: int              # first layer-node entry
-    owned: np.ndarray          # block-local positions of nodes this layer owns
-    foreign: np.ndarray        # block-local positions of nodes owned by a neighbour
-    owned_global: np.ndarray   # the same as global node numbers
-    foreign_global: np.ndarray
-    inv_eta_dz: np.ndarray     # 1/(η Δz) per element [1/(Pa s m)]
+    owned_global: np.ndarray   # global nodes this layer owns
     retention: object          # RegularisedLaw
-    porosity: float
-    k_sat: float               # the law's saturated permeability [m²]
 
 
 @dataclass(frozen=True)
 class FiberExchange:
     """Constants of the pore–fiber exchange ``c_f dv/dt = (A_w/V_f)(S_p) (D/d) G(v)``
-    (thesis eq. 2.4b, 2.18–2.21) per fiber entry; ``area_args`` is None without fibers."""
+    (thesis eq. 2.4b, 2.18–2.21) per fiber entry (``area_k`` and ``area_divisor`` are 1
+    without fibers)."""
 
     rate_coef: np.ndarray           # (D/d)/c_f per fiber entry [1/s · m]
-    area_args: tuple | None         # (r_min, r_max, d) of the fibrous layer [m]
-    area_k: float | None = None     # shape constant k of A_w/V_f = shape(S_p; k) · c
-    rate_area: np.ndarray | None = None   # rate_coef · c
-    area_divisor: float | None = None     # ln(r_max/r_min) d: A_w/V_f = shape / divisor
+    rate_area: np.ndarray           # rate_coef · c, A_w/V_f = shape(S_p; k) · c
+    area_k: float = 1.0             # shape constant k of A_w/V_f
+    area_divisor: float = 1.0       # ln(r_max/r_min) d: A_w/V_f = shape / divisor
 
     @classmethod
     def of(cls, stack: LayerStack, layout: DofLayout,
@@ -64,18 +63,17 @@ class FiberExchange:
         rate = np.array([mm.fiber_diffusivity / mm.fiber_half_thickness
                          for mm in med]) / np.where(c_f > 0, c_f, 1.0)
         if not med:
-            return cls(rate, None)
+            return cls(rate, rate)
         mm = med[0]
-        args = (mm.r_min, mm.r_max, mm.fiber_half_thickness)
         # A_w/V_f (eq. 2.21) = shape(S_p; k) · c: k, and the rate constant with c folded in
-        k, c_area = wetted_area_constants(*args)
+        k, c_area = wetted_area_constants(mm.r_min, mm.r_max, mm.fiber_half_thickness)
         # the ratio itself as wetted_area_ratio writes it: shape / (ln(r_max/r_min) d)
-        return cls(rate, args, k, rate * c_area,
+        return cls(rate, rate * c_area, k,
                    np.log(mm.r_max / mm.r_min) * mm.fiber_half_thickness)
 
 
 class Fields(NamedTuple):
-    """The fields of one state (what the residual needs)."""
+    """The fields of one state (copies: what the read-outs and the Newton map need)."""
 
     fiber_saturation: np.ndarray   # S_f per fiber entry [-]
     fiber_slope: np.ndarray        # dS_f/dv per fiber entry
@@ -84,55 +82,24 @@ class Fields(NamedTuple):
     pressure: np.ndarray           # p_c per node [Pa]
     pressure_slope: np.ndarray     # dp_c/du per node [Pa]
     pore_saturation: np.ndarray    # S_p per layer-node entry [-]
-    pore_saturation_slope: np.ndarray | None   # dS_p/du per entry (None: not yet computed)
     flux: np.ndarray               # q per element [m/s]
-    wetted_area: np.ndarray | None   # wetted-area shape per fiber entry
-    exchange_sign: np.ndarray | None  # sign of the exchange per fiber entry
-
-
-class Slopes(NamedTuple):
-    """What the Jacobian needs beyond :class:`Fields`."""
-
-    pore_saturation_slope: np.ndarray   # dS_p/du per layer-node entry
-    flux_left: np.ndarray      # ∂q_e/∂u of the element's left node, times dp/du [m/s]
-    flux_right: np.ndarray     # the same for its right node
-    du_dcontent: np.ndarray    # du/dθ per node (0 at held faces)
-    du_dfiber: np.ndarray      # du/dv per fiber entry (0 at held faces)
-    fiber_inflow_slope: np.ndarray   # dG/dv per fiber entry
+    wetted_area: np.ndarray        # wetted-area shape per fiber entry
+    exchange_sign: np.ndarray      # sign of the exchange per fiber entry
 
 
 class FieldEvaluator:
-    """The fields of the states of one discretisation, with the warm starts of its
-    inversions and a cache of the last state's fields (the Jacobian is evaluated at the
-    state of the last residual call)."""
+    """The fields of the states of one discretisation: the packed arrays of the compiled
+    residual and Jacobian, the warm starts of their inversions, and the work arrays
+    that hold the last state's fields."""
 
     def __init__(self, stack: LayerStack, layout: DofLayout, viscosity: float,
                  options: TransportOptions):
         self.layout, self.options = layout, options
         lay = layout
-        self.blocks = []
-        for j, ((a, b), layer) in enumerate(zip(lay.layer_spans, stack.layers, strict=False)):
-            own = lay.owner[a:b] == j
-            dz = np.diff(lay.z[a:b])
-            self.blocks.append(LayerBlock(
-                a, b, int(np.flatnonzero(lay.ln_layer == j)[0]), np.flatnonzero(own),
-                np.flatnonzero(~own), a + np.flatnonzero(own), a + np.flatnonzero(~own),
-                1.0 / (viscosity * dz), layer.retention, layer.medium.porosity,
-                float(layer.retention.law.k_sat)))
+        self.blocks = [LayerBlock(a, b, a + np.flatnonzero(lay.owner[a:b] == j), layer.retention)
+                       for j, ((a, b), layer) in enumerate(zip(lay.layer_spans, stack.layers,
+                                                               strict=False))]
         self.exchange = FiberExchange.of(stack, layout, options)
-        self.single = len(self.blocks) == 1
-        # interface node → (owner's block, other block), half-cell volumes, pore volume,
-        # the largest u of the bracket of its solve
-        self.interfaces, self._iface_vol, self._iface_guess = {}, {}, {}
-        self._iface_pore_volume, self._iface_u_max = {}, {}
-        for i, (own_e, for_e) in lay.interfaces.items():
-            self.interfaces[i] = (self.blocks[lay.ln_layer[own_e]],
-                                  self.blocks[lay.ln_layer[for_e]])
-            self._iface_vol[i] = (lay.ln_vol[own_e], lay.ln_vol[for_e])
-            self._iface_pore_volume[i] = (lay.ln_vol[own_e] * lay.ln_porosity[own_e]
-                                          + lay.ln_vol[for_e] * lay.ln_porosity[for_e])
-            self._iface_u_max[i] = float(
-                stack.layers[lay.ln_layer[own_e]].retention.inverse_saturation(2.0))
         self.u_wet = {f: stack.layers[lay.owner[lay.face_node[f]]].retention.u_wet
                       for f in lay.faces}
         self.wet_saturation = {}
@@ -140,17 +107,94 @@ class FieldEvaluator:
             ent = np.flatnonzero(lay.ln_node == lay.face_node[f])[0]
             s, _ = stack.layers[lay.ln_layer[ent]].retention.saturation(self.u_wet[f])
             self.wet_saturation[f] = float(s)
-        # the layout's arrays the fields read at every call, bound here (the residual is
-        # overhead-bound: an attribute hop costs ~1 % of a single-layer residual)
-        self._content_s, self._fiber_s = lay.content_slice, lay.fiber_slice
-        self._fiber_node_s, self._fiber_ln_s = lay.fiber_node_slice, lay.fiber_ln_slice
-        self._capacity, self._coef = lay.capacity, lay.fiber_content_coef
-        self._own_pore_volume = lay.own_pore_volume
-        self._cache = None
-        #: the last state's u per node: the warm start of the next inversion
-        self.u_guess = None
+        self._pack_laws(stack)
+        self._pack_grid(stack, viscosity)
         #: continuation device of backward Euler's Newton (0 = the model itself)
         self.permeability_floor = 0.0
+        self._state = np.full(lay.n_unknowns, np.nan)   # the state of the work arrays
+        self._state_wet = None
+
+    def _pack_laws(self, stack: LayerStack) -> None:
+        """Kind code, parameter array and (ε, w, K_sat) of each layer's law."""
+        kinds, prm, scal = [], [], []
+        for layer in stack.layers:
+            reg = layer.retention
+            kinds.append(getattr(reg.law, "kernel_kind", 0))
+            prm.append(np.asarray(reg.in_u.kernel_parameters(), float))
+            scal.append([reg.slope, reg.rounding, float(reg.law.k_sat)])
+        self._kinds = np.array(kinds, np.int64)
+        self._prm = np.concatenate(prm)
+        self._poff = np.concatenate([[0], np.cumsum([len(q) for q in prm])]).astype(np.int64)
+        self._lsc = np.array(scal, float)
+
+    def _pack_grid(self, stack: LayerStack, viscosity: float) -> None:
+        """The index tables and constants of nodes, entries, elements, fibers,
+        interfaces and faces, and the work arrays."""
+        lay, fx = self.layout, self.exchange
+        n, n_ln, n_f = lay.n_nodes, len(lay.ln_node), len(lay.fiber_node)
+        iface = np.full(n, -1)
+        for m, i in enumerate(lay.interfaces):
+            iface[i] = m
+        self._ni = np.array([lay.owner, iface, lay.content, lay.fiber_of_node], np.int64)
+        self._nf = np.array([lay.capacity, lay.own_pore_volume, 1.0 / lay.capacity])
+        self._li = np.array([lay.ln_node, lay.ln_layer, lay.ln_owned], np.int64)
+        self._lpv = lay.ln_vol * lay.ln_porosity
+        # element e joins nodes e and e+1 inside one layer: its two layer-node entries
+        left, right, el_layer, inv = [], [], [], []
+        for j, (a, b) in enumerate(lay.layer_spans):
+            first = int(np.flatnonzero(lay.ln_layer == j)[0])
+            left += range(first, first + b - a - 1)
+            right += range(first + 1, first + b - a)
+            el_layer += [j] * (b - a - 1)
+            inv.append(1.0 / (viscosity * np.diff(lay.z[a:b])))
+        self._ei = np.array([left, right, el_layer], np.int64).reshape(3, -1)
+        self._einv = np.concatenate(inv)
+        self._fi = np.array([lay.fiber_node, lay.fiber_ln, lay.fiber], np.int64).reshape(3, n_f)
+        self._ff = np.array([lay.fiber_content_coef, fx.rate_area, fx.rate_coef]).reshape(3, n_f)
+        ii, iff = [], []
+        for i, (own_e, for_e) in lay.interfaces.items():
+            layer = stack.layers[lay.ln_layer[own_e]]
+            pore = (lay.ln_vol[own_e] * lay.ln_porosity[own_e]
+                    + lay.ln_vol[for_e] * lay.ln_porosity[for_e])
+            ii.append([i, own_e, for_e])
+            iff.append([lay.ln_vol[own_e] * lay.ln_porosity[own_e],
+                        lay.ln_vol[for_e] * lay.ln_porosity[for_e],
+                        1e-14 * pore,   # content is known to round-off only
+                        float(layer.retention.inverse_saturation(2.0))])
+        self._ii = np.array(ii, np.int64).reshape(-1, 3).T.copy()
+        self._iff = np.array(iff, float).reshape(-1, 4).T.copy()
+        self._iguess = np.zeros(len(ii))   # the last solution of each interface
+        face_i, face_f = np.full((2, 2), -1, np.int64), np.zeros((3, 2))
+        for f in lay.faces:
+            k = 0 if f == "bottom" else 1
+            ent = np.flatnonzero(lay.ln_node == lay.face_node[f])[0]
+            face_i[:, k] = lay.face_node[f], lay.absorbed.get(f, -1)
+            face_f[:, k] = (self.u_wet[f], self.wet_saturation[f],
+                            lay.ln_vol[ent] * lay.ln_porosity[ent] * self.wet_saturation[f])
+        self._face_i, self._face_f = face_i, face_f
+        self._c = np.array([self.options.fiber_floor, fx.area_k, lay.volume_scale, 0.0,
+                            FIT_A, FIT_B, fx.area_divisor, float(len(self.blocks) == 1)])
+        self._wn = np.zeros((7, n))
+        self._wn[cc.W_GUESS] = np.nan   # no warm start yet
+        self._wl = np.zeros((4, n_ln))
+        self._wf = np.zeros((7, n_f))
+        self._eflux = np.zeros(self._ei.shape[1])
+        self._wel = np.zeros((2, self._ei.shape[1]))
+        self._wet_flags = {}
+        self._liquid = np.zeros((2, n))
+
+    @property
+    def u_guess(self):
+        """The last state's u per node (the warm start of the next inversion), or None."""
+        g = self._wn[cc.W_GUESS]
+        return None if np.isnan(g).all() else self._wn[cc.W_U].copy()
+
+    def wet_flags(self, wet) -> np.ndarray:
+        """0/1 per face (bottom, top): held in ``wet``."""
+        flags = self._wet_flags.get(wet)
+        if flags is None:
+            flags = self._wet_flags[wet] = np.array(["bottom" in wet, "top" in wet], np.int64)
+        return flags
 
     def set_permeability_floor(self, delta: float) -> None:
         """Add ``delta`` × K_sat of each layer to its permeability (Φ(p) + δ K_sat p).
@@ -165,186 +209,63 @@ class FieldEvaluator:
             raise ValueError(f"permeability floor delta = {delta!r} must be ≥ 0 and finite")
         if delta != self.permeability_floor:
             self.permeability_floor = float(delta)
-            self._cache = None
+            self._c[cc.C_PERM] = self.permeability_floor
+            self._state_wet = None
 
-    # -- u of the pore liquid -------------------------------------------------------------
-    def owner_u(self, pore_liquid, wet, saturation=None) -> np.ndarray:
-        """Generalised saturation u per node from the pore liquid of its control volume [m].
+    # -- the compiled evaluations ------------------------------------------------------------
+    def compute(self, y, wet) -> None:
+        """The fields of state ``y`` with the faces ``wet`` held into the work arrays."""
+        cc.evaluate_fields(y, self.wet_flags(wet), self._ni, self._nf, self._li, self._lpv,
+                           self._ei, self._einv, self._fi, self._ff, self._ii, self._iff,
+                           self._iguess, self._face_i, self._face_f, self._kinds, self._prm,
+                           self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
+                           self._eflux)
+        self._state[:] = y
+        self._state_wet = wet
 
-        Pure nodes invert S(u) in closed form; interface nodes (pores of two
-        layers) by a safeguarded Newton iteration on the monotone content(u).
-        ``saturation``: the single layer's pore liquid per pore volume, if the caller
-        has it already.
-        """
-        lay = self.layout
-        if self.single:
-            if saturation is None:
-                saturation = pore_liquid / lay.own_pore_volume
-            # warm start of the rounding's Newton solve: the last state's u
-            u = self.blocks[0].retention.inverse_saturation(saturation, self.u_guess)
-            self.u_guess = u
-        else:
-            u = np.empty(lay.n_nodes)
-            guess = self.u_guess
-            for b in self.blocks:
-                own = b.owned_global
-                s = pore_liquid[own] / lay.own_pore_volume[own]
-                u[own] = b.retention.inverse_saturation(s, None if guess is None else guess[own])
-            self.u_guess = u.copy()
-        for i, (bo, bf) in self.interfaces.items():
-            u[i] = self._solve_interface(i, bo, bf, pore_liquid[i])
-        for f in wet:
-            u[lay.face_node[f]] = self.u_wet[f]
-        return u
+    def residual(self, y, yp, res, wet) -> None:
+        """F(t, y, ẏ) into ``res`` (the fields of ``y`` stay in the work arrays)."""
+        cc.residual(y, yp, res, self._state, self.wet_flags(wet), self._ni, self._nf,
+                    self._li, self._lpv, self._ei, self._einv, self._fi, self._ff, self._ii,
+                    self._iff, self._iguess, self._face_i, self._face_f, self._kinds,
+                    self._prm, self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
+                    self._eflux)
+        self._state_wet = wet
 
-    def interface_content(self, i, bo, bf, u):
-        """Pore liquid of interface node ``i`` [m] and its derivative in u."""
-        ro, rf = bo.retention, bf.retention
-        p, dp = ro.pressure_scalar(u)
-        so, dso = ro.saturation_scalar(u)
-        sf, dsf = rf.saturation_at_pressure_scalar(p)
-        vo, vf = self._iface_vol[i]
-        content = vo * bo.porosity * so + vf * bf.porosity * sf
-        return content, vo * bo.porosity * dso + vf * bf.porosity * dsf * dp
+    def ensure(self, y, wet) -> None:
+        """The work arrays hold the fields of ``y`` (computed if they do not)."""
+        if self._state_wet != wet or not np.array_equal(self._state, y):
+            self.compute(y, wet)
 
-    def _solve_interface(self, i, bo, bf, target):
-        """u at interface node ``i`` holding ``target`` pore liquid: Newton, kept in a bracket."""
-        lo, hi = -1.0, self._iface_u_max[i]
-        tol = 1e-14 * self._iface_pore_volume[i]   # content is known to round-off only
-        u = self._iface_guess.get(i, 0.0)   # the last solution: Newton then needs 1–3 steps
-        for _ in range(60):
-            c, dc = self.interface_content(i, bo, bf, u)
-            f = c - target
-            if abs(f) <= tol:
-                break
-            if f > 0:
-                hi = u
-            else:
-                lo = u
-            un = u - f / dc
-            if not (lo < un < hi):
-                un = 0.5 * (lo + hi)
-            if abs(un - u) <= 1e-15 * max(1.0, abs(u)):
-                u = un
-                break
-            u = un
-        self._iface_guess[i] = u
-        return u
+    def jacobian_values(self, y, cj, wet, vals, slot, held_slot, wet_order) -> None:
+        """∂F/∂y + cj ∂F/∂ẏ at ``y`` into ``vals`` (:func:`~.compiled.jacobian_values`),
+        reusing the fields of the last residual when it was evaluated at ``y``."""
+        self.ensure(y, wet)
+        cc.jacobian_values(vals, cj, self.wet_flags(wet), slot, held_slot, wet_order,
+                           self._ni, self._nf, self._li, self._lpv, self._ei, self._einv,
+                           self._fi, self._ff, self._face_i, self._kinds, self._prm,
+                           self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
+                           self._wel)
+
+    def breached(self, y, hi, lo, tol: float) -> bool:
+        """Whether state ``y`` holds more pore liquid than ``hi`` or less than ``lo`` at a
+        node [m], or a fiber saturation beyond [−``tol``, 1 + ``tol``]."""
+        return bool(cc.breached(y, self._ni, self._nf, self._fi, self._ff,
+                                self.options.fiber_floor, hi, lo, tol))
 
     def pore_liquid(self, u):
         """Pore liquid per node [m] at generalised saturations ``u``, and its derivative
-        in u (the inverse of :meth:`owner_u`)."""
-        lay = self.layout
-        content, d = np.empty(lay.n_nodes), np.empty(lay.n_nodes)
-        for b in self.blocks:
-            own = b.owned_global
-            s, ds = b.retention.saturation(u[own])
-            content[own] = lay.own_pore_volume[own] * s
-            d[own] = lay.own_pore_volume[own] * ds
-        for i, (bo, bf) in self.interfaces.items():
-            content[i], d[i] = self.interface_content(i, bo, bf, u[i])
-        return content, d
+        in u (the inverse of the fields' inversion)."""
+        out = np.empty((2, self.layout.n_nodes))
+        cc.pore_liquid_of_u(np.asarray(u, float), self._ni, self._nf, self._li, self._ii,
+                            self._iff, self._kinds, self._prm, self._poff, self._lsc, out)
+        return out[0], out[1]
 
-    # -- the fields -------------------------------------------------------------------------
     def evaluate(self, y, wet) -> Fields:
-        """The :class:`Fields` of state ``y`` with the faces ``wet`` held (cached: the
-        last state's)."""
-        cache = self._cache
-        key = y.tobytes()   # the state's bytes: a cheaper test than np.array_equal
-        if cache is not None and cache[0] == wet and cache[1] == key:
-            return cache[2]
-        s_f, ds_dm, g, _ = fiber_state(y[self._fiber_s], self.options.fiber_floor,
-                                       derivative=False)
-        pore_liquid = self._capacity * y[self._content_s]
-        if len(s_f):
-            pore_liquid[self._fiber_node_s] -= self._coef * s_f
-        if self.single:
-            u, p, dp, sat, dsat, q = self._single_layer(pore_liquid, wet)
-        else:
-            u, p, dp, sat, dsat, q = self._layers(pore_liquid, wet)
-        if len(s_f):
-            # the exchange's S_p-dependence, for the residual and the Jacobian alike
-            area = wetted_area_shape(sat[self._fiber_ln_s], self.exchange.area_k)
-            sign = exchange_sign(area, g)
-        else:
-            area = sign = None
-        fields = Fields(s_f, ds_dm, g, u, p, dp, sat, dsat, q, area, sign)
-        self._cache = (wet, key, fields)
-        return fields
-
-    def _single_layer(self, pore_liquid, wet):
-        """u, p_c, dp_c/du, S_p, None and q of a single layer (the fast path)."""
-        b = self.blocks[0]
-        # S_p(u) is the pore liquid per pore volume that u is solved from (to round-off;
-        # held faces: S_p(u_wet)); dS_p/du only when the Jacobian asks for it
-        sat = pore_liquid / self._own_pore_volume
-        u = self.owner_u(pore_liquid, wet, sat)
-        p, dp = b.retention.pressure(u)
-        for f in wet:
-            sat[self.layout.face_node[f]] = self.wet_saturation[f]
-        phi = b.retention.kirchhoff(p)
-        q = (phi[1:] - phi[:-1]) * b.inv_eta_dz
-        if self.permeability_floor:
-            q += (self.permeability_floor * b.k_sat) * (p[1:] - p[:-1]) * b.inv_eta_dz
-        return u, p, dp, sat, None, q
-
-    def _layers(self, pore_liquid, wet):
-        """u, p_c, dp_c/du, S_p, dS_p/du and q of several layers."""
-        lay = self.layout
-        u = self.owner_u(pore_liquid, wet)
-        p = np.empty(lay.n_nodes)
-        dp = np.empty(lay.n_nodes)
-        sat = np.empty(len(lay.ln_node))
-        dsat = np.empty(len(lay.ln_node))
-        flux = []
-        for b in self.blocks:
-            p[b.owned_global], dp[b.owned_global] = b.retention.pressure(u[b.owned_global])
-        for b in self.blocks:
-            pb = p[b.start:b.stop]
-            s, ds = b.retention.saturation(u[b.start:b.stop])
-            for j, jg in zip(b.foreign.tolist(), b.foreign_global.tolist(), strict=True):
-                # interface node of a neighbour's: this layer's S_p at the shared p_c
-                sf, dsf = b.retention.saturation_at_pressure_scalar(float(pb[j]))
-                s[j] = sf
-                ds[j] = dsf * dp[jg]
-            sl = slice(b.ln_start, b.ln_start + len(pb))
-            sat[sl] = s
-            dsat[sl] = ds
-            phi = b.retention.kirchhoff(pb)
-            if self.permeability_floor:
-                phi = phi + (self.permeability_floor * b.k_sat) * pb
-            flux.append((phi[1:] - phi[:-1]) * b.inv_eta_dz)
-        return u, p, dp, sat, dsat, np.concatenate(flux)
-
-    def slopes(self, y, wet, fields: Fields) -> Slopes:
-        """The :class:`Slopes` of state ``y`` (whose fields are ``fields``)."""
-        lay = self.layout
-        u, p, dp = fields.u, fields.pressure, fields.pressure_slope
-        dsat = fields.pore_saturation_slope
-        if dsat is None:
-            dsat = self.blocks[0].retention.saturation(u)[1]
-        dg = fiber_state(y[lay.fiber], self.options.fiber_floor)[3]
-        dq_left, dq_right = [], []
-        for b in self.blocks:
-            k = b.retention.kirchhoff_derivative(p[b.start:b.stop])
-            if self.permeability_floor:
-                k = k + self.permeability_floor * b.k_sat
-            k = k * dp[b.start:b.stop]
-            dq_left.append(-k[:-1] * b.inv_eta_dz)
-            dq_right.append(k[1:] * b.inv_eta_dz)
-        # du/dθ and du/dm per node (0 at held faces)
-        if self.single:
-            dpore = lay.own_pore_volume * dsat
-            dq_left, dq_right = dq_left[0], dq_right[0]
-        else:
-            dpore = np.bincount(lay.ln_node, lay.ln_vol * lay.ln_porosity * dsat, lay.n_nodes)
-            dq_left, dq_right = np.concatenate(dq_left), np.concatenate(dq_right)
-        du_dth = lay.capacity / dpore
-        du_dm = -lay.fiber_content_coef * fields.fiber_slope / dpore[lay.fiber_node]
-        for f in wet:
-            node = lay.face_node[f]
-            du_dth[node] = 0.0
-            if lay.fiber_of_node[node] >= 0:
-                du_dm[lay.fiber_of_node[node]] = 0.0
-        return Slopes(dsat, dq_left, dq_right, du_dth, du_dm, dg)
-
+        """The :class:`Fields` of state ``y`` with the faces ``wet`` held (copies)."""
+        self.ensure(y, wet)
+        wn, wl, wf = self._wn, self._wl, self._wf
+        return Fields(wf[cc.WF_S].copy(), wf[cc.WF_DS].copy(), wf[cc.WF_G].copy(),
+                      wn[cc.W_U].copy(), wn[cc.W_P].copy(), wn[cc.W_DP].copy(),
+                      wl[cc.WL_SAT].copy(), self._eflux.copy(), wf[cc.WF_AREA].copy(),
+                      wf[cc.WF_SIGN].copy())

@@ -1,5 +1,5 @@
-"""The compiled kernels (numba, extra ``fast``) against their Python source, the
-pure-numpy path end to end, and the step accounting of the IDA loop."""
+"""The compiled kernels (numba) against their Python source, the pure-Python path end
+to end, and the step accounting of the IDA loop."""
 
 import importlib.util
 import json
@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from mol_paper import presets as P
-from mol_paper.laws import fibers, kernels, linear, regularisation
+from mol_paper.laws import (BrooksCorey, VanGenuchten, brooks_corey, fibers, kernels, linear,
+                            regularisation, van_genuchten)
 
 jit_only = pytest.mark.skipif(not kernels.JIT, reason="numba not installed or disabled")
 
@@ -26,19 +27,30 @@ def _cases():
     s = regularisation.rounded_saturation(U, eps, w)[0]
     p = LAW.pressure(U)[0]
     pc = np.concatenate([p, [0.0, LAW.law.pc_min, LAW.law.pc_max, 2 * LAW.law.pc_max]])
-    in_u = linear.LinearPressureInU(LAW.law)
-    c = in_u._kirchhoff_constants
+    q = linear.LinearPressureInU(LAW.law).kernel_parameters()
+    bc = BrooksCorey(2.0e-6, 1.1).law(P.MONDI_CF, P.DW)
+    vg = VanGenuchten(1.2244e-6, 2.712).law(P.MONDI_CF, P.DW)
+    pv = np.geomspace(0.5 * vg.pc_min, 2 * vg.pc_max, 300)
+    pb = np.geomspace(0.5 * bc.pc_min, 2 * bc.pc_max, 300)
     v = np.linspace(-0.05, 1.05, 221)
     return [
         (regularisation._rounded_saturation, (U, eps, w)),
+        (regularisation._rounded_saturation, (U, eps, 0.0)),
         (regularisation._rounded_inverse, (s, eps, w, s)),
         (regularisation._rounded_inverse, (s, eps, w, U + RNG.normal(0, 1e-3, U.size))),
-        (linear._pressure_of_u, (U,) + in_u._constants[1:]),
-        (linear._linear_kirchhoff_folded, (pc,) + c[:7]),
-        (linear._linear_kirchhoff_derivative_folded, (pc, c[0], c[4], c[5], c[6], c[7])),
-        (fibers._capped_uptake, (v, 1e-4, fibers.FIT_A, fibers.FIT_B)),
-        (fibers._capped_uptake_value, (v, 1e-4, fibers.FIT_A, fibers.FIT_B)),
+        (linear._pressure_of_u, (U, q)),
+        (linear._kirchhoff_of, (pc, q)),
+        (linear._conductivity_of, (pc, q)),
+        (brooks_corey._pressure_of_s, (U, bc.kernel_parameters())),
+        (brooks_corey._kirchhoff_of, (pb, bc.kernel_parameters())),
+        (brooks_corey._conductivity_of, (pb, bc.kernel_parameters())),
+        (van_genuchten._pressure_of_s, (U, vg.kernel_parameters())),
+        (van_genuchten._kirchhoff_of, (pv, vg.kernel_parameters())),
+        (van_genuchten._conductivity_of, (pv, vg.kernel_parameters())),
+        (fibers._fiber_state, (v, 1e-4, fibers.FIT_A, fibers.FIT_B)),
+        (fibers._fiber_state, (v, 0.0, fibers.FIT_A, fibers.FIT_B)),
         (fibers._wetted_area_shape, (np.linspace(-0.1, 1.1, 121), 40.0)),
+        (fibers._wetted_area_slope, (np.linspace(-0.1, 1.1, 121), 40.0)),
         (fibers._exchange_sign, (np.linspace(-1, 1, 21), np.linspace(1, -1, 21))),
     ]
 

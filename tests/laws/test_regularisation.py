@@ -73,10 +73,12 @@ def test_unified_regularisation_reproduces_the_replaced_classes(name):
     u, pc = REFERENCE[f"{name}/u"], REFERENCE[f"{name}/pc"]
     for key, value in _values(reg, u, pc).items():
         ref = REFERENCE[f"{name}/{key}"]
-        if JIT or key in ("scalars", "at_pressure", "constants"):
+        if key in ("scalars", "at_pressure", "constants") or (JIT and name.startswith("lin")):
             # same arithmetic, same kernels: bit for bit
             np.testing.assert_array_equal(value, ref, err_msg=f"{name}: {key}")
         else:
-            # the reference was computed with the compiled kernels; plain numpy's exp may
-            # differ from libm's in the last bit (the kernels' own test allows 1e-14)
+            # the reference was computed with the compiled kernels for the linear law and
+            # numpy's vectorised functions for the others; the arrays are compiled loops
+            # over the pointwise laws now, and numpy's SIMD exp/pow may differ from libm's
+            # in the last bit (the kernels' own test allows 1e-14)
             np.testing.assert_allclose(value, ref, rtol=1e-13, atol=0, err_msg=f"{name}: {key}")

@@ -7,6 +7,11 @@ before, during and after the wetting front passes."""
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -328,3 +333,61 @@ def test_jacobian_at_the_dry_start_is_a_one_sided_derivative(case):
         scale = np.where(scale > 0.0, scale, 1.0)
         err = np.minimum(np.abs(analytic - forward), np.abs(analytic - backward)) / scale
         assert err.max() < 1e-5, (wet, err.max())
+
+
+# The same residual and Jacobian, compiled and as plain Python (MOL_PAPER_JIT=0), on
+# every residual path: the single layer with a held face node that has fibers, a held
+# coating face and an interface, interfaces between different laws (the tabulated van
+# Genuchten Kirchhoff potential included), at random states through the whole range.
+COMPARE = """
+import json, sys, numpy as np, mol_paper as mp
+from mol_paper import presets as P
+from mol_paper.analysis.fitting import with_fitted_law
+from mol_paper.transport.dae import Discretisation
+from mol_paper.transport.options import TransportOptions
+from mol_paper.transport.stack import LayerStack
+from mol_paper.laws.kernels import JIT
+bc = with_fitted_law(P.MONDI_CF, mp.BrooksCorey)
+vg = with_fitted_law(P.COATING, mp.VanGenuchten)
+cases = [(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), ("bottom",), [("bottom",), ()]),
+         (mp.CurlTest(mp.Sheet(P.MONDI_CF, P.COATING, "top"), P.ML4), ("bottom", "top"),
+          [("top",), ("bottom", "top"), ()]),
+         (mp.Immersion(mp.Sheet(bc, vg, "both"), P.DW), ("bottom",), [("bottom",), ()])]
+out = []
+for scene, wettable, wets in cases:
+    disc = Discretisation(LayerStack.of(scene), mp.Mesh(12), scene.liquid.viscosity,
+                          TransportOptions(), wettable_faces=wettable)
+    lay = disc.layout
+    hi = disc.newton.bounds((), "u")[1][lay.content]
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        x = np.zeros(disc.n_unknowns)
+        x[lay.content] = hi * rng.uniform(-0.01, 1.0, disc.n_nodes)
+        x[lay.fiber] = rng.uniform(-0.01, 1.01, len(lay.fiber))
+        for wet in wets:
+            y = disc.switch_faces(disc.newton.to_state(x, (), "u"), (), wet)
+            yp = rng.normal(size=len(y))
+            res = np.empty(len(y))
+            disc.residual(0.0, y, yp, res, wet)
+            out.append(res.tolist())
+            out.append(disc.jacobian_entries(y, 3e3, wet)[2].tolist())
+print(json.dumps(dict(jit=JIT, values=out)))
+"""
+
+
+def _compare_run(jit: str) -> dict:
+    env = dict(os.environ, MOL_PAPER_JIT=jit)
+    out = subprocess.run([sys.executable, "-c", COMPARE], env=env, capture_output=True,
+                         text=True, check=True, timeout=600)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_compiled_residual_and_jacobian_equal_their_python_source():
+    plain, compiled = _compare_run("0"), _compare_run("1")
+    assert plain["jit"] is False and compiled["jit"] is True
+    assert len(plain["values"]) == len(compiled["values"]) == 2 * 3 * 7
+    for a, b in zip(plain["values"], compiled["values"], strict=True):
+        a, b = np.array(a), np.array(b)
+        # the same arithmetic; Python's math and the compiled libm calls may differ in
+        # the last bit, amplified at most by the cancellation of a flux difference
+        assert np.abs(a - b).max() <= 1e-14 * np.abs(a).max(), np.abs(a - b).max()

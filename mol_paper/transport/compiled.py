@@ -1,0 +1,469 @@
+"""The residual and the Jacobian's entries of the discretisation as one compiled loop
+each (numba; :mod:`mol_paper.laws.kernels`): the single implementation of the
+discrete physics, run as plain Python with ``MOL_PAPER_JIT=0``.
+
+A layer's law is a kind code (0 linear, 1 Brooks–Corey, 2 van Genuchten, the laws'
+``kernel_kind``) and its parameter array (``kernel_parameters()``, the generic
+continuation's in front of the Brooks–Corey and van Genuchten ones); the ``layer_*``
+functions dispatch to the pointwise functions in the laws' modules. The arrays of one
+discretisation are packed by :class:`~mol_paper.transport.fields.FieldEvaluator`
+(index tables per node, layer-node entry, element, fiber entry, interface and face;
+their rows are named by the constants below); the fields of the last state stay in
+its work arrays, where the Jacobian reads them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..laws.brooks_corey import (
+    bc_conductivity_of,
+    bc_kirchhoff_of,
+    bc_pressure_of_s,
+    bc_saturation_of,
+)
+from ..laws.fibers import (
+    exchange_sign_at,
+    fiber_uptake_at,
+    wetted_area_shape_at,
+    wetted_area_shape_slope_at,
+)
+from ..laws.kernels import pointwise
+from ..laws.linear import (
+    linear_conductivity_of,
+    linear_kirchhoff_of,
+    linear_pressure_of_u,
+    linear_u_at_pressure,
+)
+from ..laws.regularisation import (
+    generic_continuation,
+    generic_saturated_u,
+    rounded_inverse_at,
+    rounded_saturation_at,
+)
+from ..laws.van_genuchten import (
+    vg_conductivity_of,
+    vg_kirchhoff_of,
+    vg_pressure_of_s,
+    vg_saturation_of,
+)
+
+__all__ = ["layer_pressure", "layer_kirchhoff", "layer_conductivity",
+           "layer_saturation_at_pressure", "element_flux", "element_flux_slopes",
+           "evaluate_fields", "write_residual", "residual", "jacobian_values", "pore_liquid_of_u",
+           "breached"]
+
+# rows of the index and value tables
+N_OWNER, N_IFACE, N_THETA, N_FIBER = 0, 1, 2, 3           # node ints
+N_CAP, N_OWN_PV, N_INV_CAP = 0, 1, 2                      # node floats
+L_NODE, L_LAYER, L_OWNED = 0, 1, 2                        # layer-node entry ints
+E_LEFT, E_RIGHT, E_LAYER = 0, 1, 2                        # element ints
+F_NODE, F_LN, F_Y = 0, 1, 2                               # fiber entry ints
+F_COEF, F_RATE_AREA, F_RATE = 0, 1, 2                     # fiber entry floats
+I_NODE, I_OWN_LN, I_FOR_LN = 0, 1, 2                      # interface ints
+I_VO, I_VF, I_TOL, I_UMAX = 0, 1, 2, 3                    # interface floats
+S_EPS, S_W, S_KSAT = 0, 1, 2                              # layer scalars
+# work rows: per node, per layer-node entry, per fiber entry
+W_U, W_P, W_DP, W_PORE, W_GUESS, W_DPORE, W_DUDTH = 0, 1, 2, 3, 4, 5, 6
+WL_SAT, WL_PHI, WL_DSAT, WL_K = 0, 1, 2, 3
+WF_S, WF_DS, WF_G, WF_DG, WF_AREA, WF_SIGN, WF_DUDM = 0, 1, 2, 3, 4, 5, 6
+# the scalars array
+C_FLOOR, C_AREA_K, C_VSCALE, C_PERM, C_FIT_A, C_FIT_B, C_AREA_DIV, C_SINGLE = range(8)
+
+
+# --- one layer's law, by kind ------------------------------------------------------------
+
+@pointwise
+def layer_pressure(kind, q, o, u):
+    """p_c(u) [Pa] and dp_c/du [Pa] of a layer's regularised law (its parameters from
+    ``q[o]`` on)."""
+    if kind == 0:
+        return linear_pressure_of_u(u, q, o)
+    uc = min(max(u, 0.0), 1.0)
+    if kind == 1:
+        p, dp = bc_pressure_of_s(uc, q, o + 7)
+    else:
+        p, dp = vg_pressure_of_s(uc, q, o + 7)
+    return generic_continuation(u, p, dp, q[o], q[o + 1], q[o + 2], q[o + 3])
+
+
+@pointwise
+def layer_kirchhoff(kind, q, o, p):
+    """The Kirchhoff potential Φ(p_c) [m² Pa] of a layer's law."""
+    if kind == 0:
+        return linear_kirchhoff_of(p, q, o)
+    if kind == 1:
+        return bc_kirchhoff_of(p, q, o + 7)
+    return vg_kirchhoff_of(p, q, o + 7)
+
+
+@pointwise
+def layer_conductivity(kind, q, o, p):
+    """dΦ/dp_c = K_p(S_p(p_c)) [m²] of a layer's law."""
+    if kind == 0:
+        return linear_conductivity_of(p, q, o)
+    if kind == 1:
+        return bc_conductivity_of(p, q, o + 7)
+    return vg_conductivity_of(p, q, o + 7)
+
+
+@pointwise
+def layer_u_at_pressure(kind, q, o, p):
+    """u [-] at p_c [Pa] and du/dp_c [1/Pa] of a layer's law (the inverse of
+    :func:`layer_pressure`)."""
+    if kind == 0:
+        return linear_u_at_pressure(p, q, o)
+    dp0, pc_min, pc_max = q[o], q[o + 4], q[o + 5]
+    if p > pc_max:
+        return (p - pc_max) / dp0, 1.0 / dp0
+    if p >= pc_min:
+        if kind == 1:
+            return bc_saturation_of(p, q, o + 7)
+        return vg_saturation_of(p, q, o + 7)
+    return generic_saturated_u(p, q[o + 1], q[o + 2], q[o + 3], q[o + 6])
+
+
+@pointwise
+def layer_saturation_at_pressure(kind, q, o, eps, w, p):
+    """The layer's pore saturation [-] and dS/dp_c [1/Pa] at a p_c [Pa] (the half-cell of
+    an interface node it does not own): its own S(u(p_c)), rounding included."""
+    u, du = layer_u_at_pressure(kind, q, o, p)
+    if u <= 0.0:
+        return 0.0, 0.0
+    s, ds = rounded_saturation_at(u, eps, w)
+    return s, ds * du
+
+
+# --- the flux through one element ----------------------------------------------------------
+
+@pointwise
+def element_flux(phi_left, phi_right, p_left, p_right, inv_eta_dz, floor_k):
+    """Two-point Kirchhoff flux ``q = (Φ(p_right) − Φ(p_left))/(η Δz)`` [m/s] of one
+    element (thesis eq. 2.4), plus the continuation's ``δ K_sat (p_right − p_left)/(η Δz)``
+    (``floor_k`` = δ K_sat [m²], 0 for the model). A per-element body force enters here
+    as a term of the element's mean conductivity (with its slope in
+    :func:`element_flux_slopes`)."""
+    q = (phi_right - phi_left) * inv_eta_dz
+    if floor_k != 0.0:
+        q += floor_k * (p_right - p_left) * inv_eta_dz
+    return q
+
+
+@pointwise
+def element_flux_slopes(k_left, k_right, dp_left, dp_right, inv_eta_dz, floor_k):
+    """∂q/∂u of :func:`element_flux` by the u of its left and right node [m/s]
+    (``k_*``: the conductivities dΦ/dp_c there [m²], ``dp_*``: dp_c/du [Pa])."""
+    if floor_k != 0.0:
+        k_left = k_left + floor_k
+        k_right = k_right + floor_k
+    return -(k_left * dp_left) * inv_eta_dz, (k_right * dp_right) * inv_eta_dz
+
+
+# --- the fields of a state -------------------------------------------------------------------
+
+@pointwise
+def _interface_content(u, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf):
+    """Pore liquid [m] of an interface node at u (its owner's) and its derivative in u."""
+    p, dp = layer_pressure(ko, q, oo, u)
+    so, dso = rounded_saturation_at(u, eo, wo)
+    sf, dsf = layer_saturation_at_pressure(kf, q, of, ef, wf, p)
+    return vo * so + vf * sf, vo * dso + vf * dsf * dp
+
+
+@pointwise
+def _solve_interface(target, guess, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf, tol, u_max):
+    """u at an interface node holding ``target`` pore liquid: Newton, kept in a bracket."""
+    lo, hi = -1.0, u_max
+    u = guess   # the last solution: Newton then needs 1–3 steps
+    for _ in range(60):
+        c, dc = _interface_content(u, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf)
+        f = c - target
+        if abs(f) <= tol:
+            break
+        if f > 0:
+            hi = u
+        else:
+            lo = u
+        un = u - f / dc
+        if not (lo < un < hi):
+            un = 0.5 * (lo + hi)
+        if abs(un - u) <= 1e-15 * max(1.0, abs(u)):
+            u = un
+            break
+        u = un
+    return u
+
+
+@pointwise
+def evaluate_fields(y, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess, face_i,
+                    face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux):
+    """The fields of state ``y`` with the faces ``wet`` (0/1 per face) held, into the
+    work arrays ``wn`` (per node), ``wl`` (per layer-node entry), ``wf`` (per fiber
+    entry) and ``eflux`` (per element): fiber state, pore liquid, u (closed form or the
+    rounding's Newton per node, safeguarded Newton at interfaces), p_c, saturations,
+    Kirchhoff potentials, fluxes, wetted area and exchange sign."""
+    n = ni.shape[1]
+    floor, a_fit, b_fit, area_k = c[C_FLOOR], c[C_FIT_A], c[C_FIT_B], c[C_AREA_K]
+    perm = c[C_PERM]
+    for i in range(n):
+        wn[W_PORE, i] = nf[N_CAP, i] * y[ni[N_THETA, i]]
+    for k in range(fi.shape[1]):
+        s, ds, g, dg = fiber_uptake_at(y[fi[F_Y, k]], floor, a_fit, b_fit)
+        wf[WF_S, k], wf[WF_DS, k], wf[WF_G, k], wf[WF_DG, k] = s, ds, g, dg
+        wn[W_PORE, fi[F_NODE, k]] -= ff[F_COEF, k] * s
+    # u per node: closed form or the rounding's Newton in the owner's law
+    for i in range(n):
+        j = ni[N_OWNER, i]
+        if ni[N_IFACE, i] >= 0:
+            continue
+        s = wn[W_PORE, i] / nf[N_OWN_PV, i]
+        g0 = wn[W_GUESS, i]
+        u = rounded_inverse_at(s, lsc[j, S_EPS], lsc[j, S_W], s if g0 != g0 else g0)
+        wn[W_GUESS, i] = u
+        wn[W_U, i] = u
+    for m in range(ii.shape[1]):
+        i = ii[I_NODE, m]
+        lo_, lf_ = li[L_LAYER, ii[I_OWN_LN, m]], li[L_LAYER, ii[I_FOR_LN, m]]
+        u = _solve_interface(wn[W_PORE, i], iguess[m], prm,
+                             kinds[lo_], poff[lo_], lsc[lo_, S_EPS],
+                             lsc[lo_, S_W], kinds[lf_], poff[lf_],
+                             lsc[lf_, S_EPS], lsc[lf_, S_W], iff[I_VO, m], iff[I_VF, m],
+                             iff[I_TOL, m], iff[I_UMAX, m])
+        iguess[m] = u
+        wn[W_U, i] = u
+    for f in range(2):
+        if wet[f]:
+            wn[W_U, face_i[0, f]] = face_f[0, f]
+    for i in range(n):
+        j = ni[N_OWNER, i]
+        wn[W_P, i], wn[W_DP, i] = layer_pressure(kinds[j], prm, poff[j], wn[W_U, i])
+    # saturation and Kirchhoff potential per layer-node entry
+    for e in range(li.shape[1]):
+        i, j = li[L_NODE, e], li[L_LAYER, e]
+        o = poff[j]
+        if ni[N_IFACE, i] < 0:
+            # the pore liquid per pore volume that u is solved from (to round-off)
+            wl[WL_SAT, e] = wn[W_PORE, i] / nf[N_OWN_PV, i]
+        elif li[L_OWNED, e]:
+            wl[WL_SAT, e] = rounded_saturation_at(wn[W_U, i], lsc[j, S_EPS], lsc[j, S_W])[0]
+        else:
+            wl[WL_SAT, e] = layer_saturation_at_pressure(kinds[j], prm, o, lsc[j, S_EPS],
+                                                         lsc[j, S_W], wn[W_P, i])[0]
+        wl[WL_PHI, e] = layer_kirchhoff(kinds[j], prm, o, wn[W_P, i])
+    for f in range(2):
+        if wet[f]:
+            i = face_i[0, f]
+            for e in range(li.shape[1]):
+                if li[L_NODE, e] == i and li[L_OWNED, e]:
+                    wl[WL_SAT, e] = face_f[1, f]
+    for e in range(ei.shape[1]):
+        left, right = ei[E_LEFT, e], ei[E_RIGHT, e]
+        eflux[e] = element_flux(wl[WL_PHI, left], wl[WL_PHI, right], wn[W_P, li[L_NODE, left]],
+                                wn[W_P, li[L_NODE, right]], einv[e],
+                                perm * lsc[ei[E_LAYER, e], S_KSAT])
+    for k in range(fi.shape[1]):
+        area = wetted_area_shape_at(wl[WL_SAT, fi[F_LN, k]], area_k)
+        wf[WF_AREA, k] = area
+        wf[WF_SIGN, k] = exchange_sign_at(area, wf[WF_G, k])
+    return 0
+
+
+@pointwise
+def residual(y, yp, res, state, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess,
+             face_i, face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux):
+    """F(t, y, ẏ) into ``res`` (:func:`evaluate_fields`, then :func:`write_residual`),
+    and ``y`` into ``state`` (the state whose fields the work arrays hold)."""
+    evaluate_fields(y, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess, face_i,
+                    face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux)
+    write_residual(yp, y, wet, ni, nf, fi, ff, face_i, face_f, c, wf, eflux, res)
+    for k in range(y.size):
+        state[k] = y[k]
+    return 0
+
+
+@pointwise
+def write_residual(yp, y, wet, ni, nf, fi, ff, face_i, face_f, c, wf, eflux, res):
+    """F(t, y, ẏ) into ``res`` from the fields of :func:`evaluate_fields`: the balance
+    ``θ̇_i − (q_{i−1} − q_i)/C_i``, the fiber rows ``v̇ − (rate · c) sign A_w G``, the held
+    face nodes' ``θ − content/C`` and the absorbed volumes' ``Ȧ'_f − inflow/V``."""
+    n = ni.shape[1]
+    for i in range(n):
+        net = (eflux[i - 1] if i > 0 else 0.0) - (eflux[i] if i < n - 1 else 0.0)
+        k = ni[N_THETA, i]
+        res[k] = yp[k] - net * nf[N_INV_CAP, i]
+    for k in range(fi.shape[1]):
+        m = fi[F_Y, k]
+        res[m] = yp[m] - ff[F_RATE_AREA, k] * (wf[WF_SIGN, k] * wf[WF_AREA, k] * wf[WF_G, k])
+    for f in range(2):
+        ia = face_i[1, f]
+        if ia < 0:
+            continue
+        if wet[f]:
+            i = face_i[0, f]
+            content = face_f[2, f]
+            kf = ni[N_FIBER, i]
+            if kf >= 0:
+                content = content + ff[F_COEF, kf] * wf[WF_S, kf]
+            res[ni[N_THETA, i]] = y[ni[N_THETA, i]] - content / nf[N_CAP, i]
+            inflow = eflux[0] if f == 0 else -eflux[n - 2]
+            res[ia] = yp[ia] - inflow / c[C_VSCALE]
+        else:
+            res[ia] = yp[ia]
+    return 0
+
+
+# --- the Jacobian ----------------------------------------------------------------------------
+
+@pointwise
+def _put(vals, slot, k, v):
+    """Add entry ``k`` (in the order of the layout's blocks) to its coalesced place."""
+    m = slot[k]
+    if m >= 0:
+        vals[m] += v
+    return k + 1
+
+
+@pointwise
+def jacobian_values(vals, cj, wet, slot, held_slot, wet_order, ni, nf, li, lpv, ei, einv,
+                    fi, ff, face_i, kinds, prm, poff, lsc, c, wn, wl, wf, wel):
+    """∂F/∂y + cj ∂F/∂ẏ at the state of the last :func:`evaluate_fields` into ``vals``
+    (coalesced, sorted by row and column): each entry of the layout's blocks (in their
+    order) is added at its place ``slot`` (−1: a dropped row), then the held rows'
+    entries at ``held_slot``."""
+    n = ni.shape[1]
+    n_el = ei.shape[1]
+    perm, area_k, area_div, vscale = c[C_PERM], c[C_AREA_K], c[C_AREA_DIV], c[C_VSCALE]
+    # dS_p/du per layer-node entry, and du/dθ, du/dv (0 at held faces)
+    for i in range(n):
+        wn[W_DPORE, i] = 0.0
+    for e in range(li.shape[1]):
+        i, j = li[L_NODE, e], li[L_LAYER, e]
+        if li[L_OWNED, e]:
+            ds = rounded_saturation_at(wn[W_U, i], lsc[j, S_EPS], lsc[j, S_W])[1]
+        else:
+            ds = layer_saturation_at_pressure(kinds[j], prm, poff[j],
+                                              lsc[j, S_EPS], lsc[j, S_W],
+                                              wn[W_P, i])[1] * wn[W_DP, i]
+        wl[WL_DSAT, e] = ds
+        wn[W_DPORE, i] += lpv[e] * ds
+        wl[WL_K, e] = layer_conductivity(kinds[j], prm, poff[j], wn[W_P, i])
+    for i in range(n):
+        wn[W_DUDTH, i] = nf[N_CAP, i] / wn[W_DPORE, i]
+    for k in range(fi.shape[1]):
+        wf[WF_DUDM, k] = -ff[F_COEF, k] * wf[WF_DS, k] / wn[W_DPORE, fi[F_NODE, k]]
+    for f in range(2):
+        if wet[f]:
+            i = face_i[0, f]
+            wn[W_DUDTH, i] = 0.0
+            if ni[N_FIBER, i] >= 0:
+                wf[WF_DUDM, ni[N_FIBER, i]] = 0.0
+    for e in range(n_el):
+        left, right = ei[E_LEFT, e], ei[E_RIGHT, e]
+        wel[0, e], wel[1, e] = element_flux_slopes(
+            wl[WL_K, left], wl[WL_K, right], wn[W_DP, li[L_NODE, left]],
+            wn[W_DP, li[L_NODE, right]], einv[e], perm * lsc[ei[E_LAYER, e], S_KSAT])
+    for m in range(vals.size):
+        vals[m] = 0.0
+    k = 0
+    for _ in range(n):
+        k = _put(vals, slot, k, cj)
+    # R_i = θ̇_i − (q_{i−1} − q_i)/C_i, q_e by u_e and u_{e+1}: the left neighbour, the
+    # right neighbour, the node itself; θ columns, then fiber columns
+    for block in range(3):
+        for sub in range(2):
+            for i in range(n):
+                if block == 0:
+                    if i == 0:
+                        continue
+                    jn, dnet = i - 1, wel[0, i - 1]
+                elif block == 1:
+                    if i == n - 1:
+                        continue
+                    jn, dnet = i + 1, -wel[1, i]
+                else:
+                    jn = i
+                    dnet = (wel[1, i - 1] if i > 0 else 0.0) - (wel[0, i] if i < n - 1 else 0.0)
+                if sub == 0:
+                    k = _put(vals, slot, k, -dnet * wn[W_DUDTH, jn] * nf[N_INV_CAP, i])
+                elif ni[N_FIBER, jn] >= 0:
+                    k = _put(vals, slot, k, -dnet * wf[WF_DUDM, ni[N_FIBER, jn]]
+                             * nf[N_INV_CAP, i])
+    # fiber rows: v̇ − rate · sign · (A_w/V_f)(S_p) G(v)
+    for sub in range(2):
+        for m in range(fi.shape[1]):
+            g = wf[WF_G, m]
+            ln = fi[F_LN, m]
+            area = wf[WF_AREA, m] / area_div
+            darea = wetted_area_shape_slope_at(wl[WL_SAT, ln], area_k) / area_div * wl[WL_DSAT, ln]
+            cc = ff[F_RATE, m] * wf[WF_SIGN, m]
+            if sub == 0:
+                k = _put(vals, slot, k, cj - cc * (area * wf[WF_DG, m]
+                                                   + g * darea * wf[WF_DUDM, m]))
+            else:
+                k = _put(vals, slot, k, -cc * g * darea * wn[W_DUDTH, fi[F_NODE, m]])
+    # absorbed volumes: the flux through the face element by the unknowns of its nodes
+    for f in range(2):
+        if face_i[1, f] < 0:
+            continue
+        node = face_i[0, f]
+        nb = node + 1 if f == 0 else node - 1
+        dq_node, dq_nb = 0.0, 0.0
+        if wet[f]:
+            if f == 0:
+                dq_node, dq_nb = wel[0, 0], wel[1, 0]
+            else:
+                dq_node, dq_nb = -wel[1, n_el - 1], -wel[0, n_el - 1]
+        k = _put(vals, slot, k, cj)
+        for side in range(2):
+            mm = node if side == 0 else nb
+            dq = dq_node if side == 0 else dq_nb
+            k = _put(vals, slot, k, -dq * wn[W_DUDTH, mm] / vscale)
+            if ni[N_FIBER, mm] >= 0:
+                k = _put(vals, slot, k, -dq * wf[WF_DUDM, ni[N_FIBER, mm]] / vscale)
+    # the held rows θ − content(S_f)/C
+    h = 0
+    for w in range(wet_order.size):
+        i = face_i[0, wet_order[w]]
+        h = _put(vals, held_slot, h, 1.0)
+        kf = ni[N_FIBER, i]
+        if kf >= 0:
+            h = _put(vals, held_slot, h, -ff[F_COEF, kf] * wf[WF_DS, kf] / nf[N_CAP, i])
+    return 0
+
+
+@pointwise
+def pore_liquid_of_u(u, ni, nf, li, ii, iff, kinds, prm, poff, lsc, out):
+    """Pore liquid per node [m] at generalised saturations ``u`` and its derivative in
+    u, into ``out`` (2, n)."""
+    for i in range(u.size):
+        j = ni[N_OWNER, i]
+        s, ds = rounded_saturation_at(u[i], lsc[j, S_EPS], lsc[j, S_W])
+        out[0, i] = nf[N_OWN_PV, i] * s
+        out[1, i] = nf[N_OWN_PV, i] * ds
+    for m in range(ii.shape[1]):
+        i = ii[I_NODE, m]
+        lo_, lf_ = li[L_LAYER, ii[I_OWN_LN, m]], li[L_LAYER, ii[I_FOR_LN, m]]
+        out[0, i], out[1, i] = _interface_content(
+            u[i], prm, kinds[lo_], poff[lo_], lsc[lo_, S_EPS], lsc[lo_, S_W],
+            kinds[lf_], poff[lf_], lsc[lf_, S_EPS], lsc[lf_, S_W],
+            iff[I_VO, m], iff[I_VF, m])
+    return 0
+
+
+@pointwise
+def breached(y, ni, nf, fi, ff, floor, hi, lo, tol):
+    """Whether state ``y`` holds more pore liquid than ``hi`` or less than ``lo`` at a
+    node [m], or a fiber saturation beyond [−tol, 1 + tol]."""
+    n = ni.shape[1]
+    pore = np.empty(n)
+    for i in range(n):
+        pore[i] = nf[N_CAP, i] * y[ni[N_THETA, i]]
+    for k in range(fi.shape[1]):
+        s = fiber_uptake_at(y[fi[F_Y, k]], floor, 0.0, 0.0)[0]
+        if s < -tol or s > 1.0 + tol:
+            return True
+        pore[fi[F_NODE, k]] -= ff[F_COEF, k] * s
+    for i in range(n):
+        if pore[i] > hi[i] or pore[i] < lo[i]:
+            return True
+    return False
