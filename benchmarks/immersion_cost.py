@@ -5,12 +5,29 @@ mean fiber saturation at default tolerances against a tight-tolerance reference 
 same mesh, and the analytic band Jacobian against scikit-sundae's sparse difference
 Jacobian; writes benchmarks/results/immersion_cost.csv.
 
+``--before PATH`` (a checkout of older code, e.g. ``git worktree add /tmp/before main``)
+adds the cost breakdown and the before/after table, measured side by side: the plain
+and coated immersion and the plain curl test (200 nodes, to 10 s) and backward Euler
+(plain immersion, 100 steps to 1 s), each timed in its own process
+(``_cost_worker.py``) with this code and with the code at PATH, interleaved, the
+medians of ``--rounds`` rounds; per step the CPU time of IDA's internals, the residual,
+the Jacobian and the Python overhead, and the steps and failed steps per decade of
+time; and the first-run compile time, cold (empty numba cache) and cached; written to
+benchmarks/results/immersion_cost_breakdown.csv.
+
 Usage: python benchmarks/immersion_cost.py [--nodes 50 100 ... 3200] [--t-end 10]
+       [--before PATH [--rounds 3] [--only-breakdown]]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
@@ -26,6 +43,89 @@ def run(scene, t_end, n, solver=None):
     return mp.simulate(scene, t_end, t_eval=t, mesh=mp.Mesh(n), solver=solver)
 
 
+HERE = pathlib.Path(__file__).parent
+WORKER = HERE / "_cost_worker.py"
+CASES = (("plain", 10.0), ("coated", 10.0), ("curl", 10.0), ("be_plain", 1.0))
+PARTS = ("ida_internals", "residual", "jacobian", "python_overhead")
+
+
+def worker(case, t_end, code, repeat=3, env=None):
+    """One :mod:`_cost_worker` run of ``case`` with the mol_paper at ``code``."""
+    env = dict(os.environ if env is None else env, PYTHONPATH=str(code))
+    out = subprocess.run([sys.executable, str(WORKER), case, "--t-end", str(t_end),
+                          "--repeat", str(repeat)], env=env, capture_output=True,
+                         text=True, check=True, timeout=1800)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def compile_time(code) -> tuple[float, float]:
+    """Wall time of a first run (import, a 20-node immersion to 0.01 s) with an empty
+    numba cache and then with that cache filled [s]."""
+    probe = ("import mol_paper as mp; from mol_paper import presets as P; "
+             "mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, 'both'), P.DW), "
+             "0.01, mesh=mp.Mesh(20))")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, PYTHONPATH=str(code), NUMBA_CACHE_DIR=cache)
+        walls = []
+        for _ in range(2):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", probe], env=env, check=True, timeout=900)
+            walls.append(time.perf_counter() - t0)
+    return walls[0], walls[1]
+
+
+def breakdown(before, rounds: int) -> list[dict]:
+    """The before/after table and the cost breakdown, side by side (module notes)."""
+    after = HERE.parent
+    runs = {(c, v): [] for c, _ in CASES for v in ("before", "after")}
+    for _ in range(rounds):                 # interleaved: the machine's speed drifts
+        for case, t_end in CASES:
+            for version, code in (("before", before), ("after", after)):
+                runs[case, version].append(worker(case, t_end, code))
+    rows = []
+    print(f"\nbefore ({before}) / after ({after}), medians of {rounds} interleaved rounds "
+          "(each the median of 3 runs); CPU µs per step:")
+    print(f"{'case':>9} {'version':>7} {'wall [s]':>9} {'CPU [s]':>8} {'steps':>6} "
+          f"{'failed':>6} " + " ".join(f"{p:>15}" for p in PARTS) + f" {'total':>8}")
+    for case, _ in CASES:
+        med = {}
+        for version in ("before", "after"):
+            rs = runs[case, version]
+            m = dict(rs[-1], wall=float(np.median([r["wall"] for r in rs])),
+                     cpu=float(np.median([r["cpu"] for r in rs])))
+            m["per_step_us"] = {k: float(np.median([r["per_step_us"][k] for r in rs]))
+                                for k in rs[-1]["per_step_us"]}
+            med[version] = m
+            ps = m["per_step_us"]
+            print(f"{case:>9} {version:>7} {m['wall']:9.3f} {m['cpu']:8.3f} {m['steps']:6d} "
+                  f"{m['failed']:6d} " + " ".join(f"{ps.get(p, float('nan')):15.1f}"
+                                                  for p in PARTS) + f" {ps['total']:8.1f}")
+            rows.append(dict(case=case, version=version, wall_s=m["wall"], cpu_s=m["cpu"],
+                             steps=m["steps"], failed=m["failed"],
+                             residuals=m["residuals"], jacobians=m["jacobians"],
+                             **{f"{k}_us_per_step": v for k, v in ps.items()}))
+        b, a = med["before"], med["after"]
+        ratio = {k: a[k] / b[k] for k in ("wall", "cpu")}
+        step = a["per_step_us"]["total"] / b["per_step_us"]["total"]
+        print(f"{case:>9}   after/before: wall {ratio['wall']:.2f}, CPU {ratio['cpu']:.2f}, "
+              f"CPU per step {step:.2f}" + "".join(
+                  f", {p} {a['per_step_us'][p] / b['per_step_us'][p]:.2f}" for p in PARTS
+                  if p in b["per_step_us"]))
+        rows.append(dict(case=case, version="after/before", wall_s=ratio["wall"],
+                         cpu_s=ratio["cpu"], total_us_per_step=step))
+        if "per_decade" in a:
+            print(f"{'':>9}   steps (failed) per decade, after: " + ", ".join(
+                f"{d['decade']}: {d['steps']} ({d['failed']})" for d in a["per_decade"]))
+    for version, code in (("before", before), ("after", after)):
+        cold, cached = compile_time(code)
+        print(f"first run ({version}): {cold:.1f} s with an empty numba cache, "
+              f"{cached:.1f} s cached")
+        rows.append(dict(case="first_run", version=version, compile_cold_s=cold,
+                         compile_cached_s=cached))
+    write_csv(RESULTS / "immersion_cost_breakdown.csv", rows)
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -33,7 +133,16 @@ def main() -> None:
                     default=[50, 100, 200, 400, 800, 1600, 3200])
     ap.add_argument("--t-end", type=float, default=10.0)
     ap.add_argument("--accuracy-nodes", type=int, default=200)
+    ap.add_argument("--before", type=pathlib.Path, default=None,
+                    help="a checkout of the code to compare with (its folder with mol_paper/)")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--only-breakdown", action="store_true",
+                    help="with --before: the before/after table only")
     args = ap.parse_args()
+    if args.before is not None:
+        breakdown(args.before.resolve(), args.rounds)
+        if args.only_breakdown:
+            return
     rows = []
     scenes = {c: mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, c), P.DW) for c in ("none", "both")}
     for coated, scene in scenes.items():

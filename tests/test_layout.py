@@ -223,9 +223,7 @@ MAX_FUNCTION_LINES = 80
 MAX_CLASS_LINES = 300
 # Functions and classes over the limits, to be split; the list only shrinks: an entry
 # that is gone or within its limit fails the test until it is removed from here.
-TOO_LONG = {
-    "mol_paper.transport.dae:Discretisation",        # 301 lines
-}
+TOO_LONG: set[str] = set()
 
 
 def _definitions(name: str):

@@ -50,7 +50,8 @@ from ..laws.van_genuchten import (
 
 __all__ = ["layer_pressure", "layer_kirchhoff", "layer_conductivity",
            "layer_saturation_at_pressure", "element_flux", "element_flux_slopes",
-           "evaluate_fields", "write_residual", "residual", "jacobian_values", "pore_liquid_of_u",
+           "evaluate_fields", "write_residual", "residual", "jacobian_slopes",
+           "jacobian_values", "pore_liquid_of_u",
            "breached"]
 
 # rows of the index and value tables
@@ -315,24 +316,14 @@ def write_residual(yp, y, wet, ni, nf, fi, ff, face_i, face_f, c, wf, eflux, res
 # --- the Jacobian ----------------------------------------------------------------------------
 
 @pointwise
-def _put(vals, slot, k, v):
-    """Add entry ``k`` (in the order of the layout's blocks) to its coalesced place."""
-    m = slot[k]
-    if m >= 0:
-        vals[m] += v
-    return k + 1
-
-
-@pointwise
-def jacobian_values(vals, cj, wet, slot, held_slot, wet_order, ni, nf, li, lpv, ei, einv,
-                    fi, ff, face_i, kinds, prm, poff, lsc, c, wn, wl, wf, wel):
-    """∂F/∂y + cj ∂F/∂ẏ at the state of the last :func:`evaluate_fields` into ``vals``
-    (coalesced, sorted by row and column): each entry of the layout's blocks (in their
-    order) is added at its place ``slot`` (−1: a dropped row), then the held rows'
-    entries at ``held_slot``."""
+def jacobian_slopes(wet, ni, nf, li, lpv, ei, einv, fi, ff, face_i, kinds, prm, poff, lsc, c,
+                    wn, wl, wf, wel):
+    """What the Jacobian needs beyond the fields, at the state of the last
+    :func:`evaluate_fields`: dS_p/du and the conductivity per layer-node entry, du/dθ per
+    node and du/dv per fiber entry (0 at held faces), ∂q/∂u of each element by its two
+    nodes (``wel``)."""
     n = ni.shape[1]
-    n_el = ei.shape[1]
-    perm, area_k, area_div, vscale = c[C_PERM], c[C_AREA_K], c[C_AREA_DIV], c[C_VSCALE]
+    perm = c[C_PERM]
     # dS_p/du per layer-node entry, and du/dθ, du/dv (0 at held faces)
     for i in range(n):
         wn[W_DPORE, i] = 0.0
@@ -357,16 +348,74 @@ def jacobian_values(vals, cj, wet, slot, held_slot, wet_order, ni, nf, li, lpv, 
             wn[W_DUDTH, i] = 0.0
             if ni[N_FIBER, i] >= 0:
                 wf[WF_DUDM, ni[N_FIBER, i]] = 0.0
-    for e in range(n_el):
+    for e in range(ei.shape[1]):
         left, right = ei[E_LEFT, e], ei[E_RIGHT, e]
         wel[0, e], wel[1, e] = element_flux_slopes(
             wl[WL_K, left], wl[WL_K, right], wn[W_DP, li[L_NODE, left]],
             wn[W_DP, li[L_NODE, right]], einv[e], perm * lsc[ei[E_LAYER, e], S_KSAT])
-    for m in range(vals.size):
-        vals[m] = 0.0
+    return 0
+
+
+@pointwise
+def _fiber_and_face_entries(raw, k, cj, wet, ni, fi, ff, face_i, c, wn, wl, wf, wel):
+    """The Jacobian's entries of the fiber rows and the absorbed-volume rows into
+    ``raw`` from entry ``k`` on; the next entry."""
+    n_el = wel.shape[1]
+    area_k, area_div, vscale = c[C_AREA_K], c[C_AREA_DIV], c[C_VSCALE]
+    # fiber rows: v̇ − rate · sign · (A_w/V_f)(S_p) G(v)
+    for sub in range(2):
+        for m in range(fi.shape[1]):
+            g = wf[WF_G, m]
+            ln = fi[F_LN, m]
+            area = wf[WF_AREA, m] / area_div
+            darea = (wetted_area_shape_slope_at(wl[WL_SAT, ln], area_k) / area_div
+                     * wl[WL_DSAT, ln])
+            cc = ff[F_RATE, m] * wf[WF_SIGN, m]
+            if sub == 0:
+                raw[k] = cj - cc * (area * wf[WF_DG, m] + g * darea * wf[WF_DUDM, m])
+                k += 1
+            else:
+                raw[k] = -cc * g * darea * wn[W_DUDTH, fi[F_NODE, m]]
+                k += 1
+    # absorbed volumes: the flux through the face element by the unknowns of its nodes
+    for f in range(2):
+        if face_i[1, f] < 0:
+            continue
+        node = face_i[0, f]
+        nb = node + 1 if f == 0 else node - 1
+        dq_node, dq_nb = 0.0, 0.0
+        if wet[f]:
+            if f == 0:
+                dq_node, dq_nb = wel[0, 0], wel[1, 0]
+            else:
+                dq_node, dq_nb = -wel[1, n_el - 1], -wel[0, n_el - 1]
+        raw[k] = cj
+        k += 1
+        for side in range(2):
+            mm = node if side == 0 else nb
+            dq = dq_node if side == 0 else dq_nb
+            raw[k] = -dq * wn[W_DUDTH, mm] / vscale
+            k += 1
+            if ni[N_FIBER, mm] >= 0:
+                raw[k] = -dq * wf[WF_DUDM, ni[N_FIBER, mm]] / vscale
+                k += 1
+    return k
+
+
+@pointwise
+def jacobian_values(vals, raw, cj, wet, slot, held_slot, wet_order, ni, nf, li, lpv, ei,
+                    einv, fi, ff, face_i, kinds, prm, poff, lsc, c, wn, wl, wf, wel):
+    """∂F/∂y + cj ∂F/∂ẏ at the state of the last :func:`evaluate_fields` into ``vals``
+    (coalesced, sorted by row and column): the entries of the layout's blocks, then the
+    held rows', in their order into ``raw``, each then added at its place ``slot`` /
+    ``held_slot`` (−1: a dropped row)."""
+    n = ni.shape[1]
+    jacobian_slopes(wet, ni, nf, li, lpv, ei, einv, fi, ff, face_i, kinds, prm, poff, lsc, c,
+                    wn, wl, wf, wel)
     k = 0
     for _ in range(n):
-        k = _put(vals, slot, k, cj)
+        raw[k] = cj
+        k += 1
     # R_i = θ̇_i − (q_{i−1} − q_i)/C_i, q_e by u_e and u_{e+1}: the left neighbour, the
     # right neighbour, the node itself; θ columns, then fiber columns
     for block in range(3):
@@ -384,50 +433,29 @@ def jacobian_values(vals, cj, wet, slot, held_slot, wet_order, ni, nf, li, lpv, 
                     jn = i
                     dnet = (wel[1, i - 1] if i > 0 else 0.0) - (wel[0, i] if i < n - 1 else 0.0)
                 if sub == 0:
-                    k = _put(vals, slot, k, -dnet * wn[W_DUDTH, jn] * nf[N_INV_CAP, i])
+                    raw[k] = -dnet * wn[W_DUDTH, jn] * nf[N_INV_CAP, i]
+                    k += 1
                 elif ni[N_FIBER, jn] >= 0:
-                    k = _put(vals, slot, k, -dnet * wf[WF_DUDM, ni[N_FIBER, jn]]
-                             * nf[N_INV_CAP, i])
-    # fiber rows: v̇ − rate · sign · (A_w/V_f)(S_p) G(v)
-    for sub in range(2):
-        for m in range(fi.shape[1]):
-            g = wf[WF_G, m]
-            ln = fi[F_LN, m]
-            area = wf[WF_AREA, m] / area_div
-            darea = wetted_area_shape_slope_at(wl[WL_SAT, ln], area_k) / area_div * wl[WL_DSAT, ln]
-            cc = ff[F_RATE, m] * wf[WF_SIGN, m]
-            if sub == 0:
-                k = _put(vals, slot, k, cj - cc * (area * wf[WF_DG, m]
-                                                   + g * darea * wf[WF_DUDM, m]))
-            else:
-                k = _put(vals, slot, k, -cc * g * darea * wn[W_DUDTH, fi[F_NODE, m]])
-    # absorbed volumes: the flux through the face element by the unknowns of its nodes
-    for f in range(2):
-        if face_i[1, f] < 0:
-            continue
-        node = face_i[0, f]
-        nb = node + 1 if f == 0 else node - 1
-        dq_node, dq_nb = 0.0, 0.0
-        if wet[f]:
-            if f == 0:
-                dq_node, dq_nb = wel[0, 0], wel[1, 0]
-            else:
-                dq_node, dq_nb = -wel[1, n_el - 1], -wel[0, n_el - 1]
-        k = _put(vals, slot, k, cj)
-        for side in range(2):
-            mm = node if side == 0 else nb
-            dq = dq_node if side == 0 else dq_nb
-            k = _put(vals, slot, k, -dq * wn[W_DUDTH, mm] / vscale)
-            if ni[N_FIBER, mm] >= 0:
-                k = _put(vals, slot, k, -dq * wf[WF_DUDM, ni[N_FIBER, mm]] / vscale)
+                    raw[k] = -dnet * wf[WF_DUDM, ni[N_FIBER, jn]] * nf[N_INV_CAP, i]
+                    k += 1
+    k = _fiber_and_face_entries(raw, k, cj, wet, ni, fi, ff, face_i, c, wn, wl, wf, wel)
     # the held rows θ − content(S_f)/C
-    h = 0
+    h = k
     for w in range(wet_order.size):
         i = face_i[0, wet_order[w]]
-        h = _put(vals, held_slot, h, 1.0)
+        raw[h] = 1.0
+        h += 1
         kf = ni[N_FIBER, i]
         if kf >= 0:
-            h = _put(vals, held_slot, h, -ff[F_COEF, kf] * wf[WF_DS, kf] / nf[N_CAP, i])
+            raw[h] = -ff[F_COEF, kf] * wf[WF_DS, kf] / nf[N_CAP, i]
+            h += 1
+    for m in range(vals.size):
+        vals[m] = 0.0
+    for e in range(k):
+        if slot[e] >= 0:
+            vals[slot[e]] += raw[e]
+    for e in range(h - k):
+        vals[held_slot[e]] += raw[k + e]
     return 0
 
 

@@ -127,7 +127,8 @@ class Discretisation:
 
     def _jacobian_plan(self, wet):
         """The structure for ``wet``, where each entry of the layout's blocks and of the
-        held rows adds (−1: a dropped row), the held faces in order, a value buffer."""
+        held rows adds (−1: a dropped row), the held faces in order, and the buffers of
+        the coalesced values and of the entries."""
         plan = self._jac_cache.get(wet)
         if plan is None:
             st = self.layout.jacobian_structure(wet)
@@ -135,8 +136,9 @@ class Discretisation:
             slot = np.full(len(st.keep), -1, np.int64)
             slot[st.keep] = st.inverse[:n_keep]
             order = np.array([0 if f == "bottom" else 1 for f in wet], np.int64)
-            plan = self._jac_cache[wet] = (st, slot, st.inverse[n_keep:].astype(np.int64),
-                                           order, np.zeros(len(st.rows)))
+            held = st.inverse[n_keep:].astype(np.int64)
+            plan = self._jac_cache[wet] = (st, slot, held, order, np.zeros(len(st.rows)),
+                                           np.zeros(len(slot) + len(held)))
         return plan
 
     def jacobian_entries(self, y, cj, wet):
@@ -146,8 +148,8 @@ class Discretisation:
 
     def _jacobian_into(self, y, cj, wet):
         """:meth:`jacobian_entries` in the plan's value buffer (reused by the next call)."""
-        st, slot, held_slot, order, vals = self._jacobian_plan(wet)
-        self.fields.jacobian_values(y, float(cj), wet, vals, slot, held_slot, order)
+        st, slot, held_slot, order, vals, raw = self._jacobian_plan(wet)
+        self.fields.jacobian_values(y, float(cj), wet, vals, raw, slot, held_slot, order)
         return st.rows, st.cols, vals
 
     # -- states ---------------------------------------------------------------------------

@@ -237,11 +237,11 @@ class FieldEvaluator:
         if self._state_wet != wet or not np.array_equal(self._state, y):
             self.compute(y, wet)
 
-    def jacobian_values(self, y, cj, wet, vals, slot, held_slot, wet_order) -> None:
+    def jacobian_values(self, y, cj, wet, vals, raw, slot, held_slot, wet_order) -> None:
         """∂F/∂y + cj ∂F/∂ẏ at ``y`` into ``vals`` (:func:`~.compiled.jacobian_values`),
         reusing the fields of the last residual when it was evaluated at ``y``."""
         self.ensure(y, wet)
-        cc.jacobian_values(vals, cj, self.wet_flags(wet), slot, held_slot, wet_order,
+        cc.jacobian_values(vals, raw, cj, self.wet_flags(wet), slot, held_slot, wet_order,
                            self._ni, self._nf, self._li, self._lpv, self._ei, self._einv,
                            self._fi, self._ff, self._face_i, self._kinds, self._prm,
                            self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,

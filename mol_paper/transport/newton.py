@@ -17,6 +17,7 @@ import numpy as np
 
 from ..integrate import base as contract
 from ..laws.fibers import fiber_state
+from ..laws.kernels import kernel
 
 if TYPE_CHECKING:
     from .dae import Discretisation
@@ -35,6 +36,7 @@ class NewtonMap:
         # p_c at u = 0 of each node's owner: the scale of the pressure coordinates
         scale = [float(b.retention.pressure(0.0)[0]) for b in self.fields.blocks]
         self.pc_scale = np.array(scale)[self.layout.owner]
+        self._plans = {}   # held faces → the chain rule's index maps
 
     def coordinates(self, y, wet, kind: str = "u"):
         """``x``: the state with each free node's θ replaced by its generalised
@@ -105,20 +107,30 @@ class NewtonMap:
         """``(x, rows, cols, values)``: the coordinates of :meth:`coordinates` and the
         entries of ∂F/∂x + cj ∂F/∂ẋ (chain rule through θ(x, v); the pattern is that of
         :meth:`~mol_paper.transport.dae.Discretisation.jacobian_entries`)."""
-        lay = self.layout
         rows, cols, vals = self.disc.jacobian_entries(y, cj, wet)
         x, dth_du, dth_dv = self.coordinates(y, wet, kind)
-        col_node = lay.node_of_content[cols]          # node whose θ a column is, or −1
-        is_th = col_node >= 0
-        scaled = vals.copy()
-        scaled[is_th] *= dth_du[col_node[is_th]]
-        # ∂F/∂v|_x = ∂F/∂v|_θ + ∂F/∂θ · ∂θ/∂v: add each θ column onto its node's v column
-        k = lay.fiber_of_node[np.where(is_th, col_node, 0)]
-        move = is_th & (k >= 0)
-        flat = self.disc.jacobian_structure(wet).flat   # row·n + col, sorted (np.unique)
-        target = np.searchsorted(flat, rows[move] * lay.n_unknowns + lay.fiber[k[move]])
-        np.add.at(scaled, target, vals[move] * dth_dv[k[move]])
+        col_node, col_fiber, target = self._chain_plan(wet, rows, cols)
+        scaled = np.empty_like(vals)
+        _chain_rule(vals, col_node, col_fiber, target, dth_du, dth_dv, scaled)
         return x, rows, cols, scaled
+
+    def _chain_plan(self, wet, rows, cols):
+        """Per Jacobian entry: the node whose θ its column is (−1: none), that node's
+        fiber entry (−1: none) and the entry of the same row and that fiber column (−1:
+        none) — cached per set of held faces."""
+        plan = self._plans.get(wet)
+        if plan is None:
+            lay = self.layout
+            col_node = lay.node_of_content[cols]          # node whose θ a column is, or −1
+            is_th = col_node >= 0
+            k = np.where(is_th, lay.fiber_of_node[np.where(is_th, col_node, 0)], -1)
+            move = k >= 0
+            flat = self.disc.jacobian_structure(wet).flat   # row·n + col, sorted (np.unique)
+            target = np.full(len(cols), -1, np.int64)
+            target[move] = np.searchsorted(flat, rows[move] * lay.n_unknowns
+                                           + lay.fiber[k[move]])
+            plan = self._plans[wet] = (col_node.astype(np.int64), k.astype(np.int64), target)
+        return plan
 
     def sweep_blocks(self, y, wet):
         """The unknowns of each node (θ and, with fibers, S_f; index arrays) in the
@@ -205,3 +217,17 @@ class NewtonCoordinates(contract.NewtonCoordinates):
     def to_coordinates(self, y):
         """The coordinates ``x`` of state ``y`` (of the current kind)."""
         return self.disc.newton.coordinates(y, self.wet, self.kind)[0]
+
+
+@kernel
+def _chain_rule(vals, col_node, col_fiber, target, dth_du, dth_dv, out):
+    """∂F/∂x from ∂F/∂y (``vals``): each θ column times dθ/dx of its node, and
+    ∂F/∂v|_x = ∂F/∂v|_θ + ∂F/∂θ · ∂θ/∂v (each θ entry added onto its node's v entry of
+    the same row, ``target``)."""
+    for e in range(vals.size):
+        m = col_node[e]
+        out[e] = vals[e] * dth_du[m] if m >= 0 else vals[e]
+    for e in range(vals.size):
+        if target[e] >= 0:
+            out[target[e]] += vals[e] * dth_dv[col_fiber[e]]
+    return 0

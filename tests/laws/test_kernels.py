@@ -11,8 +11,16 @@ import numpy as np
 import pytest
 
 from mol_paper import presets as P
-from mol_paper.laws import (BrooksCorey, VanGenuchten, brooks_corey, fibers, kernels, linear,
-                            regularisation, van_genuchten)
+from mol_paper.laws import (
+    BrooksCorey,
+    VanGenuchten,
+    brooks_corey,
+    fibers,
+    kernels,
+    linear,
+    regularisation,
+    van_genuchten,
+)
 
 jit_only = pytest.mark.skipif(not kernels.JIT, reason="numba not installed or disabled")
 
