@@ -58,20 +58,24 @@ def worker(case, t_end, code, repeat=3, env=None):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def compile_time(code) -> tuple[float, float]:
-    """Wall time of a first run (import, a 20-node immersion to 0.01 s) with an empty
-    numba cache and then with that cache filled [s]."""
+def compile_time(code) -> list[tuple[float, float]]:
+    """(wall, CPU) time of a first run (import, a 20-node coated immersion to 0.01 s)
+    with an empty numba cache, and then with that cache filled [s]."""
+    import resource
     probe = ("import mol_paper as mp; from mol_paper import presets as P; "
              "mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, 'both'), P.DW), "
              "0.01, mesh=mp.Mesh(20))")
+    out = []
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, PYTHONPATH=str(code), NUMBA_CACHE_DIR=cache)
-        walls = []
         for _ in range(2):
             t0 = time.perf_counter()
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
             subprocess.run([sys.executable, "-c", probe], env=env, check=True, timeout=900)
-            walls.append(time.perf_counter() - t0)
-    return walls[0], walls[1]
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            out.append((time.perf_counter() - t0,
+                        r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime))
+    return out
 
 
 def breakdown(before, rounds: int) -> list[dict]:
@@ -117,11 +121,12 @@ def breakdown(before, rounds: int) -> list[dict]:
             print(f"{'':>9}   steps (failed) per decade, after: " + ", ".join(
                 f"{d['decade']}: {d['steps']} ({d['failed']})" for d in a["per_decade"]))
     for version, code in (("before", before), ("after", after)):
-        cold, cached = compile_time(code)
-        print(f"first run ({version}): {cold:.1f} s with an empty numba cache, "
-              f"{cached:.1f} s cached")
+        (cold, cold_cpu), (cached, cached_cpu) = compile_time(code)
+        print(f"first run ({version}): {cold:.1f} s wall ({cold_cpu:.1f} s CPU) with an "
+              f"empty numba cache, {cached:.1f} s ({cached_cpu:.1f} s CPU) cached")
         rows.append(dict(case="first_run", version=version, compile_cold_s=cold,
-                         compile_cached_s=cached))
+                         compile_cold_cpu_s=cold_cpu, compile_cached_s=cached,
+                         compile_cached_cpu_s=cached_cpu))
     write_csv(RESULTS / "immersion_cost_breakdown.csv", rows)
     return rows
 

@@ -68,7 +68,7 @@ class Solution:
         mirrored scene; n up to the per-layer rounding); ``solved_domain``
         (``"half"`` or ``"whole"``); ``output_points`` = ``len(z)`` (a mirrored half
         gives ``2 mesh_nodes − 1``, and interface positions appear twice); and
-        compiled_kernels (whether numba compiled the constitutive kernels,
+        compiled_kernels (whether numba compiled the residual and Jacobian,
         :mod:`mol_paper.laws.kernels`); ``lband``, ``uband`` (the Jacobian's bands).
         ``slowest_progress``: the least fraction of the elapsed time any window of the
         stall detector advanced. Backward Euler adds ``newton_iterations``,

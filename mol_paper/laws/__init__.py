@@ -10,9 +10,12 @@
 * :mod:`~mol_paper.laws.regularisation` — the one regularisation of every law in u
   (:class:`RegularisedLaw`);
 * :mod:`~mol_paper.laws.fibers` — pore–fiber exchange (§2.3);
-* :mod:`~mol_paper.laws.kernels` — optional numba compilation of the hot kernels.
+* :mod:`~mol_paper.laws.kernels` — the numba compilation of the pointwise laws and the
+  loops over them.
 
-Every law keeps its analytic derivatives beside it.
+Every law keeps its analytic derivatives beside it; what the residual evaluates is a
+pointwise function of floats in the law's module (compiled), and the law's vectorised
+methods are loops over it.
 """
 
 from .base import GeneralisedSaturationLaw, PressureInU, RetentionLaw

@@ -3,9 +3,11 @@
 Each law is a small vectorised numpy function with its analytic derivative beside it.
 :class:`LinearRetention` bundles them for one medium wetted by one liquid behind the
 :class:`~mol_paper.laws.base.RetentionLaw` interface, and :class:`LinearPressureInU` is
-its p_c(u) in the generalised saturation with the constants folded once (the residual
-calls it thousands of times; the rest of the regularisation is
-:class:`~mol_paper.laws.regularisation.RegularisedLaw`'s).
+its p_c(u) in the generalised saturation with the constants folded once: pointwise
+functions of one u or p_c with their derivatives (:func:`linear_pressure_of_u`,
+:func:`linear_kirchhoff_of`, :func:`linear_conductivity_of`, :func:`linear_u_at_pressure`,
+compiled by numba: what the residual calls, :mod:`mol_paper.transport.compiled`; the rest
+of the regularisation is :class:`~mol_paper.laws.regularisation.RegularisedLaw`'s).
 """
 
 from __future__ import annotations
