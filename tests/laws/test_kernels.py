@@ -107,8 +107,8 @@ def _run(jit: str) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def test_pure_numpy_path_agrees_with_the_default_path():
-    """MOL_PAPER_JIT=0 runs plain numpy; at tight tolerance both paths give the same
+def test_pure_python_path_agrees_with_the_default_path():
+    """MOL_PAPER_JIT=0 runs the same source as plain Python; at tight tolerance both paths give the same
     solution (they differ only by round-off, which moves IDA's step sequence)."""
     plain = _run("0")
     default = _run("1")
