@@ -108,8 +108,9 @@ def _run(jit: str) -> dict:
 
 
 def test_pure_python_path_agrees_with_the_default_path():
-    """MOL_PAPER_JIT=0 runs the same source as plain Python; at tight tolerance both paths give the same
-    solution (they differ only by round-off, which moves IDA's step sequence)."""
+    """MOL_PAPER_JIT=0 runs the same source as plain Python; at tight tolerance both
+    paths give the same solution (they differ only by round-off, which moves IDA's step
+    sequence)."""
     plain = _run("0")
     default = _run("1")
     assert plain["jit"] is False
