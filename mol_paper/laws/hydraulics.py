@@ -30,13 +30,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .base import RetentionLaw
+from .kernels import kernel, pointwise
 from .linear import LinearRetention, linear_permeability
 from .regularisation import GenericPressureInU
 
 if TYPE_CHECKING:   # (mol_paper.problem builds on this package)
     from ..problem.parameters import Liquid, Medium
 
-__all__ = ["saturated_permeability", "medium_law", "ResidualSaturationLaw"]
+__all__ = ["saturated_permeability", "medium_law", "ResidualSaturationLaw",
+           "residual_effective_of", "residual_pressure_of_s", "residual_saturation_of"]
 
 
 def saturated_permeability(medium: Medium) -> float:
@@ -106,20 +108,33 @@ class ResidualSaturationLaw:
         s = np.clip(np.asarray(saturation, dtype=float), 0.0, 1.0)
         return (s - self.residual) / (1.0 - self.residual)
 
+    #: the law's code in the compiled residual's dispatch
+    kernel_kind = 3
+
+    @cached_property
+    def _parameters(self) -> np.ndarray:
+        p0, slope = self._dry
+        return np.concatenate([[self.residual, p0, slope, self.pc_max,
+                                float(self.inner.kernel_kind)],
+                               self.inner.kernel_parameters()])
+
+    def kernel_parameters(self) -> np.ndarray:
+        """``[S_r, p_e(0), dp_c/dS_p below S_r, pc_max, the inner law's kind code]``, then
+        the inner law's ``kernel_parameters()`` (what the compiled residual reads; the
+        wrapper's pointwise functions read the first four)."""
+        return self._parameters
+
     def saturation(self, p_c: ArrayLike) -> np.ndarray:
         """S_p(p_c) [-]: 1 below pc_min, S_r at the inner law's dry end, 0 above pc_max."""
         p = np.asarray(p_c, dtype=float)
-        p0, slope = self._dry
-        wet = self.residual + (1.0 - self.residual) * self.inner.saturation(p)
-        dry = np.maximum(self.residual + (p - p0) / slope, 0.0)
-        return np.where(p <= p0, wet, dry)
+        return _saturation_of(p, self.inner.saturation(p),
+                              self.inner.saturation_derivative(p), self._parameters)[0]
 
     def saturation_derivative(self, p_c: ArrayLike) -> np.ndarray:
         """dS_p/dp_c [1/Pa] (0 outside [pc_min, pc_max])."""
         p = np.asarray(p_c, dtype=float)
-        p0, slope = self._dry
-        wet = (1.0 - self.residual) * self.inner.saturation_derivative(p)
-        return np.where(p <= p0, wet, np.where(p <= self.pc_max, 1.0 / slope, 0.0))
+        return _saturation_of(p, self.inner.saturation(p),
+                              self.inner.saturation_derivative(p), self._parameters)[1]
 
     def pressure(self, saturation: ArrayLike) -> np.ndarray:
         """p_c(S_p) [Pa], S_p clipped to [0, 1]."""
@@ -131,16 +146,13 @@ class ResidualSaturationLaw:
 
     def pressure_with_derivative(self, saturation: ArrayLike
                                  ) -> tuple[np.ndarray, np.ndarray]:
-        """(p_c, dp_c/dS_p) at S_p clipped to [0, 1] [Pa, Pa]."""
-        se = self._effective(saturation)
-        p0, slope = self._dry
-        ce = np.maximum(se, 0.0)
-        p = self.inner.pressure(ce)
-        dp = self.inner.pressure_derivative(ce) / (1.0 - self.residual)
-        below = se < 0.0
-        s = np.clip(np.asarray(saturation, dtype=float), 0.0, 1.0)
-        return (np.where(below, p0 + slope * (s - self.residual), p),
-                np.where(below, slope, dp))
+        """(p_c, dp_c/dS_p) at S_p clipped to [0, 1] [Pa, Pa]
+        (:func:`residual_pressure_of_s` on the inner law's at S_e)."""
+        s = np.asarray(saturation, dtype=float)
+        se = _effective_of(s, self._parameters)
+        p_e, dp_e = self.inner.pressure_with_derivative(se)
+        return _pressure_of_s(s, np.asarray(p_e, dtype=float),
+                              np.asarray(dp_e, dtype=float), self._parameters)
 
     def permeability(self, saturation: ArrayLike) -> np.ndarray:
         """K_p(S_p) = K_e(S_e) [m²]: 0 below S_r, K_sat when full."""
@@ -161,16 +173,79 @@ class ResidualSaturationLaw:
         """dΦ/dp_c = K_p [m²] (the inner law's)."""
         return self.inner.kirchhoff_derivative(p_c)
 
-    # float twins for the interface solve (few calls per residual)
+    # float twins (the pointwise functions at one point)
     def pressure_scalar(self, s: float) -> tuple[float, float]:
         """(p_c, dp_c/dS_p) at one S_p."""
-        p, dp = self.pressure_with_derivative(s)
+        q = self._parameters
+        p_e, dp_e = self.inner.pressure_scalar(residual_effective_of(float(s), q, 0))
+        p, dp = residual_pressure_of_s(float(s), p_e, dp_e, q, 0)
         return float(p), float(dp)
 
     def saturation_scalar(self, p: float) -> tuple[float, float]:
         """(S_p, dS_p/dp_c) at one p_c."""
-        return float(self.saturation(p)), float(self.saturation_derivative(p))
+        s_e, ds_e = self.inner.saturation_scalar(float(p))
+        s, ds = residual_saturation_of(float(p), s_e, ds_e, self._parameters, 0)
+        return float(s), float(ds)
 
     def pressure_in_u(self) -> GenericPressureInU:
         """p_c(u) in the generalised saturation (:class:`GenericPressureInU`)."""
         return GenericPressureInU(self)
+
+
+# --- the pointwise functions of the wrapper (compiled with numba), from the inner law's
+# values; q = ResidualSaturationLaw.kernel_parameters(): S_r, p_e(0), dp_c/dS_p below S_r,
+# pc_max (then the inner law's kind and parameters, read by the compiled dispatch)
+
+@pointwise
+def residual_effective_of(s, q, o):
+    """S_e [-] at which the inner law is evaluated: ``(S_p − S_r)/(1 − S_r)`` at S_p
+    clipped to [0, 1], at least 0."""
+    sr = q[o]
+    return max((min(max(s, 0.0), 1.0) - sr) / (1.0 - sr), 0.0)
+
+
+@pointwise
+def residual_pressure_of_s(s, p_e, dp_e, q, o):
+    """(p_c [Pa], dp_c/dS_p [Pa]) at S_p clipped to [0, 1] from the inner law's
+    (p_e, dp_e/dS_e) at :func:`residual_effective_of` (S_p): the inner law on [S_r, 1],
+    the linear continuation ``p_e(0) + slope (S_p − S_r)`` below S_r."""
+    sr, p0, slope = q[o], q[o + 1], q[o + 2]
+    sc = min(max(s, 0.0), 1.0)
+    if sc < sr:
+        return p0 + slope * (sc - sr), slope
+    return p_e, dp_e / (1.0 - sr)
+
+
+@pointwise
+def residual_saturation_of(p, s_e, ds_e, q, o):
+    """(S_p [-], dS_p/dp_c [1/Pa]) at one p_c from the inner law's (S_e, dS_e/dp_c) there:
+    ``S_r + (1 − S_r) S_e`` up to the inner law's dry end p_e(0), the linear continuation
+    down to 0 at pc_max beyond it."""
+    sr, p0, slope, pc_max = q[o], q[o + 1], q[o + 2], q[o + 3]
+    if p <= p0:
+        return sr + (1.0 - sr) * s_e, (1.0 - sr) * ds_e
+    return max(sr + (p - p0) / slope, 0.0), (1.0 / slope if p <= pc_max else 0.0)
+
+
+@kernel
+def _effective_of(s, q):
+    out = np.empty(s.size)
+    for i in range(s.size):
+        out[i] = residual_effective_of(s[i], q, 0)
+    return out
+
+
+@kernel
+def _pressure_of_s(s, p_e, dp_e, q):
+    p, dp = np.empty(s.size), np.empty(s.size)
+    for i in range(s.size):
+        p[i], dp[i] = residual_pressure_of_s(s[i], p_e[i], dp_e[i], q, 0)
+    return p, dp
+
+
+@kernel
+def _saturation_of(p, s_e, ds_e, q):
+    s, ds = np.empty(p.size), np.empty(p.size)
+    for i in range(p.size):
+        s[i], ds[i] = residual_saturation_of(p[i], s_e[i], ds_e[i], q, 0)
+    return s, ds

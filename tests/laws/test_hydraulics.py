@@ -273,4 +273,7 @@ def test_a_medium_given_by_its_hydraulics_runs_with_both_integrators(air_entry, 
     assert np.abs(ida.mass_balance_error).max() <= 1e-12 * ida.absorbed_volume[-1]
     assert np.abs(be.mass_balance_error).max() <= 1e-6 * be.absorbed_volume[-1]
     assert be.absorbed_volume[-1] == pytest.approx(ida.absorbed_volume[-1], rel=2e-2)
-    assert ida.absorbed_volume[-1] <= 0.7 * 120e-6 * (1 + 1e-3)
+    # never more than the pores hold at p_c = 0 (with the saturated zone's storage 1e-3);
+    # filled, the uptake is that capacity to round-off (measured 9.5e-16 below it with
+    # the numpy residual, 1.1e-15 above it with the compiled one)
+    assert ida.absorbed_volume[-1] <= 0.7 * 120e-6 * (1 + 1e-3) * (1 + 1e-13)

@@ -8,6 +8,10 @@ before, during and after the wetting front passes."""
 from __future__ import annotations
 
 import dataclasses
+import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -365,31 +369,75 @@ def test_jacobian_at_the_dry_start_is_a_one_sided_derivative(case):
         assert err.max() < 1e-5, (wet, err.max())
 
 
-_ONE_LAYER = [c for c in CASES if CASES[c][0].sheet.coating is None]
+# The same residual and Jacobian, compiled and as plain Python (MOL_PAPER_JIT=0), on
+# every residual path: the single layer with a held face node that has fibers, a held
+# coating face and an interface, interfaces between different laws (the tabulated van
+# Genuchten Kirchhoff potential included), and the hydraulic variants (a residual
+# saturation around each law, van Genuchten's pressure form with l ≠ 1/2, Brooks–Corey's
+# bubbling pressure, a given permeability, a medium without tube-bundle radii), at random
+# states through the whole range.
+COMPARE = """
+import dataclasses, json, sys, numpy as np, mol_paper as mp
+from mol_paper import presets as P
+from mol_paper.analysis.fitting import with_fitted_law
+from mol_paper.transport.dae import Discretisation
+from mol_paper.transport.options import TransportOptions
+from mol_paper.transport.stack import LayerStack
+from mol_paper.laws.kernels import JIT
+bc = with_fitted_law(P.MONDI_CF, mp.BrooksCorey)
+vg = with_fitted_law(P.COATING, mp.VanGenuchten)
+cases = [(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), ("bottom",), [("bottom",), ()]),
+         (mp.CurlTest(mp.Sheet(P.MONDI_CF, P.COATING, "top"), P.ML4), ("bottom", "top"),
+          [("top",), ("bottom", "top"), ()]),
+         (mp.Immersion(mp.Sheet(bc, vg, "both"), P.DW), ("bottom",), [("bottom",), ()])]
+rep = dataclasses.replace
+vg_p = mp.VanGenuchten(alpha=3e-5, n=1.6, air_entry_pressure=2e3, l=-0.5)
+bc_p = mp.BrooksCorey(bubbling_pressure=2e5, lambda_=0.9)
+membrane = mp.Medium.from_hydraulics(
+    120e-6, 0.7, 1e-14, mp.VanGenuchten(alpha=1e-4, n=2.5, l=1.0, air_entry_pressure=3e3),
+    0.1)
+paper = rep(P.MONDI_CF, retention=vg_p, residual_saturation=0.1, permeability=2e-14)
+curl = (("bottom", "top"), [("top",), ("bottom", "top"), ()])
+cases += [(mp.CurlTest(mp.Sheet(rep(P.MONDI_CF, residual_saturation=0.2),
+                                rep(vg, residual_saturation=0.15), "top"), P.ML4), *curl),
+          (mp.CurlTest(mp.Sheet(paper, rep(P.COATING, retention=bc_p,
+                                           residual_saturation=0.3), "top"), P.ML4), *curl),
+          (mp.Immersion(mp.Sheet(membrane), P.DW), ("bottom",), [("bottom",), ()])]
+out = []
+for scene, wettable, wets in cases:
+    disc = Discretisation(LayerStack.of(scene), mp.Mesh(12), scene.liquid.viscosity,
+                          TransportOptions(), wettable_faces=wettable)
+    lay = disc.layout
+    hi = disc.newton.bounds((), "u")[1][lay.content]
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        x = np.zeros(disc.n_unknowns)
+        x[lay.content] = hi * rng.uniform(-0.01, 1.0, disc.n_nodes)
+        x[lay.fiber] = rng.uniform(-0.01, 1.01, len(lay.fiber))
+        for wet in wets:
+            y = disc.switch_faces(disc.newton.to_state(x, (), "u"), (), wet)
+            yp = rng.normal(size=len(y))
+            res = np.empty(len(y))
+            disc.residual(0.0, y, yp, res, wet)
+            out.append(res.tolist())
+            out.append(disc.jacobian_entries(y, 3e3, wet)[2].tolist())
+print(json.dumps(dict(jit=JIT, values=out)))
+"""
 
 
-@pytest.mark.parametrize("front", FRONTS)
-@pytest.mark.parametrize("case", _ONE_LAYER)
-def test_single_layer_fast_path_equals_the_general_path(case, front):
-    """A one-layer sheet takes the closed-form fast path; the general multi-layer path
-    (per-layer blocks, no interface) on the same discretisation gives the same residual
-    and the same Jacobian: measured residuals within 1.7e-14 of their largest entry
-    (round-off of differently ordered sums; tolerance 1e-12), Jacobians identical
-    (tolerance 1e-13 of each row)."""
-    scene, wettable, wet_sets, from_faces = CASES[case]
-    fast, general = _disc(scene, wettable), _disc(scene, wettable)
-    assert fast.fields.single
-    general.fields.single = False
-    yp = np.random.default_rng(5).normal(size=fast.n_unknowns)
-    r_fast, r_general = np.empty(fast.n_unknowns), np.empty(fast.n_unknowns)
-    for k, wet in enumerate(wet_sets):
-        y = _state(fast, from_faces, FRONTS[front], wet, seed=30 + k)
-        fast.residual(0.0, y, yp, r_fast, wet)
-        general.residual(0.0, y, yp, r_general, wet)
-        np.testing.assert_allclose(r_general, r_fast, rtol=0,
-                                   atol=1e-12 * np.abs(r_fast).max())
-        for cj in CJ:
-            a = _dense(len(y), *fast.jacobian_entries(y, cj, wet))
-            b = _dense(len(y), *general.jacobian_entries(y, cj, wet))
-            scale = np.abs(a).max(axis=1, keepdims=True)
-            assert np.all(np.abs(a - b) <= 1e-13 * scale), (wet, cj)
+def _compare_run(jit: str) -> dict:
+    env = dict(os.environ, MOL_PAPER_JIT=jit)
+    out = subprocess.run([sys.executable, "-c", COMPARE], env=env, capture_output=True,
+                         text=True, check=True, timeout=600)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_compiled_residual_and_jacobian_equal_their_python_source():
+    plain, compiled = _compare_run("0"), _compare_run("1")
+    assert plain["jit"] is False and compiled["jit"] is True
+    assert len(plain["values"]) == len(compiled["values"]) == 2 * 3 * 15
+    for a, b in zip(plain["values"], compiled["values"], strict=True):
+        a, b = np.array(a), np.array(b)
+        # the same arithmetic; Python's math and the compiled libm calls may differ in
+        # the last bit, amplified at most by the cancellation of a flux difference
+        assert np.abs(a - b).max() <= 1e-14 * np.abs(a).max(), np.abs(a - b).max()
