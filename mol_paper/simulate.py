@@ -165,7 +165,11 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
 
     bar = _Progress(float(t_end)) if progress else None
     try:
-        return _run_phases(scene, float(t_end), t_eval, solver, disc, log, settings, bar, y0)
+        # gradual underflow (contents ~1e-300 ahead of a dry front) is exact to the
+        # subnormal range and harmless: not an error even where a caller raises on all
+        with np.errstate(under="ignore"):
+            return _run_phases(scene, float(t_end), t_eval, solver, disc, log, settings,
+                               bar, y0)
     finally:
         if bar is not None:
             bar.close()

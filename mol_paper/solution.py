@@ -166,12 +166,14 @@ class Solution:
         # the hygro-strain relative to the initial fibers (the paper is the fibrous layer)
         reference = self.scene.initial.fiber_saturation_of(
             "paper", self.scene.sheet.paper.has_fibers)
-        return sheet_properties(self.scene.sheet, self.layer, self.fiber_saturation,
-                                reference_fiber_saturation=reference)
+        with np.errstate(under="ignore"):   # subnormal saturations ahead of a dry front
+            return sheet_properties(self.scene.sheet, self.layer, self.fiber_saturation,
+                                    reference_fiber_saturation=reference)
 
     @cached_property
     def _mechanics(self) -> tuple[np.ndarray, np.ndarray]:
-        strain, curvature = laminate(self.z, *self._properties)   # as mechanics.sheet_response
+        with np.errstate(under="ignore"):   # (as in _properties)
+            strain, curvature = laminate(self.z, *self._properties)   # as sheet_response
         if self.scene.is_mirror_symmetric:
             # a mirror-symmetric sheet under mirrored conditions cannot curl: its moment
             # integral is 0 and what the sums leave (~1e-15 1/m) is round-off, not data

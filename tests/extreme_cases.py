@@ -132,8 +132,9 @@ def raw_summary(sol, case: Case) -> dict:
     sp, sf = sol.pore_saturation, sol.fiber_saturation
     has_f = np.isfinite(sf[0]) if len(sf) else np.zeros(len(sol.z), bool)
     fibers = sf[:, has_f]
-    liquid = ((sp * phi) @ w + (np.where(has_f, sf, 0.0) * phi_f) @ w
-              + np.asarray(sol.excess_liquid_volume))
+    with np.errstate(under="ignore"):   # subnormal saturations ahead of a dry front
+        liquid = ((sp * phi) @ w + (np.where(has_f, sf, 0.0) * phi_f) @ w
+                  + np.asarray(sol.excess_liquid_volume))
     absorbed = np.asarray(sol.absorbed_volume)
     total = float(absorbed[-1])
     finite = bool(np.all(np.isfinite(sp)) and np.all(np.isfinite(fibers))

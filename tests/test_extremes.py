@@ -105,6 +105,28 @@ def test_solution_reaches_t_end_with_default_outputs():
     assert sol.t[-1] == 5.0
 
 
+def test_underflow_ahead_of_a_dry_front_is_not_an_error():
+    """The suite raises on every floating-point exception; gradual underflow of the
+    contents ahead of a dry front (here a top-coated sheet on backward Euler, 23 nodes:
+    a random case) is exact to the subnormal range, so ``simulate`` lets it through."""
+    case = Case(scene="top-coated",
+                paper=(("contact_angle_deg", 46.956809042871804),
+                       ("r_min", 1.7219796812807885e-07), ("r_max", 1.7391994780935965e-07),
+                       ("porosity", 0.22829488692900446),
+                       ("fiber_diffusivity", 3.818001597753169e-10),
+                       ("thickness", 0.001045687228661614)),
+                coating=(("thickness", 1.727299205467905e-05), ("r_min", 1.8690218641033037e-09),
+                         ("r_max", 1.642330907525974e-06), ("contact_angle_deg", 65.0),
+                         ("porosity", 0.7986844625761974)),
+                liquid=(("viscosity", 0.00034808716815083594), ("surface_tension", 0.08)),
+                dose=8.7e-06, nodes=23, grading=0.8, rtol=1e-4, atol=1e-6, t_end=1.0,
+                wall=20.0, euler=(("dt", 0.013157894736842105),))
+    assert np.geterr()["under"] == "raise"
+    out = run_case(case)
+    assert random_verdict(case, out) == "as expected", out
+    assert out["outcome"] == "ok" and out["reached"] == 1.0
+
+
 def test_a_hang_is_caught_by_the_hard_limit():
     """The harness itself: a case that does not answer in time is reported as a hang."""
     # 2000 nodes to 10 s take ~5 s of CPU: far beyond the 0.5 s limit
