@@ -19,7 +19,8 @@ Parameters (frozen dataclasses, checked on construction)
     :class:`BrooksCorey`, :class:`VanGenuchten` (default: the thesis' linear law).
 Scenes (what happens at the faces)
     :class:`Immersion` (both faces in a bath), :class:`CurlTest` (a dose on one
-    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex).
+    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex),
+    :class:`Wicking` (a strip dipped at one end: lateral flow, capillary rise).
 Running
     :func:`simulate` (scene, t_end → :class:`Solution`; raises :class:`SolverError`
     with the partial solution); integrators :class:`IDA` (default) and
@@ -87,7 +88,7 @@ _LAZY = {
     "Liquid": "problem.parameters", "Medium": "problem.parameters",
     "Sheet": "problem.parameters",
     "Bath": "problem.scenes", "CurlTest": "problem.scenes", "Dose": "problem.scenes",
-    "Immersion": "problem.scenes", "Scene": "problem.scenes",
+    "Immersion": "problem.scenes", "Scene": "problem.scenes", "Wicking": "problem.scenes",
     "simulate": "simulate",
     "Solution": "solution", "SolverError": "solution",
     "CaseRecord": "studies.sweep", "SweepResult": "studies.sweep", "sweep": "studies.sweep",
@@ -102,7 +103,8 @@ _MODULES = {"io": "io", "mechanics": "mechanics", "plots": "plots", "presets": "
             "mesh": "transport.mesh", "solution": "solution",
             "stack": "transport.stack", "transport": "transport"}
 
-__all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene", "Bath",
+__all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene",
+           "Wicking", "Bath",
            "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
            "TransportOptions", "mechanics", "laminate", "sheet_response", "sheet_properties",
            "ModulusFloorWarning", "io", "quantities", "load", "save", "save_csv", "sweep",
@@ -156,7 +158,7 @@ if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc too
     from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
     from .problem import parameters, presets, scenes  # noqa: F401
     from .problem.parameters import Liquid, Medium, Sheet
-    from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene
+    from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene, Wicking
     from .simulate import simulate
     from .solution import Solution, SolverError
     from .studies.sweep import CaseRecord, SweepResult, sweep

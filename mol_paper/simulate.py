@@ -9,7 +9,7 @@ import numpy as np
 
 from .integrate import IDA, IntegrationError, Segment, default_output_times
 from .laws.kernels import JIT
-from .problem.scenes import Bath
+from .problem.scenes import Bath, Wicking
 from .solution import Solution, SolverError
 from .transport.dae import Discretisation
 from .transport.mesh import Mesh
@@ -104,11 +104,12 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     of a bath or dose, and the absorption of a dose (located by the
     integrator's root finding on the outstanding dose). Each phase starts from
     a consistent state (:meth:`Discretisation.switch_faces`) with a fresh
-    integrator.
+    integrator. A wicking strip's ``stop_at`` ends the run when the front gets there
+    (root finding; event ``"front_reached"``, whose state is the last output).
 
     Parameters
     ----------
-    scene : Immersion, CurlTest or Scene
+    scene : Immersion, CurlTest, Scene or Wicking
         What to simulate.
     t_end : float
         Final time [s].
@@ -174,6 +175,9 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
     t, wet = 0.0, ()
     y = np.zeros(disc.n_unknowns)
     bounds = _bounds(disc, solver)
+    front = None
+    if scene.stop_at is not None:
+        front = (*disc.front_probe(scene.stop_at[0]), scene.stop_at[1])
     k_out = 0   # first output time not yet recorded
     while True:
         log.apply(t)
@@ -181,7 +185,13 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
         y = disc.switch_faces(y, wet, new_wet)
         wet = new_wet
         yp = disc.consistent_derivative(t, y, wet)
-        phase = Phase(disc, wet, log.dose_targets(), bounds)
+        if front is not None and disc.probe_saturation(y, wet, *front[:2]) >= front[2]:
+            # reached as the end is wetted (a position inside the first cell)
+            events["front_reached"] = t
+            segments.append((Segment(np.array([t]), y[None, :].copy(), t_end=t,
+                                     y_end=y, yp_end=yp), wet))
+            break
+        phase = Phase(disc, wet, log.dose_targets(), bounds, front)
         t_stop = min(log.next_start(), t_end)
         try:
             seg = solver.run(phase, t, y, yp, t_eval[k_out:], t_stop, progress=bar)
@@ -195,8 +205,18 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar) -> Solut
             bar.end_phase(seg.stats.steps)
         k_out += len(seg.t)
         t, y = seg.t_end, seg.y_end
+        reached = False
         for i in seg.fired:
-            events.update(dict.fromkeys(log.absorbed(phase.event_faces[i]), t))
+            if i == phase.front_index:
+                events["front_reached"] = t
+                reached = True
+            else:
+                events.update(dict.fromkeys(log.absorbed(phase.event_faces[i]), t))
+        if reached:
+            if not (len(seg.t) and seg.t[-1] >= t):   # the state at the event: last output
+                segments.append((Segment(np.array([t]), y[None, :].copy(), t_end=t,
+                                         y_end=y, yp_end=seg.yp_end), wet))
+            break
         if t >= t_end:
             break
     return _assemble(disc, scene, segments, events, settings)
@@ -217,7 +237,8 @@ def _discretise(scene, mesh: Mesh, options: TransportOptions) -> tuple:
     stack = LayerStack.of(scene, options.saturated_storage, options.kink_smoothing)
     faces = ("bottom",) if stack.mirrored else ("bottom", "top")
     wettable = tuple(f for f in faces if f in scene.wetted_faces)
-    disc = Discretisation(stack, mesh, scene.liquid.viscosity, options, wettable_faces=wettable)
+    disc = Discretisation(stack, mesh, scene.liquid.viscosity, options, wettable_faces=wettable,
+                          body_force=scene.body_force)
     return stack, faces, wettable, disc
 
 
@@ -318,10 +339,13 @@ def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]]
     roles = np.array([layer.role for layer in stack.layers])[disc.layout.ln_layer]
     z, w = disc.layout.ln_z, disc.layout.ln_vol
     ts, p, sp, sf, absorbed, liquid, excess = [], [], [], [], [], [], []
+    inlet = [] if isinstance(scene, Wicking) else None
     stats = None
     for seg, wet in segments:
         for t, y in zip(seg.t, seg.y, strict=False):
             obs = disc.observe(y, wet)
+            if inlet is not None:
+                inlet.append(disc.inlet_flux(y, wet, "bottom"))
             ts.append(t)
             p.append(obs["capillary_pressure"])
             sp.append(obs["pore_saturation"])
@@ -356,5 +380,5 @@ def _assemble(disc: Discretisation, scene, segments: list[tuple[Segment, tuple]]
     return Solution(t=np.array(ts), z=z, layer=roles, weights=w, capillary_pressure=p,
                     pore_saturation=sp, fiber_saturation=sf, absorbed_volume=absorbed,
                     liquid_volume=liquid, excess_liquid_volume=excess, events=events,
-                    stats=st, scene=scene,
-                    settings=settings, status=status, message=message)
+                    stats=st, scene=scene, settings=settings, status=status, message=message,
+                    inlet_flux=inlet)

@@ -22,7 +22,9 @@ class Solution:
     z : ndarray, shape (n_z,)
         Positions through the whole sheet, 0 at the bottom face, H at the top [m].
         An interface position appears twice (once per layer), so that the jump
-        of the pore saturation there is kept; symmetric scenes are mirrored.
+        of the pore saturation there is kept; symmetric scenes are mirrored. For a
+        :class:`~mol_paper.problem.scenes.Wicking` strip: the distance from the wetted
+        end along the strip (also readable as ``x``).
     layer : ndarray of str, shape (n_z,)
         ``"paper"`` or ``"coating"`` for every position.
     capillary_pressure : ndarray, shape (n_t, n_z)
@@ -32,7 +34,11 @@ class Solution:
         The physical saturations S_p and S_f [-], in [0, 1]; S_f is nan where there
         are no fibers.
     absorbed_volume : ndarray, shape (n_t,)
-        Liquid that entered through the faces [m³/m²].
+        Liquid that entered through the faces [m³/m²] (a wicking strip: per unit
+        cross-section of the strip).
+    inlet_flux : ndarray, shape (n_t,) or None
+        A wicking strip's Darcy flux entering at x = 0 [m/s] (the rate of
+        ``absorbed_volume``); None for other scenes.
     liquid_volume : ndarray, shape (n_t,)
         Liquid in the sheet, from the reported saturations [m³/m²].
     excess_liquid_volume : ndarray, shape (n_t,)
@@ -51,6 +57,8 @@ class Solution:
         :func:`mol_paper.mechanics.sheet_response`, computed on first access. κ is
         exactly 0 for a mirror-symmetric scene (``scene.is_mirror_symmetric``: a
         symmetric sheet with mirrored face conditions, half or whole thickness solved).
+        nan for a wicking strip (the laminate is through a sheet's thickness, not
+        along a strip).
     hygro_strain : ndarray, shape (n_t, n_z)
         Hygro-expansive strain ε_h [-] (0 in coatings), computed on first access.
     scene : Immersion, CurlTest or Scene
@@ -86,7 +94,8 @@ class Solution:
 
     def __init__(self, *, t, z, layer, weights, capillary_pressure, pore_saturation,
                  fiber_saturation, absorbed_volume, liquid_volume, events, stats, scene,
-                 settings, status=0, message="ok", excess_liquid_volume=None):
+                 settings, status=0, message="ok", excess_liquid_volume=None,
+                 inlet_flux=None):
         self.t = np.asarray(t)
         self.z = np.asarray(z)
         self.layer = np.asarray(layer)
@@ -101,12 +110,42 @@ class Solution:
                                      else np.asarray(excess_liquid_volume))
         self.mass_balance_error = (self.liquid_volume + self.excess_liquid_volume
                                    - self.absorbed_volume)
+        self.inlet_flux = None if inlet_flux is None else np.asarray(inlet_flux, dtype=float)
         self.events = dict(events)
         self.stats = dict(stats)
         self.scene = scene
         self.settings = dict(settings)
         self.status = status
         self.message = message
+
+    @property
+    def x(self) -> np.ndarray:
+        """``z`` by its name along a wicking strip: distance from the wetted end [m]."""
+        return self.z
+
+    def front_position(self, level: float = 0.5) -> np.ndarray:
+        """Wetted length: how far from the wetted end (z = 0) the pore saturation first
+        falls below ``level`` [m], per output time (linear interpolation between the
+        positions; 0 if the face position is below it, the far end if none is).
+
+        With ``Wicking(stop_at=(x, level))`` the event fires when this reaches x
+        (for a profile falling monotonically from the wetted end).
+        """
+        if not (isinstance(level, (int, float)) and 0.0 < level < 1.0):
+            raise ValueError(f"level = {level!r} must be a pore saturation in (0, 1)")
+        z, s = self.z, self.pore_saturation
+        out = np.empty(len(self.t))
+        for k, row in enumerate(s):
+            below = np.flatnonzero(row < level)
+            if len(below) == 0:
+                out[k] = z[-1]
+            elif below[0] == 0:
+                out[k] = z[0]
+            else:
+                j = below[0]
+                out[k] = z[j - 1] + (row[j - 1] - level) / (row[j - 1] - row[j]) * (
+                    z[j] - z[j - 1])
+        return out
 
     @property
     def success(self) -> bool:
@@ -157,6 +196,9 @@ class Solution:
 
     @cached_property
     def _mechanics(self) -> tuple[np.ndarray, np.ndarray]:
+        if self.inlet_flux is not None:   # a strip: no through-thickness laminate
+            nan = np.full(len(self.t), np.nan)
+            return nan, nan.copy()
         strain, curvature = laminate(self.z, *self._properties)   # as mechanics.sheet_response
         if self.scene.is_mirror_symmetric:
             # a mirror-symmetric sheet under mirrored conditions cannot curl: its moment

@@ -4,7 +4,8 @@
   (frozen dataclasses checked on construction, :func:`check_range`);
 * :mod:`~mol_paper.problem.presets` — the thesis' papers, coating and liquids;
 * :mod:`~mol_paper.problem.scenes` — :class:`Bath`, :class:`Dose`, :class:`Scene`,
-  :class:`Immersion`, :class:`CurlTest` and the scene registry :data:`SCENE_TYPES`;
+  :class:`Immersion`, :class:`CurlTest`, :class:`Wicking` and the scene registry
+  :data:`SCENE_TYPES`;
 * :mod:`~mol_paper.problem.serialise` — scenes as plain data and JSON, and back.
 
 Nothing here grids, integrates or needs SUNDIALS; the names are imported on first use.
@@ -19,14 +20,15 @@ from .._lazy import exports
 _TABLE = {"Medium": "parameters", "Liquid": "parameters", "Sheet": "parameters",
           "check_range": "validation", "Bath": "scenes", "Dose": "scenes",
           "Scene": "scenes", "Immersion": "scenes", "CurlTest": "scenes",
+          "Wicking": "scenes",
           "SCENE_TYPES": "scenes", "scene_type": "scenes", "scene_to_dict": "serialise",
           "scene_from_dict": "serialise"}
 __all__ = ["Medium", "Liquid", "Sheet", "check_range", "Bath", "Dose", "Scene", "Immersion",
-           "CurlTest", "SCENE_TYPES", "scene_type", "scene_to_dict", "scene_from_dict"]
+           "CurlTest", "Wicking", "SCENE_TYPES", "scene_type", "scene_to_dict", "scene_from_dict"]
 __getattr__, __dir__ = exports(__name__, _TABLE)
 
 if TYPE_CHECKING:
     from .parameters import Liquid, Medium, Sheet
-    from .scenes import SCENE_TYPES, Bath, CurlTest, Dose, Immersion, Scene, scene_type
+    from .scenes import SCENE_TYPES, Bath, CurlTest, Dose, Immersion, Scene, Wicking, scene_type
     from .serialise import scene_from_dict, scene_to_dict
     from .validation import check_range

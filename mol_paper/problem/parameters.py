@@ -131,15 +131,19 @@ class Liquid:
         Surface tension γ [N/m].
     name : str
         Label.
+    density : float
+        Density ρ [kg/m³] (gravity in an inclined wicking strip); default 1000.
     """
 
     viscosity: float
     surface_tension: float
     name: str = ""
+    density: float = 1000.0
 
     def __post_init__(self) -> None:
         _check("Liquid", "viscosity", self.viscosity, 0.0, 1e6, low_open=True)
         _check("Liquid", "surface_tension", self.surface_tension, 0.0, 10.0, low_open=True)
+        _check("Liquid", "density", self.density, 0.0, 1e5, low_open=True)
 
 
 #: unit of each numeric :class:`Medium` field (for tables and axis labels)
@@ -148,7 +152,7 @@ MEDIUM_UNITS = {"thickness": "m", "r_min": "m", "r_max": "m", "porosity": "-",
                 "fiber_diffusivity": "m²/s", "c_perm": "-", "elastic_modulus": "Pa",
                 "chi_E": "-", "hygro_coefficient": "-"}
 #: unit of each numeric :class:`Liquid` field
-LIQUID_UNITS = {"viscosity": "Pa s", "surface_tension": "N/m"}
+LIQUID_UNITS = {"viscosity": "Pa s", "surface_tension": "N/m", "density": "kg/m³"}
 
 
 @dataclass(frozen=True)

@@ -25,8 +25,8 @@ COATING = Medium(thickness=15e-6, r_min=0.01e-6, r_max=0.1e-6, porosity=0.34,
                  contact_angle_deg=45.0, elastic_modulus=22e6, name="Coating")
 """The pigment coating, 15 µm per side (thesis table 5.1)."""
 
-DW = Liquid(viscosity=0.89e-3, surface_tension=72e-3, name="DW")
-"""Demineralised water (thesis table 5.3)."""
+DW = Liquid(viscosity=0.89e-3, surface_tension=72e-3, name="DW", density=998.0)
+"""Demineralised water (thesis table 5.3; density 998 kg/m³ at 20 °C)."""
 ML1 = Liquid(viscosity=7.2e-3, surface_tension=27.5e-3, name="ML1")
 """Model liquid 1 (thesis table 5.3)."""
 ML2 = Liquid(viscosity=3.0e-3, surface_tension=26.8e-3, name="ML2")

@@ -11,7 +11,9 @@ decided elsewhere. Every scene is a list of face conditions:
   in ``Solution.events`` under the dose's name.
 
 :class:`Immersion` and :class:`CurlTest` are the thesis' two scenes (§4.1,
-§4.2); :class:`Scene` composes any other (e.g. duplex printing).
+§4.2); :class:`Scene` composes any other (e.g. duplex printing). :class:`Wicking` is a
+strip dipped at one end (lateral flow, capillary rise): the same pore–fiber model
+along the strip, with gravity.
 """
 
 from __future__ import annotations
@@ -23,14 +25,17 @@ from typing import Literal
 
 import numpy as np
 
-from .parameters import Liquid, Sheet
+from .parameters import Liquid, Medium, Sheet
 
-__all__ = ["Face", "Bath", "Dose", "Scene", "Immersion", "CurlTest", "CURL_TEST_DOSE",
-           "SCENE_TYPES", "CONDITION_TYPES", "scene_type", "scene_fields"]
+__all__ = ["Face", "Bath", "Dose", "Scene", "Immersion", "CurlTest", "Wicking",
+           "CURL_TEST_DOSE", "FRONT_LEVEL", "GRAVITY", "SCENE_TYPES", "CONDITION_TYPES",
+           "scene_type", "scene_fields"]
 
 Face = Literal["bottom", "top"]
 FACES = ("bottom", "top")
 CURL_TEST_DOSE = 8.7e-6  #: the thesis' curl-test dose, 8.7 ml/m² [m³/m²]
+FRONT_LEVEL = 0.5        #: pore saturation that marks a wicking front by default [-]
+GRAVITY = 9.80665        #: standard gravity g [m/s²]
 
 
 def _check_face(owner: str, face) -> None:
@@ -109,6 +114,11 @@ class Dose:
 class _SceneBase:
     """What every scene offers the simulation driver (needs ``sheet``, ``liquid``,
     ``exploit_symmetry`` and ``conditions``)."""
+
+    #: gravity along the coordinate, ρ g sin β [Pa/m]: 0 through a sheet
+    body_force = 0.0
+    #: (position [m], pore saturation [-]) whose reaching ends the run; None: t_end only
+    stop_at = None
 
     def _validate(self) -> None:
         name = type(self).__name__
@@ -247,11 +257,113 @@ class CurlTest(_SceneBase):
         return (Dose(self.face, self.dose, 0.0, "dose_absorbed"),)
 
 
+def _check_number(owner: str, name: str, value) -> float:
+    if not (isinstance(value, (int, float, np.integer, np.floating))
+            and not isinstance(value, (bool, np.bool_)) and math.isfinite(value)):
+        raise ValueError(f"{owner}.{name} = {value!r} must be a finite number")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Wicking(_SceneBase):
+    """A strip of a medium dipped at one end: lateral flow (β = 0) or capillary rise.
+
+    The coordinate x runs along the strip from the reservoir (x = 0, held at
+    p_c = 0 for all time) to the dry end (x = ``length``, no flow); the strip is
+    thin and narrow enough that the flow is 1-D along it, and its fibers take up
+    liquid as through a sheet. Darcy's flux along x with gravity is
+    ``q = (K/η)(∂p_c/∂x − ρ g sin β)``. Uptake is per unit cross-section of the
+    strip [m³/m²]; ``medium.thickness`` is the strip's thickness and does not enter.
+
+    Parameters
+    ----------
+    medium : Medium
+        The strip's material (its pores and fibers).
+    liquid : Liquid
+        The liquid; its ``density`` enters with gravity.
+    length : float
+        Strip length L [m], in (0, 1].
+    inclination_deg : float
+        Angle β of the strip above the horizontal [°], in [0, 90] (90: vertical rise
+        out of the reservoir; a strip hanging below the reservoir would siphon).
+    stop_at : float, (float, float) or None
+        End the run when the front reaches a position [m] in (0, length]: the pore
+        saturation there, interpolated between nodes, reaches a level (default
+        :data:`FRONT_LEVEL`; give ``(position, level)`` with level in (0, 1) to choose).
+        The time is ``Solution.events["front_reached"]`` (root finding of the
+        integrator), and the last output is the state then. None: run to ``t_end``.
+    """
+
+    medium: Medium
+    liquid: Liquid
+    length: float
+    inclination_deg: float = 0.0
+    stop_at: tuple | float | None = None
+    exploit_symmetry = False   # one wetted end: never symmetric (not a field)
+
+    def __post_init__(self) -> None:
+        o = "Wicking"
+        if not isinstance(self.medium, Medium):
+            raise ValueError(f"{o}.medium = {self.medium!r} must be a Medium")
+        length = _check_number(o, "length", self.length)
+        if not 0.0 < length <= 1.0:
+            raise ValueError(f"{o}.length = {self.length!r} is outside the allowed range "
+                             "(0, 1] [m]")
+        beta = _check_number(o, "inclination_deg", self.inclination_deg)
+        if not 0.0 <= beta <= 90.0:
+            raise ValueError(f"{o}.inclination_deg = {self.inclination_deg!r} is outside "
+                             "the allowed range [0, 90] [°]")
+        object.__setattr__(self, "length", length)
+        object.__setattr__(self, "inclination_deg", beta)
+        object.__setattr__(self, "stop_at", self._stop(self.stop_at, length))
+        self._validate()
+
+    @staticmethod
+    def _stop(stop, length):
+        if stop is None:
+            return None
+        pair = (isinstance(stop, (tuple, list)) or
+                (isinstance(stop, np.ndarray) and stop.shape == (2,)))
+        if pair and len(stop) != 2:
+            raise ValueError(f"Wicking.stop_at = {stop!r} must be a position or a "
+                             "(position, saturation level) pair")
+        position, level = (stop[0], stop[1]) if pair else (stop, FRONT_LEVEL)
+        position = _check_number("Wicking", "stop_at position", position)
+        level = _check_number("Wicking", "stop_at level", level)
+        if not 0.0 < position <= length:
+            raise ValueError(f"Wicking.stop_at position = {position!r} is outside the "
+                             f"strip (0, {length!r}] [m]")
+        if not 0.0 < level < 1.0:
+            raise ValueError(f"Wicking.stop_at level = {level!r} is outside the allowed "
+                             "range (0, 1) [-]")
+        return (position, level)
+
+    @property
+    def sheet(self) -> Sheet:
+        """The solved domain as a one-layer sheet whose thickness is the strip length."""
+        return Sheet(dataclasses.replace(self.medium, thickness=self.length))
+
+    @property
+    def conditions(self) -> tuple:
+        return (Bath("bottom"),)
+
+    @property
+    def is_mirror_symmetric(self) -> bool:
+        return False
+
+    @property
+    def body_force(self) -> float:
+        """ρ g sin β [Pa/m]: the hydrostatic pressure gradient along the strip."""
+        return (self.liquid.density * GRAVITY
+                * math.sin(math.radians(self.inclination_deg)))
+
+
 # ---------------------------------------------------------------- registries
 
 #: Every scene type by name, the ``type`` of a saved scene: the one list that files,
 #: studies and the command line consult.
-SCENE_TYPES = {"Immersion": Immersion, "CurlTest": CurlTest, "Scene": Scene}
+SCENE_TYPES = {"Immersion": Immersion, "CurlTest": CurlTest, "Scene": Scene,
+               "Wicking": Wicking}
 #: Every face condition by name, the ``kind`` of a saved condition.
 CONDITION_TYPES = {"Bath": Bath, "Dose": Dose}
 
@@ -271,7 +383,8 @@ def scene_type(scene, what: str = "scene") -> str:
 
 
 def scene_fields(kind: str) -> tuple[str, ...]:
-    """The fields of the scene type ``kind`` besides ``sheet`` and ``liquid``: what
-    tells two scenes of one sheet and liquid apart (saved with the scene)."""
+    """The fields of the scene type ``kind`` besides ``sheet``, ``medium`` (a wicking
+    strip's material) and ``liquid``: what tells two scenes of one material and liquid
+    apart (saved with the scene)."""
     return tuple(f.name for f in dataclasses.fields(SCENE_TYPES[kind])
-                 if f.name not in ("sheet", "liquid"))
+                 if f.name not in ("sheet", "medium", "liquid"))

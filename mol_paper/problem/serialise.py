@@ -53,12 +53,14 @@ def medium_from_dict(d: dict | None) -> Medium | None:
 def scene_to_dict(scene) -> dict:
     """The scene's parameters as plain (JSON-able) data; inverse :func:`scene_from_dict`."""
     kind = scene_type(scene)
-    sheet = scene.sheet
-    out = {"type": kind,
-           "sheet": {"paper": medium_to_dict(sheet.paper),
-                     "coating": medium_to_dict(sheet.coating),
-                     "coated_sides": sheet.coated_sides},
-           "liquid": dataclasses.asdict(scene.liquid)}
+    out = {"type": kind, "liquid": dataclasses.asdict(scene.liquid)}
+    if _has_medium(kind):   # a wicking strip: its material (the solved sheet follows)
+        out["medium"] = medium_to_dict(scene.medium)
+    else:
+        sheet = scene.sheet
+        out["sheet"] = {"paper": medium_to_dict(sheet.paper),
+                        "coating": medium_to_dict(sheet.coating),
+                        "coated_sides": sheet.coated_sides}
     for name in scene_fields(kind):
         value = getattr(scene, name)
         if name == "conditions":
@@ -69,14 +71,16 @@ def scene_to_dict(scene) -> dict:
 
 def scene_from_dict(d: dict):
     """Rebuild a scene from :func:`scene_to_dict`'s output."""
-    s = d["sheet"]
-    sheet = Sheet(medium_from_dict(s["paper"]), medium_from_dict(s["coating"]),
-                  s["coated_sides"])
     liquid = Liquid(**d["liquid"])
     kind = d["type"]
     if kind not in SCENE_TYPES:
         raise ValueError(f"scene type {kind!r} is not one of {', '.join(SCENE_TYPES)}")
     kw = {name: d[name] for name in scene_fields(kind) if name in d}
+    if _has_medium(kind):
+        return SCENE_TYPES[kind](medium=medium_from_dict(d["medium"]), liquid=liquid, **kw)
+    s = d["sheet"]
+    sheet = Sheet(medium_from_dict(s["paper"]), medium_from_dict(s["coating"]),
+                  s["coated_sides"])
     if "conditions" in kw:
         conds = []
         for c in kw["conditions"]:
@@ -84,6 +88,11 @@ def scene_from_dict(d: dict):
             conds.append(CONDITION_TYPES[c.pop("kind")](**c))
         kw["conditions"] = tuple(conds)
     return SCENE_TYPES[kind](sheet, liquid, **kw)
+
+
+def _has_medium(kind: str) -> bool:
+    """True if the scene type is made of one medium (a strip), not of a sheet."""
+    return "medium" in {f.name for f in dataclasses.fields(SCENE_TYPES[kind])}
 
 
 _NON_FINITE = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan}

@@ -62,6 +62,9 @@ class Discretisation:
     wettable_faces : tuple of {"bottom", "top"}
         Domain faces that may be held at p_c = 0 (each gets an absorbed-volume
         unknown). The mid-plane of a mirrored half is never wettable.
+    body_force : float
+        Gravity along the coordinate, ρ g sin β [Pa/m] (a wicking strip inclined by β
+        from the horizontal, the coordinate pointing up it); 0 through a sheet.
 
     Attributes
     ----------
@@ -75,10 +78,11 @@ class Discretisation:
     """
 
     def __init__(self, stack: LayerStack, mesh: Mesh, viscosity: float,
-                 options: TransportOptions, wettable_faces=("bottom", "top")):
+                 options: TransportOptions, wettable_faces=("bottom", "top"),
+                 body_force: float = 0.0):
         self.stack, self.options, self.viscosity = stack, options, viscosity
         self.layout = layout = DofLayout(stack, mesh, wettable_faces)
-        self.fields = FieldEvaluator(stack, layout, viscosity, options)
+        self.fields = FieldEvaluator(stack, layout, viscosity, options, body_force)
         self.newton = NewtonMap(self)
         self._bounds = BoundsCheck(self)
         # what the integrators read
@@ -308,6 +312,36 @@ class Discretisation:
         return self._bounds.violation(y, wet, p_tol, tol)
 
     # -- read-out ---------------------------------------------------------------------------
+    def front_probe(self, position: float) -> tuple[int, float]:
+        """``(entry, weight)`` of the layer-node entries around ``position`` [m]: the
+        pore saturation there is ``(1 − weight) S[entry] + weight S[entry + 1]``
+        (linear interpolation along the coordinate, within one layer)."""
+        z = self.layout.ln_z
+        i = int(np.clip(np.searchsorted(z, position, side="right") - 1, 0, len(z) - 2))
+        if z[i + 1] == z[i]:   # an interface entry pair: the next layer's element
+            i += 1
+        return i, float(np.clip((position - z[i]) / (z[i + 1] - z[i]), 0.0, 1.0))
+
+    def probe_saturation(self, y, wet, entry: int, weight: float) -> float:
+        """The pore saturation of state ``y`` at a :meth:`front_probe` [-]."""
+        s = self.fields.evaluate(y, wet).pore_saturation
+        return float((1.0 - weight) * s[entry] + weight * s[entry + 1])
+
+    def inlet_flux(self, y, wet, face: str = "bottom") -> float:
+        """The Darcy flux entering through a held ``face`` [m/s]: the flux of its
+        element plus what its node's fibers take up (the rate of the absorbed volume);
+        0 for a face not held."""
+        lay = self.layout
+        if face not in wet:
+            return 0.0
+        yp = self.consistent_derivative(0.0, y, wet)
+        rate = yp[lay.absorbed[face]] * self.volume_scale
+        k = lay.fiber_of_node[lay.face_node[face]]
+        if k >= 0:
+            slope = self.fields.evaluate(y, wet).fiber_slope[k]
+            rate += lay.fiber_content_coef[k] * slope * yp[lay.fiber[k]]
+        return float(rate)
+
     def describe_unknown(self, i: int) -> str:
         """Which unknown index ``i`` is and where it sits
         (:meth:`~mol_paper.transport.layout.DofLayout.describe_unknown`)."""

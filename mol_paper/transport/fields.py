@@ -6,7 +6,10 @@ The pores of a node hold ``C θ − (fiber liquid)``; the owner's law gives u fr
 closed form (a single layer) or per layer, and an interface node, whose pores belong to
 two layers with one capillary pressure, is solved by a safeguarded Newton iteration on
 its monotone pore content(u). Fluxes are the two-point Kirchhoff fluxes
-``q_{i+½} = (Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` of the element's layer (thesis eq. 2.4).
+``q_{i+½} = (Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` of the element's layer (thesis eq. 2.4),
+plus, along an inclined strip, gravity: ``q = K̄ (Δp − ρ g sin β Δz)/(η Δz)`` with
+the element's secant permeability ``K̄ = ΔΦ/Δp`` for upward flow and the upper node's
+for downward flow (:func:`body_force_flux`).
 """
 
 from __future__ import annotations
@@ -22,7 +25,62 @@ from .layout import DofLayout
 from .options import TransportOptions
 from .stack import LayerStack
 
-__all__ = ["LayerBlock", "FiberExchange", "Fields", "Slopes", "FieldEvaluator"]
+__all__ = ["LayerBlock", "FiberExchange", "Fields", "Slopes", "FieldEvaluator",
+           "body_force_flux"]
+
+
+# ---- gravity: the body-force part of the flux, all in this block --------------------
+def body_force_flux(phi, k, dk, p, drop, tol):
+    """What gravity adds to the element fluxes, times η Δz, and its derivatives.
+
+    Darcy's ``q = (K/η)(∂p_c/∂x − ρ g sin β)`` on an element, with the hydrostatic
+    drop ``Δ_g = ρ g sin β Δz`` [Pa] and ``r = Δp − Δ_g`` (> 0: the liquid moves up,
+    from node i to node i+1), is ``q = K̄ r/(η Δz)`` with
+
+    * r ≥ 0: the secant permeability ``K̄ = ΔΦ/Δp``, so ``q = (ΔΦ − K̄ Δ_g)/(η Δz)``
+      (the Kirchhoff flux, thesis eq. 2.4, without gravity); its limit
+      ``(K_i + K_{i+1})/2`` where ``|Δp| ≤ tol`` (agrees to O(Δp²), no cancellation);
+    * r < 0: the permeability of the upper node, ``K̄ = K_{i+1}``, where the liquid
+      comes from: a node without mobile liquid (K = 0, dry) cannot drain downwards,
+      which the secant mean (positive when node i is wet) would let it do.
+
+    q is continuous (0 at r = 0 on both sides), and ``r = 0``, the hydrostatic
+    profile, is an exact discrete steady state whatever the mean.
+
+    Parameters
+    ----------
+    phi, k, dk, p : ndarray
+        Φ [m² Pa], K = dΦ/dp [m²], dK/dp [m²/Pa] and p_c [Pa] at the nodes of a layer
+        (``dk`` may be None when only the term is wanted).
+    drop : ndarray
+        Δ_g per element [Pa].
+    tol : float
+        |Δp| below which the secant is replaced by the mean of the node values [Pa].
+
+    Returns
+    -------
+    term, d_left, d_right : ndarray
+        ``q η Δz − ΔΦ`` per element [m² Pa] and its derivatives in the element's left
+        and right p_c [m²] (None without ``dk``).
+    """
+    dphi, dp = phi[1:] - phi[:-1], p[1:] - p[:-1]
+    k_left, k_right = k[:-1], k[1:]
+    small = np.abs(dp) <= tol
+    safe = np.where(small, 1.0, dp)
+    kbar = np.where(small, 0.5 * (k_left + k_right), dphi / safe)
+    r = dp - drop
+    up = r >= 0.0
+    term = np.where(up, -kbar * drop, k_right * r - dphi)
+    if dk is None:
+        return term, None, None
+    # ∂K̄/∂p_{i+1} = (K_{i+1} − K̄)/Δp, ∂K̄/∂p_i = (K̄ − K_i)/Δp; both K'/2 in the limit
+    half = np.where(dp != 0.0, 0.5 * (k_right - k_left) / safe, 0.0)
+    dk_right = np.where(small, half, (k_right - kbar) / safe)
+    dk_left = np.where(small, half, (kbar - k_left) / safe)
+    d_left = np.where(up, -dk_left * drop, k_left - k_right)
+    d_right = np.where(up, -dk_right * drop, dk[1:] * r)
+    return term, d_left, d_right
+# ---- end of gravity -----------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -107,7 +165,7 @@ class FieldEvaluator:
     state of the last residual call)."""
 
     def __init__(self, stack: LayerStack, layout: DofLayout, viscosity: float,
-                 options: TransportOptions):
+                 options: TransportOptions, body_force: float = 0.0):
         self.layout, self.options = layout, options
         lay = layout
         self.blocks = []
@@ -121,6 +179,12 @@ class FieldEvaluator:
                 float(layer.retention.law.k_sat)))
         self.exchange = FiberExchange.of(stack, layout, options)
         self.single = len(self.blocks) == 1
+        # gravity along the coordinate, ρ g sin β [Pa/m]: per block the hydrostatic drop
+        # of each element [Pa] and the |Δp| of body_force_flux's limit; None without it
+        self.gravity = None
+        if body_force:
+            self.gravity = [(body_force * np.diff(lay.z[b.start:b.stop]),
+                             1e-6 * b.retention.law.pc_max) for b in self.blocks]
         # interface node → (owner's block, other block), half-cell volumes, pore volume,
         # the largest u of the bracket of its solve
         self.interfaces, self._iface_vol, self._iface_guess = {}, {}, {}
@@ -286,6 +350,8 @@ class FieldEvaluator:
         q = (phi[1:] - phi[:-1]) * b.inv_eta_dz
         if self.permeability_floor:
             q += (self.permeability_floor * b.k_sat) * (p[1:] - p[:-1]) * b.inv_eta_dz
+        if self.gravity is not None:
+            q += self._body_force(0, b, p, phi)[0] * b.inv_eta_dz
         return u, p, dp, sat, None, q
 
     def _layers(self, pore_liquid, wet):
@@ -311,10 +377,27 @@ class FieldEvaluator:
             sat[sl] = s
             dsat[sl] = ds
             phi = b.retention.kirchhoff(pb)
+            gravity = (None if self.gravity is None else
+                       self._body_force(len(flux), b, pb, phi)[0])
             if self.permeability_floor:
                 phi = phi + (self.permeability_floor * b.k_sat) * pb
-            flux.append((phi[1:] - phi[:-1]) * b.inv_eta_dz)
+            q = (phi[1:] - phi[:-1]) * b.inv_eta_dz
+            if gravity is not None:
+                q += gravity * b.inv_eta_dz
+            flux.append(q)
         return u, p, dp, sat, dsat, np.concatenate(flux)
+
+    def _body_force(self, j, b, pb, phi=None, slopes=False):
+        """:func:`body_force_flux` of block ``j`` (``b``) at its p_c ``pb`` (Φ if known;
+        with ``slopes`` also its derivatives)."""
+        drop, tol = self.gravity[j]
+        if phi is None:
+            phi = b.retention.kirchhoff(pb)
+        dk = None
+        if slopes:   # dK/dp = dK_p/dS · dS/dp_c of the law
+            law = b.retention.law
+            dk = law.permeability_derivative(law.saturation(pb)) * law.saturation_derivative(pb)
+        return body_force_flux(phi, b.retention.kirchhoff_derivative(pb), dk, pb, drop, tol)
 
     def slopes(self, y, wet, fields: Fields) -> Slopes:
         """The :class:`Slopes` of state ``y`` (whose fields are ``fields``)."""
@@ -325,10 +408,16 @@ class FieldEvaluator:
             dsat = self.blocks[0].retention.saturation(u)[1]
         dg = fiber_state(y[lay.fiber], self.options.fiber_floor)[3]
         dq_left, dq_right = [], []
-        for b in self.blocks:
+        for j, b in enumerate(self.blocks):
             k = b.retention.kirchhoff_derivative(p[b.start:b.stop])
             if self.permeability_floor:
                 k = k + self.permeability_floor * b.k_sat
+            if self.gravity is not None:
+                _, g_left, g_right = self._body_force(j, b, p[b.start:b.stop], slopes=True)
+                dpb = dp[b.start:b.stop]
+                dq_left.append((-k[:-1] + g_left) * dpb[:-1] * b.inv_eta_dz)
+                dq_right.append((k[1:] + g_right) * dpb[1:] * b.inv_eta_dz)
+                continue
             k = k * dp[b.start:b.stop]
             dq_left.append(-k[:-1] * b.inv_eta_dz)
             dq_right.append(k[1:] * b.inv_eta_dz)

@@ -19,7 +19,7 @@ class Phase(DAESystem):
     events that end it (the :class:`~mol_paper.integrate.DAESystem` integrators see)."""
 
     def __init__(self, disc: Discretisation, wet, dose_targets: dict | None = None,
-                 bounds: tuple[float, float] | None = None):
+                 bounds: tuple[float, float] | None = None, front: tuple | None = None):
         self.disc = disc
         self.wet = tuple(wet)
         self.algebraic = disc.algebraic_indices(self.wet)
@@ -28,7 +28,10 @@ class Phase(DAESystem):
         # face → liquid [m] it must have taken up (from t = 0) when its doses are absorbed
         self.dose_targets = dict(dose_targets or {})
         self.event_faces = tuple(self.dose_targets)
-        self.n_events = len(self.event_faces)
+        # the front event (last): (entry, weight, level) of disc.front_probe, or None
+        self.front = front
+        self.front_index = len(self.event_faces) if front is not None else None
+        self.n_events = len(self.event_faces) + (front is not None)
         # (allowed overpressure [Pa], saturation excursion [-], relative uptake decrease [-])
         self.bounds = bounds
         self._absorbed_max = -np.inf   # most liquid taken up at an accepted step so far [m]
@@ -101,6 +104,11 @@ class Phase(DAESystem):
 
     def events(self, t, y, yp, out):
         # outstanding dose, normalised like the absorbed-volume unknowns (O(1))
-        absorbed = self.disc.absorbed(y, self.wet)
-        for k, f in enumerate(self.event_faces):
-            out[k] = (self.dose_targets[f] - absorbed[f]) / self.disc.volume_scale
+        if self.event_faces:
+            absorbed = self.disc.absorbed(y, self.wet)
+            for k, f in enumerate(self.event_faces):
+                out[k] = (self.dose_targets[f] - absorbed[f]) / self.disc.volume_scale
+        if self.front is not None:
+            # the front's level less the pore saturation at the probed position
+            out[self.front_index] = self.front[2] - self.disc.probe_saturation(
+                y, self.wet, *self.front[:2])
