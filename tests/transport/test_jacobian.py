@@ -1,11 +1,14 @@
 """The analytic Jacobian ∂F/∂y + cj ∂F/∂ẏ against central differences of the residual, on
 every path the residual has: the single-layer fast path (linear law), held faces whose
 node has fibers, interfaces between every pair of retention laws (both orders), the
-Brooks–Corey–Burdine law, the cj terms, free and held faces, and backward Euler's Newton
-coordinates (u and pressure, with and without the permeability floor) — each at states
-before, during and after the wetting front passes."""
+Brooks–Corey–Burdine law, the cj terms, free and held faces, gravity along a wicking strip
+(both branches of its flux), and backward Euler's Newton coordinates (u and pressure, with
+and without the permeability floor) — each at states before, during and after the wetting
+front passes."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -50,7 +53,8 @@ def _indices(disc):
 
 def _disc(scene, wettable, options=None):
     return Discretisation(LayerStack.of(scene), mp.Mesh(10), scene.liquid.viscosity,
-                          options or TransportOptions(), wettable_faces=wettable)
+                          options or TransportOptions(), wettable_faces=wettable,
+                          body_force=scene.body_force)
 
 
 def _state(disc, from_faces, front, wet, seed):
@@ -211,6 +215,14 @@ CASES = {
 for _law in LAWS[1:]:
     CASES[f"plain immersion {_law}"] = (mp.Immersion(_sheet(_law), P.DW), ("bottom",),
                                         [("bottom",), ()], ("bottom",))
+# a vertical strip of coarse pores (p_c ~ 10 kPa) 1 m long: on 10 nodes the hydrostatic
+# drop of an element (~1.1 kPa) is of the order of the p_c differences, so the random
+# states below have elements of both branches of the gravity flux (upwards: secant
+# permeability; downwards: the upper node's); fibers as in paper
+COARSE = dataclasses.replace(P.MONDI_CF, r_min=5e-6, r_max=20e-6)
+for _law in LAWS:
+    CASES[f"vertical wicking {_law}"] = (mp.Wicking(_fitted(COARSE, _law), P.DW, 1.0, 90.0),
+                                         ("bottom",), [("bottom",), ()], ("bottom",))
 
 
 @pytest.mark.parametrize("front", FRONTS)
@@ -281,6 +293,20 @@ def test_newton_coordinates_jacobian_matches_differences(case, kind, floor):
             y = _state(disc, from_faces, front, wet, seed=30 + k)
             worst = max(worst, check_newton(disc, y, wet, 1e3, kind))
     assert worst < TOL, worst
+
+
+def test_vertical_wicking_states_reach_both_branches_of_the_gravity_flux():
+    """The states of the Jacobian checks have elements flowing up and down (r = Δp − Δ_g
+    of both signs), so both branches of body_force_flux are differentiated above."""
+    scene, wettable, wet_sets, from_faces = CASES["vertical wicking linear"]
+    disc = _disc(scene, wettable)
+    signs = set()
+    for front in FRONTS.values():
+        for k, wet in enumerate(wet_sets):
+            p = disc.fields.evaluate(_state(disc, from_faces, front, wet, seed=k), wet).pressure
+            r = np.diff(p) - scene.body_force * np.diff(disc.z)
+            signs |= set(np.sign(r[np.abs(r) > 1.0]).tolist())
+    assert signs == {-1.0, 1.0}
 
 
 def test_a_wrong_entry_is_caught():
