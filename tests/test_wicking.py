@@ -1,0 +1,287 @@
+"""The wicking strip: a scene, and its anchors from outside this code.
+
+* horizontal uptake of a fiber-free strip against the similarity solution that the
+  ``fronts`` package (Gerlero et al.) computes for the same D(θ), for the linear,
+  Brooks–Corey and van Genuchten laws: every law here has an air entry, so behind the
+  front a saturated zone grows as √t too; it is fronts' moving boundary ``r_b = o_b √t``
+  (held at θ_s), with ``o_b`` fixed by the saturated zone's Darcy flux
+  ``K_s pc_min/(η o_b √t)`` equal to fronts' boundary flux S(o_b)/(2√t);
+* capillary rise of a near-single-radius medium against Washburn's law with gravity
+  (sharp front, Green–Ampt front pressure ``p_f = Φ(pc_max)/K_s``) and the horizontal
+  Washburn (Lucas–Washburn) law, within 1 %;
+* the equilibrium profile of a vertical strip, ``S_p(x) = S_p(p_c = ρ g x)``;
+* the front event (IDA's root finding, backward Euler's own location), the inlet flux,
+  mass balance and mesh convergence.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import presets as P
+from mol_paper.analysis.fitting import with_fitted_law
+from mol_paper.laws.linear import LinearRetention
+from mol_paper.problem.scenes import GRAVITY
+from mol_paper.problem.serialise import from_json, scene_from_dict, scene_to_dict, to_json
+from mol_paper.transport.stack import LayerStack
+
+NO_FIBERS = dataclasses.replace(P.MONDI_CF, fiber_capacity=0.0, fiber_diffusivity=0.0)
+
+
+def _law(medium, liquid):
+    return (LinearRetention.of(medium, liquid) if medium.retention is None
+            else medium.retention.law(medium, liquid))
+
+
+def _uniform(n):
+    return mp.Mesh(n, grading=0.0)
+
+
+# ---------------------------------------------------------------- the scene
+
+def test_wicking_validates_and_normalises_its_fields():
+    w = mp.Wicking(P.MONDI_CF, P.DW, 0.05, 90, stop_at=0.03)
+    assert w.stop_at == (0.03, 0.5) and w.inclination_deg == 90.0
+    assert w.sheet.thickness == 0.05 and w.conditions == (mp.Bath("bottom"),)
+    assert not w.is_symmetric and not w.is_mirror_symmetric
+    assert w.body_force == pytest.approx(998.0 * GRAVITY)
+    assert mp.Wicking(P.MONDI_CF, P.DW, 0.05).body_force == 0.0
+    assert mp.Wicking(P.MONDI_CF, P.DW, 0.05, stop_at=[0.05, 0.2]).stop_at == (0.05, 0.2)
+    for kw, match in [(dict(length=0.0), "length"), (dict(length=2.0), "length"),
+                      (dict(inclination_deg=-10.0), "inclination_deg"),
+                      (dict(inclination_deg=91.0), "inclination_deg"),
+                      (dict(stop_at=0.06), "stop_at position"),
+                      (dict(stop_at=(0.01, 1.0)), "stop_at level"),
+                      (dict(stop_at=(0.01, 0.5, 1)), "stop_at"),
+                      (dict(length=float("nan")), "length")]:
+        args = dict(medium=P.MONDI_CF, liquid=P.DW, length=0.05) | kw
+        with pytest.raises(ValueError, match=match):
+            mp.Wicking(**args)
+    with pytest.raises(ValueError, match="medium"):
+        mp.Wicking(mp.Sheet(P.MONDI_CF), P.DW, 0.05)
+
+
+def test_liquid_density():
+    assert P.DW.density == 998.0 and P.ML4.density == 1000.0
+    with pytest.raises(ValueError, match="density"):
+        mp.Liquid(1e-3, 0.07, density=0.0)
+
+
+def test_wicking_round_trips_through_json():
+    w = mp.Wicking(with_fitted_law(P.MONDI_CF, mp.VanGenuchten), P.ML1, 0.02, 30.0,
+                   stop_at=(0.01, 0.25))
+    assert scene_from_dict(from_json(to_json(scene_to_dict(w)))) == w
+
+
+# ---------------------------------------------------------------- fronts: sorptivity
+
+def _diffusivity(medium, liquid):
+    """D(θ) = K(S) |dp_c/dθ|/η [m²/s] of a medium's law, θ = φ S, as a sympy expression
+    written out from the laws' formulas (fronts differentiates it)."""
+    import sympy as sp
+    th = sp.Symbol("theta")
+    s = th / medium.porosity
+    law = _law(medium, liquid)
+    if medium.retention is None:   # eq. 2.9, 2.13
+        r0, r1 = medium.r_min, medium.r_max
+        k = law.pc_max / law.pc_min - 1
+        p = law.pc_max / (1 + s * k)
+        perm = (medium.porosity / (24 * medium.c_perm)
+                * ((r0 + s * (r1 - r0)) ** 3 - r0 ** 3) / (r1 - r0))
+    elif isinstance(medium.retention, mp.BrooksCorey):   # eq. C.3, Mualem, cut off at s_c
+        sc, lam, e = law.cutoff, law.lambda_, law.eta
+        se = sc + (1 - sc) * s
+        p = law.pc_min * se ** (-1 / lam)
+        perm = law.k_sat * (se ** e - sc ** e) / (1 - sc ** e)
+    else:   # eq. C.7 with the air entry h_s (Ippisch et al. 2006), cut off at s_c
+        sc, n, a = law.cutoff, law.n, law.alpha
+        m = 1 - 1 / n
+        s_air = (1 + (a * law.air_entry_pressure) ** n) ** (-m)
+        se = sc + (1 - sc) * s
+        p = ((s_air * se) ** (-1 / m) - 1) ** (1 / n) / a
+
+        def kr(x):
+            def f(y):
+                return 1 - (1 - y ** (1 / m)) ** m
+            return sp.sqrt(x) * (f(s_air * x) / f(s_air)) ** 2
+        perm = law.k_sat * (kr(se) - kr(sc)) / (1 - kr(sc))
+    return -perm * sp.diff(p, th) / liquid.viscosity
+
+
+def fronts_sorptivity(medium, liquid) -> tuple[float, float]:
+    """(sorptivity [m/√s], o_b [m/√s]) of horizontal uptake from a reservoir at p_c = 0,
+    by fronts: the saturated zone ``x < o_b √t`` carries the Darcy flux
+    ``K_s pc_min/(η o_b √t)``, which must equal fronts' flux at its moving boundary."""
+    fronts = pytest.importorskip("fronts")
+    from scipy.optimize import brentq
+    d = _diffusivity(medium, liquid)
+    phi = medium.porosity
+    law = _law(medium, liquid)
+    g = 2.0 * law.k_sat * law.pc_min / liquid.viscosity
+    # initial θ: 1e-4 of θ_s (fronts needs D(θ_i) > 0; measured to move S by 6e-5)
+    kw = dict(i=1e-4 * phi, b=phi, itol=1e-6)
+
+    def mismatch(ob):
+        return fronts.solve(d, ob=ob, **kw).sorptivity() - g / ob
+
+    # (scipy's ODE solver inside fronts underflows harmlessly: not this code's floats)
+    with np.errstate(under="ignore"):
+        hi = g / fronts.solve(d, **kw).sorptivity()
+        lo = 0.5 * hi
+        while mismatch(lo) > 0:
+            hi, lo = lo, 0.5 * lo
+        ob = brentq(mismatch, lo, hi, rtol=1e-7)
+        return float(fronts.solve(d, ob=ob, **kw).sorptivity()), float(ob)
+
+
+def _fitted_sorptivity(sol, skip=10):
+    """a of the least-squares fit I(t) = a √t + b (b: the face node's share at once)."""
+    t, uptake = sol.t[skip:], sol.absorbed_volume[skip:]
+    a, _ = np.linalg.lstsq(np.column_stack([np.sqrt(t), np.ones_like(t)]), uptake,
+                           rcond=None)[0]
+    return float(a)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("law", [None, mp.BrooksCorey, mp.VanGenuchten],
+                         ids=["linear", "brooks_corey", "van_genuchten"])
+def test_horizontal_uptake_has_the_sorptivity_fronts_computes(law):
+    """Measured: linear +2.4e-4, Brooks–Corey +2.1e-4, van Genuchten +1.9e-4 at 200
+    nodes (the same at 800: the regularisation's saturated storage and rounding, not
+    the mesh); the anchor is 0.5 %."""
+    medium = with_fitted_law(NO_FIBERS, law)
+    sorptivity, _ = fronts_sorptivity(medium, P.DW)
+    t_end = 20.0
+    length = 3.0 * sorptivity * math.sqrt(t_end) / medium.porosity   # front at ~L/3
+    sol = mp.simulate(mp.Wicking(medium, P.DW, length), t_end, mesh=_uniform(200),
+                      t_eval=np.linspace(0.0, t_end, 41))
+    assert sol.front_position()[-1] < 0.5 * length          # still semi-infinite
+    ours = _fitted_sorptivity(sol)
+    assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
+    # the inlet flux is the rate of uptake: S/(2√t)
+    assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+
+
+# ---------------------------------------------------------------- Washburn
+
+def _single_radius(r=20e-6, spread=0.95):
+    """A near-single-radius medium (r_min = 0.95 r_max): a sharp front, saturated behind."""
+    return mp.Medium(thickness=1e-4, r_min=spread * r, r_max=r, porosity=0.5,
+                     contact_angle_deg=0.0, c_perm=1.0)
+
+
+def _front_pressure(medium, liquid):
+    """Green–Ampt front capillary pressure p_f = Φ(pc_max)/K_s [Pa] (→ 2γ/r as the
+    radii close up) and K_s [m²]."""
+    law = _law(medium, liquid)
+    return float(law.kirchhoff(law.pc_max) - law.kirchhoff(0.0)) / law.k_sat, law.k_sat
+
+
+@pytest.mark.slow
+def test_capillary_rise_follows_washburn_with_gravity():
+    """``t(h) = (η φ/(K_s ρ g)) [−h − h_eq ln(1 − h/h_eq)]``, ``h_eq = p_f/(ρ g)``: at 20,
+    40, 60, 80 % of the Jurin height. Measured: the rise within +5e-5…+5.2e-4 of it
+    (200 nodes; 800: +2.6e-4…+5.5e-4), the front (S_p = 0.5) within −3.2e-4…−7e-5."""
+    medium, liquid = _single_radius(), P.DW
+    p_f, k_s = _front_pressure(medium, liquid)
+    rho_g = liquid.density * GRAVITY
+    h_eq = p_f / rho_g
+    tau = liquid.viscosity * medium.porosity / (k_s * rho_g)
+    heights = np.array([0.2, 0.4, 0.6, 0.8]) * h_eq
+    times = tau * (-heights - h_eq * np.log1p(-heights / h_eq))
+    sol = mp.simulate(mp.Wicking(medium, liquid, 1.0, 90.0), times[-1],
+                      t_eval=np.concatenate([[0.0], times]), mesh=_uniform(200),
+                      solver=mp.IDA(rtol=1e-6, atol=1e-9))
+    rise = sol.absorbed_volume[1:] / medium.porosity
+    assert np.abs(rise / heights - 1.0).max() < 1e-2
+    assert np.abs(sol.front_position()[1:] / heights - 1.0).max() < 1e-2
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+
+
+@pytest.mark.slow
+def test_horizontal_uptake_follows_lucas_washburn():
+    """Without gravity ``h² = 2 K_s p_f t/(η φ)``: measured within 3e-4."""
+    medium, liquid = _single_radius(), P.DW
+    p_f, k_s = _front_pressure(medium, liquid)
+    t = np.array([10.0, 40.0, 160.0])
+    sol = mp.simulate(mp.Wicking(medium, liquid, 1.0), t[-1],
+                      t_eval=np.concatenate([[0.0], t]), mesh=_uniform(200),
+                      solver=mp.IDA(rtol=1e-6, atol=1e-9))
+    h = np.sqrt(2.0 * k_s * p_f * t / (liquid.viscosity * medium.porosity))
+    assert np.abs(sol.absorbed_volume[1:] / medium.porosity / h - 1.0).max() < 1e-2
+
+
+# ---------------------------------------------------------------- equilibrium
+
+@pytest.mark.slow
+def test_a_vertical_strip_comes_to_the_hydrostatic_profile():
+    """Long after the rise: ``S_p(x) = S_p(p_c = ρ g x)`` at the nodes (the gravity flux
+    makes the hydrostatic profile an exact discrete steady state), and the uptake
+    equals the profile's liquid. The model's S_p(p_c) is the law's with its rounding at
+    full saturation (kink_smoothing; it differs from the raw law by up to 8e-3 next to
+    pc_min). Measured: p_c within 1.0e-13 pc_max of ρ g x, S_p within 6e-16."""
+    medium = dataclasses.replace(_single_radius(spread=0.5), c_perm=1.0)
+    liquid = P.DW
+    law = _law(medium, liquid)
+    top = law.pc_max / (liquid.density * GRAVITY)
+    scene = mp.Wicking(medium, liquid, min(1.0, 1.2 * top), 90.0)
+    sol = mp.simulate(scene, 1e7, mesh=_uniform(100))
+    hydrostatic = liquid.density * GRAVITY * sol.x
+    wet = sol.pore_saturation[-1] > 0
+    p_err = np.abs(sol.capillary_pressure[-1][wet] - hydrostatic[wet]) / law.pc_max
+    model = LayerStack.of(scene).layers[0].retention
+    # (the reported S_p is clipped to 1; the model's law holds up to ε more there)
+    expected = np.minimum(model.saturation_at_pressure(hydrostatic)[0], 1.0)
+    s_err = np.abs(sol.pore_saturation[-1] - expected)
+    assert p_err.max() < 1e-10 and s_err.max() < 1e-10
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+
+
+# ---------------------------------------------------------------- the front event
+
+@pytest.mark.parametrize("solver", [mp.IDA(), mp.BackwardEuler(dt=0.05)], ids=["IDA", "BE"])
+def test_stop_at_ends_the_run_when_the_front_gets_there(solver):
+    medium = dataclasses.replace(_single_radius(spread=0.5), porosity=0.5)
+    scene = mp.Wicking(medium, P.DW, 0.05, stop_at=(0.02, 0.3))
+    sol = mp.simulate(scene, 1e3, mesh=_uniform(100), solver=solver)
+    t_hit = sol.events["front_reached"]
+    assert sol.t[-1] == t_hit and t_hit < 1e3
+    # the last state has the front there, and none before it had
+    assert sol.front_position(0.3)[-1] == pytest.approx(0.02, rel=1e-3)
+    assert np.all(sol.front_position(0.3)[:-1] < 0.02)
+    free = mp.simulate(dataclasses.replace(scene, stop_at=None), t_hit * 1.5,
+                       t_eval=[0.0, t_hit], mesh=_uniform(100), solver=solver)
+    tol = 1e-3 if isinstance(solver, mp.IDA) else 2e-2
+    assert free.front_position(0.3)[-1] == pytest.approx(0.02, rel=tol)
+
+
+def test_inlet_flux_is_the_rate_of_uptake():
+    scene = mp.Wicking(P.MONDI_CF, P.DW, 0.01, 90.0)   # fibers take up at the inlet too
+    t = np.linspace(0.0, 4.0, 81)
+    sol = mp.simulate(scene, t[-1], t_eval=t, mesh=mp.Mesh(100),
+                      solver=mp.IDA(rtol=1e-7, atol=1e-10))
+    rate = np.gradient(sol.absorbed_volume, sol.t)
+    assert sol.inlet_flux[40] == pytest.approx(rate[40], rel=2e-3)
+    assert np.all(sol.inlet_flux[1:] > 0) and np.all(np.diff(sol.inlet_flux[1:]) < 0)
+    assert np.all(np.isnan(sol.curvature)) and np.array_equal(sol.x, sol.z)
+
+
+@pytest.mark.slow
+def test_mesh_convergence_of_the_uptake():
+    """Horizontal MondiCF-like strip (no fibers, 1 mm) to 2 s on 25…200 uniform nodes:
+    the uptake's successive differences shrink with fitted orders 1.95 and 2.37
+    (measured; 400 nodes add 1.93; the front position 2.09, 2.60, 2.09)."""
+    scene = mp.Wicking(NO_FIBERS, P.DW, 1e-3)
+    uptake = [mp.simulate(scene, 2.0, t_eval=[0.0, 2.0], mesh=_uniform(n),
+                          solver=mp.IDA(rtol=1e-8, atol=1e-12)).absorbed_volume[-1]
+              for n in (25, 50, 100, 200)]
+    d = np.abs(np.diff(uptake))
+    order = np.log2(d[:-1] / d[1:])
+    assert order.min() > 1.8, (order, uptake)
