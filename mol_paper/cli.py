@@ -2,8 +2,9 @@
 
 ::
 
-    mol-paper run immersion|curl [--paper MondiCF] [--coating none|top|both] [--liquid ML4]
-              [--t-end 10] [--dose 8.7e-6] [--set paper.porosity=0.5 ...] [--nodes N]
+    mol-paper run immersion|curl|wicking [--paper MondiCF] [--coating none|top|both]
+              [--liquid ML4] [--t-end 10] [--dose 8.7e-6] [--length 0.05]
+              [--inclination 0] [--stop-at X] [--set paper.porosity=0.5 ...] [--nodes N]
               [--rtol R] [--atol A] [--solver ida|be --dt DT] [--out result.nc|result.csv]
               [--plot fig.png]
     mol-paper sweep study.toml [--workers N] [--no-resume] [--quiet]
@@ -51,12 +52,15 @@ class _Parser(argparse.ArgumentParser):
 
 # the base-scene keys, shared by `run` (as --options) and the TOML's [base] table
 BASE_KEYS = {
-    "scene": "immersion | curl",
+    "scene": "immersion | curl | wicking",
     "paper": "paper preset (MondiCF, MondiNF)",
     "coating": "coated sides: none | top | both",
     "coating_medium": "coating preset (Coating)",
     "liquid": "liquid preset (DW, ML1…ML4); default DW (immersion), ML4 (curl)",
     "dose": "curl test: liquid per area [m³/m²] (default 8.7e-6)",
+    "length": "wicking: strip length [m] (default 0.05)",
+    "inclination": "wicking: angle above the horizontal [°] (default 0; 90: rise)",
+    "stop_at": "wicking: stop when the front (S_p = 0.5) reaches this position [m]",
     "t_end": "simulated time [s]",
     "nodes": "mesh nodes of the solved domain",
     "grading": "mesh grading in [0, 1)",
@@ -147,7 +151,13 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
         if key not in BASE_KEYS:
             raise UsageError(f"unknown key {where(key)!r}; known: "
                              f"{', '.join(where(k) for k in BASE_KEYS)}")
-    kind = _choice(where("scene"), spec.get("scene", "immersion"), ("immersion", "curl"))
+    kind = _choice(where("scene"), spec.get("scene", "immersion"),
+                   ("immersion", "curl", "wicking"))
+    for key in ("length", "inclination", "stop_at"):
+        if kind != "wicking" and spec.get(key) is not None:
+            raise UsageError(f"{where(key)} applies to the wicking strip only")
+    if kind == "wicking" and spec.get("coating", "none") != "none":
+        raise UsageError(f"{where('coating')}: a wicking strip is one medium (none)")
     paper = _preset(where("paper"), spec.get("paper", "MondiCF"), P.paper)
     sides = _choice(where("coating"), spec.get("coating", "none"), ("none", "top", "both"))
     coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating)
@@ -160,6 +170,17 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
         dose = _number(where("dose"), spec.get("dose", CURL_TEST_DOSE),
                        low=-math.inf)
         scene = _build(where("dose"), lambda: mp.CurlTest(sheet, liquid, dose=dose))
+    elif kind == "wicking":
+        if spec.get("dose") is not None:
+            raise UsageError(f"{where('dose')} applies to the curl test only")
+        length = _number(where("length"), spec.get("length", 0.05), low=-math.inf)
+        beta = _number(where("inclination"), spec.get("inclination", 0.0), low=-math.inf)
+        stop = spec.get("stop_at")
+        stop = None if stop is None else _number(where("stop_at"), stop, low=-math.inf)
+        for key, kw in (("length", dict(length=length)),
+                        ("inclination", dict(length=length, inclination_deg=beta)),
+                        ("stop_at", dict(length=length, inclination_deg=beta, stop_at=stop))):
+            scene = _build(where(key), lambda kw=kw: mp.Wicking(paper, liquid, **kw))
     else:
         if "dose" in spec and spec["dose"] is not None:
             raise UsageError(f"{where('dose')} applies to the curl test only")
@@ -241,17 +262,25 @@ def _parse_set(items) -> dict:
 
 def _summary(sol) -> str:
     from .analysis.quantities import DEFAULT, evaluate
-    q = evaluate(sol, DEFAULT)
     mb = float(abs(sol.mass_balance_error).max() / max(sol.absorbed_volume[-1], 1e-300))
 
     def t(v):
         return "–" if math.isnan(v) else f"{v:.4g} s"
+    st = sol.stats
+    if sol.inlet_flux is not None:   # a wicking strip
+        hit = sol.events.get("front_reached")
+        stop = "" if hit is None else f"front reached {sol.scene.stop_at[0]:g} m at {t(hit)}; "
+        return (f"wetted length (S_p = 0.5) {sol.front_position(0.5)[-1] * 1e3:.4g} mm, "
+                f"uptake {sol.absorbed_volume[-1]:.4g} m³/m², inlet flux "
+                f"{sol.inlet_flux[-1]:.4g} m/s at t = {sol.t[-1]:.4g} s; {stop}"
+                f"mass balance {mb:.1e}; {st.get('steps')} steps, "
+                f"{st.get('wall_time', math.nan):.2f} s wall")
+    q = evaluate(sol, DEFAULT)
     if sol.scene.is_mirror_symmetric:
         curl = "curvature 0 (mirror-symmetric scene)"
     else:
         curl = (f"κ extreme {q['curvature_extreme']:.4g} 1/m at "
                 f"{t(q['t_curvature_max'])}")
-    st = sol.stats
     # only a scene with doses has a dose time
     dose = (f"dose absorbed at {t(q['t_dose_absorbed'])}; " if sol.scene.dose_names()
             else "")
@@ -318,13 +347,15 @@ def cmd_run(args) -> int:
     from . import io, plots
     spec = {"scene": args.scene, "paper": args.paper, "coating": args.coating,
             "coating_medium": args.coating_medium, "liquid": args.liquid,
-            "t_end": args.t_end, "dose": args.dose, "nodes": args.nodes,
+            "t_end": args.t_end, "dose": args.dose, "length": args.length,
+            "inclination": args.inclination, "stop_at": args.stop_at, "nodes": args.nodes,
             "grading": args.grading, "solver": args.solver, "rtol": args.rtol,
             "atol": args.atol, "dt": args.dt, "outputs_per_decade": args.outputs_per_decade,
             "set": _parse_set(args.set)}
     spec = {k: v for k, v in spec.items() if v is not None}
     flag = {"t_end": "--t-end", "coating_medium": "--coating-medium",
-            "outputs_per_decade": "--outputs-per-decade", "scene": "scene"}
+            "outputs_per_decade": "--outputs-per-decade", "scene": "scene",
+            "stop_at": "--stop-at"}
 
     def where(k):
         return flag.get(k, f"--{k}")
@@ -351,9 +382,14 @@ def cmd_run(args) -> int:
             if key == "nodes" and "mesh.n_nodes" in spec.get("set", {}):
                 raise UsageError(f"--set mesh.n_nodes: {msg}") from None
             raise UsageError(f"{where(key)}: {msg}" if key else msg) from None
-        print(f"{type(run.scene).__name__} of {run.scene.sheet.paper.name} (coated: "
-              f"{run.scene.sheet.coated_sides}) in {run.scene.liquid.name}, t_end "
-              f"{run.t_end:g} s, {_mesh_text(sol.stats, run.mesh)}: {_summary(sol)}")
+        if isinstance(run.scene, mp.Wicking):
+            what = (f"Wicking strip of {run.scene.medium.name}, {run.scene.length:g} m at "
+                    f"{run.scene.inclination_deg:g}°")
+        else:
+            what = (f"{type(run.scene).__name__} of {run.scene.sheet.paper.name} (coated: "
+                    f"{run.scene.sheet.coated_sides})")
+        print(f"{what} in {run.scene.liquid.name}, t_end {run.t_end:g} s, "
+              f"{_mesh_text(sol.stats, run.mesh)}: {_summary(sol)}")
         if out is not None:
             if out.suffix.lower() == ".csv":
                 io.save_csv(sol, out)
@@ -580,7 +616,8 @@ def _parser() -> _Parser:
     r = sub.add_parser("run", help="simulate one scene", description=(
         "Simulate one scene and print its quantities of interest. Defaults: MondiCF, no "
         "coating, liquid DW (immersion) or ML4 (curl), t_end 10 s, IDA, 200 nodes."))
-    r.add_argument("scene", choices=("immersion", "curl"), help="immersion or curl test")
+    r.add_argument("scene", choices=("immersion", "curl", "wicking"),
+                   help="immersion, curl test or wicking strip (dipped at one end)")
     r.add_argument("--paper", help="paper preset (MondiCF, MondiNF)")
     r.add_argument("--coating", choices=("none", "top", "both"), help="coated sides")
     r.add_argument("--coating-medium", help="coating preset (default Coating)")
@@ -588,6 +625,11 @@ def _parser() -> _Parser:
     r.add_argument("--t-end", type=float, help="simulated time [s] (default 10)")
     r.add_argument("--dose", type=float, help="curl test: liquid per area [m³/m²] "
                    "(default 8.7e-6)")
+    r.add_argument("--length", type=float, help="wicking: strip length [m] (default 0.05)")
+    r.add_argument("--inclination", type=float, help="wicking: angle above the horizontal "
+                   "[°] (default 0; 90: capillary rise)")
+    r.add_argument("--stop-at", type=float, help="wicking: stop when the front (S_p = 0.5) "
+                   "reaches this position [m]")
     r.add_argument("--set", action="append", metavar="PATH=VALUE",
                    help="change a parameter (repeatable), e.g. paper.porosity=0.5, "
                    "options.exchange=weak_form, exploit_symmetry=no; PATH is one of "

@@ -12,6 +12,7 @@ from .analysis.quantities import REGISTRY
 __all__ = ["save_transport_figures", "plot_profiles", "plot_mean_saturations",
            "plot_capillary_pressure", "overview",
            "plot_strain", "plot_curvature", "plot_hygro_strain_profile", "summary",
+           "plot_strip_profiles", "plot_wetted_length", "plot_uptake", "wicking_summary",
            "plot_sweep", "plot_strain_by_liquid", "plot_measured"]
 
 
@@ -73,6 +74,72 @@ def plot_profiles(sol, times, ax=None, fibers: bool = True):
     ax.set_ylabel("saturation [-] (pores solid, fibers dashed)")
     ax.legend(fontsize="small")
     return ax
+
+
+def _strip_times(sol, times):
+    """Profile times along a strip: given, or 1/64, 1/16, 1/4 of the run and its end."""
+    return tuple(sol.t[-1] * f for f in (1 / 64, 1 / 16, 1 / 4)) if times is None else times
+
+
+def plot_strip_profiles(sol, times=None, ax=None, fibers: bool = True):
+    """Pore (solid) and fiber (dashed) saturation along a wicking strip at ``times`` [s]
+    (default: 1/64, 1/16 and 1/4 of the run, and its end), x from the wetted end [mm]."""
+    ax = _axes(ax)
+    picked, beyond = _profile_outputs(sol, _strip_times(sol, times))
+    for k in picked:
+        line, = ax.plot(sol.x * 1e3, sol.pore_saturation[k], label=_profile_label(sol, k))
+        if fibers and np.isfinite(sol.fiber_saturation[k]).any():
+            ax.plot(sol.x * 1e3, sol.fiber_saturation[k], "--", color=line.get_color())
+    _notes(ax, _beyond_note(sol, beyond))
+    ax.set_xlabel("x from the wetted end [mm]")
+    ax.set_ylabel("saturation [-] (pores solid, fibers dashed)")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_wetted_length(sol, level: float = 0.5, ax=None, label: str | None = None):
+    """Wetted length (position of pore saturation ``level``) [mm] vs √t [√s]: a straight
+    line while capillarity alone drives the uptake, bending over as gravity or the far
+    end holds it back; the ``stop_at`` event is marked."""
+    ax = _axes(ax)
+    ax.plot(np.sqrt(sol.t), sol.front_position(level) * 1e3,
+            label=label or f"S_p = {level:g}")
+    if "front_reached" in sol.events:
+        t = sol.events["front_reached"]
+        ax.plot([np.sqrt(t)], [sol.front_position(level)[-1] * 1e3], "kx",
+                label=f"front_reached, t = {t:.3g} s")
+    ax.set_xlabel("√t [√s]")
+    ax.set_ylabel("wetted length [mm]")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_uptake(sol, ax=None, label: str | None = None):
+    """Uptake per unit cross-section [mm³/mm² = mm] vs √t [√s]."""
+    ax = _axes(ax)
+    ax.plot(np.sqrt(sol.t), sol.absorbed_volume * 1e3, label=label)
+    ax.set_xlabel("√t [√s]")
+    ax.set_ylabel("uptake per cross-section [mm³/mm²]")
+    if label:
+        ax.legend(fontsize="small")
+    return ax
+
+
+def wicking_summary(sol, path=None, times=None):
+    """A wicking strip in three panels: profiles along it, wetted length and uptake vs
+    √t; saved to ``path`` if given. Returns the figure."""
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    plot_strip_profiles(sol, times, axes[0])
+    plot_wetted_length(sol, ax=axes[1])
+    plot_uptake(sol, axes[2])
+    sc = sol.scene
+    fig.suptitle(f"Wicking: {sc.medium.name or 'medium'}, {sc.liquid.name or 'liquid'}, "
+                 f"{sc.length * 1e3:g} mm at {sc.inclination_deg:g}°", fontsize="medium")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig
 
 
 def plot_mean_saturations(sol, ax=None):
@@ -254,7 +321,10 @@ def overview(sol, path=None, times=DEFAULT_TIMES):
 
 
 def summary(sol, path=None, times=DEFAULT_TIMES):
-    """A 2×2 figure: profiles, mean saturations, strain and curvature; saved to ``path``."""
+    """A 2×2 figure: profiles, mean saturations, strain and curvature; saved to ``path``.
+    A wicking strip: :func:`wicking_summary` (its own profile times)."""
+    if sol.inlet_flux is not None:
+        return wicking_summary(sol, path)
     return compose(sol, ["profiles", "means", "strain", "curvature"], times=times,
                    shape=(2, 2), figsize=(11, 8), title=_scene_title(sol.scene), path=path)
 

@@ -24,7 +24,8 @@ import numpy as np
 __all__ = ["entry_time", "penetration_time", "fiber_time", "t_fiber_50", "t_fiber_95",
            "strain_final", "strain_max", "curvature_extreme", "curvature_abs_max",
            "t_curvature_max",
-           "t_dose_absorbed", "mass_balance", "wall_time", "Quantity", "REGISTRY",
+           "t_dose_absorbed", "wetted_length_final", "uptake_final", "t_front_reached",
+           "mass_balance", "wall_time", "Quantity", "REGISTRY",
            "QUANTITIES", "UNITS", "DESCRIPTIONS", "DEFAULT", "Series", "SERIES", "evaluate",
            "check_names"]
 
@@ -108,6 +109,25 @@ def t_dose_absorbed(sol) -> float:
     return float(max(times))
 
 
+def wetted_length_final(sol) -> float:
+    """A wicking strip's wetted length (S_p = 0.5) at the last output [m]; nan for a
+    sheet."""
+    if sol.inlet_flux is None:
+        return math.nan
+    return float(sol.front_position(0.5)[-1])
+
+
+def uptake_final(sol) -> float:
+    """Liquid taken up by the last output [m³/m²] (a strip: per unit cross-section)."""
+    return float(sol.absorbed_volume[-1])
+
+
+def t_front_reached(sol) -> float:
+    """Time a wicking strip's front reached its ``stop_at`` position [s] (nan: not
+    reached, or no ``stop_at``)."""
+    return float(sol.events.get("front_reached", math.nan))
+
+
 def mass_balance(sol) -> float:
     """Largest |mass-balance error| relative to the final absorbed volume [-]."""
     absorbed = float(sol.absorbed_volume[-1])
@@ -144,6 +164,11 @@ REGISTRY: Mapping[str, Quantity] = MappingProxyType({
     "t_curvature_max": Quantity(t_curvature_max, "s",
                                 "time of the largest |curvature| (nan: no curl)"),
     "t_dose_absorbed": Quantity(t_dose_absorbed, "s", "time the (last) dose is absorbed"),
+    "wetted_length_final": Quantity(wetted_length_final, "m",
+                                    "wicking strip: wetted length (S_p = 0.5) at the end"),
+    "uptake_final": Quantity(uptake_final, "m³/m²", "liquid taken up by the end"),
+    "t_front_reached": Quantity(t_front_reached, "s",
+                                "wicking strip: time the front reached stop_at"),
     "mass_balance": Quantity(mass_balance, "-", "max |mass-balance error| / absorbed volume"),
     "wall_time": Quantity(wall_time, "s", "integration wall time"),
 })

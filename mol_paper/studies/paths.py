@@ -5,7 +5,8 @@ A path is dotted and names a field of the scene or of a run setting; it is appli
 to a copy (frozen dataclasses, :func:`dataclasses.replace`):
 
 * ``paper.<field>``, ``coating.<field>`` — a field of the paper / coating
-  :class:`~mol_paper.problem.parameters.Medium`; deeper paths reach into a field
+  :class:`~mol_paper.problem.parameters.Medium` (of a wicking strip: ``medium.<field>``,
+  also written ``paper.<field>``); deeper paths reach into a field
   that is itself a dataclass, e.g. ``paper.retention.lambda_`` (the paper's
   :class:`~mol_paper.laws.BrooksCorey` law); ``paper`` / ``coating`` alone take a
   Medium or a preset name (``"MondiNF"``; ``coating = "none"``: no coating medium);
@@ -13,7 +14,8 @@ to a copy (frozen dataclasses, :func:`dataclasses.replace`):
 * ``sheet.coated_sides`` (also ``coated_sides``): ``"none"|"top"|"both"``;
 * scene fields (of the scene types in
   :data:`~mol_paper.problem.scenes.SCENE_TYPES`): ``dose`` and ``face`` (curl
-  test), ``exploit_symmetry``; also written ``scene.dose`` …;
+  test), ``exploit_symmetry``, ``length``, ``inclination_deg``, ``stop_at`` (wicking);
+  also written ``scene.dose`` …;
 * run settings: ``mesh.<field>`` (e.g. ``mesh.n_nodes``), ``solver.<field>``
   (e.g. ``solver.rtol``), ``options.<field>`` (:class:`TransportOptions`).
 
@@ -57,7 +59,11 @@ PATH_FAMILIES = {
     "coating": "the coating medium: a Medium, preset name (Coating) or none",
     "liquid": "the liquid: a Liquid or preset name (DW, ML1…ML4)",
     "sheet.coated_sides": "coated faces: none | top | both (also coated_sides)",
+    "medium.<field>": "a field of a wicking strip's Medium (also paper.<field>)",
     "dose": "curl test: liquid per area [m³/m²] (also scene.dose)",
+    "length": "wicking: strip length [m]",
+    "inclination_deg": "wicking: angle above the horizontal [°] (90: capillary rise)",
+    "stop_at": "wicking: stop when the front reaches this position [m]",
     "face": "curl test: the printed face, top | bottom",
     "exploit_symmetry": "immersion/scene: solve half of a symmetric sheet (true/false)",
     "mesh.<field>": "a Mesh setting (n_nodes, grading)",
@@ -155,6 +161,15 @@ def _split(path: str) -> tuple[str, list[str]]:
 
 def _apply_scene(scene, path: str, value):
     head, rest = _split(path)
+    if head in ("paper", "medium") and hasattr(scene, "medium"):   # a wicking strip
+        medium = _replace(scene.medium, head, rest, value) if rest else _as("paper", value)
+        return dataclasses.replace(scene, medium=medium)
+    if hasattr(scene, "medium") and (head in ("sheet", "coating") or path == "coated_sides"):
+        raise ParameterPathError(f"parameter {path!r} does not apply to a wicking strip "
+                                 "(one medium: medium.<field>)")
+    if head == "medium":
+        raise ParameterPathError(f"parameter {path!r} applies to a wicking strip only; "
+                                 "a sheet has paper.<field> and coating.<field>")
     if (head == "sheet" and rest) or path == "coated_sides":
         sheet = _replace(scene.sheet, "sheet", rest or ["coated_sides"], value)
         return dataclasses.replace(scene, sheet=sheet)
