@@ -285,3 +285,45 @@ def test_mesh_convergence_of_the_uptake():
     d = np.abs(np.diff(uptake))
     order = np.log2(d[:-1] / d[1:])
     assert order.min() > 1.8, (order, uptake)
+
+
+# ---------------------------------------------------------------- CLI, paths, plots
+
+def test_paths_reach_the_strip_and_refuse_a_sheet_path():
+    from mol_paper.studies.paths import apply_path
+    w = mp.Wicking(P.MONDI_CF, P.DW, 0.05)
+    assert apply_path(w, "medium.porosity", "0.5").medium.porosity == 0.5
+    assert apply_path(w, "paper.porosity", 0.4).medium.porosity == 0.4
+    assert apply_path(w, "inclination_deg", "90").inclination_deg == 90.0
+    assert apply_path(w, "stop_at", 0.02).stop_at == (0.02, 0.5)
+    assert apply_path(w, "paper", "MondiNF").medium == P.MONDI_NF
+    with pytest.raises(ValueError, match="wicking strip"):
+        apply_path(w, "coating.thickness", 1e-6)
+    with pytest.raises(ValueError, match="wicking strip only"):
+        apply_path(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), "medium.porosity", 0.5)
+
+
+def test_cli_runs_a_strip_and_refuses_what_does_not_apply(tmp_path, capsys):
+    from mol_paper.cli import main
+    fig = tmp_path / "strip.png"
+    assert main(["run", "wicking", "--length", "0.002", "--inclination", "90",
+                 "--t-end", "5", "--stop-at", "0.0003", "--nodes", "40",
+                 "--plot", str(fig)]) == 0
+    out = capsys.readouterr().out
+    assert "Wicking strip of MondiCF, 0.002 m at 90°" in out and "front reached" in out
+    assert fig.stat().st_size > 0
+    for argv, match in [(["run", "wicking", "--length", "3"], "--length"),
+                        (["run", "curl", "--length", "0.01"], "wicking strip only"),
+                        (["run", "wicking", "--coating", "top"], "one medium"),
+                        (["run", "wicking", "--stop-at", "0.1"], "--stop-at")]:
+        assert main(argv) == 2
+        assert match in capsys.readouterr().err
+
+
+def test_a_sweep_over_strips(tmp_path):
+    sol_kw = dict(t_end=2.0, mesh=_uniform(30), workers=1)
+    base = mp.Wicking(P.MONDI_CF, P.DW, 0.002)
+    result = mp.sweep(base, {"inclination_deg": [0.0, 90.0], "medium.porosity": [0.4, 0.5]},
+                      quantities=["wetted_length_final", "uptake_final"], **sol_kw)
+    values = [r.quantities["uptake_final"] for r in result.records]
+    assert len(values) == 4 and all(v > 0 for v in values)
