@@ -18,7 +18,7 @@ def _main(name):
 
 def test_every_example_is_tested():
     tested = {"immersion.py", "curl_test.py", "coating_study.py", "liquid_study.py",
-              "measured_overlay.py"}
+              "measured_overlay.py", "wicking.py"}
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -36,6 +36,16 @@ def test_curl_test_figures_6_6_to_6_10(tmp_path):
     assert len(list(tmp_path.glob("fig6_*.png"))) == 5
     assert sols["plain"].events["dose_absorbed"] == pytest.approx(0.024, rel=0.1)
     assert sols["plain"].curvature.min() < 0          # the printed top swells: downward curl
+
+
+def test_wicking_strips(tmp_path):
+    sols = _main("wicking.py")(["--nodes", "40", "--length", "0.01", "--lateral-stop",
+                                "0.005", "--klemm-time", "20", "--out-dir", str(tmp_path)])
+    assert {p.name for p in tmp_path.glob("*.png")} == {"wicking_hf135.png",
+                                                          "wicking_klemm.png"}
+    # the front's √t law: 4 cm in 61.8 s (200 nodes) gives 0.5 cm in ~0.97 s
+    assert sols["hf135"].events["front_reached"] == pytest.approx(61.8 / 64, rel=0.05)
+    assert 0.0 < sols["klemm"].front_position()[-1] < 0.01
 
 
 def test_coating_study_figure_6_11(tmp_path):

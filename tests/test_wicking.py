@@ -327,3 +327,28 @@ def test_a_sweep_over_strips(tmp_path):
                       quantities=["wetted_length_final", "uptake_final"], **sol_kw)
     values = [r.quantities["uptake_final"] for r in result.records]
     assert len(values) == 4 and all(v > 0 for v in values)
+
+
+@pytest.mark.slow
+def test_hf135_lateral_flow_against_fronts_own_van_genuchten():
+    """The HF135 strip of examples/wicking.py (Buser 2016, set up from θ_r as the
+    example does) against fronts' own van Genuchten–Mualem diffusivity
+    (``fronts.D.van_genuchten``, no air entry): the time for S_e = 0.5 to reach 4 cm.
+    Measured: ours 61.77 s, fronts 61.85 s (−0.13 %; our air entry 14 Pa and g)."""
+    fronts = pytest.importorskip("fronts")
+    from scipy.optimize import brentq
+    example = __import__("runpy").run_path(
+        str(__import__("pathlib").Path(__file__).parent.parent / "examples" / "wicking.py"),
+        run_name="example")
+    p = example["HF135"]
+    with np.errstate(under="ignore"):
+        d = fronts.D.van_genuchten(n=p["n"], alpha=p["alpha_head"], k=p["k"],
+                                   theta_range=(p["theta_r"], p["theta_s"]))
+        span = p["theta_s"] - p["theta_r"]
+        sim = fronts.solve(d, i=p["theta_r"] + 1e-4 * span, b=p["theta_s"] - 1e-7)
+        o = brentq(lambda o: sim(o=o) - (p["theta_r"] + 0.5 * span), 1e-9, 0.999999 * sim.oi)
+    t_fronts = (0.04 / o) ** 2
+    scene = mp.Wicking(example["hf135_medium"](), example["WATER"], 0.05,
+                       stop_at=(0.04, 0.5))
+    sol = mp.simulate(scene, 1e3, mesh=_uniform(200))
+    assert sol.events["front_reached"] == pytest.approx(t_fronts, rel=5e-3)
