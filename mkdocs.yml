@@ -30,6 +30,7 @@ nav:
   - Method: method.md
   - Validation: validation.md
   - Performance: performance.md
+  - Wicking strips: wicking.md
   - Robustness:
       - Backward Euler at any step: backward_euler.md
       - Regularisation: regularisation.md

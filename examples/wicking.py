@@ -76,7 +76,8 @@ def main(argv=None) -> dict:
 
     lateral = mp.Wicking(hf135_medium(), WATER, args.length, 0.0,
                          stop_at=(args.lateral_stop, 0.5))
-    sol = mp.simulate(lateral, 1e4, t_eval=np.linspace(0.0, 1e4, 2001), mesh=mesh)
+    t = np.concatenate([[0.0], np.geomspace(1e-2, 1e4, 300)])
+    sol = mp.simulate(lateral, 1e4, t_eval=t, mesh=mesh)
     sols["hf135"] = sol
     t_front = sol.events.get("front_reached", math.nan)
     print(f"HF135, horizontal {args.length * 100:g} cm strip of water: the front (S_e = 0.5) "
