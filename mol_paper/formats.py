@@ -37,6 +37,8 @@ FIELDS = {
     "strain": (("t",), "1", "mean (mid-plane) strain epsilon_0"),
     "curvature": (("t",), "m-1", "curvature kappa (negative: downward curl)"),
 }
+#: written only for a wicking strip (its Solution.inlet_flux is not None)
+STRIP_FIELDS = {"inlet_flux": (("t",), "m s-1", "Darcy flux entering at the wetted end")}
 
 
 # ---------------------------------------------------------------- NetCDF
@@ -69,6 +71,10 @@ def to_dataset(sol):
     for name, (dims, units, long_name) in FIELDS.items():
         data[name] = (dims, np.asarray(getattr(sol, name), dtype=float),
                       {"units": units, "long_name": long_name})
+    if sol.inlet_flux is not None:
+        for name, (dims, units, long_name) in STRIP_FIELDS.items():
+            data[name] = (dims, np.asarray(getattr(sol, name), dtype=float),
+                          {"units": units, "long_name": long_name})
     coords = {"t": ("t", np.asarray(sol.t, dtype=float), {"units": "s", "long_name": "time"}),
               "z": ("node", np.asarray(sol.z, dtype=float),
                     {"units": "m", "long_name": "height above the bottom face (an interface "
@@ -133,6 +139,9 @@ def timeseries(sol) -> dict[str, np.ndarray]:
     cols["absorbed volume [m3/m2]"] = sol.absorbed_volume
     cols["strain [-]"] = sol.strain
     cols["curvature [1/m]"] = sol.curvature
+    if sol.inlet_flux is not None:   # a wicking strip
+        cols["inlet flux [m/s]"] = sol.inlet_flux
+        cols["wetted length (S_p = 0.5) [m]"] = sol.front_position(0.5)
     return cols
 
 

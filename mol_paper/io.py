@@ -73,6 +73,8 @@ def from_dataset(ds):
                     fiber_saturation=f["fiber_saturation"],
                     absorbed_volume=f["absorbed_volume"], liquid_volume=f["liquid_volume"],
                     excess_liquid_volume=f.get("excess_liquid_volume"),
+                    inlet_flux=(np.asarray(ds["inlet_flux"].values, dtype=float)
+                                if "inlet_flux" in ds else None),
                     events=from_json(ds.attrs["events"]), stats=from_json(ds.attrs["stats"]),
                     scene=scene_from_dict(from_json(ds.attrs["scene"])),
                     settings=from_json(ds.attrs["settings"]),

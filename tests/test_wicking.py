@@ -352,3 +352,17 @@ def test_hf135_lateral_flow_against_fronts_own_van_genuchten():
                        stop_at=(0.04, 0.5))
     sol = mp.simulate(scene, 1e3, mesh=_uniform(200))
     assert sol.events["front_reached"] == pytest.approx(t_fronts, rel=5e-3)
+
+
+def test_a_strip_saves_and_loads(tmp_path):
+    pytest.importorskip("xarray")
+    sol = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.002, 90.0, stop_at=0.0003), 10.0,
+                      mesh=mp.Mesh(30))
+    sol.save(tmp_path / "strip.nc")
+    back = mp.load(tmp_path / "strip.nc")
+    assert back.scene == sol.scene and back.events == sol.events
+    assert np.array_equal(back.inlet_flux, sol.inlet_flux)
+    assert np.array_equal(back.front_position(), sol.front_position())
+    sol.to_csv(tmp_path / "strip.csv")
+    header = (tmp_path / "strip.csv").read_text().splitlines()[0]
+    assert "inlet flux [m/s]" in header and "wetted length (S_p = 0.5) [m]" in header
