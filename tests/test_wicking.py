@@ -366,3 +366,16 @@ def test_a_strip_saves_and_loads(tmp_path):
     sol.to_csv(tmp_path / "strip.csv")
     header = (tmp_path / "strip.csv").read_text().splitlines()[0]
     assert "inlet flux [m/s]" in header and "wetted length (S_p = 0.5) [m]" in header
+
+
+def test_a_study_of_strips_from_toml(tmp_path, capsys):
+    from mol_paper.cli import main
+    toml = tmp_path / "strips.toml"
+    toml.write_text('[base]\nscene = "wicking"\nlength = 0.002\ninclination = 90\n'
+                    't_end = 2.0\nnodes = 30\n\n[vary]\n"medium.porosity" = [0.4, 0.5]\n\n'
+                    '[study]\nquantities = ["wetted_length_final", "uptake_final"]\n'
+                    'out = "strips.jsonl"\ncsv = "strips.csv"\nworkers = 1\n')
+    assert main(["sweep", str(toml)]) == 0
+    rows = (tmp_path / "strips.csv").read_text().splitlines()
+    assert len(rows) == 3 and "wetted_length_final" in rows[0]
+    assert "2 cases of Wicking" in capsys.readouterr().out
