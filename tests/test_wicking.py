@@ -296,6 +296,11 @@ def test_paths_reach_the_strip_and_refuse_a_sheet_path():
     assert apply_path(w, "paper.porosity", 0.4).medium.porosity == 0.4
     assert apply_path(w, "inclination_deg", "90").inclination_deg == 90.0
     assert apply_path(w, "stop_at", 0.02).stop_at == (0.02, 0.5)
+    assert apply_path(w, "stop_at", "0.02, 0.3").stop_at == (0.02, 0.3)
+    assert apply_path(w, "stop_at", "1e-2").stop_at == (0.01, 0.5)
+    assert apply_path(w, "stop_at", "none").stop_at is None
+    with pytest.raises(ValueError, match="stop_at"):
+        apply_path(w, "stop_at", "end")
     assert apply_path(w, "paper", "MondiNF").medium == P.MONDI_NF
     with pytest.raises(ValueError, match="wicking strip"):
         apply_path(w, "coating.thickness", 1e-6)

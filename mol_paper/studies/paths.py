@@ -187,6 +187,15 @@ def _apply_scene(scene, path: str, value):
     if head == "liquid":
         liquid = _replace(scene.liquid, "liquid", rest, value) if rest else _as("liquid", value)
         return dataclasses.replace(scene, liquid=liquid)
+    if head == "stop_at" and not rest and isinstance(value, str):
+        # text (no current value to take the type from): "x" or "x, level", or "none"
+        text = value.strip()
+        try:
+            value = None if text.lower() == "none" else tuple(
+                float(v) for v in text.strip("()[]").split(","))
+        except ValueError:
+            raise ValueError(f"{value!r} is not a position or 'position, level'") from None
+        value = value[0] if value is not None and len(value) == 1 else value
     if not rest and head in SCENE_FIELDS:
         fields = _init_fields(scene)
         if head not in fields:
