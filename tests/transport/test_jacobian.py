@@ -295,6 +295,24 @@ def test_newton_coordinates_jacobian_matches_differences(case, kind, floor):
     assert worst < TOL, worst
 
 
+def test_jacobian_with_gravity_across_layers():
+    """The several-layer path of the gravity flux (no scene has one yet): a top-coated
+    sheet with an artificial body force of 3e9 Pa/m, whose hydrostatic drop per element
+    (~3e4 Pa) is of the order of the p_c differences (measured: elements of both signs of
+    r = Δp − Δ_g in these states)."""
+    scene = mp.CurlTest(_sheet("van_genuchten", "brooks_corey", "top"), P.ML4)
+    disc = Discretisation(LayerStack.of(scene), mp.Mesh(10), scene.liquid.viscosity,
+                          TransportOptions(), wettable_faces=("bottom", "top"),
+                          body_force=3e9)
+    worst = 0.0
+    for front in FRONTS.values():
+        for k, wet in enumerate([("top",), ()]):
+            y = _state(disc, ("top",), front, wet, seed=40 + k)
+            for cj in CJ:
+                worst = max(worst, check_jacobian(disc, y, wet, cj))
+    assert worst < TOL, worst
+
+
 def test_vertical_wicking_states_reach_both_branches_of_the_gravity_flux():
     """The states of the Jacobian checks have elements flowing up and down (r = Δp − Δ_g
     of both signs), so both branches of body_force_flux are differentiated above."""
