@@ -186,8 +186,10 @@ def _front_pressure(medium, liquid):
 @pytest.mark.slow
 def test_capillary_rise_follows_washburn_with_gravity():
     """``t(h) = (η φ/(K_s ρ g)) [−h − h_eq ln(1 − h/h_eq)]``, ``h_eq = p_f/(ρ g)``: at 20,
-    40, 60, 80 % of the Jurin height. Measured: the rise within +5e-5…+5.2e-4 of it
-    (200 nodes; 800: +2.6e-4…+5.5e-4), the front (S_p = 0.5) within −3.2e-4…−7e-5."""
+    40, 60, 80 % of the Jurin height (0.754 m). Measured (200 nodes): the rise within
+    +2.0e-5…+5.1e-4 of it, the front (S_p = 0.5) within −2.2e-3…−1.5e-4. IDA rtol 1e-6:
+    at the default 1e-4 a step undershoots a pore saturation ahead of this steep front
+    to −1e-3 and the bounds check refuses the run."""
     medium, liquid = _single_radius(), P.DW
     p_f, k_s = _front_pressure(medium, liquid)
     rho_g = liquid.density * GRAVITY
@@ -206,7 +208,7 @@ def test_capillary_rise_follows_washburn_with_gravity():
 
 @pytest.mark.slow
 def test_horizontal_uptake_follows_lucas_washburn():
-    """Without gravity ``h² = 2 K_s p_f t/(η φ)``: measured within 3e-4."""
+    """Without gravity ``h² = 2 K_s p_f t/(η φ)``: measured +2.3e-4…+4.5e-4."""
     medium, liquid = _single_radius(), P.DW
     p_f, k_s = _front_pressure(medium, liquid)
     t = np.array([10.0, 40.0, 160.0])
