@@ -151,40 +151,8 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
         if key not in BASE_KEYS:
             raise UsageError(f"unknown key {where(key)!r}; known: "
                              f"{', '.join(where(k) for k in BASE_KEYS)}")
-    kind = _choice(where("scene"), spec.get("scene", "immersion"),
-                   ("immersion", "curl", "wicking"))
-    for key in ("length", "inclination", "stop_at"):
-        if kind != "wicking" and spec.get(key) is not None:
-            raise UsageError(f"{where(key)} applies to the wicking strip only")
-    if kind == "wicking" and spec.get("coating", "none") != "none":
-        raise UsageError(f"{where('coating')}: a wicking strip is one medium (none)")
-    paper = _preset(where("paper"), spec.get("paper", "MondiCF"), P.paper)
-    sides = _choice(where("coating"), spec.get("coating", "none"), ("none", "top", "both"))
-    coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating)
-    liquid = _preset(where("liquid"), spec.get("liquid", "ML4" if kind == "curl" else "DW"),
-                     P.liquid)
+    scene = _base_scene(spec, where)
     t_end = _number(where("t_end"), spec.get("t_end", 10.0))
-    sheet = _build(where("coating"), lambda: mp.Sheet(
-        paper, None if sides == "none" else coating, sides))
-    if kind == "curl":
-        dose = _number(where("dose"), spec.get("dose", CURL_TEST_DOSE),
-                       low=-math.inf)
-        scene = _build(where("dose"), lambda: mp.CurlTest(sheet, liquid, dose=dose))
-    elif kind == "wicking":
-        if spec.get("dose") is not None:
-            raise UsageError(f"{where('dose')} applies to the curl test only")
-        length = _number(where("length"), spec.get("length", 0.05), low=-math.inf)
-        beta = _number(where("inclination"), spec.get("inclination", 0.0), low=-math.inf)
-        stop = spec.get("stop_at")
-        stop = None if stop is None else _number(where("stop_at"), stop, low=-math.inf)
-        for key, kw in (("length", dict(length=length)),
-                        ("inclination", dict(length=length, inclination_deg=beta)),
-                        ("stop_at", dict(length=length, inclination_deg=beta, stop_at=stop))):
-            scene = _build(where(key), lambda kw=kw: mp.Wicking(paper, liquid, **kw))
-    else:
-        if "dose" in spec and spec["dose"] is not None:
-            raise UsageError(f"{where('dose')} applies to the curl test only")
-        scene = mp.Immersion(sheet, liquid)
     name = _choice(where("solver"), spec.get("solver", "ida"), ("ida", "be"))
     if name == "ida":
         if spec.get("dt") is not None:
@@ -227,6 +195,52 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     _check_memory((scene, mesh, solver, options), output_count(t_end, per_decade),
                   changes, where, where_set)
     return Run(scene, t_end, output_times(t_end, per_decade), solver, mesh, options)
+
+
+def _base_scene(spec: dict, where):
+    """The scene of a base-scene spec: an immersion, a curl test or a wicking strip."""
+    import mol_paper as mp
+    kind = _choice(where("scene"), spec.get("scene", "immersion"),
+                   ("immersion", "curl", "wicking"))
+    for key in ("length", "inclination", "stop_at"):
+        if kind != "wicking" and spec.get(key) is not None:
+            raise UsageError(f"{where(key)} applies to the wicking strip only")
+    paper = _preset(where("paper"), spec.get("paper", "MondiCF"), P.paper)
+    sides = _choice(where("coating"), spec.get("coating", "none"), ("none", "top", "both"))
+    coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating)
+    liquid = _preset(where("liquid"), spec.get("liquid", "ML4" if kind == "curl" else "DW"),
+                     P.liquid)
+    if kind == "wicking":
+        return _wicking(spec, where, paper, liquid)
+    sheet = _build(where("coating"), lambda: mp.Sheet(
+        paper, None if sides == "none" else coating, sides))
+    if kind == "curl":
+        dose = _number(where("dose"), spec.get("dose", CURL_TEST_DOSE),
+                       low=-math.inf)
+        return _build(where("dose"), lambda: mp.CurlTest(sheet, liquid, dose=dose))
+    if "dose" in spec and spec["dose"] is not None:
+        raise UsageError(f"{where('dose')} applies to the curl test only")
+    return mp.Immersion(sheet, liquid)
+
+
+def _wicking(spec: dict, where, medium, liquid):
+    """The :class:`~mol_paper.Wicking` strip of a base-scene spec (its ``length``,
+    ``inclination`` and ``stop_at``; a ``coating`` or ``dose`` is refused)."""
+    import mol_paper as mp
+    if spec.get("coating", "none") != "none":
+        raise UsageError(f"{where('coating')}: a wicking strip is one medium (none)")
+    if spec.get("dose") is not None:
+        raise UsageError(f"{where('dose')} applies to the curl test only")
+    length = _number(where("length"), spec.get("length", 0.05), low=-math.inf)
+    beta = _number(where("inclination"), spec.get("inclination", 0.0), low=-math.inf)
+    stop = spec.get("stop_at")
+    stop = None if stop is None else _number(where("stop_at"), stop, low=-math.inf)
+    scene = None
+    for key, kw in (("length", dict(length=length)),   # the first bad one is named
+                    ("inclination", dict(length=length, inclination_deg=beta)),
+                    ("stop_at", dict(length=length, inclination_deg=beta, stop_at=stop))):
+        scene = _build(where(key), lambda kw=kw: mp.Wicking(medium, liquid, **kw))
+    return scene
 
 
 def _check_memory(run: tuple, n_outputs: int, changes: dict, where, where_set) -> None:
