@@ -148,6 +148,35 @@ def test_brooks_corey_front_past_the_cut_off_converges(nodes, dt):
     assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
 
 
+def _vg_sheet():
+    from dataclasses import replace
+    return mp.Sheet(replace(P.MONDI_CF, retention=mp.VanGenuchten(alpha_radius=4.29e-6,
+                                                                  n=2.145)))
+
+
+@pytest.mark.parametrize("sheet,nodes,solver", [
+    (_bc_sheet, 800, BackwardEuler(dt=1e-3)),
+    (_vg_sheet, 100, BackwardEuler(dt=1e-6, growth=1.2, dt_max=10.0))],
+    ids=["brooks-corey-800-uniform", "van-genuchten-100-geometric"])
+def test_similarity_predictor_keeps_every_step_within_30_iterations(sheet, nodes, solver):
+    """Immersion fronts advance as (distance from the face)/√t. From the last state
+    Newton carried the front one cell per iteration (or the continuation smeared it
+    over the sheet and the final Newton dried it back one cell per iteration): 46
+    (Brooks–Corey, Mesh(800), Δt = 1e-3 s) and 41 (van Genuchten, Mesh(100), growth 1.2)
+    iterations in the worst step. Started from the last state stretched by
+    √(t_{n+1}/t_n), every step after the first takes at most 30, and the step is still
+    solved to the Newton tolerance (liquid conserved as before)."""
+    t_end = 5e-3 if solver.growth == 1.0 else 10.0
+    sol = mp.simulate(mp.Immersion(sheet(), P.DW), t_end, mesh=mp.Mesh(nodes),
+                      t_eval=[0.0, t_end], solver=solver)
+    st = sol.stats
+    assert sol.success
+    assert st["newton_iterations_max"] <= 30, st
+    assert st["predictions"] >= 4     # the steps after the dry start, while a front moves
+    assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
+
+
+
 _MONDI_NF_CURL = mp.CurlTest(mp.Sheet(P.MONDI_NF), P.ML4)
 
 
@@ -298,3 +327,32 @@ def test_sweep_blocks_follow_the_capillary_potential():
     for b, i in zip(blocks, nodes, strict=False):
         fiber = disc.layout.fiber[disc.layout.fiber_node == i]
         assert list(b) == [content[i], *fiber]
+
+
+def test_stretched_state_carries_a_profile_from_the_held_face():
+    """The predictor's stretch of a single-layer sheet held at the bottom face: ratio 1
+    is the identity; ratio 2 puts u(ξ) of the stretched state at u(ξ/2) of the original
+    (to interpolation), doubles the absorbed volume and keeps the face node's content."""
+    from mol_paper.transport.dae import Discretisation
+    from mol_paper.transport.options import TransportOptions
+    from mol_paper.transport.stack import LayerStack
+
+    scene = mp.Immersion(PLAIN, P.DW)
+    disc = Discretisation(LayerStack.of(scene), mp.Mesh(81, 0.0), P.DW.viscosity,
+                          TransportOptions())
+    lay = disc.layout
+    wet = ("bottom",)
+    y, _ = disc.initial_state(wet)
+    xi = lay.z - lay.z[0]
+    u_of = lambda s: 0.8 * np.clip(1.0 - s / (0.3 * xi[-1]), 0.0, 1.0)   # noqa: E731
+    x, _, _ = disc.newton.coordinates(y, wet, "u")
+    x[lay.content[1:]] = u_of(xi[1:])
+    x[lay.absorbed["bottom"]] = 0.25
+    y = disc.newton.to_state(x, wet, "u")
+    assert np.allclose(disc.newton.stretched(y, wet, 1.0), y, rtol=0.0, atol=1e-14)
+    y2 = disc.newton.stretched(y, wet, 2.0)
+    u2 = disc.newton.coordinates(y2, wet, "u")[0][lay.content]
+    h = xi[2] - xi[1]
+    assert np.abs(u2[1:] - u_of(xi[1:] / 2.0)).max() <= 0.8 * h / (0.3 * xi[-1])
+    assert y2[lay.absorbed["bottom"]] == pytest.approx(2.0 * y[lay.absorbed["bottom"]])
+    assert y2[lay.content[0]] == y[lay.content[0]]
