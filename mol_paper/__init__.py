@@ -20,8 +20,9 @@ Parameters (frozen dataclasses, checked on construction)
     ``Medium.from_hydraulics`` for a medium given by k, a law and S_r.
 Scenes (what happens at the faces)
     :class:`Immersion` (both faces in a bath), :class:`CurlTest` (a dose on one
-    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex);
-    each from its ``initial`` :class:`InitialState` (default dry;
+    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex),
+    :class:`Wicking` (a strip dipped at one end: lateral flow, capillary rise); each
+    from its ``initial`` :class:`InitialState` (default dry;
     :func:`fiber_saturation_from_moisture` for conditioned paper).
 Running
     :func:`simulate` (scene, t_end → :class:`Solution`; raises :class:`SolverError`
@@ -91,7 +92,7 @@ _LAZY = {
     "Sheet": "problem.parameters",
     "InitialState": "problem.initial", "fiber_saturation_from_moisture": "problem.initial",
     "Bath": "problem.scenes", "CurlTest": "problem.scenes", "Dose": "problem.scenes",
-    "Immersion": "problem.scenes", "Scene": "problem.scenes",
+    "Immersion": "problem.scenes", "Scene": "problem.scenes", "Wicking": "problem.scenes",
     "simulate": "simulate",
     "Solution": "solution", "SolverError": "solution",
     "CaseRecord": "studies.sweep", "SweepResult": "studies.sweep", "sweep": "studies.sweep",
@@ -106,7 +107,8 @@ _MODULES = {"io": "io", "mechanics": "mechanics", "plots": "plots", "presets": "
             "mesh": "transport.mesh", "solution": "solution",
             "stack": "transport.stack", "transport": "transport"}
 
-__all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene", "Bath",
+__all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Scene",
+           "Wicking", "Bath",
            "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
            "TransportOptions", "mechanics", "laminate", "sheet_response", "sheet_properties",
            "ModulusFloorWarning", "io", "quantities", "load", "save", "save_csv", "sweep",
@@ -162,7 +164,7 @@ if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc too
     from .problem import parameters, presets, scenes  # noqa: F401
     from .problem.initial import InitialState, fiber_saturation_from_moisture
     from .problem.parameters import Liquid, Medium, Sheet
-    from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene
+    from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene, Wicking
     from .simulate import simulate
     from .solution import Solution, SolverError
     from .studies.sweep import CaseRecord, SweepResult, sweep
