@@ -17,8 +17,8 @@ Rules for an integrator (:class:`~mol_paper.integrate.ida.IDA` and
 
 Shapes: ``n`` is the number of unknowns, ``y``, ``ẏ`` and ``res`` are float arrays of
 shape ``(n,)``. The integrators treat the unknowns as O(1) (one absolute tolerance for
-all); time is in seconds, so ``ẏ`` is in [unit of y]/s and ``F`` in the unit of the
-equation (the integrators never interpret it).
+all, up to the system's optional per-unknown factors); time is in seconds, so ``ẏ`` is
+in [unit of y]/s and ``F`` in the unit of the equation (the integrators never interpret it).
 """
 
 from __future__ import annotations
@@ -120,6 +120,11 @@ class DAESystem(Protocol):
     coordinates : NewtonCoordinates or None
         Backward Euler's Newton coordinates, read once per run (a new object each
         read is fine). None (neutral): Newton in ``y`` itself, no box, no continuation.
+    atol_scale : ndarray or None
+        ``(n,)`` factors on IDA's absolute tolerance, one per unknown: how much coarser
+        than the finest unknown an unknown's absolute error may be where it is ≈ 0
+        (IDA holds unknown ``i`` to ``rtol |y_i| + atol · atol_scale[i]``). None
+        (neutral): 1 for every unknown.
     """
 
     algebraic: np.ndarray
@@ -130,6 +135,7 @@ class DAESystem(Protocol):
     n_events: int = 0
     balance_weights: np.ndarray | None = None
     coordinates: NewtonCoordinates | None = None
+    atol_scale: np.ndarray | None = None
 
     def residual(self, t: float, y: np.ndarray, yp: np.ndarray, res: np.ndarray) -> None:
         """Write ``F(t, y, ẏ)`` into ``res`` ``(n,)`` (``t`` [s])."""

@@ -52,6 +52,11 @@ class _OwnUnknowns:
 
     rate = of_state = of_rate = state
 
+    def atol(self, atol: float):
+        """IDA's absolute tolerance: ``atol`` times the system's ``atol_scale``."""
+        scale = self.system.atol_scale
+        return atol if scale is None else atol * np.asarray(scale, float)
+
     def jacobian(self, t, w, wp, res, cj, jac):
         self.system.jacobian(t, w, wp, res, cj, jac)
 
@@ -177,11 +182,21 @@ class _WithDeficits:
         self.lband, self.uband = aug.lband, aug.uband
         self.state, self.rate = aug.state, aug.rate
         self.of_state, self.of_rate = aug.of_state, aug.of_rate
+        self._scale = system.atol_scale
         self.describe = aug.describe
         self._sys_residual = system.residual
 
     def residual(self, t, z, zp, res):
         self.aug.residual(self._sys_residual, t, z, zp, res)
+
+    def atol(self, atol: float):
+        """IDA's absolute tolerance: ``atol`` times the system's ``atol_scale`` for
+        ``y``, ``atol`` for the deficits (they hold saturated nodes to ``atol``)."""
+        if self._scale is None:
+            return atol
+        out = np.full(self.aug.size, float(atol))
+        out[self.aug.pos] = atol * np.asarray(self._scale, float)
+        return out
 
     def jacobian(self, t, w, wp, res, cj, jac):
         self.aug.jacobian(self.system.jacobian_entries(t, self.state(w), self.rate(wp), cj),
@@ -249,8 +264,10 @@ class IDA:
     rtol : float
         Relative tolerance, in [1e-14, 1e-2].
     atol : float
-        Absolute tolerance, in (0, 1e-2]. One scalar for every unknown: a system's
-        unknowns are O(1) (:mod:`~mol_paper.integrate.base`).
+        Absolute tolerance, in (0, 1e-2]. One scalar: a system's unknowns are O(1)
+        (:mod:`~mol_paper.integrate.base`); a system's ``atol_scale`` multiplies it
+        per unknown (the paper model: 10 for the liquid contents, whose absolute
+        error matters only at dry nodes; the deficits are held to ``atol`` itself).
     linear_solver : {"band", "sparse", "dense"}
         Band (default; the unknowns are interleaved per node) and "dense" use the
         Jacobian chosen by ``jacobian`` (default analytic); "sparse" uses SuperLU_MT
@@ -357,7 +374,8 @@ class IDA:
                     else _WithDeficits(system, len(y0)))
         watch = StepWatch(t_start, self.stall_steps, self.max_steps, progress,
                           self.stall_window, self.stall_share, rtol=self.rtol,
-                          atol=self.atol, describe=unknowns.describe(system.describe_unknown))
+                          atol=unknowns.atol(self.atol),
+                          describe=unknowns.describe(system.describe_unknown))
         hook = _ResidualHook(unknowns.residual, watch, rec.clock + self.max_wall_time)
         solver = sksundae.ida.IDA(hook, **self._options(system, unknowns, watch))
 
@@ -395,9 +413,14 @@ class IDA:
     def _options(self, system, unknowns, watch: StepWatch) -> dict:
         """scikit-sundae's options for this run: tolerances, linear solver, Jacobian,
         the root function."""
-        options = dict(rtol=self.rtol, atol=self.atol, algebraic_idx=unknowns.algebraic,
+        # Newton iterations per attempt: 3 instead of IDA's 4 (a corrector that has not
+        # converged in 3 rarely does in the 4th; failing it earlier gets a fresh
+        # Jacobian or a smaller step sooner: 7–8 % fewer residual calls on the paper
+        # scenes at the same steps, docs/performance.md)
+        options = dict(rtol=self.rtol, atol=unknowns.atol(self.atol),
+                       algebraic_idx=unknowns.algebraic,
                        max_num_steps=self.max_steps + 1, max_order=self.max_order,
-                       linsolver=self.linear_solver, max_nonlin_iters=4, max_conv_fails=20)
+                       linsolver=self.linear_solver, max_nonlin_iters=3, max_conv_fails=20)
         if self.linear_solver == "band":
             options.update(lband=unknowns.lband, uband=unknowns.uband)
         if self.linear_solver in ("band", "dense") and self.jacobian == "analytic":

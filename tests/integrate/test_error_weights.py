@@ -1,0 +1,105 @@
+"""IDA's error weights: a system's per-unknown ``atol_scale``, the paper model's choice
+(its liquid contents held 10× coarser where they are ≈ 0, deficits and fibers to
+``atol``), and that the defaults keep every quantity of interest of the paper scenes
+within 0.1 % of a tight reference."""
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import presets as P
+from mol_paper.analysis import quantities as q
+from mol_paper.integrate import IDA, DAESystem
+from mol_paper.transport.phase import CONTENT_ATOL_SCALE
+
+
+class _TwoDecays(DAESystem):
+    """y_i' = −k_i y_i from y_i(0) = 1e-4: atol-dominated (|y| ≲ atol/rtol)."""
+
+    algebraic = np.array([], int)
+    lband = uband = 1
+    k = np.array([1.0, 30.0])
+
+    def __init__(self, atol_scale=None):
+        self.atol_scale = atol_scale
+
+    def residual(self, t, y, yp, res):
+        res[:] = yp + self.k * y
+
+
+def _run(system, atol):
+    y0 = np.full(2, 1e-4)
+    return IDA(rtol=1e-4, atol=atol, jacobian="difference").run(
+        system, 0.0, y0, -_TwoDecays.k * y0, np.linspace(0.0, 3.0, 7))
+
+
+def test_atol_scale_multiplies_atol_per_unknown():
+    plain, coarse = _run(_TwoDecays(), 1e-9), _run(_TwoDecays(np.array([10.0, 10.0])), 1e-9)
+    same = _run(_TwoDecays(), 1e-8)
+    # scaling every unknown by 10 is atol × 10: the same steps and states
+    assert coarse.stats.steps == same.stats.steps < plain.stats.steps
+    np.testing.assert_array_equal(coarse.y, same.y)
+    # one unknown scaled: between the two
+    one = _run(_TwoDecays(np.array([1.0, 10.0])), 1e-9)
+    assert same.stats.steps <= one.stats.steps <= plain.stats.steps
+    assert one.stats.steps != plain.stats.steps
+
+
+def test_paper_phase_scales_only_the_liquid_contents():
+    from mol_paper.transport.dae import Discretisation
+    from mol_paper.transport.phase import Phase
+    from mol_paper.transport.stack import LayerStack
+
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW)
+    opt = mp.TransportOptions()
+    stack = LayerStack.of(scene, opt.saturated_storage, opt.kink_smoothing)
+    disc = Discretisation(stack, mp.Mesh(30), P.DW.viscosity, opt, ("top",))
+    phase = Phase(disc, ("top",))
+    lay = disc.layout
+    scale = phase.atol_scale
+    assert scale.shape == (disc.n_unknowns,)
+    assert np.all(scale[lay.content] == CONTENT_ATOL_SCALE)
+    assert np.all(scale[lay.fiber] == 1.0)
+    assert all(scale[ia] == 1.0 for ia in lay.absorbed.values())
+
+
+SCENES = {
+    "plain immersion": mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW),
+    "coated immersion": mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW),
+    "plain curl test": mp.CurlTest(mp.Sheet(P.MONDI_CF), P.ML4, 8.7e-6),
+}
+
+
+def _quantities(sol, name):
+    t = np.asarray(sol.t)
+    at = [int(np.argmin(abs(t - tt))) for tt in (0.1, 1.0, 10.0)]
+    sf = sol.mean_fiber_saturation()
+    out = {f"S_f({t[k]:.2g} s)": sf[k] for k in at}
+    out.update(t_fiber_50=q.t_fiber_50(sol), t_fiber_95=q.t_fiber_95(sol))
+    if "coated" in name:
+        out["t_penetration"] = q.penetration_time(sol)
+    if "curl" in name:
+        out.update({f"curvature({t[k]:.2g} s)": sol.curvature[k] for k in at})
+        out["t_dose_absorbed"] = q.t_dose_absorbed(sol)
+    else:
+        out.update({f"strain({t[k]:.2g} s)": sol.strain[k] for k in at})
+    return out, sf
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(SCENES))
+def test_default_tolerances_keep_every_quantity_within_0_1_percent_of_a_tight_reference(
+        name):
+    """200 nodes, to 10 s, dense outputs (interpolated times are then the solver's):
+    the defaults within 0.1 % of IDA(rtol=1e-8, atol=1e-11) in every quantity, and the
+    mean fiber saturation within 1e-4 at every output (measured with the defaults:
+    worst quantity 0.066 % plain, 0.011 % coated, 0.004 % curl; mean S_f 8.6e-5,
+    7.5e-5, 8.4e-6)."""
+    scene = SCENES[name]
+    t = np.concatenate([[0.0], np.logspace(-5, 1, 1201)])
+    ref, ref_sf = _quantities(mp.simulate(scene, 10.0, t_eval=t,
+                                          solver=mp.IDA(rtol=1e-8, atol=1e-11)), name)
+    val, sf = _quantities(mp.simulate(scene, 10.0, t_eval=t), name)
+    for key, r in ref.items():
+        assert val[key] == pytest.approx(r, rel=1e-3), key
+    assert np.abs(sf - ref_sf).max() < 1e-4
