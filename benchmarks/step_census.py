@@ -48,8 +48,8 @@ T_END = 10.0
 #: name → (mp.IDA keyword arguments, IDASet* options applied through ctypes after
 #: ``init_step``, per-kind atol {"deficit"|"fiber"|"absorbed"|"theta": atol} replacing
 #: the defaults' for those unknowns). "after" = the defaults; "before" = the former
-#: defaults (4 Newton iterations, θ held to atol = 1e-6 like every unknown); the others
-#: are the experiments on top of the former defaults (docs/performance.md).
+#: defaults (θ held to atol = 1e-6 like every unknown); the others are the experiments
+#: on top of the former defaults (docs/performance.md).
 _OLD_NEWTON = {"MaxNonlinIters": (4,)}
 _OLD_THETA = {"theta": 1e-6}
 CONFIGS = {
@@ -66,7 +66,8 @@ CONFIGS = {
     "step kept below 1.2x": ({}, {**_OLD_NEWTON, "EtaFixedStepBounds": (1.0, 1.2)},
                              _OLD_THETA),
     "eps lin 0.01": ({}, {**_OLD_NEWTON, "EpsLin": (0.01,)}, _OLD_THETA),
-    "newton 3": ({}, {}, _OLD_THETA),
+    "newton 3": ({}, {"MaxNonlinIters": (3,)}, _OLD_THETA),
+    "after + newton 3": ({}, {"MaxNonlinIters": (3,)}, {}),
     "newton 5": ({}, {"MaxNonlinIters": (5,)}, _OLD_THETA),
     "newton 2": ({}, {"MaxNonlinIters": (2,)}, _OLD_THETA),
     "deficit atol 1e-5": ({}, _OLD_NEWTON, {**_OLD_THETA, "deficit": 1e-5}),
@@ -385,7 +386,8 @@ def accuracy(nodes, configs):
                 print(f"{name} {config}: FAILED {err}")
                 continue
             val, sf = qoi(sol, name)
-            rel = {k: (val[k] - ref[k]) / abs(ref[k]) for k in ref if ref[k] != 0}
+            rel = {k: (val[k] - ref[k]) / abs(ref[k]) for k in ref
+                   if ref[k] != 0 and np.isfinite(ref[k])}
             worst = max(rel, key=lambda k: abs(rel[k]))
             err_sf = float(np.abs(sf - ref_sf).max())
             rows.append(dict(scene=name, nodes=nodes, config=config, steps=counts["NumSteps"],

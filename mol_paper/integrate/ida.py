@@ -413,14 +413,10 @@ class IDA:
     def _options(self, system, unknowns, watch: StepWatch) -> dict:
         """scikit-sundae's options for this run: tolerances, linear solver, Jacobian,
         the root function."""
-        # Newton iterations per attempt: 3 instead of IDA's 4 (a corrector that has not
-        # converged in 3 rarely does in the 4th; failing it earlier gets a fresh
-        # Jacobian or a smaller step sooner: 7–8 % fewer residual calls on the paper
-        # scenes at the same steps, docs/performance.md)
         options = dict(rtol=self.rtol, atol=unknowns.atol(self.atol),
                        algebraic_idx=unknowns.algebraic,
                        max_num_steps=self.max_steps + 1, max_order=self.max_order,
-                       linsolver=self.linear_solver, max_nonlin_iters=3, max_conv_fails=20)
+                       linsolver=self.linear_solver, max_nonlin_iters=4, max_conv_fails=20)
         if self.linear_solver == "band":
             options.update(lband=unknowns.lband, uband=unknowns.uband)
         if self.linear_solver in ("band", "dense") and self.jacobian == "analytic":

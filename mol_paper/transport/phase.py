@@ -17,8 +17,8 @@ __all__ = ["Phase"]
 #: pore deficits and the fiber states keep ``atol``). θ is O(1) wherever it matters
 #: (rtol |θ| ≥ 1e-5 for θ ≥ 0.1 at rtol 1e-4); its absolute error counts only at the
 #: dry toe of a front, where K_p ≈ 0, and the saturated nodes are held by their deficits.
-#: 10 gives 10–25 % fewer residual calls with every quantity of interest within 0.1 %
-#: of a tight reference (docs/performance.md).
+#: 10 gives 5–10 % fewer steps and residual calls at 200 nodes, 11–26 % at 3200, with
+#: every quantity of interest within 0.1 % of a tight reference (docs/performance.md).
 CONTENT_ATOL_SCALE = 10.0
 
 

@@ -101,5 +101,8 @@ def test_default_tolerances_keep_every_quantity_within_0_1_percent_of_a_tight_re
                                           solver=mp.IDA(rtol=1e-8, atol=1e-11)), name)
     val, sf = _quantities(mp.simulate(scene, 10.0, t_eval=t), name)
     for key, r in ref.items():
-        assert val[key] == pytest.approx(r, rel=1e-3), key
+        if np.isnan(r):      # never reached (the curl test's fibers stay below 95 %)
+            assert np.isnan(val[key]), key
+        else:
+            assert val[key] == pytest.approx(r, rel=1e-3), key
     assert np.abs(sf - ref_sf).max() < 1e-4

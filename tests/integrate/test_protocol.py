@@ -151,5 +151,5 @@ class _NoProtocol:
 @pytest.mark.parametrize("solver", [IDA(), BackwardEuler()], ids=["IDA", "backward Euler"])
 def test_a_system_that_is_no_dae_system_is_refused_naming_what_it_lacks(solver):
     with pytest.raises(TypeError, match="_NoProtocol is not a DAESystem: it lacks "
-                                        "balance_weights, check_step, coordinates"):
+                                        "atol_scale, balance_weights, check_step, coordinates"):
         solver.run(_NoProtocol(), 0.0, [1.0], [-1.0], [0.0, 1.0])
