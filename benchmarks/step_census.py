@@ -47,9 +47,9 @@ T_END = 10.0
 
 #: name → (mp.IDA keyword arguments, IDASet* options applied through ctypes after
 #: ``init_step``, per-kind atol {"deficit"|"fiber"|"absorbed"|"theta": atol} replacing
-#: the defaults' for those unknowns). "after" = the defaults; "before" = the former
-#: defaults (θ held to atol = 1e-6 like every unknown); the others are the experiments
-#: on top of the former defaults (docs/performance.md).
+#: the defaults' for those unknowns). "after" = the defaults; "before" = the defaults
+#: spelled out (4 Newton iterations, θ held to atol = 1e-6 like every unknown: the same
+#: runs); the others are the experiments on top of them (docs/performance.md).
 _OLD_NEWTON = {"MaxNonlinIters": (4,)}
 _OLD_THETA = {"theta": 1e-6}
 CONFIGS = {

@@ -266,8 +266,7 @@ class IDA:
     atol : float
         Absolute tolerance, in (0, 1e-2]. One scalar: a system's unknowns are O(1)
         (:mod:`~mol_paper.integrate.base`); a system's ``atol_scale`` multiplies it
-        per unknown (the paper model: 10 for the liquid contents, whose absolute
-        error matters only at dry nodes; the deficits are held to ``atol`` itself).
+        per unknown (the deficits are held to ``atol`` itself).
     linear_solver : {"band", "sparse", "dense"}
         Band (default; the unknowns are interleaved per node) and "dense" use the
         Jacobian chosen by ``jacobian`` (default analytic); "sparse" uses SuperLU_MT

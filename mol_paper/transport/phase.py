@@ -13,14 +13,6 @@ from .newton import NewtonCoordinates
 
 __all__ = ["Phase"]
 
-#: IDA's absolute tolerance on the liquid contents θ, relative to its ``atol`` (the
-#: pore deficits and the fiber states keep ``atol``). θ is O(1) wherever it matters
-#: (rtol |θ| ≥ 1e-5 for θ ≥ 0.1 at rtol 1e-4); its absolute error counts only at the
-#: dry toe of a front, where K_p ≈ 0, and the saturated nodes are held by their deficits.
-#: 10 gives 5–10 % fewer steps and residual calls at 200 nodes, 11–26 % at 3200, with
-#: every quantity of interest within 0.1 % of a tight reference (docs/performance.md).
-CONTENT_ATOL_SCALE = 10.0
-
 
 class Phase(DAESystem):
     """The DAE of one discretisation with a fixed set of held faces, and the dose
@@ -52,8 +44,6 @@ class Phase(DAESystem):
         for ia in lay.absorbed.values():
             w[ia] = -1.0
         self.balance_weights = w
-        self.atol_scale = np.ones(disc.n_unknowns)
-        self.atol_scale[lay.content] = CONTENT_ATOL_SCALE
 
     def check_step(self, t, y):
         """Refusal message if accepted state ``y`` leaves its physical bounds, else None.

@@ -1,7 +1,5 @@
-"""IDA's error weights: a system's per-unknown ``atol_scale``, the paper model's choice
-(its liquid contents held 10× coarser where they are ≈ 0, deficits and fibers to
-``atol``), and that the defaults keep every quantity of interest of the paper scenes
-within 0.1 % of a tight reference."""
+"""IDA's error weights: a system's per-unknown ``atol_scale``, and that the defaults keep
+every quantity of interest of the paper scenes within 0.1 % of a tight reference."""
 
 import numpy as np
 import pytest
@@ -10,7 +8,6 @@ import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.analysis import quantities as q
 from mol_paper.integrate import IDA, DAESystem
-from mol_paper.transport.phase import CONTENT_ATOL_SCALE
 
 
 class _TwoDecays(DAESystem):
@@ -45,24 +42,6 @@ def test_atol_scale_multiplies_atol_per_unknown():
     assert one.stats.steps != plain.stats.steps
 
 
-def test_paper_phase_scales_only_the_liquid_contents():
-    from mol_paper.transport.dae import Discretisation
-    from mol_paper.transport.phase import Phase
-    from mol_paper.transport.stack import LayerStack
-
-    scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW)
-    opt = mp.TransportOptions()
-    stack = LayerStack.of(scene, opt.saturated_storage, opt.kink_smoothing)
-    disc = Discretisation(stack, mp.Mesh(30), P.DW.viscosity, opt, ("top",))
-    phase = Phase(disc, ("top",))
-    lay = disc.layout
-    scale = phase.atol_scale
-    assert scale.shape == (disc.n_unknowns,)
-    assert np.all(scale[lay.content] == CONTENT_ATOL_SCALE)
-    assert np.all(scale[lay.fiber] == 1.0)
-    assert all(scale[ia] == 1.0 for ia in lay.absorbed.values())
-
-
 SCENES = {
     "plain immersion": mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW),
     "coated immersion": mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW),
@@ -93,8 +72,8 @@ def test_default_tolerances_keep_every_quantity_within_0_1_percent_of_a_tight_re
     """200 nodes, to 10 s, dense outputs (interpolated times are then the solver's):
     the defaults within 0.1 % of IDA(rtol=1e-8, atol=1e-11) in every quantity, and the
     mean fiber saturation within 1e-4 at every output (measured with the defaults:
-    worst quantity 0.066 % plain, 0.011 % coated, 0.004 % curl; mean S_f 8.6e-5,
-    7.5e-5, 8.4e-6)."""
+    worst quantity 0.027 % plain, 0.020 % coated, 0.002 % curl; mean S_f 9.2e-5,
+    7.7e-5, 8.6e-6)."""
     scene = SCENES[name]
     t = np.concatenate([[0.0], np.logspace(-5, 1, 1201)])
     ref, ref_sf = _quantities(mp.simulate(scene, 10.0, t_eval=t,
