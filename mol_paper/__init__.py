@@ -16,10 +16,13 @@ Parameters (frozen dataclasses, checked on construction)
     :class:`Medium` (a paper or coating layer), :class:`Liquid`, :class:`Sheet`
     (coating | paper | coating); :mod:`presets` (MONDI_CF, MONDI_NF, COATING; DW,
     ML1–ML4; ``presets.paper("MondiCF")`` …); retention laws per layer
-    :class:`BrooksCorey`, :class:`VanGenuchten` (default: the thesis' linear law).
+    :class:`BrooksCorey`, :class:`VanGenuchten` (default: the thesis' linear law);
+    ``Medium.from_hydraulics`` for a medium given by k, a law and S_r.
 Scenes (what happens at the faces)
     :class:`Immersion` (both faces in a bath), :class:`CurlTest` (a dose on one
-    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex).
+    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex);
+    each from its ``initial`` :class:`InitialState` (default dry;
+    :func:`fiber_saturation_from_moisture` for conditioned paper).
 Running
     :func:`simulate` (scene, t_end → :class:`Solution`; raises :class:`SolverError`
     with the partial solution); integrators :class:`IDA` (default) and
@@ -86,6 +89,7 @@ _LAZY = {
     "Mesh": "transport.mesh",
     "Liquid": "problem.parameters", "Medium": "problem.parameters",
     "Sheet": "problem.parameters",
+    "InitialState": "problem.initial", "fiber_saturation_from_moisture": "problem.initial",
     "Bath": "problem.scenes", "CurlTest": "problem.scenes", "Dose": "problem.scenes",
     "Immersion": "problem.scenes", "Scene": "problem.scenes",
     "simulate": "simulate",
@@ -108,7 +112,8 @@ __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Sce
            "ModulusFloorWarning", "io", "quantities", "load", "save", "save_csv", "sweep",
            "SweepResult", "CaseRecord", "read_measured", "Measurement", "misfit",
            "BrooksCorey", "VanGenuchten", "fit_retention", "read_mip_csv", "calibrate",
-           "CalibrationResult", "__version__"]
+           "CalibrationResult", "InitialState", "fiber_saturation_from_moisture",
+           "__version__"]
 
 
 def __getattr__(name: str):
@@ -155,6 +160,7 @@ if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc too
     from .laws import BrooksCorey, VanGenuchten
     from .mechanics import ModulusFloorWarning, laminate, sheet_properties, sheet_response
     from .problem import parameters, presets, scenes  # noqa: F401
+    from .problem.initial import InitialState, fiber_saturation_from_moisture
     from .problem.parameters import Liquid, Medium, Sheet
     from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene
     from .simulate import simulate

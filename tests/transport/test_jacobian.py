@@ -7,6 +7,8 @@ before, during and after the wetting front passes."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -212,6 +214,38 @@ for _law in LAWS[1:]:
     CASES[f"plain immersion {_law}"] = (mp.Immersion(_sheet(_law), P.DW), ("bottom",),
                                         [("bottom",), ()], ("bottom",))
 
+# the hydraulic parameters given directly: a residual saturation (the linear law and
+# van Genuchten read in S_e), a permeability instead of eq. D.12, van Genuchten's α and
+# air entry in pressure units with another pore connectivity, Brooks–Corey's bubbling
+# pressure, and a medium without tube-bundle radii. (At a node ahead of the front the
+# law's K_p may be ~1e-11 K_sat: where a whole row and column are that small, a
+# difference quotient is round-off. The residual saturation keeps such nodes' K_p at 0
+# in the membrane; and van Genuchten without an air entry, n ≥ 2, runs the same code
+# as with one, its p_c(u) bending by ~1e12 pc_min per unit u at saturation, which a
+# difference of step 1e-6 straddles: it is checked by the laws' tests.)
+_VG_P = mp.VanGenuchten(alpha=3e-5, n=1.6, air_entry_pressure=2e3, l=-0.5)
+_BC_P = mp.BrooksCorey(bubbling_pressure=2e5, lambda_=0.9)
+_MEMBRANE = mp.Medium.from_hydraulics(
+    120e-6, 0.7, 1e-14, mp.VanGenuchten(alpha=1e-4, n=2.5, l=1.0, air_entry_pressure=3e3),
+    0.1)
+HYDRAULIC = {
+    "linear S_r": dataclasses.replace(P.MONDI_CF, residual_saturation=0.2),
+    "vg pressure form l": dataclasses.replace(P.MONDI_CF, retention=_VG_P),
+    "vg pressure form S_r k": dataclasses.replace(P.MONDI_CF, retention=_VG_P,
+                                                  residual_saturation=0.1,
+                                                  permeability=2e-14),
+}
+for _name, _paper in HYDRAULIC.items():
+    CASES[f"plain curl {_name}"] = (mp.CurlTest(mp.Sheet(_paper), P.ML4), ("bottom", "top"),
+                                    [("top",), ()], ("top",))
+CASES["membrane immersion, no radii"] = (
+    mp.Immersion(mp.Sheet(_MEMBRANE), P.DW), ("bottom",), [("bottom",), ()], ("bottom",))
+CASES["top-coated curl S_r both, bc pressure form"] = (
+    mp.CurlTest(mp.Sheet(HYDRAULIC["vg pressure form S_r k"],
+                         dataclasses.replace(P.COATING, retention=_BC_P,
+                                             residual_saturation=0.3), "top"), P.ML4),
+    ("bottom", "top"), [("top",), ("bottom", "top"), ()], ("top",))
+
 
 @pytest.mark.parametrize("front", FRONTS)
 @pytest.mark.parametrize("case", CASES)
@@ -262,6 +296,7 @@ NEWTON_CASES = {
     "top-coated curl": CASES["top-coated curl"],
     "coated immersion vg/bc": (mp.Immersion(_sheet("van_genuchten", "brooks_corey"), P.DW),
                                ("bottom",), [("bottom",), ()], ("bottom",)),
+    "plain curl linear S_r": CASES["plain curl linear S_r"],
 }
 
 
@@ -328,3 +363,33 @@ def test_jacobian_at_the_dry_start_is_a_one_sided_derivative(case):
         scale = np.where(scale > 0.0, scale, 1.0)
         err = np.minimum(np.abs(analytic - forward), np.abs(analytic - backward)) / scale
         assert err.max() < 1e-5, (wet, err.max())
+
+
+_ONE_LAYER = [c for c in CASES if CASES[c][0].sheet.coating is None]
+
+
+@pytest.mark.parametrize("front", FRONTS)
+@pytest.mark.parametrize("case", _ONE_LAYER)
+def test_single_layer_fast_path_equals_the_general_path(case, front):
+    """A one-layer sheet takes the closed-form fast path; the general multi-layer path
+    (per-layer blocks, no interface) on the same discretisation gives the same residual
+    and the same Jacobian: measured residuals within 1.7e-14 of their largest entry
+    (round-off of differently ordered sums; tolerance 1e-12), Jacobians identical
+    (tolerance 1e-13 of each row)."""
+    scene, wettable, wet_sets, from_faces = CASES[case]
+    fast, general = _disc(scene, wettable), _disc(scene, wettable)
+    assert fast.fields.single
+    general.fields.single = False
+    yp = np.random.default_rng(5).normal(size=fast.n_unknowns)
+    r_fast, r_general = np.empty(fast.n_unknowns), np.empty(fast.n_unknowns)
+    for k, wet in enumerate(wet_sets):
+        y = _state(fast, from_faces, FRONTS[front], wet, seed=30 + k)
+        fast.residual(0.0, y, yp, r_fast, wet)
+        general.residual(0.0, y, yp, r_general, wet)
+        np.testing.assert_allclose(r_general, r_fast, rtol=0,
+                                   atol=1e-12 * np.abs(r_fast).max())
+        for cj in CJ:
+            a = _dense(len(y), *fast.jacobian_entries(y, cj, wet))
+            b = _dense(len(y), *general.jacobian_entries(y, cj, wet))
+            scale = np.abs(a).max(axis=1, keepdims=True)
+            assert np.all(np.abs(a - b) <= 1e-13 * scale), (wet, cj)
