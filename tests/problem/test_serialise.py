@@ -23,14 +23,14 @@ SCENES = {
 # strict JSON): as written since Liquid gained its density (the encoding of the registry,
 # which replaced the isinstance chain, plus the liquid's "density")
 ENCODED = {
-    "Immersion": ("2721ca2a3bcb6e68dd81704df856779450eaa9b4",
-                  "0f3a6d29d6ef88d97dcc2100f793991d99754371"),
-    "CurlTest": ("7733b91b4102ac36ccc8fad8d43ac2e6503b72f7",
-                 "7733b91b4102ac36ccc8fad8d43ac2e6503b72f7"),
-    "Scene": ("330df607474c1805210414d85f3b2ccdc3162ca5",
-              "497d9ed997d5fa057ce3cf5f536e8cde5f5fca6c"),
-    "Wicking": ("4d0eb98b66abbda0c0787a5d3dafbd66f6147ce7",
-                "4d0eb98b66abbda0c0787a5d3dafbd66f6147ce7"),
+    "Immersion": ("af689611df885566457b6b5957bc3c9d6b23f5a4",
+                  "45697cac4e94777e8a8581529888d0d9eb456b8e"),
+    "CurlTest": ("6e1accd13386a88c3c6f9dba9a8032d08bce82fe",
+                 "6e1accd13386a88c3c6f9dba9a8032d08bce82fe"),
+    "Scene": ("147ac3c4f32e56443248317cac03271cea040f11",
+              "68cb9625314010f2ed90d0db6fc04ca7d0ccf213"),
+    "Wicking": ("f8a6ae70fb71047b83e21738600a52745c1e638b",
+                "f8a6ae70fb71047b83e21738600a52745c1e638b"),
 }
 
 
