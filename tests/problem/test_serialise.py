@@ -20,8 +20,9 @@ SCENES = {
     "Wicking": mp.Wicking(BC, P.DW, 0.05, 90.0, stop_at=(0.04, 0.3)),
 }
 # sha1 of the JSON of each scene (Python's JSON with Infinity, as in study fingerprints;
-# strict JSON): as written since Liquid gained its density (the encoding of the registry,
-# which replaced the isinstance chain, plus the liquid's "density")
+# strict JSON): the encoding of the registry, which replaced the isinstance chain (fields
+# added since, such as a liquid's density or a scene's initial state, are written only
+# when they differ from their default, so older scenes encode as before)
 ENCODED = {
     "Immersion": ("af689611df885566457b6b5957bc3c9d6b23f5a4",
                   "45697cac4e94777e8a8581529888d0d9eb456b8e"),
