@@ -32,7 +32,7 @@ if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its med
     from ..problem.parameters import Liquid, Medium
 
 __all__ = ["BrooksCorey", "BrooksCoreyLaw", "bc_pressure_of_s", "bc_saturation_of",
-           "bc_kirchhoff_of", "bc_conductivity_of"]
+           "bc_kirchhoff_of", "bc_conductivity_of", "bc_conductivity_slope_of"]
 
 
 @dataclass(frozen=True)
@@ -264,6 +264,17 @@ def bc_conductivity_of(p, q, o):
     pc = min(max(p, pb), pc_max)
     k = k_sat * ((pb / pc) ** (q[o + 1] * q[o + 3]) - krc) / (1.0 - krc)
     return k if p < pc_max else 0.0
+
+
+@pointwise
+def bc_conductivity_slope_of(p, q, o):
+    """dK_p/dp_c = −λη K_sat (p_b/p)^{λη}/(p (1 − K_rc)) [m²/Pa] on [p_b, pc_max], 0
+    outside."""
+    pb, k_sat, krc, pc_max = q[o], q[o + 4], q[o + 5], q[o + 6]
+    if p < pb or p > pc_max:
+        return 0.0
+    a = q[o + 1] * q[o + 3]
+    return -a * k_sat * (pb / p) ** a / (p * (1.0 - krc))
 
 
 @kernel

@@ -31,7 +31,7 @@ __all__ = [
     "linear_permeability", "linear_permeability_derivative",
     "linear_kirchhoff", "LinearRetention", "LinearPressureInU",
     "linear_pressure_of_u", "linear_u_at_pressure", "linear_saturation_of",
-    "linear_kirchhoff_of",
+    "linear_kirchhoff_of", "linear_conductivity_slope_of",
     "linear_conductivity_of",
 ]
 
@@ -369,6 +369,17 @@ def linear_conductivity_of(p, q, o):
     r = c / min(max(p, pc_min), pc_max)   # the largest filled radius
     # exactly 0 when dry (c/pc_max need not round to r_min)
     return kp * (r * r * r - r_min ** 3) if p < pc_max else 0.0
+
+
+@pointwise
+def linear_conductivity_slope_of(p, q, o):
+    """dK_p/dp_c [m²/Pa] of :func:`linear_conductivity_of`: ``−3 K's factor r³/p_c`` on
+    [pc_min, pc_max] (r = C/p_c), 0 outside."""
+    pc_min, pc_max, c, kp = q[o], q[o + 1], q[o + 5], q[o + 10]
+    if p < pc_min or p > pc_max:
+        return 0.0
+    r = c / p
+    return -3.0 * kp * (r * r * r) / p
 
 
 @kernel

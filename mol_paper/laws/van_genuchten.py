@@ -48,7 +48,8 @@ if TYPE_CHECKING:   # (mol_paper.parameters builds the retention laws of its med
     from ..problem.parameters import Liquid, Medium
 
 __all__ = ["VanGenuchten", "VanGenuchtenLaw", "NO_AIR_ENTRY", "vg_pressure_of_s",
-           "vg_saturation_of", "vg_conductivity_of", "vg_kirchhoff_of"]
+           "vg_saturation_of", "vg_conductivity_of", "vg_conductivity_slope_of",
+           "vg_kirchhoff_of"]
 
 #: (α h_s)^n of "no air entry" (n ≥ 2): S_e within 1e-12 of pure van Genuchten [-]
 NO_AIR_ENTRY = 1e-12
@@ -443,6 +444,29 @@ def vg_kirchhoff_of(p, q, o):
     y = (q[phi0 + i] * (2.0 * t3 - 3.0 * t2 + 1.0) + q[phi0 + i + 1] * (3.0 * t2 - 2.0 * t3)
          + h * (q[dphi0 + i] * (t3 - 2.0 * t2 + t) + q[dphi0 + i + 1] * (t3 - t2)))
     return y + k_sat * min(p - pc_min, 0.0)
+
+
+@pointwise
+def vg_conductivity_slope_of(p, q, o):
+    """dK_p/dp_c = K_sat/(1 − K_r(s_c)) dK_r/dS_e dS_e/dp_c [m²/Pa] on [h_s, pc_max], 0
+    outside: ``dK_r/dS_e = l K_r/S_e + 2 S_e^l F (1 − y)^{m−1} y/(S_e f(S_c))``,
+    F = f(S_c S_e)/f(S_c), y = (S_c S_e)^{1/m}; ``dS_e/dp_c = −m n α (αp)^{n−1}
+    (1 + (αp)^n)^{−m−1}/S_c``."""
+    alpha, n, m, s_c, cut = q[o], q[o + 1], q[o + 2], q[o + 3], q[o + 4]
+    k_sat, krc, f_c = q[o + 5], q[o + 6], q[o + 7]
+    pc_min, pc_max, ell = q[o + 8], q[o + 9], q[o + 10]
+    if p < pc_min or p > pc_max:
+        return 0.0
+    ap = alpha * p
+    base = 1.0 + ap ** n
+    dse = -m * n * alpha * ap ** (n - 1.0) * base ** (-m - 1.0) / s_c
+    se = min(max(base ** (-m) / s_c, cut), 1.0)
+    y = (s_c * se) ** (1.0 / m)
+    big_f = -math.expm1(m * math.log1p(-y)) / f_c
+    df = (1.0 - y) ** (m - 1.0) * y / (se * f_c)
+    pl = math.sqrt(se) if ell == 0.5 else se ** ell
+    dkr = ell * pl / se * big_f ** 2 + 2.0 * pl * big_f * df
+    return k_sat / (1.0 - krc) * dkr * dse
 
 
 @kernel

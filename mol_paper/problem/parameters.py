@@ -200,8 +200,9 @@ class Liquid:
     name : str
         Label.
     density : float
-        Density ρ [kg/m³], in (0, 1e5] (gravity's ρ g; and the moisture recipe of
-        :func:`~mol_paper.problem.initial.fiber_saturation_from_moisture`). Default 1000.
+        Density ρ [kg/m³], in (0, 1e5] (gravity's ρ g in an inclined wicking strip; and the
+        moisture recipe of :func:`~mol_paper.problem.initial.fiber_saturation_from_moisture`).
+        Default 1000.
     """
 
     viscosity: float

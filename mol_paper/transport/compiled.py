@@ -20,6 +20,7 @@ import numpy as np
 
 from ..laws.brooks_corey import (
     bc_conductivity_of,
+    bc_conductivity_slope_of,
     bc_kirchhoff_of,
     bc_pressure_of_s,
     bc_saturation_of,
@@ -38,6 +39,7 @@ from ..laws.hydraulics import (
 from ..laws.kernels import pointwise
 from ..laws.linear import (
     linear_conductivity_of,
+    linear_conductivity_slope_of,
     linear_kirchhoff_of,
     linear_pressure_of_u,
     linear_saturation_of,
@@ -51,12 +53,14 @@ from ..laws.regularisation import (
 )
 from ..laws.van_genuchten import (
     vg_conductivity_of,
+    vg_conductivity_slope_of,
     vg_kirchhoff_of,
     vg_pressure_of_s,
     vg_saturation_of,
 )
 
-__all__ = ["layer_pressure", "layer_kirchhoff", "layer_conductivity",
+__all__ = ["layer_pressure", "layer_kirchhoff", "layer_conductivity", "layer_conductivity_slope",
+           "body_force_term", "body_force_slopes",
            "layer_saturation_at_pressure", "element_flux", "element_flux_slopes",
            "evaluate_fields", "write_residual", "residual", "jacobian_slopes",
            "jacobian_values", "pore_liquid_of_u",
@@ -67,6 +71,7 @@ N_OWNER, N_IFACE, N_THETA, N_FIBER = 0, 1, 2, 3           # node ints
 N_CAP, N_OWN_PV, N_INV_CAP = 0, 1, 2                      # node floats
 L_NODE, L_LAYER, L_OWNED = 0, 1, 2                        # layer-node entry ints
 E_LEFT, E_RIGHT, E_LAYER = 0, 1, 2                        # element ints
+E_INV, E_DROP, E_TOL = 0, 1, 2                            # element floats
 F_NODE, F_LN, F_Y = 0, 1, 2                               # fiber entry ints
 F_COEF, F_RATE_AREA, F_RATE = 0, 1, 2                     # fiber entry floats
 I_NODE, I_OWN_LN, I_FOR_LN = 0, 1, 2                      # interface ints
@@ -74,10 +79,10 @@ I_VO, I_VF, I_TOL, I_UMAX = 0, 1, 2, 3                    # interface floats
 S_EPS, S_W, S_KSAT = 0, 1, 2                              # layer scalars
 # work rows: per node, per layer-node entry, per fiber entry
 W_U, W_P, W_DP, W_PORE, W_GUESS, W_DPORE, W_DUDTH = 0, 1, 2, 3, 4, 5, 6
-WL_SAT, WL_PHI, WL_DSAT, WL_K = 0, 1, 2, 3
+WL_SAT, WL_PHI, WL_DSAT, WL_K, WL_DK = 0, 1, 2, 3, 4
 WF_S, WF_DS, WF_G, WF_DG, WF_AREA, WF_SIGN, WF_DUDM = 0, 1, 2, 3, 4, 5, 6
 # the scalars array
-C_FLOOR, C_AREA_K, C_VSCALE, C_PERM, C_FIT_A, C_FIT_B, C_AREA_DIV, C_SINGLE = range(8)
+C_FLOOR, C_AREA_K, C_VSCALE, C_PERM, C_FIT_A, C_FIT_B, C_AREA_DIV, C_SINGLE, C_GRAVITY = range(9)
 
 
 # --- one layer's law, by kind ------------------------------------------------------------
@@ -121,6 +126,15 @@ def _base_conductivity(kind, q, o, p):
     if kind == 1:
         return bc_conductivity_of(p, q, o)
     return vg_conductivity_of(p, q, o)
+
+
+@pointwise
+def _base_conductivity_slope(kind, q, o, p):
+    if kind == 0:
+        return linear_conductivity_slope_of(p, q, o)
+    if kind == 1:
+        return bc_conductivity_slope_of(p, q, o)
+    return vg_conductivity_slope_of(p, q, o)
 
 
 #: length of kind 3's own parameters (``ResidualSaturationLaw.kernel_parameters()``)
@@ -178,6 +192,16 @@ def layer_conductivity(kind, q, o, p):
 
 
 @pointwise
+def layer_conductivity_slope(kind, q, o, p):
+    """d²Φ/dp_c² = dK_p/dp_c [m²/Pa] of a layer's law (what gravity's flux needs)."""
+    if kind == 0:
+        return linear_conductivity_slope_of(p, q, o)
+    if kind == 3:
+        return _base_conductivity_slope(int(q[o + 7 + 4]), q, o + 7 + _R, p)
+    return _base_conductivity_slope(kind, q, o + 7, p)
+
+
+@pointwise
 def layer_u_at_pressure(kind, q, o, p):
     """u [-] at p_c [Pa] and du/dp_c [1/Pa] of a layer's law (the inverse of
     :func:`layer_pressure`)."""
@@ -205,26 +229,77 @@ def layer_saturation_at_pressure(kind, q, o, eps, w, p):
 # --- the flux through one element ----------------------------------------------------------
 
 @pointwise
-def element_flux(phi_left, phi_right, p_left, p_right, inv_eta_dz, floor_k):
+def body_force_term(phi_left, phi_right, p_left, p_right, k_left, k_right, drop, tol):
+    """What gravity adds to an element's flux, times η Δz [m² Pa].
+
+    Darcy's ``q = (K/η)(∂p_c/∂x − ρ g sin β)`` on an element, with the hydrostatic drop
+    ``Δ_g = ρ g sin β Δz`` [Pa] (``drop``) and ``r = Δp − Δ_g`` (> 0: the liquid moves
+    up, from the left node to the right one), is ``q = K̄ r/(η Δz)`` with
+
+    * r ≥ 0: the secant permeability ``K̄ = ΔΦ/Δp``, so ``q = (ΔΦ − K̄ Δ_g)/(η Δz)``
+      (the Kirchhoff flux, thesis eq. 2.4, without gravity); its limit
+      ``(K_left + K_right)/2`` where ``|Δp| ≤ tol`` [Pa] (agrees to O(Δp²), no
+      cancellation);
+    * r < 0: the permeability of the upper node, ``K̄ = K_right``, where the liquid
+      comes from: a node without mobile liquid (K = 0, dry) cannot drain downwards,
+      which the secant mean (positive when the lower node is wet) would let it do.
+
+    q is continuous (0 at r = 0 on both sides), and ``r = 0``, the hydrostatic
+    profile, is an exact discrete steady state whatever the mean. Returns
+    ``q η Δz − ΔΦ``.
+    """
+    dphi, dp = phi_right - phi_left, p_right - p_left
+    kbar = 0.5 * (k_left + k_right) if abs(dp) <= tol else dphi / dp
+    r = dp - drop
+    if r >= 0.0:
+        return -kbar * drop
+    return k_right * r - dphi
+
+
+@pointwise
+def body_force_slopes(phi_left, phi_right, p_left, p_right, k_left, k_right, dk_left,
+                      dk_right, drop, tol):
+    """∂/∂p_c of :func:`body_force_term` by the element's left and right p_c [m²]
+    (``dk_*``: dK/dp_c at the nodes [m²/Pa]). ∂K̄/∂p_right = (K_right − K̄)/Δp,
+    ∂K̄/∂p_left = (K̄ − K_left)/Δp; in the limit, K̄ = (K_left + K_right)/2, K'/2 at
+    each node (the derivative of what the flux uses there)."""
+    dphi, dp = phi_right - phi_left, p_right - p_left
+    r = dp - drop
+    if r < 0.0:
+        return k_left - k_right, dk_right * r
+    if abs(dp) <= tol:
+        return -0.5 * dk_left * drop, -0.5 * dk_right * drop
+    kbar = dphi / dp
+    return -((kbar - k_left) / dp) * drop, -((k_right - kbar) / dp) * drop
+
+
+@pointwise
+def element_flux(phi_left, phi_right, p_left, p_right, k_left, k_right, drop, tol,
+                 inv_eta_dz, floor_k):
     """Two-point Kirchhoff flux ``q = (Φ(p_right) − Φ(p_left))/(η Δz)`` [m/s] of one
     element (thesis eq. 2.4), plus the continuation's ``δ K_sat (p_right − p_left)/(η Δz)``
-    (``floor_k`` = δ K_sat [m²], 0 for the model). A per-element body force enters here
-    as a term of the element's mean conductivity (with its slope in
-    :func:`element_flux_slopes`)."""
+    (``floor_k`` = δ K_sat [m²], 0 for the model), plus gravity's
+    :func:`body_force_term` where the element's hydrostatic drop ``drop`` [Pa] is not 0
+    (``k_*``: the conductivities dΦ/dp_c at the nodes [m²], read only then)."""
     q = (phi_right - phi_left) * inv_eta_dz
     if floor_k != 0.0:
         q += floor_k * (p_right - p_left) * inv_eta_dz
+    if drop != 0.0:
+        q += body_force_term(phi_left, phi_right, p_left, p_right, k_left, k_right, drop,
+                             tol) * inv_eta_dz
     return q
 
 
 @pointwise
-def element_flux_slopes(k_left, k_right, dp_left, dp_right, inv_eta_dz, floor_k):
+def element_flux_slopes(k_left, k_right, dp_left, dp_right, g_left, g_right, inv_eta_dz,
+                        floor_k):
     """∂q/∂u of :func:`element_flux` by the u of its left and right node [m/s]
-    (``k_*``: the conductivities dΦ/dp_c there [m²], ``dp_*``: dp_c/du [Pa])."""
+    (``k_*``: the conductivities dΦ/dp_c there [m²], ``dp_*``: dp_c/du [Pa], ``g_*``:
+    :func:`body_force_slopes`, 0 without gravity [m²])."""
     if floor_k != 0.0:
         k_left = k_left + floor_k
         k_right = k_right + floor_k
-    return -(k_left * dp_left) * inv_eta_dz, (k_right * dp_right) * inv_eta_dz
+    return (-k_left + g_left) * dp_left * inv_eta_dz, (k_right + g_right) * dp_right * inv_eta_dz
 
 
 # --- the fields of a state -------------------------------------------------------------------
@@ -263,7 +338,7 @@ def _solve_interface(target, guess, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf, t
 
 
 @pointwise
-def evaluate_fields(y, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess, face_i,
+def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, face_i,
                     face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux):
     """The fields of state ``y`` with the faces ``wet`` (0/1 per face) held, into the
     work arrays ``wn`` (per node), ``wl`` (per layer-node entry), ``wf`` (per fiber
@@ -272,7 +347,7 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess, 
     Kirchhoff potentials, fluxes, wetted area and exchange sign."""
     n = ni.shape[1]
     floor, a_fit, b_fit, area_k = c[C_FLOOR], c[C_FIT_A], c[C_FIT_B], c[C_AREA_K]
-    perm = c[C_PERM]
+    perm, gravity = c[C_PERM], c[C_GRAVITY] != 0.0
     for i in range(n):
         wn[W_PORE, i] = nf[N_CAP, i] * y[ni[N_THETA, i]]
     for k in range(fi.shape[1]):
@@ -318,6 +393,8 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess, 
             wl[WL_SAT, e] = layer_saturation_at_pressure(kinds[j], prm, o, lsc[j, S_EPS],
                                                          lsc[j, S_W], wn[W_P, i])[0]
         wl[WL_PHI, e] = layer_kirchhoff(kinds[j], prm, o, wn[W_P, i])
+        if gravity:
+            wl[WL_K, e] = layer_conductivity(kinds[j], prm, o, wn[W_P, i])
     for f in range(2):
         if wet[f]:
             i = face_i[0, f]
@@ -327,7 +404,8 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess, 
     for e in range(ei.shape[1]):
         left, right = ei[E_LEFT, e], ei[E_RIGHT, e]
         eflux[e] = element_flux(wl[WL_PHI, left], wl[WL_PHI, right], wn[W_P, li[L_NODE, left]],
-                                wn[W_P, li[L_NODE, right]], einv[e],
+                                wn[W_P, li[L_NODE, right]], wl[WL_K, left], wl[WL_K, right],
+                                ef[E_DROP, e], ef[E_TOL, e], ef[E_INV, e],
                                 perm * lsc[ei[E_LAYER, e], S_KSAT])
     for k in range(fi.shape[1]):
         area = wetted_area_shape_at(wl[WL_SAT, fi[F_LN, k]], area_k)
@@ -337,11 +415,11 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess, 
 
 
 @pointwise
-def residual(y, yp, res, state, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess,
+def residual(y, yp, res, state, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess,
              face_i, face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux):
     """F(t, y, ẏ) into ``res`` (:func:`evaluate_fields`, then :func:`write_residual`),
     and ``y`` into ``state`` (the state whose fields the work arrays hold)."""
-    evaluate_fields(y, wet, ni, nf, li, lpv, ei, einv, fi, ff, ii, iff, iguess, face_i,
+    evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, face_i,
                     face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux)
     write_residual(yp, y, wet, ni, nf, fi, ff, face_i, face_f, c, wf, eflux, res)
     for k in range(y.size):
@@ -383,14 +461,14 @@ def write_residual(yp, y, wet, ni, nf, fi, ff, face_i, face_f, c, wf, eflux, res
 # --- the Jacobian ----------------------------------------------------------------------------
 
 @pointwise
-def jacobian_slopes(wet, ni, nf, li, lpv, ei, einv, fi, ff, face_i, kinds, prm, poff, lsc, c,
+def jacobian_slopes(wet, ni, nf, li, lpv, ei, ef, fi, ff, face_i, kinds, prm, poff, lsc, c,
                     wn, wl, wf, wel):
     """What the Jacobian needs beyond the fields, at the state of the last
     :func:`evaluate_fields`: dS_p/du and the conductivity per layer-node entry, du/dθ per
     node and du/dv per fiber entry (0 at held faces), ∂q/∂u of each element by its two
     nodes (``wel``)."""
     n = ni.shape[1]
-    perm = c[C_PERM]
+    perm, gravity = c[C_PERM], c[C_GRAVITY] != 0.0
     # dS_p/du per layer-node entry, and du/dθ, du/dv (0 at held faces)
     for i in range(n):
         wn[W_DPORE, i] = 0.0
@@ -405,6 +483,8 @@ def jacobian_slopes(wet, ni, nf, li, lpv, ei, einv, fi, ff, face_i, kinds, prm, 
         wl[WL_DSAT, e] = ds
         wn[W_DPORE, i] += lpv[e] * ds
         wl[WL_K, e] = layer_conductivity(kinds[j], prm, poff[j], wn[W_P, i])
+        if gravity:
+            wl[WL_DK, e] = layer_conductivity_slope(kinds[j], prm, poff[j], wn[W_P, i])
     for i in range(n):
         wn[W_DUDTH, i] = nf[N_CAP, i] / wn[W_DPORE, i]
     for k in range(fi.shape[1]):
@@ -417,9 +497,16 @@ def jacobian_slopes(wet, ni, nf, li, lpv, ei, einv, fi, ff, face_i, kinds, prm, 
                 wf[WF_DUDM, ni[N_FIBER, i]] = 0.0
     for e in range(ei.shape[1]):
         left, right = ei[E_LEFT, e], ei[E_RIGHT, e]
+        il, ir = li[L_NODE, left], li[L_NODE, right]
+        g_left, g_right = 0.0, 0.0
+        if ef[E_DROP, e] != 0.0:
+            g_left, g_right = body_force_slopes(
+                wl[WL_PHI, left], wl[WL_PHI, right], wn[W_P, il], wn[W_P, ir],
+                wl[WL_K, left], wl[WL_K, right], wl[WL_DK, left], wl[WL_DK, right],
+                ef[E_DROP, e], ef[E_TOL, e])
         wel[0, e], wel[1, e] = element_flux_slopes(
-            wl[WL_K, left], wl[WL_K, right], wn[W_DP, li[L_NODE, left]],
-            wn[W_DP, li[L_NODE, right]], einv[e], perm * lsc[ei[E_LAYER, e], S_KSAT])
+            wl[WL_K, left], wl[WL_K, right], wn[W_DP, il], wn[W_DP, ir], g_left, g_right,
+            ef[E_INV, e], perm * lsc[ei[E_LAYER, e], S_KSAT])
     return 0
 
 
@@ -471,13 +558,13 @@ def _fiber_and_face_entries(raw, k, cj, wet, ni, fi, ff, face_i, c, wn, wl, wf, 
 
 @pointwise
 def jacobian_values(vals, raw, cj, wet, slot, held_slot, wet_order, ni, nf, li, lpv, ei,
-                    einv, fi, ff, face_i, kinds, prm, poff, lsc, c, wn, wl, wf, wel):
+                    ef, fi, ff, face_i, kinds, prm, poff, lsc, c, wn, wl, wf, wel):
     """∂F/∂y + cj ∂F/∂ẏ at the state of the last :func:`evaluate_fields` into ``vals``
     (coalesced, sorted by row and column): the entries of the layout's blocks, then the
     held rows', in their order into ``raw``, each then added at its place ``slot`` /
     ``held_slot`` (−1: a dropped row)."""
     n = ni.shape[1]
-    jacobian_slopes(wet, ni, nf, li, lpv, ei, einv, fi, ff, face_i, kinds, prm, poff, lsc, c,
+    jacobian_slopes(wet, ni, nf, li, lpv, ei, ef, fi, ff, face_i, kinds, prm, poff, lsc, c,
                     wn, wl, wf, wel)
     k = 0
     for _ in range(n):

@@ -6,7 +6,10 @@ The pores of a node hold ``C θ − (fiber liquid)``; the owner's law gives u fr
 closed form (a single layer) or per layer, and an interface node, whose pores belong to
 two layers with one capillary pressure, is solved by a safeguarded Newton iteration on
 its monotone pore content(u). Fluxes are the two-point Kirchhoff fluxes
-``q_{i+½} = (Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` of the element's layer (thesis eq. 2.4).
+``q_{i+½} = (Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` of the element's layer (thesis eq. 2.4),
+plus, along an inclined strip, gravity: ``q = K̄ (Δp − ρ g sin β Δz)/(η Δz)`` with
+the element's secant permeability ``K̄ = ΔΦ/Δp`` for upward flow and the upper node's
+for downward flow (:func:`~mol_paper.transport.compiled.body_force_term`).
 
 :class:`FieldEvaluator` packs the discretisation into the index tables and parameter
 arrays of :mod:`mol_paper.transport.compiled` once, and holds the work arrays the
@@ -93,8 +96,10 @@ class FieldEvaluator:
     that hold the last state's fields."""
 
     def __init__(self, stack: LayerStack, layout: DofLayout, viscosity: float,
-                 options: TransportOptions):
+                 options: TransportOptions, body_force: float = 0.0):
         self.layout, self.options = layout, options
+        #: gravity along the coordinate, ρ g sin β [Pa/m] (0 through a sheet)
+        self.body_force = float(body_force)
         lay = layout
         self.blocks = [LayerBlock(a, b, a + np.flatnonzero(lay.owner[a:b] == j), layer.retention)
                        for j, ((a, b), layer) in enumerate(zip(lay.layer_spans, stack.layers,
@@ -140,15 +145,20 @@ class FieldEvaluator:
         self._li = np.array([lay.ln_node, lay.ln_layer, lay.ln_owned], np.int64)
         self._lpv = lay.ln_vol * lay.ln_porosity
         # element e joins nodes e and e+1 inside one layer: its two layer-node entries
-        left, right, el_layer, inv = [], [], [], []
+        # per element 1/(η Δz), gravity's hydrostatic drop ρ g sin β Δz [Pa] and the |Δp|
+        # of body_force_term's limit [Pa]
+        left, right, el_layer, inv, drop, tol = [], [], [], [], [], []
         for j, (a, b) in enumerate(lay.layer_spans):
             first = int(np.flatnonzero(lay.ln_layer == j)[0])
             left += range(first, first + b - a - 1)
             right += range(first + 1, first + b - a)
             el_layer += [j] * (b - a - 1)
-            inv.append(1.0 / (viscosity * np.diff(lay.z[a:b])))
+            dz = np.diff(lay.z[a:b])
+            inv.append(1.0 / (viscosity * dz))
+            drop.append(self.body_force * dz)
+            tol.append(np.full(b - a - 1, 1e-6 * stack.layers[j].retention.law.pc_max))
         self._ei = np.array([left, right, el_layer], np.int64).reshape(3, -1)
-        self._einv = np.concatenate(inv)
+        self._ef = np.array([np.concatenate(inv), np.concatenate(drop), np.concatenate(tol)])
         self._fi = np.array([lay.fiber_node, lay.fiber_ln, lay.fiber], np.int64).reshape(3, n_f)
         self._ff = np.array([lay.fiber_content_coef, fx.rate_area, fx.rate_coef]).reshape(3, n_f)
         ii, iff = [], []
@@ -173,10 +183,11 @@ class FieldEvaluator:
                             lay.ln_vol[ent] * lay.ln_porosity[ent] * self.wet_saturation[f])
         self._face_i, self._face_f = face_i, face_f
         self._c = np.array([self.options.fiber_floor, fx.area_k, lay.volume_scale, 0.0,
-                            FIT_A, FIT_B, fx.area_divisor, float(len(self.blocks) == 1)])
+                            FIT_A, FIT_B, fx.area_divisor, float(len(self.blocks) == 1),
+                            float(self.body_force != 0.0)])
         self._wn = np.zeros((7, n))
         self._wn[cc.W_GUESS] = np.nan   # no warm start yet
-        self._wl = np.zeros((4, n_ln))
+        self._wl = np.zeros((5, n_ln))
         self._wf = np.zeros((7, n_f))
         self._eflux = np.zeros(self._ei.shape[1])
         self._wel = np.zeros((2, self._ei.shape[1]))
@@ -216,7 +227,7 @@ class FieldEvaluator:
     def compute(self, y, wet) -> None:
         """The fields of state ``y`` with the faces ``wet`` held into the work arrays."""
         cc.evaluate_fields(y, self.wet_flags(wet), self._ni, self._nf, self._li, self._lpv,
-                           self._ei, self._einv, self._fi, self._ff, self._ii, self._iff,
+                           self._ei, self._ef, self._fi, self._ff, self._ii, self._iff,
                            self._iguess, self._face_i, self._face_f, self._kinds, self._prm,
                            self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
                            self._eflux)
@@ -226,7 +237,7 @@ class FieldEvaluator:
     def residual(self, y, yp, res, wet) -> None:
         """F(t, y, ẏ) into ``res`` (the fields of ``y`` stay in the work arrays)."""
         cc.residual(y, yp, res, self._state, self.wet_flags(wet), self._ni, self._nf,
-                    self._li, self._lpv, self._ei, self._einv, self._fi, self._ff, self._ii,
+                    self._li, self._lpv, self._ei, self._ef, self._fi, self._ff, self._ii,
                     self._iff, self._iguess, self._face_i, self._face_f, self._kinds,
                     self._prm, self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
                     self._eflux)
@@ -242,7 +253,7 @@ class FieldEvaluator:
         reusing the fields of the last residual when it was evaluated at ``y``."""
         self.ensure(y, wet)
         cc.jacobian_values(vals, raw, cj, self.wet_flags(wet), slot, held_slot, wet_order,
-                           self._ni, self._nf, self._li, self._lpv, self._ei, self._einv,
+                           self._ni, self._nf, self._li, self._lpv, self._ei, self._ef,
                            self._fi, self._ff, self._face_i, self._kinds, self._prm,
                            self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
                            self._wel)

@@ -17,9 +17,12 @@ SCENES = {
     "CurlTest": mp.CurlTest(mp.Sheet(P.MONDI_NF), P.ML4, dose=5e-6, face="bottom"),
     "Scene": mp.Scene(mp.Sheet(P.MONDI_CF, P.COATING, "top"), P.ML1,
                       (mp.Dose("top", 8.7e-6), mp.Bath("bottom", start=1.0))),
+    "Wicking": mp.Wicking(BC, P.DW, 0.05, 90.0, stop_at=(0.04, 0.3)),
 }
-# sha1 of the JSON of each scene as written before the registry replaced the
-# isinstance chain (Python's JSON with Infinity, as in study fingerprints; strict JSON)
+# sha1 of the JSON of each scene (Python's JSON with Infinity, as in study fingerprints;
+# strict JSON): the encoding of the registry, which replaced the isinstance chain (fields
+# added since, such as a liquid's density or a scene's initial state, are written only
+# when they differ from their default, so older scenes encode as before)
 ENCODED = {
     "Immersion": ("af689611df885566457b6b5957bc3c9d6b23f5a4",
                   "45697cac4e94777e8a8581529888d0d9eb456b8e"),
@@ -27,6 +30,8 @@ ENCODED = {
                  "6e1accd13386a88c3c6f9dba9a8032d08bce82fe"),
     "Scene": ("147ac3c4f32e56443248317cac03271cea040f11",
               "68cb9625314010f2ed90d0db6fc04ca7d0ccf213"),
+    "Wicking": ("f8a6ae70fb71047b83e21738600a52745c1e638b",
+                "f8a6ae70fb71047b83e21738600a52745c1e638b"),
 }
 
 
@@ -63,7 +68,7 @@ def test_a_retention_law_is_named_by_its_class():
 
 
 def test_anything_but_a_registered_scene_is_refused_by_name():
-    with pytest.raises(ValueError, match="is not an Immersion, CurlTest or Scene"):
+    with pytest.raises(ValueError, match="is not an Immersion, CurlTest, Scene or Wicking"):
         scene_to_dict(P.DW)
     with pytest.raises(ValueError, match="base = .* is not an Immersion"):
         mp.sweep(P.DW, {"liquid.viscosity": [1e-3]}, t_end=1.0, workers=1)

@@ -1,9 +1,10 @@
 """The analytic Jacobian ∂F/∂y + cj ∂F/∂ẏ against central differences of the residual, on
-every path the residual has: the single-layer fast path (linear law), held faces whose
+every path the residual has: a single layer (linear law), held faces whose
 node has fibers, interfaces between every pair of retention laws (both orders), the
-Brooks–Corey–Burdine law, the cj terms, free and held faces, and backward Euler's Newton
-coordinates (u and pressure, with and without the permeability floor) — each at states
-before, during and after the wetting front passes."""
+Brooks–Corey–Burdine law, the cj terms, free and held faces, gravity along a wicking strip
+(both branches of its flux), and backward Euler's Newton coordinates (u and pressure, with
+and without the permeability floor) — each at states before, during and after the wetting
+front passes."""
 
 from __future__ import annotations
 
@@ -56,7 +57,8 @@ def _indices(disc):
 
 def _disc(scene, wettable, options=None):
     return Discretisation(LayerStack.of(scene), mp.Mesh(10), scene.liquid.viscosity,
-                          options or TransportOptions(), wettable_faces=wettable)
+                          options or TransportOptions(), wettable_faces=wettable,
+                          body_force=scene.body_force)
 
 
 def _state(disc, from_faces, front, wet, seed):
@@ -217,6 +219,14 @@ CASES = {
 for _law in LAWS[1:]:
     CASES[f"plain immersion {_law}"] = (mp.Immersion(_sheet(_law), P.DW), ("bottom",),
                                         [("bottom",), ()], ("bottom",))
+# a vertical strip of coarse pores (p_c ~ 10 kPa) 1 m long: on 10 nodes the hydrostatic
+# drop of an element (~1.1 kPa) is of the order of the p_c differences, so the random
+# states below have elements of both branches of the gravity flux (upwards: secant
+# permeability; downwards: the upper node's); fibers as in paper
+COARSE = dataclasses.replace(P.MONDI_CF, r_min=5e-6, r_max=20e-6)
+for _law in LAWS:
+    CASES[f"vertical wicking {_law}"] = (mp.Wicking(_fitted(COARSE, _law), P.DW, 1.0, 90.0),
+                                         ("bottom",), [("bottom",), ()], ("bottom",))
 
 # the hydraulic parameters given directly: a residual saturation (the linear law and
 # van Genuchten read in S_e), a permeability instead of eq. D.12, van Genuchten's α and
@@ -242,6 +252,11 @@ HYDRAULIC = {
 for _name, _paper in HYDRAULIC.items():
     CASES[f"plain curl {_name}"] = (mp.CurlTest(mp.Sheet(_paper), P.ML4), ("bottom", "top"),
                                     [("top",), ()], ("top",))
+# gravity's flux with a residual saturation (kind 3) and van Genuchten's l ≠ 1/2
+CASES["vertical wicking vg pressure form S_r k"] = (
+    mp.Wicking(dataclasses.replace(COARSE, retention=_VG_P, residual_saturation=0.1,
+                                   permeability=2e-13), P.DW, 1.0, 90.0),
+    ("bottom",), [("bottom",), ()], ("bottom",))
 CASES["membrane immersion, no radii"] = (
     mp.Immersion(mp.Sheet(_MEMBRANE), P.DW), ("bottom",), [("bottom",), ()], ("bottom",))
 CASES["top-coated curl S_r both, bc pressure form"] = (
@@ -322,6 +337,38 @@ def test_newton_coordinates_jacobian_matches_differences(case, kind, floor):
     assert worst < TOL, worst
 
 
+def test_jacobian_with_gravity_across_layers():
+    """The several-layer path of the gravity flux (no scene has one yet): a top-coated
+    sheet with an artificial body force of 3e9 Pa/m, whose hydrostatic drop per element
+    (~3e4 Pa) is of the order of the p_c differences (measured: elements of both signs of
+    r = Δp − Δ_g in these states)."""
+    scene = mp.CurlTest(_sheet("van_genuchten", "brooks_corey", "top"), P.ML4)
+    disc = Discretisation(LayerStack.of(scene), mp.Mesh(10), scene.liquid.viscosity,
+                          TransportOptions(), wettable_faces=("bottom", "top"),
+                          body_force=3e9)
+    worst = 0.0
+    for front in FRONTS.values():
+        for k, wet in enumerate([("top",), ()]):
+            y = _state(disc, ("top",), front, wet, seed=40 + k)
+            for cj in CJ:
+                worst = max(worst, check_jacobian(disc, y, wet, cj))
+    assert worst < TOL, worst
+
+
+def test_vertical_wicking_states_reach_both_branches_of_the_gravity_flux():
+    """The states of the Jacobian checks have elements flowing up and down (r = Δp − Δ_g
+    of both signs), so both branches of body_force_flux are differentiated above."""
+    scene, wettable, wet_sets, from_faces = CASES["vertical wicking linear"]
+    disc = _disc(scene, wettable)
+    signs = set()
+    for front in FRONTS.values():
+        for k, wet in enumerate(wet_sets):
+            p = disc.fields.evaluate(_state(disc, from_faces, front, wet, seed=k), wet).pressure
+            r = np.diff(p) - scene.body_force * np.diff(disc.z)
+            signs |= set(np.sign(r[np.abs(r) > 1.0]).tolist())
+    assert signs == {-1.0, 1.0}
+
+
 def test_a_wrong_entry_is_caught():
     """The comparison can fail: one analytic entry off by 1 % of its column is seen."""
     scene, wettable, wet_sets, from_faces = CASES["plain immersion"]
@@ -374,8 +421,8 @@ def test_jacobian_at_the_dry_start_is_a_one_sided_derivative(case):
 # coating face and an interface, interfaces between different laws (the tabulated van
 # Genuchten Kirchhoff potential included), and the hydraulic variants (a residual
 # saturation around each law, van Genuchten's pressure form with l ≠ 1/2, Brooks–Corey's
-# bubbling pressure, a given permeability, a medium without tube-bundle radii), at random
-# states through the whole range.
+# bubbling pressure, a given permeability, a medium without tube-bundle radii) and
+# gravity along a vertical strip, at random states through the whole range.
 COMPARE = """
 import dataclasses, json, sys, numpy as np, mol_paper as mp
 from mol_paper import presets as P
@@ -402,11 +449,14 @@ cases += [(mp.CurlTest(mp.Sheet(rep(P.MONDI_CF, residual_saturation=0.2),
                                 rep(vg, residual_saturation=0.15), "top"), P.ML4), *curl),
           (mp.CurlTest(mp.Sheet(paper, rep(P.COATING, retention=bc_p,
                                            residual_saturation=0.3), "top"), P.ML4), *curl),
-          (mp.Immersion(mp.Sheet(membrane), P.DW), ("bottom",), [("bottom",), ()])]
+          (mp.Immersion(mp.Sheet(membrane), P.DW), ("bottom",), [("bottom",), ()]),
+          (mp.Wicking(rep(P.MONDI_CF, r_min=5e-6, r_max=20e-6, residual_saturation=0.1),
+                      P.DW, 1.0, 90.0), ("bottom",), [("bottom",), ()])]
 out = []
 for scene, wettable, wets in cases:
     disc = Discretisation(LayerStack.of(scene), mp.Mesh(12), scene.liquid.viscosity,
-                          TransportOptions(), wettable_faces=wettable)
+                          TransportOptions(), wettable_faces=wettable,
+                          body_force=scene.body_force)
     lay = disc.layout
     hi = disc.newton.bounds((), "u")[1][lay.content]
     for seed in range(3):
@@ -435,7 +485,7 @@ def _compare_run(jit: str) -> dict:
 def test_compiled_residual_and_jacobian_equal_their_python_source():
     plain, compiled = _compare_run("0"), _compare_run("1")
     assert plain["jit"] is False and compiled["jit"] is True
-    assert len(plain["values"]) == len(compiled["values"]) == 2 * 3 * 15
+    assert len(plain["values"]) == len(compiled["values"]) == 2 * 3 * 17
     for a, b in zip(plain["values"], compiled["values"], strict=True):
         a, b = np.array(a), np.array(b)
         # the same arithmetic; Python's math and the compiled libm calls may differ in
