@@ -34,6 +34,13 @@ _LINEAR_STEPS = 2
 _LINEAR_RATE = 0.3
 _LINEAR_BELOW = 1e-2
 _LINEAR_DIAGONAL = 1e-3   #: ... at a node whose scaled Jacobian diagonal is below this
+#: the final Newton in pressure coordinates changes to u, too, after this many successive
+#: iterations whose line search cut the update below ``_STUCK_LAMBDA`` and lowered the
+#: residual by less than ``_STUCK_DECREASE`` (relative): a tiny step that still "descends"
+#: is no progress (a node at the sharp bend of p_c(u) where the saturated zone begins)
+_STUCK_STEPS = 2
+_STUCK_LAMBDA = 0.01
+_STUCK_DECREASE = 1e-3
 #: largest change of the liquid balance (per domain capacity) a stagnated step may make
 _BALANCE_TOL = 1e-12
 #: largest scaled residual (per-node content mismatch) a stagnated Newton is accepted at
@@ -136,12 +143,13 @@ class _Newton:
         ``give_up``: True: stop early once two successive iterations reduce the
         residual by less than 10 %, the line search cut the update below 1 %, or
         it stagnated above that floor (the continuation then takes over); None:
-        stop when the line search finds no decrease at all, or full updates
-        converge only linearly (``_LINEAR_STEPS``; the caller then changes
-        coordinates); False: never stop early. ``crawl`` (with ``give_up`` True):
-        stop too once a front crawls one cell per iteration (``_Crawl``)."""
+        stop when the line search finds no decrease at all, when full updates
+        converge only linearly (``_LINEAR_STEPS``), or when damped updates make no
+        progress (``_STUCK_STEPS``; the caller then changes coordinates); False:
+        never stop early. ``crawl`` (with ``give_up`` True): stop too once a front
+        crawls one cell per iteration (``_Crawl``)."""
         norm = self.scaled_residual(t1, y, y_old, h)
-        slow = linear = 0
+        slow = linear = stuck = 0
         box = self.coordinates is not None
         crawl = _Crawl(self.coordinates if give_up and crawl else None, y)
         final = tol == self.newton_tol
@@ -168,7 +176,9 @@ class _Newton:
             if give_up is None:
                 linear = self._linear_count(linear, lam, norm, new_norm, dx, rows, cols,
                                             vals, h)
-                if linear >= _LINEAR_STEPS:
+                stuck = stuck + 1 if (lam < _STUCK_LAMBDA and new_norm
+                                       > (1.0 - _STUCK_DECREASE) * norm) else 0
+                if linear >= _LINEAR_STEPS or stuck >= _STUCK_STEPS:
                     return y_try, False, it
             change = np.max(np.abs(y_try - y))
             if slow >= 2 and final and self.at_floor(new_norm, rows, vals, h):

@@ -200,6 +200,30 @@ def test_stalled_final_newton_stops_at_the_round_off_floor(nodes, dt, most):
     assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
 
 
+
+_MEMBRANE_NO_AIR_ENTRY = mp.Immersion(mp.Sheet(mp.Medium.from_hydraulics(
+    120e-6, 0.7, 3e-14, mp.VanGenuchten(alpha=1e-4, n=2.5, air_entry_pressure=0.0), 0.05,
+    name="membrane")), P.DW)
+
+
+@pytest.mark.parametrize("nodes,t_end", [(40, 2e-3),
+                                           pytest.param(200, 1.5e-3, marks=pytest.mark.slow)])
+def test_final_newton_without_progress_in_pressure_goes_on_in_u(nodes, t_end):
+    """A van Genuchten membrane without an air entry (S = 1 at (α h_s)^n = 1e-12):
+    where p_c(u) bends from ~1e11 Pa to ~0.1 Pa per unit u at u = 1, the final Newton
+    in pressure coordinates found a "descent" only at λ = 2^-11 in every iteration
+    (scaled residual 6.2e-8 at Mesh(40), t = 1.4e-3 s; 5.7e-6 at Mesh(200),
+    t = 6e-4 s, both unchanged to four digits) and spent the rest of the 100 iterations
+    there. Two such iterations (λ < 1 %, < 0.1 % decrease) now hand it to Newton in
+    u, which converges: at most 21 / 27 iterations in a step, liquid conserved."""
+    sol = mp.simulate(_MEMBRANE_NO_AIR_ENTRY, t_end, mesh=mp.Mesh(nodes),
+                      solver=BackwardEuler(dt=1e-4),
+                      options=mp.TransportOptions(kink_smoothing=0.1))
+    assert sol.success and sol.stats["steps"] >= 15
+    assert sol.stats["newton_iterations_max"] <= 30, sol.stats
+    assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("growth", [1.05, 1.2])
 def test_coated_immersion_on_a_geometric_grid(growth):
