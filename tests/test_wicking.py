@@ -81,11 +81,13 @@ def test_wicking_round_trips_through_json():
 # ---------------------------------------------------------------- fronts: sorptivity
 
 def _diffusivity(medium, liquid):
-    """D(θ) = K(S) |dp_c/dθ|/η [m²/s] of a medium's law, θ = φ S, as a sympy expression
-    written out from the laws' formulas (fronts differentiates it)."""
+    """D(θ) = K(S) |dp_c/dθ|/η [m²/s] of a medium's law, θ = φ S_p, as a sympy expression
+    written out from the laws' formulas (fronts differentiates it). With a residual
+    saturation S_r the law is its own in ``S_e = (S_p − S_r)/(1 − S_r)`` (``s`` below)."""
     import sympy as sp
     th = sp.Symbol("theta")
-    s = th / medium.porosity
+    s_r = medium.residual_saturation
+    s = (th / medium.porosity - s_r) / (1 - s_r)
     law = _law(medium, liquid)
     if medium.retention is None:   # eq. 2.9, 2.13
         r0, r1 = medium.r_min, medium.r_max
@@ -113,18 +115,20 @@ def _diffusivity(medium, liquid):
     return -perm * sp.diff(p, th) / liquid.viscosity
 
 
-def fronts_sorptivity(medium, liquid) -> tuple[float, float]:
-    """(sorptivity [m/√s], o_b [m/√s]) of horizontal uptake from a reservoir at p_c = 0,
-    by fronts: the saturated zone ``x < o_b √t`` carries the Darcy flux
-    ``K_s pc_min/(η o_b √t)``, which must equal fronts' flux at its moving boundary."""
+def fronts_sorptivity(medium, liquid, initial=0.0) -> tuple[float, float]:
+    """(sorptivity [m/√s], o_b [m/√s]) of horizontal uptake from a reservoir at p_c = 0
+    into a strip at S_p = ``initial``, by fronts: the saturated zone ``x < o_b √t``
+    carries the Darcy flux ``K_s pc_min/(η o_b √t)``, which must equal fronts' flux at
+    its moving boundary."""
     fronts = pytest.importorskip("fronts")
     from scipy.optimize import brentq
     d = _diffusivity(medium, liquid)
-    phi = medium.porosity
+    phi, s_r = medium.porosity, medium.residual_saturation
     law = _law(medium, liquid)
     g = 2.0 * law.k_sat * law.pc_min / liquid.viscosity
-    # initial θ: 1e-4 of θ_s (fronts needs D(θ_i) > 0; measured to move S by 6e-5)
-    kw = dict(i=1e-4 * phi, b=phi, itol=1e-6)
+    # initial θ: at least 1e-4 of the mobile θ above θ_r (fronts needs D(θ_i) > 0;
+    # measured to move S by 6e-5 from dry)
+    kw = dict(i=phi * max(initial, s_r + 1e-4 * (1 - s_r)), b=phi, itol=1e-6)
 
     def mismatch(ob):
         return fronts.solve(d, ob=ob, **kw).sorptivity() - g / ob
@@ -164,6 +168,32 @@ def test_horizontal_uptake_has_the_sorptivity_fronts_computes(law):
     ours = _fitted_sorptivity(sol)
     assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
     # the inlet flux is the rate of uptake: S/(2√t)
+    assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("law", [None, mp.BrooksCorey, mp.VanGenuchten],
+                         ids=["linear", "brooks_corey", "van_genuchten"])
+@pytest.mark.parametrize("residual, initial", [(0.2, 0.2), (0.1, 0.35)],
+                         ids=["from_residual", "moist"])
+def test_sorptivity_with_a_residual_saturation_and_an_initial_state(law, residual, initial):
+    """As above with S_r > 0, from S_p0 = S_r (the immobile liquid in place) and from
+    S_p0 = 0.35 > S_r = 0.1: uptake since t = 0 against fronts' sorptivity of the same
+    D(θ) from θ_i = φ S_p0. Measured (200 nodes), from S_r: linear +3.6e-4, Brooks–Corey
+    +2.6e-4, van Genuchten +2.5e-4; moist: +2.7e-4, +1.0e-4, +1.7e-4; the anchor is
+    0.5 %."""
+    medium = dataclasses.replace(with_fitted_law(NO_FIBERS, law),
+                                 residual_saturation=residual)
+    sorptivity, _ = fronts_sorptivity(medium, P.DW, initial)
+    t_end = 20.0
+    mobile = medium.porosity * (1.0 - initial)
+    length = 3.0 * sorptivity * math.sqrt(t_end) / mobile   # front at ~L/3
+    scene = mp.Wicking(medium, P.DW, length, initial=mp.InitialState(pore_saturation=initial))
+    sol = mp.simulate(scene, t_end, mesh=_uniform(200), t_eval=np.linspace(0.0, t_end, 41))
+    assert sol.front_position(0.5 * (1.0 + initial))[-1] < 0.5 * length
+    ours = _fitted_sorptivity(sol)
+    assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
     assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
 
@@ -386,3 +416,83 @@ def test_a_study_of_strips_from_toml(tmp_path, capsys):
     rows = (tmp_path / "strips.csv").read_text().splitlines()
     assert len(rows) == 3 and "wetted_length_final" in rows[0]
     assert "2 cases of Wicking" in capsys.readouterr().out
+
+
+def test_hf135_lateral_flow_from_buser_initial_state():
+    """HF135 (Buser 2016) set up as a user would: the whole pore space (θ_s = 0.945), its
+    residual θ_r = 0.0473 as S_r, the membrane's initial θ_i = 0.102755 (the value of
+    fronts' HF135 example, from Buser's initial pressure) as S_p0, α in 1/Pa, k given,
+    no air entry (n ≥ 2). The time for S_e = 0.5 to reach 4 cm against
+    ``fronts.D.van_genuchten`` from the same θ_i: fronts 57.29 s; measured ours 57.19 s
+    (200 nodes, −1.8e-3), 57.18 s (800, −1.9e-3)."""
+    fronts = pytest.importorskip("fronts")
+    from scipy.optimize import brentq
+    theta_r, theta_s, theta_i, k, alpha_head, n = 0.0473, 0.945, 0.102755, 5.50e-13, 0.2555, 2.3521
+    water = mp.Liquid(viscosity=1.0e-3, surface_tension=72e-3, density=1000.0)
+    with np.errstate(under="ignore"):
+        d = fronts.D.van_genuchten(n=n, alpha=alpha_head, k=k, theta_range=(theta_r, theta_s))
+        sim = fronts.solve(d, i=theta_i, b=theta_s - 1e-7)
+        half = theta_r + 0.5 * (theta_s - theta_r)
+        o = brentq(lambda o: sim(o=o) - half, 1e-9, 0.999999 * sim.oi)
+    t_fronts = (0.04 / o) ** 2
+    s_r = theta_r / theta_s
+    medium = mp.Medium.from_hydraulics(
+        135e-6, theta_s, k, mp.VanGenuchten(alpha=alpha_head / (water.density * GRAVITY), n=n),
+        residual_saturation=s_r)
+    scene = mp.Wicking(medium, water, 0.05,
+                       initial=mp.InitialState(pore_saturation=theta_i / theta_s),
+                       stop_at=(0.04, s_r + 0.5 * (1.0 - s_r)))
+    sol = mp.simulate(scene, 1e3, mesh=_uniform(200))
+    assert sol.events["front_reached"] == pytest.approx(t_fronts, rel=5e-3)
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+
+
+# HYDRUS-1D's test case 1INFILTR turned horizontal (Hydrus-1D 4.17, 1001 nodes over
+# 600 cm, water-content tolerance 1e-6; the Nod_Inf.out of the examples of the fronts
+# package, examples/1INFILTR): at t = 1, 2, 4, 5 h the inlet Darcy flux [cm/h], the
+# uptake ∫(θ − θ_i) dx of the printed profile [cm] (trapezoidal) and where θ crosses
+# (θ_s + θ_i)/2 [cm] (linear interpolation between its nodes).
+HYDRUS_1INFILTR = dict(
+    t_h=np.array([1.0, 2.0, 4.0, 5.0]), flux=np.array([6.591, 4.663, 3.298, 2.950]),
+    uptake=np.array([13.22487, 18.68451, 26.40879, 29.52201]),
+    front=np.array([61.925, 87.51538, 123.71, 138.28846]))
+
+
+def test_horizontal_infiltration_matches_hydrus_1infiltr():
+    """Hydrus-1D's 1INFILTR soil (van Genuchten–Mualem θ_r = 0, θ_s = 0.3308,
+    α = 0.01433 1/cm, n = 1.506, K_s = 25 cm/h) infiltrating horizontally from h = 0
+    into θ_i = 0.1003, set up as a user would: k = K_s η/(ρ g), α/(ρ g) in 1/Pa, the
+    initial state, an air entry of 1e-3 Pa (needed for n < 2; the floor 7.4e-5 Pa moves
+    S by −2.6e-4, 1e-2 Pa by +7.7e-4, 1e-1 Pa by +3.3e-3). Hydrus' horizontal column is
+    self-similar, so its sorptivity from the inlet flux (2 q √t: 13.182…13.193 cm/√h
+    over 1…5 h) and from the profile (I/√t: 13.225…13.203) and its front (x/√t:
+    61.93…61.84 cm/√h) are compared with ours from a 1 m strip to 15 min (front at
+    0.15 m, our length limit is 1 m). Measured (200 nodes): S 13.145 cm/√h (flux and
+    uptake agree to 6e-5), −2.8e-3…−6.0e-3 against Hydrus; front 61.55, −6e-3. The
+    tolerance, 1 %, is Hydrus' own consistency: its two readings of one sorptivity
+    differ by 3.3e-3 at 1 h, and its printed θ_i = 0.1003 is 4e-3 above van Genuchten's
+    θ at its initial head −729.7 cm (0.09990; its tabulated hydraulic functions)."""
+    h = HYDRUS_1INFILTR
+    rho_g = 1000.0 * GRAVITY
+    water = mp.Liquid(viscosity=1.0e-3, surface_tension=72e-3, density=1000.0)
+    theta_s, theta_i = 0.3308, 0.1003
+    k = 25.0 / 100.0 / 3600.0 * water.viscosity / rho_g
+    soil = mp.Medium.from_hydraulics(
+        0.01, theta_s, k, mp.VanGenuchten(alpha=1.433 / rho_g, n=1.506,
+                                          air_entry_pressure=1e-3))
+    scene = mp.Wicking(soil, water, 1.0,
+                       initial=mp.InitialState(pore_saturation=theta_i / theta_s))
+    t_end = 900.0
+    sol = mp.simulate(scene, t_end, t_eval=np.linspace(0.0, t_end, 31), mesh=_uniform(200))
+    per_sqrt_hour = 100.0 * math.sqrt(3600.0 / t_end)   # [m/√s at t_end] → [cm/√h]
+    ours_flux = 2.0 * sol.inlet_flux[-1] * t_end * per_sqrt_hour
+    ours_uptake = sol.absorbed_volume[-1] * per_sqrt_hour
+    position = sol.front_position(0.5 * (1.0 + theta_i / theta_s))[-1]
+    assert position < 0.5 * scene.length                        # still semi-infinite
+    front = position * per_sqrt_hour
+    sqrt_t = np.sqrt(h["t_h"])
+    for ours in (ours_flux, ours_uptake):
+        for hydrus in (2.0 * h["flux"] * sqrt_t, h["uptake"] / sqrt_t):
+            assert np.abs(ours / hydrus - 1.0).max() < 1e-2, (ours, hydrus)
+    assert np.abs(front / (h["front"] / sqrt_t) - 1.0).max() < 1e-2
+    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
