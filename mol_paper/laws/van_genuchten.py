@@ -110,10 +110,8 @@ class VanGenuchten:
             check_open(o, "alpha", self.alpha, 0.0, 1.0)
         if self.n is None:
             raise ValueError(f"{o}.n is missing: give the shape exponent n in [1.05, 20]")
-        check_open(o, "n", self.n, 1.0, 20.0)
-        if self.n < 1.05:
-            raise ValueError(f"{o}.n = {self.n!r} is outside the allowed range "
-                             "[1.05, 20] (m = 1 − 1/n must be positive)")
+        # (closed at 1.05: below it the cut-off pressure is beyond any physical value)
+        _check_range(o, "n", self.n, 1.05, 20.0)
         if self.air_entry_radius is not None and self.air_entry_pressure is not None:
             raise ValueError(f"{o}: give at most one of air_entry_radius [m] and "
                              "air_entry_pressure [Pa]")

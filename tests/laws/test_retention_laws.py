@@ -209,6 +209,14 @@ def test_validation(bad):
         bad()
 
 
+@pytest.mark.parametrize("n", [1.0, 1.01, 1.049, 20.5])
+def test_van_genuchten_n_is_refused_with_one_stated_range(n):
+    """Every refused n names the same closed range [1.05, 20] (1.0 once named (1, 20])."""
+    with pytest.raises(ValueError, match=r"VanGenuchten\.n = .* \[1\.05, 20\.0\]"):
+        VanGenuchten(1e-6, n)
+    assert VanGenuchten(1e-6, 1.05).n == 1.05
+
+
 def test_parameters_scale_with_the_liquid():
     # radii are medium properties: p_b ∝ 2γcosθ, α ∝ 1/(2γcosθ)
     a, b = BC.law(P.MONDI_CF, P.DW), BC.law(P.MONDI_CF, P.ML1)
