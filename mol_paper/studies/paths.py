@@ -10,7 +10,8 @@ to a copy (frozen dataclasses, :func:`dataclasses.replace`):
   that is itself a dataclass, e.g. ``paper.retention.lambda_`` (the paper's
   :class:`~mol_paper.laws.BrooksCorey` law); ``paper`` / ``coating`` alone take a
   Medium or a preset name (``"MondiNF"``; ``coating = "none"``: no coating medium);
-* ``paper.retention`` / ``coating.retention`` — the layer's retention law: ``linear``
+* ``paper.retention`` / ``coating.retention`` (a strip's ``medium.retention``) — the
+  layer's retention law: ``linear``
   (the thesis' law), a law's class name, ``BrooksCorey`` or ``VanGenuchten`` (any case:
   that law fitted to the medium's linear law, :func:`~mol_paper.analysis.fitting.with_fitted_law`),
   or a table of its fields with its ``kind``, as a saved scene writes it:
@@ -32,7 +33,8 @@ to a copy (frozen dataclasses, :func:`dataclasses.replace`):
 
 A value given as text (the command line, a TOML string) is converted to the
 field's type: numbers for numeric fields (``"abc"`` is refused as not a
-number), ``true/false/yes/no/1/0`` (any case) for a boolean field
+number; a field annotated ``float | None`` takes a number or ``none`` even while
+it is None, e.g. ``paper.permeability``), ``true/false/yes/no/1/0`` (any case) for a boolean field
 (:func:`parse_bool`; anything else is refused). An integer for a float field
 becomes a float. Other values are passed on as they are and checked by the
 dataclass they go into. An unknown path raises :class:`ParameterPathError`, a bad
@@ -54,8 +56,8 @@ from ..problem.scenes import SCENE_TYPES, scene_fields
 from ..transport.mesh import Mesh
 from ..transport.options import TransportOptions
 
-__all__ = ["PATH_FAMILIES", "ParameterPathError", "parse_bool", "apply", "apply_path",
-           "read_path", "parameter_unit"]
+__all__ = ["PATH_FAMILIES", "ParameterPathError", "parse_bool", "parse_stop_at", "apply",
+           "apply_path", "read_path", "parameter_unit"]
 
 #: The fields of the scene types that a path may name directly (``dose``) or as
 #: ``scene.<field>``; sheet, liquid and the conditions have their own paths.
@@ -83,7 +85,8 @@ PATH_FAMILIES = {
     "dose": "curl test: liquid per area [m³/m²] (also scene.dose)",
     "length": "wicking: strip length [m]",
     "inclination_deg": "wicking: angle above the horizontal [°] (90: capillary rise)",
-    "stop_at": "wicking: stop when the front reaches this position [m]",
+    "stop_at": "wicking: stop when the front reaches this position [m] (or "
+               "'position, level': the front at S_p = level)",
     "face": "curl test: the printed face, top | bottom",
     "exploit_symmetry": "immersion/scene: solve half of a symmetric sheet (true/false)",
     "mesh.<field>": "a Mesh setting (n_nodes, grading)",
@@ -112,8 +115,38 @@ def parse_bool(text: str) -> bool:
                      f"{', '.join(_TRUE + _FALSE)} (any case)")
 
 
-def _from_text(current, value):
-    """``value`` converted to the type of the field's ``current`` value if it is text."""
+def _optional_number(annotation) -> type | None:
+    """``float`` / ``int`` for a field annotated ``float | None`` / ``int | None`` (the
+    field's default None gives no type to convert text to), else None."""
+    kinds = {t.strip() for t in str(annotation or "").split("|")}
+    if "None" not in kinds or not kinds - {"None"} <= {"float", "int"}:
+        return None
+    return float if "float" in kinds else int
+
+
+def parse_stop_at(text: str) -> float | tuple[float, float] | None:
+    """A wicking strip's ``stop_at`` from text: ``"x"`` (a position [m]), ``"x, level"``
+    (the front at saturation ``level``) or ``"none"``; ``ValueError`` otherwise."""
+    low = str(text).strip()
+    if low.lower() == "none":
+        return None
+    try:
+        values = tuple(float(v) for v in low.strip("()[]").split(","))
+    except ValueError:
+        raise ValueError(f"{text!r} is not a position or 'position, level'") from None
+    if len(values) > 2:
+        raise ValueError(f"{text!r} is not a position or 'position, level'")
+    return values[0] if len(values) == 1 else values
+
+
+def _from_text(current, value, annotation=None):
+    """``value`` converted to the type of the field's ``current`` value if it is text;
+    a field annotated ``float | None`` takes a number or ``none`` whatever its value."""
+    optional = _optional_number(annotation)
+    if isinstance(value, str) and optional is not None:
+        if value.strip().lower() == "none":
+            return None
+        current = optional(0) if current is None else current
     if not isinstance(value, str) or isinstance(current, str) or current is None:
         return value
     if isinstance(current, (bool, np.bool_)):
@@ -154,8 +187,10 @@ def _replace(obj, owner: str, names: list[str], value):
                 f"{current!r}{' ' + hint if hint else ''}, which has no fields")
         value = _replace(current, f"{owner}.{name}", rest, value)
         return dataclasses.replace(obj, **{name: value})
-    value = _from_text(current, value)
-    if isinstance(current, float) and isinstance(value, (int, np.integer)) \
+    annotation = next(f.type for f in dataclasses.fields(obj) if f.name == name)
+    value = _from_text(current, value, annotation)
+    if (isinstance(current, float) or _optional_number(annotation) is float) \
+            and isinstance(value, (int, np.integer)) \
             and not isinstance(value, bool):
         value = float(value)   # TOML / command-line integers for float fields
     return dataclasses.replace(obj, **{name: value})
@@ -213,6 +248,20 @@ def _retention(medium: Medium, value):
                      '{kind = "BrooksCorey", bubbling_radius = …, lambda_ = …}')
 
 
+def _medium(medium: Medium | None, head: str, rest: list[str], value) -> Medium | None:
+    """The medium of the path ``head[.<field>…]`` (``paper``, ``coating``, ``medium``)
+    with the path set: a whole medium, its retention law (:func:`_retention`'s grammar)
+    or a field."""
+    if not rest:
+        return _as(head, value)
+    if medium is None:
+        raise ParameterPathError(f"parameter {'.'.join([head, *rest])!r}: the base "
+                                 f"scene's sheet has no {head}")
+    if rest == ["retention"]:
+        return dataclasses.replace(medium, retention=_retention(medium, value))
+    return _replace(medium, head, rest, value)
+
+
 def _initial(scene, rest: list[str], value) -> InitialState:
     """The scene's initial state with the path ``initial[.<field>[.<layer>]]`` set."""
     current = scene.initial
@@ -260,7 +309,7 @@ def _split(path: str) -> tuple[str, list[str]]:
 def _apply_scene(scene, path: str, value):
     head, rest = _split(path)
     if head in ("paper", "medium") and hasattr(scene, "medium"):   # a wicking strip
-        medium = _replace(scene.medium, head, rest, value) if rest else _as("paper", value)
+        medium = _medium(scene.medium, head, rest, value) if rest else _as("paper", value)
         return dataclasses.replace(scene, medium=medium)
     if hasattr(scene, "medium") and (head in ("sheet", "coating") or path == "coated_sides"):
         raise ParameterPathError(f"parameter {path!r} does not apply to a wicking strip "
@@ -273,17 +322,7 @@ def _apply_scene(scene, path: str, value):
         return dataclasses.replace(scene, sheet=sheet)
     if head in ("paper", "coating"):
         sheet = scene.sheet
-        if rest:
-            medium = getattr(sheet, head)
-            if medium is None:
-                raise ParameterPathError(
-                    f"parameter {path!r}: the base scene's sheet has no {head}")
-            if rest == ["retention"]:
-                medium = dataclasses.replace(medium, retention=_retention(medium, value))
-            else:
-                medium = _replace(medium, head, rest, value)
-        else:
-            medium = _as(head, value)
+        medium = _medium(getattr(sheet, head), head, rest, value)
         return dataclasses.replace(scene, sheet=dataclasses.replace(sheet, **{head: medium}))
     if head == "liquid":
         liquid = _replace(scene.liquid, "liquid", rest, value) if rest else _as("liquid", value)
@@ -291,14 +330,7 @@ def _apply_scene(scene, path: str, value):
     if head == "initial":
         return dataclasses.replace(scene, initial=_initial(scene, rest, value))
     if head == "stop_at" and not rest and isinstance(value, str):
-        # text (no current value to take the type from): "x" or "x, level", or "none"
-        text = value.strip()
-        try:
-            value = None if text.lower() == "none" else tuple(
-                float(v) for v in text.strip("()[]").split(","))
-        except ValueError:
-            raise ValueError(f"{value!r} is not a position or 'position, level'") from None
-        value = value[0] if value is not None and len(value) == 1 else value
+        value = parse_stop_at(value)
     if not rest and head in SCENE_FIELDS:
         fields = _init_fields(scene)
         if head not in fields:

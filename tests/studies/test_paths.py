@@ -7,6 +7,7 @@ import pytest
 
 import mol_paper as mp
 from mol_paper.analysis.calibration import with_parameters
+from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.cli import main
 from mol_paper.problem import presets as P
 from mol_paper.studies.paths import ParameterPathError, apply, apply_path, read_path
@@ -55,3 +56,68 @@ def test_scene_fields_are_reached_bare_or_as_scene_fields():
     assert read_path(curl, "scene.dose") == curl.dose == read_path(curl, "dose")
     with pytest.raises(ParameterPathError, match="run setting"):
         apply_path(curl, "mesh.n_nodes", 40)
+
+
+# ---------------------------------------------------------------- a wicking strip's medium
+
+WICK = mp.Wicking(P.MONDI_CF, P.DW, 0.05)
+BC_TABLE = '{kind = "BrooksCorey", bubbling_pressure = 3e4, lambda_ = 0.9}'
+
+
+@pytest.mark.parametrize("path", ["paper.retention", "medium.retention"])
+@pytest.mark.parametrize("value, law", [
+    ("BrooksCorey", with_fitted_law(P.MONDI_CF, mp.BrooksCorey).retention),
+    ("vangenuchten", with_fitted_law(P.MONDI_CF, mp.VanGenuchten).retention),
+    ("linear", None),
+    (BC_TABLE, mp.BrooksCorey(lambda_=0.9, bubbling_pressure=3e4)),
+])
+def test_a_wicking_strips_retention_law_reads_the_sheets_grammar(path, value, law):
+    """``medium.retention`` (also ``paper.retention``) of a strip takes the law names and
+    tables a sheet's ``paper.retention`` takes, and gives the same law."""
+    got = apply_path(WICK, path, value)
+    assert got == dataclasses.replace(WICK, medium=dataclasses.replace(
+        P.MONDI_CF, retention=law))
+    assert got.medium == apply_path(LINEAR, "paper.retention", value).sheet.paper
+
+
+def test_a_sweep_of_a_strips_retention_law_runs_every_case():
+    t = np.geomspace(1e-4, 0.02, 6)
+    study = mp.sweep(WICK, {"medium.retention": ["linear", "BrooksCorey", "VanGenuchten"]},
+                     t_end=0.02, t_eval=t, mesh=mp.Mesh(12), quantities=["uptake_final"],
+                     workers=1)
+    assert study.failed == []
+    uptake = [case.quantities["uptake_final"] for case in study]
+    assert len(set(uptake)) == 3 and all(u > 0 for u in uptake)
+
+
+@pytest.mark.parametrize("scene, path", [(WICK, "medium.permeability"),
+                                         (WICK, "paper.permeability"),
+                                         (LINEAR, "paper.permeability"),
+                                         (LINEAR, "coating.permeability")])
+def test_text_for_a_number_field_whose_default_is_none_is_a_number(scene, path):
+    """A ``float | None`` field at None (no current value to take the type from) reads
+    text as a number, or ``none``; other text is refused as not a number."""
+    got = apply_path(scene, path, "1e-13")
+    medium = got.medium if hasattr(got, "medium") else getattr(got.sheet, path.split(".")[0])
+    assert medium.permeability == 1e-13
+    assert got == apply_path(scene, path, 1e-13)
+    assert apply_path(got, path, "None") == scene
+    with pytest.raises(ValueError, match="'abc' is not a number"):
+        apply_path(scene, path, "abc")
+
+
+def test_text_for_an_optional_law_field_is_a_number():
+    law = mp.VanGenuchten(alpha=2e-5, n=2.5)   # air_entry_pressure: None
+    scene = mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_CF, retention=law)), P.DW)
+    got = apply_path(scene, "paper.retention.air_entry_pressure", "5e3")
+    assert got.sheet.paper.retention == dataclasses.replace(law, air_entry_pressure=5e3)
+    assert isinstance(got.sheet.paper.retention.air_entry_pressure, float)
+    got = apply_path(scene, "paper.retention.air_entry_pressure", 5000)   # int → float
+    assert isinstance(got.sheet.paper.retention.air_entry_pressure, float)
+
+
+@pytest.mark.parametrize("text, stop", [("0.001", 0.001), ("0.001,0.3", (0.001, 0.3)),
+                                        ("(0.001, 0.3)", (0.001, 0.3)), ("none", None)])
+def test_stop_at_text_is_a_position_or_a_pair(text, stop):
+    assert apply_path(WICK, "stop_at", text).stop_at == mp.Wicking(
+        P.MONDI_CF, P.DW, 0.05, stop_at=stop).stop_at
