@@ -4,7 +4,7 @@
 
     mol-paper run immersion|curl|wicking [--paper MondiCF] [--coating none|top|both]
               [--liquid ML4] [--t-end 10] [--dose 8.7e-6] [--length 0.05]
-              [--inclination 0] [--stop-at X] [--set paper.porosity=0.5 ...] [--nodes N]
+              [--inclination 0] [--stop-at X[,LEVEL]] [--set paper.porosity=0.5 ...] [--nodes N]
               [--rtol R] [--atol A] [--solver ida|be --dt DT] [--out result.nc|result.csv]
               [--plot fig.png]
     mol-paper sweep study.toml [--workers N] [--no-resume] [--quiet]
@@ -60,7 +60,8 @@ BASE_KEYS = {
     "dose": "curl test: liquid per area [m³/m²] (default 8.7e-6)",
     "length": "wicking: strip length [m] (default 0.05)",
     "inclination": "wicking: angle above the horizontal [°] (default 0; 90: rise)",
-    "stop_at": "wicking: stop when the front (S_p = 0.5) reaches this position [m]",
+    "stop_at": "wicking: stop when the front (S_p = 0.5) reaches this position [m], or "
+               "[position, level] (S_p = level)",
     "t_end": "simulated time [s]",
     "nodes": "mesh nodes of the solved domain",
     "grading": "mesh grading in [0, 1)",
@@ -231,16 +232,35 @@ def _wicking(spec: dict, where, medium, liquid):
         raise UsageError(f"{where('coating')}: a wicking strip is one medium (none)")
     if spec.get("dose") is not None:
         raise UsageError(f"{where('dose')} applies to the curl test only")
+    if spec.get("coating_medium") is not None:
+        raise UsageError(f"{where('coating_medium')} applies to a coated sheet only: a "
+                         "wicking strip is one medium (change it with --paper or "
+                         "medium.<field>)")
     length = _number(where("length"), spec.get("length", 0.05), low=-math.inf)
     beta = _number(where("inclination"), spec.get("inclination", 0.0), low=-math.inf)
-    stop = spec.get("stop_at")
-    stop = None if stop is None else _number(where("stop_at"), stop, low=-math.inf)
+    stop = _stop_at(where("stop_at"), spec.get("stop_at"))
     scene = None
     for key, kw in (("length", dict(length=length)),   # the first bad one is named
                     ("inclination", dict(length=length, inclination_deg=beta)),
                     ("stop_at", dict(length=length, inclination_deg=beta, stop_at=stop))):
         scene = _build(where(key), lambda kw=kw: mp.Wicking(medium, liquid, **kw))
     return scene
+
+
+def _stop_at(name: str, value):
+    """A wicking strip's ``stop_at`` from an option or TOML value: a position [m], a
+    pair ``position, level`` (text ``"0.001,0.3"`` or a list), or None / ``none``."""
+    from .studies.paths import parse_stop_at
+    if isinstance(value, str):
+        try:
+            return parse_stop_at(value)
+        except ValueError as err:
+            raise UsageError(f"{name} {value!r}: {err}") from None
+    if isinstance(value, (list, tuple)):
+        if len(value) != 2:
+            raise UsageError(f"{name} = {value!r}: give a position or [position, level]")
+        return tuple(_number(name, v, low=-math.inf) for v in value)
+    return None if value is None else _number(name, value, low=-math.inf)
 
 
 def _check_memory(run: tuple, n_outputs: int, changes: dict, where, where_set) -> None:
@@ -644,8 +664,8 @@ def _parser() -> _Parser:
     r.add_argument("--length", type=float, help="wicking: strip length [m] (default 0.05)")
     r.add_argument("--inclination", type=float, help="wicking: angle above the horizontal "
                    "[°] (default 0; 90: capillary rise)")
-    r.add_argument("--stop-at", type=float, help="wicking: stop when the front (S_p = 0.5) "
-                   "reaches this position [m]")
+    r.add_argument("--stop-at", metavar="X[,LEVEL]", help="wicking: stop when the front "
+                   "(S_p = 0.5, or S_p = LEVEL) reaches the position X [m], e.g. 0.001,0.3")
     r.add_argument("--set", action="append", metavar="PATH=VALUE",
                    help="change a parameter (repeatable), e.g. paper.porosity=0.5, "
                    "options.exchange=weak_form, exploit_symmetry=no; PATH is one of "
@@ -659,8 +679,9 @@ def _parser() -> _Parser:
     r.add_argument("--outputs-per-decade", type=int, help="output times per decade (default 50)")
     r.add_argument("--out", help="save the solution: .nc (NetCDF, needs xarray) or .csv "
                    "(scalar time series)")
-    r.add_argument("--plot", help="save a summary figure (profiles, saturations, strain, "
-                   "curvature)")
+    r.add_argument("--plot", help="save a summary figure: immersion and curl test: "
+                   "profiles, mean saturations, strain, curvature; wicking: profiles along "
+                   "the strip, wetted length and uptake vs √t")
     r.epilog = ("exit status: 0 done; 1 the simulation failed; 2 a usage error (one line, "
                 "before the run)")
     r.set_defaults(func=cmd_run)

@@ -645,3 +645,121 @@ workers = 1
 ])
 def test_law_and_initial_state_errors_name_the_path(capsys, item, fragments):
     _error(capsys, ["run", "immersion", *SMALL, "--set", item], f"--set {item}", *fragments)
+
+
+# ---------------------------------------------------------------- the wicking strip
+
+WICK_TABLE = '{kind = "BrooksCorey", bubbling_pressure = 3e4, lambda_ = 0.9}'
+WICK_LAWS = {"BrooksCorey": with_fitted_law(P.MONDI_CF, mp.BrooksCorey).retention,
+             "VanGenuchten": with_fitted_law(P.MONDI_CF, mp.VanGenuchten).retention,
+             "linear": None, WICK_TABLE: mp.BrooksCorey(lambda_=0.9, bubbling_pressure=3e4)}
+
+
+def _wick(**medium):
+    return mp.Wicking(R(P.MONDI_CF, **medium), P.DW, 0.05)
+
+
+@pytest.mark.parametrize("path", ["paper", "medium"])
+@pytest.mark.parametrize("value", list(WICK_LAWS))
+def test_a_strips_retention_law_is_set_on_the_command_line(tmp_path, path, value):
+    """``run wicking --set medium.retention=…`` (also ``paper.retention``) takes the law
+    names and tables ``run immersion`` takes, and runs the Python API's strip."""
+    pytest.importorskip("xarray")
+    expected = _api_run(_wick(retention=WICK_LAWS[value]))
+    got = mp.load(_cli_run(tmp_path / "w.nc", ["wicking"], [f"{path}.retention={value}"]))
+    assert got.scene == expected.scene
+    np.testing.assert_array_equal(got.pore_saturation, expected.pore_saturation)
+
+
+WICK_BASE = """
+[base]
+scene = "wicking"
+t_end = 0.02
+nodes = 12
+outputs_per_decade = 10
+"""
+
+
+def test_a_strips_retention_law_and_permeability_in_a_study_file(tmp_path, capsys):
+    """[base.set] and [vary] of a wicking study take law names, law tables and a
+    permeability given as text; every case runs."""
+    toml = _study(tmp_path, WICK_BASE + f"""
+[base.set]
+"medium.retention" = {WICK_TABLE}
+"medium.permeability" = "1e-13"
+
+[vary]
+"medium.retention.lambda_" = [0.9, 1.2]
+
+[study]
+quantities = ["uptake_final"]
+workers = 1
+""")
+    assert main(["sweep", toml, "--quiet"]) == 0, capsys.readouterr()
+    rows = [json.loads(x) for x in (tmp_path / "study.jsonl").read_text().splitlines()]
+    expected = _api_run(_wick(retention=WICK_LAWS[WICK_TABLE], permeability=1e-13))
+    assert rows[0]["quantities"]["uptake_final"] == pytest.approx(
+        mp.quantities.evaluate(expected, ["uptake_final"])["uptake_final"], rel=1e-12)
+    toml = _study(tmp_path, WICK_BASE + """
+[vary]
+"medium.retention" = ["linear", "BrooksCorey", "VanGenuchten"]
+"medium.permeability" = ["1e-13"]
+
+[study]
+quantities = ["uptake_final"]
+out = "laws.jsonl"
+workers = 1
+""")
+    assert main(["sweep", toml, "--quiet"]) == 0, capsys.readouterr()
+    rows = [json.loads(x) for x in (tmp_path / "laws.jsonl").read_text().splitlines()]
+    assert [r["status"] for r in rows] == ["ok"] * 3
+    uptake = [r["quantities"]["uptake_final"] for r in rows]
+    assert len(set(uptake)) == 3 and all(u > 0 for u in uptake)
+
+
+@pytest.mark.parametrize("item", ["paper.permeability=1e-13", "medium.permeability=1e-13"])
+def test_a_strips_permeability_is_a_number_on_the_command_line(tmp_path, item):
+    """A field whose default is None (no value to take the type from) reads the text as
+    a number: the run is the Python API's with permeability = 1e-13 m²."""
+    pytest.importorskip("xarray")
+    expected = _api_run(_wick(permeability=1e-13))
+    got = mp.load(_cli_run(tmp_path / "w.nc", ["wicking"], [item]))
+    assert got.scene == expected.scene
+    np.testing.assert_array_equal(got.pore_saturation, expected.pore_saturation)
+
+
+def test_a_coating_medium_is_refused_for_a_strip(tmp_path, capsys):
+    _error(capsys, ["run", "wicking", *SMALL, "--coating-medium", "Coating"],
+           "--coating-medium applies to a coated sheet only")
+    toml = _study(tmp_path, WICK_BASE + 'coating_medium = "Coating"\n[vary]\n'
+                  '"length" = [0.02]\n')
+    _error(capsys, ["sweep", toml], "base.coating_medium applies to a coated sheet only")
+
+
+@pytest.mark.parametrize("text, stop", [("0.001,0.3", (0.001, 0.3)), ("2e-3", 2e-3)])
+def test_stop_at_takes_a_position_or_a_position_and_level(text, stop):
+    """``--stop-at X,LEVEL`` is the pair ``--set stop_at=X,LEVEL`` gives (the front at
+    S_p = LEVEL); ``--stop-at X`` the position alone."""
+    from mol_paper.cli import build_run
+    where = {"stop_at": "--stop-at"}.get
+    flag = build_run({"scene": "wicking", "stop_at": text}, where, None).scene
+    via_set = build_run({"scene": "wicking", "set": {"stop_at": text}}, where, None).scene
+    assert flag == via_set == mp.Wicking(P.MONDI_CF, P.DW, 0.05, stop_at=stop)
+    toml = build_run({"scene": "wicking", "stop_at": [0.001, 0.3]}, where, None).scene
+    assert toml.stop_at == (0.001, 0.3)
+
+
+def test_stop_at_errors_are_one_line(capsys):
+    _error(capsys, ["run", "wicking", *SMALL, "--stop-at", "0.1,0.2,0.3"],
+           "--stop-at '0.1,0.2,0.3'", "is not a position or 'position, level'")
+    _error(capsys, ["run", "wicking", *SMALL, "--stop-at", "0.001,2"],
+           "--stop-at", "Wicking.stop_at level = 2.0 is outside")
+
+
+def test_the_plot_help_says_what_each_scene_draws(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    plot = text[text.index("--plot"):text.index("exit status")]
+    assert "curvature" in plot and "wicking: profiles along the strip, wetted length" \
+        in plot
