@@ -35,6 +35,12 @@ sensitivity_audit           docs/validation.md          sensitivity_audit.csv
 pins                        docs/validation.md          pins.csv (sensitivity_audit.py pins)
 calibration_realism         docs/validation.md          calibration_realism.csv
                                                         (calibration_realism.py)
+step_census_log             docs/performance.md         step_census_log.csv
+                                                        (step_census.py --log)
+step_census_accuracy        docs/performance.md         step_census_accuracy.csv
+                                                        (step_census.py --accuracy)
+step_census                 docs/performance.md         step_census.csv
+                                                        (step_census.py --nodes)
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -44,6 +50,8 @@ Usage: python benchmarks/make_tables.py            # rewrite the pages
 from __future__ import annotations
 
 import argparse
+import ast
+import collections
 import csv
 import dataclasses
 import json
@@ -431,6 +439,163 @@ def curl_top_now(results: pathlib.Path) -> str:
             f"({top['failed_steps']}) steps (failed).")
 
 
+# ---------------------------------------------------------------- step_census.py
+
+# step_census_accuracy.csv's configurations (benchmarks/step_census.py's CONFIGS) → the
+# setting, against the defaults; in this CSV "after" is θ × 10 with 3 Newton iterations,
+# measured while that was the candidate default. The table's rows, in this order.
+_CENSUS_SETTINGS = {
+    "before": "defaults",
+    "theta atol 1e-5": "θ atol × 10 (the candidate)",
+    "after": "θ atol × 10 and 3 Newton iterations",
+    "theta atol 1e-4": "θ atol × 100",
+    "newton 3": "3 Newton iterations alone",
+    "newton 2": "2 Newton iterations",
+    "fiber atol 3e-6": "fiber atol × 3",
+    "fiber atol 1e-5": "fiber atol × 10",
+    "after + fiber atol 3e-6": "θ atol × 10, 3 Newton iterations, fiber atol × 3",
+    "after + step kept below 1.5x": "θ atol × 10, 3 Newton iterations, step kept unless "
+                                    "it may grow 1.5×",
+    "deficit atol 1e-5": "deficit atol × 10",
+    "deficit atol 3e-7": "deficit atol / 3",
+    "absorbed atol 1e-4": "absorbed-volume atol × 100",
+    "step kept below 1.5x": "step kept unless it may grow 1.5× "
+                            "(`IDASetEtaFixedStepBounds(1, 1.5)`, default 2)",
+    "nonlin coef 0.1": "nonlinear convergence coefficient 0.1 (`IDASetNonlinConvCoef`, "
+                       "default 0.33)",
+    "nonlin coef 0.5": "nonlinear convergence coefficient 0.5",
+    "max order 4": "max order 4",
+    "max order 3": "max order 3",
+}
+_CENSUS_SCENES = ("plain immersion", "coated immersion", "plain curl")
+_CENSUS_COLUMNS = {"plain immersion": "plain immersion", "coated immersion":
+                   "coated immersion", "plain curl": "plain curl test"}
+# the rows of the census table: the decades of step_census_log.csv, the first three
+# and the last two merged (few steps each)
+_CENSUS_DECADES = ((1e-9, 1e-6), (1e-6, 1e-5), (1e-5, 1e-4), (1e-4, 1e-3), (1e-3, 1e-2),
+                   (1e-2, 1e-1), (1e-1, 10.0))
+# the bounds tests/integrate/test_error_weights.py holds the defaults to: every quantity
+# of interest within 0.1 % of the tight reference, the mean fiber saturation within 1e-4
+_QOI_BOUND, _SF_BOUND = 1e-3, 1e-4
+
+
+def _short_e(x: float, decimals: int = 1) -> str:
+    """``decimals`` decimals in the mantissa, a short exponent (9.2e-5, 1e-4)."""
+    m, e = f"{x:.{decimals}e}".split("e")
+    return f"{m}e{int(e)}"
+
+
+def _decade(x: float) -> str:
+    """A decade's edge [s]: 1e-9 … 1e-1, then 10."""
+    return f"{x:g}" if x >= 1 else _short_e(x, 0)
+
+
+def _census_count(text: str) -> collections.Counter:
+    """A culprit count of the log ("{'deficit': 156, 'θ': 32}")."""
+    return collections.Counter(ast.literal_eval(text))
+
+
+def step_census_log(results: pathlib.Path) -> str:
+    """Per decade of time: the step attempts of the plain immersion and what set them."""
+    rows = [r for r in read_csv(results / "step_census_log.csv")
+            if r["scene"] == "plain immersion"]
+    lines = ["| time decade [s] | accepted | error-test / convergence failures | mean order "
+             "| median h/t | unknown setting the error (accepted steps) |",
+             "|---|---|---|---|---|---|"]
+    for lo, hi in _CENSUS_DECADES:
+        sel = [r for r in rows if lo * (1 - 1e-9) <= float(r["t_from"])
+               and float(r["t_to"]) <= hi * (1 + 1e-9)]
+        if not sel:
+            continue
+        acc = [int(r["accepted"]) for r in sel]
+        # the mean order over the merged decades' accepted steps; their medians of h/t
+        # do not merge: the range
+        order = sum(a * float(r["mean_order"]) for a, r in zip(acc, sel, strict=True))
+        h = [float(r["median_h_over_t"]) for r in sel]
+        h_text = _two(h[0]) if len(h) == 1 else f"{_two(min(h))}–{_two(max(h))}"
+        limit = sum((_census_count(r["accepted_limited_by"]) for r in sel),
+                    collections.Counter())
+        who = ", ".join(f"{'unread' if k == '?' else k} {n}" for k, n in limit.most_common())
+        lines.append(
+            f"| {_decade(lo)} … {_decade(hi)} | {sum(acc)} | "
+            f"{sum(int(r['error_test_fails']) for r in sel)} / "
+            f"{sum(int(r['conv_fails']) for r in sel)} | {order / sum(acc):.1f} | "
+            f"{h_text} | {who} |")
+    lines += ["", "unread: an attempt that left no corrected state to compare with its "
+              "predictor."]
+    return "\n".join(lines)
+
+
+def step_census_accuracy(results: pathlib.Path) -> str:
+    """What each setting buys: steps, residual calls and the errors, per scene."""
+    rows = read_csv(results / "step_census_accuracy.csv")
+    at = {(r["config"], r["scene"]): r for r in rows}
+    configs = [c for c in _CENSUS_SETTINGS if any(c == r["config"] for r in rows)]
+    configs += [c for c in dict.fromkeys(r["config"] for r in rows) if c not in configs]
+
+    def bold(text, over):
+        return f"**{text}**" if over else text
+
+    def rel(r):
+        if r is None:
+            return "–"
+        v = 100 * abs(float(r["worst_rel"]))
+        digits = min(3, 1 - int(np.floor(np.log10(v)))) if v > 0 else 3
+        return bold(f"{v:.{digits}f}", v > 100 * _QOI_BOUND)
+
+    def sf(r):
+        return "–" if r is None else bold(_short_e(float(r["max_err_mean_Sf"])),
+                                          float(r["max_err_mean_Sf"]) > _SF_BOUND)
+
+    lines = ["| setting | " + " | ".join(_CENSUS_COLUMNS[s] for s in _CENSUS_SCENES)
+             + " | worst quantity; max \\|ΔS_f\\| (plain / coated / curl) |",
+             "|---|" + "---|" * (len(_CENSUS_SCENES) + 1)]
+    for c in configs:
+        cells = [at.get((c, s)) for s in _CENSUS_SCENES]
+        runs = " | ".join("refused" if r is None else
+                          f"{r['steps']} ({r['failed']}), {r['residuals']}" for r in cells)
+        lines.append(f"| {_CENSUS_SETTINGS.get(c, c)} | {runs} | "
+                     f"{' / '.join(rel(r) for r in cells)} %; "
+                     f"{' / '.join(sf(r) for r in cells)} |")
+    lines += ["", f"Bold: beyond the bounds the defaults are tested to ({100 * _QOI_BOUND:g} % "
+              f"in every quantity, {_short_e(_SF_BOUND, 0)} in the mean fiber saturation)."]
+    return "\n".join(lines)
+
+
+def step_census(results: pathlib.Path) -> str:
+    """The mesh series: defaults ("before") → θ × 10 ("after"), steps, residuals, CPU."""
+    rows = [r for r in read_csv(results / "step_census.csv") if not r.get("failed")]
+    at = {(r["config"], r["scene"], int(r["nodes"])): r for r in rows}
+    nodes = sorted({int(r["nodes"]) for r in rows})
+
+    def cell(scene, n, first):
+        b, a = at[("before", scene, n)], at[("after", scene, n)]
+
+        def failed(r):
+            return int(r["error_test_fails"]) + int(r["conv_fails"])
+
+        cpu = float(a["cpu_s"]) / float(b["cpu_s"])
+        return (f"{b['steps']} ({failed(b)}) → {a['steps']} ({failed(a)}); "
+                f"{b['residuals']} → {a['residuals']}; {'CPU ' if first else ''}× {cpu:.2f}")
+
+    lines = ["| nodes | " + " | ".join(_CENSUS_COLUMNS[s] for s in _CENSUS_SCENES) + " |",
+             "|---|" + "---|" * len(_CENSUS_SCENES)]
+    for i, n in enumerate(nodes):
+        lines.append(f"| {n} | " + " | ".join(cell(s, n, i == j == 0)
+                                              for j, s in enumerate(_CENSUS_SCENES)) + " |")
+    fits = []
+    for key, what in (("steps", "steps"), ("residuals", "residual calls"), ("cpu_s", "CPU")):
+        per = []
+        for s in _CENSUS_SCENES:
+            b, a = ([r for r in rows if r["scene"] == s and r["config"] == c]
+                    for c in ("before", "after"))
+            per.append(f"N^{exponent(b, key, nodes[0]):.2f} → N^{exponent(a, key, nodes[0]):.2f}")
+        fits.append(f"{what} {', '.join(per)}")
+    lines += ["", f"Fitted over {nodes[0]}–{nodes[-1]} nodes (least squares in log–log), "
+              f"defaults → θ × 10, plain / coated / curl: {'; '.join(fits)}."]
+    return "\n".join(lines)
+
+
 # ---------------------------------------------------------------- extremes.py
 
 def extremes(results: pathlib.Path) -> str:
@@ -544,6 +709,12 @@ TABLES = {
     "pins": Table("validation.md", "<!-- table:pins -->", "<!-- /table -->", pins),
     "calibration_realism": Table("validation.md", "<!-- table:calibration_realism -->",
                                  "<!-- /table -->", calibration_realism),
+    "step_census_log": Table("performance.md", "<!-- table:step_census_log -->",
+                             "<!-- /table -->", step_census_log),
+    "step_census_accuracy": Table("performance.md", "<!-- table:step_census_accuracy -->",
+                                  "<!-- /table -->", step_census_accuracy),
+    "step_census": Table("performance.md", "<!-- table:step_census -->", "<!-- /table -->",
+                         step_census),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),
