@@ -1,4 +1,4 @@
-"""Curl test and immersion strain (SPEC §6, thesis §6.1.3 and §6.2) side by side with mol_paper.
+"""Curl test and immersion strain (thesis §6.1.3 and §6.2) side by side with mol_paper.
 
 Also the cost of the curl test to 10 s, with the dose switch (event + restart) and
 without it (the top face held wet for good), at the default settings.

@@ -32,7 +32,7 @@ def paper_response(z, s_f, **kw):
 # --- constitutive laws -------------------------------------------------------------------
 
 def test_laws_values():
-    # eq. 2.23 and 2.25 with χ_f = φ_f (1 − φ_p) S_f; wet MondiCF has E ≈ 0.44 E0 (SPEC §3)
+    # eq. 2.23 and 2.25 with χ_f = φ_f (1 − φ_p) S_f; wet MondiCF has E ≈ 0.44 E0
     assert M.hygro_expansive_strain(1.0, CF) == pytest.approx(0.25 * 0.164)
     e_wet = M.elastic_modulus(1.0, CF)
     assert e_wet / CF.elastic_modulus == pytest.approx(1 - 0.164 * (1 - 0.4518) / 0.16)
