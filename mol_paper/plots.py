@@ -63,14 +63,19 @@ def plot_profiles(sol, times, ax=None, fibers: bool = True):
     (labelled "final"); requested times after the end of the run are listed on the
     axes as not reached.
     """
-    ax = _axes(ax)
+    return _saturation_profiles(_axes(ax), sol, times, fibers, sol.z * 1e6, "z [µm]")
+
+
+def _saturation_profiles(ax, sol, times, fibers, coordinate, xlabel):
+    """Pore (solid) and fiber (dashed, where there are fibers) saturation against
+    ``coordinate`` at the outputs nearest ``times``; the times not reached as a note."""
     picked, beyond = _profile_outputs(sol, times)
     for k in picked:
-        line, = ax.plot(sol.z * 1e6, sol.pore_saturation[k], label=_profile_label(sol, k))
-        if fibers:
-            ax.plot(sol.z * 1e6, sol.fiber_saturation[k], "--", color=line.get_color())
+        line, = ax.plot(coordinate, sol.pore_saturation[k], label=_profile_label(sol, k))
+        if fibers and np.isfinite(sol.fiber_saturation[k]).any():
+            ax.plot(coordinate, sol.fiber_saturation[k], "--", color=line.get_color())
     _notes(ax, _beyond_note(sol, beyond))
-    ax.set_xlabel("z [µm]")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("saturation [-] (pores solid, fibers dashed)")
     ax.legend(fontsize="small")
     return ax
@@ -84,17 +89,8 @@ def _strip_times(sol, times):
 def plot_strip_profiles(sol, times=None, ax=None, fibers: bool = True):
     """Pore (solid) and fiber (dashed) saturation along a wicking strip at ``times`` [s]
     (default: 1/64, 1/16 and 1/4 of the run, and its end), x from the wetted end [mm]."""
-    ax = _axes(ax)
-    picked, beyond = _profile_outputs(sol, _strip_times(sol, times))
-    for k in picked:
-        line, = ax.plot(sol.x * 1e3, sol.pore_saturation[k], label=_profile_label(sol, k))
-        if fibers and np.isfinite(sol.fiber_saturation[k]).any():
-            ax.plot(sol.x * 1e3, sol.fiber_saturation[k], "--", color=line.get_color())
-    _notes(ax, _beyond_note(sol, beyond))
-    ax.set_xlabel("x from the wetted end [mm]")
-    ax.set_ylabel("saturation [-] (pores solid, fibers dashed)")
-    ax.legend(fontsize="small")
-    return ax
+    return _saturation_profiles(_axes(ax), sol, _strip_times(sol, times), fibers,
+                                sol.x * 1e3, "x from the wetted end [mm]")
 
 
 def plot_wetted_length(sol, level: float = 0.5, ax=None, label: str | None = None):
