@@ -387,17 +387,19 @@ class FieldEvaluator:
             flux.append(q)
         return u, p, dp, sat, dsat, np.concatenate(flux)
 
-    def _body_force(self, j, b, pb, phi=None, slopes=False):
-        """:func:`body_force_flux` of block ``j`` (``b``) at its p_c ``pb`` (Φ if known;
-        with ``slopes`` also its derivatives)."""
+    def _body_force(self, j, b, pb, phi=None, slopes=False, k=None):
+        """:func:`body_force_flux` of block ``j`` (``b``) at its p_c ``pb`` (Φ and
+        K = dΦ/dp if known; with ``slopes`` also its derivatives)."""
         drop, tol = self.gravity[j]
         if phi is None:
             phi = b.retention.kirchhoff(pb)
+        if k is None:
+            k = b.retention.kirchhoff_derivative(pb)
         dk = None
         if slopes:   # dK/dp = dK_p/dS · dS/dp_c of the law
             law = b.retention.law
             dk = law.permeability_derivative(law.saturation(pb)) * law.saturation_derivative(pb)
-        return body_force_flux(phi, b.retention.kirchhoff_derivative(pb), dk, pb, drop, tol)
+        return body_force_flux(phi, k, dk, pb, drop, tol)
 
     def slopes(self, y, wet, fields: Fields) -> Slopes:
         """The :class:`Slopes` of state ``y`` (whose fields are ``fields``)."""
@@ -412,8 +414,11 @@ class FieldEvaluator:
             k = b.retention.kirchhoff_derivative(p[b.start:b.stop])
             if self.permeability_floor:
                 k = k + self.permeability_floor * b.k_sat
-            if self.gravity is not None:
-                _, g_left, g_right = self._body_force(j, b, p[b.start:b.stop], slopes=True)
+            if self.gravity is not None:   # (K before the floor: the flux's own)
+                _, g_left, g_right = self._body_force(
+                    j, b, p[b.start:b.stop], slopes=True,
+                    k=b.retention.kirchhoff_derivative(p[b.start:b.stop]) if
+                    self.permeability_floor else k)
                 dpb = dp[b.start:b.stop]
                 dq_left.append((-k[:-1] + g_left) * dpb[:-1] * b.inv_eta_dz)
                 dq_right.append((k[1:] + g_right) * dpb[1:] * b.inv_eta_dz)
