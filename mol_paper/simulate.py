@@ -282,12 +282,13 @@ def available_memory() -> float | None:
 
 
 def memory_estimate(solver, n_unknowns: int, n_outputs: int, n_points: int,
-                    n_nodes: int = 0) -> float:
+                    n_deficits: int = 0) -> float:
     """Bytes a run needs beyond the O(n) work arrays: the Jacobian matrices and the outputs.
 
     scikit-sundae allocates a dense ``n × n`` float64 template for a user Jacobian
-    whatever the linear solver, where IDA's ``n`` is ``n_unknowns`` plus one pore
-    deficit per node (``n_nodes``; see :class:`~mol_paper.integrate.IDA`), so IDA's
+    whatever the linear solver, where IDA's ``n`` is ``n_unknowns`` plus its deficits
+    (``n_deficits``: one per node and one per fiber unknown; see
+    :class:`~mol_paper.integrate.IDA`), so IDA's
     analytic band Jacobian costs 8 n² bytes, and SUNDIALS' dense solver holds one more
     dense matrix; IDA's band
     difference Jacobian, its sparse solver and backward Euler store only bands or
@@ -297,7 +298,7 @@ def memory_estimate(solver, n_unknowns: int, n_outputs: int, n_points: int,
     dense = 0
     if isinstance(solver, IDA) and solver.linear_solver in ("band", "dense"):
         dense = (solver.jacobian == "analytic") + (solver.linear_solver == "dense")
-    n_ida = float(n_unknowns) + (n_nodes if isinstance(solver, IDA) else 0)
+    n_ida = float(n_unknowns) + (n_deficits if isinstance(solver, IDA) else 0)
     return 8.0 * (dense * n_ida ** 2 + n_outputs * (n_unknowns + 8.0 * n_points))
 
 
@@ -306,22 +307,23 @@ def _check_memory(solver, disc: Discretisation, n_outputs: int, mesh: Mesh) -> N
     naming its larger part: the mesh (the dense template) or the output times."""
     available = available_memory()
     points = 2 * len(disc.layout.ln_z) if disc.stack.mirrored else len(disc.layout.ln_z)
-    need = memory_estimate(solver, disc.n_unknowns, n_outputs, points, disc.n_nodes)
+    deficits = disc.n_nodes + len(disc.layout.fiber)   # IDA's: pores and fibers
+    need = memory_estimate(solver, disc.n_unknowns, n_outputs, points, deficits)
     if available is None or need <= available:
         return
-    template = memory_estimate(solver, disc.n_unknowns, 0, 0, disc.n_nodes)
+    template = memory_estimate(solver, disc.n_unknowns, 0, 0, deficits)
     what = (f"about {need / 2**30:.3g} GiB ({disc.n_unknowns} unknowns, {n_outputs} "
-            f"outputs" + (f", a dense {disc.n_unknowns + disc.n_nodes}² Jacobian template "
-                          "(the unknowns and a pore deficit per node)" if template else "")
+            f"outputs" + (f", a dense {disc.n_unknowns + deficits}² Jacobian template "
+                          "(the unknowns and a deficit per node and per fiber)" if template else "")
             + f"), more than the {available / 2**30:.3g} GiB of memory available now")
     if template < need - template:
-        per_output = memory_estimate(solver, disc.n_unknowns, 1, points, disc.n_nodes) - template
+        per_output = memory_estimate(solver, disc.n_unknowns, 1, points, deficits) - template
         n_fit = max(0, int((available - template) / per_output))
         raise ValueError(f"t_eval: {n_outputs} output times need {what}; at most about "
                          f"{n_fit} output times fit on this mesh")
     # the largest mesh that fits: need grows like a n² + b n in the node count n
     per_node = disc.n_unknowns / disc.n_nodes
-    a = memory_estimate(solver, per_node, 0, 0, 1)
+    a = memory_estimate(solver, per_node, 0, 0, deficits / disc.n_nodes)
     b = 8.0 * n_outputs * (per_node + 8.0 * points / disc.n_nodes)
     n_fit = int((-b + np.sqrt(b * b + 4 * a * available)) / (2 * a))
     raise ValueError(f"Mesh.n_nodes = {mesh.n_nodes} needs {what}; at most about {n_fit} "

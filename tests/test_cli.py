@@ -425,7 +425,7 @@ def test_upper_case_suffixes_are_accepted(tmp_path, capsys):
 
 def test_a_mesh_too_large_for_the_memory_is_refused_before_the_run(monkeypatch, capsys):
     """The dense Jacobian template of IDA's analytic band Jacobian (8 n² bytes for IDA's
-    n = unknowns + one pore deficit per node; the 100 000-node curl test's 200 001
+    n = unknowns + a deficit per node and per fiber; the 100 000-node curl test's 200 001
     unknowns alone need 298 GiB) and the outputs, against the
     available memory: refused by simulate itself, so the Python API is protected too."""
     import importlib
@@ -439,16 +439,18 @@ def test_a_mesh_too_large_for_the_memory_is_refused_before_the_run(monkeypatch, 
     monkeypatch.setattr(sim, "available_memory", lambda: 50e6)   # 50 MB left
     assert sim.memory_estimate(mp.IDA(), n, 0, 0, 100_000) / 2**30 == pytest.approx(
         8.0 * 300_001**2 / 2**30)
-    with pytest.raises(ValueError, match=r"Mesh.n_nodes = 3000 needs about 0.617 GiB "
-                       r"\(6001 unknowns, 62 outputs, a dense 9001² Jacobian template "
-                       r"\(the unknowns and a pore deficit per node\)\), "
+    with pytest.raises(ValueError, match=r"Mesh.n_nodes = 3000 needs about 1.09 GiB "
+                       r"\(6001 unknowns, 62 outputs, a dense 12001² Jacobian template "
+                       r"\(the unknowns and a deficit per node and per fiber\)\), "
                        r"more than the 0.0466 GiB of memory available now; at most about "
                        r"(\d+) nodes fit") as err:
         mp.simulate(CURL, 0.01, mesh=mp.Mesh(3000))
     n_fit = int(re.search(r"about (\d+) nodes fit", str(err.value)).group(1))
-    # the stated limit: that mesh fits (2 unknowns per node + 1, a position per node)
-    assert sim.memory_estimate(mp.IDA(), 2 * n_fit + 1, 62, n_fit, n_fit) <= 50e6
-    assert sim.memory_estimate(mp.IDA(), 2 * n_fit + 41, 62, n_fit + 20, n_fit + 20) > 50e6
+    # the stated limit: that mesh fits (2 unknowns per node + 1, a position per node,
+    # 2 deficits per node)
+    assert sim.memory_estimate(mp.IDA(), 2 * n_fit + 1, 62, n_fit, 2 * n_fit) <= 50e6
+    assert sim.memory_estimate(mp.IDA(), 2 * n_fit + 41, 62, n_fit + 20,
+                               2 * n_fit + 40) > 50e6
     mp.simulate(CURL, 0.01, mesh=mp.Mesh(12), solver=mp.IDA(jacobian="difference"))
     with pytest.raises(ValueError, match=r"^t_eval: 300000 output times need about 0.2\d GiB "
                        r".* at most about \d{5} output times fit on this mesh$"):

@@ -91,7 +91,11 @@ class _DeficitUnknowns:
         before = np.searchsorted(np.sort(anchor), np.arange(n), side="left")
         self.n, self.size = n, n + m
         self.pos = np.arange(n) + before                   # y[j] is z[pos[j]]
-        self.epos = self.pos[anchor] + 1                   # e_k is z[epos[k]]
+        # e_k is z[epos[k]]: after its anchor and the deficits before it on that anchor
+        order = np.lexsort((np.arange(m), anchor))
+        rank = np.empty(m, int)
+        rank[order] = np.arange(m) - np.searchsorted(anchor[order], anchor[order], "left")
+        self.epos = self.pos[anchor] + 1 + rank
         self.ptheta, self.pcols = self.pos[theta], self.pos[np.asarray(cols, int)]
         self.offset, self.coef = np.asarray(offset, float), np.asarray(coef, float)
         self.theta, self.cols = theta, np.asarray(cols, int)
@@ -166,7 +170,8 @@ class _DeficitUnknowns:
             if which[i] >= 0:
                 return describe(int(which[i])) if describe else f"unknown {which[i]}"
             j = node_of_e[i]
-            return "pore liquid deficit of " + (describe(j) if describe else f"unknown {j}")
+            # the deficit from full of that unknown (a node's pores, or a fiber)
+            return "deficit from full of " + (describe(j) if describe else f"unknown {j}")
         return of
 
 

@@ -24,7 +24,7 @@ class Phase(DAESystem):
         self.wet = tuple(wet)
         self.algebraic = disc.algebraic_indices(self.wet)
         self.lband, self.uband, self.pattern = disc.lband, disc.uband, disc.pattern
-        self.deficits = disc.pore_deficits()
+        self.deficits = _with_fiber_deficits(disc)
         # face → liquid [m] it must have taken up (from t = 0) when its doses are absorbed
         self.dose_targets = dict(dose_targets or {})
         self.event_faces = tuple(self.dose_targets)
@@ -112,3 +112,23 @@ class Phase(DAESystem):
             # the front's level less the pore saturation at the probed position
             out[self.front_index] = self.front[2] - self.disc.probe_saturation(
                 y, self.wet, *self.front[:2])
+
+
+def _with_fiber_deficits(disc: Discretisation) -> tuple:
+    """The pore deficits of ``disc`` and each fiber unknown's distance to full,
+    ``v − 1`` (S_f − 1 for the capped law; S_f² − 1 for the exact one).
+
+    IDA's error test is a root mean square over all unknowns, so one fiber that a
+    step carries past S_f = 1 is diluted by the many others (on a 1 m strip of 800
+    nodes most are dry and contribute nothing): the BDF extrapolation of its rising
+    history overshot 1 by 16 rtol and the step passed. Held to ``rtol |v − 1| +
+    atol`` as well, a fiber close to full is held to atol there, as a saturated
+    node's pores are by its pore deficit. In a sheet the fibers of every node approach
+    full together, and held to ``rtol S_f`` only their errors added up in the mean
+    fiber saturation (coated MondiCF immersion: 1.05e-4 at t = 4.4 s, S_f = 0.99;
+    with the distance to full 3.1e-5).
+    """
+    theta, offset, rows, cols, coef = disc.pore_deficits()
+    fiber = disc.layout.fiber
+    return (np.concatenate([theta, fiber]), np.concatenate([offset, np.ones(len(fiber))]),
+            rows, cols, coef)

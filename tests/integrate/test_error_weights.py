@@ -3,6 +3,7 @@ every quantity of interest of the paper scenes within 0.1 % of a tight reference
 
 import numpy as np
 import pytest
+from scipy import sparse
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -42,6 +43,30 @@ def test_atol_scale_multiplies_atol_per_unknown():
     assert one.stats.steps != plain.stats.steps
 
 
+class _TwoDeficitsOnOneUnknown(_TwoDecays):
+    """The decays with two deficits on unknown 0 (``y_0`` and ``y_0 − 1``, as a fiber
+    unknown has its pore deficit and its distance to full) and one on unknown 1."""
+
+    deficits = (np.array([0, 0, 1]), np.array([0.0, 1.0, 0.0]), np.array([], int),
+                np.array([], int), np.array([]))
+    pattern = sparse.identity(2, format="csr")
+
+
+def test_two_deficits_on_one_unknown_each_get_their_own_place():
+    """IDA places every deficit after its node's last unknown; two on the same one
+    (a fiber's pore deficit and its distance to full) get consecutive places, and the
+    run is the plain one within its tolerances (rtol 1e-10, atol 1e-14; unplaced, one
+    deficit row was never written and IDA refused its input)."""
+    y0 = np.full(2, 1e-4)
+    t = np.linspace(0.0, 3.0, 7)
+    ida = IDA(rtol=1e-10, atol=1e-14, jacobian="difference")
+    plain = ida.run(_TwoDecays(), 0.0, y0, -_TwoDecays.k * y0, t)
+    both = ida.run(_TwoDeficitsOnOneUnknown(), 0.0, y0, -_TwoDecays.k * y0, t)
+    exact = y0 * np.exp(-np.outer(t, _TwoDecays.k))
+    np.testing.assert_allclose(both.y, exact, rtol=1e-7, atol=1e-13)
+    np.testing.assert_allclose(both.y, plain.y, rtol=1e-7, atol=1e-13)
+
+
 SCENES = {
     "plain immersion": mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW),
     "coated immersion": mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW),
@@ -72,8 +97,9 @@ def test_default_tolerances_keep_every_quantity_within_0_1_percent_of_a_tight_re
     """200 nodes, to 10 s, dense outputs (interpolated times are then the solver's):
     the defaults within 0.1 % of IDA(rtol=1e-8, atol=1e-11) in every quantity, and the
     mean fiber saturation within 1e-4 at every output (measured with the defaults:
-    worst quantity 0.027 % plain, 0.020 % coated, 0.002 % curl; mean S_f 9.2e-5,
-    7.7e-5, 8.6e-6)."""
+    worst quantity 0.0086 % plain, 0.0018 % coated, 0.0015 % curl; mean S_f 4.2e-5,
+    3.1e-5, 7.4e-6; without the fibers' distance to full in IDA's error test 5.1e-5,
+    1.05e-4, 8.6e-6)."""
     scene = SCENES[name]
     t = np.concatenate([[0.0], np.logspace(-5, 1, 1201)])
     ref, ref_sf = _quantities(mp.simulate(scene, 10.0, t_eval=t,
