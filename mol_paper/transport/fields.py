@@ -2,9 +2,10 @@
 saturation u, capillary pressure, saturations, fluxes and the pore–fiber exchange, and
 their slopes for the Jacobian.
 
-The pores of a node hold ``C θ − (fiber liquid)``; the owner's law gives u from it in
-closed form (a single layer) or per layer, and an interface node, whose pores belong to
-two layers with one capillary pressure, is solved by a safeguarded Newton iteration on
+The pores of a node hold ``C θ − (fiber liquid)``; the owner's rounded saturation gives
+u from it (closed form, or a Newton iteration within the rounding), and an interface
+node, whose pores belong to two layers with one capillary pressure, is solved by a
+safeguarded Newton iteration on
 its monotone pore content(u). Fluxes are the two-point Kirchhoff fluxes
 ``q_{i+½} = (Φ(p_{i+1}) − Φ(p_i))/(η Δz)`` of the element's layer (thesis eq. 2.4),
 plus, along an inclined strip, gravity: ``q = K̄ (Δp − ρ g sin β Δz)/(η Δz)`` with

@@ -206,7 +206,7 @@ def _sheet(paper_law, coating_law=None, sides="both"):
 
 # (scene, wettable faces, the held-face sets to check, faces the front comes from)
 CASES = {
-    # mirrored half, one layer: the fast path; the held bottom face node has fibers
+    # mirrored half, one layer; the held bottom face node has fibers
     "plain immersion": (mp.Immersion(_sheet("linear"), P.DW), ("bottom",),
                         [("bottom",), ()], ("bottom",)),
     # whole sheet, one layer: each face free or held, both held
