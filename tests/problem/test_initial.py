@@ -137,12 +137,14 @@ def test_strain_is_relative_to_the_initial_fibers():
 def test_full_fibers_take_nothing_up_and_the_pores_fill():
     """S_f0 = 1: the fibers hold their capacity, so a long immersion takes up the
     pores' room alone, φ_p H (1 − S_p0), plus the saturated zone's pseudo-compressed
-    excess (≤ 1e-3 of the pore volume)."""
+    excess, which a sheet held at p_c = 0 throughout has in full: 1e-3 of the pore
+    volume (measured to 1e-12 of it; which side of it is round-off)."""
     s_p0 = 0.25
     sol = _run(mp.Immersion(PLAIN, P.DW, initial=mp.InitialState(s_p0, 1.0)), 5.0)
     room = CF.porosity * CF.thickness * (1 - s_p0)
     assert sol.liquid_volume[-1] - sol.initial_liquid_volume == pytest.approx(room, rel=1e-6)
-    assert 0.0 <= sol.absorbed_volume[-1] - room <= 1e-3 * CF.porosity * CF.thickness
+    assert sol.absorbed_volume[-1] - room == pytest.approx(1e-3 * CF.porosity * CF.thickness,
+                                                            rel=1e-9)
     np.testing.assert_allclose(sol.fiber_saturation[:, sol.layer == "paper"], 1.0, atol=1e-9)
     np.testing.assert_allclose(sol.strain, 0.0, atol=1e-15)   # fibers did not change
 
