@@ -140,14 +140,17 @@ def test_verdict_and_quantities_do_not_depend_on_the_output_grid():
 
 
 def test_a_violating_run_is_refused_at_its_first_bad_step():
-    """atol = 1e-2 lets saturated nodes' contents (hence pressures: ×pc_min/ε) err: the
+    """atol = 3e-3 lets saturated nodes' contents (hence pressures: ×pc_min/ε) err: the
     run is refused at the accepted step that first breaks p_c ≥ −1e-4 pc_max or lets the
     overpressure push liquid back out through the face, not at an output time (the only
-    outputs are 0, 0.1, 0.2 s)."""
+    outputs are 0, 0.1, 0.2 s). (Measured: refused at 2.5e-4 s with p_c = −6.0 MPa; at
+    atol = 1e-2 the run was refused too until the fibers' distance to full entered IDA's
+    error test, and since then it stays within the bounds: which loose tolerance breaks
+    one depends on the step sequence.)"""
     scene = mp.Immersion(COATED, P.DW)
     t_eval = [0.0, 0.1, 0.2]
     with pytest.raises(mp.SolverError, match="capillary pressure|flowed back out") as err:
-        mp.simulate(scene, 0.2, mesh=mp.Mesh(40), solver=IDA(atol=1e-2), t_eval=t_eval)
+        mp.simulate(scene, 0.2, mesh=mp.Mesh(40), solver=IDA(atol=3e-3), t_eval=t_eval)
     t_bad = err.value.t
     assert 0 < t_bad < 0.1 and t_bad not in t_eval
     assert f"t = {t_bad:.6g} s" in str(err.value)
