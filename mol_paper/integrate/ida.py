@@ -10,6 +10,7 @@ the events (``_root_function``), and the stepping to the output times
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import time
 from dataclasses import dataclass
@@ -36,6 +37,33 @@ class _NonFinite(Exception):
 
 class _Refused(Exception):
     """Raised inside IDA's root function when an accepted step fails ``check_step``."""
+
+
+@contextlib.contextmanager
+def _small_pages():
+    """Arrays allocated meanwhile get ordinary pages, not numpy's huge pages.
+
+    scikit-sundae allocates a dense n × n Jacobian template (on IDA's first step) of which
+    only the band is written; backed by 2 MB pages, each row's first write zeroes the
+    rows around it, and the whole template became resident (plain immersion, 5000 nodes:
+    3.3 GB, the first Jacobian 42 s on a loaded machine). With 4 KB pages it costs the
+    band's pages. (numpy's own switch; without it nothing changes.)
+    """
+    try:
+        from numpy._core.multiarray import _set_madvise_hugepage
+    except ImportError:
+        try:
+            from numpy.core.multiarray import _set_madvise_hugepage
+        except ImportError:
+            _set_madvise_hugepage = None
+    if _set_madvise_hugepage is None:
+        yield
+        return
+    before = _set_madvise_hugepage(False)
+    try:
+        yield
+    finally:
+        _set_madvise_hugepage(before)
 
 
 class _OwnUnknowns:
@@ -408,7 +436,8 @@ class IDA:
             return rec.finish(failed_message, t_now, y_now, yp_now)
 
         try:
-            solver.init_step(t_start, unknowns.of_state(y0), unknowns.of_rate(yp0))
+            with _small_pages():     # the dense Jacobian template is allocated here
+                solver.init_step(t_start, unknowns.of_state(y0), unknowns.of_rate(yp0))
         except (RuntimeError, ValueError) as err:
             return finish(f"IDA could not start at t = {t_start:.6g} s: {err}", t_start)
         except _Refused as bad:
