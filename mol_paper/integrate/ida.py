@@ -10,6 +10,7 @@ the events (``_root_function``), and the stepping to the output times
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import time
 from dataclasses import dataclass
@@ -19,6 +20,7 @@ import numpy as np
 import sksundae
 from scipy import sparse
 
+from ..laws.kernels import kernel
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats, StepWatch, StopRun
 
@@ -35,6 +37,33 @@ class _NonFinite(Exception):
 
 class _Refused(Exception):
     """Raised inside IDA's root function when an accepted step fails ``check_step``."""
+
+
+@contextlib.contextmanager
+def _small_pages():
+    """Arrays allocated meanwhile get ordinary pages, not numpy's huge pages.
+
+    scikit-sundae allocates a dense n × n Jacobian template (on IDA's first step) of which
+    only the band is written; backed by 2 MB pages, each row's first write zeroes the
+    rows around it, and the whole template became resident (plain immersion, 5000 nodes:
+    3.3 GB, the first Jacobian 42 s on a loaded machine). With 4 KB pages it costs the
+    band's pages. (numpy's own switch; without it nothing changes.)
+    """
+    try:
+        from numpy._core.multiarray import _set_madvise_hugepage
+    except ImportError:
+        try:
+            from numpy.core.multiarray import _set_madvise_hugepage
+        except ImportError:
+            _set_madvise_hugepage = None
+    if _set_madvise_hugepage is None:
+        yield
+        return
+    before = _set_madvise_hugepage(False)
+    try:
+        yield
+    finally:
+        _set_madvise_hugepage(before)
 
 
 class _OwnUnknowns:
@@ -90,7 +119,11 @@ class _DeficitUnknowns:
         before = np.searchsorted(np.sort(anchor), np.arange(n), side="left")
         self.n, self.size = n, n + m
         self.pos = np.arange(n) + before                   # y[j] is z[pos[j]]
-        self.epos = self.pos[anchor] + 1                   # e_k is z[epos[k]]
+        # e_k is z[epos[k]]: after its anchor and the deficits before it on that anchor
+        order = np.lexsort((np.arange(m), anchor))
+        rank = np.empty(m, int)
+        rank[order] = np.arange(m) - np.searchsorted(anchor[order], anchor[order], "left")
+        self.epos = self.pos[anchor] + 1 + rank
         self.ptheta, self.pcols = self.pos[theta], self.pos[np.asarray(cols, int)]
         self.offset, self.coef = np.asarray(offset, float), np.asarray(coef, float)
         self.theta, self.cols = theta, np.asarray(cols, int)
@@ -142,10 +175,8 @@ class _DeficitUnknowns:
     def residual(self, residual, t, z, zp, res) -> None:
         """The system's residual at the positions of ``y``, and the deficit rows."""
         residual(t, self.state(z), self.rate(zp), self._res)
-        res[self.pos] = self._res
-        d = z[self.ptheta] - self.offset
-        d[self.kf] -= self.coef * z[self.pcols]
-        res[self.epos] = z[self.epos] - d
+        _place_with_deficits(self._res, z, self.pos, self.ptheta, self.offset, self.kf,
+                             self.coef, self.pcols, self.epos, res)
 
     def jacobian(self, entries, jac) -> None:
         """Place the system's entries ``(rows, cols, values)`` and the deficit rows in
@@ -167,8 +198,25 @@ class _DeficitUnknowns:
             if which[i] >= 0:
                 return describe(int(which[i])) if describe else f"unknown {which[i]}"
             j = node_of_e[i]
-            return "pore liquid deficit of " + (describe(j) if describe else f"unknown {j}")
+            # the deficit from full of that unknown (a node's pores, or a fiber)
+            return "deficit from full of " + (describe(j) if describe else f"unknown {j}")
         return of
+
+
+@kernel
+def _place_with_deficits(res_y, z, pos, ptheta, offset, kf, coef, pcols, epos, res):
+    """The system's residual ``res_y`` at the positions ``pos`` of ``res``, and the rows
+    ``e_k − (θ_k − offset_k − Σ coef · v)`` of the deficits (one compiled loop: the
+    numpy scatter cost ~10 µs per residual)."""
+    for j in range(pos.size):
+        res[pos[j]] = res_y[j]
+    for k in range(epos.size):
+        res[epos[k]] = z[ptheta[k]] - offset[k]
+    for r in range(kf.size):
+        res[epos[kf[r]]] -= coef[r] * z[pcols[r]]
+    for k in range(epos.size):
+        res[epos[k]] = z[epos[k]] - res[epos[k]]
+    return 0
 
 
 class _WithDeficits:
@@ -388,7 +436,8 @@ class IDA:
             return rec.finish(failed_message, t_now, y_now, yp_now)
 
         try:
-            solver.init_step(t_start, unknowns.of_state(y0), unknowns.of_rate(yp0))
+            with _small_pages():     # the dense Jacobian template is allocated here
+                solver.init_step(t_start, unknowns.of_state(y0), unknowns.of_rate(yp0))
         except (RuntimeError, ValueError) as err:
             return finish(f"IDA could not start at t = {t_start:.6g} s: {err}", t_start)
         except _Refused as bad:
