@@ -27,6 +27,11 @@ __all__ = ["BackwardEuler"]
 _FLOORS = (0.1, 1e-3)
 _STAGE_ITERATIONS = 4
 _STAGE_TOL = 1e-3
+#: a third floor, for steps with no face held (liquid redistributing after a dose): the
+#: δ = 1e-3 stage leaves the front tens of cells short under a smear of liquid on every
+#: node, which the exact Newton then carries one cell per iteration; on a nearly exact
+#: problem that still couples the dry nodes the front lands within a few cells
+_REDISTRIBUTION_FLOOR = 1e-6
 #: the final Newton in pressure coordinates changes to u after this many successive full
 #: updates that each left more than ``_LINEAR_RATE`` of the residual, once it is below
 #: ``_LINEAR_BELOW`` (linear convergence: nodes near a law's dry cut-off, see above)
@@ -313,6 +318,7 @@ class _StepSolver:
         self.continuation = self.coordinates is not None
         self.used = 0   # Newton iterations of the current step solve
         self.held_since = None   # start of the segment [s]: when its faces became held
+        self.held = True   # whether the current step has a face held
 
     def step(self, t0, y_old, h, y_guess):
         """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
@@ -331,6 +337,7 @@ class _StepSolver:
         ok = False
         try:
             start, held = self._predict(t0, t1, y_old, h, y_guess)
+            self.held = held
             # a front crawling from a predicted start (the front did not move as √t)
             # or with no face held (liquid redistributing after a dose) is handed to
             # the continuation at once
@@ -389,12 +396,13 @@ class _StepSolver:
         """The continuation from ``y_old``: (y, converged).
 
         In pressure coordinates: Newton on the problem with δ K_sat added to every
-        permeability, δ = 10⁻¹ then 10⁻³ (a few iterations each, to a loose
-        tolerance), then Newton on the step itself (δ = 0) to ``newton_tol``; if
-        that finds no descent or converges only linearly (nodes near a law's dry
-        cut-off, where the content hardly depends on p_c), it goes on in u from
-        where it stopped; if that stalls too, one ordered nonlinear Gauss–Seidel
-        sweep (counted as one iteration) and Newton in p, then in u."""
+        permeability, δ = 10⁻¹ then 10⁻³ (and 10⁻⁶ when no face is held; a few
+        iterations each, to a loose tolerance), then Newton on the step itself
+        (δ = 0) to ``newton_tol``; if that finds no descent or converges only
+        linearly (nodes near a law's dry cut-off, where the content hardly depends
+        on p_c), it goes on in u from where it stopped; if that stalls too, one
+        ordered nonlinear Gauss–Seidel sweep (counted as one iteration) and Newton in
+        p, then in u."""
         self.stats.continuations += 1
         y = self._permeability_floors(t1, y_old, h)
         y, ok = self._final_newton(t1, y, y_old, h)
@@ -404,11 +412,12 @@ class _StepSolver:
 
     def _permeability_floors(self, t1, y_old, h):
         """The continuation's start: a few Newton iterations in p on the problem with
-        each permeability floor of ``_FLOORS`` in turn, from ``y_old``."""
+        each permeability floor of ``_FLOORS`` in turn (and ``_REDISTRIBUTION_FLOOR``
+        when no face is held), from ``y_old``."""
         coordinates = self.coordinates
         coordinates.use("p")
         y = y_old.copy()
-        for delta in _FLOORS:
+        for delta in _FLOORS if self.held else _FLOORS + (_REDISTRIBUTION_FLOOR,):
             coordinates.set_permeability_floor(delta)
             y, _ = self._stage(t1, y, y_old, h, min(_STAGE_ITERATIONS,
                                                     self.max_newton - self.used),
@@ -537,10 +546,11 @@ class BackwardEuler:
         Newton iterations per step solve before the run fails (all of them: the
         continuation's included). 100: where the exact Newton has to carry a wetting
         front across many cells it advances about one cell per iteration (the
-        permeability vanishes in dry pores), which took 62 iterations in the hardest
-        case measured (plain curl test, 800 nodes, Δt = 10 s: liquid redistributing
-        after the dose, where no predictor applies); a solve that makes no progress is
-        stopped earlier by the stall rules.
+        permeability vanishes in dry pores), which took up to 33 iterations in the
+        cases measured (plain curl test, 200 nodes, Δt = 10 s: liquid redistributing
+        after the dose, where no predictor applies; 62 at 800 nodes before the third
+        permeability floor of such steps); a solve that makes no progress is stopped
+        earlier by the stall rules.
     max_wall_time : float
         Seconds after which the run is aborted with an error [s].
 
@@ -556,7 +566,8 @@ class BackwardEuler:
     per iteration), or a wide zone near equilibrium whose pressures must shift together
     — the start is rebuilt by a continuation from the step's initial state, in
     capillary-pressure coordinates: a few iterations on the problem with a
-    permeability floor δ K_sat (δ = 0.1, then 1e-3), then Newton on the step itself.
+    permeability floor δ K_sat (δ = 0.1, then 1e-3, and 1e-6 when no face is held),
+    then Newton on the step itself.
     Where Newton in both coordinates still finds no descent, one ordered nonlinear
     Gauss–Seidel sweep (each node's own rows solved in turn, in the direction liquid
     flows) restarts it. The accepted state always solves the requested step of the

@@ -201,6 +201,23 @@ def test_stalled_final_newton_stops_at_the_round_off_floor(nodes, dt, most):
 
 
 
+@pytest.mark.parametrize("sheet,before", [
+    (PLAIN, 62), pytest.param(mp.Sheet(P.MONDI_NF), 42, marks=pytest.mark.slow)],
+    ids=["plain", "mondi-nf"])
+def test_redistribution_after_a_dose_has_a_third_permeability_floor(sheet, before):
+    """Curl test, Mesh(800), Δt = 10 s: the first step after the dose is absorbed has no
+    face held (no similarity predictor). The δ = 1e-3 floor stage left liquid on every
+    node and the front ~40 cells short, which the exact Newton carried one cell per
+    iteration (62 / 42 iterations in that step). A third floor, δ = 1e-6, used only when
+    no face is held, places the front within a few cells: at most 30 iterations in any
+    step, the step still solved on the model itself (δ = 0), liquid conserved."""
+    sol = mp.simulate(mp.CurlTest(sheet, P.ML4), 50.0, mesh=mp.Mesh(800),
+                      t_eval=[0.0, 50.0], solver=BackwardEuler(dt=10.0))
+    assert sol.success and sol.stats["steps"] >= 5
+    assert sol.stats["newton_iterations_max"] <= 30 < before, sol.stats
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
+
+
 _MEMBRANE_NO_AIR_ENTRY = mp.Immersion(mp.Sheet(mp.Medium.from_hydraulics(
     120e-6, 0.7, 3e-14, mp.VanGenuchten(alpha=1e-4, n=2.5, air_entry_pressure=0.0), 0.05,
     name="membrane")), P.DW)
