@@ -37,7 +37,8 @@ _REDISTRIBUTION_FLOOR = 1e-6
 #: ``_LINEAR_BELOW`` (linear convergence: nodes near a law's dry cut-off, see above)
 _LINEAR_STEPS = 2
 _LINEAR_RATE = 0.3
-_LINEAR_BELOW = 1e-2
+_LINEAR_BELOW = 0.1   # 1e-2 let a Brooks–Corey / van Genuchten dry start creep 5–8 more
+                      # linear iterations in p before the hand-over to u
 _LINEAR_DIAGONAL = 1e-3   #: ... at a node whose scaled Jacobian diagonal is below this
 #: the final Newton in pressure coordinates changes to u, too, after this many successive
 #: iterations whose line search cut the update below ``_STUCK_LAMBDA`` and lowered the

@@ -149,6 +149,19 @@ def test_brooks_corey_front_past_the_cut_off_converges(nodes, dt):
     assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
 
 
+def test_brooks_corey_dry_start_hands_linear_convergence_to_u_early():
+    """Brooks–Corey, Mesh(800), Δt = 1e-2 s, the first step from the dry start: after the
+    continuation the final Newton in pressure coordinates converges only linearly
+    (‖F‖ about halved per full update) where the largest update sits at nodes near the
+    law's dry cut-off; it handed over to u only below ‖F‖ = 1e-2 (32 iterations in the
+    step), now below 0.1 (29); the step is solved on the model itself as before."""
+    sol = mp.simulate(mp.Immersion(_bc_sheet(), P.DW), 5e-2, mesh=mp.Mesh(800),
+                      t_eval=[0.0, 5e-2], solver=BackwardEuler(dt=1e-2))
+    assert sol.success and sol.stats["steps"] == 5
+    assert sol.stats["newton_iterations_max"] <= 30, sol.stats
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
+
+
 def _vg_sheet():
     from dataclasses import replace
     return mp.Sheet(replace(P.MONDI_CF, retention=mp.VanGenuchten(alpha_radius=4.29e-6,
