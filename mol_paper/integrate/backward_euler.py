@@ -58,9 +58,13 @@ _SWEEP_TOL = 1e-8
 #: Newton in u from the step's start is abandoned for the continuation once the wetted
 #: set has grown by exactly one node in each of this many successive iterations (a
 #: front crossing dry cells one per iteration) while the residual is above
-#: ``_CRAWL_RESIDUAL``
+#: ``_CRAWL_RESIDUAL``; with no face held (a redistribution after a dose), by at most
+#: one node in each and by at least ``_CRAWL_GROWTH`` since the start, while the
+#: residual is above ``_CRAWL_RESIDUAL_FREE``
 _CRAWL_STEPS = 3
 _CRAWL_RESIDUAL = 1.0
+_CRAWL_GROWTH = 2
+_CRAWL_RESIDUAL_FREE = 0.1
 #: a first Newton that stops below this scaled residual hands its iterate to the final
 #: Newton (p, then u) instead of restarting the continuation from the step's start
 _NEAR_RESIDUAL = 1e-4
@@ -134,7 +138,8 @@ class _Newton:
         self.stats.newton_stagnations += 1
         self.stats.newton_residual_max = max(self.stats.newton_residual_max, norm)
 
-    def newton(self, t1, y, y_old, h, max_it, tol, give_up, crawl=False):
+    def newton(self, t1, y, y_old, h, max_it, tol, give_up, crawl=False,
+               redistribution=False):
         """Damped Newton from ``y``: (y, converged, iterations).
 
         In the system's Newton coordinates x(y) if it has them, clipped to their
@@ -153,11 +158,11 @@ class _Newton:
         converge only linearly (``_LINEAR_STEPS``), or when damped updates make no
         progress (``_STUCK_STEPS``; the caller then changes coordinates); False:
         never stop early. ``crawl`` (with ``give_up`` True): stop too once a front
-        crawls one cell per iteration (``_Crawl``)."""
+        crawls one cell per iteration (``_Crawl``; ``redistribution``: no face held)."""
         norm = self.scaled_residual(t1, y, y_old, h)
         slow = linear = stuck = 0
         box = self.coordinates is not None
-        crawl = _Crawl(self.coordinates if give_up and crawl else None, y)
+        crawl = _Crawl(self.coordinates if give_up and crawl else None, y, redistribution)
         final = tol == self.newton_tol
         for it in range(1, max_it + 1):
             x, rows, cols, vals, dx = self._direction(t1, y, y_old, h)
@@ -288,18 +293,29 @@ class _Crawl:
     (the linearisation at a dry node does not see its dry neighbour): the wetted set
     grew by exactly one node in each of the last ``_CRAWL_STEPS`` iterations while the
     residual stayed above ``_CRAWL_RESIDUAL``. Such a solve needs as many iterations
-    as the front has cells to cross; the continuation places the front at once."""
+    as the front has cells to cross; the continuation places the front at once.
+    ``redistribution`` (no face held): a front fed only by the liquid behind it
+    advances by one node in some iterations and by none in others, so there the
+    wetted set need only grow by at most one node in each of those iterations, by
+    ``_CRAWL_GROWTH`` since the start, above ``_CRAWL_RESIDUAL_FREE``."""
 
-    def __init__(self, coordinates, y):
+    def __init__(self, coordinates, y, redistribution=False):
         self.coordinates = coordinates
         self.wetted = coordinates.wetted(y) if coordinates is not None else 0
+        self.start = self.wetted
         self.run = 0
+        self.redistribution = redistribution
 
     def crawling(self, y, norm) -> bool:
         """Record the iterate ``y`` (residual ``norm``): is the front crawling?"""
         if self.coordinates is None:
             return False
         wetted = self.coordinates.wetted(y)
+        if self.redistribution:
+            self.run = self.run + 1 if 0 <= wetted - self.wetted <= 1 else 0
+            self.wetted = wetted
+            return (self.run >= _CRAWL_STEPS and wetted - self.start >= _CRAWL_GROWTH
+                    and norm > _CRAWL_RESIDUAL_FREE)
         self.run = self.run + 1 if wetted == self.wetted + 1 else 0
         self.wetted = wetted
         return self.run >= _CRAWL_STEPS and norm > _CRAWL_RESIDUAL
@@ -344,7 +360,8 @@ class _StepSolver:
             # the continuation at once
             y, ok, self.used = self.nt.newton(t1, start.copy(), y_old, h, self.max_newton,
                                            self.newton_tol, self.continuation,
-                                           crawl=start is not y_guess or not held)
+                                           crawl=start is not y_guess or not held,
+                                           redistribution=not held)
             if (not ok and self.continuation and self.used < self.max_newton
                     and self.nt.scaled_residual(t1, y, y_old, h) < _NEAR_RESIDUAL):
                 # stalled next to the solution (a law's degenerate dry end, where

@@ -231,6 +231,20 @@ def test_redistribution_after_a_dose_has_a_third_permeability_floor(sheet, befor
     assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
 
 
+def test_redistribution_front_that_crawls_unevenly_is_handed_to_the_continuation():
+    """MondiNF curl test, Mesh(800), Δt = 1 s: in the steps after the dose (no face
+    held) Newton in u from the last state carries the front one node in some iterations
+    and none in others (wetted 700 → 701, 702, 702, 703, 704, 705), which the rule
+    "exactly one node in each of 3 iterations" missed: 6 iterations before it gave up,
+    31 in the step. With "at most one in each, two since the start" it hands over after
+    3: at most 30 in any step (28), liquid conserved."""
+    sol = mp.simulate(_MONDI_NF_CURL, 5.0, mesh=mp.Mesh(800), t_eval=[0.0, 5.0],
+                      solver=BackwardEuler(dt=1.0))
+    assert sol.success and sol.stats["steps"] >= 5
+    assert sol.stats["newton_iterations_max"] <= 30, sol.stats
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
+
+
 _MEMBRANE_NO_AIR_ENTRY = mp.Immersion(mp.Sheet(mp.Medium.from_hydraulics(
     120e-6, 0.7, 3e-14, mp.VanGenuchten(alpha=1e-4, n=2.5, air_entry_pressure=0.0), 0.05,
     name="membrane")), P.DW)
