@@ -27,12 +27,18 @@ __all__ = ["BackwardEuler"]
 _FLOORS = (0.1, 1e-3)
 _STAGE_ITERATIONS = 4
 _STAGE_TOL = 1e-3
+#: a third floor, for steps with no face held (liquid redistributing after a dose): the
+#: δ = 1e-3 stage leaves the front tens of cells short under a smear of liquid on every
+#: node, which the exact Newton then carries one cell per iteration; on a nearly exact
+#: problem that still couples the dry nodes the front lands within a few cells
+_REDISTRIBUTION_FLOOR = 1e-6
 #: the final Newton in pressure coordinates changes to u after this many successive full
 #: updates that each left more than ``_LINEAR_RATE`` of the residual, once it is below
 #: ``_LINEAR_BELOW`` (linear convergence: nodes near a law's dry cut-off, see above)
 _LINEAR_STEPS = 2
 _LINEAR_RATE = 0.3
-_LINEAR_BELOW = 1e-2
+_LINEAR_BELOW = 0.1   # 1e-2 let a Brooks–Corey / van Genuchten dry start creep 5–8 more
+                      # linear iterations in p before the hand-over to u
 _LINEAR_DIAGONAL = 1e-3   #: ... at a node whose scaled Jacobian diagonal is below this
 #: the final Newton in pressure coordinates changes to u, too, after this many successive
 #: iterations whose line search cut the update below ``_STUCK_LAMBDA`` and lowered the
@@ -52,9 +58,13 @@ _SWEEP_TOL = 1e-8
 #: Newton in u from the step's start is abandoned for the continuation once the wetted
 #: set has grown by exactly one node in each of this many successive iterations (a
 #: front crossing dry cells one per iteration) while the residual is above
-#: ``_CRAWL_RESIDUAL``
+#: ``_CRAWL_RESIDUAL``; with no face held (a redistribution after a dose), by at most
+#: one node in each and by at least ``_CRAWL_GROWTH`` since the start, while the
+#: residual is above ``_CRAWL_RESIDUAL_FREE``
 _CRAWL_STEPS = 3
 _CRAWL_RESIDUAL = 1.0
+_CRAWL_GROWTH = 2
+_CRAWL_RESIDUAL_FREE = 0.1
 #: a first Newton that stops below this scaled residual hands its iterate to the final
 #: Newton (p, then u) instead of restarting the continuation from the step's start
 _NEAR_RESIDUAL = 1e-4
@@ -128,7 +138,8 @@ class _Newton:
         self.stats.newton_stagnations += 1
         self.stats.newton_residual_max = max(self.stats.newton_residual_max, norm)
 
-    def newton(self, t1, y, y_old, h, max_it, tol, give_up, crawl=False):
+    def newton(self, t1, y, y_old, h, max_it, tol, give_up, crawl=False,
+               redistribution=False):
         """Damped Newton from ``y``: (y, converged, iterations).
 
         In the system's Newton coordinates x(y) if it has them, clipped to their
@@ -147,11 +158,11 @@ class _Newton:
         converge only linearly (``_LINEAR_STEPS``), or when damped updates make no
         progress (``_STUCK_STEPS``; the caller then changes coordinates); False:
         never stop early. ``crawl`` (with ``give_up`` True): stop too once a front
-        crawls one cell per iteration (``_Crawl``)."""
+        crawls one cell per iteration (``_Crawl``; ``redistribution``: no face held)."""
         norm = self.scaled_residual(t1, y, y_old, h)
         slow = linear = stuck = 0
         box = self.coordinates is not None
-        crawl = _Crawl(self.coordinates if give_up and crawl else None, y)
+        crawl = _Crawl(self.coordinates if give_up and crawl else None, y, redistribution)
         final = tol == self.newton_tol
         for it in range(1, max_it + 1):
             x, rows, cols, vals, dx = self._direction(t1, y, y_old, h)
@@ -282,18 +293,29 @@ class _Crawl:
     (the linearisation at a dry node does not see its dry neighbour): the wetted set
     grew by exactly one node in each of the last ``_CRAWL_STEPS`` iterations while the
     residual stayed above ``_CRAWL_RESIDUAL``. Such a solve needs as many iterations
-    as the front has cells to cross; the continuation places the front at once."""
+    as the front has cells to cross; the continuation places the front at once.
+    ``redistribution`` (no face held): a front fed only by the liquid behind it
+    advances by one node in some iterations and by none in others, so there the
+    wetted set need only grow by at most one node in each of those iterations, by
+    ``_CRAWL_GROWTH`` since the start, above ``_CRAWL_RESIDUAL_FREE``."""
 
-    def __init__(self, coordinates, y):
+    def __init__(self, coordinates, y, redistribution=False):
         self.coordinates = coordinates
         self.wetted = coordinates.wetted(y) if coordinates is not None else 0
+        self.start = self.wetted
         self.run = 0
+        self.redistribution = redistribution
 
     def crawling(self, y, norm) -> bool:
         """Record the iterate ``y`` (residual ``norm``): is the front crawling?"""
         if self.coordinates is None:
             return False
         wetted = self.coordinates.wetted(y)
+        if self.redistribution:
+            self.run = self.run + 1 if 0 <= wetted - self.wetted <= 1 else 0
+            self.wetted = wetted
+            return (self.run >= _CRAWL_STEPS and wetted - self.start >= _CRAWL_GROWTH
+                    and norm > _CRAWL_RESIDUAL_FREE)
         self.run = self.run + 1 if wetted == self.wetted + 1 else 0
         self.wetted = wetted
         return self.run >= _CRAWL_STEPS and norm > _CRAWL_RESIDUAL
@@ -313,6 +335,7 @@ class _StepSolver:
         self.continuation = self.coordinates is not None
         self.used = 0   # Newton iterations of the current step solve
         self.held_since = None   # start of the segment [s]: when its faces became held
+        self.held = True   # whether the current step has a face held
 
     def step(self, t0, y_old, h, y_guess):
         """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
@@ -331,12 +354,14 @@ class _StepSolver:
         ok = False
         try:
             start, held = self._predict(t0, t1, y_old, h, y_guess)
+            self.held = held
             # a front crawling from a predicted start (the front did not move as √t)
             # or with no face held (liquid redistributing after a dose) is handed to
             # the continuation at once
             y, ok, self.used = self.nt.newton(t1, start.copy(), y_old, h, self.max_newton,
                                            self.newton_tol, self.continuation,
-                                           crawl=start is not y_guess or not held)
+                                           crawl=start is not y_guess or not held,
+                                           redistribution=not held)
             if (not ok and self.continuation and self.used < self.max_newton
                     and self.nt.scaled_residual(t1, y, y_old, h) < _NEAR_RESIDUAL):
                 # stalled next to the solution (a law's degenerate dry end, where
@@ -389,12 +414,13 @@ class _StepSolver:
         """The continuation from ``y_old``: (y, converged).
 
         In pressure coordinates: Newton on the problem with δ K_sat added to every
-        permeability, δ = 10⁻¹ then 10⁻³ (a few iterations each, to a loose
-        tolerance), then Newton on the step itself (δ = 0) to ``newton_tol``; if
-        that finds no descent or converges only linearly (nodes near a law's dry
-        cut-off, where the content hardly depends on p_c), it goes on in u from
-        where it stopped; if that stalls too, one ordered nonlinear Gauss–Seidel
-        sweep (counted as one iteration) and Newton in p, then in u."""
+        permeability, δ = 10⁻¹ then 10⁻³ (and 10⁻⁶ when no face is held; a few
+        iterations each, to a loose tolerance), then Newton on the step itself
+        (δ = 0) to ``newton_tol``; if that finds no descent or converges only
+        linearly (nodes near a law's dry cut-off, where the content hardly depends
+        on p_c), it goes on in u from where it stopped; if that stalls too, one
+        ordered nonlinear Gauss–Seidel sweep (counted as one iteration) and Newton in
+        p, then in u."""
         self.stats.continuations += 1
         y = self._permeability_floors(t1, y_old, h)
         y, ok = self._final_newton(t1, y, y_old, h)
@@ -404,11 +430,12 @@ class _StepSolver:
 
     def _permeability_floors(self, t1, y_old, h):
         """The continuation's start: a few Newton iterations in p on the problem with
-        each permeability floor of ``_FLOORS`` in turn, from ``y_old``."""
+        each permeability floor of ``_FLOORS`` in turn (and ``_REDISTRIBUTION_FLOOR``
+        when no face is held), from ``y_old``."""
         coordinates = self.coordinates
         coordinates.use("p")
         y = y_old.copy()
-        for delta in _FLOORS:
+        for delta in _FLOORS if self.held else _FLOORS + (_REDISTRIBUTION_FLOOR,):
             coordinates.set_permeability_floor(delta)
             y, _ = self._stage(t1, y, y_old, h, min(_STAGE_ITERATIONS,
                                                     self.max_newton - self.used),
@@ -537,10 +564,11 @@ class BackwardEuler:
         Newton iterations per step solve before the run fails (all of them: the
         continuation's included). 100: where the exact Newton has to carry a wetting
         front across many cells it advances about one cell per iteration (the
-        permeability vanishes in dry pores), which took 62 iterations in the hardest
-        case measured (plain curl test, 800 nodes, Δt = 10 s: liquid redistributing
-        after the dose, where no predictor applies); a solve that makes no progress is
-        stopped earlier by the stall rules.
+        permeability vanishes in dry pores), which took up to 33 iterations in the
+        cases measured (plain curl test, 200 nodes, Δt = 10 s: liquid redistributing
+        after the dose, where no predictor applies; 62 at 800 nodes before the third
+        permeability floor of such steps); a solve that makes no progress is stopped
+        earlier by the stall rules.
     max_wall_time : float
         Seconds after which the run is aborted with an error [s].
 
@@ -556,7 +584,8 @@ class BackwardEuler:
     per iteration), or a wide zone near equilibrium whose pressures must shift together
     — the start is rebuilt by a continuation from the step's initial state, in
     capillary-pressure coordinates: a few iterations on the problem with a
-    permeability floor δ K_sat (δ = 0.1, then 1e-3), then Newton on the step itself.
+    permeability floor δ K_sat (δ = 0.1, then 1e-3, and 1e-6 when no face is held),
+    then Newton on the step itself.
     Where Newton in both coordinates still finds no descent, one ordered nonlinear
     Gauss–Seidel sweep (each node's own rows solved in turn, in the direction liquid
     flows) restarts it. The accepted state always solves the requested step of the

@@ -149,6 +149,19 @@ def test_brooks_corey_front_past_the_cut_off_converges(nodes, dt):
     assert np.abs(sol.mass_balance_error).max() <= 1e-9 * sol.absorbed_volume[-1]
 
 
+def test_brooks_corey_dry_start_hands_linear_convergence_to_u_early():
+    """Brooks–Corey, Mesh(800), Δt = 1e-2 s, the first step from the dry start: after the
+    continuation the final Newton in pressure coordinates converges only linearly
+    (‖F‖ about halved per full update) where the largest update sits at nodes near the
+    law's dry cut-off; it handed over to u only below ‖F‖ = 1e-2 (32 iterations in the
+    step), now below 0.1 (29); the step is solved on the model itself as before."""
+    sol = mp.simulate(mp.Immersion(_bc_sheet(), P.DW), 5e-2, mesh=mp.Mesh(800),
+                      t_eval=[0.0, 5e-2], solver=BackwardEuler(dt=1e-2))
+    assert sol.success and sol.stats["steps"] == 5
+    assert sol.stats["newton_iterations_max"] <= 30, sol.stats
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
+
+
 def _vg_sheet():
     from dataclasses import replace
     return mp.Sheet(replace(P.MONDI_CF, retention=mp.VanGenuchten(alpha_radius=4.29e-6,
@@ -199,6 +212,37 @@ def test_stalled_final_newton_stops_at_the_round_off_floor(nodes, dt, most):
     assert sol.stats["newton_iterations_max"] <= most, sol.stats
     assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
 
+
+
+@pytest.mark.parametrize("sheet,before", [
+    (PLAIN, 62), pytest.param(mp.Sheet(P.MONDI_NF), 42, marks=pytest.mark.slow)],
+    ids=["plain", "mondi-nf"])
+def test_redistribution_after_a_dose_has_a_third_permeability_floor(sheet, before):
+    """Curl test, Mesh(800), Δt = 10 s: the first step after the dose is absorbed has no
+    face held (no similarity predictor). The δ = 1e-3 floor stage left liquid on every
+    node and the front ~40 cells short, which the exact Newton carried one cell per
+    iteration (62 / 42 iterations in that step). A third floor, δ = 1e-6, used only when
+    no face is held, places the front within a few cells: at most 30 iterations in any
+    step, the step still solved on the model itself (δ = 0), liquid conserved."""
+    sol = mp.simulate(mp.CurlTest(sheet, P.ML4), 50.0, mesh=mp.Mesh(800),
+                      t_eval=[0.0, 50.0], solver=BackwardEuler(dt=10.0))
+    assert sol.success and sol.stats["steps"] >= 5
+    assert sol.stats["newton_iterations_max"] <= 30 < before, sol.stats
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
+
+
+def test_redistribution_front_that_crawls_unevenly_is_handed_to_the_continuation():
+    """MondiNF curl test, Mesh(800), Δt = 1 s: in the steps after the dose (no face
+    held) Newton in u from the last state carries the front one node in some iterations
+    and none in others (wetted 700 → 701, 702, 702, 703, 704, 705), which the rule
+    "exactly one node in each of 3 iterations" missed: 6 iterations before it gave up,
+    31 in the step. With "at most one in each, two since the start" it hands over after
+    3: at most 30 in any step (28), liquid conserved."""
+    sol = mp.simulate(_MONDI_NF_CURL, 5.0, mesh=mp.Mesh(800), t_eval=[0.0, 5.0],
+                      solver=BackwardEuler(dt=1.0))
+    assert sol.success and sol.stats["steps"] >= 5
+    assert sol.stats["newton_iterations_max"] <= 30, sol.stats
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
 
 
 _MEMBRANE_NO_AIR_ENTRY = mp.Immersion(mp.Sheet(mp.Medium.from_hydraulics(
