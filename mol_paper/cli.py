@@ -2,7 +2,7 @@
 
 ::
 
-    mol-paper run immersion|curl|wicking [--paper MondiCF] [--coating none|top|both]
+    mol-paper run immersion|curl|wicking [--paper MondiCF] [--coating none|top|bottom|both]
               [--liquid ML4] [--t-end 10] [--dose 8.7e-6] [--length 0.05]
               [--inclination 0] [--stop-at X[,LEVEL]] [--set paper.porosity=0.5 ...] [--nodes N]
               [--rtol R] [--atol A] [--solver ida|be --dt DT] [--out result.nc|result.csv]
@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from .problem import presets as P
+from .problem.parameters import COATED_SIDES
 from .problem.scenes import CURL_TEST_DOSE
 from .studies.paths import PATH_FAMILIES
 
@@ -54,7 +55,7 @@ class _Parser(argparse.ArgumentParser):
 BASE_KEYS = {
     "scene": "immersion | curl | wicking",
     "paper": "paper preset (MondiCF, MondiNF)",
-    "coating": "coated sides: none | top | both",
+    "coating": "coated sides: none | top | bottom | both",
     "coating_medium": "coating preset (Coating)",
     "liquid": "liquid preset (DW, ML1…ML4); default DW (immersion), ML4 (curl)",
     "dose": "curl test: liquid per area [m³/m²] (default 8.7e-6)",
@@ -207,7 +208,7 @@ def _base_scene(spec: dict, where):
         if kind != "wicking" and spec.get(key) is not None:
             raise UsageError(f"{where(key)} applies to the wicking strip only")
     paper = _preset(where("paper"), spec.get("paper", "MondiCF"), P.paper)
-    sides = _choice(where("coating"), spec.get("coating", "none"), ("none", "top", "both"))
+    sides = _choice(where("coating"), spec.get("coating", "none"), COATED_SIDES)
     coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating)
     liquid = _preset(where("liquid"), spec.get("liquid", "ML4" if kind == "curl" else "DW"),
                      P.liquid)
@@ -655,7 +656,7 @@ def _parser() -> _Parser:
     r.add_argument("scene", choices=("immersion", "curl", "wicking"),
                    help="immersion, curl test or wicking strip (dipped at one end)")
     r.add_argument("--paper", help="paper preset (MondiCF, MondiNF)")
-    r.add_argument("--coating", choices=("none", "top", "both"), help="coated sides")
+    r.add_argument("--coating", choices=COATED_SIDES, help="coated sides")
     r.add_argument("--coating-medium", help="coating preset (default Coating)")
     r.add_argument("--liquid", help="liquid preset: DW, ML1, ML2, ML3, ML4")
     r.add_argument("--t-end", type=float, help="simulated time [s] (default 10)")

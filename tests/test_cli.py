@@ -91,6 +91,23 @@ def test_run_curl_saves_netcdf_csv_and_figure(tmp_path, capsys):
     np.testing.assert_allclose(data[:, -1], sol.curvature, rtol=1e-9, atol=1e-12)
 
 
+def test_run_a_bottom_coated_curl_test(tmp_path, capsys):
+    """``--coating bottom`` puts the coating on the bottom face (z = 0), the dose on the
+    uncoated top: the run the Python API gives, which curls down (κ < 0), where its
+    mirror image, the top-coated sheet dosed on the bottom, curls up."""
+    pytest.importorskip("xarray")
+    nc = tmp_path / "b.nc"
+    assert main(["run", "curl", "--coating", "bottom", *SMALL, "--out", str(nc)]) == 0
+    assert capsys.readouterr().out.startswith("CurlTest of MondiCF (coated: bottom) in ML4")
+    got = mp.load(nc)
+    expected = _api_run(mp.CurlTest(mp.Sheet(P.MONDI_CF, P.COATING, "bottom"), P.ML4))
+    assert got.scene == expected.scene
+    assert [r for r, _ in got.scene.sheet.layers] == ["coating", "paper"]
+    np.testing.assert_array_equal(got.pore_saturation, expected.pore_saturation)
+    mirror = _api_run(mp.CurlTest(TOP, P.ML4, face="bottom"))
+    assert got.curvature[-1] < 0 < mirror.curvature[-1]
+
+
 def test_run_backward_euler(capsys):
     assert main(["run", "immersion", "--solver", "be", "--dt", "1e-3", *SMALL]) == 0
     out = capsys.readouterr().out

@@ -164,6 +164,28 @@ def test_coating_layer_through_sheet_response():
     np.testing.assert_array_equal(hygro[9:], 0.0)
 
 
+def test_coating_on_the_bottom_face_curls_the_other_way():
+    """The same wet paper with its dry coating on the bottom face: Timoshenko's bilayer
+    with the coating as layer 1 (κ < 0: the coating holds the bottom back, the sheet
+    curls down), the mirror image of the top-coated sheet: −κ and the same ε0 to
+    round-off (tolerance 1e-12)."""
+    top = mp.Sheet(paper=CF, coating=P.COATING, coated_sides="top")
+    bottom = mp.Sheet(paper=CF, coating=P.COATING, coated_sides="bottom")
+    hp, hc = CF.thickness, P.COATING.thickness
+    z = np.concatenate([np.linspace(0, hp, 9), np.linspace(hp, hp + hc, 4)])
+    layer = np.array(["paper"] * 9 + ["coating"] * 4)
+    s_f = np.concatenate([np.full(9, 1.0), np.full(4, np.nan)])
+    eps_top, kap_top = mp.sheet_response(top, z, layer, s_f)
+    eps, kap = mp.sheet_response(bottom, (hp + hc) - z[::-1], layer[::-1], s_f[::-1])
+    e1 = float(M.elastic_modulus(1.0, CF))
+    eps_ref, kap_ref = bimetal(hc, P.COATING.elastic_modulus, 0.0, hp, 0.25 * 0.164, e1)
+    assert eps == pytest.approx(eps_ref, rel=1e-12)
+    assert kap == pytest.approx(kap_ref, rel=1e-12)
+    assert kap < 0 < kap_top
+    assert kap == pytest.approx(-kap_top, rel=1e-12)
+    assert eps == pytest.approx(eps_top, rel=1e-12)
+
+
 @pytest.mark.parametrize("integration", ["exact", "trapezoid"])
 def test_mirror_flips_curvature_and_keeps_strain(integration):
     rng = np.random.default_rng(7)

@@ -63,6 +63,23 @@ def test_hygro_strain_profile_marks_the_coating_and_a_maximum_at_the_end(curl):
     plt.close("all")
 
 
+def test_hygro_strain_profile_shades_a_coating_on_either_face():
+    """The coating's span is shaded where it is: at z = 0 for a bottom-coated sheet, at
+    the top for a top-coated one (the bottom-coated one is the mirror image)."""
+    spans = {}
+    for sides in ("top", "bottom"):
+        scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, sides), P.DW)
+        sol = mp.simulate(scene, 0.05, t_eval=output_times(0.05, 5), mesh=mp.Mesh(16))
+        ax = plots.plot_hygro_strain_profile(sol)
+        (patch,) = ax.patches
+        x = patch.get_path().transformed(patch.get_patch_transform()).vertices[:, 0]
+        spans[sides] = np.array([x.min(), x.max()]) * 1e-6   # [m]
+        plt.close("all")
+    h, hp = mp.Sheet(P.MONDI_CF, P.COATING, "top").thickness, P.MONDI_CF.thickness
+    np.testing.assert_allclose(spans["bottom"], [0.0, h - hp], rtol=0, atol=1e-12 * h)
+    np.testing.assert_allclose(spans["top"], [hp, h], rtol=0, atol=1e-12 * h)
+
+
 def test_retention_fit_labels_lie_inside_the_saved_figure(tmp_path):
     r = np.geomspace(0.01e-6, 10e-6, 40)
     c = 2 * fitting.MERCURY_SURFACE_TENSION * abs(np.cos(np.radians(130.0)))

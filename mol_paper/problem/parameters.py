@@ -16,9 +16,12 @@ from .validation import check_range as _check
 if TYPE_CHECKING:   # annotations only: mol_paper.laws builds on this package
     from ..laws import BrooksCorey, VanGenuchten
 
-__all__ = ["Medium", "Liquid", "Sheet", "CoatedSides", "MEDIUM_UNITS", "LIQUID_UNITS"]
+__all__ = ["Medium", "Liquid", "Sheet", "CoatedSides", "COATED_SIDES", "MEDIUM_UNITS",
+           "LIQUID_UNITS"]
 
-CoatedSides = Literal["none", "top", "both"]
+CoatedSides = Literal["none", "top", "bottom", "both"]
+#: the allowed values of :attr:`Sheet.coated_sides`
+COATED_SIDES = ("none", "top", "bottom", "both")
 
 
 @dataclass(frozen=True)
@@ -230,14 +233,19 @@ LIQUID_UNITS = {"viscosity": "Pa s", "surface_tension": "N/m", "density": "kg/mÂ
 class Sheet:
     """A stack ``coating | paper | coating`` through the thickness.
 
+    The sheet coordinate z runs from the bottom face (z = 0) to the top face
+    (z = ``thickness``); :attr:`layers` lists the layers in that order.
+
     Parameters
     ----------
     paper : Medium
         The base sheet.
     coating : Medium or None
         The coating medium (used on the sides named by ``coated_sides``).
-    coated_sides : {"none", "top", "both"}
-        Which faces carry a coating layer.
+    coated_sides : {"none", "top", "bottom", "both"}
+        Which faces carry a coating layer: ``"top"`` the face at z = thickness
+        (layers paper, coating), ``"bottom"`` the face at z = 0 (coating, paper),
+        the mirror image of ``"top"``.
     """
 
     paper: Medium
@@ -248,9 +256,9 @@ class Sheet:
     def __post_init__(self) -> None:
         if not isinstance(self.paper, Medium):
             raise ValueError(f"Sheet.paper = {self.paper!r} must be a Medium")
-        if self.coated_sides not in ("none", "top", "both"):
-            raise ValueError(
-                f"Sheet.coated_sides = {self.coated_sides!r} must be one of 'none', 'top', 'both'")
+        if self.coated_sides not in COATED_SIDES:
+            raise ValueError(f"Sheet.coated_sides = {self.coated_sides!r} must be one of "
+                             f"{', '.join(map(repr, COATED_SIDES))}")
         if self.coated_sides != "none" and not isinstance(self.coating, Medium):
             raise ValueError(
                 f"Sheet.coating = {self.coating!r} must be a Medium when coated_sides = "
@@ -259,6 +267,8 @@ class Sheet:
             layers = (("paper", self.paper),)
         elif self.coated_sides == "top":
             layers = (("paper", self.paper), ("coating", self.coating))
+        elif self.coated_sides == "bottom":
+            layers = (("coating", self.coating), ("paper", self.paper))
         else:
             layers = (("coating", self.coating), ("paper", self.paper), ("coating", self.coating))
         object.__setattr__(self, "_layers", layers)

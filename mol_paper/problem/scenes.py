@@ -218,7 +218,7 @@ class Immersion(_SceneBase):
     """Immersion test (thesis §4.1): both faces in liquid (p_c = 0) for all time.
 
     A symmetric sheet is solved on its bottom half with a no-flow mid-plane and
-    mirrored; a sheet coated on the top only is solved over its whole thickness.
+    mirrored; a sheet coated on one face only is solved over its whole thickness.
     """
 
     sheet: Sheet

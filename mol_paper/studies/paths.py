@@ -23,7 +23,7 @@ to a copy (frozen dataclasses, :func:`dataclasses.replace`):
   (:class:`~mol_paper.problem.initial.InitialState`), uniform; ``initial.<field>.paper``
   (``.coating``) one layer's; ``initial`` alone an InitialState, a table of its fields
   or ``dry``;
-* ``sheet.coated_sides`` (also ``coated_sides``): ``"none"|"top"|"both"``;
+* ``sheet.coated_sides`` (also ``coated_sides``): ``"none"|"top"|"bottom"|"both"``;
 * scene fields (of the scene types in
   :data:`~mol_paper.problem.scenes.SCENE_TYPES`): ``dose`` and ``face`` (curl
   test), ``exploit_symmetry``, ``length``, ``inclination_deg``, ``stop_at`` (wicking);
@@ -80,7 +80,7 @@ PATH_FAMILIES = {
     "paper": "the paper: a Medium or preset name (MondiCF, MondiNF)",
     "coating": "the coating medium: a Medium, preset name (Coating) or none",
     "liquid": "the liquid: a Liquid or preset name (DW, ML1…ML4)",
-    "sheet.coated_sides": "coated faces: none | top | both (also coated_sides)",
+    "sheet.coated_sides": "coated faces: none | top | bottom | both (also coated_sides)",
     "medium.<field>": "a field of a wicking strip's Medium (also paper.<field>)",
     "dose": "curl test: liquid per area [m³/m²] (also scene.dose)",
     "length": "wicking: strip length [m]",

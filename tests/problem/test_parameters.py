@@ -48,6 +48,16 @@ def test_sheet_layers_and_symmetry():
     assert both.thickness == pytest.approx(89.4e-6 + 30e-6)
     top = mp.Sheet(P.MONDI_CF, P.COATING, "top")
     assert not top.is_symmetric
+    assert [r for r, _ in top.layers] == ["paper", "coating"]
+    # the coating on the bottom face (z = 0): the mirror image of the top-coated stack
+    bottom = mp.Sheet(P.MONDI_CF, P.COATING, "bottom")
+    assert not bottom.is_symmetric
+    assert bottom.layers == top.layers[::-1]
+    assert bottom.thickness == top.thickness
+    with pytest.raises(ValueError, match="'none', 'top', 'bottom', 'both'"):
+        mp.Sheet(P.MONDI_CF, P.COATING, "left")
+    with pytest.raises(ValueError, match="coating"):
+        mp.Sheet(P.MONDI_CF, None, "bottom")
     with pytest.raises(ValueError, match="coated_sides"):
         mp.Sheet(P.MONDI_CF, P.COATING, "left")
     with pytest.raises(ValueError, match="coating"):

@@ -1,5 +1,6 @@
 """Scene features each against an equivalent scene: a bath on one face, a bath that
-starts later, a bath together with a dose."""
+starts later, a bath together with a dose, and the mirror image of a scene (a coating, a
+bath or a dose on the other face)."""
 
 import dataclasses
 
@@ -80,3 +81,99 @@ def test_a_bath_and_a_dose_on_the_other_face_add_up():
                                run["bath"].absorbed_volume + run["dose"].absorbed_volume,
                                rtol=0, atol=1e-6 * both.absorbed_volume[-1])
     assert np.abs(both.mass_balance_error).max() <= MASS_BALANCE * both.absorbed_volume[-1]
+
+
+# ---------------------------------------------------------------- mirror images
+
+TOP = mp.Sheet(P.MONDI_CF, P.COATING, "top")
+BOTTOM = mp.Sheet(P.MONDI_CF, P.COATING, "bottom")
+MESH = mp.Mesh(60)
+# (a scene, its mirror image about the mid-plane, the simulated time [s])
+MIRRORS = {
+    "coated immersion": (mp.Immersion(TOP, P.DW), mp.Immersion(BOTTOM, P.DW), 1.0),
+    "curl test through the coating": (mp.CurlTest(TOP, P.ML4, face="top"),
+                                      mp.CurlTest(BOTTOM, P.ML4, face="bottom"), 3.0),
+    "curl test on the uncoated face": (mp.CurlTest(TOP, P.ML4, face="bottom"),
+                                       mp.CurlTest(BOTTOM, P.ML4, face="top"), 0.2),
+    "bath on the coated face": (mp.Scene(TOP, P.DW, (mp.Bath("top"),)),
+                                mp.Scene(BOTTOM, P.DW, (mp.Bath("bottom"),)), 1.0),
+    "plain sheet, bath on one face": (mp.Scene(PLAIN, P.DW, (mp.Bath("bottom"),)),
+                                      mp.Scene(PLAIN, P.DW, (mp.Bath("top"),)), 0.5),
+}
+
+
+def _mirror_differences(a, b) -> dict:
+    """How far ``b`` is from the mirror image of ``a`` (z → L − z): the largest
+    difference of the saturation fields and of the paper's mean fiber saturation [-],
+    of the uptake relative to the final, of κ + κ_mirror relative to max |κ| and of
+    the strain relative to its largest, and of the events relative to their time."""
+    h = a.scene.sheet.thickness
+    np.testing.assert_array_equal(b.layer[::-1], a.layer)
+    np.testing.assert_allclose(h - b.z[::-1], a.z, rtol=0, atol=1e-15 * h)
+    assert set(a.events) == set(b.events)
+    both = (a.fiber_saturation, b.fiber_saturation[:, ::-1])
+    assert np.array_equal(*(np.isnan(f) for f in both))
+    kappa = np.abs(a.curvature).max()
+    return {"S_p": np.abs(a.pore_saturation - b.pore_saturation[:, ::-1]).max(),
+            "S_f": np.nanmax(np.abs(both[0] - both[1])),
+            "mean S_f": np.abs(a.mean_fiber_saturation() - b.mean_fiber_saturation()).max(),
+            "uptake": (np.abs(a.absorbed_volume - b.absorbed_volume).max()
+                       / a.absorbed_volume[-1]),
+            "curvature": np.abs(a.curvature + b.curvature).max() / kappa if kappa else 0.0,
+            "strain": np.abs(a.strain - b.strain).max() / np.abs(a.strain).max(),
+            "events": max([abs(a.events[k] - b.events[k]) / a.events[k] for k in a.events],
+                          default=0.0)}
+
+
+@pytest.mark.parametrize("name", list(MIRRORS))
+def test_the_mirror_image_of_a_scene_is_its_run_mirrored(name):
+    """The coating on the bottom face (or the bath, or the dose) is the mirror image of
+    the scene with it on the top: the mirrored run gives the mirrored fields
+    (S(z) → S(L − z)), the same uptake, fiber uptake, strain and event times, and the
+    opposite curvature. The discrete equations are each other's mirror image to round-off
+    (``tests/transport/test_jacobian.py::test_the_bottom_coated_residual_is_the_mirror_of_
+    the_top_coated``), but the unknowns are numbered from the bottom face, so the two
+    runs round differently, and IDA's adaptive steps then differ (2387 vs 2378 steps in
+    the default coated immersion): the runs agree to IDA's tolerance, not to round-off.
+    Each run's global error in S_p at rtol = 1e-8 was measured ≤ 7e-8 (against
+    rtol = 1e-11, coated immersion and the two baths), so the two may differ by twice
+    that: every difference must be ≤ 20 rtol = 2e-7 (measured, all five scenes: S_p,
+    S_f ≤ 7.3e-8, mean S_f ≤ 1e-8, uptake ≤ 2.5e-9, κ ≤ 4.9e-8, strain ≤ 1.3e-8, dose
+    absorbed ≤ 3.2e-10), and the largest must fall at least 10× from rtol = 1e-6
+    (measured 33–110×): a mirror asymmetry of the discretisation would not fall with
+    rtol."""
+    scene, mirrored, t_end = MIRRORS[name]
+    t = np.concatenate([[0.0], np.geomspace(1e-5, t_end, 60)])
+    diffs = {}
+    for rtol in (1e-6, 1e-8):
+        solver = mp.IDA(rtol=rtol, atol=1e-2 * rtol)
+        a, b = (mp.simulate(s, t_end, t_eval=t, mesh=MESH, solver=solver)
+                for s in (scene, mirrored))
+        diffs[rtol] = _mirror_differences(a, b)
+    if name.startswith("curl"):
+        assert a.events["dose_absorbed"] < t_end   # the dose is absorbed within the run
+    if scene.sheet.coated_sides == "top":
+        assert np.sign(a.curvature[-1]) == -np.sign(b.curvature[-1]) != 0
+    fine, coarse = diffs[1e-8], diffs[1e-6]
+    assert max(fine.values()) <= 20 * 1e-8, fine
+    assert max(fine.values()) <= 0.1 * max(coarse.values()), (fine, coarse)
+
+
+@pytest.mark.parametrize("name", ["coated immersion", "curl test on the uncoated face",
+                                  "plain sheet, bath on one face"])
+def test_backward_euler_mirrors_to_round_off(name):
+    """Backward Euler's fixed steps are the same in a scene and its mirror image, and its
+    Newton iterates are each other's mirror to round-off: the runs agree to round-off,
+    the dose's absorption time included (measured, to 0.1 s on 40 nodes: fields
+    ≤ 2.6e-15, the rest ≤ 1e-15, the absorption time identical; tolerance 1e-12)."""
+    scene, mirrored, t_end = MIRRORS[name]
+    t_end = min(t_end, 0.1)
+    solver = mp.BackwardEuler(dt=1e-3)
+    t = np.linspace(0.0, t_end, 26)
+    a, b = (mp.simulate(s, t_end, t_eval=t, mesh=mp.Mesh(40), solver=solver)
+            for s in (scene, mirrored))
+    diffs = _mirror_differences(a, b)
+    assert a.stats["steps"] == b.stats["steps"]
+    if name.startswith("curl"):
+        assert a.events["dose_absorbed"] < t_end
+    assert max(diffs.values()) <= 1e-12, diffs

@@ -9,7 +9,13 @@ import pytest
 import mol_paper as mp
 from mol_paper.problem import presets as P
 from mol_paper.problem.scenes import SCENE_TYPES, scene_fields, scene_type
-from mol_paper.problem.serialise import RETENTION_LAWS, scene_from_dict, scene_to_dict, to_json
+from mol_paper.problem.serialise import (
+    RETENTION_LAWS,
+    from_json,
+    scene_from_dict,
+    scene_to_dict,
+    to_json,
+)
 
 BC = dataclasses.replace(P.MONDI_CF, retention=mp.BrooksCorey(2e-6, 1.1))
 SCENES = {
@@ -59,6 +65,17 @@ def test_scene_round_trips_exactly_and_encodes_as_before(kind):
                                                                       density=1000.0))
         d = scene_to_dict(scene)
     assert (_sha1(to_json(d, strict=False)), _sha1(to_json(d))) == ENCODED[kind]
+
+
+def test_a_bottom_coated_sheet_round_trips():
+    """The coating on the bottom face is written as ``coated_sides = "bottom"`` and read
+    back to an equal scene (JSON included); the scenes above, which could be written
+    before, keep their encoding (their hashes above)."""
+    scene = mp.CurlTest(mp.Sheet(BC, P.COATING, "bottom"), P.ML4, face="bottom")
+    d = scene_to_dict(scene)
+    assert d["sheet"]["coated_sides"] == "bottom"
+    assert scene_from_dict(d) == scene
+    assert scene_from_dict(from_json(to_json(d))) == scene
 
 
 def test_a_retention_law_is_named_by_its_class():

@@ -134,6 +134,23 @@ def test_serial_study_equals_direct_runs():
     assert r.column("strain_final")[1] < r.column("strain_final")[0]   # ML4 is slower
 
 
+def test_a_study_varies_the_coated_face():
+    """``sheet.coated_sides`` takes "bottom" too: the coating and the dose moved together
+    to the bottom face are the mirror image of the top-coated curl test: the same dose
+    time and the opposite curvature, to IDA's tolerance (rtol 1e-6: tolerance 1e-6 on
+    both; measured 1.6e-13 and 1.4e-13 on these 40 nodes)."""
+    r = mp.sweep(CURL, {"sheet.coated_sides": ["top", "bottom"], "face": ["top", "bottom"]},
+                 mode="zip", t_end=3.0, mesh=mp.Mesh(40), solver=mp.IDA(rtol=1e-6),
+                 workers=1, quantities=["t_dose_absorbed", "curvature_extreme"])
+    assert [rec.parameters for rec in r] == [{"sheet.coated_sides": "top", "face": "top"},
+                                             {"sheet.coated_sides": "bottom",
+                                              "face": "bottom"}]
+    assert all(rec.ok for rec in r)
+    t_dose, kappa = r.column("t_dose_absorbed"), r.column("curvature_extreme")
+    assert t_dose[1] == pytest.approx(t_dose[0], rel=1e-6) and t_dose[0] < 3.0
+    assert kappa[0] < 0 < kappa[1] and kappa[1] == pytest.approx(-kappa[0], rel=1e-6)
+
+
 def test_failures_are_recorded_and_the_study_goes_on():
     # a value out of range (case 1) and a solver failure in the worker (case 2)
     r = mp.sweep(COATED, {"coating.contact_angle_deg": [45, 95, 45],

@@ -215,6 +215,10 @@ CASES = {
     # an interface; a held coating face on top, the paper face (fibers) at the bottom
     "top-coated curl": (mp.CurlTest(_sheet("linear", "linear", "top"), P.ML4),
                         ("bottom", "top"), [("top",), ("bottom", "top"), ()], ("top",)),
+    # its mirror image: the coating below the paper, dosed through it from the bottom
+    "bottom-coated curl": (mp.CurlTest(_sheet("linear", "linear", "bottom"), P.ML4,
+                                       face="bottom"), ("bottom", "top"),
+                           [("bottom",), ("bottom", "top"), ()], ("bottom",)),
 }
 for _law in LAWS[1:]:
     CASES[f"plain immersion {_law}"] = (mp.Immersion(_sheet(_law), P.DW), ("bottom",),
@@ -353,6 +357,66 @@ def test_jacobian_with_gravity_across_layers():
             for cj in CJ:
                 worst = max(worst, check_jacobian(disc, y, wet, cj))
     assert worst < TOL, worst
+
+
+MIRROR = {"bottom": "top", "top": "bottom"}
+
+
+def _mirror_permutation(disc, other):
+    """``perm`` with ``y_other[perm] = y`` for the mirror image of a state of ``disc``:
+    node i ↔ node n − 1 − i (its θ and its fiber unknown), A'_bottom ↔ A'_top."""
+    lay, lay_o = disc.layout, other.layout
+    n = lay.n_nodes
+    assert (lay_o.n_nodes, lay_o.n_unknowns) == (n, lay.n_unknowns)
+    perm = np.full(lay.n_unknowns, -1)
+    perm[lay.content] = lay_o.content[::-1]
+    fib, fib_o = lay.fiber_of_node, lay_o.fiber_of_node[::-1]
+    np.testing.assert_array_equal(fib < 0, fib_o < 0)
+    perm[lay.fiber[fib[fib >= 0]]] = lay_o.fiber[fib_o[fib_o >= 0]]
+    for f, ia in lay.absorbed.items():
+        perm[ia] = lay_o.absorbed[MIRROR[f]]
+    assert sorted(perm) == list(range(lay.n_unknowns))
+    return perm
+
+
+@pytest.mark.parametrize("face", ["top", "bottom"])
+@pytest.mark.parametrize("paper_law", ["linear", "van_genuchten"])
+def test_the_bottom_coated_residual_is_the_mirror_of_the_top_coated(paper_law, face):
+    """The discrete equations of a sheet coated on the bottom face are those of the
+    top-coated sheet mirrored (z → L − z, the held faces swapped): for the mirrored
+    state, F is the mirrored residual and the Jacobian the mirrored Jacobian, before,
+    during and after the front, every held-face set, both cj. Only round-off differs:
+    the nodes are placed from the bottom face (z mirrored to 1.3e-16 of L), and the
+    fluxes of a saturated zone cancel in each row (measured: residual ≤ 3.1e-12 of its
+    largest entry, Jacobian ≤ 5.2e-13 of its row's largest; tolerance 1e-10: a flux of
+    the wrong sign or a layer in the wrong place is O(1))."""
+    top = mp.CurlTest(_sheet(paper_law, "brooks_corey", "top"), P.ML4, face=face)
+    bottom = mp.CurlTest(_sheet(paper_law, "brooks_corey", "bottom"), P.ML4,
+                         face=MIRROR[face])
+    disc, other = (_disc(s, ("bottom", "top")) for s in (top, bottom))
+    height = disc.z[-1]
+    np.testing.assert_allclose(height - other.z[::-1], disc.z, rtol=0, atol=1e-15 * height)
+    perm = _mirror_permutation(disc, other)
+    worst_res = worst_jac = 0.0
+    for front in FRONTS.values():
+        for k, wet in enumerate([(face,), (), ("bottom", "top")]):
+            wet_o = tuple(sorted(MIRROR[f] for f in wet))
+            y = _state(disc, (face,), front, wet, seed=50 + k)
+            yp = np.random.default_rng(k).normal(size=len(y))
+            y_o, yp_o = np.empty_like(y), np.empty_like(yp)
+            y_o[perm], yp_o[perm] = y, yp
+            res, res_o = np.empty(len(y)), np.empty(len(y))
+            disc.residual(0.0, y, yp, res, wet)
+            other.residual(0.0, y_o, yp_o, res_o, wet_o)
+            worst_res = max(worst_res, np.abs(res_o[perm] - res).max() / np.abs(res).max())
+            for cj in CJ:
+                jac = _dense(len(y), *disc.jacobian_entries(y, cj, wet))
+                jac_o = _dense(len(y), *other.jacobian_entries(y_o, cj, wet_o))
+                scale = np.abs(jac).max(axis=1)[:, None]
+                scale = np.where(scale > 0.0, scale, 1.0)   # (a free face's A' row: 0)
+                worst_jac = max(worst_jac,
+                                (np.abs(jac_o[np.ix_(perm, perm)] - jac) / scale).max())
+    assert worst_res < 1e-10 and worst_jac < 1e-10, (worst_res, worst_jac)
 
 
 def test_vertical_wicking_states_reach_both_branches_of_the_gravity_flux():
