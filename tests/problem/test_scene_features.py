@@ -177,3 +177,63 @@ def test_backward_euler_mirrors_to_round_off(name):
     if name.startswith("curl"):
         assert a.events["dose_absorbed"] < t_end
     assert max(diffs.values()) <= 1e-12, diffs
+
+
+# ------------------------------------------- one layer against several of the same medium
+
+NO_FIBERS = dataclasses.replace(P.MONDI_CF, fiber_diffusivity=0.0)
+
+
+def _layers_of(fractions):
+    """The pores of MondiCF (no fibers: two fibrous layers cannot share a node) as
+    ``coating | paper | coating`` of one medium, the layers ``fractions`` of its
+    thickness."""
+    h = NO_FIBERS.thickness
+    lower, middle, upper = (dataclasses.replace(NO_FIBERS, thickness=f * h) if f else None
+                            for f in fractions)
+    if lower is None:
+        return mp.Sheet(middle, upper, "top")
+    assert lower == upper
+    return mp.Sheet(middle, lower, "both")
+
+
+@pytest.mark.parametrize("fractions, conditions", [
+    ((0.0, 0.5, 0.5), (mp.Bath("bottom"),)),
+    ((0.0, 0.5, 0.5), (mp.Dose("top", 8.7e-6),)),
+    ((0.2, 0.6, 0.2), (mp.Dose("top", 8.7e-6),)),
+    ((0.2, 0.6, 0.2), (mp.Bath("bottom"), mp.Bath("top"))),   # the mirrored half
+], ids=["two layers, bath", "two layers, dose", "three layers, dose",
+        "three layers, immersion"])
+def test_one_layer_is_the_stack_of_its_parts(fractions, conditions):
+    """A single layer (u from θ in closed form at every node) and the same medium cut into
+    two or three layers (interface nodes solved by the safeguarded Newton iteration,
+    each element with its layer's Kirchhoff potential) are the same physics: on
+    coinciding uniform nodes (placed to 1.5e-16 of the thickness) backward Euler's
+    fixed steps give the same run to round-off (measured: S_p ≤ 3.3e-14, p_c ≤ 1.3e-13
+    of its largest, uptake and dose time ≤ 4e-15; tolerance 1e-11), IDA's at
+    rtol = 1e-8 to its tolerance (the stacks have more unknowns, so IDA steps
+    differently; measured S_p ≤ 1.6e-8, p_c ≤ 9.2e-8, uptake ≤ 4.7e-10; tolerance
+    20 rtol, as for the mirror images)."""
+    mesh = mp.Mesh(41, grading=0.0)
+    t = np.linspace(0.0, 0.05, 21)
+    stack = _layers_of(fractions)
+    assert len(stack.layers) == len([f for f in fractions if f])
+    for solver, tol in ((mp.BackwardEuler(dt=1e-3), 1e-11),
+                        (mp.IDA(rtol=1e-8, atol=1e-10), 2e-7)):
+        one, split = (mp.simulate(mp.Scene(sheet, P.ML4, conditions), 0.05, t_eval=t,
+                                  mesh=mesh, solver=solver)
+                      for sheet in (mp.Sheet(NO_FIBERS), stack))
+        assert one.stats["solved_domain"] == split.stats["solved_domain"]
+        node = np.concatenate([[True], np.diff(split.z) != 0])   # an interface: once
+        h = NO_FIBERS.thickness
+        np.testing.assert_allclose(split.z[node], one.z, rtol=0, atol=1e-15 * h)
+        np.testing.assert_allclose(split.pore_saturation[:, node], one.pore_saturation,
+                                   rtol=0, atol=tol)
+        scale = np.abs(one.capillary_pressure).max()
+        np.testing.assert_allclose(split.capillary_pressure[:, node],
+                                   one.capillary_pressure, rtol=0, atol=tol * scale)
+        np.testing.assert_allclose(split.absorbed_volume, one.absorbed_volume, rtol=0,
+                                   atol=tol * one.absorbed_volume[-1])
+        assert set(split.events) == set(one.events)
+        for name, t_event in one.events.items():
+            assert split.events[name] == pytest.approx(t_event, rel=tol)
