@@ -41,6 +41,8 @@ step_census_accuracy        docs/performance.md         step_census_accuracy.csv
                                                         (step_census.py --accuracy)
 step_census                 docs/performance.md         step_census.csv
                                                         (step_census.py --nodes)
+spatial_convergence         docs/validation.md          spatial_convergence.json
+                                                        (work_precision.py --spatial)
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -654,6 +656,44 @@ def pins(results: pathlib.Path) -> str:
     return "\n".join(out)
 
 
+# ---------------------------------------------------------------- work_precision.py --spatial
+
+def spatial_convergence(results: pathlib.Path) -> str:
+    """The mesh series of the plain immersion at rtol 1e-7 and its fitted orders."""
+    doc = json.loads((results / "spatial_convergence.json").read_text())
+    rows = [r for r in doc["rows"] if r["status"] == "ok"]
+    tight = [r for r in rows if r["tolerance"] == "tight"]
+    summary = doc["summary"]
+    finest = summary["tight"]["finest"]
+    out = ["| nodes | t50 [s] | t95 [s] | S_f(1 s) | error t50 | error t95 | "
+           "error S_f(1 s) | steps | mass balance / absorbed |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r in tight:
+        errs = ("–", "–", "– (reference)") if r["nodes"] == finest else (
+            f"{r['rel_err_t50']:.2e}", f"{r['rel_err_t95']:.2e}", f"{r['err_fiber_1s']:.2e}")
+        out.append(f"| {r['nodes']} | {r['t50']:.7f} | {r['t95']:.7f} | {r['fiber_1s']:.8f} | "
+                   f"{' | '.join(errs)} | {r['steps']} | {r['mass_balance']:.1e} |")
+    keys = (("rel_err_t50", "t50"), ("rel_err_t95", "t95"), ("err_fiber_1s", "S_f(1 s)"))
+    s = summary["tight"]
+
+    def orders(kind):
+        return ", ".join(f"{name} {s[key][kind]:.2f}" for key, name in keys)
+
+    successive = "; ".join(f"{name} " + " → ".join(f"{x:.1f}" for x in s[key]["successive"])
+                           for key, name in keys)
+    out.append("")
+    out.append(f"Errors relative (times) and absolute (S_f) against {finest} nodes. Fitted "
+               f"orders, {tight[0]['nodes']} → {tight[-2]['nodes']} nodes: {orders('all')}; "
+               f"for N ≥ 100: {orders('N>=100')}. Successive orders (no mesh taken as the "
+               f"truth): {successive}.")
+    d = summary.get("default")
+    if d:
+        out.append(f"At the default tolerance, N ≥ 100: wall ∝ N^{d['wall_exponent_N>=100']:.2f}"
+                   f", steps ∝ N^{d['steps_exponent_N>=100']:.2f} (wall times of a shared "
+                   "machine).")
+    return "\n".join(out)
+
+
 # ---------------------------------------------------------------- calibration_realism.py
 
 def calibration_realism(results: pathlib.Path) -> str:
@@ -715,6 +755,8 @@ TABLES = {
                                   "<!-- /table -->", step_census_accuracy),
     "step_census": Table("performance.md", "<!-- table:step_census -->", "<!-- /table -->",
                          step_census),
+    "spatial_convergence": Table("validation.md", "<!-- table:spatial_convergence -->",
+                                 "<!-- /table -->", spatial_convergence),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),

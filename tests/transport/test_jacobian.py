@@ -39,7 +39,10 @@ CJ = (0.0, 3e3)          # 0: ∂F/∂y alone; 3e3 ~ 1/Δt of IDA's early steps
 # term (a saturated node's u is solved from θ to round-off of S_p), so a quotient carries
 # ~1e-16/h of its row's norm. Each entry is compared relative to max(its column's norm,
 # ROW × its row's norm), and must agree to TOL = 1e-6: the differencing error measured
-# on these states is ≤ 5e-9 (θ coordinates) and ≤ 3e-7 (Newton coordinates), while an
+# on these states is ≤ 4.4e-8 on the sheets with the laws' own parameters (every pair at
+# an interface included), ≤ 3.2e-7 with the hydraulic variants (a residual saturation,
+# pressure forms) and gravity along a strip (θ coordinates), and ≤ 3.3e-7 in Newton
+# coordinates, while an
 # entry wrong by 1 % that matters (≥ 1e-2 of its column or 1e-4 of its row) is ≥ 10×
 # above TOL.
 H_REL = 1e-6
