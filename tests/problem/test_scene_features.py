@@ -133,15 +133,15 @@ def test_the_mirror_image_of_a_scene_is_its_run_mirrored(name):
     opposite curvature. The discrete equations are each other's mirror image to round-off
     (``tests/transport/test_jacobian.py::test_the_bottom_coated_residual_is_the_mirror_of_
     the_top_coated``), but the unknowns are numbered from the bottom face, so the two
-    runs round differently, and IDA's adaptive steps then differ (2387 vs 2378 steps in
-    the default coated immersion): the runs agree to IDA's tolerance, not to round-off.
-    Each run's global error in S_p at rtol = 1e-8 was measured ≤ 7e-8 (against
-    rtol = 1e-11, coated immersion and the two baths), so the two may differ by twice
-    that: every difference must be ≤ 20 rtol = 2e-7 (measured, all five scenes: S_p,
-    S_f ≤ 7.3e-8, mean S_f ≤ 1e-8, uptake ≤ 2.5e-9, κ ≤ 4.9e-8, strain ≤ 1.3e-8, dose
-    absorbed ≤ 3.2e-10), and the largest must fall at least 10× from rtol = 1e-6
-    (measured 33–110×): a mirror asymmetry of the discretisation would not fall with
-    rtol."""
+    runs round differently, and IDA's adaptive steps then differ (2275 vs 2315 steps in
+    the default coated immersion to 1 s): the runs agree to IDA's tolerance, not to
+    round-off. Each run's global error in S_p at rtol = 1e-8 was measured ≤ 7.3e-8
+    (against rtol = 1e-11, coated immersion and the two baths), so the two may differ by
+    twice that: every difference must be ≤ 20 rtol = 2e-7 (measured, all five scenes:
+    S_p ≤ 7.4e-8, S_f ≤ 4.6e-8, mean S_f ≤ 1.1e-8, uptake ≤ 3.1e-9, κ ≤ 6.3e-8, strain
+    ≤ 1.5e-8, dose absorbed ≤ 6.5e-10), and the largest must fall at least 10× from
+    rtol = 1e-6 (measured 21–170×): a mirror asymmetry of the discretisation would not
+    fall with rtol."""
     scene, mirrored, t_end = MIRRORS[name]
     t = np.concatenate([[0.0], np.geomspace(1e-5, t_end, 60)])
     diffs = {}

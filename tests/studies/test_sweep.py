@@ -138,7 +138,7 @@ def test_a_study_varies_the_coated_face():
     """``sheet.coated_sides`` takes "bottom" too: the coating and the dose moved together
     to the bottom face are the mirror image of the top-coated curl test: the same dose
     time and the opposite curvature, to IDA's tolerance (rtol 1e-6: tolerance 1e-6 on
-    both; measured 1.6e-13 and 1.4e-13 on these 40 nodes)."""
+    both; measured 3.4e-10 and 3.2e-11 on these 40 nodes)."""
     r = mp.sweep(CURL, {"sheet.coated_sides": ["top", "bottom"], "face": ["top", "bottom"]},
                  mode="zip", t_end=3.0, mesh=mp.Mesh(40), solver=mp.IDA(rtol=1e-6),
                  workers=1, quantities=["t_dose_absorbed", "curvature_extreme"])

@@ -213,7 +213,7 @@ def test_mesh_convergence_order():
     (S_f at 0.05 s), 1.40 (time to 50 % pore saturation; successive orders 1.90, 0.89:
     the degenerate pore front crosses cells, not yet asymptotic); each within ±0.15.
     Below 2 on these coarse meshes; the series 25 … 3200 nodes at rtol 1e-7
-    (docs/validation.md, "Space") gives 2.01 (t50), 1.79 (t95), 1.93 (S_f(1 s))."""
+    (docs/validation.md, "Space") gives 2.03 (t50), 1.78 (t95), 1.83 (S_f(1 s))."""
     scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
     t = np.concatenate([[0], np.logspace(-5, np.log10(2.0), 241)])
     nodes = np.array([10, 20, 40, 80])
