@@ -205,9 +205,10 @@ def _layers_of(fractions):
 ], ids=["two layers, bath", "two layers, dose", "three layers, dose",
         "three layers, immersion"])
 def test_one_layer_is_the_stack_of_its_parts(fractions, conditions):
-    """A single layer (u from θ in closed form at every node) and the same medium cut into
-    two or three layers (interface nodes solved by the safeguarded Newton iteration,
-    each element with its layer's Kirchhoff potential) are the same physics: on
+    """A single layer (every node's u from its one law) and the same medium cut into two
+    or three layers (interface nodes solved by the safeguarded Newton iteration on their
+    pore content, each element with its layer's Kirchhoff potential) are the same
+    physics: on
     coinciding uniform nodes (placed to 1.5e-16 of the thickness) backward Euler's
     fixed steps give the same run to round-off (measured: S_p ≤ 3.3e-14, p_c ≤ 1.3e-13
     of its largest, uptake and dose time ≤ 4e-15; tolerance 1e-11), IDA's at
