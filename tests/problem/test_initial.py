@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from tolerances import MASS_BALANCE
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -108,8 +109,9 @@ def test_a_run_starts_from_the_initial_state_and_counts_only_what_entered(solver
     held = CF.porosity * 0.3 * CF.thickness + CF.fiber_volume_fraction * 0.4 * CF.thickness \
         + P.COATING.porosity * 0.1 * P.COATING.thickness
     assert sol.initial_liquid_volume == pytest.approx(held, rel=1e-12)
-    # the balance counts what entered through the top (not the liquid already held)
-    assert np.abs(sol.mass_balance_error).max() <= 1e-10 * sol.absorbed_volume[-1]
+    # the balance counts what entered through the top (not the liquid already held), to
+    # the round-off floor (measured 5.8e-16 IDA, 4.1e-14 backward Euler)
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
     np.testing.assert_allclose(sol.liquid_volume + sol.excess_liquid_volume,
                                held + sol.absorbed_volume, rtol=1e-10)
     # the dose (8.7 ml/m²) is taken up in full (measured: at 5.2 s, 2.0 s from dry: the

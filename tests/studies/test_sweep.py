@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 import pytest
+from tolerances import MASS_BALANCE
 
 import mol_paper as mp
 from mol_paper import plots, quantities
@@ -100,7 +101,7 @@ def test_quantities_are_pure_functions_of_a_solution(coated_solution):
     assert q["curvature_extreme"] == q["curvature_abs_max"] == 0.0
     assert np.all(sol.curvature == 0.0) and math.isnan(q["t_curvature_max"])
     assert math.isnan(q["t_dose_absorbed"])          # no dose in an immersion
-    assert q["mass_balance"] < 1e-9
+    assert q["mass_balance"] <= MASS_BALANCE   # the round-off floor (measured 1.5e-15)
     with pytest.raises(ValueError, match="unknown quantity 'tpen'"):
         quantities.check_names(["tpen"])
     with pytest.raises(ValueError, match="'curvature_max' was renamed: use curvature_extreme"):
