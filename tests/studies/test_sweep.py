@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 import pytest
+from tolerances import MASS_BALANCE
 
 import mol_paper as mp
 from mol_paper import plots, quantities
@@ -100,7 +101,7 @@ def test_quantities_are_pure_functions_of_a_solution(coated_solution):
     assert q["curvature_extreme"] == q["curvature_abs_max"] == 0.0
     assert np.all(sol.curvature == 0.0) and math.isnan(q["t_curvature_max"])
     assert math.isnan(q["t_dose_absorbed"])          # no dose in an immersion
-    assert q["mass_balance"] < 1e-9
+    assert q["mass_balance"] <= MASS_BALANCE   # the round-off floor (measured 1.5e-15)
     with pytest.raises(ValueError, match="unknown quantity 'tpen'"):
         quantities.check_names(["tpen"])
     with pytest.raises(ValueError, match="'curvature_max' was renamed: use curvature_extreme"):
@@ -132,6 +133,23 @@ def test_serial_study_equals_direct_runs():
                           mesh=MESH)
         assert rec.ok and rec.quantities["strain_final"] == sol.strain[-1]
     assert r.column("strain_final")[1] < r.column("strain_final")[0]   # ML4 is slower
+
+
+def test_a_study_varies_the_coated_face():
+    """``sheet.coated_sides`` takes "bottom" too: the coating and the dose moved together
+    to the bottom face are the mirror image of the top-coated curl test: the same dose
+    time and the opposite curvature, to IDA's tolerance (rtol 1e-6: tolerance 1e-6 on
+    both; measured 3.4e-10 and 3.2e-11 on these 40 nodes)."""
+    r = mp.sweep(CURL, {"sheet.coated_sides": ["top", "bottom"], "face": ["top", "bottom"]},
+                 mode="zip", t_end=3.0, mesh=mp.Mesh(40), solver=mp.IDA(rtol=1e-6),
+                 workers=1, quantities=["t_dose_absorbed", "curvature_extreme"])
+    assert [rec.parameters for rec in r] == [{"sheet.coated_sides": "top", "face": "top"},
+                                             {"sheet.coated_sides": "bottom",
+                                              "face": "bottom"}]
+    assert all(rec.ok for rec in r)
+    t_dose, kappa = r.column("t_dose_absorbed"), r.column("curvature_extreme")
+    assert t_dose[1] == pytest.approx(t_dose[0], rel=1e-6) and t_dose[0] < 3.0
+    assert kappa[0] < 0 < kappa[1] and kappa[1] == pytest.approx(-kappa[0], rel=1e-6)
 
 
 def test_failures_are_recorded_and_the_study_goes_on():
