@@ -27,6 +27,7 @@ from mol_paper.integrate import (
     IntegrationError,
     default_output_times,
 )
+from mol_paper.integrate import ida as ida_module
 from mol_paper.laws import LinearRetention, RegularisedLaw
 from mol_paper.transport.dae import Discretisation
 
@@ -139,31 +140,33 @@ def test_verdict_and_quantities_do_not_depend_on_the_output_grid():
                                rtol=0, atol=1e-12)
 
 
-def test_a_violating_run_is_refused_at_its_first_bad_step():
-    """atol = 1e-2 lets saturated nodes' contents (hence pressures: ×pc_min/ε) err: the
-    run is refused at the accepted step that first breaks p_c ≥ −1e-4 pc_max or lets the
-    overpressure push liquid back out through the face, not at an output time (the only
-    outputs are 0, 0.1, 0.2 s)."""
+def test_a_violating_step_is_not_returned_ida_restarts_before_it():
+    """atol = 1e-2 lets saturated nodes' contents (hence pressures: ×pc_min/ε) err: an
+    accepted step breaks p_c ≥ −1e-4 pc_max or lets the overpressure push liquid back
+    out through the face (before the restarts, this run was refused there, at t in
+    (0, 0.1) s, not at an output time). IDA now restarts from the last state within the
+    bounds (measured: 1 restart) and every accepted step is within them; the uptake at
+    0.1 / 0.2 s is within 2.1e-3 / 3.4e-4 of rtol 1e-8's (at atol 1e-3, which needs no
+    restart: 6.8e-4 / 4.7e-4), inside the 5e-3 an atol of 1e-2 allows here."""
     scene = mp.Immersion(COATED, P.DW)
     t_eval = [0.0, 0.1, 0.2]
-    with pytest.raises(mp.SolverError, match="capillary pressure|flowed back out") as err:
-        mp.simulate(scene, 0.2, mesh=mp.Mesh(40), solver=IDA(atol=1e-2), t_eval=t_eval)
-    t_bad = err.value.t
-    assert 0 < t_bad < 0.1 and t_bad not in t_eval
-    assert f"t = {t_bad:.6g} s" in str(err.value)
-    partial = err.value.solution
-    assert partial.status == -1 and partial.t[-1] < t_bad
+    sol = mp.simulate(scene, 0.2, mesh=mp.Mesh(40), solver=IDA(atol=1e-2), t_eval=t_eval)
+    assert sol.stats["restarts"] >= 1
+    ref = mp.simulate(scene, 0.2, mesh=mp.Mesh(40), solver=IDA(rtol=1e-8, atol=1e-10),
+                      t_eval=t_eval)
+    np.testing.assert_allclose(sol.absorbed_volume, ref.absorbed_volume, rtol=5e-3)
 
 
 class _Ramp(DAESystem):
-    """ẏ = 1 from y = 0: a check refuses y > 0.35 (not at an output time)."""
+    """ẏ = 1 from y = 0: a check refuses y > 0.35 (not at an output time); with
+    ``once``, only the first state beyond it."""
 
     algebraic = np.zeros(0, int)
     lband = uband = 0
     n_events = 0
 
-    def __init__(self):
-        self.checked = []
+    def __init__(self, once=False):
+        self.checked, self.refused, self.once = [], [], once
 
     def residual(self, t, y, yp, res):
         res[0] = yp[0] - 1.0
@@ -176,18 +179,40 @@ class _Ramp(DAESystem):
 
     def check_step(self, t, y):
         self.checked.append(t)
-        return f"y = {y[0]:.3g} > 0.35" if y[0] > 0.35 else None
+        if y[0] > 0.35 and not (self.once and self.refused):
+            self.refused.append(t)
+            return f"y = {y[0]:.3g} > 0.35"
+        return None
 
 
 @pytest.mark.parametrize("solver", [IDA(), BackwardEuler(dt=0.1)], ids=["IDA", "backward Euler"])
 def test_both_integrators_check_every_accepted_step(solver):
+    """A step out of the bounds is never returned. Backward Euler refuses the run at
+    it; IDA restarts from the last state within them (a fresh Jacobian, order 1, a
+    quarter of the refused step, then a sixteenth, …) and refuses the run when it was
+    refused ``RESTARTS + 1`` times before passing the time first refused."""
     system = _Ramp()
     with pytest.raises(IntegrationError, match="0.35") as err:
         solver.run(system, 0.0, np.zeros(1), np.ones(1), [0.0, 1.0])
-    assert err.value.t == system.checked[-1] > 0.35     # the first bad accepted step
-    assert all(t <= 0.35 + 1e-12 for t in system.checked[:-1])
+    assert err.value.t == system.checked[-1] == system.refused[-1] > 0.35
+    good = [t for t in system.checked if t not in system.refused]
+    assert all(t <= 0.35 + 1e-12 for t in good)
     if isinstance(solver, BackwardEuler):
         np.testing.assert_allclose(system.checked, [0.1, 0.2, 0.3, 0.4])
+    else:
+        # the ramp never passes 0.35: one episode of RESTARTS restarts, then refused
+        assert len(system.refused) == ida_module.RESTARTS + 1
+
+
+def test_ida_restarts_from_the_last_good_state_and_finishes():
+    """Refused once, IDA restarts from the last accepted state within the bounds and
+    finishes: the output at t = 1 is that of the ramp, the restart is counted, and no
+    output was recorded twice or out of order."""
+    system = _Ramp(once=True)
+    seg = IDA().run(system, 0.0, np.zeros(1), np.ones(1), np.linspace(0.0, 1.0, 11))
+    assert len(system.refused) == 1 and seg.stats.restarts == 1
+    np.testing.assert_allclose(seg.t, np.linspace(0.0, 1.0, 11))
+    np.testing.assert_allclose(seg.y[:, 0], seg.t, atol=1e-9)
 
 
 def test_liquid_flowing_back_out_is_refused_at_its_step(monkeypatch):

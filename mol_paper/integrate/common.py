@@ -31,6 +31,8 @@ class SolverStats:
     wall_time: float = 0.0         #: seconds
     #: least share of its elapsed time a run advanced over any stall window of IDA (1: none)
     slowest_progress: float = 1.0
+    #: IDA's restarts from the last accepted state after a step out of the bounds
+    restarts: int = 0
     # backward Euler's Newton (not reported for IDA)
     newton_iterations: int = 0        #: Newton iterations, all solves (continuation included)
     newton_solves: int = 0            #: backward-Euler step solves (event location included)
@@ -50,7 +52,7 @@ class SolverStats:
     def add(self, other: "SolverStats") -> None:
         for name in ("steps", "step_attempts", "residual_evaluations",
                      "jacobian_evaluations", "wall_time", "newton_iterations",
-                     "newton_solves", "line_search_backtracks", "continuations",
+                     "newton_solves", "line_search_backtracks", "continuations", "restarts",
                      "newton_stagnations", "ordered_sweeps", "predictions"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         self.newton_iterations_max = max(self.newton_iterations_max,
@@ -64,6 +66,8 @@ class SolverStats:
                  residual_evaluations=self.residual_evaluations,
                  jacobian_evaluations=self.jacobian_evaluations,
                  wall_time=self.wall_time, slowest_progress=self.slowest_progress)
+        if self.restarts:
+            d.update(restarts=self.restarts)
         if self.newton_solves:
             d.update(newton_iterations=self.newton_iterations,
                      newton_solves=self.newton_solves,

@@ -26,6 +26,19 @@ from .common import OutputRecorder, Segment, SolverStats, StepWatch, StopRun
 __all__ = ["IDA"]
 
 
+#: Restarts of IDA from the last accepted state after a step that left the physical
+#: bounds: at most this many before the run passes the time first refused (the first
+#: step a quarter of the refused one, then a sixteenth, …), else the run is refused.
+#: IDA's modified Newton keeps a Jacobian for many steps and stops after one iteration
+#: when the root mean square of the correction over all unknowns is small, so one node
+#: whose exchange changed by orders of magnitude since (a fiber filling at the toe of a
+#: wicking front) can be accepted unconverged; a restart re-evaluates the Jacobian and
+#: starts at order 1, as IDA does after a failed step (docs/wicking.md).
+RESTARTS = 3
+#: The first step of a restart, as a fraction of the refused step.
+RESTART_STEP = 0.25
+
+
 class _Guard(Exception):
     """Raised inside the residual to abort a solve that runs over its wall-time budget."""
 
@@ -246,7 +259,23 @@ def _checks_steps(system) -> bool:
     return inspect.getattr_static(system, "check_step") is not DAESystem.check_step
 
 
-def _root_function(system, unknowns, watch: StepWatch):
+class _LastGood:
+    """The last accepted step that passed ``check_step``: (t, IDA's w, ẇ), or None; a
+    refused step restarts IDA from there (:data:`RESTARTS`)."""
+
+    def __init__(self):
+        self.state = None
+
+    def keep(self, t, w, wp) -> None:
+        if self.state is None:
+            self.state = (t, np.array(w, float), np.array(wp, float))
+        else:   # reuse the buffers: one copy per accepted step
+            _, w0, wp0 = self.state
+            w0[:], wp0[:] = w, wp
+            self.state = (t, w0, wp0)
+
+
+def _root_function(system, unknowns, watch: StepWatch, last_good: _LastGood):
     """IDA's root function: the system's events, and (last, never a root) the check of
     every accepted step; None if there is neither."""
     n_events, check = system.n_events, _checks_steps(system)
@@ -264,6 +293,7 @@ def _root_function(system, unknowns, watch: StepWatch):
                 problem = system.check_step(t, unknowns.state(w))
                 if problem is not None:
                     raise _Refused(t, problem)
+                last_good.keep(t, w, wp)
     n_total = n_events + check
     eventsfn.terminal = [True] * n_total
     eventsfn.direction = [0] * n_total
@@ -324,7 +354,12 @@ class IDA:
     The system's ``check_step`` runs on every accepted step through IDA's root
     function (evaluated at the end of each successful step; its other evaluations,
     at interpolated output and root-search times, are not checked), so what a
-    check decides does not depend on the output times.
+    check decides does not depend on the output times. A step it refuses is not
+    returned: IDA restarts from the last accepted state that passed it (a fresh
+    Jacobian, order 1, a first step of :data:`RESTART_STEP` times the refused one,
+    again smaller at each further refusal), and the run is refused only after
+    :data:`RESTARTS` restarts that did not get past the time first refused
+    (``stats.restarts`` counts them).
 
     A stalled run is stopped after 200 more attempts that diagnose it: the error
     names the time, the step size, and the unknowns with the largest weighted local
@@ -391,7 +426,9 @@ class IDA:
                           atol=unknowns.atol(self.atol),
                           describe=unknowns.describe(system.describe_unknown))
         hook = _ResidualHook(unknowns.residual, watch, rec.clock + self.max_wall_time)
-        solver = sksundae.ida.IDA(hook, **self._options(system, unknowns, watch))
+        last_good = _LastGood()
+        options = self._options(system, unknowns, watch, last_good)
+        solver = sksundae.ida.IDA(hook, **options)
 
         def finish(failed_message=None, t_now=None, y_now=None, yp_now=None):
             if failed_message is None:
@@ -410,21 +447,47 @@ class IDA:
             return finish(bad.args[1], bad.args[0])
         while rec.pending and rec.next_output <= t_start:
             rec.add(y0)
-        try:
-            return finish(*self._advance(solver, rec, watch, unknowns, stats, t_start,
-                                         y0, yp0))
-        except _Guard:
-            return finish(f"IDA exceeded max_wall_time = {self.max_wall_time:g} s at "
-                          f"t = {watch.reached:.6g} s after {watch.steps} steps", watch.reached)
-        except _NonFinite as bad:
-            return finish(f"the residual became non-finite at t = {bad.args[0]:.6g} s "
-                          f"(last accepted step t = {watch.reached:.6g} s)", watch.reached)
-        except StopRun as stop:
-            return finish(str(stop), watch.reached)
-        except _Refused as bad:
-            return finish(bad.args[1], bad.args[0])
+        last_good.keep(t_start, unknowns.of_state(y0), unknowns.of_rate(yp0))
+        barrier, tries, njev = None, 0, 0
+        while True:
+            try:
+                return finish(*self._advance(solver, rec, watch, unknowns, stats, t_start,
+                                             y0, yp0, njev))
+            except _Refused as bad:
+                # restart from the last accepted state within the bounds, as IDA retries
+                # a rejected step: a fresh Jacobian, order 1, a shorter first step
+                good = last_good.state
+                if good is None or not good[0] < bad.args[0]:
+                    return finish(bad.args[1], bad.args[0])
+                # one episode until the run passes the time first refused in it
+                tries = tries + 1 if barrier is not None and good[0] < barrier else 1
+                if tries == 1:
+                    barrier = bad.args[0]
+                if tries > RESTARTS:
+                    return finish(bad.args[1], bad.args[0])
+                first = RESTART_STEP ** tries * (bad.args[0] - good[0])
+                njev = stats.jacobian_evaluations   # a new solver counts from 0
+                t_start = good[0]
+                y0, yp0 = unknowns.state(good[1]).copy(), unknowns.rate(good[2]).copy()
+                solver = sksundae.ida.IDA(hook, **dict(options, first_step=first))
+                try:
+                    solver.init_step(good[0], good[1].copy(), good[2].copy())
+                except (RuntimeError, ValueError) as err:
+                    return finish(f"IDA could not restart at t = {good[0]:.6g} s: {err}",
+                                  good[0])
+                stats.restarts += 1
+            except _Guard:
+                return finish(f"IDA exceeded max_wall_time = {self.max_wall_time:g} s at "
+                              f"t = {watch.reached:.6g} s after {watch.steps} steps",
+                              watch.reached)
+            except _NonFinite as bad:
+                return finish(f"the residual became non-finite at t = {bad.args[0]:.6g} s "
+                              f"(last accepted step t = {watch.reached:.6g} s)",
+                              watch.reached)
+            except StopRun as stop:
+                return finish(str(stop), watch.reached)
 
-    def _options(self, system, unknowns, watch: StepWatch) -> dict:
+    def _options(self, system, unknowns, watch: StepWatch, last_good: _LastGood) -> dict:
         """scikit-sundae's options for this run: tolerances, linear solver, Jacobian,
         the root function."""
         options = dict(rtol=self.rtol, atol=unknowns.atol(self.atol),
@@ -437,14 +500,14 @@ class IDA:
             options.update(jacfn=unknowns.jacobian)
         elif self.linear_solver == "sparse":
             options.update(sparsity=unknowns.pattern)
-        eventsfn, n_total = _root_function(system, unknowns, watch)
+        eventsfn, n_total = _root_function(system, unknowns, watch, last_good)
         if eventsfn is not None:
             options.update(eventsfn=eventsfn, num_events=n_total)
         return options
 
     @staticmethod
     def _advance(solver, rec: OutputRecorder, watch: StepWatch, unknowns, stats,
-                 t_start, y0, yp0) -> tuple:
+                 t_start, y0, yp0, njev: int = 0) -> tuple:
         """IDA's own stepping to each output time (one Python round trip per output,
         not per step: per step that cost ~40 % of a run; the residual hook counts the
         steps and watches for stalls): the arguments of ``finish``."""
@@ -453,7 +516,7 @@ class IDA:
         while t_now < t_end:
             r = solver.step(rec.next_output if rec.pending else t_end, method="normal",
                             tstop=t_end)
-            stats.jacobian_evaluations = int(r.njev)
+            stats.jacobian_evaluations = njev + int(r.njev)
             if r.status < 0:
                 return (f"IDA failed at t = {watch.reached:.6g} s after {watch.steps} "
                         f"steps: {r.message} (status {r.status})", watch.reached)
