@@ -498,10 +498,13 @@ def test_horizontal_infiltration_matches_hydrus_1infiltr():
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
 
 
-# MondiCF strips at IDA's default tolerances, as a user runs them; before IDA restarted
-# after a step out of the bounds, each was refused where a fiber at the toe of the front
-# passed S_f = 1 (time, S_f): 1868.87 s (1.003), 2659.11 s (1.001), 263.93 s (1.069),
-# 22.09 s (1.002); the uniform 1 m strip was not (142 steps)
+# MondiCF strips at IDA's default tolerances, as a user runs them. Before IDA restarted
+# after a step out of the bounds (and before the fibers' distance to full entered its
+# error test) the first, second, third and fifth were refused where a fiber at the toe
+# of the front passed S_f = 1 (time, S_f): 1868.87 s (1.003), 2659.11 s (1.001),
+# 263.93 s (1.069), 2663.73 s (1.026); with the distance to full but no restarts the
+# fifth still was: 3476.32 s (1.049) (and on Mesh(800) to 600 s, 408.50 s (1.010): in
+# the table of docs/wicking.md, too slow for a test with its reference)
 DEFAULT_TOLERANCE_RUNS = {
     "5 cm, 1 h": (mp.Wicking(P.MONDI_CF, P.DW, 0.05), 3600.0, mp.Mesh()),
     "5 cm, 1 h, uniform mesh": (mp.Wicking(P.MONDI_CF, P.DW, 0.05), 3600.0,
@@ -509,8 +512,7 @@ DEFAULT_TOLERANCE_RUNS = {
     "1 m vertical, 600 s": (mp.Wicking(P.MONDI_CF, P.DW, 1.0, 90.0), 600.0, mp.Mesh()),
     "1 m vertical, 600 s, uniform mesh": (mp.Wicking(P.MONDI_CF, P.DW, 1.0, 90.0), 600.0,
                                           mp.Mesh(200, grading=0.0)),
-    "1 m vertical, 60 s, 800 nodes": (mp.Wicking(P.MONDI_CF, P.DW, 1.0, 90.0), 60.0,
-                                      mp.Mesh(800)),
+    "5 cm vertical, 1 h": (mp.Wicking(P.MONDI_CF, P.DW, 0.05, 90.0), 3600.0, mp.Mesh()),
 }
 
 
@@ -522,11 +524,13 @@ def test_wicking_runs_at_the_default_tolerance_finish_within_the_bounds(case):
     a fiber at the toe of the front, whose exchange changed by orders of magnitude since
     the Jacobian (its pores at S_p ~ 1e-3 … 1e-2), was accepted unconverged past S_f = 1
     (measured: one iteration, a Jacobian 5 steps old, the fiber row's residual 0.0245/s
-    against a rate of −0.017/s). A step out of the bounds now restarts IDA from the last
-    state within them (docs/wicking.md). Every run finishes, its fibers within
+    against a rate of −0.017/s). The fibers' distance to full in the error test makes
+    such steps rarer; a step out of the bounds now restarts IDA from the last state
+    within them (docs/wicking.md). Every run finishes, its fibers within
     [0, 1 + 1e-3] (the bounds' allowance) and its liquid conserved; the uptake and the
-    front agree with rtol 1e-6's at every output (measured: 1–4 restarts; the uptake
-    within 3.0e-7 … 6.5e-5 relative, the front within 1.2e-6 of the length)."""
+    front agree with rtol 1e-6's at every output (measured: 1 restart in the vertical
+    5 cm strip, none in the others; the uptake within 4.3e-7 … 1.2e-5 relative, the
+    front within 1.4e-6 of the length)."""
     scene, t_end, mesh = DEFAULT_TOLERANCE_RUNS[case]
     t_eval = np.linspace(0.0, t_end, 13)
     sol = mp.simulate(scene, t_end, mesh=mesh, t_eval=t_eval)
