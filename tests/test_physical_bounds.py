@@ -188,8 +188,8 @@ class _Ramp(DAESystem):
 @pytest.mark.parametrize("solver", [IDA(), BackwardEuler(dt=0.1)], ids=["IDA", "backward Euler"])
 def test_both_integrators_check_every_accepted_step(solver):
     """A step out of the bounds is never returned. Backward Euler refuses the run at
-    it; IDA restarts from the last state within them (a fresh Jacobian, order 1, a
-    quarter of the refused step, then a sixteenth, …) and refuses the run when it was
+    it; IDA restarts from the last state within them (a fresh Jacobian, order 1, its
+    own first step) and refuses the run when it was
     refused ``RESTARTS + 1`` times before passing the time first refused."""
     system = _Ramp()
     with pytest.raises(IntegrationError, match="0.35") as err:

@@ -27,16 +27,14 @@ __all__ = ["IDA"]
 
 
 #: Restarts of IDA from the last accepted state after a step that left the physical
-#: bounds: at most this many before the run passes the time first refused (the first
-#: step a quarter of the refused one, then a sixteenth, …), else the run is refused.
+#: bounds: at most this many before the run passes the time first refused, else the run
+#: is refused.
 #: IDA's modified Newton keeps a Jacobian for many steps and stops after one iteration
 #: when the root mean square of the correction over all unknowns is small, so one node
 #: whose exchange changed by orders of magnitude since (a fiber filling at the toe of a
 #: wicking front) can be accepted unconverged; a restart re-evaluates the Jacobian and
 #: starts at order 1, as IDA does after a failed step (docs/wicking.md).
 RESTARTS = 3
-#: The first step of a restart, as a fraction of the refused step.
-RESTART_STEP = 0.25
 
 
 class _Guard(Exception):
@@ -361,8 +359,8 @@ class IDA:
     at interpolated output and root-search times, are not checked), so what a
     check decides does not depend on the output times. A step it refuses is not
     returned: IDA restarts from the last accepted state that passed it (a fresh
-    Jacobian, order 1, a first step of :data:`RESTART_STEP` times the refused one,
-    again smaller at each further refusal), and the run is refused only after
+    Jacobian, order 1 and IDA's own first step: ``IDAReInit`` of the same solver), and
+    the run is refused only after
     :data:`RESTARTS` restarts that did not get past the time first refused
     (``stats.restarts`` counts them).
 
@@ -460,7 +458,7 @@ class IDA:
                                              y0, yp0, njev))
             except _Refused as bad:
                 # restart from the last accepted state within the bounds, as IDA retries
-                # a rejected step: a fresh Jacobian, order 1, a shorter first step
+                # a rejected step: a fresh Jacobian, order 1, a short first step
                 good = last_good.state
                 if good is None or not good[0] < bad.args[0]:
                     return finish(bad.args[1], bad.args[0])
@@ -470,12 +468,11 @@ class IDA:
                     barrier = bad.args[0]
                 if tries > RESTARTS:
                     return finish(bad.args[1], bad.args[0])
-                first = RESTART_STEP ** tries * (bad.args[0] - good[0])
-                njev = stats.jacobian_evaluations   # a new solver counts from 0
+                njev = stats.jacobian_evaluations   # the re-initialised IDA counts from 0
                 t_start = good[0]
                 y0, yp0 = unknowns.state(good[1]).copy(), unknowns.rate(good[2]).copy()
-                solver = sksundae.ida.IDA(hook, **dict(options, first_step=first))
                 try:
+                    # IDAReInit on the same solver (no second dense Jacobian template)
                     solver.init_step(good[0], good[1].copy(), good[2].copy())
                 except (RuntimeError, ValueError) as err:
                     return finish(f"IDA could not restart at t = {good[0]:.6g} s: {err}",
