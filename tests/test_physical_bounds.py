@@ -141,20 +141,21 @@ def test_verdict_and_quantities_do_not_depend_on_the_output_grid():
 
 
 def test_a_violating_step_is_not_returned_ida_restarts_before_it():
-    """atol = 1e-2 lets saturated nodes' contents (hence pressures: ×pc_min/ε) err: an
+    """atol = 3e-3 lets saturated nodes' contents (hence pressures: ×pc_min/ε) err: an
     accepted step breaks p_c ≥ −1e-4 pc_max or lets the overpressure push liquid back
-    out through the face (before the restarts, this run was refused there, at t in
-    (0, 0.1) s, not at an output time). IDA now restarts from the last state within the
-    bounds (measured: 1 restart) and every accepted step is within them; the uptake at
-    0.1 / 0.2 s is within 2.1e-3 / 3.4e-4 of rtol 1e-8's (at atol 1e-3, which needs no
-    restart: 6.8e-4 / 4.7e-4), inside the 5e-3 an atol of 1e-2 allows here."""
+    out through the face (before the restarts, this run was refused at t = 2.5e-4 s with
+    p_c = −6.0 MPa, not at an output time; at atol = 1e-2 too, until the fibers'
+    distance to full entered IDA's error test). IDA now restarts from the last state
+    within the bounds (measured: 4 restarts) and every accepted step is within them; the
+    uptake at 0.1 / 0.2 s is within 9.1e-4 / 3.5e-4 of rtol 1e-8's (atol 1e-2, no
+    restart: 2.1e-3 / 9.8e-4), inside the 3e-3 that atol asks."""
     scene = mp.Immersion(COATED, P.DW)
     t_eval = [0.0, 0.1, 0.2]
-    sol = mp.simulate(scene, 0.2, mesh=mp.Mesh(40), solver=IDA(atol=1e-2), t_eval=t_eval)
+    sol = mp.simulate(scene, 0.2, mesh=mp.Mesh(40), solver=IDA(atol=3e-3), t_eval=t_eval)
     assert sol.stats["restarts"] >= 1
     ref = mp.simulate(scene, 0.2, mesh=mp.Mesh(40), solver=IDA(rtol=1e-8, atol=1e-10),
                       t_eval=t_eval)
-    np.testing.assert_allclose(sol.absorbed_volume, ref.absorbed_volume, rtol=5e-3)
+    np.testing.assert_allclose(sol.absorbed_volume, ref.absorbed_volume, rtol=3e-3)
 
 
 class _Ramp(DAESystem):
