@@ -4,10 +4,12 @@
    van Genuchten parameters Buser fitted to the membrane (PhD thesis, University of
    Washington, 2016, http://hdl.handle.net/1773/38064; as used in the examples of the
    ``fronts`` package): k = 5.50e-13 m², α = 0.2555 1/m (of water head), n = 2.3521,
-   θ_r = 0.0473, θ_s = 0.945. The membrane starts at θ_r (the liquid below it does not
-   move), so the medium is its mobile pore space, porosity θ_s − θ_r, saturation the
-   effective one. The HF135 grade's nominal capillary flow time is 135 s per 4 cm: the
-   run stops when the front (S_e = 0.5) reaches 4 cm.
+   θ_r = 0.0473, θ_s = 0.945, and the membrane's initial water content θ_i = 0.102755
+   (from Buser's initial pressure, as in fronts' HF135 example). Set up from these as
+   they are: ``Medium.from_hydraulics`` with porosity θ_s, permeability k, α in 1/Pa,
+   residual saturation θ_r/θ_s, no air entry (n ≥ 2), and ``InitialState`` θ_i/θ_s. The
+   HF135 grade's nominal capillary flow time is 135 s per 4 cm: the run stops when the
+   front (level 0.5: θ half-way from θ_i to θ_s) reaches 4 cm.
 2. The Klemm test (ISO 8787) of MondiCF paper with DW: a vertical 5 cm strip dipped at
    its lower end for 10 minutes, fibers taking up liquid as through the sheet.
 
@@ -36,28 +38,25 @@ from mol_paper import presets as P  # noqa: E402
 from mol_paper.problem.scenes import GRAVITY  # noqa: E402
 
 # Buser (2016) for HF135, in the units of the fit (head h [m] of water)
-HF135 = dict(k=5.50e-13, alpha_head=0.2555, n=2.3521, theta_r=0.0473, theta_s=0.945)
+HF135 = dict(k=5.50e-13, alpha_head=0.2555, n=2.3521, theta_r=0.0473, theta_s=0.945,
+             theta_i=0.102755)
 WATER = mp.Liquid(viscosity=1.0e-3, surface_tension=72e-3, name="water", density=1000.0)
 
 
 def hf135_medium(liquid: mp.Liquid = WATER) -> mp.Medium:
-    """The HF135 membrane's mobile pore space as a Medium of this package.
-
-    α of the head becomes α = α_h/(ρ g) [1/Pa]; the contact angle is 0 (the fit already
-    holds the wetting); K_sat = k is given through c_perm of the tube-bundle formula
-    (eq. D.12) with nominal radii 0.1–5 µm (they enter nothing else: no fibers); van
-    Genuchten's air entry, needed for n < 2 only, is put at the smallest pressure the
-    radius form allows (air-entry radius 1 cm: 14 Pa, 3.7e-4 of 1/α).
-    """
+    """The HF135 membrane as a Medium given by its hydraulics: porosity θ_s, permeability
+    k, van Genuchten α = α_h/(ρ g) [1/Pa] and n (n ≥ 2: no air entry needed), residual
+    saturation θ_r/θ_s; the membrane 135 µm thick (it enters nothing along the strip)."""
     p = HF135
-    porosity = p["theta_s"] - p["theta_r"]
-    r_min, r_max = 0.1e-6, 5e-6
-    c_perm = porosity * (r_max ** 3 - r_min ** 3) / (24.0 * (r_max - r_min) * p["k"])
-    law = mp.VanGenuchten.from_pressure(p["alpha_head"] / (liquid.density * GRAVITY),
-                                        p["n"], liquid.surface_tension, 0.0,
-                                        air_entry_radius=1e-2)
-    return mp.Medium(thickness=135e-6, r_min=r_min, r_max=r_max, porosity=porosity,
-                     contact_angle_deg=0.0, c_perm=c_perm, name="HF135", retention=law)
+    law = mp.VanGenuchten(alpha=p["alpha_head"] / (liquid.density * GRAVITY), n=p["n"])
+    return mp.Medium.from_hydraulics(135e-6, p["theta_s"], p["k"], law,
+                                     residual_saturation=p["theta_r"] / p["theta_s"],
+                                     name="HF135")
+
+
+def hf135_initial() -> mp.InitialState:
+    """Buser's initial water content θ_i as the pore saturation θ_i/θ_s."""
+    return mp.InitialState(pore_saturation=HF135["theta_i"] / HF135["theta_s"])
 
 
 def main(argv=None) -> dict:
@@ -74,13 +73,14 @@ def main(argv=None) -> dict:
     mesh = mp.Mesh(args.nodes, grading=0.0)
     sols = {}
 
-    lateral = mp.Wicking(hf135_medium(), WATER, args.length, 0.0,
-                         stop_at=(args.lateral_stop, 0.5))
+    lateral = mp.Wicking(hf135_medium(), WATER, args.length, 0.0, initial=hf135_initial(),
+                         stop_at=args.lateral_stop)
     t = np.concatenate([[0.0], np.geomspace(1e-2, 1e4, 300)])
     sol = mp.simulate(lateral, 1e4, t_eval=t, mesh=mesh)
     sols["hf135"] = sol
     t_front = sol.events.get("front_reached", math.nan)
-    print(f"HF135, horizontal {args.length * 100:g} cm strip of water: the front (S_e = 0.5) "
+    print(f"HF135, horizontal {args.length * 100:g} cm strip of water from θ_i: the front "
+          f"(θ half-way from θ_i to θ_s) "
           f"reaches {args.lateral_stop * 100:g} cm at {t_front:.4g} s (nominal capillary "
           f"flow time of the grade: 135 s per 4 cm); uptake "
           f"{sol.absorbed_volume[-1] * 1e3:.4g} mm³/mm²; mass balance "
@@ -93,7 +93,7 @@ def main(argv=None) -> dict:
     sols["klemm"] = sol
     rise = sol.front_position(0.5)
     k = int(np.searchsorted(sol.t, 60.0))
-    print(f"Klemm test, MondiCF in DW: rise (S_p = 0.5) {rise[min(k, len(rise) - 1)] * 1e3:.3g} "
+    print(f"Klemm test, MondiCF in DW: rise (front level 0.5) {rise[min(k, len(rise) - 1)] * 1e3:.3g} "
           f"mm at {sol.t[min(k, len(rise) - 1)]:.3g} s, {rise[-1] * 1e3:.3g} mm at "
           f"{sol.t[-1]:.3g} s; uptake {sol.absorbed_volume[-1] * 1e3:.3g} mm³/mm²; "
           f"mean fiber saturation behind the front "

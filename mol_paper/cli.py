@@ -60,8 +60,9 @@ BASE_KEYS = {
     "dose": "curl test: liquid per area [m³/m²] (default 8.7e-6)",
     "length": "wicking: strip length [m] (default 0.05)",
     "inclination": "wicking: angle above the horizontal [°] (default 0; 90: rise)",
-    "stop_at": "wicking: stop when the front (S_p = 0.5) reaches this position [m], or "
-               "[position, level] (S_p = level)",
+    "stop_at": "wicking: stop when the front (level 0.5: half-way from the initial "
+               "effective saturation to full) reaches this position [m], or "
+               "[position, level]",
     "t_end": "simulated time [s]",
     "nodes": "mesh nodes of the solved domain",
     "grading": "mesh grading in [0, 1)",
@@ -304,7 +305,9 @@ def _summary(sol) -> str:
     if sol.inlet_flux is not None:   # a wicking strip
         hit = sol.events.get("front_reached")
         stop = "" if hit is None else f"front reached {sol.scene.stop_at[0]:g} m at {t(hit)}; "
-        return (f"wetted length (S_p = 0.5) {sol.front_position(0.5)[-1] * 1e3:.4g} mm, "
+        level = sol.scene.front_level
+        return (f"wetted length (front level {level:g}) "
+                f"{sol.front_position(level)[-1] * 1e3:.4g} mm, "
                 f"uptake {sol.absorbed_volume[-1]:.4g} m³/m², inlet flux "
                 f"{sol.inlet_flux[-1]:.4g} m/s at t = {sol.t[-1]:.4g} s; {stop}"
                 f"mass balance {mb:.1e}; {st.get('steps')} steps, "
@@ -665,7 +668,8 @@ def _parser() -> _Parser:
     r.add_argument("--inclination", type=float, help="wicking: angle above the horizontal "
                    "[°] (default 0; 90: capillary rise)")
     r.add_argument("--stop-at", metavar="X[,LEVEL]", help="wicking: stop when the front "
-                   "(S_p = 0.5, or S_p = LEVEL) reaches the position X [m], e.g. 0.001,0.3")
+                   "(level 0.5, or LEVEL: the fraction of the rise from the initial effective "
+                   "saturation to full) reaches the position X [m], e.g. 0.001,0.3")
     r.add_argument("--set", action="append", metavar="PATH=VALUE",
                    help="change a parameter (repeatable), e.g. paper.porosity=0.5, "
                    "options.exchange=weak_form, exploit_symmetry=no; PATH is one of "

@@ -93,13 +93,15 @@ def plot_strip_profiles(sol, times=None, ax=None, fibers: bool = True):
                                 sol.x * 1e3, "x from the wetted end [mm]")
 
 
-def plot_wetted_length(sol, level: float = 0.5, ax=None, label: str | None = None):
-    """Wetted length (position of pore saturation ``level``) [mm] vs √t [√s]: a straight
-    line while capillarity alone drives the uptake, bending over as gravity or the far
-    end holds it back; the ``stop_at`` event is marked."""
+def plot_wetted_length(sol, level: float | None = None, ax=None, label: str | None = None):
+    """Wetted length (position of the front at ``level``, :meth:`Solution.front_position`;
+    default the scene's ``front_level``) [mm] vs √t [√s]: a straight line while
+    capillarity alone drives the uptake, bending over as gravity or the far end holds it
+    back; the ``stop_at`` event is marked."""
     ax = _axes(ax)
+    level = sol.scene.front_level if level is None else level
     ax.plot(np.sqrt(sol.t), sol.front_position(level) * 1e3,
-            label=label or f"S_p = {level:g}")
+            label=label or f"front at level {level:g}")
     if "front_reached" in sol.events:
         t = sol.events["front_reached"]
         ax.plot([np.sqrt(t)], [sol.front_position(level)[-1] * 1e3], "kx",

@@ -187,7 +187,8 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar, y0) -> S
     bounds = _bounds(disc, solver)
     front = None
     if scene.stop_at is not None:
-        front = (*disc.front_probe(scene.stop_at[0]), scene.stop_at[1])
+        # (entry, weight, the pore saturation of the front at the stop_at level)
+        front = (*disc.front_probe(scene.stop_at[0]), scene.front_saturation(scene.stop_at[1]))
     k_out = 0   # first output time not yet recorded
     while True:
         log.apply(t)

@@ -8,6 +8,7 @@ import numpy as np
 
 from .formats import save, save_csv
 from .mechanics import laminate, sheet_properties
+from .problem.scenes import FRONT_LEVEL
 
 __all__ = ["Solution", "SolverError"]
 
@@ -132,28 +133,39 @@ class Solution:
         """``z`` by its name along a wicking strip: distance from the wetted end [m]."""
         return self.z
 
-    def front_position(self, level: float = 0.5) -> np.ndarray:
-        """Wetted length: how far from the wetted end (z = 0) the pore saturation first
-        falls below ``level`` [m], per output time (linear interpolation between the
-        positions; 0 if the face position is below it, the far end if none is).
+    def front_position(self, level: float = FRONT_LEVEL) -> np.ndarray:
+        """Wetted length: how far from the wetted end (z = 0) the front at ``level`` is
+        [m], per output time: where the pore saturation first falls below the scene's
+        :meth:`~mol_paper.problem.scenes.Wicking.front_saturation` at ``level`` (linear
+        interpolation between the positions; 0 if the face position is below it, the
+        far end if none is).
 
-        With ``Wicking(stop_at=(x, level))`` the event fires when this reaches x
-        (for a profile falling monotonically from the wetted end).
+        ``level`` is on the effective saturation above the initial state, as a
+        fraction of its rise to full: 0.5 is half-way from the initial state
+        (or the residual saturation, if higher) to saturated pores; for a dry start
+        without residual saturation the pore saturation itself. With
+        ``Wicking(stop_at=(x, level))`` the event fires when this reaches x (for a
+        profile falling monotonically from the wetted end).
         """
-        if not (isinstance(level, (int, float)) and 0.0 < level < 1.0):
-            raise ValueError(f"level = {level!r} must be a pore saturation in (0, 1)")
-        z, s = self.z, self.pore_saturation
+        if not (isinstance(level, (int, float, np.floating)) and not isinstance(level, bool)
+                and 0.0 < level < 1.0):
+            raise ValueError(f"level = {level!r} must be a front level in (0, 1) (the "
+                             "fraction of the rise of the effective saturation from the "
+                             "initial state to full)")
+        marks = {role: self.scene.front_saturation(level, role)
+                 for role in dict.fromkeys(self.layer.tolist())}
+        # the pore saturation above the front's saturation, per position
+        z, s = self.z, self.pore_saturation - np.array([marks[r] for r in self.layer])
         out = np.empty(len(self.t))
         for k, row in enumerate(s):
-            below = np.flatnonzero(row < level)
+            below = np.flatnonzero(row < 0.0)
             if len(below) == 0:
                 out[k] = z[-1]
             elif below[0] == 0:
                 out[k] = z[0]
             else:
                 j = below[0]
-                out[k] = z[j - 1] + (row[j - 1] - level) / (row[j - 1] - row[j]) * (
-                    z[j] - z[j - 1])
+                out[k] = z[j - 1] + row[j - 1] / (row[j - 1] - row[j]) * (z[j] - z[j - 1])
         return out
 
     @property

@@ -45,8 +45,9 @@ def test_wicking_strips(tmp_path):
                                 "0.005", "--klemm-time", "20", "--out-dir", str(tmp_path)])
     assert {p.name for p in tmp_path.glob("*.png")} == {"wicking_hf135.png",
                                                           "wicking_klemm.png"}
-    # the front's √t law: 4 cm in 61.8 s (200 nodes) gives 0.5 cm in ~0.97 s
-    assert sols["hf135"].events["front_reached"] == pytest.approx(61.8 / 64, rel=0.05)
+    # the front's √t law: 4 cm in 58.22 s (200 nodes, the printed number of the default
+    # run) gives 0.5 cm in 0.9097 s; these 40 nodes on 1 cm: 0.9198 s (+1.1 %)
+    assert sols["hf135"].events["front_reached"] == pytest.approx(58.22 / 64, rel=0.03)
     assert 0.0 < sols["klemm"].front_position()[-1] < 0.01
 
 

@@ -191,7 +191,7 @@ def test_sorptivity_with_a_residual_saturation_and_an_initial_state(law, residua
     length = 3.0 * sorptivity * math.sqrt(t_end) / mobile   # front at ~L/3
     scene = mp.Wicking(medium, P.DW, length, initial=mp.InitialState(pore_saturation=initial))
     sol = mp.simulate(scene, t_end, mesh=_uniform(200), t_eval=np.linspace(0.0, t_end, 41))
-    assert sol.front_position(0.5 * (1.0 + initial))[-1] < 0.5 * length
+    assert sol.front_position(0.5)[-1] < 0.5 * length   # θ = (θ_i + θ_s)/2 at mid-strip
     ours = _fitted_sorptivity(sol)
     assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
     assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
@@ -294,6 +294,48 @@ def test_stop_at_ends_the_run_when_the_front_gets_there(solver):
     assert free.front_position(0.3)[-1] == pytest.approx(0.02, rel=tol)
 
 
+@pytest.mark.parametrize("solver", [mp.IDA(), mp.BackwardEuler(dt=0.05)], ids=["IDA", "BE"])
+def test_the_front_is_read_above_the_initial_state(solver):
+    """With S_r = 0.2 and S_p0 = 0.6, above the default level 0.5 of the pore saturation:
+    the front (and ``stop_at``) is at S_p = S_b + level (1 − S_b), S_b = max(S_p0, S_r),
+    the effective saturation half-way from its initial value to full (S_p = 0.8). It
+    starts inside the first cell, moves as √t (a horizontal strip from a uniform state is
+    self-similar: x_f/√t measured constant to 1e-3), and the event fires where
+    ``front_position`` gets to the position (a reading of the raw S_p put the front at the
+    far end at t = 0 and fired the event at once)."""
+    medium = dataclasses.replace(NO_FIBERS, residual_saturation=0.2)
+    scene = mp.Wicking(medium, P.DW, 0.005, initial=mp.InitialState(pore_saturation=0.6),
+                       stop_at=0.002)
+    assert scene.front_saturation() == pytest.approx(0.8, abs=1e-15)
+    assert scene.front_saturation(0.25) == pytest.approx(0.7, abs=1e-15)
+    sol = mp.simulate(scene, 1e3, t_eval=np.linspace(0.0, 1e3, 2001), mesh=_uniform(100),
+                      solver=solver)
+    t_hit = sol.events["front_reached"]
+    assert 60.0 < t_hit < 70.0 and sol.t[-1] == t_hit     # measured 65.43 s (IDA), 65.45 (BE)
+    front = sol.front_position()
+    assert front[0] < sol.x[1]
+    assert front[-1] == pytest.approx(0.002, rel=1e-3) and np.all(front[:-1] < 0.002)
+    similarity = front[1:] / np.sqrt(sol.t[1:])
+    late = similarity[len(similarity) // 8:]
+    assert late.max() / late.min() - 1.0 < 3e-3
+    # the front is where the pore saturation crosses 0.8
+    k = len(sol.t) // 2
+    assert np.interp(front[k], sol.x, sol.pore_saturation[k]) == pytest.approx(0.8, abs=1e-12)
+
+
+def test_wetted_length_final_reads_the_front_at_the_scene_level():
+    """``wetted_length_final`` (sweeps, the command line) is the front at ``stop_at``'s
+    level, the level the run stopped at, else at 0.5."""
+    from mol_paper.analysis.quantities import wetted_length_final
+    scene = mp.Wicking(NO_FIBERS, P.DW, 0.003, stop_at=(0.001, 0.3))
+    sol = mp.simulate(scene, 1e3, mesh=_uniform(60))
+    assert wetted_length_final(sol) == pytest.approx(0.001, rel=1e-3)
+    assert wetted_length_final(sol) > sol.front_position(0.5)[-1] * 1.01
+    free = mp.simulate(dataclasses.replace(scene, stop_at=None), 10.0, mesh=_uniform(60))
+    assert free.scene.front_level == 0.5
+    assert wetted_length_final(free) == free.front_position(0.5)[-1]
+
+
 def test_inlet_flux_is_the_rate_of_uptake():
     scene = mp.Wicking(P.MONDI_CF, P.DW, 0.01, 90.0)   # fibers take up at the inlet too
     t = np.linspace(0.0, 4.0, 81)
@@ -368,10 +410,12 @@ def test_a_sweep_over_strips(tmp_path):
 
 @pytest.mark.slow
 def test_hf135_lateral_flow_against_fronts_own_van_genuchten():
-    """The HF135 strip of examples/wicking.py (Buser 2016, set up from θ_r as the
-    example does) against fronts' own van Genuchten–Mualem diffusivity
-    (``fronts.D.van_genuchten``, no air entry): the time for S_e = 0.5 to reach 4 cm.
-    Measured: ours 61.77 s, fronts 61.85 s (−0.13 %; our air entry 14 Pa and g)."""
+    """The HF135 strip of examples/wicking.py (Buser 2016: ``Medium.from_hydraulics``, S_r
+    = θ_r/θ_s, no air entry) started from its residual saturation instead of Buser's θ_i,
+    against fronts' own van Genuchten–Mualem diffusivity (``fronts.D.van_genuchten``, from
+    1e-4 of the mobile range above θ_r, where D vanishes): the time for the front (level
+    0.5: S_e = 0.5) to reach 4 cm. Measured: ours 61.78 s, fronts 61.85 s (−1.2e-3; the
+    former set-up of the mobile pore space with a 14 Pa air entry gave 61.77 s)."""
     fronts = pytest.importorskip("fronts")
     from scipy.optimize import brentq
     example = __import__("runpy").run_path(
@@ -385,8 +429,9 @@ def test_hf135_lateral_flow_against_fronts_own_van_genuchten():
         sim = fronts.solve(d, i=p["theta_r"] + 1e-4 * span, b=p["theta_s"] - 1e-7)
         o = brentq(lambda o: sim(o=o) - (p["theta_r"] + 0.5 * span), 1e-9, 0.999999 * sim.oi)
     t_fronts = (0.04 / o) ** 2
-    scene = mp.Wicking(example["hf135_medium"](), example["WATER"], 0.05,
-                       stop_at=(0.04, 0.5))
+    medium = example["hf135_medium"]()
+    scene = mp.Wicking(medium, example["WATER"], 0.05, stop_at=0.04,
+                       initial=mp.InitialState(pore_saturation=medium.residual_saturation))
     sol = mp.simulate(scene, 1e3, mesh=_uniform(200))
     assert sol.events["front_reached"] == pytest.approx(t_fronts, rel=5e-3)
 
@@ -422,9 +467,10 @@ def test_hf135_lateral_flow_from_buser_initial_state():
     """HF135 (Buser 2016) set up as a user would: the whole pore space (θ_s = 0.945), its
     residual θ_r = 0.0473 as S_r, the membrane's initial θ_i = 0.102755 (the value of
     fronts' HF135 example, from Buser's initial pressure) as S_p0, α in 1/Pa, k given,
-    no air entry (n ≥ 2). The time for S_e = 0.5 to reach 4 cm against
-    ``fronts.D.van_genuchten`` from the same θ_i: fronts 57.29 s; measured ours 57.19 s
-    (200 nodes, −1.8e-3), 57.18 s (800, −1.9e-3)."""
+    no air entry (n ≥ 2). The time for the front (level 0.5: θ half-way from θ_i to θ_s)
+    to reach 4 cm against ``fronts.D.van_genuchten`` from the same θ_i: fronts 58.32 s;
+    measured ours 58.22 s (200 nodes, −1.8e-3), 58.21 s (800, −1.9e-3). (At S_e = 0.5,
+    level 0.467 from this θ_i: fronts 57.29 s, ours 57.19 s.)"""
     fronts = pytest.importorskip("fronts")
     from scipy.optimize import brentq
     theta_r, theta_s, theta_i, k, alpha_head, n = 0.0473, 0.945, 0.102755, 5.50e-13, 0.2555, 2.3521
@@ -432,7 +478,7 @@ def test_hf135_lateral_flow_from_buser_initial_state():
     with np.errstate(under="ignore"):
         d = fronts.D.van_genuchten(n=n, alpha=alpha_head, k=k, theta_range=(theta_r, theta_s))
         sim = fronts.solve(d, i=theta_i, b=theta_s - 1e-7)
-        half = theta_r + 0.5 * (theta_s - theta_r)
+        half = theta_i + 0.5 * (theta_s - theta_i)   # the front at level 0.5
         o = brentq(lambda o: sim(o=o) - half, 1e-9, 0.999999 * sim.oi)
     t_fronts = (0.04 / o) ** 2
     s_r = theta_r / theta_s
@@ -441,7 +487,7 @@ def test_hf135_lateral_flow_from_buser_initial_state():
         residual_saturation=s_r)
     scene = mp.Wicking(medium, water, 0.05,
                        initial=mp.InitialState(pore_saturation=theta_i / theta_s),
-                       stop_at=(0.04, s_r + 0.5 * (1.0 - s_r)))
+                       stop_at=0.04)
     sol = mp.simulate(scene, 1e3, mesh=_uniform(200))
     assert sol.events["front_reached"] == pytest.approx(t_fronts, rel=5e-3)
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
@@ -487,7 +533,7 @@ def test_horizontal_infiltration_matches_hydrus_1infiltr():
     per_sqrt_hour = 100.0 * math.sqrt(3600.0 / t_end)   # [m/√s at t_end] → [cm/√h]
     ours_flux = 2.0 * sol.inlet_flux[-1] * t_end * per_sqrt_hour
     ours_uptake = sol.absorbed_volume[-1] * per_sqrt_hour
-    position = sol.front_position(0.5 * (1.0 + theta_i / theta_s))[-1]
+    position = sol.front_position(0.5)[-1]   # where θ = (θ_s + θ_i)/2
     assert position < 0.5 * scene.length                        # still semi-infinite
     front = position * per_sqrt_hour
     sqrt_t = np.sqrt(h["t_h"])

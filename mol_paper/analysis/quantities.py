@@ -110,11 +110,11 @@ def t_dose_absorbed(sol) -> float:
 
 
 def wetted_length_final(sol) -> float:
-    """A wicking strip's wetted length (S_p = 0.5) at the last output [m]; nan for a
-    sheet."""
+    """A wicking strip's wetted length at the last output [m]: the front at the scene's
+    level (``stop_at``'s, else 0.5: ``Wicking.front_level``); nan for a sheet."""
     if sol.inlet_flux is None:
         return math.nan
-    return float(sol.front_position(0.5)[-1])
+    return float(sol.front_position(sol.scene.front_level)[-1])
 
 
 def uptake_final(sol) -> float:
@@ -165,7 +165,8 @@ REGISTRY: Mapping[str, Quantity] = MappingProxyType({
                                 "time of the largest |curvature| (nan: no curl)"),
     "t_dose_absorbed": Quantity(t_dose_absorbed, "s", "time the (last) dose is absorbed"),
     "wetted_length_final": Quantity(wetted_length_final, "m",
-                                    "wicking strip: wetted length (S_p = 0.5) at the end"),
+                                    "wicking strip: wetted length at the end (the front "
+                                    "at stop_at's level, else 0.5)"),
     "uptake_final": Quantity(uptake_final, "m³/m²", "liquid taken up by the end"),
     "t_front_reached": Quantity(t_front_reached, "s",
                                 "wicking strip: time the front reached stop_at"),

@@ -96,10 +96,12 @@ class InitialState:
         """S_f0 of the layer ``role`` [-] (0 for a layer without fibers)."""
         return self._of("fiber_saturation", role) if has_fibers else 0.0
 
-    def check_layers(self, layers, owner: str = "scene") -> None:
+    def check_layers(self, layers, owner: str = "scene", domain: str = "sheet") -> None:
         """``ValueError`` unless this state fits ``layers`` (``(role, medium)`` pairs, as
         ``Sheet.layers``): a mapping names only layers that are there, a layer without
-        fibers gets S_f0 = 0, and a uniform S_f0 > 0 needs a layer with fibers."""
+        fibers gets S_f0 = 0, and a uniform S_f0 > 0 needs a layer with fibers.
+        ``domain`` names the solved domain in the messages ("sheet", or "strip": a
+        wicking strip, one layer keyed "paper")."""
         present = {role: medium for role, medium in layers}
         for name, _ in _FIELDS:
             v = getattr(self, name)
@@ -107,16 +109,18 @@ class InitialState:
                 for role in v:
                     if role not in present:
                         raise ValueError(f"{owner}.initial.{name} names the layer {role!r}, "
-                                         f"which this sheet does not have")
+                                         f"which this {domain} does not have")
         sf = self.fiber_saturation
         if isinstance(sf, dict):
             for role, v in sf.items():
                 if v > 0.0 and not present[role].has_fibers:
+                    what = "strip" if domain == "strip" else role
                     raise ValueError(f"{owner}.initial.fiber_saturation[{role!r}] = {v!r}: "
-                                     f"the {role} has no fibers (give 0)")
+                                     f"the {what} has no fibers (give 0)")
         elif sf > 0.0 and not any(m.has_fibers for m in present.values()):
-            raise ValueError(f"{owner}.initial.fiber_saturation = {sf!r}: no layer of this "
-                             "sheet has fibers (give 0)")
+            where = "the strip has no fibers" if domain == "strip" else (
+                "no layer of this sheet has fibers")
+            raise ValueError(f"{owner}.initial.fiber_saturation = {sf!r}: {where} (give 0)")
 
 
 def fiber_saturation_from_moisture(medium, moisture_content: float, *,

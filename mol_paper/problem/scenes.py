@@ -36,7 +36,9 @@ __all__ = ["Face", "Bath", "Dose", "Scene", "Immersion", "CurlTest", "Wicking",
 Face = Literal["bottom", "top"]
 FACES = ("bottom", "top")
 CURL_TEST_DOSE = 8.7e-6  #: the thesis' curl-test dose, 8.7 ml/m² [m³/m²]
-FRONT_LEVEL = 0.5        #: pore saturation that marks a wicking front by default [-]
+#: a wicking front's level by default: half-way from the initial effective saturation to
+#: full (:meth:`Wicking.front_saturation`) [-]
+FRONT_LEVEL = 0.5
 GRAVITY = 9.80665        #: standard gravity g [m/s²]
 
 
@@ -122,8 +124,41 @@ class _SceneBase:
 
     #: gravity along the coordinate, ρ g sin β [Pa/m]: 0 through a sheet
     body_force = 0.0
-    #: (position [m], pore saturation [-]) whose reaching ends the run; None: t_end only
+    #: (position [m], front level [-]) whose reaching ends the run; None: t_end only
     stop_at = None
+    #: what the solved domain is and its coordinate, for messages: a sheet's z
+    domain, coordinate = "sheet", "z"
+
+    @property
+    def front_level(self) -> float:
+        """The level the front is read at: ``stop_at``'s, else :data:`FRONT_LEVEL` [-]
+        (what ``wetted_length_final``, the command line's summary and the wetted-length
+        plot use)."""
+        return FRONT_LEVEL if self.stop_at is None else float(self.stop_at[1])
+
+    def front_saturation(self, level: float = FRONT_LEVEL, role: str = "paper") -> float:
+        """The pore saturation that marks a front at ``level`` in the layer ``role`` [-].
+
+        ``level`` is on the effective saturation ``S_e = (S_p − S_r)/(1 − S_r)`` above
+        the initial state, as a fraction of what it can still rise:
+        ``S_e* = S_e0 + level (1 − S_e0)`` with ``S_e0 = max(0, (S_p0 − S_r)/(1 − S_r))``
+        (``Medium.residual_saturation`` S_r, ``initial.pore_saturation`` S_p0). In
+        pore saturation that is ``S_b + level (1 − S_b)``, ``S_b = max(S_p0, S_r)``: for
+        a dry start without residual saturation ``level`` itself; from S_p0 ≥ S_r the
+        fraction of the pore space that was empty at t = 0 that is filled (the front
+        at level 0.5 is where θ = (θ_s + θ_i)/2, a soil physicist's reading).
+        """
+        if not (isinstance(level, (int, float, np.floating)) and not isinstance(level, bool)
+                and 0.0 < level < 1.0):
+            raise ValueError(f"front level = {level!r} must be in (0, 1): the fraction of "
+                             "the rise of the effective saturation from the initial state "
+                             "to full")
+        media = dict(self.sheet.layers)
+        if role not in media:
+            raise ValueError(f"role = {role!r}: this {self.domain} has no such layer "
+                             f"(it has {', '.join(media)})")
+        base = max(self.initial.pore_saturation_of(role), media[role].residual_saturation)
+        return float(base + level * (1.0 - base))
 
     def _validate(self) -> None:
         name = type(self).__name__
@@ -133,13 +168,14 @@ class _SceneBase:
             raise ValueError(f"{name}.liquid = {self.liquid!r} must be a Liquid")
         conditions = self.conditions
         if not conditions:
-            raise ValueError(f"{name} has no face conditions: nothing would enter the sheet")
+            raise ValueError(f"{name} has no face conditions: nothing would enter the "
+                             f"{self.domain}")
         for c in conditions:
             if not isinstance(c, (Bath, Dose)):
                 raise ValueError(f"{name}.conditions: {c!r} is not a Bath or a Dose")
         if not isinstance(self.initial, InitialState):
             raise ValueError(f"{name}.initial = {self.initial!r} must be an InitialState")
-        self.initial.check_layers(self.sheet.layers, name)
+        self.initial.check_layers(self.sheet.layers, name, self.domain)
         names = [n for _, n in self.dose_names()]
         if len(set(names)) != len(names):
             raise ValueError(f"{name}.conditions: dose names {names} are not unique")
@@ -303,10 +339,12 @@ class Wicking(_SceneBase):
         out of the reservoir; a strip hanging below the reservoir would siphon).
     stop_at : float, (float, float) or None
         End the run when the front reaches a position [m] in (0, length]: the pore
-        saturation there, interpolated between nodes, reaches a level (default
-        :data:`FRONT_LEVEL`; give ``(position, level)`` with level in (0, 1) to choose).
-        The time is ``Solution.events["front_reached"]`` (root finding of the
-        integrator), and the last output is the state then. None: run to ``t_end``.
+        saturation there, interpolated between nodes, reaches the front's
+        :meth:`front_saturation` at a level (default :data:`FRONT_LEVEL`, half-way from
+        the initial effective saturation to full; give ``(position, level)`` with level
+        in (0, 1) to choose). The time is ``Solution.events["front_reached"]`` (root
+        finding of the integrator), and the last output is the state then. None: run
+        to ``t_end``.
     initial : InitialState
         The state at t = 0 (default: dry); its per-layer key for the strip is
         ``"paper"`` (the strip is solved as a one-layer sheet).
@@ -319,6 +357,7 @@ class Wicking(_SceneBase):
     stop_at: tuple | float | None = None
     initial: InitialState = InitialState()
     exploit_symmetry = False   # one wetted end: never symmetric (not a field)
+    domain, coordinate = "strip", "x"
 
     def __post_init__(self) -> None:
         o = "Wicking"
@@ -345,7 +384,7 @@ class Wicking(_SceneBase):
                 (isinstance(stop, np.ndarray) and stop.shape == (2,)))
         if pair and len(stop) != 2:
             raise ValueError(f"Wicking.stop_at = {stop!r} must be a position or a "
-                             "(position, saturation level) pair")
+                             "(position, front level) pair")
         position, level = (stop[0], stop[1]) if pair else (stop, FRONT_LEVEL)
         position = _check_number("Wicking", "stop_at position", position)
         level = _check_number("Wicking", "stop_at level", level)

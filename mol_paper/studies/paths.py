@@ -86,7 +86,7 @@ PATH_FAMILIES = {
     "length": "wicking: strip length [m]",
     "inclination_deg": "wicking: angle above the horizontal [°] (90: capillary rise)",
     "stop_at": "wicking: stop when the front reaches this position [m] (or "
-               "'position, level': the front at S_p = level)",
+               "'position, level': the front at that level)",
     "face": "curl test: the printed face, top | bottom",
     "exploit_symmetry": "immersion/scene: solve half of a symmetric sheet (true/false)",
     "mesh.<field>": "a Mesh setting (n_nodes, grading)",
@@ -126,7 +126,8 @@ def _optional_number(annotation) -> type | None:
 
 def parse_stop_at(text: str) -> float | tuple[float, float] | None:
     """A wicking strip's ``stop_at`` from text: ``"x"`` (a position [m]), ``"x, level"``
-    (the front at saturation ``level``) or ``"none"``; ``ValueError`` otherwise."""
+    (the front at ``level``, :meth:`Wicking.front_saturation`) or ``"none"``;
+    ``ValueError`` otherwise."""
     low = str(text).strip()
     if low.lower() == "none":
         return None
