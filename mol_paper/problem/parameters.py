@@ -122,6 +122,17 @@ class Medium:
             if not isinstance(self.retention, (BrooksCorey, VanGenuchten)):
                 raise ValueError(f"Medium.retention = {self.retention!r} must be None, "
                                  "a BrooksCorey or a VanGenuchten")
+            law = self.retention
+            if (isinstance(law, VanGenuchten) and law.n < 2.0 and self.r_max is None
+                    and law.air_entry_pressure is None and law.air_entry_radius is None):
+                # refused here, where it is first known that no r_max supplies the air
+                # entry (VanGenuchten.air_entry would refuse it only when a run builds it)
+                raise ValueError(
+                    f"Medium.retention = VanGenuchten(n = {law.n!r}) in a medium without "
+                    "tube-bundle radii has no air entry, which n < 2 needs (the Mualem "
+                    "permeability's slope is infinite at saturation): give "
+                    "VanGenuchten(..., air_entry_pressure=h_s) [Pa], as small as wanted "
+                    "(e.g. 1e-3), or air_entry_radius= [m]; or n ≥ 2")
 
     def _check_without_radii(self) -> None:
         """A medium without tube-bundle radii: both None, a law and k given, no fibers."""

@@ -146,9 +146,16 @@ def test_van_genuchten_without_an_air_entry():
 
 
 def test_van_genuchten_below_n_2_needs_an_air_entry():
-    with pytest.raises(ValueError, match="n = 1.5 < 2 needs an air entry"):
-        medium_law(mp.Medium.from_hydraulics(1e-4, 0.5, 1e-13,
-                                             mp.VanGenuchten(alpha=1e-4, n=1.5)), P.DW)
+    # refused where the medium is made (no r_max to stand in), not first at simulate
+    with pytest.raises(ValueError, match=r"Medium.retention = VanGenuchten\(n = 1.5\) .*"
+                                         r"air_entry_pressure=h_s\) \[Pa\].* air_entry_radius="):
+        mp.Medium.from_hydraulics(1e-4, 0.5, 1e-13, mp.VanGenuchten(alpha=1e-4, n=1.5))
+    membrane = mp.Medium.from_hydraulics(1e-4, 0.5, 1e-13, mp.VanGenuchten(alpha=1e-4, n=2.5))
+    with pytest.raises(ValueError, match=r"VanGenuchten\(n = 1.9\)"):
+        dataclasses.replace(membrane, retention=mp.VanGenuchten(alpha=1e-4, n=1.9))
+    # with radii, r_max is the air entry: accepted
+    assert medium_law(dataclasses.replace(P.MONDI_CF, retention=mp.VanGenuchten(
+        alpha=1e-4, n=1.5)), P.DW).pc_min > 0.0
     with pytest.raises(ValueError, match="air_entry_pressure = 0 .* needs n ≥ 2"):
         mp.VanGenuchten(alpha=1e-4, n=1.5, air_entry_pressure=0.0)
     law = medium_law(mp.Medium.from_hydraulics(
