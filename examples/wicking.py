@@ -93,8 +93,8 @@ def main(argv=None) -> dict:
     sols["klemm"] = sol
     rise = sol.front_position(0.5)
     k = int(np.searchsorted(sol.t, 60.0))
-    print(f"Klemm test, MondiCF in DW: rise (front level 0.5) {rise[min(k, len(rise) - 1)] * 1e3:.3g} "
-          f"mm at {sol.t[min(k, len(rise) - 1)]:.3g} s, {rise[-1] * 1e3:.3g} mm at "
+    print(f"Klemm test, MondiCF in DW: rise (front level 0.5) "
+          f"{rise[min(k, len(rise) - 1)] * 1e3:.3g} mm at {sol.t[min(k, len(rise) - 1)]:.3g} s, {rise[-1] * 1e3:.3g} mm at "
           f"{sol.t[-1]:.3g} s; uptake {sol.absorbed_volume[-1] * 1e3:.3g} mm³/mm²; "
           f"mean fiber saturation behind the front "
           f"{np.nanmean(sol.fiber_saturation[-1][sol.x < rise[-1]]):.3f}")

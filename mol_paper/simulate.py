@@ -184,7 +184,7 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar, y0) -> S
     obs = disc.observe(y0, ())
     initial = obs["liquid"] + obs["excess"]   # what the sheet holds at t = 0 [m]
     y = y0
-    bounds = _bounds(disc, solver)
+    bounds = (*_bounds(disc, solver), initial)   # the uptake guard: relative to all held
     front = None
     if scene.stop_at is not None:
         # (entry, weight, the pore saturation of the front at the stop_at level)
@@ -237,7 +237,8 @@ def _bounds(disc: Discretisation, solver) -> tuple[float, float, float]:
     """What every accepted step may exceed the physical bounds by: a liquid
     overpressure of max(rtol, 1e-4) × the stack's largest pc_max [Pa], saturations
     10 max(rtol, 1e-4) outside [0, 1] [-], and a decrease of the liquid taken up by
-    1e-5 of it [-] (measured at default tolerances: ≤ 2.1e-6, a 0.05 µm coating late on)."""
+    1e-5 of the liquid held (taken up plus held at t = 0) [-] (measured at default
+    tolerances: ≤ 2.1e-6, a 0.05 µm coating late on, from dry)."""
     scale = max(getattr(solver, "rtol", 1e-4), 1e-4)
     pc_max = max(layer.retention.law.pc_max for layer in disc.stack.layers)
     return scale * pc_max, 10.0 * scale, 1e-5
@@ -249,7 +250,7 @@ def _discretise(scene, mesh: Mesh, options: TransportOptions) -> tuple:
     faces = ("bottom",) if stack.mirrored else ("bottom", "top")
     wettable = tuple(f for f in faces if f in scene.wetted_faces)
     disc = Discretisation(stack, mesh, scene.liquid.viscosity, options, wettable_faces=wettable,
-                          body_force=scene.body_force)
+                          body_force=scene.body_force, domain=scene.domain)
     return stack, faces, wettable, disc
 
 

@@ -28,6 +28,9 @@ from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.laws.linear import LinearRetention
 from mol_paper.problem.scenes import GRAVITY
 from mol_paper.problem.serialise import from_json, scene_from_dict, scene_to_dict, to_json
+from mol_paper.transport.dae import Discretisation
+from mol_paper.transport.options import TransportOptions
+from mol_paper.transport.phase import Phase
 from mol_paper.transport.stack import LayerStack
 
 NO_FIBERS = dataclasses.replace(P.MONDI_CF, fiber_capacity=0.0, fiber_diffusivity=0.0)
@@ -334,6 +337,45 @@ def test_wetted_length_final_reads_the_front_at_the_scene_level():
     free = mp.simulate(dataclasses.replace(scene, stop_at=None), 10.0, mesh=_uniform(60))
     assert free.scene.front_level == 0.5
     assert wetted_length_final(free) == free.front_position(0.5)[-1]
+
+
+def _strip_phase(scene, n=50):
+    """The discretisation and phase of ``scene`` with its end held, as simulate builds them."""
+    disc = Discretisation(LayerStack.of(scene), _uniform(n), scene.liquid.viscosity,
+                          TransportOptions(), wettable_faces=("bottom",),
+                          body_force=scene.body_force, domain=scene.domain)
+    return disc, Phase(disc, ("bottom",), bounds=(1.0, 1e-3, 1e-5))
+
+
+def test_messages_along_a_strip_name_x_and_the_strip():
+    """Refusals on a strip name its coordinate x (in mm from the wetted end) and the strip,
+    not a sheet's z and layers."""
+    scene = mp.Wicking(P.MONDI_CF, P.DW, 0.05)
+    disc, phase = _strip_phase(scene)
+    lay = disc.layout
+    y = disc.switch_faces(np.zeros(disc.n_unknowns), (), ("bottom",))
+    bad = y.copy()
+    bad[lay.content[10]] = -0.01        # a pore overdraw at node 10, x = 10.2 mm
+    assert phase.check_step(1.0, bad).startswith(
+        "the solution left its physical bounds at t = 1 s: pore saturation = ")
+    assert "at x = 10.2 mm (allowed ≥ -0.001)" in phase.check_step(1.0, bad)
+    assert disc.describe_unknown(lay.content[10]) == (
+        "θ (liquid content) at node 10 (x = 10.2 mm, strip MondiCF)")
+    full = y.copy()
+    full[lay.content[1:5]] = 0.5
+    full[lay.absorbed["bottom"]] += 0.5 * lay.capacity[1:5].sum() / disc.volume_scale
+    assert phase.check_step(2.0, full) is None
+    assert "back out through the wetted end" in phase.check_step(3.0, y)
+    with pytest.raises(ValueError, match="fiber_saturation = 0.5: the strip has no fibers"):
+        mp.Wicking(NO_FIBERS, P.DW, 0.05, initial=mp.InitialState(fiber_saturation=0.5))
+    # through a sheet: z in µm and the layer
+    sheet = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    with pytest.raises(ValueError, match="no layer of this sheet has fibers"):
+        mp.Immersion(mp.Sheet(NO_FIBERS), P.DW, initial=mp.InitialState(fiber_saturation=0.5))
+    sheet_disc = Discretisation(LayerStack.of(sheet), _uniform(50), P.DW.viscosity,
+                                TransportOptions(), wettable_faces=("bottom",))
+    assert "(z = 9.122 µm, paper MondiCF)" in sheet_disc.describe_unknown(   # the half sheet
+        sheet_disc.layout.content[10])
 
 
 def test_inlet_flux_is_the_rate_of_uptake():

@@ -73,15 +73,15 @@ class BoundsCheck:
         p, sat, s_f = fld.pressure, fld.pore_saturation, fld.fiber_saturation
         if over:
             i = int(np.argmin(p))
-            return (f"capillary pressure = {p[i]:.3g} Pa at z = {lay.z[i] * 1e6:.4g} µm "
+            return (f"capillary pressure = {p[i]:.3g} Pa at {lay.where(lay.z[i])} "
                     f"(allowed ≥ {-p_tol:.3g} Pa)")
         if sat.min() < -tol:
             k = int(np.argmin(sat))
-            return (f"pore saturation = {sat[k]:.4g} at z = {lay.ln_z[k] * 1e6:.4g} µm "
+            return (f"pore saturation = {sat[k]:.4g} at {lay.where(lay.ln_z[k])} "
                     f"(allowed ≥ {-tol:.1g})")
         if len(s_f) and (s_f.min() < -tol or s_f.max() > 1.0 + tol):
             k = int(np.argmax(np.maximum(-s_f, s_f - 1.0)))
-            return (f"fiber saturation = {s_f[k]:.4g} at z = "
-                    f"{lay.z[lay.fiber_node[k]] * 1e6:.4g} µm (allowed {tol:.1g} beyond [0, 1])")
+            return (f"fiber saturation = {s_f[k]:.4g} at {lay.where(lay.z[lay.fiber_node[k]])} "
+                    f"(allowed {tol:.1g} beyond [0, 1])")
         i = int(np.argmax(np.maximum(pore - hi, lo - pore)))
-        return f"pore liquid out of its range at z = {lay.z[i] * 1e6:.4g} µm"
+        return f"pore liquid out of its range at {lay.where(lay.z[i])}"

@@ -65,6 +65,8 @@ class Discretisation:
     body_force : float
         Gravity along the coordinate, ρ g sin β [Pa/m] (a wicking strip inclined by β
         from the horizontal, the coordinate pointing up it); 0 through a sheet.
+    domain : {"sheet", "strip"}
+        What the domain is, for messages (positions as z in µm, or x in mm along a strip).
 
     Attributes
     ----------
@@ -79,9 +81,9 @@ class Discretisation:
 
     def __init__(self, stack: LayerStack, mesh: Mesh, viscosity: float,
                  options: TransportOptions, wettable_faces=("bottom", "top"),
-                 body_force: float = 0.0):
+                 body_force: float = 0.0, domain: str = "sheet"):
         self.stack, self.options, self.viscosity = stack, options, viscosity
-        self.layout = layout = DofLayout(stack, mesh, wettable_faces)
+        self.layout = layout = DofLayout(stack, mesh, wettable_faces, domain)
         self.fields = FieldEvaluator(stack, layout, viscosity, options, body_force)
         self.newton = NewtonMap(self)
         self._bounds = BoundsCheck(self)

@@ -53,9 +53,16 @@ class DofLayout:
     wettable_faces : tuple of {"bottom", "top"}
         Domain faces that may be held at p_c = 0 (each gets an absorbed-volume
         unknown). The mid-plane of a mirrored half is never wettable.
+    domain : {"sheet", "strip"}
+        What the solved domain is, for messages (:meth:`where`): through a sheet z in
+        µm, along a wicking strip x in mm.
     """
 
-    def __init__(self, stack: LayerStack, mesh: Mesh, wettable_faces=("bottom", "top")):
+    def __init__(self, stack: LayerStack, mesh: Mesh, wettable_faces=("bottom", "top"),
+                 domain: str = "sheet"):
+        if domain not in ("sheet", "strip"):
+            raise ValueError(f"domain = {domain!r} must be 'sheet' or 'strip'")
+        self.domain = domain
         layers = stack.layers
         self._place_nodes(layers, mesh)
         self._assign_owners(layers)
@@ -177,6 +184,13 @@ class DofLayout:
         self.node_of_content = np.full(k, -1)
         self.node_of_content[content] = np.arange(self.n_nodes)
 
+    def where(self, position: float) -> str:
+        """A position [m] as messages name it: ``"z = 5.9 µm"`` through a sheet,
+        ``"x = 12.3 mm"`` along a strip (from its wetted end)."""
+        if self.domain == "strip":
+            return f"x = {position * 1e3:.4g} mm"
+        return f"z = {position * 1e6:.4g} µm"
+
     def describe_unknown(self, i: int, layers) -> str:
         """Which unknown index ``i`` is and where it sits: its kind, node, z (from the
         bottom face of the solved domain) and layer (both at an interface, the owner
@@ -189,11 +203,12 @@ class DofLayout:
             node, kind = int(nodes[0]), "θ (liquid content)"
         else:
             node, kind = int(self.fiber_node[np.flatnonzero(self.fiber == i)[0]]), "fiber state"
-        names = [f"{layers[j].role} {layers[j].medium.name}"
+        names = [f"{'strip' if self.domain == 'strip' else layers[j].role} "
+                 f"{layers[j].medium.name}"
                  for j in dict.fromkeys([int(self.owner[node]),
                                          *self.ln_layer[self.ln_node == node].tolist()])]
         where = "interface " + " | ".join(names) if len(names) > 1 else names[0]
-        return f"{kind} at node {node} (z = {self.z[node] * 1e6:.4g} µm, {where})"
+        return f"{kind} at node {node} ({self.where(self.z[node])}, {where})"
 
     # -- the structure of the Jacobian ---------------------------------------------------------
     def face_neighbour(self, f: str) -> int:

@@ -32,7 +32,9 @@ class Phase(DAESystem):
         self.front = front
         self.front_index = len(self.event_faces) if front is not None else None
         self.n_events = len(self.event_faces) + (front is not None)
-        # (allowed overpressure [Pa], saturation excursion [-], relative uptake decrease [-])
+        # (allowed overpressure [Pa], saturation excursion [-], relative uptake decrease [-]
+        # and, optionally, the liquid the domain held at t = 0 [m]: the decrease is
+        # relative to all the liquid held)
         self.bounds = bounds
         self._absorbed_max = -np.inf   # most liquid taken up at an accepted step so far [m]
         # backward Euler's scaled residual (balance rows × Δt) weighted by these sums to
@@ -59,19 +61,26 @@ class Phase(DAESystem):
             return None
         problem = self.disc.bounds_violation(y, self.wet, *self.bounds[:2])
         if problem is None:
-            problem = self._uptake_decrease(y, self.bounds[2])
+            held = self.bounds[3] if len(self.bounds) > 3 else 0.0
+            problem = self._uptake_decrease(y, self.bounds[2], held)
         if problem is None:
             return None
         return (f"the solution left its physical bounds at t = {t:.6g} s: {problem}; the "
                 "solver's error estimate was fooled: tighten rtol (or atol) or refine the mesh")
 
-    def _uptake_decrease(self, y, allowed: float):
+    def _uptake_decrease(self, y, allowed: float, held: float = 0.0):
         """What flowed back out, if the liquid taken up fell by more than ``allowed``
-        of the most taken up so far (else None).
+        of the liquid the domain holds at most so far (``held`` [m] at t = 0 plus the
+        most taken up), else None.
 
-        Liquid only enters: a face is held at p_c = 0 and the sheet inside has p_c ≥ 0,
-        so the flux through a held face points inwards. An outflow means an
-        overpressure that the error test let through (seen at rtol = 1e-2).
+        Liquid only enters: a face is held at p_c = 0 and the sheet inside has p_c ≥ 0
+        (any initial state has p_c > 0, and fibers only take up), so the flux through a
+        held face points inwards. An outflow means an overpressure that the error test
+        let through (seen at rtol = 1e-2). The allowance is relative to the liquid
+        held, not to the uptake alone: the integrators hold the liquid contents to
+        their tolerance, and from a nearly full start (S_p0 = 0.99) the uptake is 1 %
+        of the liquid; IDA's approach to the saturated equilibrium overshot it there
+        by 5.6e-8 of the domain's capacity, 2.4e-5 of the uptake (Mesh(60)).
         """
         absorbed = sum(self.disc.absorbed(y, self.wet).values())
         top = self._absorbed_max
@@ -79,11 +88,13 @@ class Phase(DAESystem):
             self._absorbed_max = absorbed
             return None
         # round-off floor: the liquid counts of a full domain are summed to ~1e-13
-        if top - absorbed <= allowed * top + 1e-13 * self.disc.volume_scale:
+        if top - absorbed <= allowed * (top + held) + 1e-13 * self.disc.volume_scale:
             return None
+        face = "the wetted end" if self.disc.layout.domain == "strip" else "a wetted face"
         return (f"the liquid taken up fell from {top:.6g} to {absorbed:.6g} m³/m² "
-                f"(by {(top - absorbed) / top:.2g} of it; allowed {allowed:g}): "
-                "liquid flowed back out through a wetted face")
+                f"(by {(top - absorbed) / (top + held):.2g} of the liquid held; allowed "
+                f"{allowed:g}): "
+                f"liquid flowed back out through {face}")
 
     def residual(self, t, y, yp, res):
         self.disc.residual(t, y, yp, res, self.wet)
