@@ -679,7 +679,8 @@ def _parser() -> _Parser:
     r.add_argument("--solver", choices=("ida", "be"), help="IDA (default) or backward Euler")
     r.add_argument("--rtol", type=float, help="IDA relative tolerance (default 1e-4)")
     r.add_argument("--atol", type=float, help="IDA absolute tolerance (default 1e-6)")
-    r.add_argument("--dt", type=float, help="backward-Euler step [s] (default 1e-4)")
+    r.add_argument("--dt", type=float, help="backward-Euler step [s] (default 1e-4; along "
+                   "a strip a geometric grid from it, ×1.02 per step)")
     r.add_argument("--outputs-per-decade", type=int, help="output times per decade (default 50)")
     r.add_argument("--out", help="save the solution: .nc (NetCDF, needs xarray) or .csv "
                    "(scalar time series)")

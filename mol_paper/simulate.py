@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from .integrate import IDA, IntegrationError, Segment, default_output_times
+from .integrate import IDA, BackwardEuler, IntegrationError, Segment, default_output_times
 from .laws.kernels import JIT
 from .problem.scenes import Bath, Wicking
 from .solution import Solution, SolverError
@@ -153,6 +153,8 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     t_eval = t_eval.copy()
     t_eval[-1] = min(t_eval[-1], t_end)   # accepted up to t_end (1 + 1e-12): not beyond
     solver = IDA() if solver is None else solver
+    if isinstance(solver, BackwardEuler):
+        solver = solver.for_domain(scene.domain)   # growth=None: the scene's step grid
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
 

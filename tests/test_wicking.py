@@ -378,6 +378,54 @@ def test_messages_along_a_strip_name_x_and_the_strip():
         sheet_disc.layout.content[10])
 
 
+def test_backward_euler_takes_a_geometric_grid_along_a_strip_by_default():
+    """``BackwardEuler()`` along a strip: steps from 1e-4 s growing by 1.02 (475 steps
+    to 60 s; uniform 1e-4 s steps, the sheet's default, would be 600 000), a fixed
+    fraction of the time elapsed as suits a front moving as √t. Measured on the 5 cm
+    MondiCF strip (default mesh) against IDA at rtol 1e-8: front −2.3e-3, uptake
+    −4.4e-4 at 60 s. A sheet keeps uniform 1e-4 s steps; a given dt is kept."""
+    scene = mp.Wicking(NO_FIBERS, P.DW, 0.005)
+    t = np.linspace(0.0, 60.0, 13)
+    sol = mp.simulate(scene, 60.0, t_eval=t, mesh=_uniform(50), solver=mp.BackwardEuler())
+    assert (sol.settings["solver"]["dt"], sol.settings["solver"]["growth"]) == (1e-4, 1.02)
+    assert sol.stats["steps"] == 475
+    ref = mp.simulate(scene, 60.0, t_eval=t, mesh=_uniform(50),
+                      solver=mp.IDA(rtol=1e-8, atol=1e-10))
+    assert sol.front_position()[-1] == pytest.approx(ref.front_position()[-1], rel=5e-3)
+    assert sol.absorbed_volume[-1] == pytest.approx(ref.absorbed_volume[-1], rel=1e-3)
+    sheet = mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), 0.01, mesh=mp.Mesh(20),
+                        solver=mp.BackwardEuler())
+    assert (sheet.settings["solver"]["dt"], sheet.settings["solver"]["growth"]) == (1e-4, 1.0)
+    assert sheet.stats["steps"] == 100
+    assert mp.BackwardEuler(dt=0.1).for_domain("strip") == mp.BackwardEuler(dt=0.1)
+    assert mp.BackwardEuler(growth=1.1).for_domain("strip") == mp.BackwardEuler(
+        dt=1e-4, growth=1.1)
+
+
+def test_backward_euler_event_time_converges_with_order_one():
+    """Backward Euler's ``front_reached`` is located on its own solution (Brent's method
+    on the step fraction, each trial a backward-Euler step from the step's start), so
+    the front there is at the position to the root tolerance; what moves with Δt is the
+    scheme's first-order error. Measured (5 mm MondiCF strip, 50 nodes, front at 1 mm,
+    IDA at rtol 1e-9: 42.784 s): +1.28e-2, +6.33e-3, +3.03e-3, +1.48e-3 at Δt = 2, 1,
+    0.5, 0.25 s, halving with Δt (ratios 2.03, 2.09, 2.05)."""
+    scene = mp.Wicking(P.MONDI_CF, P.DW, 0.005, stop_at=0.001)
+    mesh = _uniform(50)
+    ref = mp.simulate(scene, 200.0, mesh=mesh, solver=mp.IDA(rtol=1e-9, atol=1e-11))
+    t_ref = ref.events["front_reached"]
+    steps = np.array([2.0, 1.0, 0.5, 0.25])
+    errors = []
+    for dt in steps:
+        sol = mp.simulate(scene, 200.0, mesh=mesh, solver=mp.BackwardEuler(dt=float(dt)))
+        assert sol.front_position()[-1] == pytest.approx(0.001, rel=1e-9)
+        errors.append(sol.events["front_reached"] / t_ref - 1.0)
+    errors = np.array(errors)
+    assert np.all(errors > 0)
+    order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert 0.95 < order < 1.1, (order, errors)
+    assert errors[0] < 2e-2
+
+
 def test_inlet_flux_is_the_rate_of_uptake():
     scene = mp.Wicking(P.MONDI_CF, P.DW, 0.01, 90.0)   # fibers take up at the inlet too
     t = np.linspace(0.0, 4.0, 81)

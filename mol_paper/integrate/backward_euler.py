@@ -10,6 +10,7 @@ the continuation in the system's :class:`~mol_paper.integrate.base.NewtonCoordin
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -20,7 +21,7 @@ from scipy import linalg, optimize
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats
 
-__all__ = ["BackwardEuler"]
+__all__ = ["BackwardEuler", "DEFAULT_DT", "STRIP_GROWTH"]
 
 #: backward Euler's continuation: permeability floors δ (× K_sat), iterations per stage,
 #: and the stage's loose tolerance (the largest update of an O(1) unknown)
@@ -55,6 +56,12 @@ _SWEEP_TOL = 1e-8
 #: ``_CRAWL_RESIDUAL``
 _CRAWL_STEPS = 3
 _CRAWL_RESIDUAL = 1.0
+#: the default step ``BackwardEuler(dt=None)`` [s]: the first step along a strip
+DEFAULT_DT = 1e-4
+#: the step growth of a wicking strip's default grid (``BackwardEuler(dt=None)``): a
+#: geometric grid holds the step to a fixed fraction of the time elapsed, the natural
+#: grid of a front moving as √t (docs/backward_euler.md)
+STRIP_GROWTH = 1.02
 #: a first Newton that stops below this scaled residual hands its iterate to the final
 #: Newton (p, then u) instead of restarting the continuation from the step's start
 _NEAR_RESIDUAL = 1e-4
@@ -523,8 +530,12 @@ class BackwardEuler:
 
     Parameters
     ----------
-    dt : float
-        Step [s] (the first step, if ``growth`` > 1).
+    dt : float or None
+        Step [s] (the first step, if ``growth`` > 1). None (default): the scene's grid
+        (:meth:`for_domain`): 1e-4 s through a sheet; along a wicking strip a geometric
+        grid from 1e-4 s growing by :data:`STRIP_GROWTH` = 1.02 (unless another
+        ``growth`` is given): 475 steps to 60 s, 591 to 600 s, where uniform 1e-4 s
+        steps would be 600 000 to 60 s.
     growth : float
         Each step is ``growth`` times the previous one (1: uniform steps; > 1: a
         geometric grid, the second baseline), up to ``dt_max``.
@@ -573,7 +584,7 @@ class BackwardEuler:
     (1e-12 Δt in time).
     """
 
-    dt: float = 1e-4
+    dt: float | None = None
     growth: float = 1.0
     dt_max: float = math.inf
     newton_tol: float = 1e-10
@@ -582,19 +593,33 @@ class BackwardEuler:
     max_wall_time: float = 600.0
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.dt) and 0.0 < self.dt):
+        if self.dt is not None and not (math.isfinite(self.dt) and 0.0 < self.dt):
             raise ValueError(f"BackwardEuler.dt = {self.dt!r} must be a positive finite step [s]")
         if not (math.isfinite(self.growth) and 1.0 <= self.growth <= 10.0):
             raise ValueError(f"BackwardEuler.growth = {self.growth!r} is outside the allowed "
                              "range [1, 10]")
-        if not self.dt_max >= self.dt:
-            raise ValueError(f"BackwardEuler.dt_max = {self.dt_max!r} must be ≥ dt = {self.dt!r}")
+        dt = DEFAULT_DT if self.dt is None else self.dt
+        if not self.dt_max >= dt:
+            raise ValueError(f"BackwardEuler.dt_max = {self.dt_max!r} must be ≥ dt = {dt!r}")
         if not (0.0 < self.newton_tol < 1e-2):
             raise ValueError(f"BackwardEuler.newton_tol = {self.newton_tol!r} is outside the "
                              "allowed range (0, 1e-2)")
         if not (isinstance(self.max_newton, int) and self.max_newton >= 1):
             raise ValueError(f"BackwardEuler.max_newton = {self.max_newton!r} must be a "
                              "positive integer")
+
+    def for_domain(self, domain: str = "sheet") -> BackwardEuler:
+        """These settings with ``dt = None`` made the default grid of the solved
+        ``domain``: ``dt`` = 1e-4 s; along a wicking ``"strip"`` growing by
+        :data:`STRIP_GROWTH` per step if ``growth`` is 1. Unchanged if ``dt`` is given.
+        :func:`mol_paper.simulate` calls it, so a run's ``settings`` record the grid it
+        used."""
+        if domain not in ("sheet", "strip"):
+            raise ValueError(f"domain = {domain!r} must be 'sheet' or 'strip'")
+        if self.dt is not None:
+            return self
+        growth = STRIP_GROWTH if domain == "strip" and self.growth == 1.0 else self.growth
+        return dataclasses.replace(self, dt=DEFAULT_DT, growth=growth)
 
     def run(self, system: DAESystem, t_start: float, y0, yp0, t_out,
             t_stop: float | None = None, *, progress=None) -> Segment:
@@ -622,7 +647,7 @@ class BackwardEuler:
         while rec.pending and rec.next_output <= t:
             rec.add(y)
         g_old = events(t, y, yp) if events.n else None
-        h = self.dt
+        h = DEFAULT_DT if self.dt is None else self.dt   # (run directly: a sheet's)
         deadline = rec.clock + self.max_wall_time
         t_end = rec.t_end
         while t < t_end:
