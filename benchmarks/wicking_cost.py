@@ -1,6 +1,7 @@
 """Run time of a 5 cm MondiCF strip in DW to 60 s (horizontal and vertical) at 200 and 800
-nodes, IDA (default tolerances) and backward Euler (Δt = 0.1 s), in one process after a
-warm-up run (numba compiles once): wall time, steps, uptake and wetted length.
+nodes, IDA (default tolerances) and backward Euler (Δt = 0.1 s, and its default grid along
+a strip: from 1e-4 s growing 1.02 per step), in one process after a warm-up run (numba
+compiles once): wall time, steps, uptake and wetted length.
 
     python benchmarks/wicking_cost.py
 """
@@ -21,7 +22,8 @@ def main() -> list[dict]:
     for beta in (0.0, 90.0):
         scene = mp.Wicking(P.MONDI_CF, P.DW, 0.05, beta)
         for n in (200, 800):
-            for name, solver in (("IDA", mp.IDA()), ("BE 0.1 s", mp.BackwardEuler(dt=0.1))):
+            for name, solver in (("IDA", mp.IDA()), ("BE 0.1 s", mp.BackwardEuler(dt=0.1)),
+                                 ("BE()", mp.BackwardEuler())):
                 t0 = time.perf_counter()
                 sol = mp.simulate(scene, 60.0, t_eval=np.linspace(0.0, 60.0, 61),
                                   mesh=mp.Mesh(n), solver=solver)
