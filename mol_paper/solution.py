@@ -57,8 +57,8 @@ class Solution:
         absorbed_volume`` [m³/m²]: the
         discrete scheme conserves liquid, so this is round-off (|error| / absorbed
         ≲ 1e-12; with IDA it grows with the permeability, the round-off of its linear
-        solves entering through its last Newton update: 9.3e-7 for a sheet at
-        k = 1e-9 m², 3.8e-8 at rtol 1e-6, docs/wicking.md).
+        solves entering through its last Newton update: 6.2e-8 for a sheet at
+        k = 1e-9 m², 1.5e-9 at rtol 1e-6, docs/wicking.md).
     strain, curvature : ndarray, shape (n_t,)
         Mean strain ε0 [-] and curvature κ [1/m] (negative for a swollen top) from
         :func:`mol_paper.mechanics.sheet_response`, computed on first access. κ is

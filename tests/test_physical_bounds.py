@@ -225,19 +225,22 @@ def _raw_min_pore_saturation(seen) -> float:
     return least
 
 
-@pytest.mark.parametrize("nodes", [40, 60])
-def test_a_nearly_full_start_is_not_refused_for_its_tolerance_level_overshoot(nodes):
-    """From S_p0 = 0.99, S_f0 = 1 the sheet takes up 1 % of its pore space (plus the
-    saturated storage): 4.4430012e-7 m³/m² on any mesh, the liquid of full pores at
-    p_c = 0 less the initial liquid. IDA's approach to that equilibrium overshoots it by
-    5.6e-8 of the domain's capacity (Mesh(60); gone at rtol 1e-6), which is 2.4e-5 of
-    the uptake: the guard refused it while its allowance was 1e-5 of the uptake alone.
-    The allowance is 1e-5 of the liquid held (initial plus taken up), the scale the
-    integrator holds the contents to; a dry start is judged exactly as before."""
-    initial = mp.InitialState(pore_saturation=0.99, fiber_saturation=1.0)
+@pytest.mark.parametrize("s_p0,nodes", [(0.99, 40), (0.99, 60), (0.995, 100), (0.999, 40)])
+def test_a_nearly_full_start_is_not_refused_for_its_tolerance_level_overshoot(s_p0, nodes):
+    """From S_p0 ≥ 0.99, S_f0 = 1 the sheet takes up (1 − S_p0) of its pore space plus
+    the saturated storage at p_c = 0, φ_p H (1 − S_p0 + ε) with ε = 1e-3, on any mesh.
+    IDA's approach to that equilibrium overshoots it at the tolerance of the liquid
+    contents: measured 1e-5 and 1.1e-5 of the uptake (S_p0 = 0.995 on Mesh(100), 0.999
+    on Mesh(40); before the fiber unknowns' error weights 2.4e-5 at 0.99 on Mesh(60)),
+    7e-8 and 3e-8 of the liquid held, which the guard refused while its allowance was
+    1e-5 of the uptake alone. The allowance is 1e-5 of the liquid held (initial plus
+    taken up), the scale the integrator holds the contents to; a dry start is judged
+    exactly as before."""
+    initial = mp.InitialState(pore_saturation=s_p0, fiber_saturation=1.0)
     sol = mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW, initial=initial), 60.0,
                       mesh=mp.Mesh(nodes))
-    assert sol.absorbed_volume[-1] == pytest.approx(4.4430012e-7, rel=1e-7)
+    room = P.MONDI_CF.porosity * P.MONDI_CF.thickness * (1.0 - s_p0 + 1e-3)
+    assert sol.absorbed_volume[-1] == pytest.approx(room, rel=1e-9)
     held = sol.initial_liquid_volume + sol.absorbed_volume
     fall = np.maximum.accumulate(sol.absorbed_volume) - sol.absorbed_volume
     assert np.max(fall / held) < 1e-5

@@ -431,9 +431,9 @@ def test_mass_balance_of_a_very_permeable_medium_is_limited_by_the_linear_solves
     entries reach 7.3e16 per unit content and second (9.9e9 at MondiCF's own K_sat):
     the round-off of a linear solve, ε_mach times that, enters the liquid balance
     through IDA's last Newton update, which IDA stops at its convergence test (not at
-    a residual). Measured (immersion, 200 nodes, 10 s): IDA 9.3e-7 at the default
-    rtol, 3.8e-8 at 1e-6, 2.1e-10 at 1e-8; backward Euler, which iterates to
-    newton_tol = 1e-10, 2.2e-13. A 5 cm strip of the same medium keeps 1.8e-12 (its
+    a residual). Measured (immersion, 200 nodes, 10 s): IDA 6.2e-8 at the default
+    rtol, 1.5e-9 at 1e-6, 1.8e-11 at 1e-8; backward Euler, which iterates to
+    newton_tol = 1e-10, 2.2e-13. A 5 cm strip of the same medium keeps 1.9e-13 (its
     elements are ~1000 times longer, the Jacobian's entries 10⁶ times smaller)."""
     medium = dataclasses.replace(P.MONDI_CF, permeability=1e-9)
     scene = mp.Immersion(mp.Sheet(medium), P.DW)
@@ -443,7 +443,7 @@ def test_mass_balance_of_a_very_permeable_medium_is_limited_by_the_linear_solves
     loose = balance(mp.simulate(scene, 10.0))
     tight = balance(mp.simulate(scene, 10.0, solver=mp.IDA(rtol=1e-6, atol=1e-8)))
     euler = balance(mp.simulate(scene, 10.0, solver=mp.BackwardEuler(dt=1e-6, growth=1.1)))
-    assert loose <= 1e-6 and tight < 0.2 * loose and tight <= 1e-7
+    assert loose <= 1e-6 and tight < 0.2 * loose and tight <= 1e-8
     assert euler <= 1e-11
 
 

@@ -79,8 +79,9 @@ class Phase(DAESystem):
         let through (seen at rtol = 1e-2). The allowance is relative to the liquid
         held, not to the uptake alone: the integrators hold the liquid contents to
         their tolerance, and from a nearly full start (S_p0 = 0.99) the uptake is 1 %
-        of the liquid; IDA's approach to the saturated equilibrium overshot it there
-        by 5.6e-8 of the domain's capacity, 2.4e-5 of the uptake (Mesh(60)).
+        of the liquid or less; IDA's approach to the saturated equilibrium overshoots
+        it by ~1e-5 of the uptake there (measured 2.4e-5, S_p0 = 0.99 on Mesh(60)),
+        ~1e-7 of the liquid held.
         """
         absorbed = sum(self.disc.absorbed(y, self.wet).values())
         top = self._absorbed_max
