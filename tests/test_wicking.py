@@ -28,6 +28,9 @@ from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.laws.linear import LinearRetention
 from mol_paper.problem.scenes import GRAVITY
 from mol_paper.problem.serialise import from_json, scene_from_dict, scene_to_dict, to_json
+from mol_paper.transport.dae import Discretisation
+from mol_paper.transport.options import TransportOptions
+from mol_paper.transport.phase import Phase
 from mol_paper.transport.stack import LayerStack
 
 NO_FIBERS = dataclasses.replace(P.MONDI_CF, fiber_capacity=0.0, fiber_diffusivity=0.0)
@@ -191,7 +194,7 @@ def test_sorptivity_with_a_residual_saturation_and_an_initial_state(law, residua
     length = 3.0 * sorptivity * math.sqrt(t_end) / mobile   # front at ~L/3
     scene = mp.Wicking(medium, P.DW, length, initial=mp.InitialState(pore_saturation=initial))
     sol = mp.simulate(scene, t_end, mesh=_uniform(200), t_eval=np.linspace(0.0, t_end, 41))
-    assert sol.front_position(0.5 * (1.0 + initial))[-1] < 0.5 * length
+    assert sol.front_position(0.5)[-1] < 0.5 * length   # θ = (θ_i + θ_s)/2 at mid-strip
     ours = _fitted_sorptivity(sol)
     assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
     assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
@@ -294,6 +297,156 @@ def test_stop_at_ends_the_run_when_the_front_gets_there(solver):
     assert free.front_position(0.3)[-1] == pytest.approx(0.02, rel=tol)
 
 
+@pytest.mark.parametrize("solver", [mp.IDA(), mp.BackwardEuler(dt=0.05)], ids=["IDA", "BE"])
+def test_the_front_is_read_above_the_initial_state(solver):
+    """With S_r = 0.2 and S_p0 = 0.6, above the default level 0.5 of the pore saturation:
+    the front (and ``stop_at``) is at S_p = S_b + level (1 − S_b), S_b = max(S_p0, S_r),
+    the effective saturation half-way from its initial value to full (S_p = 0.8). It
+    starts inside the first cell, moves as √t (a horizontal strip from a uniform state is
+    self-similar: x_f/√t measured constant to 1e-3), and the event fires where
+    ``front_position`` gets to the position (a reading of the raw S_p put the front at the
+    far end at t = 0 and fired the event at once)."""
+    medium = dataclasses.replace(NO_FIBERS, residual_saturation=0.2)
+    scene = mp.Wicking(medium, P.DW, 0.005, initial=mp.InitialState(pore_saturation=0.6),
+                       stop_at=0.002)
+    assert scene.front_saturation() == pytest.approx(0.8, abs=1e-15)
+    assert scene.front_saturation(0.25) == pytest.approx(0.7, abs=1e-15)
+    sol = mp.simulate(scene, 1e3, t_eval=np.linspace(0.0, 1e3, 2001), mesh=_uniform(100),
+                      solver=solver)
+    t_hit = sol.events["front_reached"]
+    assert 60.0 < t_hit < 70.0 and sol.t[-1] == t_hit     # measured 65.43 s (IDA), 65.45 (BE)
+    front = sol.front_position()
+    assert front[0] < sol.x[1]
+    assert front[-1] == pytest.approx(0.002, rel=1e-3) and np.all(front[:-1] < 0.002)
+    similarity = front[1:] / np.sqrt(sol.t[1:])
+    late = similarity[len(similarity) // 8:]
+    assert late.max() / late.min() - 1.0 < 3e-3
+    # the front is where the pore saturation crosses 0.8
+    k = len(sol.t) // 2
+    assert np.interp(front[k], sol.x, sol.pore_saturation[k]) == pytest.approx(0.8, abs=1e-12)
+
+
+def test_wetted_length_final_reads_the_front_at_the_scene_level():
+    """``wetted_length_final`` (sweeps, the command line) is the front at ``stop_at``'s
+    level, the level the run stopped at, else at 0.5."""
+    from mol_paper.analysis.quantities import wetted_length_final
+    scene = mp.Wicking(NO_FIBERS, P.DW, 0.003, stop_at=(0.001, 0.3))
+    sol = mp.simulate(scene, 1e3, mesh=_uniform(60))
+    assert wetted_length_final(sol) == pytest.approx(0.001, rel=1e-3)
+    assert wetted_length_final(sol) > sol.front_position(0.5)[-1] * 1.01
+    free = mp.simulate(dataclasses.replace(scene, stop_at=None), 10.0, mesh=_uniform(60))
+    assert free.scene.front_level == 0.5
+    assert wetted_length_final(free) == free.front_position(0.5)[-1]
+
+
+def _strip_phase(scene, n=50):
+    """The discretisation and phase of ``scene`` with its end held, as simulate builds them."""
+    disc = Discretisation(LayerStack.of(scene), _uniform(n), scene.liquid.viscosity,
+                          TransportOptions(), wettable_faces=("bottom",),
+                          body_force=scene.body_force, domain=scene.domain)
+    return disc, Phase(disc, ("bottom",), bounds=(1.0, 1e-3, 1e-5))
+
+
+def test_messages_along_a_strip_name_x_and_the_strip():
+    """Refusals on a strip name its coordinate x (in mm from the wetted end) and the strip,
+    not a sheet's z and layers."""
+    scene = mp.Wicking(P.MONDI_CF, P.DW, 0.05)
+    disc, phase = _strip_phase(scene)
+    lay = disc.layout
+    y = disc.switch_faces(np.zeros(disc.n_unknowns), (), ("bottom",))
+    bad = y.copy()
+    bad[lay.content[10]] = -0.01        # a pore overdraw at node 10, x = 10.2 mm
+    assert phase.check_step(1.0, bad).startswith(
+        "the solution left its physical bounds at t = 1 s: pore saturation = ")
+    assert "at x = 10.2 mm (allowed ≥ -0.001)" in phase.check_step(1.0, bad)
+    assert disc.describe_unknown(lay.content[10]) == (
+        "θ (liquid content) at node 10 (x = 10.2 mm, strip MondiCF)")
+    full = y.copy()
+    full[lay.content[1:5]] = 0.5
+    full[lay.absorbed["bottom"]] += 0.5 * lay.capacity[1:5].sum() / disc.volume_scale
+    assert phase.check_step(2.0, full) is None
+    assert "back out through the wetted end" in phase.check_step(3.0, y)
+    with pytest.raises(ValueError, match="fiber_saturation = 0.5: the strip has no fibers"):
+        mp.Wicking(NO_FIBERS, P.DW, 0.05, initial=mp.InitialState(fiber_saturation=0.5))
+    # through a sheet: z in µm and the layer
+    sheet = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    with pytest.raises(ValueError, match="no layer of this sheet has fibers"):
+        mp.Immersion(mp.Sheet(NO_FIBERS), P.DW, initial=mp.InitialState(fiber_saturation=0.5))
+    sheet_disc = Discretisation(LayerStack.of(sheet), _uniform(50), P.DW.viscosity,
+                                TransportOptions(), wettable_faces=("bottom",))
+    assert "(z = 9.122 µm, paper MondiCF)" in sheet_disc.describe_unknown(   # the half sheet
+        sheet_disc.layout.content[10])
+
+
+def test_backward_euler_takes_a_geometric_grid_along_a_strip_by_default():
+    """``BackwardEuler()`` along a strip: steps from 1e-4 s growing by 1.02 (475 steps
+    to 60 s; uniform 1e-4 s steps, the sheet's default, would be 600 000), a fixed
+    fraction of the time elapsed as suits a front moving as √t. Measured on the 5 cm
+    MondiCF strip (default mesh) against IDA at rtol 1e-8: front −2.3e-3, uptake
+    −4.4e-4 at 60 s. A sheet keeps uniform 1e-4 s steps; a given dt is kept."""
+    scene = mp.Wicking(NO_FIBERS, P.DW, 0.005)
+    t = np.linspace(0.0, 60.0, 13)
+    sol = mp.simulate(scene, 60.0, t_eval=t, mesh=_uniform(50), solver=mp.BackwardEuler())
+    assert (sol.settings["solver"]["dt"], sol.settings["solver"]["growth"]) == (1e-4, 1.02)
+    assert sol.stats["steps"] == 475
+    ref = mp.simulate(scene, 60.0, t_eval=t, mesh=_uniform(50),
+                      solver=mp.IDA(rtol=1e-8, atol=1e-10))
+    assert sol.front_position()[-1] == pytest.approx(ref.front_position()[-1], rel=5e-3)
+    assert sol.absorbed_volume[-1] == pytest.approx(ref.absorbed_volume[-1], rel=1e-3)
+    sheet = mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), 0.01, mesh=mp.Mesh(20),
+                        solver=mp.BackwardEuler())
+    assert (sheet.settings["solver"]["dt"], sheet.settings["solver"]["growth"]) == (1e-4, 1.0)
+    assert sheet.stats["steps"] == 100
+    assert mp.BackwardEuler(dt=0.1).for_domain("strip") == mp.BackwardEuler(dt=0.1)
+    assert mp.BackwardEuler(growth=1.1).for_domain("strip") == mp.BackwardEuler(
+        dt=1e-4, growth=1.1)
+
+
+def test_backward_euler_event_time_converges_with_order_one():
+    """Backward Euler's ``front_reached`` is located on its own solution (Brent's method
+    on the step fraction, each trial a backward-Euler step from the step's start), so
+    the front there is at the position to the root tolerance; what moves with Δt is the
+    scheme's first-order error. Measured (5 mm MondiCF strip, 50 nodes, front at 1 mm,
+    IDA at rtol 1e-9: 42.784 s): +1.28e-2, +6.33e-3, +3.03e-3, +1.48e-3 at Δt = 2, 1,
+    0.5, 0.25 s, halving with Δt (ratios 2.03, 2.09, 2.05)."""
+    scene = mp.Wicking(P.MONDI_CF, P.DW, 0.005, stop_at=0.001)
+    mesh = _uniform(50)
+    ref = mp.simulate(scene, 200.0, mesh=mesh, solver=mp.IDA(rtol=1e-9, atol=1e-11))
+    t_ref = ref.events["front_reached"]
+    steps = np.array([2.0, 1.0, 0.5, 0.25])
+    errors = []
+    for dt in steps:
+        sol = mp.simulate(scene, 200.0, mesh=mesh, solver=mp.BackwardEuler(dt=float(dt)))
+        assert sol.front_position()[-1] == pytest.approx(0.001, rel=1e-9)
+        errors.append(sol.events["front_reached"] / t_ref - 1.0)
+    errors = np.array(errors)
+    assert np.all(errors > 0)
+    order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert 0.95 < order < 1.1, (order, errors)
+    assert errors[0] < 2e-2
+
+
+def test_mass_balance_of_a_very_permeable_medium_is_limited_by_the_linear_solves():
+    """At k = 1e-9 m² (7e6 times MondiCF's K_sat) the saturated zone's flux Jacobian
+    entries reach 7.3e16 per unit content and second (9.9e9 at MondiCF's own K_sat):
+    the round-off of a linear solve, ε_mach times that, enters the liquid balance
+    through IDA's last Newton update, which IDA stops at its convergence test (not at
+    a residual). Measured (immersion, 200 nodes, 10 s): IDA 6.2e-8 at the default
+    rtol, 1.5e-9 at 1e-6, 1.8e-11 at 1e-8; backward Euler, which iterates to
+    newton_tol = 1e-10, 2.2e-13. A 5 cm strip of the same medium keeps 1.9e-13 (its
+    elements are ~1000 times longer, the Jacobian's entries 10⁶ times smaller)."""
+    medium = dataclasses.replace(P.MONDI_CF, permeability=1e-9)
+    scene = mp.Immersion(mp.Sheet(medium), P.DW)
+
+    def balance(sol):
+        return np.abs(sol.mass_balance_error).max() / sol.absorbed_volume[-1]
+    loose = balance(mp.simulate(scene, 10.0))
+    tight = balance(mp.simulate(scene, 10.0, solver=mp.IDA(rtol=1e-6, atol=1e-8)))
+    euler = balance(mp.simulate(scene, 10.0, solver=mp.BackwardEuler(dt=1e-6, growth=1.1)))
+    assert loose <= 1e-6 and tight < 0.2 * loose and tight <= 1e-8
+    assert euler <= 1e-11
+
+
 def test_inlet_flux_is_the_rate_of_uptake():
     scene = mp.Wicking(P.MONDI_CF, P.DW, 0.01, 90.0)   # fibers take up at the inlet too
     t = np.linspace(0.0, 4.0, 81)
@@ -368,10 +521,12 @@ def test_a_sweep_over_strips(tmp_path):
 
 @pytest.mark.slow
 def test_hf135_lateral_flow_against_fronts_own_van_genuchten():
-    """The HF135 strip of examples/wicking.py (Buser 2016, set up from θ_r as the
-    example does) against fronts' own van Genuchten–Mualem diffusivity
-    (``fronts.D.van_genuchten``, no air entry): the time for S_e = 0.5 to reach 4 cm.
-    Measured: ours 61.77 s, fronts 61.85 s (−0.13 %; our air entry 14 Pa and g)."""
+    """The HF135 strip of examples/wicking.py (Buser 2016: ``Medium.from_hydraulics``, S_r
+    = θ_r/θ_s, no air entry) started from its residual saturation instead of Buser's θ_i,
+    against fronts' own van Genuchten–Mualem diffusivity (``fronts.D.van_genuchten``, from
+    1e-4 of the mobile range above θ_r, where D vanishes): the time for the front (level
+    0.5: S_e = 0.5) to reach 4 cm. Measured: ours 61.78 s, fronts 61.85 s (−1.2e-3; the
+    former set-up of the mobile pore space with a 14 Pa air entry gave 61.77 s)."""
     fronts = pytest.importorskip("fronts")
     from scipy.optimize import brentq
     example = __import__("runpy").run_path(
@@ -385,8 +540,9 @@ def test_hf135_lateral_flow_against_fronts_own_van_genuchten():
         sim = fronts.solve(d, i=p["theta_r"] + 1e-4 * span, b=p["theta_s"] - 1e-7)
         o = brentq(lambda o: sim(o=o) - (p["theta_r"] + 0.5 * span), 1e-9, 0.999999 * sim.oi)
     t_fronts = (0.04 / o) ** 2
-    scene = mp.Wicking(example["hf135_medium"](), example["WATER"], 0.05,
-                       stop_at=(0.04, 0.5))
+    medium = example["hf135_medium"]()
+    scene = mp.Wicking(medium, example["WATER"], 0.05, stop_at=0.04,
+                       initial=mp.InitialState(pore_saturation=medium.residual_saturation))
     sol = mp.simulate(scene, 1e3, mesh=_uniform(200))
     assert sol.events["front_reached"] == pytest.approx(t_fronts, rel=5e-3)
 
@@ -422,9 +578,10 @@ def test_hf135_lateral_flow_from_buser_initial_state():
     """HF135 (Buser 2016) set up as a user would: the whole pore space (θ_s = 0.945), its
     residual θ_r = 0.0473 as S_r, the membrane's initial θ_i = 0.102755 (the value of
     fronts' HF135 example, from Buser's initial pressure) as S_p0, α in 1/Pa, k given,
-    no air entry (n ≥ 2). The time for S_e = 0.5 to reach 4 cm against
-    ``fronts.D.van_genuchten`` from the same θ_i: fronts 57.29 s; measured ours 57.19 s
-    (200 nodes, −1.8e-3), 57.18 s (800, −1.9e-3)."""
+    no air entry (n ≥ 2). The time for the front (level 0.5: θ half-way from θ_i to θ_s)
+    to reach 4 cm against ``fronts.D.van_genuchten`` from the same θ_i: fronts 58.32 s;
+    measured ours 58.22 s (200 nodes, −1.8e-3), 58.21 s (800, −1.9e-3). (At S_e = 0.5,
+    level 0.467 from this θ_i: fronts 57.29 s, ours 57.19 s.)"""
     fronts = pytest.importorskip("fronts")
     from scipy.optimize import brentq
     theta_r, theta_s, theta_i, k, alpha_head, n = 0.0473, 0.945, 0.102755, 5.50e-13, 0.2555, 2.3521
@@ -432,7 +589,7 @@ def test_hf135_lateral_flow_from_buser_initial_state():
     with np.errstate(under="ignore"):
         d = fronts.D.van_genuchten(n=n, alpha=alpha_head, k=k, theta_range=(theta_r, theta_s))
         sim = fronts.solve(d, i=theta_i, b=theta_s - 1e-7)
-        half = theta_r + 0.5 * (theta_s - theta_r)
+        half = theta_i + 0.5 * (theta_s - theta_i)   # the front at level 0.5
         o = brentq(lambda o: sim(o=o) - half, 1e-9, 0.999999 * sim.oi)
     t_fronts = (0.04 / o) ** 2
     s_r = theta_r / theta_s
@@ -441,7 +598,7 @@ def test_hf135_lateral_flow_from_buser_initial_state():
         residual_saturation=s_r)
     scene = mp.Wicking(medium, water, 0.05,
                        initial=mp.InitialState(pore_saturation=theta_i / theta_s),
-                       stop_at=(0.04, s_r + 0.5 * (1.0 - s_r)))
+                       stop_at=0.04)
     sol = mp.simulate(scene, 1e3, mesh=_uniform(200))
     assert sol.events["front_reached"] == pytest.approx(t_fronts, rel=5e-3)
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
@@ -487,7 +644,7 @@ def test_horizontal_infiltration_matches_hydrus_1infiltr():
     per_sqrt_hour = 100.0 * math.sqrt(3600.0 / t_end)   # [m/√s at t_end] → [cm/√h]
     ours_flux = 2.0 * sol.inlet_flux[-1] * t_end * per_sqrt_hour
     ours_uptake = sol.absorbed_volume[-1] * per_sqrt_hour
-    position = sol.front_position(0.5 * (1.0 + theta_i / theta_s))[-1]
+    position = sol.front_position(0.5)[-1]   # where θ = (θ_s + θ_i)/2
     assert position < 0.5 * scene.length                        # still semi-infinite
     front = position * per_sqrt_hour
     sqrt_t = np.sqrt(h["t_h"])
