@@ -26,6 +26,7 @@ __all__ = [
     "DEFAULT_STORAGE", "DEFAULT_SMOOTHING",
     "rounded_saturation", "rounded_inverse_saturation", "rounded_saturation_scalar",
     "rounded_saturation_at", "rounded_inverse_at", "generic_continuation",
+    "flat_zone_pressure", "flat_zone_saturation", "flat_pressure", "flat_u_at_pressure",
     "RegularisedLaw", "GenericPressureInU",
 ]
 
@@ -169,19 +170,29 @@ class RegularisedLaw:
     smoothing: float = DEFAULT_SMOOTHING
 
     @cached_property
-    def in_u(self) -> PressureInU:
-        """The law's p_c(u) beyond [0, 1] (``law.pressure_in_u()``)."""
+    def _law_in_u(self) -> PressureInU:
+        """The law's own continuation (``law.pressure_in_u()``)."""
         return self.law.pressure_in_u()
+
+    @cached_property
+    def in_u(self) -> PressureInU:
+        """The law's p_c(u) beyond [0, 1] (``law.pressure_in_u()``; a law flatter at
+        saturation than the saturated zone, L₀ < ``storage``, continued by
+        :meth:`GenericPressureInU.regularised`)."""
+        base = self._law_in_u
+        if isinstance(base, GenericPressureInU):
+            return base.regularised(self.storage, self.rounding)
+        return base
 
     @property
     def saturation_length(self) -> float:
         """L₀ = pc_min/|dp_c/du| at u = 1 [-] (see :attr:`rounding`)."""
-        return self.in_u.saturation_length
+        return self._law_in_u.saturation_length
 
     @cached_property
     def slope(self) -> float:
         """dS/du in the saturated zone, ε [-]: ``storage`` spread over the zone."""
-        return self.in_u.storage_slope(self.storage)
+        return self._law_in_u.storage_slope(self.storage)
 
     @property
     def u_wet(self) -> float:
@@ -283,6 +294,17 @@ class GenericPressureInU:
       w₂ = L₀/2, a + b = |p'(1)|, a fixed by p_c = 0 at u_wet = 2. C^∞, decreasing,
       and the zone keeps length 1 in u, so the rounding (length ≤ smoothing) has
       decayed there and the storage slope stays small.
+    * ``L₀ < storage`` (:meth:`regularised`; a law flatter at saturation than the
+      saturated zone's pseudo-storage, e.g. van Genuchten without an air entry, L₀ ~
+      1e-12): the saturated zone begins inside the law, at the pressure p_r where the
+      law's own pressure length ``L(p) = p |dS/dp|`` reaches the pseudo-storage. Above
+      p_r the law is kept; for S_p ≥ S(p_r) the pressure is a monotone cubic in S_p
+      from (S(p_r), p_r), with the law's slope there, to p_c = 0 at the saturated
+      zone's content S(u_wet) = 1 + ε(1 − …) (:func:`flat_zone_pressure`), and
+      p_c(u) = that pressure at the rounded saturation S(u). So |dp_c/dS_p| ≤ ~1.5
+      p_r/storage (instead of the law's ~p_c/(n (1 − S)), 1e10 Pa and more near a
+      missing air entry), the rounding of S(u) shapes only the coordinate u and no
+      longer the law S_p(p_c), and no p_c is reached only within round-off of S_p.
 
     The pores store ``1 + ε (u − 1)`` with ``ε = storage/(u_wet − 1)``
     (:meth:`storage_slope`): the excess at p_c = 0 is ``storage`` of the pore volume,
@@ -292,9 +314,26 @@ class GenericPressureInU:
     ``pressure_with_derivative(S) -> (p_c, dp_c/dS)`` and the float twins
     ``pressure_scalar(S) -> (p_c, dp_c/dS)``, ``saturation_scalar(p_c) -> (S, dS/dp_c)``
     (:class:`~mol_paper.laws.cutoff.CutOffLaw` has them).
+
+    Parameters
+    ----------
+    law : RetentionLaw
+        The law.
+    storage : float
+        The saturated zone's excess liquid at p_c = 0 (fraction of the pore volume)
+        [-]; 0: the law's own air entry ends the unsaturated zone whatever its slope.
+    rounding : float
+        Width w of the rounding of S(u) [-] (:attr:`RegularisedLaw.rounding`).
     """
 
     law: RetentionLaw
+    storage: float = 0.0
+    rounding: float = 0.0
+
+    def regularised(self, storage: float, rounding: float) -> GenericPressureInU:
+        """This continuation for a saturated zone of ``storage`` [-] and a rounding of
+        width ``rounding`` [-]: for a law with L₀ < storage the flat-law zone above."""
+        return GenericPressureInU(self.law, float(storage), float(rounding))
 
     @cached_property
     def _constants(self) -> tuple[float, ...]:
@@ -313,6 +352,40 @@ class GenericPressureInU:
             b = -dp1 - a
             u_wet = 2.0
         return pc_min, law.pc_max, dp0, dp1, a, b, w2, u_wet, float(law.pressure(1.0))
+
+    @cached_property
+    def flat_zone(self) -> np.ndarray:
+        """``[p_r, S(p_r), S_wet, p'(S(p_r)), m₁, ε, w]`` of the flat-law zone [Pa, -, -,
+        Pa, Pa, -, -] (:func:`flat_zone_pressure`), or zeros where the law keeps its own
+        air entry (L₀ ≥ storage)."""
+        out = np.zeros(7)
+        storage = self.storage
+        if not (storage > 0.0 and self.saturation_length < storage):
+            return out
+        law = self.law
+        pc_min, pc_max = law.pc_min, law.pc_max
+
+        def length(p):   # the law's pressure length p |dS/dp| [-]
+            return -p * law.saturation_scalar(p)[1]
+
+        lo, hi = pc_min, 2.0 * pc_min
+        while length(hi) < storage:
+            lo, hi = hi, 2.0 * hi
+            if hi >= pc_max:   # never as steep as the pseudo-storage: keep the air entry
+                return out
+        for _ in range(200):   # bisection in ln p to round-off
+            mid = math.sqrt(lo * hi)
+            if not lo < mid < hi:
+                break
+            lo, hi = (mid, hi) if length(mid) < storage else (lo, mid)
+        p_r = hi
+        s_r, ds_r = law.saturation_scalar(p_r)
+        eps = self.storage_slope(storage)
+        s_wet = rounded_saturation_at(self.u_wet, eps, self.rounding)[0]
+        # the secant slope at the wet end: the cubic is monotone for
+        # p'(S(p_r))/secant = (S_wet − S(p_r))/storage ≈ 1 + 1/n ≤ 3 (Fritsch–Carlson)
+        out[:] = p_r, s_r, s_wet, 1.0 / ds_r, -p_r / (s_wet - s_r), eps, self.rounding
+        return out
 
     @property
     def saturation_length(self) -> float:
@@ -333,16 +406,22 @@ class GenericPressureInU:
         """p_c(u) [Pa] and dp_c/du [Pa], C¹ and strictly decreasing."""
         _, _, dp0, _, a, b, w2, _, _ = self._constants
         u = np.asarray(u, dtype=float)
+        z = self.flat_zone
+        if z[0] > 0.0:
+            s, ds = rounded_saturation(u, z[5], z[6])
+            p, dp = self.law.pressure_with_derivative(np.minimum(np.maximum(s, 0.0), z[1]))
+            return _flat_continued(s, ds, np.asarray(p, dtype=float),
+                                   np.asarray(dp, dtype=float), dp0, z)
         p, dp = self.law.pressure_with_derivative(np.minimum(np.maximum(u, 0.0), 1.0))
         return _continued(u, np.asarray(p, dtype=float), np.asarray(dp, dtype=float),
                           dp0, a, b, w2)
 
     def kernel_parameters(self) -> np.ndarray:
         """``[p'(0), a, b, w₂, pc_min, pc_max, p_c(1)]`` of :func:`generic_continuation`
-        and :func:`generic_saturated_u`, then the law's own
+        and :func:`generic_saturated_u`, the :attr:`flat_zone`, then the law's own
         ``kernel_parameters()`` (what the compiled residual reads)."""
         pc_min, pc_max, dp0, _, a, b, w2, _, p1 = self._constants
-        return np.concatenate([[dp0, a, b, w2, pc_min, pc_max, p1],
+        return np.concatenate([[dp0, a, b, w2, pc_min, pc_max, p1], self.flat_zone,
                                self.law.kernel_parameters()])
 
     def kirchhoff(self, p_c: ArrayLike) -> np.ndarray:
@@ -356,6 +435,12 @@ class GenericPressureInU:
     def pressure_scalar(self, u: float) -> tuple[float, float]:
         """:meth:`pressure` at one u (floats)."""
         _, _, dp0, _, a, b, w2, _, p1 = self._constants
+        z = self.flat_zone
+        if z[0] > 0.0:
+            s, ds = rounded_saturation_at(float(u), z[5], z[6])
+            p, dp = self.law.pressure_scalar(min(max(s, 0.0), z[1]))
+            p, dp = flat_pressure(s, ds, p, dp, dp0, z, 0)
+            return float(p), float(dp)
         if u > 1.0:
             x = u - 1.0
             e = math.exp(max(-x / w2, -700.0))
@@ -372,10 +457,95 @@ class GenericPressureInU:
         pc_min, pc_max, dp0, _, a, b, w2, _, p1 = self._constants
         if p > pc_max:
             return (p - pc_max) / dp0, 1.0 / dp0
+        z = self.flat_zone
+        if z[0] > 0.0:
+            s, ds = self.law.saturation_scalar(max(float(p), z[0]))
+            u, du = flat_u_at_pressure(float(p), s, ds, z, 0)
+            return float(u), float(du)
         if p >= pc_min:
             return self.law.saturation_scalar(p)
         u, du = generic_saturated_u(float(p), a, b, w2, p1)
         return float(u), float(du)
+
+
+# --- the saturated zone of a law flat at saturation ---------------------------------------
+# z = GenericPressureInU.flat_zone from z[o] on: p_r, S_r = S(p_r), S_wet, m₀ = p'(S_r), m₁,
+# ε, w
+
+@pointwise
+def flat_zone_pressure(s, z, o):
+    """(p_c [Pa], dp_c/dS [Pa]) at S ≥ S_r in the flat-law zone of
+    :class:`GenericPressureInU`: the cubic Hermite interpolant in S from (S_r, p_r) with
+    slope m₀ (the law's) to (S_wet, 0) with slope m₁ (the secant), and beyond S_wet
+    (a liquid overpressure) the line of slope m₁."""
+    p_r, s_r, s_wet, m0, m1 = z[o], z[o + 1], z[o + 2], z[o + 3], z[o + 4]
+    if s >= s_wet:
+        return m1 * (s - s_wet), m1
+    h = s_wet - s_r
+    t = (s - s_r) / h
+    t2 = t * t
+    t3 = t2 * t
+    p = (2.0 * t3 - 3.0 * t2 + 1.0) * p_r + (t3 - 2.0 * t2 + t) * h * m0 + (t3 - t2) * h * m1
+    dp = ((6.0 * t2 - 6.0 * t) * p_r / h + (3.0 * t2 - 4.0 * t + 1.0) * m0
+          + (3.0 * t2 - 2.0 * t) * m1)
+    return p, dp
+
+
+@pointwise
+def flat_zone_saturation(p, z, o):
+    """(S [-], dS/dp_c [1/Pa]) at p_c < p_r: the inverse of :func:`flat_zone_pressure`
+    (safeguarded Newton in S on [S_r, S_wet]; the line beyond S_wet below p_c = 0)."""
+    p_r, s_r, s_wet, m1 = z[o], z[o + 1], z[o + 2], z[o + 4]
+    if p <= 0.0:
+        return s_wet + p / m1, 1.0 / m1
+    lo, hi = s_r, s_wet
+    s = s_r + (s_wet - s_r) * (1.0 - p / p_r)
+    for _ in range(100):
+        f, df = flat_zone_pressure(s, z, o)
+        r = f - p
+        if r > 0.0:   # p_c decreasing in S: the root lies above s
+            lo = s
+        else:
+            hi = s
+        s_new = s - r / df
+        if not lo <= s_new <= hi:
+            s_new = 0.5 * (lo + hi)
+        if abs(s_new - s) <= 2e-16:
+            s = s_new
+            break
+        s = s_new
+    return s, 1.0 / flat_zone_pressure(s, z, o)[1]
+
+
+@pointwise
+def flat_pressure(s, ds, p, dp, dp0, z, o):
+    """p_c(u) [Pa] and dp_c/du [Pa] of a flat law from its rounded saturation S(u),
+    dS/du and the law's (p_c, dp_c/dS) at S clipped to [0, S_r] (``z[o]`` on: the zone)."""
+    if s >= z[o + 1]:
+        pz, dpz = flat_zone_pressure(s, z, o)
+        return pz, dpz * ds
+    return p + dp0 * min(s, 0.0), dp * ds
+
+
+@pointwise
+def flat_u_at_pressure(p, s, ds, z, o):
+    """u [-] and du/dp_c [1/Pa] of a flat law at p_c ≤ pc_max from the law's (S, dS/dp_c)
+    at max(p_c, p_r): the saturation S(p_c) (the law's, or the zone's below p_r)
+    inverted through the rounding."""
+    if p < z[o]:
+        s, ds = flat_zone_saturation(p, z, o)
+    eps, w = z[o + 5], z[o + 6]
+    u = rounded_inverse_at(s, eps, w, s)
+    return u, ds / rounded_saturation_at(u, eps, w)[1]
+
+
+@kernel
+def _flat_continued(s, ds, p, dp, dp0, z):
+    out, dout = np.empty(s.size), np.empty(s.size)
+    for i in range(s.size):
+        out[i], dout[i] = flat_pressure(s[i], ds[i], p[i], dp[i], dp0, z, 0)
+    return out, dout
+
 
 @pointwise
 def generic_continuation(u, p, dp, dp0, a, b, w2):

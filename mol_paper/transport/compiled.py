@@ -46,6 +46,8 @@ from ..laws.linear import (
     linear_u_at_pressure,
 )
 from ..laws.regularisation import (
+    flat_pressure,
+    flat_u_at_pressure,
     generic_continuation,
     generic_saturated_u,
     rounded_inverse_at,
@@ -139,6 +141,10 @@ def _base_conductivity_slope(kind, q, o, p):
 
 #: length of kind 3's own parameters (``ResidualSaturationLaw.kernel_parameters()``)
 _R = 5
+#: length of the generic continuation's parameters in front of a law's (kinds 1–3:
+#: ``GenericPressureInU.kernel_parameters()``), and where its flat-law zone starts
+_G = 14
+_FLAT = 7
 
 
 @pointwise
@@ -166,7 +172,11 @@ def layer_pressure(kind, q, o, u):
     ``q[o]`` on)."""
     if kind == 0:
         return linear_pressure_of_u(u, q, o)
-    p, dp = law_pressure_of_s(kind, q, o + 7, min(max(u, 0.0), 1.0))
+    if q[o + _FLAT] > 0.0:   # a law flat at saturation: its zone at the rounded S(u)
+        s, ds = rounded_saturation_at(u, q[o + _FLAT + 5], q[o + _FLAT + 6])
+        p, dp = law_pressure_of_s(kind, q, o + _G, min(max(s, 0.0), q[o + _FLAT + 1]))
+        return flat_pressure(s, ds, p, dp, q[o], q, o + _FLAT)
+    p, dp = law_pressure_of_s(kind, q, o + _G, min(max(u, 0.0), 1.0))
     return generic_continuation(u, p, dp, q[o], q[o + 1], q[o + 2], q[o + 3])
 
 
@@ -177,8 +187,8 @@ def layer_kirchhoff(kind, q, o, p):
     if kind == 0:
         return linear_kirchhoff_of(p, q, o)
     if kind == 3:
-        return _base_kirchhoff(int(q[o + 7 + 4]), q, o + 7 + _R, p)
-    return _base_kirchhoff(kind, q, o + 7, p)
+        return _base_kirchhoff(int(q[o + _G + 4]), q, o + _G + _R, p)
+    return _base_kirchhoff(kind, q, o + _G, p)
 
 
 @pointwise
@@ -187,8 +197,8 @@ def layer_conductivity(kind, q, o, p):
     if kind == 0:
         return linear_conductivity_of(p, q, o)
     if kind == 3:
-        return _base_conductivity(int(q[o + 7 + 4]), q, o + 7 + _R, p)
-    return _base_conductivity(kind, q, o + 7, p)
+        return _base_conductivity(int(q[o + _G + 4]), q, o + _G + _R, p)
+    return _base_conductivity(kind, q, o + _G, p)
 
 
 @pointwise
@@ -197,8 +207,8 @@ def layer_conductivity_slope(kind, q, o, p):
     if kind == 0:
         return linear_conductivity_slope_of(p, q, o)
     if kind == 3:
-        return _base_conductivity_slope(int(q[o + 7 + 4]), q, o + 7 + _R, p)
-    return _base_conductivity_slope(kind, q, o + 7, p)
+        return _base_conductivity_slope(int(q[o + _G + 4]), q, o + _G + _R, p)
+    return _base_conductivity_slope(kind, q, o + _G, p)
 
 
 @pointwise
@@ -210,8 +220,11 @@ def layer_u_at_pressure(kind, q, o, p):
     dp0, pc_min, pc_max = q[o], q[o + 4], q[o + 5]
     if p > pc_max:
         return (p - pc_max) / dp0, 1.0 / dp0
+    if q[o + _FLAT] > 0.0:
+        s, ds = law_saturation_of(kind, q, o + _G, max(p, q[o + _FLAT]))
+        return flat_u_at_pressure(p, s, ds, q, o + _FLAT)
     if p >= pc_min:
-        return law_saturation_of(kind, q, o + 7, p)
+        return law_saturation_of(kind, q, o + _G, p)
     return generic_saturated_u(p, q[o + 1], q[o + 2], q[o + 3], q[o + 6])
 
 

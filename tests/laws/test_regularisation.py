@@ -67,12 +67,42 @@ def test_reference_covers_every_law_and_the_three_zones():
         assert pc.min() < reg.law.pc_min and pc.max() > reg.law.pc_max
 
 
+#: laws flatter at saturation than the saturated zone (L₀ < storage), whose pressure near
+#: saturation was changed on purpose since the reference (the flat-law zone of
+#: GenericPressureInU): compared where it is unchanged, u ≤ 1 − w (p_c ≥ p_c(1 − w))
+FLAT = {name for name, reg in LAWS.items() if reg.saturation_length < reg.storage}
+
+
+def test_the_reference_has_one_flat_law():
+    assert FLAT == {"vg_flat_air_entry"}
+
+
+def _unchanged(name, key, value, ref, u, pc):
+    """The entries of ``key`` the flat-law zone leaves as they were."""
+    if name not in FLAT or key not in ("p", "dp", "scalars", "at_pressure"):
+        return value, ref
+    reg = LAWS[name]
+    keep = (u <= 1.0 - reg.rounding) if key != "at_pressure" else (
+        pc >= float(reg.law.pressure(1.0 - reg.rounding)))
+    if key == "scalars":   # the pressure columns change, the saturation columns do not
+        value, ref = value.copy(), ref.copy()
+        value[~keep, :2] = ref[~keep, :2] = 0.0
+        return value, ref
+    if key == "at_pressure":
+        value, ref = value.copy(), ref.copy()
+        value[~keep, :2] = ref[~keep, :2] = 0.0   # u(p_c); S(p_c) is checked below
+        value[~keep, 2:] = ref[~keep, 2:] = 0.0
+        return value, ref
+    return value[keep], ref[keep]
+
+
 @pytest.mark.parametrize("name", list(LAWS))
 def test_unified_regularisation_reproduces_the_replaced_classes(name):
     reg = LAWS[name]
     u, pc = REFERENCE[f"{name}/u"], REFERENCE[f"{name}/pc"]
     for key, value in _values(reg, u, pc).items():
         ref = REFERENCE[f"{name}/{key}"]
+        value, ref = _unchanged(name, key, value, ref, u, pc)
         if key in ("scalars", "at_pressure", "constants") or (JIT and name.startswith("lin")):
             # same arithmetic, same kernels: bit for bit
             np.testing.assert_array_equal(value, ref, err_msg=f"{name}: {key}")

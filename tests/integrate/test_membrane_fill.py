@@ -1,0 +1,74 @@
+"""A van Genuchten membrane without an air entry (or with a tiny one) filled by immersion
+from the dry start to well past saturation, with IDA and with backward Euler at the
+default mesh: the run finishes within a budget of steps, conserves liquid and reports
+saturations in [0, 1].
+
+Before the flat-law saturated zone (:class:`~mol_paper.laws.regularisation.
+GenericPressureInU`), the zone of such a law began at its air entry (α h_s)^n ≥ 1e-12,
+where p_c(S_p) falls by ~1e10 Pa per unit S_p: IDA stalled on 200 nodes when the nodes
+behind the faces crossed the air entry (n = 2 without one at t = 2.0e-4 s, n = 3 with
+(α h_s)^n = 1e-8 at 1.3e-4 s, n = 1.5 with 1e-3 Pa: the error test failing on the pore
+liquid deficits there), and backward Euler failed on 200 nodes in the step where the
+sheet fills (Δt = 1e-4 s at t = 7.7e-3 s: no Newton coordinate lowered the residual below
+6.6e-5, where the state resolves 1 − u only to 1e-4 of itself).
+"""
+
+import numpy as np
+import pytest
+
+import mol_paper as mp
+from mol_paper import presets as P
+from mol_paper.integrate import BackwardEuler
+
+ALPHA = 2e-5   # [1/Pa]
+
+
+def _immersion(n, entry, permeability=3e-13):
+    """A 120 µm membrane (φ = 0.7) with van Genuchten α = 2e-5 1/Pa, n and
+    (α h_s)^n = ``entry`` (0: none; a string: h_s in Pa), immersed in DW."""
+    h_s = (float(entry) if isinstance(entry, str)
+           else 0.0 if entry == 0.0 else entry ** (1.0 / n) / ALPHA)
+    law = mp.VanGenuchten(alpha=ALPHA, n=n, air_entry_pressure=h_s)
+    return mp.Immersion(mp.Sheet(mp.Medium.from_hydraulics(120e-6, 0.7, permeability, law,
+                                                           name="membrane")), P.DW)
+
+
+def _check(sol, steps):
+    assert sol.success, sol.message
+    assert sol.stats["steps"] <= steps, sol.stats
+    v = sol.absorbed_volume
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * v[-1]
+    s = sol.pore_saturation
+    assert s.min() >= 0.0 and s.max() <= 1.0
+    # full: the sheet's pore volume, and the saturated zone's excess beside it
+    assert sol.mean_pore_saturation()[-1] == pytest.approx(1.0, abs=1e-9)
+    assert v[-1] == pytest.approx(120e-6 * 0.7, rel=1.01e-3)
+
+
+# (α h_s)^n: none, and the range where IDA stalled; n = 1.5 with the smallest air entry
+@pytest.mark.parametrize("n,entry", [(2.0, 0.0), (3.0, 1e-8), (4.0, 1e-10), (1.5, "1e-3")])
+def test_ida_fills_a_membrane_without_air_entry(n, entry):
+    """Fills in ~2e-4 s (n = 2) … 4e-4 s (n = 1.5); run to 1e-2 s. Measured: 2600–3300
+    steps (IDA defaults, 200 nodes; the same membrane with the linear law of its radii
+    takes ~2500); the budget 4000."""
+    t = np.concatenate([[0.0], np.geomspace(1e-8, 1e-2, 41)])
+    sol = mp.simulate(_immersion(n, entry), 1e-2, t_eval=t)
+    _check(sol, 4000)
+
+
+@pytest.mark.slow
+def test_ida_fills_a_membrane_without_air_entry_at_tight_tolerance():
+    t = np.concatenate([[0.0], np.geomspace(1e-8, 1e-2, 41)])
+    sol = mp.simulate(_immersion(2.5, 0.0), 1e-2, t_eval=t, solver=mp.IDA(rtol=1e-6, atol=1e-8))
+    _check(sol, 15000)
+
+
+@pytest.mark.parametrize("dt", [1e-3, pytest.param(1e-4, marks=pytest.mark.slow)])
+def test_backward_euler_fills_a_membrane_without_air_entry(dt):
+    """The membrane of the backward-Euler tests (k = 3e-14 m², n = 2.5, no air entry)
+    that failed in the step where it fills; run to 0.05 s (it fills at ~7e-3 s).
+    Measured: at most 19 (Δt = 1e-3 s) and 27 (1e-4 s) Newton iterations in a step."""
+    sol = mp.simulate(_immersion(2.5, 0.0, 3e-14), 0.05, t_eval=np.linspace(0.0, 0.05, 11),
+                      solver=BackwardEuler(dt=dt))
+    _check(sol, round(0.05 / dt) + 1)
+    assert sol.stats["newton_iterations_max"] <= 30, sol.stats
