@@ -12,8 +12,9 @@ well. Integrators: IDA at rtol 1e-4 (default) and 1e-6, backward Euler at Δt = 
 mass balance / absorbed volume, saturation range, the filling time t_fill (first output
 with mean pore saturation ≥ 0.999) and the run's end (≥ 10 t_fill).
 
-Usage: python benchmarks/membrane_fill.py [--nodes 200] [--solvers ida,ida6,be1e-4,...]
-       [--media mondi,membrane,hf135] [--csv benchmarks/results/membrane_fill.csv]
+Usage: python benchmarks/membrane_fill.py [--nodes 200[,400,...]] [--solvers ida,ida6,be0.0001,...]
+       [--media mondi,membrane,hf135] [--laws 2.5:0,1.5:1e-3Pa] [--t-end T]
+       [--csv benchmarks/results/membrane_fill.csv]
 """
 
 from __future__ import annotations
@@ -56,12 +57,18 @@ def medium(name: str, n: float, entry) -> mp.Medium:
     return mp.Medium.from_hydraulics(h, phi, k, law, name=name)
 
 
-def run_case(name: str, n: float, entry, nodes: int, solver: str) -> dict:
-    """One immersion: the row of the table."""
-    t_end = MEDIA[name][4]
+def run_case(name: str, n: float, entry, nodes: int, solver: str,
+             t_end: float | None = None) -> dict:
+    """One immersion to ``t_end`` (default: the medium's, at least 5 steps of backward
+    Euler): the row of the table."""
+    if t_end is None:
+        t_end = MEDIA[name][4]
+        if solver.startswith("be"):
+            t_end = max(t_end, 5.0 * float(solver[2:]))
     scene = mp.Immersion(mp.Sheet(medium(name, n, entry)), P.DW)
     t_eval = np.concatenate([[0.0], np.geomspace(1e-6 * t_end, t_end, 61)])
-    row = {"medium": name, "n": n, "air_entry": entry, "nodes": nodes, "solver": solver}
+    row = {"medium": name, "n": n, "air_entry": entry, "nodes": nodes, "solver": solver,
+           "t_end": t_end}
     t0 = time.perf_counter()
     try:
         sol = mp.simulate(scene, t_end, mesh=mp.Mesh(nodes), t_eval=t_eval,
@@ -90,14 +97,21 @@ def main() -> None:
     ap.add_argument("--nodes", default="200", help="comma-separated meshes")
     ap.add_argument("--solvers", default="ida", help=f"comma-separated: {', '.join(SOLVERS)}")
     ap.add_argument("--media", default=",".join(MEDIA))
+    ap.add_argument("--laws", default=None,
+                    help="comma-separated n:entry pairs, e.g. 2.5:0,1.5:1e-3Pa (default all)")
+    ap.add_argument("--t-end", type=float, default=None, help="end of every run [s]")
     ap.add_argument("--csv", default=str(RESULTS / "membrane_fill.csv"))
     args = ap.parse_args()
+    laws = LAWS
+    if args.laws:
+        laws = [(float(a), b if b.endswith("Pa") else float(b))
+                for a, b in (x.split(":") for x in args.laws.split(","))]
     rows = []
     for name in args.media.split(","):
         for solver in args.solvers.split(","):
             for nodes in map(int, args.nodes.split(",")):
-                for n, entry in LAWS:
-                    row = run_case(name, n, entry, nodes, solver)
+                for n, entry in laws:
+                    row = run_case(name, n, entry, nodes, solver, args.t_end)
                     rows.append(row)
                     print(row, flush=True)
     write_csv(args.csv, rows)

@@ -93,11 +93,13 @@ class NewtonMap:
             lo = np.full(len(own), -1.0)
             hi = np.full(len(own), b.retention.u_wet + 1.0)
             x = np.clip(guess[own] if guess is not None else 0.5 * hi, lo, hi)
-            scale = float(b.retention.pressure(0.0)[0])
             for _ in range(100):
                 f, df = b.retention.pressure(x)
                 f = f - target
-                done = np.abs(f) <= 1e-14 * scale
+                # to round-off of p_c, or of u where p_c ≈ 0 (a tolerance relative to
+                # p_c at u = 0, ~1e16 Pa for van Genuchten with n = 1.5, would leave
+                # the saturated zone's pressures hundreds of Pa off)
+                done = (np.abs(f) <= 1e-14 * np.abs(target)) | (np.abs(f) <= 1e-15 * np.abs(df))
                 if done.all():
                     break
                 hi = np.where(f < 0.0, x, hi)      # p_c decreasing: too low means u too high

@@ -47,6 +47,9 @@ SHEETS = {
     # a law nearly flat at saturation: the default rounding once took 1.4 % off its uptake
     "van_genuchten_far_air_entry": _fiber_free(
         P.MONDI_CF, retention=VanGenuchten(1e-6, 2.5, air_entry_radius=1e-2)),
+    # none at all ((α h_s)^n = 1e-12): the saturated zone begins inside the law
+    "van_genuchten_no_air_entry": _fiber_free(
+        P.MONDI_CF, retention=VanGenuchten(1e-6, 2.0, air_entry_pressure=0.0)),
 }
 
 

@@ -63,6 +63,48 @@ def test_ida_fills_a_membrane_without_air_entry_at_tight_tolerance():
     _check(sol, 15000)
 
 
+def test_pressure_coordinates_round_trip_to_round_off_near_saturation():
+    """Backward Euler's pressure coordinates x = p_c/p_c(u = 0) of a van Genuchten law
+    with n = 1.5 (p_c(u = 0) ~ 1e16 Pa at the cut-off): the state of x holds the
+    pressures of the saturated zone to round-off. The inversion stopped at |Δp_c| ≤ 1e-14
+    p_c(u = 0), i.e. hundreds of Pa: a backward-Euler step of 1 s on the filled
+    membrane below was accepted with a residual of 15 (a content update below the
+    tolerance) and a liquid balance off by 5e-6 per step."""
+    from mol_paper.transport.dae import Discretisation
+    from mol_paper.transport.options import TransportOptions
+    from mol_paper.transport.stack import LayerStack
+
+    scene = _immersion(1.5, 1e-4)
+    disc = Discretisation(LayerStack.of(scene), mp.Mesh(20), P.DW.viscosity,
+                          TransportOptions())
+    wet = ("bottom", "top")
+    dry, _ = disc.initial_state(wet)
+    law = disc.stack.layers[0].retention
+    assert law.pressure(0.0)[0] > 1e15
+    # interior nodes through the wet end and the saturated zone, p_c from 2 kPa to 0
+    u = np.linspace(0.999, law.u_wet, disc.n_nodes)
+    x, _, _ = disc.newton.coordinates(dry, wet, "u")
+    x[disc.layout.content[1:-1]] = u[1:-1]
+    y = disc.newton.to_state(x, wet, "u")
+    xp, _, _ = disc.newton.coordinates(y, wet, "p")
+    disc.fields.evaluate(dry, wet)   # the inversion's warm start: a dry sheet
+    back = disc.newton.to_state(xp, wet, "p")
+    p = law.pressure(u[1:-1])[0]
+    p_back = disc.fields.evaluate(back, wet).pressure[1:-1]
+    np.testing.assert_allclose(p_back, p, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(back, y, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("entry", [1e-4, 1e-6])
+def test_backward_euler_long_steps_keep_the_balance_of_a_membrane_with_n_1_5(entry):
+    """Δt = 1 s on a membrane that fills in 4e-4 s: 5 steps, liquid conserved (the
+    mass balance was 2.1e-5 of the uptake with the pressure coordinates' loose inversion)."""
+    sol = mp.simulate(_immersion(1.5, entry), 5.0, t_eval=np.linspace(0.0, 5.0, 6),
+                      solver=BackwardEuler(dt=1.0))
+    _check(sol, 5)
+    assert sol.stats["newton_iterations_max"] <= 30, sol.stats
+
+
 @pytest.mark.parametrize("dt", [1e-3, pytest.param(1e-4, marks=pytest.mark.slow)])
 def test_backward_euler_fills_a_membrane_without_air_entry(dt):
     """The membrane of the backward-Euler tests (k = 3e-14 m², n = 2.5, no air entry)
@@ -72,3 +114,26 @@ def test_backward_euler_fills_a_membrane_without_air_entry(dt):
                       solver=BackwardEuler(dt=dt))
     _check(sol, round(0.05 / dt) + 1)
     assert sol.stats["newton_iterations_max"] <= 30, sol.stats
+
+
+def _quantities(n, entry, options):
+    t = np.concatenate([[0.0], np.geomspace(1e-7, 2e-3, 300)])
+    sol = mp.simulate(_immersion(n, entry), 2e-3, t_eval=t, mesh=mp.Mesh(60),
+                      solver=mp.IDA(rtol=1e-6, atol=1e-8), options=options)
+    mean = sol.mean_pore_saturation()
+    return np.array([np.interp(1e-5, sol.t, sol.absorbed_volume),
+                     np.interp(5e-5, sol.t, sol.absorbed_volume),
+                     sol.time_to(mean, 0.5), sol.time_to(mean, 0.99)])
+
+
+@pytest.mark.parametrize("n,entry", [(2.0, 0.0), (4.0, 1e-8), (1.5, "1e-3")])
+def test_a_flat_laws_quantities_barely_see_the_regularisation(n, entry):
+    """Uptake at 1e-5 s and 5e-5 s and the times to 50 % and 99 % mean pore saturation:
+    10× smaller saturated storage moves them by < 0.1 % (measured ≤ 0.007 % at 100
+    nodes), 10× smaller rounding by < 1e-5 (it shapes only the coordinate u: the law
+    S_p(p_c) the equations see does not depend on it; measured 0 to 4 digits)."""
+    base = _quantities(n, entry, mp.TransportOptions())
+    storage = _quantities(n, entry, mp.TransportOptions(saturated_storage=1e-4))
+    rounding = _quantities(n, entry, mp.TransportOptions(kink_smoothing=0.003))
+    assert np.abs(storage / base - 1).max() < 1e-3, storage / base - 1
+    assert np.abs(rounding / base - 1).max() < 1e-5, rounding / base - 1
