@@ -467,8 +467,8 @@ def test_horizontal_infiltration_matches_hydrus_1infiltr():
     self-similar, so its sorptivity from the inlet flux (2 q √t: 13.182…13.193 cm/√h
     over 1…5 h) and from the profile (I/√t: 13.225…13.203) and its front (x/√t:
     61.93…61.84 cm/√h) are compared with ours from a 1 m strip to 15 min (front at
-    0.15 m, our length limit is 1 m). Measured (200 nodes): S 13.145 cm/√h (flux and
-    uptake agree to 6e-5), −2.8e-3…−6.0e-3 against Hydrus; front 61.55, −6e-3. The
+    0.15 m, our length limit is 1 m). Measured (200 nodes): S 13.147 cm/√h (flux and
+    uptake agree to 6e-5), −2.7e-3…−5.9e-3 against Hydrus; front 61.55, −6e-3. The
     tolerance, 1 %, is Hydrus' own consistency: its two readings of one sorptivity
     differ by 3.3e-3 at 1 h, and its printed θ_i = 0.1003 is 4e-3 above van Genuchten's
     θ at its initial head −729.7 cm (0.09990; its tabulated hydraulic functions)."""

@@ -25,7 +25,10 @@ As h_s → 0 the law tends to pure van Genuchten–Mualem, where (1 − S_e ≈ 
 dK_r/dS_e ~ (α p_c)^{−1}) the permeability's slope in pressure near saturation,
 dK/dp_c ~ (α p_c)^{n−2}, is finite for n ≥ 2 and unbounded for n < 2, the case in which
 the solution depends on h_s (Ippisch et al. 2006); measured uptakes for decreasing h_s
-are in docs/decisions.md.
+are in docs/decisions.md. A small h_s ((α h_s)^n ≲ 1e-3) makes the law flatter at
+saturation than the transport's saturated-zone pseudo-storage; the transport then
+begins its saturated zone inside the law (the flat-law zone of
+:class:`~mol_paper.laws.regularisation.GenericPressureInU`, docs/decisions.md).
 """
 
 from __future__ import annotations
@@ -154,10 +157,13 @@ class VanGenuchten:
         ``2γcosθ/r_max`` of a medium with tube-bundle radii. No air entry
         (``air_entry_pressure = 0``, or a medium without radii) is taken as
         (α h_s)^n = :data:`NO_AIR_ENTRY` = 1e-12: S_e differs from pure van
-        Genuchten's by < 1e-12 and, for n ≥ 2, K_r by < 2·1e-12^m ≤ 2e-6 (relative),
-        while the regularisation keeps a finite air-entry slope to work with. A
-        smaller h_s is raised to that floor: below it S_vg(h_s) rounds to 1 in floating
-        point and the law's slope at saturation is infinite.
+        Genuchten's by < 1e-12 and, for n ≥ 2, K_r by < 2·1e-12^m ≤ 2e-6 (relative).
+        A smaller h_s is raised to that floor: below it S_vg(h_s) rounds to 1 in
+        floating point. The transport does not work with the law's slope at such an
+        air entry (~1e10 Pa per unit S): a law flatter at saturation than the
+        saturated zone's pseudo-storage has that zone begin inside the law, where its
+        pressure length reaches the storage
+        (:class:`~mol_paper.laws.regularisation.GenericPressureInU`).
         """
         floor = NO_AIR_ENTRY ** (1.0 / self.n) / self.alpha_for(young_laplace)
         if self.air_entry_pressure is not None and self.air_entry_pressure > 0.0:

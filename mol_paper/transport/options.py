@@ -26,7 +26,11 @@ class TransportOptions:
     saturated_storage : float
         Pseudo-compressibility ε of the saturated zone (see
         :class:`~mol_paper.laws.regularisation.RegularisedLaw`) [-]. The pores hold
-        at most a fraction ~ε more liquid than their volume.
+        at most a fraction ~ε more liquid than their volume. A law flatter at
+        saturation than that (pressure length p_c |dS_p/dp_c| < ε at its air entry:
+        van Genuchten without one) has its saturated zone begin inside the law, where
+        its pressure length reaches ε; ``kink_smoothing`` then shapes only the
+        coordinate u, not the law (docs/decisions.md).
     kink_smoothing : float
         Length w of the exponential rounding of S_p(u) at full saturation [-]
         (the storage dS_p/du decays from 1 to ε as e^{−(u − 1 + w)/w}; see
