@@ -216,7 +216,9 @@ class RegularisedLaw:
         failed without it before the saturated nodes' deficit became IDA's unknown (that
         sheet: S_p = 1.03 at smoothing·L₀, a 500 000-step stall at w = 0.001, none at
         0.003); it costs < 0.1 % (sorptivity −0.073 % at smoothing 0.1). The linear law
-        has L₀ = 1/(1 − pc_min/pc_max) ≥ 1: w = smoothing.
+        has L₀ = 1/(1 − pc_min/pc_max) ≥ 1: w = smoothing. A law with L₀ < ``storage``
+        is not rounded at all in S_p(p_c): its saturated zone begins inside the law
+        (:meth:`GenericPressureInU.regularised`), and w shapes only the coordinate u.
         """
         return self.smoothing * min(1.0, max(self.saturation_length, 0.1))
 
