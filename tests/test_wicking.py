@@ -433,8 +433,11 @@ def test_mass_balance_of_a_very_permeable_medium_is_limited_by_the_linear_solves
     through IDA's last Newton update, which IDA stops at its convergence test (not at
     a residual). Measured (immersion, 200 nodes, 10 s): IDA 6.2e-8 at the default
     rtol, 1.5e-9 at 1e-6, 1.8e-11 at 1e-8; backward Euler, which iterates to
-    newton_tol = 1e-10, 2.2e-13. A 5 cm strip of the same medium keeps 1.9e-13 (its
-    elements are ~1000 times longer, the Jacobian's entries 10⁶ times smaller)."""
+    newton_tol = 1e-10, 9.2e-14 (Δt = 1e-2 s). A 5 cm strip of the same medium keeps
+    1.9e-13 (its elements are ~1000 times longer, the Jacobian's entries 10⁶ times
+    smaller). (Backward Euler's Newton does not converge at every step this stiff:
+    Δt = 0.1 s and the geometric grids from 1e-6 s growing 1.1 or 1.2 fail between
+    0.3 and 2.5 s; docs/backward_euler.md, "Limits".)"""
     medium = dataclasses.replace(P.MONDI_CF, permeability=1e-9)
     scene = mp.Immersion(mp.Sheet(medium), P.DW)
 
@@ -442,7 +445,7 @@ def test_mass_balance_of_a_very_permeable_medium_is_limited_by_the_linear_solves
         return np.abs(sol.mass_balance_error).max() / sol.absorbed_volume[-1]
     loose = balance(mp.simulate(scene, 10.0))
     tight = balance(mp.simulate(scene, 10.0, solver=mp.IDA(rtol=1e-6, atol=1e-8)))
-    euler = balance(mp.simulate(scene, 10.0, solver=mp.BackwardEuler(dt=1e-6, growth=1.1)))
+    euler = balance(mp.simulate(scene, 10.0, solver=mp.BackwardEuler(dt=1e-2)))
     assert loose <= 1e-6 and tight < 0.2 * loose and tight <= 1e-8
     assert euler <= 1e-11
 
