@@ -5,7 +5,8 @@
 a per-run ``_StepSolver``: damped Newton (``_Newton``, its line search and stall rules
 as named methods) from the last state or its similarity stretch and, when that stalls,
 the continuation in the system's :class:`~mol_paper.integrate.base.NewtonCoordinates`
-(permeability floors, the final Newton in p then u, the ordered sweep).
+(permeability floors, the final Newton in p then u, the ordered sweep); a segment's first
+step in one medium without fibers is first built from shorter ones (``_cascade``).
 """
 
 from __future__ import annotations
@@ -75,6 +76,16 @@ STRIP_GROWTH = 1.02
 #: a first Newton that stops below this scaled residual hands its iterate to the final
 #: Newton (p, then u) instead of restarting the continuation from the step's start
 _NEAR_RESIDUAL = 1e-4
+#: the first step of a segment from a uniform start (faces held since t_s = t0): its
+#: solution is a profile of x/√h (the backward-Euler step θ − θ_0 = h ∂x(D ∂xθ) is
+#: invariant under x → r x, h → r² h), so a start is built from the same step made
+#: ``_CASCADE_RATIO``² times shorter, stretched by ``_CASCADE_RATIO``, down to
+#: ``_CASCADE_LEVELS`` levels (the shortest whose front Newton carries directly)
+_CASCADE_RATIO = 8.0
+_CASCADE_LEVELS = 12
+#: ... the shortest is the first whose scaled residual at the start (the inflow of the
+#: step at the uniform state, per node capacity) is at most this: a front within a cell
+_CASCADE_START = 1.0
 
 
 class _NewtonFailure(Exception):
@@ -376,6 +387,11 @@ class _StepSolver:
                 self.coordinates.use("p")
                 y_near, ok = self._final_newton(t1, y, y_old, h)
                 y = y_near if ok else y
+            if (not ok and self.continuation and held and t0 == self.held_since
+                    and self.coordinates.self_similar and self.used < self.max_newton):
+                # the segment's first step: a front to carry far into a dry domain
+                y_first, ok = self._cascade(t0, y_old, h)
+                y = y_first if ok else y
             if not ok and self.continuation and self.used < self.max_newton:
                 y, ok = self._continue(t1, y_old, h)
         finally:
@@ -410,6 +426,53 @@ class _StepSolver:
             return y_guess, True     # no front to carry (e.g. the sheet is all wet)
         self.stats.predictions += 1
         return guess, True
+
+    def _cascade(self, t0, y_old, h):
+        """The segment's first step from ``y_old`` by its self-similarity: (y, converged).
+
+        The same step made ``_CASCADE_RATIO``² times shorter, again and again, until
+        Newton from ``y_old`` solves it (its front crosses only a few cells); then each
+        solution, stretched by the ratio away from the held faces (``stretched``: the
+        step's x/√h invariance, exact for a homogeneous strip from a uniform start,
+        approximate with fibers and layers), is the start of the step ratio² times
+        longer, up to ``h``. The shorter steps only build the start; their iterations
+        count in ``used``. Gives up (the continuation takes over) when a level does
+        not converge."""
+        r = _CASCADE_RATIO
+        for bottom in range(1, _CASCADE_LEVELS + 1):
+            h_level = h / r ** (2 * bottom)
+            if (self.nt.scaled_residual(t0 + h_level, y_old, y_old, h_level)
+                    > _CASCADE_START and bottom < _CASCADE_LEVELS):
+                continue   # the start would fill more than a node: shorter still
+            y, ok = self._cascade_level(t0, y_old.copy(), y_old, h_level)
+            if ok:
+                break
+            if self.used >= self.max_newton:
+                return y_old, False
+        else:
+            return y_old, False
+        for level in range(bottom - 1, -1, -1):
+            start = self.coordinates.stretched(y, r)
+            if start is None or self.coordinates.wetted(start) >= self.coordinates.nodes:
+                # the stretched front reaches the far end: the step is no longer that
+                # of a semi-infinite domain (a sheet wetted through), the continuation's
+                return y_old, False
+            # from a placed front: Newton to the end unless it finds no descent (the
+            # first Newton's rule of 10 % per iteration gave up next to the inlet,
+            # where the stretched start is coarsest, at λ = 1/16)
+            y, ok = self._cascade_level(t0, start, y_old, h / r ** (2 * level), None)
+            if not ok:
+                return y_old, False
+        return y, True
+
+    def _cascade_level(self, t0, start, y_old, h, give_up=True):
+        """Newton in u for the step ``h`` from ``y_old``, started at ``start``, stopped
+        early (the stall and crawl rules of the first Newton): (y, converged)."""
+        self.coordinates.use("u")
+        y, ok, k = self.nt.newton(t0 + h, start, y_old, h, self.max_newton - self.used,
+                                  self.newton_tol, give_up, crawl=True)
+        self.used += k
+        return y, ok
 
     def _stage(self, t1, y, y_old, h, max_it, tol, give_up):
         """One Newton stage of a continuation, counted in ``used``: (y, converged)."""
@@ -596,7 +659,11 @@ class BackwardEuler:
     — the start is rebuilt by a continuation from the step's initial state, in
     capillary-pressure coordinates: a few iterations on the problem with a
     permeability floor δ K_sat (δ = 0.1, then 1e-3, and 1e-6 when no face is held),
-    then Newton on the step itself.
+    then Newton on the step itself. Before that, the first step of a segment in one
+    medium without fibers (a strip of a membrane) is started from the same step made
+    64, 64², … times shorter, each solution stretched by 8 (the step from a uniform
+    state is a profile of x/√Δt), since the floors smear a strip's front over its whole
+    length.
     Where Newton in both coordinates still finds no descent, one ordered nonlinear
     Gauss–Seidel sweep (each node's own rows solved in turn, in the direction liquid
     flows) restarts it. The accepted state always solves the requested step of the

@@ -55,9 +55,17 @@ class NewtonCoordinates(Protocol):
         ``(lo, hi)``, each ``(n,)``: the box of the u coordinates that still holds
         once an iterate is close to a solution that lies just outside ``bounds``
         (``±inf`` where the model continues beyond the physical box).
+    nodes : int
+        How many nodes a state has (the most :meth:`wetted` can count).
+    self_similar : bool
+        Whether a step from a uniform state is invariant under stretching space by r
+        and the step by r² (one medium without fibers): backward Euler then builds the
+        first step of a segment from shorter ones (:meth:`stretched`).
     """
 
     kind: str
+    nodes: int
+    self_similar: bool
     bounds: tuple[np.ndarray, np.ndarray]
     relaxed_bounds: tuple[np.ndarray, np.ndarray]
 

@@ -238,6 +238,13 @@ class NewtonCoordinates(contract.NewtonCoordinates):
         lo, hi = (b.copy() for b in self._bounds["u"])
         lo[disc.layout.content], hi[disc.layout.content] = -np.inf, np.inf
         self.relaxed_bounds = (lo, hi)
+        self.nodes = int(disc.layout.content.size)
+        # a backward-Euler step from a uniform state is invariant under x → r x,
+        # Δt → r² Δt for the pore equation of one medium (with gravity, nearly: over a
+        # first step its head is small against the capillary pressure); not with fibers
+        # (their uptake has its own time scale) or layers (their own lengths)
+        lay = disc.layout
+        self.self_similar = lay.fiber.size == 0 and np.unique(lay.owner).size == 1
 
     def use(self, kind: str) -> None:
         """Iterate in ``kind`` coordinates from now on (``"u"`` or ``"p"``)."""

@@ -425,3 +425,32 @@ def test_stretched_state_carries_a_profile_from_the_held_face():
     assert np.abs(u2[1:] - u_of(xi[1:] / 2.0)).max() <= 0.8 * h / (0.3 * xi[-1])
     assert y2[lay.absorbed["bottom"]] == pytest.approx(2.0 * y[lay.absorbed["bottom"]])
     assert y2[lay.content[0]] == y[lay.content[0]]
+
+
+def _hf135_strip():
+    example = __import__("runpy").run_path(
+        str(__import__("pathlib").Path(__file__).parents[2] / "examples" / "wicking.py"),
+        run_name="example")
+    return mp.Wicking(example["hf135_medium"](), example["WATER"], 0.05, 0.0)
+
+
+@pytest.mark.parametrize("dt,most", [(0.5, 30), (1.0, 30), (2.0, 32)])
+def test_first_step_along_a_strip_is_built_from_its_self_similarity(dt, most):
+    """The HF135 strip of examples/wicking.py (van Genuchten, 5 cm, lateral), Mesh(800),
+    uniform steps to 60 s. The first step from the dry start must carry the front ~200
+    cells: Newton in u found no descent, the continuation's floors wetted all 800 nodes
+    and the final Newton dried them back one node per iteration at λ = 1/64: Δt = 0.5 s
+    and 1 s failed (100 iterations), 2 s took 45. The first step's solution is a profile
+    of x/√Δt, so it is started from the same step 64 times shorter, stretched by 8, down
+    to a step whose front stays within a cell: 30, 30, 32 iterations at most per step.
+    The steps' solutions are unchanged (Δt = 2 s: the front at 60 s as before to 1e-14)
+    and liquid is conserved."""
+    sol = mp.simulate(_hf135_strip(), 60.0, t_eval=[0.0, 60.0], mesh=mp.Mesh(800),
+                      solver=BackwardEuler(dt=dt))
+    st = sol.stats
+    assert sol.success
+    assert st["newton_iterations_max"] <= most, st
+    assert st["continuations"] == 0, st
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
+    if dt == 2.0:   # before: 0.03807935324540534 m, with the continuation
+        assert sol.front_position()[-1] == pytest.approx(0.03807935324540534, rel=1e-12)
