@@ -107,7 +107,10 @@ def breakdown(before, rounds: int) -> list[dict]:
             rows.append(dict(case=case, version=version, wall_s=m["wall"], cpu_s=m["cpu"],
                              steps=m["steps"], failed=m["failed"],
                              residuals=m["residuals"], jacobians=m["jacobians"],
-                             **{f"{k}_us_per_step": v for k, v in ps.items()}))
+                             **{f"{k}_us_per_step": v for k, v in ps.items()},
+                             steps_failed_per_decade="; ".join(
+                                 f"{d['decade']}: {d['steps']} ({d['failed']})"
+                                 for d in m.get("per_decade", []))))
         b, a = med["before"], med["after"]
         ratio = {k: a[k] / b[k] for k in ("wall", "cpu")}
         step = a["per_step_us"]["total"] / b["per_step_us"]["total"]

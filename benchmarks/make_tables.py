@@ -35,6 +35,12 @@ sensitivity_audit           docs/validation.md          sensitivity_audit.csv
 pins                        docs/validation.md          pins.csv (sensitivity_audit.py pins)
 calibration_realism         docs/validation.md          calibration_realism.csv
                                                         (calibration_realism.py)
+immersion_cost_breakdown    docs/performance.md         immersion_cost_breakdown.csv
+                                                        (immersion_cost.py --before)
+jit_cost                    docs/performance.md         jit_cost.csv (jit_cost.py)
+readme_cost                 README.md                   immersion_cost_breakdown.csv,
+                                                        step_census.csv
+readme_speedup              README.md                   work_precision_speedups.csv
 step_census_log             docs/performance.md         step_census_log.csv
                                                         (step_census.py --log)
 step_census_accuracy        docs/performance.md         step_census_accuracy.csv
@@ -129,6 +135,106 @@ def immersion_cost(results: pathlib.Path) -> str:
                     f"steps ∝ N^{exponent(sel, 'steps'):.2f}")
     lines += ["", "Fitted for N ≥ 100 (least squares in log–log): " + "; ".join(fits) + "."]
     return "\n".join(lines)
+
+
+_BREAKDOWN_CASES = {"plain": "plain MondiCF immersion", "coated": "coated MondiCF immersion",
+                    "curl": "plain curl test (ML4)", "be_plain": "backward Euler, plain"}
+_BREAKDOWN_PARTS = ("ida_internals", "residual", "jacobian", "python_overhead")
+
+
+def _merge_early_decades(text: str, t_from: float = 1e-6) -> str:
+    """"1e-12–1e-11 s: 3 (0); ..." with the decades before ``t_from`` merged into one."""
+    early, late = [0, 0], []
+    for item in text.split("; "):
+        decade, counts = item.split(": ")
+        steps, failed = counts.rstrip(")").split(" (")
+        if float(decade.split("–")[1].rstrip(" s")) <= t_from:
+            early[0] += int(steps)
+            early[1] += int(failed)
+        else:
+            late.append(f"{decade.replace('e-0', 'e-').replace('e+0', 'e')}: {counts}")
+    head = [f"< {_short_e(t_from, 0)} s: {early[0]} ({early[1]})"] if early[0] else []
+    return ", ".join(head + late)
+
+
+def immersion_cost_breakdown(results: pathlib.Path) -> str:
+    """Before/after CPU and the cost per step, side by side (immersion_cost.py --before)."""
+    rows = read_csv(results / "immersion_cost_breakdown.csv")
+    at = {(r["case"], r["version"]): r for r in rows}
+
+    def us(r, part):
+        return f"{float(r[f'{part}_us_per_step']):.0f}"
+
+    lines = ["| case | steps (failed), before → after | CPU before [s] | CPU after [s] | "
+             "after/before | CPU µs per step, before → after: total; IDA internals / "
+             "residual / Jacobian / Python overhead |", "|---|---|---|---|---|---|"]
+    decades = []
+    for case, label in _BREAKDOWN_CASES.items():
+        if (case, "after") not in at:
+            continue
+        b, a, ratio = at[case, "before"], at[case, "after"], at[case, "after/before"]
+        per = f"{us(b, 'total')} → {us(a, 'total')}"
+        if b.get("residual_us_per_step"):
+            per += "; " + " / ".join(f"{us(b, p)} → {us(a, p)}" for p in _BREAKDOWN_PARTS)
+        lines.append(f"| {label} | {b['steps']} ({b['failed']}) → {a['steps']} ({a['failed']}) "
+                     f"| {float(b['cpu_s']):.3f} | {float(a['cpu_s']):.3f} | "
+                     f"**{float(ratio['cpu_s']):.2f}** | {per} |")
+        if a.get("steps_failed_per_decade"):
+            decades.append(f"{label}: {_merge_early_decades(a['steps_failed_per_decade'])}")
+    if decades:
+        lines += ["", "Steps (failed) per decade of time, after: " + "; ".join(decades) + "."]
+    first = [(v, r) for v in ("before", "after")
+             if (r := at.get(("first_run", v))) and r.get("compile_cold_cpu_s")]
+    if first:
+        lines += ["", "First run (import and a 20-node coated immersion to 0.01 s, its own "
+                  "process), empty numba cache → cached: " + "; ".join(
+                      f"{v} {float(r['compile_cold_cpu_s']):.1f} s CPU "
+                      f"({float(r['compile_cold_s']):.1f} s wall) → "
+                      f"{float(r['compile_cached_cpu_s']):.1f} s CPU "
+                      f"({float(r['compile_cached_s']):.1f} s wall)"
+                      for v, r in first) + "."]
+    return "\n".join(lines)
+
+
+def jit_cost(results: pathlib.Path) -> str:
+    """A residual and a Jacobian compiled and as plain Python (jit_cost.py)."""
+    r = {row["version"]: row for row in read_csv(results / "jit_cost.csv")}
+    c, p = r["compiled"], r["python"]
+    res_c, res_p = float(c["residual_us_per_call"]), float(p["residual_us_per_call"])
+    jac_c, jac_p = float(c["jacobian_us_per_call"]), float(p["jacobian_us_per_call"])
+    return (f"At {c['nodes']} nodes (plain immersion, its first {c['steps']} steps to "
+            f"{float(c['t_end']):g} s) a residual costs {res_p / 1e3:.2g} ms CPU as plain "
+            f"Python and {res_c:.2g} µs compiled ({res_p / res_c:.0f}×), a Jacobian "
+            f"{jac_p / 1e3:.2g} ms and {jac_c:.2g} µs ({jac_p / jac_c:.0f}×; "
+            "`python benchmarks/jit_cost.py`, `benchmarks/results/jit_cost.csv`).")
+
+
+def readme_cost(results: pathlib.Path) -> str:
+    """README's cost sentence: the breakdown's CPU times and the step census' exponents."""
+    at = {(r["case"], r["version"]): r for r in read_csv(results / "immersion_cost_breakdown.csv")}
+    rows = [r for r in read_csv(results / "step_census.csv")
+            if not r.get("failed") and r["config"] == _SERIES_BASE]
+    slopes = [exponent([r for r in rows if r["scene"] == s], "steps", 0) for s in _CENSUS_SCENES]
+    nodes = sorted({int(r["nodes"]) for r in rows})
+    plain, coated = (float(at[c, "after"]["cpu_s"]) for c in ("plain", "coated"))
+    return (f"At 200 nodes a plain immersion to 10 s takes {plain:.2f} s CPU and a coated one "
+            f"{coated:.2f} s "
+            f"({float(at['plain', 'after/before']['cpu_s']):.2f}× and "
+            f"{float(at['coated', 'after/before']['cpu_s']):.2f}× the numpy code's, measured "
+            "side by side on a loaded machine; [docs/performance.md](docs/performance.md)); "
+            f"steps grow ∝ N^{min(slopes):.2f}–{max(slopes):.2f} ({nodes[0]}–{nodes[-1]} nodes).")
+
+
+def readme_speedup(results: pathlib.Path) -> str:
+    """README's headline speed-up: IDA against uniform backward Euler at error 1e-4."""
+    sp = [r for r in read_csv(results / "work_precision_speedups.csv")
+          if r["baseline"] == "BE uniform" and float(r["error"]) == 1e-4]
+    v = []
+    for r in sp:
+        x = _float(r["speedup_wall"])
+        v.append(x if np.isfinite(x) else _float(r["speedup_wall_extrapolated"]))
+    return (f"IDA is {min(v):.0f}–{max(v):.0f}× faster than uniform backward Euler at equal "
+            "error 1e-4 (wall time, side by side; docs/validation.md).")
 
 
 # ---------------------------------------------------------------- thesis_comparison.py
@@ -335,6 +441,11 @@ def work_precision(results: pathlib.Path) -> str:
         if np.isfinite(ext):
             return (f"not reached (best {best:.1e}); extrapolated {wall(ext)}",
                     f"~{_two(_float(r['speedup_wall_extrapolated']))}×")
+        if best <= error and np.isfinite(_float(r["be_wall_cheapest"])):
+            # reached, but the wall times along the curve (a loaded machine) do not
+            # bracket the error: the cheapest run that reaches it
+            return (f"{wall(_float(r['be_wall_cheapest']))} (cheapest run reaching it)",
+                    f"{_two(_float(r['speedup_cheapest_wall']))}×")
         return f"not reached (best {best:.1e})", "–"
 
     lines = ["| scene | error | IDA | uniform BE | speed-up | geometric BE | speed-up |",
@@ -444,21 +555,21 @@ def curl_top_now(results: pathlib.Path) -> str:
 # ---------------------------------------------------------------- step_census.py
 
 # step_census_accuracy.csv's configurations (benchmarks/step_census.py's CONFIGS) → the
-# setting, against the defaults; in this CSV "after" is θ × 10 with 3 Newton iterations,
-# measured while that was the candidate default. The table's rows, in this order.
+# setting, against the defaults ("after"). The table's rows, in this order.
 _CENSUS_SETTINGS = {
-    "before": "defaults",
+    "after": "defaults",
     "theta atol 1e-5": "θ atol × 10 (the candidate)",
-    "after": "θ atol × 10 and 3 Newton iterations",
+    "theta atol 1e-5 + newton 3": "θ atol × 10 and 3 Newton iterations",
     "theta atol 1e-4": "θ atol × 100",
     "newton 3": "3 Newton iterations alone",
     "newton 2": "2 Newton iterations",
     "fiber atol 3e-6": "fiber atol × 3",
     "fiber atol 1e-5": "fiber atol × 10",
-    "after + fiber atol 3e-6": "θ atol × 10, 3 Newton iterations, fiber atol × 3",
-    "after + step kept below 1.5x": "θ atol × 10, 3 Newton iterations, step kept unless "
-                                    "it may grow 1.5×",
-    "deficit atol 1e-5": "deficit atol × 10",
+    "theta atol 1e-5 + newton 3 + fiber atol 3e-6": "θ atol × 10, 3 Newton iterations, "
+                                                    "fiber atol × 3",
+    "theta atol 1e-5 + newton 3 + step kept below 1.5x": "θ atol × 10, 3 Newton iterations, "
+                                                         "step kept unless it may grow 1.5×",
+    "deficit atol 1e-5": "deficit atol × 10 (pore deficits and fibers' distances to full)",
     "deficit atol 3e-7": "deficit atol / 3",
     "absorbed atol 1e-4": "absorbed-volume atol × 100",
     "step kept below 1.5x": "step kept unless it may grow 1.5× "
@@ -469,6 +580,8 @@ _CENSUS_SETTINGS = {
     "max order 4": "max order 4",
     "max order 3": "max order 3",
 }
+# the mesh series of step_census.csv: the defaults against the candidate θ × 10
+_SERIES_BASE, _SERIES_CANDIDATE = "after", "theta atol 1e-5"
 _CENSUS_SCENES = ("plain immersion", "coated immersion", "plain curl")
 _CENSUS_COLUMNS = {"plain immersion": "plain immersion", "coated immersion":
                    "coated immersion", "plain curl": "plain curl test"}
@@ -565,13 +678,14 @@ def step_census_accuracy(results: pathlib.Path) -> str:
 
 
 def step_census(results: pathlib.Path) -> str:
-    """The mesh series: defaults ("before") → θ × 10 ("after"), steps, residuals, CPU."""
+    """The mesh series: defaults → θ × 10 (:data:`_SERIES_CANDIDATE`), steps, residuals,
+    CPU."""
     rows = [r for r in read_csv(results / "step_census.csv") if not r.get("failed")]
     at = {(r["config"], r["scene"], int(r["nodes"])): r for r in rows}
     nodes = sorted({int(r["nodes"]) for r in rows})
 
     def cell(scene, n, first):
-        b, a = at[("before", scene, n)], at[("after", scene, n)]
+        b, a = at[(_SERIES_BASE, scene, n)], at[(_SERIES_CANDIDATE, scene, n)]
 
         def failed(r):
             return int(r["error_test_fails"]) + int(r["conv_fails"])
@@ -590,7 +704,7 @@ def step_census(results: pathlib.Path) -> str:
         per = []
         for s in _CENSUS_SCENES:
             b, a = ([r for r in rows if r["scene"] == s and r["config"] == c]
-                    for c in ("before", "after"))
+                    for c in (_SERIES_BASE, _SERIES_CANDIDATE))
             per.append(f"N^{exponent(b, key, nodes[0]):.2f} → N^{exponent(a, key, nodes[0]):.2f}")
         fits.append(f"{what} {', '.join(per)}")
     lines += ["", f"Fitted over {nodes[0]}–{nodes[-1]} nodes (least squares in log–log), "
@@ -749,6 +863,15 @@ TABLES = {
     "pins": Table("validation.md", "<!-- table:pins -->", "<!-- /table -->", pins),
     "calibration_realism": Table("validation.md", "<!-- table:calibration_realism -->",
                                  "<!-- /table -->", calibration_realism),
+    "immersion_cost_breakdown": Table("performance.md",
+                                      "<!-- table:immersion_cost_breakdown -->",
+                                      "<!-- /table -->", immersion_cost_breakdown),
+    "jit_cost": Table("performance.md", "<!-- table:jit_cost -->", "<!-- /table -->",
+                      jit_cost),
+    "readme_cost": Table("../README.md", "<!-- table:readme_cost -->", "<!-- /table -->",
+                         readme_cost),
+    "readme_speedup": Table("../README.md", "<!-- table:readme_speedup -->",
+                            "<!-- /table -->", readme_speedup),
     "step_census_log": Table("performance.md", "<!-- table:step_census_log -->",
                              "<!-- /table -->", step_census_log),
     "step_census_accuracy": Table("performance.md", "<!-- table:step_census_accuracy -->",

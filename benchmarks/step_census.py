@@ -20,7 +20,7 @@ A configuration is a name of :data:`CONFIGS`: IDA settings (``mp.IDA`` fields) a
 for experiments, IDA options that scikit-sundae does not expose (``IDASet*``).
 
 Usage: python benchmarks/step_census.py [--log] [--nodes 100 200 ...]
-       [--configs before after] [--repeats 1]
+       [--configs after "theta atol 1e-5"] [--repeats 1] [--accuracy]
 """
 
 from __future__ import annotations
@@ -49,7 +49,9 @@ T_END = 10.0
 #: ``init_step``, per-kind atol {"deficit"|"fiber"|"absorbed"|"theta": atol} replacing
 #: the defaults' for those unknowns). "after" = the defaults; "before" = the defaults
 #: spelled out (4 Newton iterations, θ held to atol = 1e-6 like every unknown: the same
-#: runs); the others are the experiments on top of them (docs/performance.md).
+#: runs); the others are the experiments on top of them (docs/performance.md). The
+#: "after + ..." entries date from when "after" was θ × 10 with 3 Newton iterations;
+#: they are now the defaults plus that setting, like the entries without the prefix.
 _OLD_NEWTON = {"MaxNonlinIters": (4,)}
 _OLD_THETA = {"theta": 1e-6}
 CONFIGS = {
@@ -79,6 +81,12 @@ CONFIGS = {
     "theta atol 1e-4": ({}, _OLD_NEWTON, {"theta": 1e-4}),
     "after + fiber atol 3e-6": ({}, {}, {"fiber": 3e-6}),
     "after + step kept below 1.5x": ({}, {"EtaFixedStepBounds": (1.0, 1.5)}, {}),
+    # the candidate of the θ × 10 experiments and its combinations (docs/performance.md)
+    "theta atol 1e-5 + newton 3": ({}, {"MaxNonlinIters": (3,)}, {"theta": 1e-5}),
+    "theta atol 1e-5 + newton 3 + fiber atol 3e-6": ({}, {"MaxNonlinIters": (3,)},
+                                                     {"theta": 1e-5, "fiber": 3e-6}),
+    "theta atol 1e-5 + newton 3 + step kept below 1.5x": (
+        {}, {"MaxNonlinIters": (3,), "EtaFixedStepBounds": (1.0, 1.5)}, {"theta": 1e-5}),
 }
 
 _original_options = ida_module.IDA._options
@@ -86,8 +94,8 @@ _original_options = ida_module.IDA._options
 
 def _kinds_atol(per_kind):
     """``IDA._options`` with the atol of IDA's unknowns set per kind."""
-    def options(self, system, unknowns, watch):
-        opt = _original_options(self, system, unknowns, watch)
+    def options(self, system, unknowns, *args):
+        opt = _original_options(self, system, unknowns, *args)
         if not per_kind:
             return opt
         lay = system.disc.layout
@@ -293,8 +301,11 @@ def _kind(what):
     """A coarse name of a described unknown: its kind and layer."""
     if what is None:
         return "?"
-    kind = ("deficit" if what.startswith("pore liquid deficit") else "absorbed"
-            if what.startswith("absorbed") else "fiber" if "fiber state" in what else "θ")
+    if what.startswith("deficit from full of"):   # IDA's extra algebraic unknowns
+        kind = "fiber to full" if "fiber state" in what else "deficit"
+    else:
+        kind = ("deficit" if what.startswith("pore liquid deficit") else "absorbed"
+                if what.startswith("absorbed") else "fiber" if "fiber state" in what else "θ")
     return kind + (" interface" if "interface" in what else " coating"
                    if "coating" in what.split("µm, ")[-1].split("|")[0] else "")
 
@@ -420,7 +431,8 @@ def main() -> None:
     ap.add_argument("--log-nodes", type=int, default=200)
     ap.add_argument("--log-config", default="after")
     ap.add_argument("--nodes", type=int, nargs="*", default=[])
-    ap.add_argument("--configs", nargs="+", default=["before", "after"])
+    # the defaults against the candidate θ × 10 (docs/performance.md's mesh series)
+    ap.add_argument("--configs", nargs="+", default=["after", "theta atol 1e-5"])
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--accuracy", action="store_true",
                     help="the quantities of interest of --configs against the tight reference")
