@@ -311,7 +311,7 @@ def _summary(sol) -> str:
                 f"{sol.front_position(level)[-1] * 1e3:.4g} mm, "
                 f"uptake {sol.absorbed_volume[-1]:.4g} m³/m², inlet flux "
                 f"{sol.inlet_flux[-1]:.4g} m/s at t = {sol.t[-1]:.4g} s; {stop}"
-                f"mass balance {mb:.1e}; {st.get('steps')} steps, "
+                f"mass balance {mb:.1e}; {st.get('steps')} steps{_restarts(st)}, "
                 f"{st.get('wall_time', math.nan):.2f} s wall")
     q = evaluate(sol, DEFAULT)
     if sol.scene.is_mirror_symmetric:
@@ -325,8 +325,14 @@ def _summary(sol) -> str:
     return (f"paper wets at {t(q['t_penetration'])}; fibers 50 % at {t(q['t_fiber_50'])}, "
             f"95 % at {t(q['t_fiber_95'])}; {dose}"
             f"strain final {q['strain_final']:.4g}, max {q['strain_max']:.4g}; {curl}; "
-            f"mass balance {mb:.1e}; {st.get('steps')} steps, "
+            f"mass balance {mb:.1e}; {st.get('steps')} steps{_restarts(st)}, "
             f"{st.get('wall_time', math.nan):.2f} s wall")
+
+
+def _restarts(stats: dict) -> str:
+    """`` (N IDA restarts)`` when IDA restarted from an in-bounds state, else ``""``."""
+    n = stats.get("restarts", 0)
+    return f" ({n} IDA restart{'s' if n != 1 else ''} after a step out of bounds)" if n else ""
 
 
 def _mesh_text(stats: dict, mesh) -> str:
@@ -680,8 +686,9 @@ def _parser() -> _Parser:
     r.add_argument("--solver", choices=("ida", "be"), help="IDA (default) or backward Euler")
     r.add_argument("--rtol", type=float, help="IDA relative tolerance (default 1e-4)")
     r.add_argument("--atol", type=float, help="IDA absolute tolerance (default 1e-6)")
-    r.add_argument("--dt", type=float, help="backward-Euler step [s] (default 1e-4; along "
-                   "a strip a geometric grid from it, ×1.02 per step)")
+    r.add_argument("--dt", type=float, help="backward-Euler step [s], uniform when given "
+                   "(default: 1e-4 uniform through a sheet; along a strip a geometric "
+                   "grid from 1e-4 growing ×1.02 per step)")
     r.add_argument("--outputs-per-decade", type=int, help="output times per decade (default 50)")
     r.add_argument("--out", help="save the solution: .nc (NetCDF, needs xarray) or .csv "
                    "(scalar time series)")

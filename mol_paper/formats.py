@@ -133,7 +133,8 @@ def save(sol, path, *, engine: str = "scipy") -> Path:
 def timeseries(sol) -> dict[str, np.ndarray]:
     """Scalar time series ``{column header: (n_t,) array}`` (what :func:`save_csv` writes)."""
     cols = {"t [s]": sol.t,
-            "mean pore saturation paper [-]": sol.mean_pore_saturation("paper")}
+            f"mean pore saturation {'strip' if sol.inlet_flux is not None else 'paper'} [-]":
+            sol.mean_pore_saturation("paper")}
     if np.any(sol.layer == "coating"):
         cols["mean pore saturation coating [-]"] = sol.mean_pore_saturation("coating")
     cols["mean fiber saturation [-]"] = sol.mean_fiber_saturation()
@@ -142,7 +143,8 @@ def timeseries(sol) -> dict[str, np.ndarray]:
     cols["curvature [1/m]"] = sol.curvature
     if sol.inlet_flux is not None:   # a wicking strip
         cols["inlet flux [m/s]"] = sol.inlet_flux
-        cols["wetted length (S_p = 0.5) [m]"] = sol.front_position(0.5)
+        level = sol.scene.front_level   # stop_at's level, else 0.5 (above the start)
+        cols[f"wetted length (front level {level:g}) [m]"] = sol.front_position(level)
     return cols
 
 

@@ -782,3 +782,12 @@ def test_the_plot_help_says_what_each_scene_draws(capsys):
     plot = text[text.index("--plot"):text.index("exit status")]
     assert "curvature" in plot and "wicking: profiles along the strip, wetted length" \
         in plot
+
+
+def test_the_summary_names_ida_restarts(capsys):
+    """A run that IDA restarted from an in-bounds state says so (the coated immersion at
+    rtol 1e-2 restarts once on the default mesh); one that never restarted does not."""
+    assert main(["run", "immersion", "--coating", "both", "--rtol", "1e-2"]) == 0
+    assert "(1 IDA restart after a step out of bounds)" in capsys.readouterr().out
+    assert main(["run", "immersion", "--coating", "both", "--t-end", "1"]) == 0
+    assert "restart" not in capsys.readouterr().out

@@ -561,7 +561,24 @@ def test_a_strip_saves_and_loads(tmp_path):
     assert np.array_equal(back.front_position(), sol.front_position())
     sol.to_csv(tmp_path / "strip.csv")
     header = (tmp_path / "strip.csv").read_text().splitlines()[0]
-    assert "inlet flux [m/s]" in header and "wetted length (S_p = 0.5) [m]" in header
+    assert "inlet flux [m/s]" in header and "wetted length (front level 0.5) [m]" in header
+    assert "mean pore saturation strip [-]" in header
+
+
+def test_the_csv_wetted_length_is_read_at_the_scenes_front_level(tmp_path):
+    """stop_at's level names and fills the column (it was the level-0.5 front under an
+    "S_p = 0.5" header whatever the level and the initial state)."""
+    scene = mp.Wicking(P.MONDI_CF, P.DW, 0.002, stop_at=(0.0003, 0.2),
+                       initial=mp.InitialState(pore_saturation=0.3))
+    sol = mp.simulate(scene, 10.0, mesh=mp.Mesh(30))
+    sol.to_csv(tmp_path / "strip.csv")
+    rows = np.genfromtxt(tmp_path / "strip.csv", delimiter=",", names=True,
+                         deletechars="")
+    names = (tmp_path / "strip.csv").read_text().splitlines()[0].split(",")
+    column = names.index("wetted length (front level 0.2) [m]")
+    values = np.array([r[column] for r in rows])
+    np.testing.assert_allclose(values, sol.front_position(0.2), rtol=1e-12)
+    assert not np.allclose(values, sol.front_position(0.5))
 
 
 def test_a_study_of_strips_from_toml(tmp_path, capsys):
