@@ -6,7 +6,8 @@ a per-run ``_StepSolver``: damped Newton (``_Newton``, its line search and stall
 as named methods) from the last state or its similarity stretch and, when that stalls,
 the continuation in the system's :class:`~mol_paper.integrate.base.NewtonCoordinates`
 (permeability floors, the final Newton in p then u, the ordered sweep); a segment's first
-step in one medium without fibers is first built from shorter ones (``_cascade``).
+step along a strip of one medium without fibers is first built from shorter ones
+(``_cascade``).
 """
 
 from __future__ import annotations
@@ -659,8 +660,8 @@ class BackwardEuler:
     — the start is rebuilt by a continuation from the step's initial state, in
     capillary-pressure coordinates: a few iterations on the problem with a
     permeability floor δ K_sat (δ = 0.1, then 1e-3, and 1e-6 when no face is held),
-    then Newton on the step itself. Before that, the first step of a segment in one
-    medium without fibers (a strip of a membrane) is started from the same step made
+    then Newton on the step itself. Before that, the first step of a segment along a
+    strip of one medium without fibers (a membrane) is started from the same step made
     64, 64², … times shorter, each solution stretched by 8 (the step from a uniform
     state is a profile of x/√Δt), since the floors smear a strip's front over its whole
     length.

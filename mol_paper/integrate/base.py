@@ -59,8 +59,8 @@ class NewtonCoordinates(Protocol):
         How many nodes a state has (the most :meth:`wetted` can count).
     self_similar : bool
         Whether a step from a uniform state is invariant under stretching space by r
-        and the step by r² (one medium without fibers): backward Euler then builds the
-        first step of a segment from shorter ones (:meth:`stretched`).
+        and the step by r² (a strip of one medium without fibers): backward Euler then
+        builds the first step of a segment from shorter ones (:meth:`stretched`).
     """
 
     kind: str

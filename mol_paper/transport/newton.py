@@ -240,11 +240,15 @@ class NewtonCoordinates(contract.NewtonCoordinates):
         self.relaxed_bounds = (lo, hi)
         self.nodes = int(disc.layout.content.size)
         # a backward-Euler step from a uniform state is invariant under x → r x,
-        # Δt → r² Δt for the pore equation of one medium (with gravity, nearly: over a
-        # first step its head is small against the capillary pressure); not with fibers
-        # (their uptake has its own time scale) or layers (their own lengths)
+        # Δt → r² Δt for the pore equation of one medium on a semi-infinite domain
+        # (with gravity, nearly: over a first step its head is small against the
+        # capillary pressure); not with fibers (their uptake has its own time scale) or
+        # layers (their own lengths), and not through a sheet, which a first step fills
+        # (there the continuation does better: a membrane immersion, Δt = 1e-3 s,
+        # took 39 iterations instead of 19 from the shorter steps)
         lay = disc.layout
-        self.self_similar = lay.fiber.size == 0 and np.unique(lay.owner).size == 1
+        self.self_similar = (lay.domain == "strip" and lay.fiber.size == 0
+                             and np.unique(lay.owner).size == 1)
 
     def use(self, kind: str) -> None:
         """Iterate in ``kind`` coordinates from now on (``"u"`` or ``"p"``)."""
