@@ -41,6 +41,9 @@ jit_cost                    docs/performance.md         jit_cost.csv (jit_cost.p
 readme_cost                 README.md                   immersion_cost_breakdown.csv,
                                                         step_census.csv
 readme_speedup              README.md                   work_precision_speedups.csv
+readme_headline             README.md                   immersion_cost.csv,
+                                                        step_census_accuracy.csv,
+                                                        backward_euler_matrix.csv
 step_census_log             docs/performance.md         step_census_log.csv
                                                         (step_census.py --log)
 step_census_accuracy        docs/performance.md         step_census_accuracy.csv
@@ -235,6 +238,28 @@ def readme_speedup(results: pathlib.Path) -> str:
         v.append(x if np.isfinite(x) else _float(r["speedup_wall_extrapolated"]))
     return (f"IDA is {min(v):.0f}–{max(v):.0f}× faster than uniform backward Euler at equal "
             "error 1e-4 (wall time, side by side; docs/validation.md).")
+
+
+def readme_headline(results: pathlib.Path) -> str:
+    """README's headline bounds: conservation over the mesh series, the mean fiber
+    saturation's error at the defaults, and backward Euler's dt × scene matrix."""
+    mesh = read_csv(results / "immersion_cost.csv")
+    balance = max(float(r["mass_balance"]) for r in mesh if r["mass_balance"])
+    nodes = max(int(r["nodes"]) for r in mesh)
+    acc = {r["scene"]: float(r["max_err_mean_Sf"])
+           for r in read_csv(results / "step_census_accuracy.csv")
+           if r["config"] == "after" and int(r["nodes"]) == 200}
+    be = read_csv(results / "backward_euler_matrix.csv")
+    done = sum(r["success"] == "True" for r in be)
+    worst = max(int(r["newton_max"]) for r in be if r["success"] == "True")
+    within = sum(r["success"] == "True" and int(r["newton_max"]) <= 30 for r in be)
+    return (f"Headline numbers: liquid conserved to ≤ {_short_e(balance, 1)} of the absorbed "
+            f"volume up to {nodes} nodes; mean fiber saturation within "
+            f"{_short_e(acc['plain immersion'], 1)} (plain) / "
+            f"{_short_e(acc['coated immersion'], 1)} (coated) of a tight reference at default "
+            f"tolerances; backward Euler converges in {done} of the {len(be)} cases of its "
+            f"dt × scene matrix (at most {worst} Newton iterations in a step, {within} within "
+            "30).")
 
 
 # ---------------------------------------------------------------- thesis_comparison.py
@@ -870,6 +895,8 @@ TABLES = {
                       jit_cost),
     "readme_cost": Table("../README.md", "<!-- table:readme_cost -->", "<!-- /table -->",
                          readme_cost),
+    "readme_headline": Table("../README.md", "<!-- table:readme_headline -->",
+                             "<!-- /table -->", readme_headline),
     "readme_speedup": Table("../README.md", "<!-- table:readme_speedup -->",
                             "<!-- /table -->", readme_speedup),
     "step_census_log": Table("performance.md", "<!-- table:step_census_log -->",
