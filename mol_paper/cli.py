@@ -303,7 +303,7 @@ def _summary(sol) -> str:
     def t(v):
         return "–" if math.isnan(v) else f"{v:.4g} s"
     st = sol.stats
-    if sol.inlet_flux is not None:   # a wicking strip
+    if sol.scene.domain == "strip":
         hit = sol.events.get("front_reached")
         stop = "" if hit is None else f"front reached {sol.scene.stop_at[0]:g} m at {t(hit)}; "
         level = sol.scene.front_level

@@ -132,8 +132,9 @@ def save(sol, path, *, engine: str = "scipy") -> Path:
 
 def timeseries(sol) -> dict[str, np.ndarray]:
     """Scalar time series ``{column header: (n_t,) array}`` (what :func:`save_csv` writes)."""
+    strip = sol.scene.domain == "strip"
     cols = {"t [s]": sol.t,
-            f"mean pore saturation {'strip' if sol.inlet_flux is not None else 'paper'} [-]":
+            f"mean pore saturation {'strip' if strip else 'paper'} [-]":
             sol.mean_pore_saturation("paper")}
     if np.any(sol.layer == "coating"):
         cols["mean pore saturation coating [-]"] = sol.mean_pore_saturation("coating")
@@ -141,7 +142,7 @@ def timeseries(sol) -> dict[str, np.ndarray]:
     cols["absorbed volume [m3/m2]"] = sol.absorbed_volume
     cols["strain [-]"] = sol.strain
     cols["curvature [1/m]"] = sol.curvature
-    if sol.inlet_flux is not None:   # a wicking strip
+    if strip:
         cols["inlet flux [m/s]"] = sol.inlet_flux
         level = sol.scene.front_level   # stop_at's level, else 0.5 (above the start)
         cols[f"wetted length (front level {level:g}) [m]"] = sol.front_position(level)
