@@ -915,6 +915,196 @@ TABLES = {
 }
 
 
+# ---------------------------------------------------------------- docs/validation.md prose
+# The sentences of validation.md that state numbers of the current code, from the same
+# CSVs as its tables, and the ledger of every number README.md, docs/validation.md and
+# docs/method.md publish (claims.csv, written by hand: each row names the test, generated
+# table or dated record that holds the number; tests/test_docs.py checks they exist).
+
+def work_precision_residuals(results: pathlib.Path) -> str:
+    sp = {(r["scene"], r["baseline"]): r for r in read_csv(results / "work_precision_speedups.csv")
+          if float(r["error"]) == 1e-4}
+    ratios = " / ".join(f"{float(sp[(s, 'BE uniform')]['speedup_residuals']):.2g}×"
+                        for s in _WP_SCENES)
+    curl = next(r for r in read_csv(results / "work_precision.csv")
+                if r["method"] == "IDA" and r["scene"] == "curl test"
+                and r["settings"].startswith("rtol=1e-04"))
+    return (f"Counted in residual calls, which the load does not touch, IDA needs {ratios} "
+            "fewer than uniform backward Euler at 1e-4 (plain / coated / curl; "
+            "`speedup_residuals` in `work_precision_speedups.csv`); the curl test's IDA run "
+            f"at rtol 1e-4 takes {curl['steps']} steps and "
+            f"{float(curl['wall_time']):.2g} s of wall in this run.")
+
+
+def _indented(text: str) -> str:
+    """A generated paragraph inside a list item: indented, and so is the closing marker."""
+    return "\n" + "\n".join("  " + line for line in text.splitlines()) + "\n  "
+
+
+def air_entry_reading(results: pathlib.Path) -> str:
+    rows = read_csv(results / "law_comparison.csv")
+    refit = {r["law"]: r for r in rows if r["case"] == "air_entry_refit"}
+    fixed = {r["law"]: r for r in rows if r["case"] == "air_entry"}
+    n_fit = f"{float(refit['vg_rs1rmax']['n']):.3g}"   # law_comparison.py's row label
+
+    def growth(n):
+        a, b = (float(fixed[f"vg_n{n}_rs{f}rmax"]["penetration"]) for f in ("0.5", "16"))
+        return b / a, np.log(b / a) / np.log(32.0)
+
+    (g1, e1), (g2, e2) = growth(n_fit), growth("1.5")
+    base = refit["vg_rs1rmax"]
+
+    def rise(f, key="penetration"):
+        return float(refit[f"vg_rs{f}rmax"][key]) / float(base[key]) - 1
+
+    fiber = max(abs(rise(f, "fiber_95")) for f in ("2", "4", "16"))
+    return _indented(
+        "With α, n fixed, a lower h_s lets K_r drop steeply just below saturation "
+        f"(S_c → 1): the penetration time grows {g1:.2g}× from r_s = 0.5 to 16 r_max "
+        f"(~∝ r_s^{e1:.2f}) for n = {float(base['n']):.4g} and {g2:.2g}× (~∝ r_s^{e2:.2f}) for "
+        "n = 1.5 — the Mualem model's sensitivity to its largest pores, not only the n < 2 "
+        "singularity. With α, n refitted to the same retention curve the dependence is "
+        f"weaker ({100 * rise('4'):+.0f} % from r_s = r_max to 4 r_max, "
+        f"{100 * rise('16'):+.0f} % to 16 r_max) but the fit degrades (rms "
+        f"{float(base['fit_rms']):.3f} → {float(refit['vg_rs16rmax']['fit_rms']):.3f}). "
+        f"The fiber time (set by fiber diffusion) moves ≤ {100 * fiber:.1f} % once refitted.")
+
+
+def law_comparison_reading(results: pathlib.Path) -> str:
+    r = {(x["case"], x["law"]): x for x in read_csv(results / "law_comparison.csv")}
+    fitted = ("brooks_corey", "brooks_corey_burdine", "van_genuchten")
+
+    def ratios(case, key):
+        ref = float(r[(case, "linear")][key])
+        return [float(r[(case, law)][key]) / ref for law in fitted]
+
+    pen = ratios("immersion_none", "penetration")
+    fib = ratios("immersion_both", "fiber_50") + ratios("immersion_both", "fiber_95")
+    steps = ratios("immersion_none", "steps") + ratios("immersion_both", "steps")
+    agree = 0.0
+    for case in ("immersion_none", "immersion_both", "curl_none", "curl_top"):
+        for key in ("dose_absorbed", "enters_paper", "fiber_50", "fiber_95", "kappa_10",
+                    "kappa_max", "penetration", "pores_099"):
+            a, b = _float(r[(case, "brooks_corey")][key]), _float(r[(case, "van_genuchten")][key])
+            if np.isfinite(a) and np.isfinite(b) and b != 0:
+                agree = max(agree, abs(a / b - 1))
+    relax = float(r[("curl_none", "linear")]["t_kappa_max"])
+    return (f"Plain paper's mid-plane fills {100 * (min(pen) - 1):.0f}–"
+            f"{100 * (max(pen) - 1):.0f} % later; its fibers, limited by fiber diffusion, do "
+            "not notice. Behind a coating the supply through the partly filled coating is the "
+            f"bottleneck, and the fibers take {min(fib):.1f}–{max(fib):.1f}× as long. In the "
+            "curl test the dose stays near the top under BC/VG, so the sheet keeps curling "
+            f"beyond 10 s instead of relaxing after {relax:.3g} s as the liquid reaches the "
+            f"bottom fibers. BC and VG agree with each other to ≤ {100 * agree:.1f} % "
+            "everywhere; Burdine is a little slower than Mualem. BC/VG need "
+            f"{min(steps):.2f}–{max(steps):.2f}× the steps of the linear law (steeper fronts).")
+
+
+def calibration_demo(results: pathlib.Path) -> str:
+    rows = {x["parameter"]: x for x in read_csv(results / "calibration_demo.csv")}
+    d, c = rows["paper.fiber_diffusivity"], rows["paper.c_perm"]
+    corr = f"{float(d['correlation']):.2f}".replace("-", "−")
+    return (f"D = {float(d['fitted']):.4g} m²/s ± {100 * float(d['log_std']):.2g} % (true "
+            f"{float(d['true']):g}), c_perm = {float(c['fitted']):.4g} ± "
+            f"{100 * float(c['log_std']):.3g} % (true {float(c['true']):g}), correlation "
+            f"{corr}, rms misfit {float(d['rms']) / float(d['noise']):.2f}× the noise; "
+            f"**{d['nfev']} simulations, {float(d['wall_time']):.2g} s wall time** (a shared "
+            "machine).")
+
+
+def calibration_realism_reading(results: pathlib.Path) -> str:
+    r = {x["variant"]: x for x in read_csv(results / "calibration_realism.csv")
+         if x["seed"] == "summary"}
+    own, fine = r["own model"], r["finer data"]
+    perm, weak = r["finer data, c_perm +10 %"], r["finer data, weak-form exchange"]
+
+    def pct(x, key, decimals=1):
+        return f"{100 * float(x[key]):.{decimals}f} %".replace("-", "−")
+
+    return (
+        f"Reading: when the model is right, the reported σ ({pct(fine, 'mean_sigma')} of D) "
+        f"is the scatter of the estimates over the seeds ({pct(fine, 'scatter')}), whether "
+        f"the data come from the fit's own coarse discretisation ({pct(own, 'mean_sigma')}, "
+        f"{pct(own, 'scatter')}) or from a converged one; the coarse mesh then adds a bias "
+        f"of {pct(fine, 'mean_error')} (the Mesh(20) discretisation error of the strain "
+        f"history, about one σ: {fine['within_2_sigma']} of {fine['seeds']} seeds within "
+        "2σ). σ says nothing about model error: with the permeability constant 10 % off, D "
+        f"is biased by {pct(perm, 'mean_error')} "
+        f"({abs(float(perm['mean_error'])) / float(perm['mean_sigma']):.2g}σ; "
+        f"{perm['within_2_sigma']} of {perm['seeds']} seeds within 2σ) at a misfit "
+        f"{float(perm['rms_over_noise']):.3g}× the noise; with the other exchange reading D "
+        f"comes out {pct(weak, 'mean_error', 0)} high at a misfit "
+        f"{float(weak['rms_over_noise']):.3g}× the noise.")
+
+
+def pins_floor(results: pathlib.Path) -> str:
+    rows = read_csv(results / "pins.csv")
+    pinned = [x for x in rows if not x["closed_form"]]
+    times = max(float(x["rtol_1e9_change"]) for x in pinned if x["quantity"].startswith("t_"))
+    values = max(float(x["rtol_1e9_change"]) for x in pinned
+                 if not x["quantity"].startswith("t_"))
+    tols = sorted({x["tolerance"] for x in pinned}, key=float, reverse=True)
+    closed = [abs(float(x["value"]) / float(x["closed_form"]) - 1) for x in rows
+              if x["closed_form"]]
+    def e(x) -> str:   # 3.3e-4, 3e-5
+        mantissa, exp = f"{float(x):.1e}".split("e")
+        return f"{mantissa.rstrip('0').rstrip('.')}e{int(exp)}"
+
+    return (f"The change rtol 1e-7 → 1e-9 on the same mesh is ≤ {e(times)} for times and "
+            f"≤ {e(values)} for values at a fixed time (tolerances "
+            f"{' and '.join(e(t) for t in tols)}). The fibers alone differ from the closed "
+            f"form by {' / '.join(e(c) for c in closed)} (t_fiber_50 / t_fiber_90: the pores' "
+            "finite filling time; tolerance "
+            f"{e(next(x['tolerance'] for x in rows if x['closed_form']))}).")
+
+
+def curl_cost_reading(results: pathlib.Path) -> str:
+    r = _curl_rows(results)
+    coated = float(r["top_bath_top"]["steps"]) / float(r["curl_top"]["steps"])
+    plain = abs(float(r["top_bath_none"]["steps"]) / float(r["curl_none"]["steps"]) - 1)
+    return ("The restart costs a fresh start of IDA's order and step; on the coated sheet the "
+            "no-flow phase after it is cheaper than keeping the face wet "
+            f"({coated:.2g}× fewer steps), on the plain sheet the two cost about the same "
+            f"(steps within {100 * plain:.1f} %).")
+
+
+def claims(results: pathlib.Path) -> str:
+    rows = read_csv(results / "claims.csv")
+    out = ["| claim | page | value as published | held by | tolerance | before |",
+           "|---|---|---|---|---|---|"]
+    for x in rows:
+        held = "; ".join(f"`{h.strip()}`" for h in x["held_by"].split(";"))
+        cells = [x["claim"], x["page"], x["value"], held, x["tolerance"], x["before"]]
+        out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    holders = [[h.strip() for h in x["held_by"].split(";")] for x in rows]
+    n_test = sum(any(h.startswith("tests/") for h in hs) for hs in holders)
+    n_table = sum(all(h.startswith("table:") for h in hs) for hs in holders)
+    n_record = sum(all(h.startswith("record:") for h in hs) for hs in holders)
+    n_new = sum(x["before"] == "nothing (new)" for x in rows)
+    out += ["", f"{len(rows)} entries: {n_test} held by a test ({n_new} of them pinned by "
+            f"a new test), {n_table} by a generated table or sentence only, {n_record} "
+            "records of a change (dated by commit)."]
+    return "\n".join(out)
+
+
+def _validation(name: str, render: Callable[[pathlib.Path], str], raw: bool = False) -> Table:
+    return Table("validation.md", f"<!-- table:{name} -->", "<!-- /table -->", render, raw)
+
+
+TABLES.update({
+    "work_precision_residuals": _validation("work_precision_residuals",
+                                            work_precision_residuals),
+    "air_entry_reading": _validation("air_entry_reading", air_entry_reading, raw=True),
+    "law_comparison_reading": _validation("law_comparison_reading", law_comparison_reading),
+    "calibration_demo": _validation("calibration_demo", calibration_demo),
+    "calibration_realism_reading": _validation("calibration_realism_reading",
+                                               calibration_realism_reading),
+    "pins_floor": _validation("pins_floor", pins_floor),
+    "curl_cost_reading": _validation("curl_cost_reading", curl_cost_reading),
+    "claims": _validation("claims", claims),
+})
+
+
 def replace_block(text: str, table: Table, body: str, name: str = "") -> str:
     """``text`` with what lies between the table's markers replaced by ``body``."""
     a = text.find(table.begin)

@@ -60,3 +60,60 @@ def test_a_stale_table_is_detected(tmp_path):
                                                       "| plain MondiCF | 201 |"))
     (old, new), = mt.generate(docs, names=["immersion_cost"]).values()
     assert old != new and "| plain MondiCF | 200 |" in new
+
+
+def _ledger() -> list[dict]:
+    import csv
+    with (ROOT / "benchmarks" / "results" / "claims.csv").open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _holders(row: dict) -> list[str]:
+    return [h.strip() for h in row["held_by"].split(";")]
+
+
+def _unheld(rows: list[dict], collected: set[str], tables, pages: dict[str, str]) -> list[str]:
+    """What in the ledger names nothing: a test id pytest does not collect (a function,
+    or one parametrisation ``name[id]``), a table make_tables.py does not generate, a
+    record whose commit its page does not name."""
+    problems = []
+    for row in rows:
+        if row["page"] not in pages:
+            problems.append(f"{row['claim']}: unknown page {row['page']!r}")
+        for h in _holders(row):
+            if h.startswith("tests/"):
+                if not (h in collected or any(c.startswith(h + "[") for c in collected)):
+                    problems.append(f"{row['claim']}: no test {h}")
+            elif h.startswith("table:"):
+                if h[len("table:"):] not in tables:
+                    problems.append(f"{row['claim']}: no generated table {h}")
+            elif h.startswith("record:"):
+                if h[len("record:"):] not in pages.get(row["page"], ""):
+                    problems.append(f"{row['claim']}: {row['page']} does not name {h}")
+            else:
+                problems.append(f"{row['claim']}: held by {h!r}, not a test, table or record")
+    return problems
+
+
+def test_every_claim_is_held_by_something_that_exists():
+    """The ledger of docs/validation.md ("What holds each published number"): every test
+    it names is collected by pytest (a renamed or deleted test turns this red), every
+    table is generated, every record's commit is named on its page."""
+    rows = _ledger()
+    assert len(rows) >= 80
+    files = sorted({h.split("::")[0] for r in rows for h in _holders(r)
+                    if h.startswith("tests/")})
+    out = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q",
+                          "--run-slow", "-p", "no:cacheprovider", *files],
+                         cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    collected = {line.strip() for line in out.stdout.splitlines() if "::" in line}
+    pages = {"README.md": (ROOT / "README.md").read_text(encoding="utf-8")}
+    pages.update({p: (ROOT / "docs" / p).read_text(encoding="utf-8")
+                  for p in ("validation.md", "method.md")})
+    tables = _make_tables().TABLES
+    assert _unheld(rows, collected, tables, pages) == []
+    # and the check can fail: a renamed test, a missing table, an unnamed commit
+    bad = [dict(claim="x", page="method.md", held_by=h) for h in
+           ("tests/test_docs.py::test_no_such_test", "table:no_such_table", "record:0000000")]
+    assert len(_unheld(bad, collected, tables, pages)) == 3
