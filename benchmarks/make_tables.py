@@ -52,6 +52,9 @@ step_census                 docs/performance.md         step_census.csv
                                                         (step_census.py --nodes)
 spatial_convergence         docs/validation.md          spatial_convergence.json
                                                         (work_precision.py --spatial)
+air_entry_limit             docs/decisions.md           air_entry_limit.csv
+                                                        (air_entry_limit.py)
+membrane_fill               docs/decisions.md           membrane_fill.csv (membrane_fill.py)
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -847,6 +850,112 @@ def calibration_realism(results: pathlib.Path) -> str:
     return "\n".join(out)
 
 
+# ------------------------------------------- decisions.md: air_entry_limit.py, membrane_fill.py
+
+def air_entry_limit(results: pathlib.Path) -> str:
+    """Van Genuchten's air entry h_s → 0: the uptake at 0.01 and 0.1 s [µm = 1e-6 m³/m²]
+    (air_entry_limit.py)."""
+    from mol_paper import presets as P  # the sheet's pore volume: "full"
+
+    rows = read_csv(results / "air_entry_limit.csv")
+    full = P.MONDI_CF.porosity * P.MONDI_CF.thickness
+    at = {(float(r["n"]), float(r["h_s_over_pc_min"])): r for r in rows}
+    ns = sorted({n for n, _ in at})
+    fractions = sorted({f for _, f in at if f > 0}, reverse=True) + [0.0]
+    times = ("0.01", "0.1")
+
+    def uptake(n, f, t):
+        return float(at[n, f][f"absorbed_{t}s"])
+
+    def cell(n, f, t):
+        if (n, f) not in at:
+            return "—"
+        v = uptake(n, f, t)
+        return _sig(1e6 * v, 6) + (" (full)" if v >= full else "")
+
+    def label(f):
+        return "1 (r_max)" if f == 1.0 else "none" if f == 0.0 else _short_e(f, 0)
+
+    out = ["| h_s / pc_min | " + " | ".join(f"n = {n:g}, {t} s" for n in ns for t in times)
+           + " |", "|---|" + "---|" * (len(ns) * len(times))]
+    for f in fractions:
+        out.append(f"| {label(f)} | " + " | ".join(cell(n, f, t) for n in ns for t in times)
+                   + " |")
+
+    def fall(n, f0, f1):
+        return " / ".join(f"{100 * (1 - uptake(n, f1, t) / uptake(n, f0, t)):.2g} %"
+                          for t in times)
+
+    def off(n, f):
+        return " / ".join(_short_e(abs(uptake(n, f, t) / uptake(n, 0.0, t) - 1), 1)
+                          for t in times)
+
+    small = min(f for f in fractions if f > 0)
+    pc_min = float(at[ns[0], 1.0]["h_s_Pa"])
+    notes = [f"pc_min = 2γcosθ/r_max = {pc_min / 1e3:.1f} kPa."]
+    for n in ns:
+        if (n, 0.0) in at:
+            same = all(uptake(n, small, t) == uptake(n, 0.0, t) for t in times)
+            notes.append(f"n = {n:g}: at h_s = 1e-3 pc_min the uptake is {off(n, 1e-3)} "
+                         f"(0.01 / 0.1 s, relative) from its limit without air entry; at "
+                         f"{_short_e(small, 0)} pc_min "
+                         + ("identical to it (the air entry raised to the floor)."
+                            if same else f"{off(n, small)} from it."))
+        else:
+            notes.append(f"n = {n:g}: from 1e-3 to 1e-4 pc_min the uptake falls by "
+                         f"{fall(n, 1e-3, 1e-4)} (0.01 / 0.1 s), from 1e-4 to "
+                         f"{_short_e(small, 0)} pc_min by {fall(n, 1e-4, small)}.")
+    return "\n".join(out + ["", " ".join(notes)])
+
+
+_MEMBRANE_MEDIA = {"mondi": "MondiCF-like", "membrane": "membrane", "hf135": "HF135"}
+
+
+def _membrane_solver(name: str) -> tuple[int, float, str]:
+    """Sort key and label of membrane_fill.py's integrator names."""
+    if name == "ida":
+        return 0, 0.0, "IDA"
+    if name == "ida6":
+        return 1, 0.0, "IDA rtol 1e-6"
+    dt = float(name[2:])
+    return 2, dt, f"BE Δt {dt:g} s" if dt >= 1e-2 else f"BE Δt {_short_e(dt, 0)} s"
+
+
+def membrane_fill(results: pathlib.Path) -> str:
+    """Van Genuchten sheets without (or with a tiny) air entry, from dry until ≥ 10× the
+    filling time: per medium, integrator and mesh, over its laws (membrane_fill.py)."""
+    rows = read_csv(results / "membrane_fill.csv")
+    groups: dict = collections.defaultdict(list)
+    for r in rows:
+        groups[r["medium"], r["solver"], int(r["nodes"])].append(r)
+    media = list(_MEMBRANE_MEDIA)
+    keys = sorted(groups, key=lambda k: (media.index(k[0]), _membrane_solver(k[1])[:2], k[2]))
+    out = ["| medium | integrator | nodes | finished | steps, median (max) | failed steps, "
+           "max | wall [s], median | Newton iterations in a step, max | mass balance / "
+           "uptake, max |", "|---|---|---|---|---|---|---|---|---|"]
+    for k in keys:
+        ok = [r for r in groups[k] if r["ok"] == "True"]
+        head = f"| {_MEMBRANE_MEDIA[k[0]]} | {_membrane_solver(k[1])[2]} | {k[2]} | " \
+               f"{len(ok)}/{len(groups[k])} | "
+        if not ok:
+            out.append(head + "– | – | – | – | – |")
+            continue
+        steps = [int(r["steps"]) for r in ok]
+        newton = [int(r["newton_max"]) for r in ok if r["newton_max"]]
+        out.append(head + f"{np.median(steps):.0f} ({max(steps)}) | "
+                   f"{max(int(r['failed']) for r in ok)} | "
+                   f"{np.median([float(r['wall_s']) for r in ok]):.2g} | "
+                   f"{max(newton) if newton else '–'} | "
+                   f"{_short_e(max(float(r['mass_balance']) for r in ok), 1)} |")
+    ok = [r for r in rows if r["ok"] == "True"]
+    s_min = min(float(r["s_min"]) for r in ok)
+    s_max = max(float(r["s_max"]) for r in ok)
+    ends = min(float(r["ends_after_fill"]) for r in ok)
+    out += ["", f"In all: {len(ok)} of {len(rows)} cases finished; reported pore saturations "
+            f"in [{s_min:g}, {s_max:g}]; every run ends ≥ {ends:.1f}× after the sheet is "
+            "full (mean S_p ≥ 0.999)."]
+    return "\n".join(out)
+
 @dataclasses.dataclass(frozen=True)
 class Table:
     page: str
@@ -912,6 +1021,11 @@ TABLES = {
                       extremes),
     "stress_matrix": Table("stress_tests.md", "<!-- stress-matrix -->",
                            "<!-- /stress-matrix -->", stress_matrix, raw=True),
+    # decisions.md
+    "air_entry_limit": Table("decisions.md", "<!-- table:air_entry_limit -->",
+                             "<!-- /table -->", air_entry_limit),
+    "membrane_fill": Table("decisions.md", "<!-- table:membrane_fill -->", "<!-- /table -->",
+                           membrane_fill),
 }
 
 

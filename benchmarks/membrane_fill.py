@@ -14,12 +14,21 @@ with mean pore saturation ≥ 0.999) and the run's end (≥ 10 t_fill).
 
 Usage: python benchmarks/membrane_fill.py [--nodes 200[,400,...]] [--solvers ida,ida6,be0.0001,...]
        [--media mondi,membrane,hf135] [--laws 2.5:0,1.5:1e-3Pa] [--t-end T]
-       [--csv benchmarks/results/membrane_fill.csv]
+       [--csv benchmarks/results/membrane_fill.csv] [--append]
+
+The committed matrix (docs/decisions.md, table ``membrane_fill``) is four runs into one file:
+    python benchmarks/membrane_fill.py --nodes 60,100,200,400,800
+    python benchmarks/membrane_fill.py --solvers ida6 --append
+    python benchmarks/membrane_fill.py --solvers be0.0001,be0.001,be0.01,be0.1,be1 \
+        --media membrane,hf135 --append
+    python benchmarks/membrane_fill.py --solvers be0.01,be0.1,be1 --media mondi --append
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import pathlib
 import time
 
 import numpy as np
@@ -101,12 +110,18 @@ def main() -> None:
                     help="comma-separated n:entry pairs, e.g. 2.5:0,1.5:1e-3Pa (default all)")
     ap.add_argument("--t-end", type=float, default=None, help="end of every run [s]")
     ap.add_argument("--csv", default=str(RESULTS / "membrane_fill.csv"))
+    ap.add_argument("--append", action="store_true",
+                    help="add the rows to those already in --csv instead of replacing them")
     args = ap.parse_args()
     laws = LAWS
     if args.laws:
         laws = [(float(a), b if b.endswith("Pa") else float(b))
                 for a, b in (x.split(":") for x in args.laws.split(","))]
     rows = []
+    if args.append and pathlib.Path(args.csv).exists():
+        with open(args.csv, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    first = len(rows)
     for name in args.media.split(","):
         for solver in args.solvers.split(","):
             for nodes in map(int, args.nodes.split(",")):
@@ -115,8 +130,8 @@ def main() -> None:
                     rows.append(row)
                     print(row, flush=True)
     write_csv(args.csv, rows)
-    ok = sum(r["ok"] for r in rows)
-    print(f"{ok} of {len(rows)} cases finished")
+    ok = sum(r["ok"] for r in rows[first:])
+    print(f"{ok} of {len(rows) - first} cases finished")
 
 
 if __name__ == "__main__":

@@ -129,11 +129,14 @@ def _quantities(n, entry, options):
 @pytest.mark.parametrize("n,entry", [(2.0, 0.0), (4.0, 1e-8), (1.5, "1e-3")])
 def test_a_flat_laws_quantities_barely_see_the_regularisation(n, entry):
     """Uptake at 1e-5 s and 5e-5 s and the times to 50 % and 99 % mean pore saturation:
-    10× smaller saturated storage moves them by < 0.1 % (measured ≤ 0.007 % at 100
-    nodes), 10× smaller rounding by < 1e-5 (it shapes only the coordinate u: the law
-    S_p(p_c) the equations see does not depend on it; measured 0 to 4 digits)."""
+    10× smaller saturated storage moves them by < 1e-4 (measured ≤ 7.0e-5 on 60 nodes:
+    n = 4 with (α h_s)^n = 1e-8), 10× smaller rounding by < 1e-6 (it shapes only the
+    coordinate u: the law S_p(p_c) the equations see does not depend on it; measured
+    ≤ 1.5e-7, a different step sequence at rtol 1e-6)."""
     base = _quantities(n, entry, mp.TransportOptions())
     storage = _quantities(n, entry, mp.TransportOptions(saturated_storage=1e-4))
     rounding = _quantities(n, entry, mp.TransportOptions(kink_smoothing=0.003))
-    assert np.abs(storage / base - 1).max() < 1e-3, storage / base - 1
-    assert np.abs(rounding / base - 1).max() < 1e-5, rounding / base - 1
+    # the storage's own effect on the model (docs/decisions.md: ≤ 0.007 %)
+    assert np.abs(storage / base - 1).max() < 1e-4, storage / base - 1
+    # exact arithmetic gives 0; IDA's rtol 1e-6 is the floor of the difference
+    assert np.abs(rounding / base - 1).max() < 1e-6, rounding / base - 1

@@ -114,9 +114,10 @@ def test_a_run_starts_from_the_initial_state_and_counts_only_what_entered(solver
     assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
     np.testing.assert_allclose(sol.liquid_volume + sol.excess_liquid_volume,
                                held + sol.absorbed_volume, rtol=1e-10)
-    # the dose (8.7 ml/m²) is taken up in full (measured: at 5.2 s, 2.0 s from dry: the
-    # wet paper draws less) and the curl is relative to t = 0
-    assert 4.0 < sol.events["dose_absorbed"] < 8.0
+    # the dose (8.7 ml/m²) is taken up in full, later than from dry (2.02 s: the wet paper
+    # draws less), and the curl is relative to t = 0. Measured 5.1540 s (IDA) and 5.1602 s
+    # (backward Euler at Δt = 1e-2 s, first order: 1.2e-3 later): 2e-3 holds both
+    assert sol.events["dose_absorbed"] == pytest.approx(5.154, rel=2e-3)
     assert sol.absorbed_volume[-1] == pytest.approx(mp.CurlTest(TOP, P.ML4).dose, rel=1e-4)
     assert sol.strain[0] == 0.0 and sol.curvature[0] == 0.0
 
