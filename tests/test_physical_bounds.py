@@ -240,6 +240,22 @@ def test_liquid_flowing_back_out_is_refused_at_its_step(monkeypatch):
     assert np.diff(sol.absorbed_volume).min() >= 0.0
 
 
+@pytest.mark.parametrize("sheet", [mp.Sheet(P.MONDI_CF), COATED], ids=["plain", "coated"])
+def test_the_uptake_from_dry_does_not_fall_at_default_tolerances(monkeypatch, sheet):
+    """The liquid taken up, read off every accepted step as the uptake guard reads it,
+    never falls by more than IDA's tolerance floor (measured at default tolerances, 200
+    nodes, to 10 s: 4.8e-9 of the liquid held, plain, at the last step; 0, coated). The
+    guard's allowance is 1e-5: an outflow is an overpressure, not a tolerance."""
+    seen = _step_states(monkeypatch)
+    sol = mp.simulate(mp.Immersion(sheet, P.DW), 10.0)
+    assert sol.success and len(seen) == sol.stats["steps"]
+    taken = np.array([sum(d.absorbed(y, w).values()) for y, w, d in seen])
+    most = np.maximum.accumulate(taken)
+    # IDA holds a node's content to atol = 1e-6 of its capacity, 1/200 of the sheet's:
+    # 5e-9 of the liquid held; 4× that
+    assert np.max((most - taken) / most[-1]) <= 2e-8
+
+
 def _raw_min_pore_saturation(seen) -> float:
     """Least pore saturation of the raw states (before the reported clip) over the
     accepted steps, held face nodes excluded (their content is set by their equation)."""
