@@ -80,6 +80,18 @@ def test_docs_python_snippets_run(page, workdir):
     _run(page, _blocks(page))
 
 
+def test_output_files_snippets_print_what_the_page_says(workdir):
+    """docs/output_files.md: "0.016 here; the mean reaches 0.020" (a 40-node curl test to
+    1 s at IDA's defaults)."""
+    page = ROOT / "docs" / "output_files.md"
+    env = _run(page, _blocks(page))
+    # printed to two significant digits: half a unit of the last digit (the run itself is
+    # reproducible to IDA's tolerance, ~1e-6 of these numbers)
+    assert float(abs(env["plain_mean"] - env["mean_paper"]).max()) == pytest.approx(0.016,
+                                                                                    abs=5e-4)
+    assert float(env["mean_paper"].max()) == pytest.approx(0.020, abs=5e-4)
+
+
 def _commands(path):
     """The ``mol-paper ...`` command lines of the unlabelled blocks, continuations joined,
     as argument lists (comments dropped)."""
