@@ -581,6 +581,23 @@ def test_sweep_bad_vary_is_one_line_before_the_header_or_any_run(tmp_path, capsy
     assert not (tmp_path / "study.jsonl").exists()
 
 
+def test_the_memory_numbers_of_the_cli_page(monkeypatch):
+    """docs/cli.md, "Memory": a plain curl test at 100 000 nodes needs 8 × 400 001² bytes =
+    1192 GiB; with 23 GiB available the default IDA fits about 13 800 nodes (50 outputs
+    per decade to 10 s). Exact arithmetic of the estimate: the tolerances are the page's
+    rounding."""
+    import importlib
+    sim = importlib.import_module("mol_paper.simulate")   # (mp.simulate is the function)
+    from mol_paper.integrate import default_output_times
+    assert sim.memory_estimate(mp.IDA(), 200_001, 0, 0, 200_000) / 2**30 == pytest.approx(
+        1192.0, abs=0.5)
+    monkeypatch.setattr(sim, "available_memory", lambda: 23 * 2**30)
+    with pytest.raises(ValueError, match=r"at most about (\d+) nodes fit") as err:
+        mp.simulate(CURL, 10.0, mesh=mp.Mesh(100_000), t_eval=default_output_times(10.0, 50))
+    fit = int(re.search(r"about (\d+) nodes fit", str(err.value)).group(1))
+    assert fit == pytest.approx(13_800, abs=50)
+
+
 def test_output_count_is_checked_against_memory_before_the_times_are_built(
         capsys, monkeypatch):
     # `--outputs-per-decade 100000000` once built all the times (t_end 10 s: 6e8, ~5 GiB)
