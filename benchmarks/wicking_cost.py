@@ -1,9 +1,9 @@
 """Run time of a 5 cm MondiCF strip in DW to 60 s (horizontal and vertical) at 200 and 800
 nodes, IDA (default tolerances) and backward Euler (Δt = 0.1 s, and its default grid along
 a strip: from 1e-4 s growing 1.02 per step), in one process after a warm-up run (numba
-compiles once): wall time, steps, uptake and wetted length.
+compiles once): wall time, steps, uptake, wetted length and mass balance.
 
-    python benchmarks/wicking_cost.py
+    python benchmarks/wicking_cost.py   # → benchmarks/results/wicking_cost.csv
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from _results import RESULTS, write_csv  # benchmarks/_results.py (this folder is on sys.path)
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -41,4 +42,4 @@ def main() -> list[dict]:
 
 
 if __name__ == "__main__":
-    main()
+    write_csv(RESULTS / "wicking_cost.csv", main())
