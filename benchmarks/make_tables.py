@@ -52,6 +52,13 @@ step_census                 docs/performance.md         step_census.csv
                                                         (step_census.py --nodes)
 spatial_convergence         docs/validation.md          spatial_convergence.json
                                                         (work_precision.py --spatial)
+wicking_matrix              docs/wicking.md             wicking_matrix.csv
+                                                        (wicking_matrix.py)
+wicking_cost                docs/wicking.md             wicking_cost.csv (wicking_cost.py)
+wicking_backward_euler      docs/wicking.md             wicking_backward_euler.csv
+                                                        (wicking_backward_euler.py)
+stress_invariants           docs/stress_tests.md        stress_matrix.csv, stress_random.csv
+                                                        (stress_matrix.py)
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -847,6 +854,203 @@ def calibration_realism(results: pathlib.Path) -> str:
     return "\n".join(out)
 
 
+# ---------------------------------------------------------------- wicking (docs/wicking.md)
+
+def _se(x: float, decimals: int = 1) -> str:
+    """Signed, a short exponent and a true minus: +6.5e-3, −2.3e-3."""
+    m, e = f"{x:+.{decimals}e}".split("e")
+    return f"{m.replace('-', '−')}e{int(e)}"
+
+
+def _length(x: str) -> str:
+    return f"{100 * float(x):g} cm"
+
+
+def _matrix_cell(r: dict, solver: str) -> str:
+    if r["ok"] != "True":
+        reason = " ".join(r["error"].split())
+        reason = reason if len(reason) <= 90 else reason[:87] + "…"
+        return f"✗ {float(r['t_failed_s']):.6g} s: {reason.replace('|', '/')}"
+    sf = f"{float(r['max_fiber_saturation']):.4f}" if r["max_fiber_saturation"] else "–"
+    cell = f"✓ {sf}, {r['steps']}"
+    if solver == "BE" and r["newton_max"]:
+        cell += f", ≤ {r['newton_max']} Newton"
+    cell += f", {_two(float(r['wall_s']))} s"
+    restarts = int(r["restarts"] or 0)
+    if restarts:
+        cell += f", {restarts} restart{'s' if restarts > 1 else ''}"
+    return cell
+
+
+def _matrix_summary(rows: list[dict], solver: str, med: str) -> str:
+    sel = [r for r in rows if r["solver"] == solver and r["medium"] == med]
+    ok = [r for r in sel if r["ok"] == "True"]
+    text = f"{med} {len(ok)} of {len(sel)}"
+    if not ok:
+        return text
+    steps = sorted({int(r["steps"]) for r in ok})
+    text += (f" ({'–'.join(str(s) for s in {steps[0]: 0, steps[-1]: 0})} steps, mass balance "
+             f"≤ {_short_e(max(float(r['mass_balance']) for r in ok))} of the uptake")
+    fib = max((float(r["max_fiber_saturation"]) for r in ok if r["max_fiber_saturation"]),
+              default=None)
+    if fib is not None:
+        excess = f" + {_short_e(fib - 1.0)}" if fib > 1.0 else ""
+        text += f", fibers ≤ 1{excess} over the accepted steps"
+    if solver == "BE":
+        text += f", at most {max(int(r['newton_max']) for r in ok)} Newton iterations in a step"
+    restarted = [r for r in ok if int(r["restarts"] or 0)]
+    if restarted:
+        worst = max(restarted, key=lambda r: int(r["restarts"]))
+        rs = [int(r["steps"]) for r in restarted]
+        text += (f"; {len(restarted)} runs restarted ({min(rs)}–{max(rs)} steps), "
+                 f"{sum(int(r['restarts']) for r in restarted)} restarts in all, at most "
+                 f"{worst['restarts']} in one run ({_length(worst['length_m'])}, "
+                 f"{float(worst['inclination_deg']):g}°, {float(worst['t_end_s']):g} s, "
+                 f"{worst['nodes']} nodes)")
+    return text + ")"
+
+
+def wicking_matrix(results: pathlib.Path) -> str:
+    """The wicking runs a user makes, IDA and backward Euler (wicking_matrix.py)."""
+    rows = read_csv(results / "wicking_matrix.csv")
+    key = ("medium", "length_m", "inclination_deg", "t_end_s", "nodes")
+    by = {(r["solver"], *(r[k] for k in key)): r for r in rows}
+    out = ["| medium | length | β | t_end | nodes | IDA, defaults | "
+           "backward Euler, Δt = t_end/600 |", "|---|---|---|---|---|---|---|"]
+    for c in dict.fromkeys(tuple(r[k] for k in key) for r in rows):
+        med, length, beta, t_end, n = c
+        cells = [_matrix_cell(by[s, *c], s) if (s, *c) in by else "–" for s in ("IDA", "BE")]
+        out.append(f"| {med} | {_length(length)} | {float(beta):g}° | {float(t_end):g} s | "
+                   f"{n} | {' | '.join(cells)} |")
+    media = ("MondiCF", "HF135")
+    out += ["", "Finished: IDA " + "; ".join(_matrix_summary(rows, "IDA", m) for m in media)
+            + ". Backward Euler " + "; ".join(_matrix_summary(rows, "BE", m) for m in media)
+            + "."]
+    return "\n".join(out)
+
+
+def wicking_cost(results: pathlib.Path) -> str:
+    """The 5 cm strip to 60 s: wall time and steps per solver (wicking_cost.py)."""
+    rows = read_csv(results / "wicking_cost.csv")
+    at = {(float(r["inclination"]), int(r["nodes"]), r["solver"]): r for r in rows}
+    out = ["| inclination | nodes | IDA (default tolerances) | backward Euler, Δt = 0.1 s | "
+           "`BackwardEuler()` (from 1e-4 s, ×1.02) |", "|---|---|---|---|---|"]
+    for beta, n in dict.fromkeys((b, n) for b, n, _ in at):
+        cells = [f"{float(at[beta, n, s]['wall']):.2f} s, {at[beta, n, s]['steps']} steps"
+                 for s in ("IDA", "BE 0.1 s", "BE()")]
+        out.append(f"| {beta:g}° | {n} | {' | '.join(cells)} |")
+
+    def front(s, n):
+        return f"{1e3 * float(at[0.0, n, s]['front']):.4g}"
+
+    def uptake(s, n):
+        return f"{1e3 * float(at[0.0, n, s]['uptake']):.4f}"
+
+    a, b = sorted({n for _, n, _ in at})
+    gravity = max(abs(float(at[90.0, n, "IDA"]["uptake"]) / float(at[0.0, n, "IDA"]["uptake"])
+                      - 1.0) for n in (a, b))
+    balance = max(float(r["mass_balance"]) for r in rows)
+    out += ["", f"At 60 s the front (S_p = 0.5) stands at {front('IDA', a)} mm ({a} nodes) / "
+            f"{front('IDA', b)} mm ({b}); uptake {uptake('IDA', a)} / {uptake('IDA', b)} "
+            f"mm³/mm² horizontal (backward Euler's default grid: {front('BE()', a)} / "
+            f"{front('BE()', b)} mm, {uptake('BE()', a)} / {uptake('BE()', b)} mm³/mm²); "
+            f"gravity changes IDA's uptake of this fine-pored paper by {_short_e(gravity, 0)}. "
+            f"Mass balance ≤ {_short_e(balance)} of the uptake."]
+    return "\n".join(out)
+
+
+def wicking_backward_euler(results: pathlib.Path) -> str:
+    """Backward Euler's step grids along a strip against IDA at rtol 1e-8, and its event
+    time's convergence with Δt (wicking_backward_euler.py)."""
+    rows = read_csv(results / "wicking_backward_euler.csv")
+    grid = {(float(r["inclination_deg"]), r["solver"]): r for r in rows if r["kind"] == "grid"}
+    hf = {r["solver"]: r for r in rows if r["kind"] == "hf135"}
+
+    def fu(r):
+        return f"{_se(float(r['front_err']))} / {_se(float(r['uptake_err']))}"
+
+    g0, g90 = (grid[b, "BE()"] for b in (0.0, 90.0))
+    i0, i90 = (grid[b, "IDA"] for b in (0.0, 90.0))
+    out = ["| case | `BackwardEuler()` | IDA, default tolerances |", "|---|---|---|",
+           f"| 5 cm MondiCF, 0°, {float(g0['t_end_s']):g} s, 200 nodes: front / uptake at "
+           f"the end | {fu(g0)}, {g0['steps']} steps | {fu(i0)}, {i0['steps']} steps |",
+           f"| the same at 90°, {float(g90['t_end_s']):g} s | {fu(g90)}, {g90['steps']} steps "
+           f"| {fu(i90)}, {i90['steps']} steps |",
+           f"| the same, `stop_at=0.001` ({float(g0['t_ref_s']):.3g} s) | event "
+           f"{_se(float(g0['event_err']))} | event {_se(float(i0['event_err']))} |",
+           f"| HF135 from θ_i to 4 cm ({float(hf['IDA']['t_ref_s']):.3g} s), 200 uniform nodes "
+           f"| event {_se(float(hf['BE()']['event_err']))}, {hf['BE()']['steps']} steps | "
+           f"event {_se(float(hf['IDA']['event_err']))}, {hf['IDA']['steps']} steps |"]
+
+    def other(name):
+        r = grid[0.0, name]
+        return (f"{r['steps']} steps to {float(r['t_end_s']):g} s, front "
+                f"{_se(float(r['front_err']))}, uptake {_se(float(r['uptake_err']))}, event "
+                f"{_se(float(r['event_err']))}")
+
+    u90 = grid[90.0, "BE dt=0.1"]
+    ev = [r for r in rows if r["kind"] == "event"]
+    order = float(np.polyfit(np.log([float(r["dt_s"]) for r in ev]),
+                             np.log([float(r["event_err"]) for r in ev]), 1)[0])
+    dflt = [r for r in rows if r["kind"] == "event_default"]
+    out += ["", f"Other grids on the horizontal strip: growth 1.05: {other('BE growth=1.05')}; "
+            f"growth 1.1: {other('BE growth=1.1')}; uniform Δt = 0.1 s: {other('BE dt=0.1')}; "
+            f"the same Δt at 90° to {float(u90['t_end_s']):g} s: {u90['steps']} steps, front "
+            f"{_se(float(u90['front_err']))}.",
+            "",
+            "Event time with uniform steps, 5 mm strip, 50 uniform nodes, front at 1 mm (IDA "
+            f"at rtol 1e-9: {float(ev[0]['t_ref_s']):.3f} s): late by "
+            + ", ".join(_se(float(r["event_err"])) for r in ev)
+            + " at Δt = " + ", ".join(f"{float(r['dt_s']):g}" for r in ev)
+            + f" s (fitted order {order:.2f}). The default 5 cm strip (200 graded nodes, IDA "
+            f"{float(dflt[0]['t_ref_s']):.3g} s): Δt = "
+            + " / ".join(f"{float(r['dt_s']):g}" for r in dflt) + " s give "
+            + " / ".join(f"{float(r['t_event_s']):.2f}" for r in dflt) + " s ("
+            + " / ".join(f"{100 * float(r['event_err']):+.1f} %" for r in dflt) + ")."]
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------- stress_matrix.py (invariants)
+
+def stress_invariants(results: pathlib.Path) -> str:
+    """The raw-field invariants of tests/extreme_cases.py, their bounds and the largest
+    values measured over the completed named cases and random sets (stress_matrix.py)."""
+    every = {kind: read_csv(results / f"stress_{kind}.csv") for kind in ("matrix", "random")}
+    runs = {kind: [r for r in rows if r["outcome"] == "ok"] for kind, rows in every.items()}
+
+    def both(value) -> str:
+        return " / ".join(_short_e(x) if (x := value(rows)) > 0 else "0"
+                          for rows in runs.values())
+
+    def beyond(r) -> float:
+        return max(-_float(r["sp_min"]), -_float(r["sf_min"]), _float(r["sp_max"]) - 1.0,
+                   _float(r["sf_max"]) - 1.0, 0.0)
+
+    counts = " / ".join(f"{sum(r['verdict'] == 'as expected' for r in rows)} of {len(rows)}"
+                        for rows in runs.values())
+    longest = " / ".join(f"{max(_float(r['elapsed']) for r in rows):.1f} s"
+                         for rows in every.values())
+    return "\n".join([
+        "| invariant | how it is computed | bound | largest measured (named cases / "
+        "random sets) |", "|---|---|---|---|",
+        "| liquid conserved | `Σ_z w (φ_p S_p + φ_f (1 − φ_p) S_f)` from `Solution.weights` "
+        "(control-volume widths), `pore_saturation`, `fiber_saturation` and the porosities and "
+        "fiber capacities of each position's layer, against `absorbed_volume`, at every "
+        "output | ≤ 1e-8 of the final absorbed volume | "
+        + both(lambda rows: max(_float(r["mass_balance"]) for r in rows)) + " |",
+        "| saturations physical | min and max of `pore_saturation` and `fiber_saturation` over "
+        "all outputs and positions | [0, 1] within 1e-12 (round-off) | "
+        + both(lambda rows: max(beyond(r) for r in rows)) + " outside [0, 1] |",
+        "| uptake monotone | largest decrease of `absorbed_volume` between outputs | ≤ 1e-6 of "
+        "the final absorbed volume | "
+        + both(lambda rows: max(_float(r["uptake_drop"]) for r in rows)) + " |",
+        f"| finite | every field, strain and curvature | no NaN or inf | {counts} completed "
+        "runs pass every check |",
+        f"| complete | the last output | at t_end | {counts} |",
+        "| no hang | the solver's `max_wall_time` ≤ 30 s in every case, and each case runs in a "
+        "forked child killed 20 s after that (reported as a hang) | ≤ 30 s of integration | "
+        f"longest case {longest} including the fork |"])
+
 @dataclasses.dataclass(frozen=True)
 class Table:
     page: str
@@ -912,6 +1116,16 @@ TABLES = {
                       extremes),
     "stress_matrix": Table("stress_tests.md", "<!-- stress-matrix -->",
                            "<!-- /stress-matrix -->", stress_matrix, raw=True),
+    # docs/wicking.md
+    "wicking_matrix": Table("wicking.md", "<!-- table:wicking_matrix -->", "<!-- /table -->",
+                            wicking_matrix),
+    "wicking_cost": Table("wicking.md", "<!-- table:wicking_cost -->", "<!-- /table -->",
+                          wicking_cost),
+    "wicking_backward_euler": Table("wicking.md", "<!-- table:wicking_backward_euler -->",
+                                    "<!-- /table -->", wicking_backward_euler),
+    # docs/stress_tests.md
+    "stress_invariants": Table("stress_tests.md", "<!-- table:stress_invariants -->",
+                               "<!-- /table -->", stress_invariants),
 }
 
 
