@@ -57,6 +57,8 @@ wicking_matrix              docs/wicking.md             wicking_matrix.csv
 wicking_cost                docs/wicking.md             wicking_cost.csv (wicking_cost.py)
 wicking_backward_euler      docs/wicking.md             wicking_backward_euler.csv
                                                         (wicking_backward_euler.py)
+wicking_anchors             docs/wicking.md             wicking_anchors.csv
+                                                        (wicking_anchors.py)
 stress_invariants           docs/stress_tests.md        stress_matrix.csv, stress_random.csv
                                                         (stress_matrix.py)
 ==========================  ==========================  =================================
@@ -1010,6 +1012,97 @@ def wicking_backward_euler(results: pathlib.Path) -> str:
     return "\n".join(out)
 
 
+def wicking_anchors(results: pathlib.Path) -> str:
+    """The strip's anchors from outside this code (wicking_anchors.py)."""
+    rows = read_csv(results / "wicking_anchors.csv")
+
+    def sel(anchor, nodes=200, point=None):
+        return [r for r in rows if r["anchor"] == anchor and int(r["nodes"]) == nodes
+                and (point is None or r["point"] == point)]
+
+    def one(anchor, point, nodes=200):
+        r, = sel(anchor, nodes, point)
+        return r
+
+    def span(items, key="diff"):
+        v = [float(r[key]) for r in items]
+        lo, hi = min(v), max(v)
+        return _se(lo) if _se(lo) == _se(hi) else f"{_se(lo)} … {_se(hi)}"
+
+    def e5(x):
+        m, e = f"{float(x):.5e}".split("e")
+        return f"{m}e{int(e)}"
+
+    def laws(anchor, key, fmt):
+        return " / ".join(fmt(one(anchor, law)[key]) for law in ("linear", "Brooks–Corey",
+                                                                  "van Genuchten"))
+
+    out = ["| anchor | ours | anchor value | difference | test tolerance |",
+           "|---|---|---|---|---|"]
+    for law, what in (("linear", "linear law (MondiCF radii, no fibers), `fronts` with moving "
+                                 "boundary"),
+                      ("Brooks–Corey", "Brooks–Corey fitted to MondiCF"),
+                      ("van Genuchten", "van Genuchten fitted to MondiCF")):
+        r, fine = one("sorptivity", law), one("sorptivity", law, 800)
+        unit = " m/√s" if law == "linear" else ""
+        out.append(f"| sorptivity, {what} | {e5(r['ours'])}{unit} | {e5(r['reference'])} | "
+                   f"{_se(float(r['diff']))} (800 nodes {_se(float(fine['diff']))}) | 5e-3 |")
+    out.append(f"| inlet flux vs S/(2√t), the three laws | | | {span(sel('inlet flux'))} | "
+               "5e-3 |")
+    h_eq = float(one("Jurin height", "h_eq")["ours"])
+    out.append("| Washburn with gravity, r = 20 µm, r_min = 0.95 r_max, rise at 0.2…0.8 h_eq "
+               f"(h_eq = {h_eq:.3f} m) | | `t(h)` of the law | {span(sel('Washburn rise'))} "
+               f"(front at S_p = 0.5: {span(sel('Washburn front'))}) | 1e-2 |")
+    out.append("| Lucas–Washburn (horizontal), same medium, 10/40/160 s | | "
+               f"`h² = 2 K_s p_f t/(η φ)` | {span(sel('Lucas–Washburn uptake'))} (front "
+               f"{span(sel('Lucas–Washburn front'))}) | 1e-2 |")
+    p_err, s_err = (float(one("hydrostatic", k, 100)["diff"]) for k in ("p_c / pc_max", "S_p"))
+    out.append("| hydrostatic profile of a vertical 1 m strip after 10⁷ s | | p_c = ρ g x | "
+               f"{_short_e(p_err)} pc_max; S_p {_short_e(s_err)} | 1e-10 |")
+    r = one("HF135 from θ_r", "t at 4 cm")
+    out.append("| HF135 lateral flow (Buser 2016) from θ_r, `Medium.from_hydraulics` with S_r = "
+               f"θ_r/θ_s, the front (S_e = 0.5) reaches 4 cm | {float(r['ours']):.2f} s | "
+               f"{float(r['reference']):.2f} s (`fronts.D.van_genuchten`) | "
+               f"{_se(float(r['diff']))} | 5e-3 |")
+    for anchor, what in (("sorptivity S_r 0.2 from S_r", "sorptivity with S_r = 0.2 from "
+                          "S_p0 = S_r, linear (MondiCF radii) / Brooks–Corey / van Genuchten "
+                          "(fitted to MondiCF), no fibers, `fronts` with moving boundary from "
+                          "θ_i = φ S_p0"),
+                         ("sorptivity S_r 0.1 from 0.35", "the same with S_r = 0.1, "
+                          "S_p0 = 0.35")):
+        out.append(f"| {what} | {laws(anchor, 'ours', e5)} | {laws(anchor, 'reference', e5)} "
+                   f"| {laws(anchor, 'diff', lambda x: _se(float(x)))} (800 nodes "
+                   + " / ".join(_se(float(one(anchor, law, 800)["diff"]))
+                                for law in ("linear", "Brooks–Corey", "van Genuchten"))
+                   + ") | 5e-3 |")
+    r, fine = one("HF135 from θ_i", "t at 4 cm"), one("HF135 from θ_i", "t at 4 cm", 800)
+    out.append("| HF135 from Buser's θ_i = 0.102755 (`examples/wicking.py`), `InitialState`, the "
+               "front (level 0.5: θ = (θ_i + θ_s)/2) reaches 4 cm | "
+               f"{float(r['ours']):.2f} s (800 nodes {float(fine['ours']):.2f} s) | "
+               f"{float(r['reference']):.2f} s (`fronts.D.van_genuchten`) | "
+               f"{_se(float(r['diff']))} ({_se(float(fine['diff']))}) | 5e-3 |")
+    s = sel("HYDRUS sorptivity")
+
+    def band(reading):
+        v = [float(x["reference"]) for x in s if x["point"].startswith(reading)]
+        return f"{min(v):.3f}…{max(v):.3f}"
+
+    ours = one("HYDRUS sorptivity, ours", "I/√t")
+    out.append("| HYDRUS-1D test case 1INFILTR, horizontal (van Genuchten–Mualem soil, θ_i = "
+               f"0.1003): sorptivity | {float(s[0]['ours']):.3f} cm/√h (I/√t "
+               f"{_se(float(ours['diff']))} from it) | {band('2 q √t')} (2 q √t), "
+               f"{band('I/√t')} (I/√t) at 1…5 h | {span(s)} | 1e-2 |")
+    f = sel("HYDRUS front")
+    out.append("| the same: front x/√t where θ = (θ_s + θ_i)/2 | "
+               f"{float(f[0]['ours']):.2f} cm/√h | "
+               f"{min(float(x['reference']) for x in f):.2f}…"
+               f"{max(float(x['reference']) for x in f):.2f} | {span(f)} | 1e-2 |")
+    out.append("| mass balance, every run above | | 0 | ≤ "
+               f"{_short_e(max(float(x['mass_balance']) for x in rows))} of the uptake "
+               "(round-off) | 1e-12 |")
+    return "\n".join(out)
+
+
 # ---------------------------------------------------------------- stress_matrix.py (invariants)
 
 def stress_invariants(results: pathlib.Path) -> str:
@@ -1123,6 +1216,8 @@ TABLES = {
                           wicking_cost),
     "wicking_backward_euler": Table("wicking.md", "<!-- table:wicking_backward_euler -->",
                                     "<!-- /table -->", wicking_backward_euler),
+    "wicking_anchors": Table("wicking.md", "<!-- table:wicking_anchors -->", "<!-- /table -->",
+                             wicking_anchors),
     # docs/stress_tests.md
     "stress_invariants": Table("stress_tests.md", "<!-- table:stress_invariants -->",
                                "<!-- /table -->", stress_invariants),

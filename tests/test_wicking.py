@@ -36,7 +36,7 @@ from mol_paper.transport.stack import LayerStack
 NO_FIBERS = dataclasses.replace(P.MONDI_CF, fiber_capacity=0.0, fiber_diffusivity=0.0)
 
 
-def _law(medium, liquid):
+def law_of(medium, liquid):
     return (LinearRetention.of(medium, liquid) if medium.retention is None
             else medium.retention.law(medium, liquid))
 
@@ -91,7 +91,7 @@ def _diffusivity(medium, liquid):
     th = sp.Symbol("theta")
     s_r = medium.residual_saturation
     s = (th / medium.porosity - s_r) / (1 - s_r)
-    law = _law(medium, liquid)
+    law = law_of(medium, liquid)
     if medium.retention is None:   # eq. 2.9, 2.13
         r0, r1 = medium.r_min, medium.r_max
         k = law.pc_max / law.pc_min - 1
@@ -127,7 +127,7 @@ def fronts_sorptivity(medium, liquid, initial=0.0) -> tuple[float, float]:
     from scipy.optimize import brentq
     d = _diffusivity(medium, liquid)
     phi, s_r = medium.porosity, medium.residual_saturation
-    law = _law(medium, liquid)
+    law = law_of(medium, liquid)
     g = 2.0 * law.k_sat * law.pc_min / liquid.viscosity
     # initial θ: at least 1e-4 of the mobile θ above θ_r (fronts needs D(θ_i) > 0;
     # measured to move S by 6e-5 from dry)
@@ -146,7 +146,7 @@ def fronts_sorptivity(medium, liquid, initial=0.0) -> tuple[float, float]:
         return float(fronts.solve(d, ob=ob, **kw).sorptivity()), float(ob)
 
 
-def _fitted_sorptivity(sol, skip=10):
+def fitted_sorptivity(sol, skip=10):
     """a of the least-squares fit I(t) = a √t + b (b: the face node's share at once)."""
     t, uptake = sol.t[skip:], sol.absorbed_volume[skip:]
     a, _ = np.linalg.lstsq(np.column_stack([np.sqrt(t), np.ones_like(t)]), uptake,
@@ -168,7 +168,7 @@ def test_horizontal_uptake_has_the_sorptivity_fronts_computes(law):
     sol = mp.simulate(mp.Wicking(medium, P.DW, length), t_end, mesh=_uniform(200),
                       t_eval=np.linspace(0.0, t_end, 41))
     assert sol.front_position()[-1] < 0.5 * length          # still semi-infinite
-    ours = _fitted_sorptivity(sol)
+    ours = fitted_sorptivity(sol)
     assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
     # the inlet flux is the rate of uptake: S/(2√t)
     assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
@@ -195,7 +195,7 @@ def test_sorptivity_with_a_residual_saturation_and_an_initial_state(law, residua
     scene = mp.Wicking(medium, P.DW, length, initial=mp.InitialState(pore_saturation=initial))
     sol = mp.simulate(scene, t_end, mesh=_uniform(200), t_eval=np.linspace(0.0, t_end, 41))
     assert sol.front_position(0.5)[-1] < 0.5 * length   # θ = (θ_i + θ_s)/2 at mid-strip
-    ours = _fitted_sorptivity(sol)
+    ours = fitted_sorptivity(sol)
     assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
     assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
@@ -203,16 +203,16 @@ def test_sorptivity_with_a_residual_saturation_and_an_initial_state(law, residua
 
 # ---------------------------------------------------------------- Washburn
 
-def _single_radius(r=20e-6, spread=0.95):
+def single_radius(r=20e-6, spread=0.95):
     """A near-single-radius medium (r_min = 0.95 r_max): a sharp front, saturated behind."""
     return mp.Medium(thickness=1e-4, r_min=spread * r, r_max=r, porosity=0.5,
                      contact_angle_deg=0.0, c_perm=1.0)
 
 
-def _front_pressure(medium, liquid):
+def front_pressure(medium, liquid):
     """Green–Ampt front capillary pressure p_f = Φ(pc_max)/K_s [Pa] (→ 2γ/r as the
     radii close up) and K_s [m²]."""
-    law = _law(medium, liquid)
+    law = law_of(medium, liquid)
     return float(law.kirchhoff(law.pc_max) - law.kirchhoff(0.0)) / law.k_sat, law.k_sat
 
 
@@ -223,8 +223,8 @@ def test_capillary_rise_follows_washburn_with_gravity():
     +2.0e-5…+5.1e-4 of it, the front (S_p = 0.5) within −2.2e-3…−1.5e-4. IDA rtol 1e-6:
     at the default 1e-4 a step undershoots a pore saturation ahead of this steep front
     to −1e-3 and the bounds check refuses the run."""
-    medium, liquid = _single_radius(), P.DW
-    p_f, k_s = _front_pressure(medium, liquid)
+    medium, liquid = single_radius(), P.DW
+    p_f, k_s = front_pressure(medium, liquid)
     rho_g = liquid.density * GRAVITY
     h_eq = p_f / rho_g
     tau = liquid.viscosity * medium.porosity / (k_s * rho_g)
@@ -242,8 +242,8 @@ def test_capillary_rise_follows_washburn_with_gravity():
 @pytest.mark.slow
 def test_horizontal_uptake_follows_lucas_washburn():
     """Without gravity ``h² = 2 K_s p_f t/(η φ)``: measured +2.3e-4…+4.5e-4."""
-    medium, liquid = _single_radius(), P.DW
-    p_f, k_s = _front_pressure(medium, liquid)
+    medium, liquid = single_radius(), P.DW
+    p_f, k_s = front_pressure(medium, liquid)
     t = np.array([10.0, 40.0, 160.0])
     sol = mp.simulate(mp.Wicking(medium, liquid, 1.0), t[-1],
                       t_eval=np.concatenate([[0.0], t]), mesh=_uniform(200),
@@ -261,9 +261,9 @@ def test_a_vertical_strip_comes_to_the_hydrostatic_profile():
     equals the profile's liquid. The model's S_p(p_c) is the law's with its rounding at
     full saturation (kink_smoothing; it differs from the raw law by up to 8e-3 next to
     pc_min). Measured: p_c within 1.0e-13 pc_max of ρ g x, S_p within 6e-16."""
-    medium = dataclasses.replace(_single_radius(spread=0.5), c_perm=1.0)
+    medium = dataclasses.replace(single_radius(spread=0.5), c_perm=1.0)
     liquid = P.DW
-    law = _law(medium, liquid)
+    law = law_of(medium, liquid)
     top = law.pc_max / (liquid.density * GRAVITY)
     scene = mp.Wicking(medium, liquid, min(1.0, 1.2 * top), 90.0)
     sol = mp.simulate(scene, 1e7, mesh=_uniform(100))
@@ -283,7 +283,7 @@ def test_a_vertical_strip_comes_to_the_hydrostatic_profile():
 
 @pytest.mark.parametrize("solver", [mp.IDA(), mp.BackwardEuler(dt=0.05)], ids=["IDA", "BE"])
 def test_stop_at_ends_the_run_when_the_front_gets_there(solver):
-    medium = dataclasses.replace(_single_radius(spread=0.5), porosity=0.5)
+    medium = dataclasses.replace(single_radius(spread=0.5), porosity=0.5)
     scene = mp.Wicking(medium, P.DW, 0.05, stop_at=(0.02, 0.3))
     sol = mp.simulate(scene, 1e3, mesh=_uniform(100), solver=solver)
     t_hit = sol.events["front_reached"]
@@ -303,7 +303,7 @@ def test_the_front_is_read_above_the_initial_state(solver):
     the front (and ``stop_at``) is at S_p = S_b + level (1 − S_b), S_b = max(S_p0, S_r),
     the effective saturation half-way from its initial value to full (S_p = 0.8). It
     starts inside the first cell, moves as √t (a horizontal strip from a uniform state is
-    self-similar: x_f/√t measured constant to 1e-3), and the event fires where
+    self-similar: x_f/√t measured constant to 1.1e-3), and the event fires where
     ``front_position`` gets to the position (a reading of the raw S_p put the front at the
     far end at t = 0 and fired the event at once)."""
     medium = dataclasses.replace(NO_FIBERS, residual_saturation=0.2)
@@ -314,13 +314,18 @@ def test_the_front_is_read_above_the_initial_state(solver):
     sol = mp.simulate(scene, 1e3, t_eval=np.linspace(0.0, 1e3, 2001), mesh=_uniform(100),
                       solver=solver)
     t_hit = sol.events["front_reached"]
-    assert 60.0 < t_hit < 70.0 and sol.t[-1] == t_hit     # measured 65.43 s (IDA), 65.45 (BE)
+    # docs/wicking.md's 65.43 s (IDA; rtol 1e-8 gives 65.4337, 2.7e-6 earlier) and 65.45 s
+    # (BE, Δt = 0.05 s, its first-order error +2.4e-4): within IDA's default rtol 1e-4
+    expected = 65.4339 if isinstance(solver, mp.IDA) else 65.4495
+    assert t_hit == pytest.approx(expected, rel=1e-4) and sol.t[-1] == t_hit
     front = sol.front_position()
     assert front[0] < sol.x[1]
     assert front[-1] == pytest.approx(0.002, rel=1e-3) and np.all(front[:-1] < 0.002)
     similarity = front[1:] / np.sqrt(sol.t[1:])
     late = similarity[len(similarity) // 8:]
-    assert late.max() / late.min() - 1.0 < 3e-3
+    # the spread is the linear reading of the front between nodes 50 µm apart (measured
+    # 0.95e-3 IDA, 1.06e-3 BE), not a drift
+    assert late.max() / late.min() - 1.0 < 1.5e-3
     # the front is where the pore saturation crosses 0.8
     k = len(sol.t) // 2
     assert np.interp(front[k], sol.x, sol.pore_saturation[k]) == pytest.approx(0.8, abs=1e-12)
