@@ -30,6 +30,14 @@ __all__ = ["BackwardEuler", "DEFAULT_DT", "STRIP_GROWTH"]
 _FLOORS = (0.1, 1e-3)
 _STAGE_ITERATIONS = 4
 _STAGE_TOL = 1e-3
+#: from this floor stage on (0: the first, δ = 0.1) the continuation's box keeps the
+#: coordinates' ``monotone`` unknowns (fiber saturations, whose uptake is one-way) at or
+#: above their value at the step's start: the δ = 0.1 stage drains the dosed side through
+#: its floor and clips fibers there to S_f = 0, from where the uptake term b/(S_f + s₀)
+#: lets Newton only double S_f + s₀ per iteration (12 iterations to recover S_f ≈ 0.6);
+#: in the δ = 0.1 stage itself the bound made another case worse (plain curl test,
+#: 800 nodes, Δt = 10 s: 24 → 28)
+_MONOTONE_FROM_STAGE = 1
 #: a third floor, for steps with no face held (liquid redistributing after a dose): the
 #: δ = 1e-3 stage leaves the front tens of cells short under a smear of liquid on every
 #: node, which the exact Newton then carries one cell per iteration; on a nearly exact
@@ -120,6 +128,8 @@ class _Newton:
         # w · (scaled residual) = the step's change of the balance (per capacity)
         self.balance = system.balance_weights
         self.last_scaled = None
+        #: (lo, hi) that replaces the coordinates' box (the continuation's stages), or None
+        self.box_override = None
 
     # -- the scaled residual and the round-off floor ------------------------------------
 
@@ -264,7 +274,8 @@ class _Newton:
             x_try = x - lam * dx
             clipped = False
             if box:
-                x_kept = np.clip(x_try, *coordinates.bounds)
+                x_kept = np.clip(x_try, *(coordinates.bounds if self.box_override is None
+                                          else self.box_override))
                 clipped = not np.array_equal(x_kept, x_try)
                 y_try = coordinates.to_state(x_kept)
             elif coordinates is not None:
@@ -502,15 +513,29 @@ class _StepSolver:
     def _permeability_floors(self, t1, y_old, h):
         """The continuation's start: a few Newton iterations in p on the problem with
         each permeability floor of ``_FLOORS`` in turn (and ``_REDISTRIBUTION_FLOOR``
-        when no face is held), from ``y_old``."""
+        when no face is held), from ``y_old``; from stage ``_MONOTONE_FROM_STAGE`` on,
+        the coordinates' monotone unknowns (fibers) are kept at or above their value
+        in ``y_old``."""
         coordinates = self.coordinates
         coordinates.use("p")
         y = y_old.copy()
-        for delta in _FLOORS if self.held else _FLOORS + (_REDISTRIBUTION_FLOOR,):
-            coordinates.set_permeability_floor(delta)
-            y, _ = self._stage(t1, y, y_old, h, min(_STAGE_ITERATIONS,
-                                                    self.max_newton - self.used),
-                               _STAGE_TOL, False)
+        # the later stages' box: monotone unknowns at least at the step's start (a
+        # bound the step's solution keeps wherever its pores are not overdrawn; the
+        # stages only build the final Newton's start, which has the physical box)
+        lo, hi = (b.copy() for b in coordinates.bounds)
+        grow = coordinates.monotone
+        lo[grow] = np.maximum(lo[grow], np.minimum(coordinates.to_coordinates(y_old)[grow],
+                                                   hi[grow]))
+        floors = _FLOORS if self.held else _FLOORS + (_REDISTRIBUTION_FLOOR,)
+        try:
+            for stage, delta in enumerate(floors):
+                coordinates.set_permeability_floor(delta)
+                self.nt.box_override = (lo, hi) if stage >= _MONOTONE_FROM_STAGE else None
+                y, _ = self._stage(t1, y, y_old, h, min(_STAGE_ITERATIONS,
+                                                        self.max_newton - self.used),
+                                   _STAGE_TOL, False)
+        finally:
+            self.nt.box_override = None
         coordinates.set_permeability_floor(0.0)
         return y
 

@@ -57,6 +57,11 @@ class NewtonCoordinates(Protocol):
         (``±inf`` where the model continues beyond the physical box).
     nodes : int
         How many nodes a state has (the most :meth:`wetted` can count).
+    monotone : ndarray of int
+        Indices of the coordinates that a step does not lower while the rest of the
+        state stays physical (a one-way uptake, e.g. fiber saturations); the
+        continuation's later stages keep them at or above their value at the step's
+        start (empty: none).
     self_similar : bool
         Whether a step from a uniform state is invariant under stretching space by r
         and the step by r² (a strip of one medium without fibers): backward Euler then
@@ -65,6 +70,7 @@ class NewtonCoordinates(Protocol):
 
     kind: str
     nodes: int
+    monotone: np.ndarray
     self_similar: bool
     bounds: tuple[np.ndarray, np.ndarray]
     relaxed_bounds: tuple[np.ndarray, np.ndarray]

@@ -245,6 +245,30 @@ def test_redistribution_front_that_crawls_unevenly_is_handed_to_the_continuation
     assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
 
 
+def test_continuation_keeps_fibers_at_their_start_after_the_first_floor(monkeypatch):
+    """Plain curl test, Mesh(200), Δt = 10 s, the first step after the dose is absorbed:
+    the δ = 0.1 floor stage drains the dosed side through its floor and clips the fibers
+    there from S_f ≈ 0.13 to 0; from S_f ≈ 0 the uptake term b/(S_f + s₀) lets Newton
+    only double S_f + s₀ per iteration (12 iterations, 31 in the step). From the δ = 1e-3
+    stage on the fibers are kept at least at their value at the step's start (their
+    uptake is one-way): at most 30 in every step, and the same backward-Euler solution
+    as without the bound (only the continuation's start changed)."""
+    from mol_paper.integrate import backward_euler as be
+
+    def run():
+        return mp.simulate(mp.CurlTest(PLAIN, P.ML4), 50.0, mesh=mp.Mesh(200),
+                           t_eval=[0.0, 50.0], solver=BackwardEuler(dt=10.0))
+
+    sol = run()
+    monkeypatch.setattr(be, "_MONOTONE_FROM_STAGE", len(be._FLOORS) + 1)   # no bound
+    old = run()
+    assert sol.success and old.success and sol.stats["steps"] == old.stats["steps"] >= 5
+    assert sol.stats["newton_iterations_max"] <= 30 < old.stats["newton_iterations_max"]
+    assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
+    for name in ("pore_saturation", "fiber_saturation"):
+        assert np.abs(getattr(sol, name)[-1] - getattr(old, name)[-1]).max() <= 1e-8, name
+
+
 _MEMBRANE_NO_AIR_ENTRY = mp.Immersion(mp.Sheet(mp.Medium.from_hydraulics(
     120e-6, 0.7, 3e-14, mp.VanGenuchten(alpha=1e-4, n=2.5, air_entry_pressure=0.0), 0.05,
     name="membrane")), P.DW)
