@@ -52,6 +52,10 @@ step_census                 docs/performance.md         step_census.csv
                                                         (step_census.py --nodes)
 spatial_convergence         docs/validation.md          spatial_convergence.json
                                                         (work_precision.py --spatial)
+backward_euler_matrix       docs/backward_euler.md      backward_euler_matrix.csv
+                                                        (backward_euler_matrix.py)
+backward_euler_grids        docs/backward_euler.md      backward_euler_matrix.csv
+backward_euler_summary      docs/backward_euler.md      backward_euler_matrix.csv
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -833,6 +837,117 @@ def spatial_convergence(results: pathlib.Path) -> str:
     return "\n".join(out)
 
 
+# ---------------------------------------------------------------- backward_euler_matrix.py
+
+_BE_SCENES = {"BC immersion": "Brooks–Corey immersion", "VG immersion": "van Genuchten immersion"}
+_BE_LIMIT = 30   # the goal: at most this many Newton iterations in any step solve
+
+
+def _be_rows(results: pathlib.Path) -> list[dict]:
+    return read_csv(results / "backward_euler_matrix.csv")
+
+
+def _be_dt(dt: float) -> str:
+    """A step [s] as the docs write it: 1e-6 … 1e-2, then 0.1, 1, 10."""
+    return f"{dt:g}" if dt >= 0.1 else f"{dt:.0e}".replace("e-0", "e-")
+
+
+def _be_case(r: dict) -> str:
+    """A case of the matrix in words (scene, mesh, step or grid)."""
+    grid = (f"Δt = {_be_dt(float(r['dt']))} s" if float(r["growth"]) == 1.0
+            else f"growth {float(r['growth']):g}")
+    return f"{_BE_SCENES.get(r['scene'], r['scene'])}, Mesh({r['nodes']}), {grid}"
+
+
+def _be_cell(r: dict) -> str:
+    """mean/max Newton iterations per step solve (bold above the goal, F: failed)."""
+    if r["success"] != "True":
+        return "**F**"
+    cell = f"{float(r['newton_mean']):.0f}/{r['newton_max']}"
+    return f"**{cell}**" if int(r["newton_max"]) > _BE_LIMIT else cell
+
+
+def backward_euler_matrix(results: pathlib.Path) -> str:
+    """Uniform steps: per scene and Δt, mean/max Newton iterations per step solve on
+    each mesh, and the summed wall time of those runs."""
+    rows = [r for r in _be_rows(results) if float(r["growth"]) == 1.0]
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    dts = sorted({float(r["dt"]) for r in rows})
+    meshes = sorted({int(r["nodes"]) for r in rows})
+    out = ["| scene | " + " | ".join(f"Δt = {_be_dt(dt)} s" for dt in dts) + " |",
+           "|---" * (len(dts) + 1) + "|"]
+    for scene in scenes:
+        cells = []
+        for dt in dts:
+            sel = {int(r["nodes"]): r for r in rows
+                   if r["scene"] == scene and float(r["dt"]) == dt}
+            wall = sum(float(sel[n]["wall"]) for n in meshes if n in sel)
+            cells.append(" · ".join(_be_cell(sel[n]) if n in sel else "–" for n in meshes)
+                         + f" ({wall:.1f} s)")
+        out.append(f"| {_BE_SCENES.get(scene, scene)} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def backward_euler_grids(results: pathlib.Path) -> str:
+    """Geometric grids: steps, mean/max Newton iterations per step solve, wall time."""
+    rows = [r for r in _be_rows(results) if float(r["growth"]) > 1.0]
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    growths = sorted({float(r["growth"]) for r in rows})
+    first = rows[0]
+    out = [f"| scene (Mesh({first['nodes']}), dt₀ = {_be_dt(float(first['dt']))} s, dt_max = 10 s, "
+           f"to {float(first['t_end']):g} s) | "
+           + " | ".join(f"growth {g:g}" for g in growths) + " |",
+           "|---" * (len(growths) + 1) + "|"]
+    for scene in scenes:
+        cells = []
+        for g in growths:
+            r = next(r for r in rows if r["scene"] == scene and float(r["growth"]) == g)
+            cells.append(f"{r['steps']} steps, {float(r['newton_mean']):.1f}/"
+                         f"{r['newton_max']}{'' if r['success'] == 'True' else ' (fails)'}, "
+                         f"{float(r['wall']):.1f} s")
+        out.append(f"| {_BE_SCENES.get(scene, scene)} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def backward_euler_summary(results: pathlib.Path) -> str:
+    """The whole matrix in numbers: completion, the worst step, the means and counts."""
+    rows = _be_rows(results)
+    ok = [r for r in rows if r["success"] == "True"]
+    worst = max(ok, key=lambda r: int(r["newton_max"]))
+    above = [r for r in ok if int(r["newton_max"]) > _BE_LIMIT]
+    steps = sum(int(r["steps"]) for r in ok)
+    weighted = sum(float(r["newton_mean"]) * int(r["steps"]) for r in ok) / steps
+    mass = [float(r["mass_balance_rel"]) for r in ok]
+    heavy = max(ok, key=lambda r: float(r["mass_balance_rel"]))
+    resid = max(ok, key=lambda r: float(r["residual_max"]))
+    above_text = ("; ".join(f"{_be_case(r)}: {r['newton_max']}" for r in above)
+                  if above else "none")
+    out = ["| quantity | value |", "|---|---|",
+           f"| cases complete | {len(ok)} / {len(rows)} |",
+           f"| cases with every step ≤ {_BE_LIMIT} Newton iterations | "
+           f"{len(ok) - len(above)} / {len(rows)} |",
+           f"| cases above {_BE_LIMIT} | {above_text} |",
+           f"| worst step (iterations) | {worst['newton_max']} ({_be_case(worst)}) |",
+           "| mean of the per-case mean iterations per step solve | "
+           f"{np.mean([float(r['newton_mean']) for r in ok]):.3f} |",
+           f"| step-weighted mean (per-case means weighted by steps) | {weighted:.3f} |",
+           "| solves that needed the continuation | "
+           f"{sum(int(r['continuations']) for r in ok):,} |".replace(",", " "),
+           "| line-search halvings | "
+           f"{sum(int(r['line_search']) for r in ok):,} |".replace(",", " "),
+           "| steps accepted on a stall rule | "
+           f"{sum(int(r['stagnations']) for r in ok):,} |".replace(",", " "),
+           f"| largest mass-balance error (of the absorbed volume) | "
+           f"{_short_e(max(mass), 1)} ({_be_case(heavy)}) |",
+           f"| median mass-balance error | {_short_e(float(np.median(mass)), 1)} |",
+           f"| largest accepted ‖F‖ | {_short_e(float(resid['residual_max']), 1)} "
+           f"({_be_case(resid)}) |",
+           f"| steps (summed) | {steps:,} |".replace(",", " "),
+           f"| summed wall time of the {len(rows)} `simulate` calls | "
+           f"{sum(float(r['wall']) for r in rows):.1f} s |"]
+    return "\n".join(out)
+
+
 # ---------------------------------------------------------------- calibration_realism.py
 
 def calibration_realism(results: pathlib.Path) -> str:
@@ -907,6 +1022,13 @@ TABLES = {
                          step_census),
     "spatial_convergence": Table("validation.md", "<!-- table:spatial_convergence -->",
                                  "<!-- /table -->", spatial_convergence),
+    "backward_euler_matrix": Table("backward_euler.md", "<!-- table:backward_euler_matrix -->",
+                                   "<!-- /table -->", backward_euler_matrix),
+    "backward_euler_grids": Table("backward_euler.md", "<!-- table:backward_euler_grids -->",
+                                  "<!-- /table -->", backward_euler_grids),
+    "backward_euler_summary": Table("backward_euler.md",
+                                    "<!-- table:backward_euler_summary -->", "<!-- /table -->",
+                                    backward_euler_summary),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers
     "extremes": Table("extremes.md", "<!-- extremes:begin -->", "<!-- extremes:end -->",
                       extremes),

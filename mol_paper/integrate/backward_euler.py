@@ -664,11 +664,11 @@ class BackwardEuler:
         Newton iterations per step solve before the run fails (all of them: the
         continuation's included). 100: where the exact Newton has to carry a wetting
         front across many cells it advances about one cell per iteration (the
-        permeability vanishes in dry pores), which took up to 33 iterations in the
-        cases measured (plain curl test, 200 nodes, Δt = 10 s: liquid redistributing
-        after the dose, where no predictor applies; 62 at 800 nodes before the third
-        permeability floor of such steps); a solve that makes no progress is stopped
-        earlier by the stall rules.
+        permeability vanishes in dry pores), which took up to 66 iterations in a
+        step before the similarity predictor and the third permeability floor (plain
+        curl test, 800 nodes, Δt = 10 s: liquid redistributing after the dose) and up
+        to 32 in the cases of docs/backward_euler.md since; a solve that makes no
+        progress is stopped earlier by the stall rules.
     max_wall_time : float
         Seconds after which the run is aborted with an error [s].
 
