@@ -524,8 +524,7 @@ class _StepSolver:
         # stages only build the final Newton's start, which has the physical box)
         lo, hi = (b.copy() for b in coordinates.bounds)
         grow = coordinates.monotone
-        lo[grow] = np.maximum(lo[grow], np.minimum(coordinates.to_coordinates(y_old)[grow],
-                                                   hi[grow]))
+        lo[grow] = np.maximum(lo[grow], np.minimum(y_old[grow], hi[grow]))
         floors = _FLOORS if self.held else _FLOORS + (_REDISTRIBUTION_FLOOR,)
         try:
             for stage, delta in enumerate(floors):

@@ -58,10 +58,10 @@ class NewtonCoordinates(Protocol):
     nodes : int
         How many nodes a state has (the most :meth:`wetted` can count).
     monotone : ndarray of int
-        Indices of the coordinates that a step does not lower while the rest of the
-        state stays physical (a one-way uptake, e.g. fiber saturations); the
-        continuation's later stages keep them at or above their value at the step's
-        start (empty: none).
+        Indices of unknowns that are their own coordinates (x = y there) and that a
+        step does not lower while the rest of the state stays physical (a one-way
+        uptake, e.g. fiber saturations); the continuation's later stages keep them at
+        or above their value at the step's start (empty: none).
     self_similar : bool
         Whether a step from a uniform state is invariant under stretching space by r
         and the step by r² (a strip of one medium without fibers): backward Euler then

@@ -241,7 +241,8 @@ class NewtonCoordinates(contract.NewtonCoordinates):
         self.nodes = int(disc.layout.content.size)
         # the fibers only take up liquid (dS_f/dt ∝ A_w(S_p) G(S_f) ≥ 0 for S_p ≥ 0, in
         # both fiber unknowns, S_f and S_f²; they give liquid back only from overdrawn
-        # pores, S_p < 0, where the model continues smoothly)
+        # pores, S_p < 0, where the model continues smoothly); a fiber unknown is its own
+        # Newton coordinate in u and in p
         self.monotone = disc.layout.fiber.copy()
         # a backward-Euler step from a uniform state is invariant under x → r x,
         # Δt → r² Δt for the pore equation of one medium on a semi-infinite domain
