@@ -1,7 +1,7 @@
 """What the Python/scikit-sundae boundary costs per IDA step: IDA driven natively.
 
 A measurement prototype, not a route for the library. The plain MondiCF immersion
-(DW, 200 nodes, to 10 s, defaults) is integrated five ways in one process, interleaved
+(DW, 200 nodes, to 10 s, defaults) is integrated six ways in one process, interleaved
 (CPU time: the machine is shared), with the same IDA options, initial state, band and
 algebraic unknowns:
 
@@ -10,6 +10,8 @@ algebraic unknowns:
 * ``sksundae_trivial``: scikit-sundae's ``IDA`` with the same residual and Jacobian
   methods of mol_paper's integrator (deficit rows, the 2-D template) and nothing else:
   no step watch, no root function;
+* ``sksundae_hook``: the same with mol_paper's own residual hook (step watch, wall-time
+  guard, finiteness check), still without the root function;
 * ``native``: the SUNDIALS 7 IDA library bundled in scikit-sundae's wheel, driven
   through ctypes, with the residual and the band Jacobian as numba ``@cfunc``
   callbacks that call the same compiled kernels (``compiled.residual``,
@@ -590,16 +592,20 @@ def run_mol_paper(nodes: int, t_end: float) -> dict:
                 sf_own=trajectory(phase.disc, phase.wet, seg.y), y_end=seg.y_end.copy())
 
 
-def run_sksundae_trivial(cap: dict, t_out, t_stop: float) -> dict:
+def run_sksundae(cap: dict, t_out, t_stop: float, own_hook: bool = False) -> dict:
     """scikit-sundae's IDA, the same options, mol_paper's residual and Jacobian methods
-    of IDA's unknowns behind a hook that only calls them (no watch, no root function)."""
+    of IDA's unknowns behind a hook that only calls them (no watch, no root function),
+    or (``own_hook``) behind mol_paper's own residual hook (step watch, wall-time guard,
+    finiteness check) without the root function."""
     opts = {k: v for k, v in cap["options"].items() if k not in ("eventsfn", "num_events")}
     unknowns = cap["unknowns"]
     count = [0]
 
-    def hook(t, z, zp, res):
+    def trivial(t, z, zp, res):
         count[0] += 1
         unknowns.residual(t, z, zp, res)
+
+    hook = cap["resfn"] if own_hook else trivial
 
     opts["jacfn"] = unknowns.jacobian
     solver = sksundae.ida.IDA(hook, **opts)
@@ -625,6 +631,8 @@ def run_sksundae_trivial(cap: dict, t_out, t_stop: float) -> dict:
     cpu, wall = time.process_time() - c, time.perf_counter() - w
     steps = ida_get(m, "NumSteps")
     failed = ida_get(m, "NumErrTestFails") + ida_get(m, "NumStepSolveFails")
+    if own_hook:
+        count[0] = hook.watch.nfev
     return dict(cpu=cpu, wall=wall, steps=steps, failed=failed, residuals=count[0],
                 jacobians=ida_get(m, "NumJacEvals"), z_out=np.array(z_out))
 
@@ -661,11 +669,12 @@ def main() -> None:
             "cpu", "wall", "steps", "failed", "residuals", "jacobians")},
             mean_sf=ref["mean_sf"], cpu_simulate=ref["cpu_simulate"],
             max_dsf=float(np.max(np.abs(ref["sf_own"] - ref["sf_trajectory"])))))
-        cap = capture(args.nodes, args.t_end)
-        tr = run_sksundae_trivial(cap, t_out, args.t_end)
-        rows.append(dict(variant="sksundae_trivial", round=rnd, **{k: tr[k] for k in (
-            "cpu", "wall", "steps", "failed", "residuals", "jacobians")},
-            **agreement(tr["z_out"], cap, ref)))
+        for own, name in ((False, "sksundae_trivial"), (True, "sksundae_hook")):
+            cap = capture(args.nodes, args.t_end)
+            tr = run_sksundae(cap, t_out, args.t_end, own_hook=own)
+            rows.append(dict(variant=name, round=rnd, **{k: tr[k] for k in (
+                "cpu", "wall", "steps", "failed", "residuals", "jacobians")},
+                **agreement(tr["z_out"], cap, ref)))
         for bounds, lapack, name in ((False, False, "native"), (True, False, "native_bounds"),
                                      (False, True, "native_lapackband")):
             nat = natives[bounds]
@@ -679,7 +688,7 @@ def main() -> None:
                 **agreement(out["y_out"], cap, ref), root_calls=out["root_calls"],
                 checks=out["checks"]))
         print(f"round {rnd}: " + ", ".join(f"{r['variant']} {r['cpu']:.3f} s"
-                                           for r in rows[-5:]))
+                                           for r in rows[-6:]))
     # the split of a native step (CPU time inside the callbacks; a separate run)
     natives[True].rebind(capture(args.nodes, args.t_end))
     split = natives[True].run(t_out, args.t_end, timing=True)
