@@ -8,6 +8,7 @@ import os
 import numpy as np
 
 from .integrate import IDA, BackwardEuler, IntegrationError, Segment, default_output_times
+from .integrate.backward_euler import DEFAULT_DT
 from .laws.kernels import JIT
 from .problem.scenes import Bath, Wicking
 from .solution import Solution, SolverError
@@ -18,7 +19,14 @@ from .transport.options import TransportOptions
 from .transport.phase import Phase
 from .transport.stack import LayerStack
 
-__all__ = ["simulate", "available_memory", "check_memory", "memory_estimate"]
+__all__ = ["simulate", "scene_solver", "STRIP_GROWTH", "available_memory", "check_memory",
+           "memory_estimate"]
+
+#: the step growth of backward Euler's default grid along a wicking strip
+#: (``BackwardEuler(dt=None)``, from 1e-4 s): a front moving as √t has no time scale of
+#: its own, and a geometric grid holds the step to a fixed fraction (≈ 2 %) of the time
+#: elapsed, so the steps grow only with log t_end (docs/wicking.md)
+STRIP_GROWTH = 1.02
 
 
 class _Progress:
@@ -119,7 +127,11 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
         Output times [s] (increasing, within [0, t_end]); default: 0 plus a
         log-spaced grid from 1e-5 s to ``t_end``.
     solver : IDA or BackwardEuler, optional
-        Time integrator and its settings; default ``IDA()``.
+        Time integrator and its settings; default ``IDA()``. ``BackwardEuler(dt=None)``
+        takes the scene's step grid (``scene_solver``, recorded in
+        ``Solution.settings``): uniform 1e-4 s steps through a sheet; along a wicking
+        strip from 1e-4 s growing by 1.02 per step (``STRIP_GROWTH``) unless another
+        ``growth`` is given.
     mesh : Mesh, optional
         Node placement; default ``Mesh()`` (200 nodes, graded).
     options : TransportOptions, optional
@@ -152,9 +164,7 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
         raise ValueError("t_eval must be a strictly increasing 1-D array within [0, t_end]")
     t_eval = t_eval.copy()
     t_eval[-1] = min(t_eval[-1], t_end)   # accepted up to t_end (1 + 1e-12): not beyond
-    solver = IDA() if solver is None else solver
-    if isinstance(solver, BackwardEuler):
-        solver = solver.for_domain(scene.domain)   # growth=None: the scene's step grid
+    solver = scene_solver(solver, scene)
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
 
@@ -176,6 +186,22 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     finally:
         if bar is not None:
             bar.close()
+
+
+def scene_solver(solver, scene):
+    """The integrator settings :func:`simulate` runs ``scene`` with (and records in
+    ``Solution.settings``): ``IDA()`` for None; a :class:`BackwardEuler` with ``dt=None``
+    gets the scene's default step grid, ``dt`` = 1e-4 s (``DEFAULT_DT``) and, along a
+    wicking strip with ``growth`` = 1, :data:`STRIP_GROWTH` per step (through a sheet
+    uniform); any other solver, or a given ``dt``, is returned as it is."""
+    if solver is None:
+        return IDA()
+    if not isinstance(solver, BackwardEuler) or solver.dt is not None:
+        return solver
+    growth = solver.growth
+    if scene.domain == "strip" and growth == 1.0:
+        growth = STRIP_GROWTH
+    return dataclasses.replace(solver, dt=DEFAULT_DT, growth=growth)
 
 
 def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar, y0) -> Solution:

@@ -397,9 +397,26 @@ def test_backward_euler_takes_a_geometric_grid_along_a_strip_by_default():
                         solver=mp.BackwardEuler())
     assert (sheet.settings["solver"]["dt"], sheet.settings["solver"]["growth"]) == (1e-4, 1.0)
     assert sheet.stats["steps"] == 100
-    assert mp.BackwardEuler(dt=0.1).for_domain("strip") == mp.BackwardEuler(dt=0.1)
-    assert mp.BackwardEuler(growth=1.1).for_domain("strip") == mp.BackwardEuler(
+
+
+def test_the_scene_chooses_backward_eulers_default_grid():
+    """The strip's grid is chosen where the scene is known (``scene_solver``, which
+    ``simulate`` applies), not by the integrator: ``BackwardEuler`` itself knows no
+    domain, and run directly its ``dt=None`` is uniform 1e-4 s steps. A given ``dt`` or
+    ``growth`` is used as given."""
+    from mol_paper.simulate import STRIP_GROWTH, scene_solver
+    strip, sheet = mp.Wicking(NO_FIBERS, P.DW, 0.005), mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    assert not hasattr(mp.BackwardEuler, "for_domain")
+    assert scene_solver(mp.BackwardEuler(), strip) == mp.BackwardEuler(dt=1e-4,
+                                                                       growth=STRIP_GROWTH)
+    assert STRIP_GROWTH == 1.02
+    assert scene_solver(mp.BackwardEuler(), sheet) == mp.BackwardEuler(dt=1e-4)
+    assert scene_solver(mp.BackwardEuler(dt=0.1), strip) == mp.BackwardEuler(dt=0.1)
+    assert scene_solver(mp.BackwardEuler(growth=1.1), strip) == mp.BackwardEuler(
         dt=1e-4, growth=1.1)
+    assert scene_solver(None, strip) == mp.IDA()
+    ida = mp.IDA(rtol=1e-6)
+    assert scene_solver(ida, strip) is ida
 
 
 def test_backward_euler_event_time_converges_with_order_one():

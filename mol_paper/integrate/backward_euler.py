@@ -12,7 +12,6 @@ step along a strip of one medium without fibers is first built from shorter ones
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -23,7 +22,7 @@ from scipy import linalg, optimize
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats
 
-__all__ = ["BackwardEuler", "DEFAULT_DT", "STRIP_GROWTH"]
+__all__ = ["BackwardEuler", "DEFAULT_DT"]
 
 #: backward Euler's continuation: permeability floors δ (× K_sat), iterations per stage,
 #: and the stage's loose tolerance (the largest update of an O(1) unknown)
@@ -68,12 +67,9 @@ _CRAWL_STEPS = 3
 _CRAWL_RESIDUAL = 1.0
 _CRAWL_GROWTH = 2
 _CRAWL_RESIDUAL_FREE = 0.1
-#: the default step ``BackwardEuler(dt=None)`` [s]: the first step along a strip
+#: the default step ``BackwardEuler(dt=None)`` [s] (a caller that knows the problem may
+#: choose another grid: ``mol_paper.simulate`` grows it along a wicking strip)
 DEFAULT_DT = 1e-4
-#: the step growth of a wicking strip's default grid (``BackwardEuler(dt=None)``): a
-#: geometric grid holds the step to a fixed fraction of the time elapsed, the natural
-#: grid of a front moving as √t (docs/backward_euler.md)
-STRIP_GROWTH = 1.02
 #: a first Newton that stops below this scaled residual hands its iterate to the final
 #: Newton (p, then u) instead of restarting the continuation from the step's start
 _NEAR_RESIDUAL = 1e-4
@@ -622,11 +618,11 @@ class BackwardEuler:
     Parameters
     ----------
     dt : float or None
-        Step [s] (the first step, if ``growth`` > 1). None (default): the scene's grid
-        (:meth:`for_domain`): 1e-4 s through a sheet; along a wicking strip a geometric
-        grid from 1e-4 s growing by :data:`STRIP_GROWTH` = 1.02 (unless another
-        ``growth`` is given): 475 steps to 60 s, 591 to 600 s, where uniform 1e-4 s
-        steps would be 600 000 to 60 s.
+        Step [s] (the first step, if ``growth`` > 1). None (default):
+        uniform 1e-4 s steps (``DEFAULT_DT``); :func:`mol_paper.simulate` makes it the
+        scene's grid (``mol_paper.simulate.scene_solver``): 1e-4 s through a sheet; along
+        a wicking strip a geometric grid from 1e-4 s growing by
+        ``mol_paper.simulate.STRIP_GROWTH`` = 1.02 (unless another ``growth`` is given).
     growth : float
         Each step is ``growth`` times the previous one (1: uniform steps; > 1: a
         geometric grid, the second baseline), up to ``dt_max``.
@@ -705,19 +701,6 @@ class BackwardEuler:
             raise ValueError(f"BackwardEuler.max_newton = {self.max_newton!r} must be a "
                              "positive integer")
 
-    def for_domain(self, domain: str = "sheet") -> BackwardEuler:
-        """These settings with ``dt = None`` made the default grid of the solved
-        ``domain``: ``dt`` = 1e-4 s; along a wicking ``"strip"`` growing by
-        :data:`STRIP_GROWTH` per step if ``growth`` is 1. Unchanged if ``dt`` is given.
-        :func:`mol_paper.simulate` calls it, so a run's ``settings`` record the grid it
-        used."""
-        if domain not in ("sheet", "strip"):
-            raise ValueError(f"domain = {domain!r} must be 'sheet' or 'strip'")
-        if self.dt is not None:
-            return self
-        growth = STRIP_GROWTH if domain == "strip" and self.growth == 1.0 else self.growth
-        return dataclasses.replace(self, dt=DEFAULT_DT, growth=growth)
-
     def run(self, system: DAESystem, t_start: float, y0, yp0, t_out,
             t_stop: float | None = None, *, progress=None) -> Segment:
         """Integrate ``system`` from ``t_start`` [s] to ``t_stop`` [s] (or an event),
@@ -744,7 +727,7 @@ class BackwardEuler:
         while rec.pending and rec.next_output <= t:
             rec.add(y)
         g_old = events(t, y, yp) if events.n else None
-        h = DEFAULT_DT if self.dt is None else self.dt   # (run directly: a sheet's)
+        h = DEFAULT_DT if self.dt is None else self.dt
         deadline = rec.clock + self.max_wall_time
         t_end = rec.t_end
         while t < t_end:
