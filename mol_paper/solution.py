@@ -39,7 +39,9 @@ class Solution:
         unit cross-section of the strip).
     inlet_flux : ndarray, shape (n_t,) or None
         A wicking strip's Darcy flux entering at x = 0 [m/s] (the rate of
-        ``absorbed_volume``); None for other scenes.
+        ``absorbed_volume``). None for a sheet (Immersion, CurlTest, Scene: liquid enters
+        through two faces, not one end); a sheet's rate of uptake through its faces
+        is ``np.gradient(sol.absorbed_volume, sol.t)``.
     liquid_volume : ndarray, shape (n_t,)
         Liquid in the sheet, from the reported saturations [m³/m²] (the liquid of the
         initial state included).
@@ -148,7 +150,26 @@ class Solution:
         without residual saturation the pore saturation itself. With
         ``Wicking(stop_at=(x, level))`` the event fires when this reaches x (for a
         profile falling monotonically from the wetted end).
+
+        Raises
+        ------
+        ValueError
+            For a sheet (a scene other than :class:`~mol_paper.problem.scenes.Wicking`):
+            its ``z`` runs through the thickness from the bottom face and liquid may
+            enter through either face, so there is no wetted end to measure from. The
+            penetration into a sheet is read from ``pore_saturation`` against ``z``
+            (``mean_pore_saturation(layer)``) and the quantities ``t_penetration`` (first
+            paper S_p > 1e-3 through a coating), ``t_fiber_50``, ``t_fiber_95``
+            (:func:`mol_paper.quantities.evaluate`).
         """
+        if self.scene.domain != "strip":
+            raise ValueError(
+                f"front_position is a wicking strip's wetted length (distance from its "
+                f"wetted end); this solution is of a sheet ({type(self.scene).__name__}), "
+                "whose z runs through the thickness and which liquid enters through its "
+                "faces: read the penetration from pore_saturation against z "
+                "(mean_pore_saturation(layer)) or the quantities t_penetration, t_fiber_50, "
+                "t_fiber_95 (mol_paper.quantities.evaluate(sol, names))")
         if not (isinstance(level, (int, float, np.floating)) and not isinstance(level, bool)
                 and 0.0 < level < 1.0):
             raise ValueError(f"level = {level!r} must be a front level in (0, 1) (the "
@@ -224,7 +245,7 @@ class Solution:
 
     @cached_property
     def _mechanics(self) -> tuple[np.ndarray, np.ndarray]:
-        if self.inlet_flux is not None:   # a strip: no through-thickness laminate
+        if self.scene.domain == "strip":   # no through-thickness laminate
             nan = np.full(len(self.t), np.nan)
             return nan, nan.copy()
         with np.errstate(under="ignore"):   # (as in _properties)

@@ -478,6 +478,21 @@ def test_inlet_flux_is_the_rate_of_uptake():
     assert np.all(np.isnan(sol.curvature)) and np.array_equal(sol.x, sol.z)
 
 
+def test_a_sheet_has_no_wetted_length_and_no_inlet_flux():
+    """``front_position`` measures from a strip's wetted end: a sheet (z through the
+    thickness, liquid through either face) refuses it, naming what to read instead,
+    rather than returning 0 (a dose on the top face left the bottom position dry);
+    ``inlet_flux`` is None there, and the uptake's rate is that of absorbed_volume."""
+    scene = mp.CurlTest(mp.Sheet(P.MONDI_CF), P.DW)
+    sol = mp.simulate(scene, 0.05, mesh=mp.Mesh(20))
+    assert sol.pore_saturation[-1, -1] > 0.5 and sol.pore_saturation[-1, 0] < 1e-3
+    with pytest.raises(ValueError, match="wicking strip.*CurlTest.*t_penetration"):
+        sol.front_position()
+    assert sol.inlet_flux is None
+    assert np.isnan(mp.quantities.wetted_length_final(sol))
+    assert np.all(np.isfinite(sol.curvature))
+
+
 @pytest.mark.slow
 def test_mesh_convergence_of_the_uptake():
     """Horizontal MondiCF-like strip (no fibers, 1 mm) to 2 s on 25…200 uniform nodes:

@@ -112,7 +112,7 @@ def t_dose_absorbed(sol) -> float:
 def wetted_length_final(sol) -> float:
     """A wicking strip's wetted length at the last output [m]: the front at the scene's
     level (``stop_at``'s, else 0.5: ``Wicking.front_level``); nan for a sheet."""
-    if sol.inlet_flux is None:
+    if sol.scene.domain != "strip":
         return math.nan
     return float(sol.front_position(sol.scene.front_level)[-1])
 
