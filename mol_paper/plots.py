@@ -1,7 +1,13 @@
 """Figures of the thesis' types 6.1–6.10: saturation profiles and mean saturations
 (6.1–6.4, 6.6–6.8), mean strain (6.5), curvature and the hygro-expansive strain at
 maximum curl (6.9–6.10); parameter studies (6.11: a quantity vs each varied parameter;
-6.12: strain vs log time per liquid) and measured data over model curves."""
+6.12: strain vs log time per liquid) and measured data over model curves.
+
+Every function draws on ``ax`` (``axes`` for plot_sweep; a new figure if None) and saves
+the figure to ``path`` if given (any format matplotlib writes, by the suffix); the
+``plot_*`` functions return the Axes, the composed figures (:func:`compose`,
+:func:`overview`, :func:`summary`, :func:`wicking_summary`, :func:`plot_sweep`) the
+Figure."""
 
 from __future__ import annotations
 
@@ -20,6 +26,13 @@ def _axes(ax):
     if ax is None:
         import matplotlib.pyplot as plt
         _, ax = plt.subplots()
+    return ax
+
+
+def _saved(ax, path):
+    """``ax``, its figure saved to ``path`` first if given (any suffix matplotlib writes)."""
+    if path is not None:
+        ax.figure.savefig(path, dpi=110)
     return ax
 
 
@@ -56,14 +69,16 @@ def _notes(ax, notes) -> None:
         ax.set_title("\n".join(notes), fontsize="x-small", color="0.3")
 
 
-def plot_profiles(sol, times, ax=None, fibers: bool = True):
+def plot_profiles(sol, times, ax=None, fibers: bool = True, *, path=None):
     """Pore (solid) and fiber (dashed) saturation through the thickness at ``times`` [s].
 
     Each time is drawn at the nearest output; the final output is always drawn
     (labelled "final"); requested times after the end of the run are listed on the
-    axes as not reached.
+    axes as not reached. Like every function here, the figure is saved to ``path`` if
+    given; the Axes are returned.
     """
-    return _saturation_profiles(_axes(ax), sol, times, fibers, sol.z * 1e6, "z [µm]")
+    return _saved(_saturation_profiles(_axes(ax), sol, times, fibers, sol.z * 1e6, "z [µm]"),
+                  path)
 
 
 def _saturation_profiles(ax, sol, times, fibers, coordinate, xlabel):
@@ -86,18 +101,20 @@ def _strip_times(sol, times):
     return tuple(sol.t[-1] * f for f in (1 / 64, 1 / 16, 1 / 4)) if times is None else times
 
 
-def plot_strip_profiles(sol, times=None, ax=None, fibers: bool = True):
+def plot_strip_profiles(sol, times=None, ax=None, fibers: bool = True, *, path=None):
     """Pore (solid) and fiber (dashed) saturation along a wicking strip at ``times`` [s]
-    (default: 1/64, 1/16 and 1/4 of the run, and its end), x from the wetted end [mm]."""
-    return _saturation_profiles(_axes(ax), sol, _strip_times(sol, times), fibers,
-                                sol.x * 1e3, "x from the wetted end [mm]")
+    (default: 1/64, 1/16 and 1/4 of the run, and its end), x from the wetted end [mm];
+    saved to ``path`` if given."""
+    return _saved(_saturation_profiles(_axes(ax), sol, _strip_times(sol, times), fibers,
+                                       sol.x * 1e3, "x from the wetted end [mm]"), path)
 
 
-def plot_wetted_length(sol, level: float | None = None, ax=None, label: str | None = None):
+def plot_wetted_length(sol, level: float | None = None, ax=None, label: str | None = None,
+                       *, path=None):
     """Wetted length (position of the front at ``level``, :meth:`Solution.front_position`;
     default the scene's ``front_level``) [mm] vs √t [√s]: a straight line while
     capillarity alone drives the uptake, bending over as gravity or the far end holds it
-    back; the ``stop_at`` event is marked."""
+    back; the ``stop_at`` event is marked. Saved to ``path`` if given."""
     ax = _axes(ax)
     level = sol.scene.front_level if level is None else level
     ax.plot(np.sqrt(sol.t), sol.front_position(level) * 1e3,
@@ -109,18 +126,18 @@ def plot_wetted_length(sol, level: float | None = None, ax=None, label: str | No
     ax.set_xlabel("√t [√s]")
     ax.set_ylabel("wetted length [mm]")
     ax.legend(fontsize="small")
-    return ax
+    return _saved(ax, path)
 
 
-def plot_uptake(sol, ax=None, label: str | None = None):
-    """Uptake per unit cross-section [mm³/mm² = mm] vs √t [√s]."""
+def plot_uptake(sol, ax=None, label: str | None = None, *, path=None):
+    """Uptake per unit cross-section [mm³/mm² = mm] vs √t [√s]; saved to ``path`` if given."""
     ax = _axes(ax)
     ax.plot(np.sqrt(sol.t), sol.absorbed_volume * 1e3, label=label)
     ax.set_xlabel("√t [√s]")
     ax.set_ylabel("uptake per cross-section [mm³/mm²]")
     if label:
         ax.legend(fontsize="small")
-    return ax
+    return _saved(ax, path)
 
 
 def wicking_summary(sol, path=None, times=None):
@@ -140,8 +157,9 @@ def wicking_summary(sol, path=None, times=None):
     return fig
 
 
-def plot_mean_saturations(sol, ax=None):
-    """Mean pore saturation of each layer and mean fiber saturation vs log time."""
+def plot_mean_saturations(sol, ax=None, *, path=None):
+    """Mean pore saturation of each layer and mean fiber saturation vs log time; saved to
+    ``path`` if given."""
     ax = _axes(ax)
     t = sol.t[1:]
     for layer in sorted(set(sol.layer)):
@@ -150,19 +168,19 @@ def plot_mean_saturations(sol, ax=None):
     ax.set_xlabel("t [s]")
     ax.set_ylabel("mean saturation [-]")
     ax.legend(fontsize="small")
-    return ax
+    return _saved(ax, path)
 
 
 PC_FLOOR = 1.0   #: [Pa] lowest p_c a log axis shows; smaller values are drawn here
 
 
-def plot_capillary_pressure(sol, times, ax=None):
+def plot_capillary_pressure(sol, times, ax=None, *, path=None):
     """Capillary pressure through the thickness at ``times`` [s], on a log axis.
 
     Outputs as :func:`plot_profiles`. p_c below :data:`PC_FLOOR` (1 Pa: p_c = 0 at a
     wetted face and in the saturated zone) is drawn at 1 Pa, and dry pores, where p_c
     is only known to be ≥ pc_max of the layer, are drawn at pc_max; both are said
-    on the axes.
+    on the axes. Saved to ``path`` if given.
     """
     ax = _axes(ax)
     picked, beyond = _profile_outputs(sol, times)
@@ -182,7 +200,7 @@ def plot_capillary_pressure(sol, times, ax=None):
     ax.set_xlabel("z [µm]")
     ax.set_ylabel("p_c [Pa]")
     ax.legend(fontsize="small", loc="center")
-    return ax
+    return _saved(ax, path)
 
 
 def _plot_vs_log_time(sol, values, ax, label, ylabel):
@@ -201,27 +219,29 @@ def _plot_vs_log_time(sol, values, ax, label, ylabel):
 _YLABEL = {"strain": "mean strain ε0 [-]", "curvature": "curvature κ [1/m]"}
 
 
-def plot_strain(sol, ax=None, label: str | None = None):
-    """Mean strain ε0 vs log time (figure type 6.5); t = 0 is left out."""
-    return _plot_vs_log_time(sol, sol.strain, ax, label, _YLABEL["strain"])
+def plot_strain(sol, ax=None, label: str | None = None, *, path=None):
+    """Mean strain ε0 vs log time (figure type 6.5); t = 0 is left out; saved to ``path``
+    if given."""
+    return _saved(_plot_vs_log_time(sol, sol.strain, ax, label, _YLABEL["strain"]), path)
 
 
-def plot_curvature(sol, ax=None, label: str | None = None):
+def plot_curvature(sol, ax=None, label: str | None = None, *, path=None):
     """Curvature κ vs log time (figure type 6.9a); κ < 0 is a downward curl (swollen top).
-    A mirror-symmetric scene does not curl (κ = 0 exactly); the panel says so."""
+    A mirror-symmetric scene does not curl (κ = 0 exactly); the panel says so. Saved to
+    ``path`` if given."""
     ax = _plot_vs_log_time(sol, sol.curvature, ax, label, _YLABEL["curvature"])
     ax.axhline(0.0, color="0.7", lw=0.8)
     if sol.scene.is_mirror_symmetric:
         ax.text(0.5, 0.62, "κ = 0: mirror-symmetric scene (no curl)", transform=ax.transAxes,
                 ha="center", color="0.3")
-    return ax
+    return _saved(ax, path)
 
 
-def plot_hygro_strain_profile(sol, ax=None, time: float | None = None):
+def plot_hygro_strain_profile(sol, ax=None, time: float | None = None, *, path=None):
     """Hygro-expansive strain ε_h through the thickness (figure type 6.10b).
 
     At the output time of maximum |κ|, or at the output nearest ``time`` [s].
-    Layer interfaces are marked by thin vertical lines.
+    Layer interfaces are marked by thin vertical lines. Saved to ``path`` if given.
     """
     ax = _axes(ax)
     k = int(np.argmax(np.abs(sol.curvature))) if time is None else _nearest(sol, [time])[0]
@@ -242,7 +262,7 @@ def plot_hygro_strain_profile(sol, ax=None, time: float | None = None):
     ax.set_ylabel("hygro-expansive strain ε_h [-]")
     # the dry side is where the curve is low: a swollen top (κ < 0) leaves the left free
     ax.legend(fontsize="small", loc="upper left" if sol.curvature[k] <= 0 else "upper right")
-    return ax
+    return _saved(ax, path)
 
 
 #: The panels :func:`compose` draws, by name: ``(solution, times, ax)`` → the Axes.
@@ -321,7 +341,7 @@ def overview(sol, path=None, times=DEFAULT_TIMES):
 def summary(sol, path=None, times=DEFAULT_TIMES):
     """A 2×2 figure: profiles, mean saturations, strain and curvature; saved to ``path``.
     A wicking strip: :func:`wicking_summary` (its own profile times)."""
-    if sol.inlet_flux is not None:
+    if sol.scene.domain == "strip":
         return wicking_summary(sol, path)
     return compose(sol, ["profiles", "means", "strain", "curvature"], times=times,
                    shape=(2, 2), figsize=(11, 8), title=_scene_title(sol.scene), path=path)
@@ -491,9 +511,7 @@ def plot_strain_by_liquid(solutions, ax=None, labels=None, path=None):
     ax = _axes(ax)
     for sol, label in zip(sols, labels, strict=True):
         plot_strain(sol, ax, label=label)
-    if path is not None:
-        ax.figure.savefig(path, dpi=110)
-    return ax
+    return _saved(ax, path)
 
 
 def plot_measured(model, measured, ax=None, path=None):
@@ -520,6 +538,4 @@ def plot_measured(model, measured, ax=None, path=None):
     ax.semilogx(measured.t, measured.values, "ko", ms=3.5, mfc="none",
                 label=measured.name or "measured")
     ax.legend(fontsize="small")
-    if path is not None:
-        ax.figure.savefig(path, dpi=110)
-    return ax
+    return _saved(ax, path)

@@ -151,3 +151,24 @@ def test_one_composer_draws_the_three_composite_figures(coated, tmp_path):
     plt.close("all")
     with pytest.raises(ValueError, match="'colour'"):
         plots.compose(coated, ["colour"])
+
+
+def test_every_figure_function_saves_to_path(coated, tmp_path):
+    """``path=`` saves the figure of every public plotting function (the axes-level
+    ones too), so a panel is written the same way as a composed figure."""
+    import inspect
+    drawers = [n for n in plots.__all__ if n.startswith(("plot_", "overview", "summary",
+                                                          "wicking_summary"))]
+    assert [n for n in drawers if "path" not in inspect.signature(getattr(plots, n)).parameters
+            ] == []
+    strip = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.005), 1.0, mesh=mp.Mesh(20))
+    calls = {"wetted.png": lambda p: plots.plot_wetted_length(strip, path=p),
+             "uptake.png": lambda p: plots.plot_uptake(strip, path=p),
+             "strip.png": lambda p: plots.plot_strip_profiles(strip, path=p),
+             "profiles.png": lambda p: plots.plot_profiles(coated, [0.1], path=p),
+             "means.png": lambda p: plots.plot_mean_saturations(coated, path=p),
+             "strain.svg": lambda p: plots.plot_strain(coated, path=p)}
+    for name, draw in calls.items():
+        ax = draw(tmp_path / name)
+        assert isinstance(ax, matplotlib.axes.Axes) and (tmp_path / name).stat().st_size > 0
+        plt.close("all")
