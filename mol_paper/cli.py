@@ -54,9 +54,9 @@ class _Parser(argparse.ArgumentParser):
 # the base-scene keys, shared by `run` (as --options) and the TOML's [base] table
 BASE_KEYS = {
     "scene": "immersion | curl | wicking",
-    "paper": "paper preset (MondiCF, MondiNF)",
+    "paper": f"paper preset ({', '.join(P.PAPERS)})",
     "coating": "coated sides: none | top | bottom | both",
-    "coating_medium": "coating preset (Coating)",
+    "coating_medium": f"coating preset ({', '.join(P.COATINGS)})",
     "liquid": "liquid preset (DW, ML1…ML4); default DW (immersion), ML4 (curl)",
     "dose": "curl test: liquid per area [m³/m²] (default 8.7e-6)",
     "length": "wicking: strip length [m] (default 0.05)",
@@ -108,11 +108,11 @@ def _choice(where: str, value, choices):
     return value
 
 
-def _preset(where: str, value, lookup):
+def _preset(where: str, value, lookup, hint: str = ""):
     try:
         return lookup(value)
     except ValueError as err:
-        raise UsageError(f"{where}: {err}") from None
+        raise UsageError(f"{where}: {err}{hint}") from None
 
 
 def _build(where: str, make):
@@ -154,7 +154,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
         if key not in BASE_KEYS:
             raise UsageError(f"unknown key {where(key)!r}; known: "
                              f"{', '.join(where(k) for k in BASE_KEYS)}")
-    scene = _base_scene(spec, where)
+    scene = _base_scene(spec, where, where_set)
     t_end = _number(where("t_end"), spec.get("t_end", 10.0))
     name = _choice(where("solver"), spec.get("solver", "ida"), ("ida", "be"))
     if name == "ida":
@@ -190,6 +190,10 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
             run = apply(run[0], {path: value}, mesh=run[1], solver=run[2], options=run[3])
         except ValueError as err:   # (the path is named already)
             msg = str(err).removeprefix(f"parameter {path!r}: ")
+            if (path in ("sheet.coated_sides", "coated_sides") and run[0].domain == "sheet"
+                    and run[0].sheet.coating is None):   # how to give one, here
+                msg += (f"; here: {where('coating')} top|bottom|both [{where('coating_medium')} "
+                        f"NAME], or {where_set('coating', 'Coating')} before this change")
             raise UsageError(f"{where_set(path, value)}: {msg}") from None
     scene, mesh, solver, options = run
     per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
@@ -200,7 +204,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     return Run(scene, t_end, output_times(t_end, per_decade), solver, mesh, options)
 
 
-def _base_scene(spec: dict, where):
+def _base_scene(spec: dict, where, where_set):
     """The scene of a base-scene spec: an immersion, a curl test or a wicking strip."""
     import mol_paper as mp
     kind = _choice(where("scene"), spec.get("scene", "immersion"),
@@ -210,7 +214,9 @@ def _base_scene(spec: dict, where):
             raise UsageError(f"{where(key)} applies to the wicking strip only")
     paper = _preset(where("paper"), spec.get("paper", "MondiCF"), P.paper)
     sides = _choice(where("coating"), spec.get("coating", "none"), COATED_SIDES)
-    coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating)
+    coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating,
+                      " (another coating: change the preset's fields, the parameter paths "
+                      f"coating.<field>, e.g. {where_set('coating.thickness', 5e-06)})")
     liquid = _preset(where("liquid"), spec.get("liquid", "ML4" if kind == "curl" else "DW"),
                      P.liquid)
     if kind == "wicking":
@@ -664,10 +670,12 @@ def _parser() -> _Parser:
         "coating, liquid DW (immersion) or ML4 (curl), t_end 10 s, IDA, 200 nodes."))
     r.add_argument("scene", choices=("immersion", "curl", "wicking"),
                    help="immersion, curl test or wicking strip (dipped at one end)")
-    r.add_argument("--paper", help="paper preset (MondiCF, MondiNF)")
-    r.add_argument("--coating", choices=COATED_SIDES, help="coated sides")
-    r.add_argument("--coating-medium", help="coating preset (default Coating)")
-    r.add_argument("--liquid", help="liquid preset: DW, ML1, ML2, ML3, ML4")
+    r.add_argument("--paper", help=f"paper preset: {', '.join(P.PAPERS)} (default MondiCF)")
+    r.add_argument("--coating", choices=COATED_SIDES, help="coated sides (default none)")
+    r.add_argument("--coating-medium", metavar="NAME",
+                   help=f"coating preset: {', '.join(P.COATINGS)} (default Coating; "
+                   "another coating: its fields with --set coating.<field>=VALUE)")
+    r.add_argument("--liquid", help=f"liquid preset: {', '.join(P.LIQUIDS)}")
     r.add_argument("--t-end", type=float, help="simulated time [s] (default 10)")
     r.add_argument("--dose", type=float, help="curl test: liquid per area [m³/m²] "
                    "(default 8.7e-6)")

@@ -791,3 +791,34 @@ def test_the_summary_names_ida_restarts(capsys):
     assert "(1 IDA restart after a step out of bounds)" in capsys.readouterr().out
     assert main(["run", "immersion", "--coating", "both", "--t-end", "1"]) == 0
     assert "restart" not in capsys.readouterr().out
+
+
+def test_coated_sides_without_a_coating_says_how_to_give_one(tmp_path, capsys):
+    """An uncoated base has no coating layer to put on a side: the refusal says that
+    one is needed and how to give it, here and in a study file; given first, it runs."""
+    _error(capsys, ["run", "immersion", *SMALL, "--set", "sheet.coated_sides=top"],
+           "--set sheet.coated_sides=top", "needs a coating layer",
+           "--coating top|bottom|both [--coating-medium NAME]", "--set coating=Coating")
+    assert main(["run", "immersion", *SMALL, "--set", "coating=Coating",
+                 "--set", "sheet.coated_sides=top"]) == 0
+    assert "Immersion of MondiCF (coated: top)" in capsys.readouterr().out
+    toml = _study(tmp_path, BASE.replace('coating = "both"\n', "")
+                  + '[base.set]\n"sheet.coated_sides" = "top"\n[vary]\n"paper.porosity" = [0.4]\n')
+    _error(capsys, ["sweep", toml], "needs a coating layer", "base.coating top|bottom|both",
+           "base.set.\"coating\" = 'Coating'")
+
+
+def test_the_coating_presets_are_listed_in_the_help_and_the_error(capsys):
+    """One coating preset exists (``presets.COATINGS``): the help and the refusal of
+    another name list it and say how to make another coating (its fields)."""
+    assert list(P.COATINGS) == ["Coating"]
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--coating-medium NAME coating preset: Coating (default Coating; another " \
+        "coating: its fields with --set coating.<field>=VALUE)" in text
+    _error(capsys, ["run", "immersion", *SMALL, "--coating", "top", "--coating-medium", "Foo"],
+           "--coating-medium: unknown coating 'Foo'; known: Coating",
+           "--set coating.thickness=5e-06")
+    assert main(["run", "immersion", *SMALL, "--coating", "top",
+                 "--coating-medium", "coating"]) == 0   # any case

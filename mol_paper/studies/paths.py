@@ -319,6 +319,12 @@ def _apply_scene(scene, path: str, value):
         raise ParameterPathError(f"parameter {path!r} applies to a wicking strip only; "
                                  "a sheet has paper.<field> and coating.<field>")
     if (head == "sheet" and rest) or path == "coated_sides":
+        if ((rest or ["coated_sides"]) == ["coated_sides"] and scene.sheet.coating is None
+                and value not in ("none", None)):
+            raise ValueError(
+                f"coated_sides = {value!r} needs a coating layer, and this sheet has "
+                f"none: give the coating medium first (the parameter coating = a preset, "
+                f"{', '.join(presets.COATINGS)}, or a Medium), or start from a coated sheet")
         sheet = _replace(scene.sheet, "sheet", rest or ["coated_sides"], value)
         return dataclasses.replace(scene, sheet=sheet)
     if head in ("paper", "coating"):

@@ -121,3 +121,13 @@ def test_text_for_an_optional_law_field_is_a_number():
 def test_stop_at_text_is_a_position_or_a_pair(text, stop):
     assert apply_path(WICK, "stop_at", text).stop_at == mp.Wicking(
         P.MONDI_CF, P.DW, 0.05, stop_at=stop).stop_at
+
+
+def test_coated_sides_on_an_uncoated_sheet_asks_for_a_coating_layer():
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    with pytest.raises(ValueError, match="'sheet.coated_sides'.*needs a coating layer.*"
+                                         "parameter coating = a preset, Coating"):
+        apply(scene, {"sheet.coated_sides": "top"})
+    coated, *_ = apply(scene, {"coating": "Coating", "sheet.coated_sides": "top"})
+    assert coated.sheet.coated_sides == "top" and coated.sheet.coating == P.COATING
+    assert apply(scene, {"coated_sides": "none"})[0] == scene
