@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import textwrap
 
 import numpy as np
 
@@ -40,9 +41,9 @@ def _check(args) -> None:
     try:
         mp.Mesh(args.nodes)
     except ValueError as err:
-        raise _UsageError(f"--nodes {args.nodes}: {err}") from None
+        raise _UsageError(f"--nodes: {err}") from None   # as mol-paper run words it
     if not (math.isfinite(args.t_end) and args.t_end > T_FIRST):
-        raise _UsageError(f"--t-end {args.t_end:g} must be a finite time > {T_FIRST:g} s "
+        raise _UsageError(f"--t-end = {args.t_end:g} must be a finite time > {T_FIRST:g} s "
                           "(the first output time)")
     suffixes = tuple("." + k for k in Figure().canvas.get_supported_filetypes())
     try:
@@ -60,11 +61,17 @@ def main(argv=None) -> int:
 
 
 def _main(argv) -> int:
-    ap = _Parser(prog=PROG, description=__doc__)
-    ap.add_argument("--nodes", type=int, default=mp.Mesh().n_nodes,
-                    help="mesh nodes on the half sheet")
-    ap.add_argument("--t-end", type=float, default=10.0, help="simulated time [s]")
-    ap.add_argument("--out", default="immersion_coated_mondicf.png", help="figure path")
+    ap = _Parser(prog=PROG, formatter_class=argparse.RawDescriptionHelpFormatter,
+                 description=textwrap.fill(
+                     "The main job: immersion of MondiCF coated on both sides in demi water, "
+                     "against plain MondiCF; prints a summary and saves a figure. For other "
+                     "scenes: mol-paper run --help.", 80, break_on_hyphens=False))
+    ap.add_argument("--nodes", type=int, default=mp.Mesh().n_nodes, metavar="N",
+                    help="mesh nodes on the half sheet (default %(default)s)")
+    ap.add_argument("--t-end", type=float, default=10.0, metavar="SECONDS",
+                    help="simulated time [s] (default %(default)g)")
+    ap.add_argument("--out", default="immersion_coated_mondicf.png", metavar="FILE",
+                    help="figure path, any type matplotlib writes (default %(default)s)")
     args = ap.parse_args(argv)
     _check(args)
 

@@ -237,7 +237,8 @@ def _wicking(spec: dict, where, medium, liquid):
     ``inclination`` and ``stop_at``; a ``coating`` or ``dose`` is refused)."""
     import mol_paper as mp
     if spec.get("coating", "none") != "none":
-        raise UsageError(f"{where('coating')}: a wicking strip is one medium (none)")
+        raise UsageError(f"{where('coating')}: a wicking strip is one medium, not a coated "
+                         "sheet (leave the coating out, or none)")
     if spec.get("dose") is not None:
         raise UsageError(f"{where('dose')} applies to the curl test only")
     if spec.get("coating_medium") is not None:
@@ -311,7 +312,9 @@ def _summary(sol) -> str:
     st = sol.stats
     if sol.scene.domain == "strip":
         hit = sol.events.get("front_reached")
-        stop = "" if hit is None else f"front reached {sol.scene.stop_at[0]:g} m at {t(hit)}; "
+        stop = ("" if sol.scene.stop_at is None
+                else f"front reached {sol.scene.stop_at[0]:g} m at {t(hit)}; " if hit is not None
+                else f"stop_at {sol.scene.stop_at[0]:g} m not reached by t_end; ")
         level = sol.scene.front_level
         return (f"wetted length (front level {level:g}) "
                 f"{sol.front_position(level)[-1] * 1e3:.4g} mm, "
@@ -353,13 +356,19 @@ def _mesh_text(stats: dict, mesh) -> str:
     return text
 
 
+def _file_type(path: Path) -> str:
+    """What is wrong with the suffix of ``path``, for a refusal."""
+    return (f"unknown file type {path.suffix!r}" if path.suffix
+            else "no file type (the name has no suffix)")
+
+
 def _check_output(flag: str, name: str, suffixes) -> Path:
     """The output file ``name`` of ``flag``, checked before the run: a known suffix
     (any case) and an existing, writable folder."""
     path = Path(name)
     if path.suffix.lower() not in suffixes:
-        raise UsageError(f"{flag} {name!r}: unknown file type {path.suffix or '(none)'!r}; "
-                         f"give one of {', '.join(suffixes)}")
+        raise UsageError(f"{flag} {name!r}: {_file_type(path)}; give one of "
+                         f"{', '.join(suffixes)}")
     folder = path.parent
     if not folder.is_dir():
         raise UsageError(f"{flag} {name!r}: folder {str(folder)!r} does not exist")
@@ -436,8 +445,9 @@ def cmd_run(args) -> int:
             what = (f"Wicking strip of {run.scene.medium.name}, {run.scene.length:g} m at "
                     f"{run.scene.inclination_deg:g}°")
         else:
-            what = (f"{type(run.scene).__name__} of {run.scene.sheet.paper.name} (coated: "
-                    f"{run.scene.sheet.coated_sides})")
+            sides = run.scene.sheet.coated_sides
+            what = (f"{type(run.scene).__name__} of {run.scene.sheet.paper.name} "
+                    + ("(uncoated)" if sides == "none" else f"(coated: {sides})"))
         print(f"{what} in {run.scene.liquid.name}, t_end {run.t_end:g} s, "
               f"{_mesh_text(sol.stats, run.mesh)}: {_summary(sol)}")
         if out is not None:
@@ -566,9 +576,8 @@ def _study_outputs(study: dict, path: Path) -> tuple[Path, Path | None, Path | N
     csv_path = here / study["csv"] if "csv" in study else None
     plot_path = here / study["plot"] if "plot" in study else None
     if plot_path is not None and plot_path.suffix.lower() not in _figure_suffixes():
-        raise UsageError(f"study.plot = {study['plot']!r}: unknown file type "
-                         f"{plot_path.suffix or '(none)'!r}; give one of "
-                         f"{', '.join(_figure_suffixes())}")
+        raise UsageError(f"study.plot = {study['plot']!r}: {_file_type(plot_path)}; give "
+                         f"one of {', '.join(_figure_suffixes())}")
     for key, p in (("out", out), ("csv", csv_path), ("plot", plot_path)):
         if p is not None:   # folders are not created: a typo must not grow a tree
             try:

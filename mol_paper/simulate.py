@@ -258,7 +258,13 @@ def _run_phases(scene, t_end, t_eval, solver, disc, log, settings, bar, y0) -> S
             break
         if t >= t_end:
             break
-    return _assemble(disc, scene, segments, events, settings, initial)
+    sol = _assemble(disc, scene, segments, events, settings, initial)
+    if scene.stop_at is not None and "front_reached" not in events:
+        x, level = scene.stop_at
+        sol.message = (f"ok; stop_at not reached: the front (level {level:g}) is at "
+                       f"{sol.front_position(level)[-1]:.4g} m of {x:g} m at t_end = "
+                       f"{t_end:g} s")
+    return sol
 
 
 def _bounds(disc: Discretisation, solver) -> tuple[float, float, float]:

@@ -10,7 +10,12 @@ from .formats import save, save_csv
 from .mechanics import laminate, sheet_properties
 from .problem.scenes import FRONT_LEVEL
 
-__all__ = ["Solution", "SolverError"]
+__all__ = ["Solution", "SolverError", "START_ROUNDOFF"]
+
+#: a level the first output of a series misses by at most this (× max(1, |level|)) is
+#: met at the start (:meth:`Solution.time_to`): the rounding of a weighted mean of ~10³
+#: values, ~1e-16 relative, with a wide margin; far below any physical difference
+START_ROUNDOFF = 1e-12
 
 
 class Solution:
@@ -97,7 +102,9 @@ class Solution:
         solve), ``line_search_backtracks``, ``continuations``, ``newton_stagnations``,
         ``newton_residual_max`` and ``ordered_sweeps`` (docs/backward_euler.md).
     status, message : int, str
-        0 and "ok" for a completed run.
+        0 and "ok" for a completed run; a wicking strip whose ``stop_at`` position the
+        front did not reach by t_end: 0 and "ok; stop_at not reached: the front … is at
+        … m of … m at t_end = … s".
     success : bool
         ``status == 0``.
     weights : ndarray, shape (n_z,)
@@ -273,14 +280,22 @@ class Solution:
 
     def time_to(self, values: np.ndarray, level: float) -> float:
         """First time at which the increasing series ``values`` reaches ``level`` (linear
-        interpolation between outputs; nan if never) [s]."""
+        interpolation between outputs; nan if never) [s].
+
+        A level the first output already meets to round-off (within
+        :data:`START_ROUNDOFF` × max(1, |level|) below it) is reached at the first
+        output time, the start: a run from fibers half full (``InitialState(
+        fiber_saturation=0.5)``) has ``t_fiber_50`` = 0, although the mean of its
+        uniform initial profile may come out an ulp or two below 0.5 (the weighted sum's
+        rounding), which read as a crossing would put it at ~1e-14 s.
+        """
         values = np.asarray(values)
+        if len(values) and values[0] >= level - START_ROUNDOFF * max(1.0, abs(level)):
+            return float(self.t[0])
         above = np.flatnonzero(values >= level)
         if len(above) == 0:
             return float("nan")
         k = above[0]
-        if k == 0:
-            return float(self.t[0])
         t0, t1, v0, v1 = self.t[k - 1], self.t[k], values[k - 1], values[k]
         return float(t0 + (level - v0) * (t1 - t0) / (v1 - v0))
 

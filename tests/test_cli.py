@@ -111,7 +111,7 @@ def test_run_a_bottom_coated_curl_test(tmp_path, capsys):
 def test_run_backward_euler(capsys):
     assert main(["run", "immersion", "--solver", "be", "--dt", "1e-3", *SMALL]) == 0
     out = capsys.readouterr().out
-    assert "Immersion of MondiCF (coated: none) in DW" in out
+    assert "Immersion of MondiCF (uncoated) in DW" in out
     assert "dose" not in out       # an immersion has no dose time to report
 
 
@@ -420,7 +420,8 @@ def test_toml_messages_name_the_key(tmp_path, capsys):
     (["--dose", "1e-9"], ["--dose: dose 'dose_absorbed' = 1e-09", "smaller than",
                           "refine the mesh"]),
     (["--plot", "x.foo"], ["--plot 'x.foo': unknown file type '.foo'", ".png", ".pdf"]),
-    (["--plot", "fig"], ["--plot 'fig': unknown file type '(none)'"]),
+    (["--plot", "fig"], ["--plot 'fig': no file type (the name has no suffix); give one "
+                          "of", ".png"]),
     (["--out", "/nonexistent/dir/x.nc"], ["--out", "folder '/nonexistent/dir' does not exist"]),
     (["--plot", "/nonexistent/dir/x.png"], ["--plot", "does not exist"]),
 ])
@@ -822,3 +823,12 @@ def test_the_coating_presets_are_listed_in_the_help_and_the_error(capsys):
            "--set coating.thickness=5e-06")
     assert main(["run", "immersion", *SMALL, "--coating", "top",
                  "--coating-medium", "coating"]) == 0   # any case
+
+
+def test_the_summary_says_a_stop_at_was_not_reached(capsys):
+    argv = ["run", "wicking", "--length", "0.005", "--t-end", "0.5", "--nodes", "20"]
+    assert main([*argv, "--stop-at", "0.004"]) == 0
+    assert "; stop_at 0.004 m not reached by t_end; " in capsys.readouterr().out
+    assert main([*argv, "--stop-at", "5e-5"]) == 0
+    out = capsys.readouterr().out
+    assert "front reached 5e-05 m at" in out and "not reached" not in out

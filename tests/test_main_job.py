@@ -33,11 +33,12 @@ def test_readme_main_job_prints_the_converged_numbers(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, fragments", [
-    (["--nodes", "2"], ["--nodes 2", "Mesh.n_nodes"]),
+    (["--nodes", "2"], ["error: --nodes: Mesh.n_nodes = 2 must be an integer ≥ 4"]),
     (["--nodes", "abc"], ["--nodes", "abc"]),
     (["--out", "x.txt"], ["--out", "'.txt'", ".png"]),
     (["--out", "no/such/fig.png"], ["--out", "does not exist"]),
     (["--t-end", "nan"], ["--t-end", "finite"]),
+    (["--t-end", "0"], ["error: --t-end = 0 must be a finite time > 1e-05 s"]),
 ])
 def test_main_job_refuses_bad_arguments_in_one_line_before_running(
         argv, fragments, capsys, monkeypatch):
@@ -49,3 +50,17 @@ def test_main_job_refuses_bad_arguments_in_one_line_before_running(
     assert len(err.splitlines()) == 1 and err.startswith("python -m mol_paper: error: "), err
     for f in fragments:
         assert f in err, err
+
+
+def test_main_job_help_gives_the_defaults_in_plain_text(capsys):
+    """``python -m mol_paper --help``: a usage line with named values, the defaults, and
+    no reStructuredText markup from the module docstring."""
+    with pytest.raises(SystemExit) as e:
+        main_job.main(["--help"])
+    assert e.value.code == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: python -m mol_paper [-h] [--nodes N] [--t-end SECONDS] "
+                          "[--out FILE]")
+    text = " ".join(out.split())
+    assert "(default 200)" in text and "(default 10)" in text
+    assert "(default immersion_coated_mondicf.png)" in text and "``" not in text

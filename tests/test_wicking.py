@@ -493,6 +493,21 @@ def test_a_sheet_has_no_wetted_length_and_no_inlet_flux():
     assert np.all(np.isfinite(sol.curvature))
 
 
+def test_a_stop_at_not_reached_is_said_in_the_message():
+    """A run that ends at t_end before the front gets to ``stop_at`` completes (status 0)
+    and its message says so and where the front is; one that reaches it says "ok"."""
+    far = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.005, stop_at=0.004), 0.5,
+                      mesh=mp.Mesh(20))
+    assert far.status == 0 and "front_reached" not in far.events
+    front = far.front_position(0.5)[-1]
+    assert 5e-5 < front < 0.004
+    assert far.message == (f"ok; stop_at not reached: the front (level 0.5) is at "
+                           f"{front:.4g} m of 0.004 m at t_end = 0.5 s")
+    near = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.005, stop_at=5e-5), 0.5,
+                       mesh=mp.Mesh(20))
+    assert "front_reached" in near.events and near.message == "ok"
+
+
 @pytest.mark.slow
 def test_mesh_convergence_of_the_uptake():
     """Horizontal MondiCF-like strip (no fibers, 1 mm) to 2 s on 25…200 uniform nodes:

@@ -4,7 +4,9 @@ Every function takes a solution and returns a float (``nan`` when the quantity
 does not occur within the simulated time, e.g. no dose in an immersion).
 Times are read off the output grid by linear interpolation between outputs
 (:meth:`Solution.time_to`), so a dense output grid (``t_eval``) makes them sharp:
-with 100 outputs per decade they are within ~1 % of the integrator's own.
+with 100 outputs per decade they are within ~1 % of the integrator's own. A level the
+first output already meets (to round-off) is reached at the start, t = 0: from fibers
+half full, ``t_fiber_50`` is 0.
 
 :data:`REGISTRY` maps the names used by :func:`mol_paper.sweep`, the command
 line and the figures to a :class:`Quantity` (function, unit, description);

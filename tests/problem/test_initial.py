@@ -192,3 +192,20 @@ def test_fiber_saturation_from_moisture():
         mp.fiber_saturation_from_moisture(P.COATING, 0.05)
     with pytest.raises(ValueError, match="moisture_content = -0.1"):
         mp.fiber_saturation_from_moisture(CF, -0.1)
+
+
+def test_a_fiber_level_met_at_the_start_is_reached_at_time_zero():
+    """From fibers half full, t_fiber_50 is the start (0 s), not the ~1e-14 s that a
+    crossing read off the mean's rounding gave (the mean of the uniform 0.5 profile on
+    the default mesh came out 0.49999999999999983); a level the start misses by more
+    than round-off is still interpolated, and one never reached is nan."""
+    from mol_paper.analysis.quantities import t_fiber_50, t_fiber_95
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW,
+                         initial=mp.InitialState(fiber_saturation=0.5))
+    sol = mp.simulate(scene, 1e-3, t_eval=np.linspace(0.0, 1e-3, 5))
+    assert abs(sol.mean_fiber_saturation()[0] - 0.5) < 1e-15
+    assert t_fiber_50(sol) == 0.0 and np.isnan(t_fiber_95(sol))
+    t = sol.t
+    assert sol.time_to(np.array([0.5 - 2e-16, 0.6, 0.7, 0.8, 0.9]), 0.5) == 0.0
+    assert sol.time_to(np.array([0.5 - 1e-6, 0.6, 0.7, 0.8, 0.9]), 0.5) == pytest.approx(
+        t[0] + 1e-6 / (0.1 + 1e-6) * (t[1] - t[0]), rel=1e-9, abs=0.0)
