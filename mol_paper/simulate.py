@@ -128,10 +128,8 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
         log-spaced grid from 1e-5 s to ``t_end``.
     solver : IDA or BackwardEuler, optional
         Time integrator and its settings; default ``IDA()``. ``BackwardEuler(dt=None)``
-        takes the scene's step grid (``scene_solver``, recorded in
-        ``Solution.settings``): uniform 1e-4 s steps through a sheet; along a wicking
-        strip from 1e-4 s growing by 1.02 per step (``STRIP_GROWTH``) unless another
-        ``growth`` is given.
+        takes the scene's grid (``scene_solver``): 1e-4 s, along a wicking strip growing
+        by 1.02 per step (``STRIP_GROWTH``) unless another ``growth`` is given.
     mesh : Mesh, optional
         Node placement; default ``Mesh()`` (200 nodes, graded).
     options : TransportOptions, optional
