@@ -54,9 +54,9 @@ class _Parser(argparse.ArgumentParser):
 # the base-scene keys, shared by `run` (as --options) and the TOML's [base] table
 BASE_KEYS = {
     "scene": "immersion | curl | wicking",
-    "paper": "paper preset (MondiCF, MondiNF)",
+    "paper": f"paper preset ({', '.join(P.PAPERS)})",
     "coating": "coated sides: none | top | bottom | both",
-    "coating_medium": "coating preset (Coating)",
+    "coating_medium": f"coating preset ({', '.join(P.COATINGS)})",
     "liquid": "liquid preset (DW, ML1…ML4); default DW (immersion), ML4 (curl)",
     "dose": "curl test: liquid per area [m³/m²] (default 8.7e-6)",
     "length": "wicking: strip length [m] (default 0.05)",
@@ -108,11 +108,11 @@ def _choice(where: str, value, choices):
     return value
 
 
-def _preset(where: str, value, lookup):
+def _preset(where: str, value, lookup, hint: str = ""):
     try:
         return lookup(value)
     except ValueError as err:
-        raise UsageError(f"{where}: {err}") from None
+        raise UsageError(f"{where}: {err}{hint}") from None
 
 
 def _build(where: str, make):
@@ -154,7 +154,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
         if key not in BASE_KEYS:
             raise UsageError(f"unknown key {where(key)!r}; known: "
                              f"{', '.join(where(k) for k in BASE_KEYS)}")
-    scene = _base_scene(spec, where)
+    scene = _base_scene(spec, where, where_set)
     t_end = _number(where("t_end"), spec.get("t_end", 10.0))
     name = _choice(where("solver"), spec.get("solver", "ida"), ("ida", "be"))
     if name == "ida":
@@ -190,6 +190,10 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
             run = apply(run[0], {path: value}, mesh=run[1], solver=run[2], options=run[3])
         except ValueError as err:   # (the path is named already)
             msg = str(err).removeprefix(f"parameter {path!r}: ")
+            if (path in ("sheet.coated_sides", "coated_sides") and run[0].domain == "sheet"
+                    and run[0].sheet.coating is None):   # how to give one, here
+                msg += (f"; here: {where('coating')} top|bottom|both [{where('coating_medium')} "
+                        f"NAME], or {where_set('coating', 'Coating')} before this change")
             raise UsageError(f"{where_set(path, value)}: {msg}") from None
     scene, mesh, solver, options = run
     per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
@@ -200,7 +204,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     return Run(scene, t_end, output_times(t_end, per_decade), solver, mesh, options)
 
 
-def _base_scene(spec: dict, where):
+def _base_scene(spec: dict, where, where_set):
     """The scene of a base-scene spec: an immersion, a curl test or a wicking strip."""
     import mol_paper as mp
     kind = _choice(where("scene"), spec.get("scene", "immersion"),
@@ -210,7 +214,9 @@ def _base_scene(spec: dict, where):
             raise UsageError(f"{where(key)} applies to the wicking strip only")
     paper = _preset(where("paper"), spec.get("paper", "MondiCF"), P.paper)
     sides = _choice(where("coating"), spec.get("coating", "none"), COATED_SIDES)
-    coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating)
+    coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating,
+                      " (another coating: change the preset's fields, the parameter paths "
+                      f"coating.<field>, e.g. {where_set('coating.thickness', 5e-06)})")
     liquid = _preset(where("liquid"), spec.get("liquid", "ML4" if kind == "curl" else "DW"),
                      P.liquid)
     if kind == "wicking":
@@ -231,7 +237,8 @@ def _wicking(spec: dict, where, medium, liquid):
     ``inclination`` and ``stop_at``; a ``coating`` or ``dose`` is refused)."""
     import mol_paper as mp
     if spec.get("coating", "none") != "none":
-        raise UsageError(f"{where('coating')}: a wicking strip is one medium (none)")
+        raise UsageError(f"{where('coating')}: a wicking strip is one medium, not a coated "
+                         "sheet (leave the coating out, or none)")
     if spec.get("dose") is not None:
         raise UsageError(f"{where('dose')} applies to the curl test only")
     if spec.get("coating_medium") is not None:
@@ -305,7 +312,9 @@ def _summary(sol) -> str:
     st = sol.stats
     if sol.scene.domain == "strip":
         hit = sol.events.get("front_reached")
-        stop = "" if hit is None else f"front reached {sol.scene.stop_at[0]:g} m at {t(hit)}; "
+        stop = ("" if sol.scene.stop_at is None
+                else f"front reached {sol.scene.stop_at[0]:g} m at {t(hit)}; " if hit is not None
+                else f"stop_at {sol.scene.stop_at[0]:g} m not reached by t_end; ")
         level = sol.scene.front_level
         return (f"wetted length (front level {level:g}) "
                 f"{sol.front_position(level)[-1] * 1e3:.4g} mm, "
@@ -347,13 +356,19 @@ def _mesh_text(stats: dict, mesh) -> str:
     return text
 
 
+def _file_type(path: Path) -> str:
+    """What is wrong with the suffix of ``path``, for a refusal."""
+    return (f"unknown file type {path.suffix!r}" if path.suffix
+            else "no file type (the name has no suffix)")
+
+
 def _check_output(flag: str, name: str, suffixes) -> Path:
     """The output file ``name`` of ``flag``, checked before the run: a known suffix
     (any case) and an existing, writable folder."""
     path = Path(name)
     if path.suffix.lower() not in suffixes:
-        raise UsageError(f"{flag} {name!r}: unknown file type {path.suffix or '(none)'!r}; "
-                         f"give one of {', '.join(suffixes)}")
+        raise UsageError(f"{flag} {name!r}: {_file_type(path)}; give one of "
+                         f"{', '.join(suffixes)}")
     folder = path.parent
     if not folder.is_dir():
         raise UsageError(f"{flag} {name!r}: folder {str(folder)!r} does not exist")
@@ -430,8 +445,9 @@ def cmd_run(args) -> int:
             what = (f"Wicking strip of {run.scene.medium.name}, {run.scene.length:g} m at "
                     f"{run.scene.inclination_deg:g}°")
         else:
-            what = (f"{type(run.scene).__name__} of {run.scene.sheet.paper.name} (coated: "
-                    f"{run.scene.sheet.coated_sides})")
+            sides = run.scene.sheet.coated_sides
+            what = (f"{type(run.scene).__name__} of {run.scene.sheet.paper.name} "
+                    + ("(uncoated)" if sides == "none" else f"(coated: {sides})"))
         print(f"{what} in {run.scene.liquid.name}, t_end {run.t_end:g} s, "
               f"{_mesh_text(sol.stats, run.mesh)}: {_summary(sol)}")
         if out is not None:
@@ -560,9 +576,8 @@ def _study_outputs(study: dict, path: Path) -> tuple[Path, Path | None, Path | N
     csv_path = here / study["csv"] if "csv" in study else None
     plot_path = here / study["plot"] if "plot" in study else None
     if plot_path is not None and plot_path.suffix.lower() not in _figure_suffixes():
-        raise UsageError(f"study.plot = {study['plot']!r}: unknown file type "
-                         f"{plot_path.suffix or '(none)'!r}; give one of "
-                         f"{', '.join(_figure_suffixes())}")
+        raise UsageError(f"study.plot = {study['plot']!r}: {_file_type(plot_path)}; give "
+                         f"one of {', '.join(_figure_suffixes())}")
     for key, p in (("out", out), ("csv", csv_path), ("plot", plot_path)):
         if p is not None:   # folders are not created: a typo must not grow a tree
             try:
@@ -664,10 +679,12 @@ def _parser() -> _Parser:
         "coating, liquid DW (immersion) or ML4 (curl), t_end 10 s, IDA, 200 nodes."))
     r.add_argument("scene", choices=("immersion", "curl", "wicking"),
                    help="immersion, curl test or wicking strip (dipped at one end)")
-    r.add_argument("--paper", help="paper preset (MondiCF, MondiNF)")
-    r.add_argument("--coating", choices=COATED_SIDES, help="coated sides")
-    r.add_argument("--coating-medium", help="coating preset (default Coating)")
-    r.add_argument("--liquid", help="liquid preset: DW, ML1, ML2, ML3, ML4")
+    r.add_argument("--paper", help=f"paper preset: {', '.join(P.PAPERS)} (default MondiCF)")
+    r.add_argument("--coating", choices=COATED_SIDES, help="coated sides (default none)")
+    r.add_argument("--coating-medium", metavar="NAME",
+                   help=f"coating preset: {', '.join(P.COATINGS)} (default Coating; "
+                   "another coating: its fields with --set coating.<field>=VALUE)")
+    r.add_argument("--liquid", help=f"liquid preset: {', '.join(P.LIQUIDS)}")
     r.add_argument("--t-end", type=float, help="simulated time [s] (default 10)")
     r.add_argument("--dose", type=float, help="curl test: liquid per area [m³/m²] "
                    "(default 8.7e-6)")

@@ -10,7 +10,12 @@ from .formats import save, save_csv
 from .mechanics import laminate, sheet_properties
 from .problem.scenes import FRONT_LEVEL
 
-__all__ = ["Solution", "SolverError"]
+__all__ = ["Solution", "SolverError", "START_ROUNDOFF"]
+
+#: a level the first output of a series misses by at most this (× max(1, |level|)) is
+#: met at the start (:meth:`Solution.time_to`): the rounding of a weighted mean of ~10³
+#: values, ~1e-16 relative, with a wide margin; far below any physical difference
+START_ROUNDOFF = 1e-12
 
 
 class Solution:
@@ -39,7 +44,9 @@ class Solution:
         unit cross-section of the strip).
     inlet_flux : ndarray, shape (n_t,) or None
         A wicking strip's Darcy flux entering at x = 0 [m/s] (the rate of
-        ``absorbed_volume``); None for other scenes.
+        ``absorbed_volume``). None for a sheet (Immersion, CurlTest, Scene: liquid enters
+        through two faces, not one end); a sheet's rate of uptake through its faces
+        is ``np.gradient(sol.absorbed_volume, sol.t)``.
     liquid_volume : ndarray, shape (n_t,)
         Liquid in the sheet, from the reported saturations [m³/m²] (the liquid of the
         initial state included).
@@ -95,7 +102,9 @@ class Solution:
         solve), ``line_search_backtracks``, ``continuations``, ``newton_stagnations``,
         ``newton_residual_max`` and ``ordered_sweeps`` (docs/backward_euler.md).
     status, message : int, str
-        0 and "ok" for a completed run.
+        0 and "ok" for a completed run; a wicking strip whose ``stop_at`` position the
+        front did not reach by t_end: 0 and "ok; stop_at not reached: the front … is at
+        … m of … m at t_end = … s".
     success : bool
         ``status == 0``.
     weights : ndarray, shape (n_z,)
@@ -148,7 +157,26 @@ class Solution:
         without residual saturation the pore saturation itself. With
         ``Wicking(stop_at=(x, level))`` the event fires when this reaches x (for a
         profile falling monotonically from the wetted end).
+
+        Raises
+        ------
+        ValueError
+            For a sheet (a scene other than :class:`~mol_paper.problem.scenes.Wicking`):
+            its ``z`` runs through the thickness from the bottom face and liquid may
+            enter through either face, so there is no wetted end to measure from. The
+            penetration into a sheet is read from ``pore_saturation`` against ``z``
+            (``mean_pore_saturation(layer)``) and the quantities ``t_penetration`` (first
+            paper S_p > 1e-3 through a coating), ``t_fiber_50``, ``t_fiber_95``
+            (:func:`mol_paper.quantities.evaluate`).
         """
+        if self.scene.domain != "strip":
+            raise ValueError(
+                f"front_position is a wicking strip's wetted length (distance from its "
+                f"wetted end); this solution is of a sheet ({type(self.scene).__name__}), "
+                "whose z runs through the thickness and which liquid enters through its "
+                "faces: read the penetration from pore_saturation against z "
+                "(mean_pore_saturation(layer)) or the quantities t_penetration, t_fiber_50, "
+                "t_fiber_95 (mol_paper.quantities.evaluate(sol, names))")
         if not (isinstance(level, (int, float, np.floating)) and not isinstance(level, bool)
                 and 0.0 < level < 1.0):
             raise ValueError(f"level = {level!r} must be a front level in (0, 1) (the "
@@ -224,7 +252,7 @@ class Solution:
 
     @cached_property
     def _mechanics(self) -> tuple[np.ndarray, np.ndarray]:
-        if self.inlet_flux is not None:   # a strip: no through-thickness laminate
+        if self.scene.domain == "strip":   # no through-thickness laminate
             nan = np.full(len(self.t), np.nan)
             return nan, nan.copy()
         with np.errstate(under="ignore"):   # (as in _properties)
@@ -252,14 +280,22 @@ class Solution:
 
     def time_to(self, values: np.ndarray, level: float) -> float:
         """First time at which the increasing series ``values`` reaches ``level`` (linear
-        interpolation between outputs; nan if never) [s]."""
+        interpolation between outputs; nan if never) [s].
+
+        A level the first output already meets to round-off (within
+        :data:`START_ROUNDOFF` × max(1, |level|) below it) is reached at the first
+        output time, the start: a run from fibers half full (``InitialState(
+        fiber_saturation=0.5)``) has ``t_fiber_50`` = 0, although the mean of its
+        uniform initial profile may come out an ulp or two below 0.5 (the weighted sum's
+        rounding), which read as a crossing would put it at ~1e-14 s.
+        """
         values = np.asarray(values)
+        if len(values) and values[0] >= level - START_ROUNDOFF * max(1.0, abs(level)):
+            return float(self.t[0])
         above = np.flatnonzero(values >= level)
         if len(above) == 0:
             return float("nan")
         k = above[0]
-        if k == 0:
-            return float(self.t[0])
         t0, t1, v0, v1 = self.t[k - 1], self.t[k], values[k - 1], values[k]
         return float(t0 + (level - v0) * (t1 - t0) / (v1 - v0))
 

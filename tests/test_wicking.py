@@ -402,9 +402,26 @@ def test_backward_euler_takes_a_geometric_grid_along_a_strip_by_default():
                         solver=mp.BackwardEuler())
     assert (sheet.settings["solver"]["dt"], sheet.settings["solver"]["growth"]) == (1e-4, 1.0)
     assert sheet.stats["steps"] == 100
-    assert mp.BackwardEuler(dt=0.1).for_domain("strip") == mp.BackwardEuler(dt=0.1)
-    assert mp.BackwardEuler(growth=1.1).for_domain("strip") == mp.BackwardEuler(
+
+
+def test_the_scene_chooses_backward_eulers_default_grid():
+    """The strip's grid is chosen where the scene is known (``scene_solver``, which
+    ``simulate`` applies), not by the integrator: ``BackwardEuler`` itself knows no
+    domain, and run directly its ``dt=None`` is uniform 1e-4 s steps. A given ``dt`` or
+    ``growth`` is used as given."""
+    from mol_paper.simulate import STRIP_GROWTH, scene_solver
+    strip, sheet = mp.Wicking(NO_FIBERS, P.DW, 0.005), mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    assert not hasattr(mp.BackwardEuler, "for_domain")
+    assert scene_solver(mp.BackwardEuler(), strip) == mp.BackwardEuler(dt=1e-4,
+                                                                       growth=STRIP_GROWTH)
+    assert STRIP_GROWTH == 1.02
+    assert scene_solver(mp.BackwardEuler(), sheet) == mp.BackwardEuler(dt=1e-4)
+    assert scene_solver(mp.BackwardEuler(dt=0.1), strip) == mp.BackwardEuler(dt=0.1)
+    assert scene_solver(mp.BackwardEuler(growth=1.1), strip) == mp.BackwardEuler(
         dt=1e-4, growth=1.1)
+    assert scene_solver(None, strip) == mp.IDA()
+    ida = mp.IDA(rtol=1e-6)
+    assert scene_solver(ida, strip) is ida
 
 
 def test_backward_euler_event_time_converges_with_order_one():
@@ -464,6 +481,36 @@ def test_inlet_flux_is_the_rate_of_uptake():
     assert sol.inlet_flux[40] == pytest.approx(rate[40], rel=2e-3)
     assert np.all(sol.inlet_flux[1:] > 0) and np.all(np.diff(sol.inlet_flux[1:]) < 0)
     assert np.all(np.isnan(sol.curvature)) and np.array_equal(sol.x, sol.z)
+
+
+def test_a_sheet_has_no_wetted_length_and_no_inlet_flux():
+    """``front_position`` measures from a strip's wetted end: a sheet (z through the
+    thickness, liquid through either face) refuses it, naming what to read instead,
+    rather than returning 0 (a dose on the top face left the bottom position dry);
+    ``inlet_flux`` is None there, and the uptake's rate is that of absorbed_volume."""
+    scene = mp.CurlTest(mp.Sheet(P.MONDI_CF), P.DW)
+    sol = mp.simulate(scene, 0.05, mesh=mp.Mesh(20))
+    assert sol.pore_saturation[-1, -1] > 0.5 and sol.pore_saturation[-1, 0] < 1e-3
+    with pytest.raises(ValueError, match="wicking strip.*CurlTest.*t_penetration"):
+        sol.front_position()
+    assert sol.inlet_flux is None
+    assert np.isnan(mp.quantities.wetted_length_final(sol))
+    assert np.all(np.isfinite(sol.curvature))
+
+
+def test_a_stop_at_not_reached_is_said_in_the_message():
+    """A run that ends at t_end before the front gets to ``stop_at`` completes (status 0)
+    and its message says so and where the front is; one that reaches it says "ok"."""
+    far = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.005, stop_at=0.004), 0.5,
+                      mesh=mp.Mesh(20))
+    assert far.status == 0 and "front_reached" not in far.events
+    front = far.front_position(0.5)[-1]
+    assert 5e-5 < front < 0.004
+    assert far.message == (f"ok; stop_at not reached: the front (level 0.5) is at "
+                           f"{front:.4g} m of 0.004 m at t_end = 0.5 s")
+    near = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.005, stop_at=5e-5), 0.5,
+                       mesh=mp.Mesh(20))
+    assert "front_reached" in near.events and near.message == "ok"
 
 
 @pytest.mark.slow

@@ -4,7 +4,9 @@ Every function takes a solution and returns a float (``nan`` when the quantity
 does not occur within the simulated time, e.g. no dose in an immersion).
 Times are read off the output grid by linear interpolation between outputs
 (:meth:`Solution.time_to`), so a dense output grid (``t_eval``) makes them sharp:
-with 100 outputs per decade they are within ~1 % of the integrator's own.
+with 100 outputs per decade they are within ~1 % of the integrator's own. A level the
+first output already meets (to round-off) is reached at the start, t = 0: from fibers
+half full, ``t_fiber_50`` is 0.
 
 :data:`REGISTRY` maps the names used by :func:`mol_paper.sweep`, the command
 line and the figures to a :class:`Quantity` (function, unit, description);
@@ -112,7 +114,7 @@ def t_dose_absorbed(sol) -> float:
 def wetted_length_final(sol) -> float:
     """A wicking strip's wetted length at the last output [m]: the front at the scene's
     level (``stop_at``'s, else 0.5: ``Wicking.front_level``); nan for a sheet."""
-    if sol.inlet_flux is None:
+    if sol.scene.domain != "strip":
         return math.nan
     return float(sol.front_position(sol.scene.front_level)[-1])
 
