@@ -1,5 +1,6 @@
-"""The documentation: the site builds with every warning an error, and the tables in
-docs/ are what benchmarks/make_tables.py generates from the committed results."""
+"""The documentation: the site builds with every warning an error, the tables in docs/
+are what benchmarks/make_tables.py generates from the committed results, and every other
+table says that it is the record of a measured change or holds no measurements."""
 
 from __future__ import annotations
 
@@ -117,3 +118,53 @@ def test_every_claim_is_held_by_something_that_exists():
     bad = [dict(claim="x", page="method.md", held_by=h) for h in
            ("tests/test_docs.py::test_no_such_test", "table:no_such_table", "record:0000000")]
     assert len(_unheld(bad, collected, tables, pages)) == 3
+
+
+_MARKERS = ("<!-- record:", "<!-- reference -->")
+
+
+def unmarked_tables(text: str, regions: dict[str, str]) -> list[int]:
+    """Line numbers (1-based) of the Markdown tables in ``text`` that are neither
+    generated (inside a region of ``regions``, begin marker → end marker) nor marked as
+    the record of a change or a reference table on the line before them."""
+    lines = text.splitlines()
+    bad, end, previous = [], None, ""
+    for i, line in enumerate(lines):
+        stripped = line.strip()
+        if end is None and stripped in regions:
+            end = regions[stripped]
+        elif stripped == end:
+            end = None
+        is_start = (stripped.startswith("|") and i + 1 < len(lines)
+                    and lines[i + 1].strip().startswith("|")
+                    and set(lines[i + 1].strip()) <= set("|-: ")
+                    and (i == 0 or not lines[i - 1].strip().startswith("|")))
+        if is_start and end is None and not previous.startswith(_MARKERS):
+            bad.append(i + 1)
+        if stripped:
+            previous = stripped
+    return bad
+
+
+def test_every_table_is_generated_a_record_or_a_reference():
+    """Every table of README and docs/ is rendered from committed results by
+    make_tables.py, or says it is the record of a measured change (which commits, which
+    command), or holds no measurements: a hand-typed table of the current code's numbers
+    fails."""
+    regions = {t.begin: t.end for t in _make_tables().TABLES.values()}
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    bad = {p.name: unmarked_tables(p.read_text(encoding="utf-8"), regions) for p in pages}
+    bad = {name: rows for name, rows in bad.items() if rows}
+    assert not bad, f"tables without a marker (page: lines): {bad}"
+
+
+def test_an_unmarked_table_is_detected():
+    """The check can fail: a hand-typed table is found, a marked one is not."""
+    table = "| a | b |\n|---|---|\n| 1 | 2 |\n"
+    regions = {"<!-- table:x -->": "<!-- /table -->"}
+    assert unmarked_tables("text\n\n" + table, regions) == [3]
+    assert unmarked_tables("<!-- reference -->\n" + table, regions) == []
+    assert unmarked_tables("<!-- record: x, measured at abc, cmd -->\n\n" + table,
+                           regions) == []
+    assert unmarked_tables("<!-- table:x -->\n" + table + "<!-- /table -->\n", regions) == []
+    assert unmarked_tables("<!-- table:x -->\n<!-- /table -->\n" + table, regions) == [3]
