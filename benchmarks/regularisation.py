@@ -9,8 +9,9 @@
 3. Cost side by side: steps, failed steps, residual calls and wall time of plain and
    coated MondiCF immersion (DW, to 10 s), the plain and top-coated curl tests (ML4,
    8.7 ml/m², to 10 s) and the van Genuchten sheet (to 1 s), 200 nodes, for
-   kink_smoothing ∈ {0.1 (the former default), 0.03 (the default), 0.01, 0}. The
-   candidates run interleaved, so the
+   kink_smoothing ∈ {0.1 (the former default), 0.03 (the default), 0.01, 0.003 (the
+   sharpest IDA is run with; the sorptivities also at 0)}. The candidates run
+   interleaved, so the
    wall-time ratios are measured under the same machine load.
 
 Usage: python benchmarks/regularisation.py [--repeats 3] [--skip-sorptivity]
@@ -34,7 +35,7 @@ from mol_paper.transport.stack import LayerStack
 VG_SHEET = dataclasses.replace(P.MONDI_CF, thickness=2e-3, fiber_capacity=0.0,
                                fiber_diffusivity=0.0,
                                retention=VanGenuchten(1e-6, 2.5, air_entry_radius=1e-2))
-CANDIDATES = (0.1, 0.03, 0.01, 0.0)
+CANDIDATES = (0.1, 0.03, 0.01, 0.003)   # simulate refuses IDA below 0.003
 
 
 def media():

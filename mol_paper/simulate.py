@@ -14,7 +14,7 @@ from .solution import Solution, SolverError
 from .transport.dae import Discretisation
 from .transport.initial import initial_unknowns
 from .transport.mesh import Mesh
-from .transport.options import TransportOptions
+from .transport.options import IDA_SHARPEST_SMOOTHING, TransportOptions
 from .transport.phase import Phase
 from .transport.stack import LayerStack
 
@@ -157,6 +157,7 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
         solver = solver.for_domain(scene.domain)   # growth=None: the scene's step grid
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
+    _check_rounding(solver, options)
 
     stack, faces, wettable, disc = _discretise(scene, mesh, options)
     _check_memory(solver, disc, len(t_eval), mesh)
@@ -244,6 +245,21 @@ def _bounds(disc: Discretisation, solver) -> tuple[float, float, float]:
     scale = max(getattr(solver, "rtol", 1e-4), 1e-4)
     pc_max = max(layer.retention.law.pc_max for layer in disc.stack.layers)
     return scale * pc_max, 10.0 * scale, 1e-5
+
+
+def _check_rounding(solver, options: TransportOptions) -> None:
+    """``ValueError`` if IDA is asked to integrate a kink sharper than it can follow."""
+    w = options.kink_smoothing
+    if isinstance(solver, IDA) and w < IDA_SHARPEST_SMOOTHING:
+        raise ValueError(
+            f"TransportOptions.kink_smoothing = {w!r} is below {IDA_SHARPEST_SMOOTHING:g}, "
+            "the sharpest rounding of the saturation kink with which IDA runs every scene: "
+            "with a sharper kink IDA's error test on the pore liquid deficits takes steps "
+            "of ~atol/(filling rate) at each node's crossing of full saturation and crawls "
+            "where many nodes fill at once (the plain MondiCF immersion is refused by the "
+            "stall detector on 200-800 nodes at 0, on 400 nodes at 0.002); use "
+            f"kink_smoothing >= {IDA_SHARPEST_SMOOTHING:g}, or solver=BackwardEuler(...), "
+            "which takes any (docs/regularisation.md)")
 
 
 def _discretise(scene, mesh: Mesh, options: TransportOptions) -> tuple:

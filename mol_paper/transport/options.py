@@ -7,7 +7,16 @@ from typing import Literal
 
 from ..laws.regularisation import DEFAULT_SMOOTHING, DEFAULT_STORAGE
 
-__all__ = ["TransportOptions"]
+__all__ = ["TransportOptions", "IDA_SHARPEST_SMOOTHING"]
+
+#: The sharpest rounding of the saturation kink (``kink_smoothing``) that IDA is run
+#: with. Below it each node's crossing of full saturation holds IDA's error test on its
+#: pore liquid deficit to steps ~atol/(filling rate), and where many nodes fill in quick
+#: succession IDA crawls: the plain MondiCF immersion (DW, to 10 s, defaults) is refused
+#: by the stall detector on 200, 400 and 800 nodes at 0, and on 400 nodes at 0.002 (near
+#: the face, at 69 µs), while 0.003 … 0.03 run it and the coated immersion and the curl
+#: tests on 200–800 nodes (benchmarks/sharp_rounding.py, docs/regularisation.md).
+IDA_SHARPEST_SMOOTHING = 0.003
 
 
 @dataclass(frozen=True)
@@ -36,10 +45,10 @@ class TransportOptions:
         (the storage dS_p/du decays from 1 to ε as e^{−(u − 1 + w)/w}; see
         :class:`~mol_paper.laws.regularisation.RegularisedLaw`), scaled down for a law
         whose pressure falls steeply at saturation
-        (:attr:`~mol_paper.laws.regularisation.RegularisedLaw.rounding`); 0 = none
-        (then IDA crawls where many nodes fill at once, and its stall detector
-        refuses the plain immersion on 200–800 nodes; 0.001 passes it narrowly,
-        ≥ 0.01 comfortably: docs/regularisation.md).
+        (:attr:`~mol_paper.laws.regularisation.RegularisedLaw.rounding`); 0 = none.
+        :func:`~mol_paper.simulate` with IDA refuses values below
+        :data:`IDA_SHARPEST_SMOOTHING` (0.003): with a sharper kink IDA crawls where
+        many nodes fill at once (docs/regularisation.md); backward Euler takes any.
         Measured against the regularisation-free limit (200 nodes): at the default
         0.03 every quantity of every law within 0.06 %; at the former 0.1 the coated
         penetration time moved −0.56 % and the plain time to 50 % pore saturation

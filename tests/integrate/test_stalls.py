@@ -194,3 +194,38 @@ def test_tight_tolerances_are_not_taken_for_a_crawl():
                       solver=mp.IDA(rtol=1e-10, atol=1e-12, max_wall_time=300.0))
     assert sol.success and sol.t[-1] == 10.0
     assert IDA(rtol=1e-10).stall_share < sol.stats["slowest_progress"] < 0.02
+
+
+# --- a sharp saturation kink: IDA refuses what it cannot follow ---------------------------
+
+def test_ida_refuses_a_kink_sharper_than_it_can_follow():
+    # kink_smoothing = 0 runs on 20 nodes, but crawls on the plain immersion on 200–800
+    # nodes: refused up front for every mesh, naming the option, the value and the bound
+    from mol_paper.transport.options import IDA_SHARPEST_SMOOTHING
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    for w in (0.0, 0.001, 0.002):
+        with pytest.raises(ValueError, match=rf"kink_smoothing = {w!r} is below 0.003.*"
+                                             r"BackwardEuler"):
+            mp.simulate(scene, 1e-3, mesh=mp.Mesh(20),
+                        options=mp.TransportOptions(kink_smoothing=w))
+    assert IDA_SHARPEST_SMOOTHING == 0.003
+    # the bound itself runs, and backward Euler takes the sharp kink
+    mp.simulate(scene, 1e-3, mesh=mp.Mesh(20),
+                options=mp.TransportOptions(kink_smoothing=IDA_SHARPEST_SMOOTHING))
+    sol = mp.simulate(scene, 1e-3, mesh=mp.Mesh(20), solver=mp.BackwardEuler(dt=1e-4),
+                      options=mp.TransportOptions(kink_smoothing=0.0))
+    assert sol.absorbed_volume[-1] > 0
+
+
+@pytest.mark.slow
+def test_the_sharpest_allowed_kink_runs_the_plain_immersion_without_crawling():
+    # the case that decides the bound: at 0.002 this run crawls near the face at 69 µs
+    # (least progress share 0.019); at 0.003 its least share is 0.25 (crawl below 0.02)
+    from mol_paper.transport.options import IDA_SHARPEST_SMOOTHING
+    t = np.concatenate([[0.0], np.logspace(-5, 1, 121)])
+    sol = mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), 10.0, t_eval=t,
+                      mesh=mp.Mesh(400),
+                      options=mp.TransportOptions(kink_smoothing=IDA_SHARPEST_SMOOTHING))
+    assert sol.stats["slowest_progress"] > 0.1
+    assert np.max(np.abs(sol.mass_balance_error)) < 1e-12 * sol.absorbed_volume[-1]
+    assert 0.0 <= sol.pore_saturation.min() and sol.pore_saturation.max() <= 1.0
