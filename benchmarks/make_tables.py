@@ -52,6 +52,12 @@ step_census                 docs/performance.md         step_census.csv
                                                         (step_census.py --nodes)
 spatial_convergence         docs/validation.md          spatial_convergence.json
                                                         (work_precision.py --spatial)
+regularisation_fv           docs/regularisation.md      regularisation_fv.csv
+                                                        (regularisation.py)
+regularisation_cost         docs/regularisation.md      regularisation_cost.csv
+                                                        (regularisation.py)
+regularisation_sharp        docs/regularisation.md      regularisation_sharp.csv
+                                                        (sharp_rounding.py)
 ==========================  ==========================  =================================
 
 Usage: python benchmarks/make_tables.py            # rewrite the pages
@@ -913,6 +919,110 @@ TABLES = {
     "stress_matrix": Table("stress_tests.md", "<!-- stress-matrix -->",
                            "<!-- /stress-matrix -->", stress_matrix, raw=True),
 }
+
+
+# ------------------------------------------ regularisation.py, sharp_rounding.py
+# (docs/regularisation.md; one block: the render functions and their registry entries)
+
+def _reg_w(x) -> str:
+    """A kink_smoothing as the docs write it (0.1, 0.03, 0.003, 0)."""
+    return f"{float(x):g}"
+
+
+def _reg_failure(text: str) -> str:
+    """A refusal in a few words: "stall at t = 0.0738 s", "refused (ValueError)"."""
+    if text.startswith("ValueError"):
+        return "refused (ValueError)"
+    if text.startswith("IDA stalled at t = "):
+        return f"**stall at t = {float(text.split('= ')[1].split(' s')[0]):.3g} s**"
+    return text[:60]
+
+
+def regularisation_fv(results: pathlib.Path) -> str:
+    """V/√t of the far-air-entry van Genuchten sheet against its similarity sorptivity
+    (regularisation_fv.csv)."""
+    rows = read_csv(results / "regularisation_fv.csv")
+    out = ["| kink_smoothing | 200 nodes, rtol 1e-4 | 400 nodes, rtol 1e-6 | steps (200 / 400) |",
+           "|---|---|---|---|"]
+    for w in dict.fromkeys(r["kink_smoothing"] for r in rows):
+        cells, steps = [], []
+        for r in (r for r in rows if r["kink_smoothing"] == w):
+            v, s0 = float(r["v_sqrt_t"]), float(r["similarity"])
+            pct = f"{100 * (v / s0 - 1):+.3f}".replace("-", "−")
+            cells.append(f"{v:.5e} ({pct} %)")
+            steps.append(r["steps"])
+        out.append(f"| {_reg_w(w)} | {' | '.join(cells)} | {' / '.join(steps)} |")
+    s0 = float(rows[0]["similarity"])
+    out += ["", f"(similarity sorptivity of the law: {s0:.6e} m/√s per face)"]
+    return "\n".join(out)
+
+
+def regularisation_cost(results: pathlib.Path) -> str:
+    """Steps (failed) and the wall-time ratio to kink_smoothing 0.1 of each scene
+    (regularisation_cost.csv)."""
+    rows = read_csv(results / "regularisation_cost.csv")
+    ws = list(dict.fromkeys(r["kink_smoothing"] for r in rows))
+    head = [("0.1 (former default)" if float(w) == 0.1 else
+             "**0.03 (default)**" if float(w) == 0.03 else _reg_w(w)) for w in ws]
+    out = ["| scene | " + " | ".join(head) + " |", "|---" * (len(ws) + 1) + "|"]
+    for scene in dict.fromkeys(r["scene"] for r in rows):
+        cells = []
+        for w in ws:
+            r = next(r for r in rows if r["scene"] == scene and r["kink_smoothing"] == w)
+            cells.append(_reg_failure(r["failure"]) if r.get("failure") else
+                         f"{r['steps']} ({r['failed']}), × {float(r['wall_ratio']):.2f}")
+        out.append(f"| {scene} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def regularisation_sharp(results: pathlib.Path) -> str:
+    """The sharp-rounding matrix: steps (failed) and least progress share per scene, mesh
+    and kink_smoothing (regularisation_sharp.csv, sharp_rounding.py)."""
+    rows = read_csv(results / "regularisation_sharp.csv")
+    main = [r for r in rows if r["max_order"] == "5"]
+    ws = sorted(dict.fromkeys(r["kink_smoothing"] for r in main), key=float)
+    cases = list(dict.fromkeys((r["scene"], r["nodes"]) for r in main))
+    full = [w for w in ws if sum(r["kink_smoothing"] == w for r in main) == len(cases)]
+
+    def cell(r):
+        if r.get("failure"):
+            return _reg_failure(r["failure"])
+        return f"{r['steps']} ({r['failed']}), {float(r['slowest_progress']):.2g}"
+
+    out = ["| scene, nodes | " + " | ".join(_reg_w(w) for w in full) + " |",
+           "|---" * (len(full) + 1) + "|"]
+    for scene, n in cases:
+        by_w = {r["kink_smoothing"]: r for r in main if (r["scene"], r["nodes"]) == (scene, n)}
+        out.append(f"| {scene}, {n} | " + " | ".join(cell(by_w[w]) for w in full) + " |")
+    ran = [r for r in main if not r.get("failure")]
+    worst = max(float(r["mass_balance"]) for r in ran)
+    extra = [r for r in main if r["kink_smoothing"] not in full]
+    low = [r for r in rows if r["max_order"] != "5"]
+    out.append("")
+    text = (f"Steps (failed), least progress share (crawl below 0.02). Every run that "
+            f"finished: mass balance ≤ {worst:.1e} of the absorbed volume, pore saturation "
+            f"in [{min(float(r['min_sp']) for r in ran):g}, "
+            f"{max(float(r['max_sp']) for r in ran):g}].")
+    def named(r):
+        return f"{r['scene']}, {r['nodes']} nodes, {_reg_w(r['kink_smoothing'])}: {cell(r)}"
+
+    if extra:
+        text += " Also: " + "; ".join(named(r) for r in extra) + "."
+    if low:
+        text += (f" With `IDA(max_order={low[0]['max_order']})`: "
+                 + "; ".join(named(r) for r in low) + ".")
+    out.append(text)
+    return "\n".join(out)
+
+
+TABLES.update({
+    "regularisation_fv": Table("regularisation.md", "<!-- table:regularisation_fv -->",
+                               "<!-- /table -->", regularisation_fv),
+    "regularisation_cost": Table("regularisation.md", "<!-- table:regularisation_cost -->",
+                                 "<!-- /table -->", regularisation_cost),
+    "regularisation_sharp": Table("regularisation.md", "<!-- table:regularisation_sharp -->",
+                                  "<!-- /table -->", regularisation_sharp),
+})
 
 
 def replace_block(text: str, table: Table, body: str, name: str = "") -> str:
