@@ -50,6 +50,9 @@ step_census_accuracy        docs/performance.md         step_census_accuracy.csv
                                                         (step_census.py --accuracy)
 step_census                 docs/performance.md         step_census.csv
                                                         (step_census.py --nodes)
+step_levers                 docs/performance.md         step_levers.csv (step_levers.py)
+step_levers_mesh            docs/performance.md         step_levers_mesh.csv
+                                                        (step_levers.py --mesh)
 spatial_convergence         docs/validation.md          spatial_convergence.json
                                                         (work_precision.py --spatial)
 ==========================  ==========================  =================================
@@ -847,6 +850,140 @@ def calibration_realism(results: pathlib.Path) -> str:
     return "\n".join(out)
 
 
+# ---------------------------------------------------------------- step_levers.py
+
+_LEVER_SCENES = ("plain immersion", "coated immersion", "plain curl")
+_STEP_KINDS = ("deficit", "θ", "fiber", "fiber to full")
+
+
+def _lever_medians(rows: list[dict]) -> dict:
+    """(lever, scene) → steps, failed, residuals (the same in every round), the least CPU
+    over the rounds (the least loaded), and the largest error of the mean fiber
+    saturation over the rounds."""
+    by = collections.defaultdict(list)
+    for r in rows:
+        if r.get("steps"):
+            by[r["lever"], r["scene"]].append(r)
+    return {key: {**{k: float(np.median([float(r[k]) for r in sel]))
+                     for k in ("steps", "failed", "residuals")},
+                  "cpu_s": min(float(r["cpu_s"]) for r in sel),
+                  "restarts": max(int(r["restarts"]) for r in sel),
+                  "err": max(float(r["max_err_mean_Sf"]) for r in sel)}
+            for key, sel in by.items()}
+
+
+def step_levers(results: pathlib.Path) -> str:
+    """One lever at a time against the defaults: steps, failed steps, CPU and the error
+    of the mean fiber saturation per scene (step_levers.py)."""
+    rows = read_csv(results / "step_levers.csv")
+    med = _lever_medians(rows)
+    levers = list(dict.fromkeys(r["lever"] for r in rows))
+    rounds = len({r["round"] for r in rows})
+    out = ["| lever | plain immersion | coated immersion | plain curl test "
+           "| max \\|ΔS_f\\| (plain / coated / curl) |", "|---|---|---|---|---|"]
+    for lever in levers:
+        cells, errs = [], []
+        for scene in _LEVER_SCENES:
+            m, b = med.get((lever, scene)), med[("defaults", scene)]
+            if m is None:
+                cells.append("refused")
+                errs.append("–")
+                continue
+            if lever == "defaults":
+                cells.append(f"{m['steps']:.0f} ({m['failed']:.0f}); {m['residuals']:.0f} "
+                             f"residuals; {m['cpu_s']:.2f} s CPU")
+            else:
+                cells.append(f"{m['steps']:.0f} ({m['failed']:.0f}), × "
+                             f"{m['steps'] / b['steps']:.2f}; residuals × "
+                             f"{m['residuals'] / b['residuals']:.2f}; CPU × "
+                             f"{m['cpu_s'] / b['cpu_s']:.2f}"
+                             + (f"; **{m['restarts']} restarts**" if m["restarts"] else ""))
+            e = _short_e(m["err"], 1)
+            errs.append(f"**{e}**" if m["err"] > 1e-4 else e)
+        out.append(f"| {lever} | " + " | ".join(cells) + f" | {' / '.join(errs)} |")
+    ok = [r for r in rows if r.get("steps")]
+    refused = [r for r in rows if r.get("refused")]
+    worst_sp = min(float(r["min_Sp"]) for r in ok)
+    worst_sf = max(float(r["max_Sf"]) for r in ok)
+    balance = max(float(r["mass_balance"]) for r in ok)
+    restarts = sum(int(r["restarts"]) for r in ok)
+    out += ["", "Steps (failed: error test + convergence) and residual calls (the same in "
+            f"every round), CPU: the least of {rounds} interleaved rounds (the machine was "
+            "loaded: CPU ratios scatter by ±0.1); ratios to the defaults; max |ΔS_f|: the "
+            "largest |error| of the mean fiber saturation over the outputs (1201; for "
+            "\"t = 0 and 10 s only\" at 10 s) against IDA(rtol=1e-8, atol=1e-11) of the "
+            "default model, bold beyond 1e-4. Every run: least S_p over the outputs "
+            f"{_short_e(worst_sp, 1) if worst_sp else '0'}, largest S_f "
+            f"{worst_sf:.6f}, mass balance ≤ {_short_e(balance, 0)} of the absorbed volume; "
+            f"restarts: after a step the bounds check refused (IDA restarted from the last "
+            f"accepted state; {restarts} in all rounds); {len(refused)} runs refused."]
+    return "\n".join(out)
+
+
+def _kind_counts(r: dict) -> dict:
+    """Accepted steps per kind of the unknown that set the error estimate (all decades)."""
+    out = collections.Counter()
+    for col, v in r.items():
+        if v and " 1e" in col and not col.startswith("median"):
+            out[col.split(" 1e")[0]] += int(v)
+    return out
+
+
+def step_levers_mesh(results: pathlib.Path) -> str:
+    """The mesh series: which kind of unknown sets the steps, per mesh, and its growth
+    in N (step_levers.py --mesh)."""
+    rows = read_csv(results / "step_levers_mesh.csv")
+    levers = list(dict.fromkeys(r["lever"] for r in rows))
+    base = [r for r in rows if r["lever"] == "defaults"]
+    nodes = sorted({int(r["nodes"]) for r in base})
+    at = {(r["scene"], int(r["nodes"])): r for r in base}
+    out = ["| nodes | " + " | ".join(f"{s}: steps (failed); set by deficit / θ / fiber / "
+                                      "fiber to full" for s in _LEVER_SCENES)
+           + " | median carriers, 1e-5 … 0.1 s |",
+           "|---|---|---|---|---|"]
+    for n in nodes:
+        cells, carriers = [], []
+        for s in _LEVER_SCENES:
+            r = at[s, n]
+            k = _kind_counts(r)
+            cells.append(f"{r['steps']} ({r['failed']}); "
+                         + " / ".join(str(k.get(kind, 0)) for kind in _STEP_KINDS))
+            carriers += [float(r[f"median carriers 1e{d}"]) for d in (-5, -4, -3, -2)
+                         if r.get(f"median carriers 1e{d}")]
+        out.append(f"| {n} | " + " | ".join(cells)
+                   + f" | {min(carriers):.1f}–{max(carriers):.1f} |")
+
+    def slope(sel, value):
+        sel = sorted(sel, key=lambda r: int(r["nodes"]))
+        return float(np.polyfit(np.log([int(r["nodes"]) for r in sel]),
+                                np.log([max(value(r), 1e-12) for r in sel]), 1)[0])
+    fits = []
+    for s in _LEVER_SCENES:
+        sel = [r for r in base if r["scene"] == s]
+        fits.append(f"{s}: steps N^{slope(sel, lambda r: int(r['steps'])):.2f} (deficit "
+                    + ", θ ".join(f"N^{slope(sel, lambda r, k=k: _kind_counts(r)[k]):.2f}"
+                                  for k in ("deficit", "θ"))
+                    + f", fiber N^{slope(sel, lambda r: _kind_counts(r)['fiber']):.2f})")
+    out += ["", f"Fitted over {nodes[0]}–{nodes[-1]} nodes (least squares in log–log), "
+            "the defaults: " + "; ".join(fits) + "."]
+    for lever in levers[1:]:
+        parts = []
+        for s in _LEVER_SCENES:
+            sel = [r for r in rows if r["lever"] == lever and r["scene"] == s]
+            b = [r for r in base if r["scene"] == s]
+            big = max(sel, key=lambda r: int(r["nodes"]))
+            big_b = next(r for r in b if r["nodes"] == big["nodes"])
+            parts.append(f"{s} {big_b['steps']} → {big['steps']} steps at {big['nodes']} "
+                         f"nodes, steps N^{slope(b, lambda r: int(r['steps'])):.2f} → "
+                         f"N^{slope(sel, lambda r: int(r['steps'])):.2f} (θ-set "
+                         f"N^{slope(sel, lambda r: _kind_counts(r)['θ']):.2f}), CPU N^"
+                         f"{slope(b, lambda r: float(r['cpu_s'])):.2f} → N^"
+                         f"{slope(sel, lambda r: float(r['cpu_s'])):.2f}")
+        out.append(f"With {lever}: " + "; ".join(parts) + ".")
+    return "\n".join(out)
+
+
+
 @dataclasses.dataclass(frozen=True)
 class Table:
     page: str
@@ -905,6 +1042,11 @@ TABLES = {
                                   "<!-- /table -->", step_census_accuracy),
     "step_census": Table("performance.md", "<!-- table:step_census -->", "<!-- /table -->",
                          step_census),
+    # step_levers.py (docs/performance.md, "Where the steps go")
+    "step_levers": Table("performance.md", "<!-- table:step_levers -->", "<!-- /table -->",
+                         step_levers),
+    "step_levers_mesh": Table("performance.md", "<!-- table:step_levers_mesh -->",
+                              "<!-- /table -->", step_levers_mesh),
     "spatial_convergence": Table("validation.md", "<!-- table:spatial_convergence -->",
                                  "<!-- /table -->", spatial_convergence),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers

@@ -46,12 +46,14 @@ SCENES = {
 T_END = 10.0
 
 #: name → (mp.IDA keyword arguments, IDASet* options applied through ctypes after
-#: ``init_step``, per-kind atol {"deficit"|"fiber"|"absorbed"|"theta": atol} replacing
-#: the defaults' for those unknowns). "after" = the defaults; "before" = the defaults
-#: spelled out (4 Newton iterations, θ held to atol = 1e-6 like every unknown: the same
-#: runs); the others are the experiments on top of them (docs/performance.md). The
-#: "after + ..." entries date from when "after" was θ × 10 with 3 Newton iterations;
-#: they are now the defaults plus that setting, like the entries without the prefix.
+#: ``init_step``, per-kind atol {"deficit"|"pore deficit"|"fiber to full"|"fiber"|
+#: "absorbed"|"theta": atol} replacing the defaults' for those unknowns; "deficit" is
+#: all of IDA's extra algebraic copies, "pore deficit" and "fiber to full" each half).
+#: "after" = the defaults; "before" = the defaults spelled out (4 Newton iterations,
+#: θ held to atol = 1e-6 like every unknown: the same runs); the others are the
+#: experiments on top of them (docs/performance.md). The "after + ..." entries date
+#: from when "after" was θ × 10 with 3 Newton iterations; they are now the defaults
+#: plus that setting, like the entries without the prefix.
 _OLD_NEWTON = {"MaxNonlinIters": (4,)}
 _OLD_THETA = {"theta": 1e-6}
 CONFIGS = {
@@ -101,8 +103,11 @@ def _kinds_atol(per_kind):
         lay = system.disc.layout
         pos = unknowns.aug.pos
         atol = np.full(unknowns.aug.size, float(self.atol))
+        to_full = np.isin(unknowns.aug.theta, lay.fiber)   # the fibers' copies
         where = {"deficit": unknowns.aug.epos, "fiber": pos[lay.fiber],
-                 "absorbed": pos[list(lay.absorbed.values())], "theta": pos[lay.content]}
+                 "absorbed": pos[list(lay.absorbed.values())], "theta": pos[lay.content],
+                 "pore deficit": unknowns.aug.epos[~to_full],
+                 "fiber to full": unknowns.aug.epos[to_full]}
         for kind, value in per_kind.items():
             atol[where[kind]] = value
         opt["atol"] = atol
@@ -166,6 +171,9 @@ class Tracer:
             score = np.abs(self._last - self._first) * w
             a["culprit"] = int(np.argmax(score))
             a["culprit_score"] = float(score.max())
+            # how many unknowns carry the estimate: (Σ s²)² / Σ s⁴ (1 if one does)
+            s2 = score * score
+            a["carriers"] = float(s2.sum() ** 2 / max((s2 * s2).sum(), 1e-300))
 
     def _new_attempt(self, t, y):
         if self.mem is None:        # calc_initcond or before init_step: not an attempt
@@ -204,7 +212,7 @@ class _Described(ida_module.StepWatch):
         _Described.made.append(describe)
 
 
-def run_one(scene, n, config, tracer=False, t_out=None):
+def run_one(scene, n, config, tracer=False, t_out=None, options=None):
     kwargs, settings, per_kind = CONFIGS[config]
     _Described.made = []
     ida_module.StepWatch = _Described
@@ -213,7 +221,7 @@ def run_one(scene, n, config, tracer=False, t_out=None):
         t0 = time.perf_counter()
         cpu0 = time.process_time()
         sol = mp.simulate(scene, T_END, t_eval=t_eval(T_END) if t_out is None else t_out,
-                          mesh=mp.Mesh(n),
+                          mesh=mp.Mesh(n), options=options,
                           solver=mp.IDA(**kwargs))
         wall, cpu = time.perf_counter() - t0, time.process_time() - cpu0
     ida_module.StepWatch = _Described.__mro__[1]
@@ -226,7 +234,8 @@ def run_one(scene, n, config, tracer=False, t_out=None):
         counts.update(ids.stats(ids.mem(solver)))
         if tr is not None:
             tr.finish()
-    if counts["NumSteps"] != sol.stats["steps"]:
+    # a restart after a refused step re-initialises IDA, whose counters start again
+    if counts["NumSteps"] != sol.stats["steps"] and not sol.stats.get("restarts"):
         raise RuntimeError(f"IDA counts {counts['NumSteps']} steps, the watch "
                            f"{sol.stats['steps']}: the IDAMem pointer is not read right")
     return sol, dict(counts), wall, cpu, made

@@ -1,6 +1,7 @@
 """IDA's step accounting seen from the residual's times: accepted and rejected attempts,
 the collapse stall and ``max_steps``."""
 
+import numpy as np
 import pytest
 
 import mol_paper as mp
@@ -39,3 +40,19 @@ def test_ida_max_steps_is_a_clear_error_with_the_partial_solution():
         mp.simulate(scene, 10.0, mesh=mp.Mesh(40), solver=mp.IDA(max_steps=50))
     partial = info.value.solution
     assert partial.stats["steps"] == 50 and partial.t[0] == 0.0 and partial.t[-1] < 10.0
+
+
+def test_the_output_times_do_not_change_idas_steps():
+    """IDA steps past each output time and interpolates back (``method="normal"`` with
+    ``tstop`` only at the end), so the outputs cost a round trip each but no steps: two
+    outputs or 400 give the same step sequence (plain immersion: 2452 steps either way
+    at 200 nodes, benchmarks/step_levers.py) and the same final state."""
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW)
+    few = mp.simulate(scene, 0.5, t_eval=[0.0, 0.5], mesh=mp.Mesh(30))
+    many = mp.simulate(scene, 0.5, t_eval=np.linspace(0.0, 0.5, 400), mesh=mp.Mesh(30))
+    assert few.success and many.success
+    assert few.stats["steps"] == many.stats["steps"]
+    assert few.stats["residual_evaluations"] == many.stats["residual_evaluations"]
+    np.testing.assert_allclose(few.pore_saturation[-1], many.pore_saturation[-1],
+                               rtol=0, atol=1e-12)
+    assert few.absorbed_volume[-1] == pytest.approx(many.absorbed_volume[-1], rel=1e-12)
