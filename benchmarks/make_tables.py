@@ -53,6 +53,8 @@ step_census                 docs/performance.md         step_census.csv
 step_levers                 docs/performance.md         step_levers.csv (step_levers.py)
 step_levers_mesh            docs/performance.md         step_levers_mesh.csv
                                                         (step_levers.py --mesh)
+step_levers_rounding        docs/performance.md         step_levers_rounding.csv
+                                                        (step_levers.py --rounding)
 spatial_convergence         docs/validation.md          spatial_convergence.json
                                                         (work_precision.py --spatial)
 ==========================  ==========================  =================================
@@ -984,6 +986,38 @@ def step_levers_mesh(results: pathlib.Path) -> str:
 
 
 
+def step_levers_rounding(results: pathlib.Path) -> str:
+    """The saturation rounding's width against the quantities of interest, per law and
+    sheet, relative to the narrowest width (step_levers.py --rounding)."""
+    rows = read_csv(results / "step_levers_rounding.csv")
+    widths = list(dict.fromkeys(r["kink_smoothing"] for r in rows))
+    cases = list(dict.fromkeys((r["law"], r["sheet"]) for r in rows))
+    at = {(r["law"], r["sheet"], r["kink_smoothing"]): r for r in rows}
+
+    def head(w):
+        return ("paper 0.05, coating 0.03" if w == "paper 0.05"
+                else f"kink_smoothing {float(w):g}")
+    out = ["| law | sheet | " + " | ".join(head(w) for w in widths) + " |",
+           "|---|---|" + "---|" * len(widths)]
+    for law, sheet in cases:
+        cells = []
+        for w in widths:
+            r = at.get((law, sheet, w))
+            if r is None:
+                cells.append("–")
+                continue
+            v = 100 * float(r["worst_rel"])
+            text = f"{v:+.3f} % ({r['worst']})".replace("-", "−")
+            cells.append(f"**{text}**" if abs(v) > 0.1 else text)
+        out.append(f"| {law} | {sheet} | " + " | ".join(cells) + " |")
+    narrow = float(rows[0]["reference"])
+    out += ["", "The largest relative change of any quantity (t_fiber_50, t_fiber_95; "
+            "plain: the times to 50 % and 90 % mean pore saturation and S_p at 10 and 30 ms; "
+            "coated: the penetration time and S_p at 1 and 5 s) against kink_smoothing "
+            f"{narrow:g}, IDA(rtol=1e-7, atol=1e-9), 200 nodes, to 5 s; bold beyond 0.1 %."]
+    return "\n".join(out)
+
+
 @dataclasses.dataclass(frozen=True)
 class Table:
     page: str
@@ -1047,6 +1081,8 @@ TABLES = {
                          step_levers),
     "step_levers_mesh": Table("performance.md", "<!-- table:step_levers_mesh -->",
                               "<!-- /table -->", step_levers_mesh),
+    "step_levers_rounding": Table("performance.md", "<!-- table:step_levers_rounding -->",
+                                  "<!-- /table -->", step_levers_rounding),
     "spatial_convergence": Table("validation.md", "<!-- table:spatial_convergence -->",
                                  "<!-- /table -->", spatial_convergence),
     # extremes.py and stress_matrix.py write these blocks themselves: same markers

@@ -21,14 +21,20 @@ residual calls, CPU, the fitted exponents in N) with, per accepted step, the kin
 unknown that set IDA's error estimate, counted per decade of time
 (``benchmarks/results/step_levers_mesh.csv``).
 
+``--rounding``: instead, the saturation rounding's width (kink_smoothing 0.01 … 0.1)
+against the quantities of interest, per law and sheet
+(``benchmarks/results/step_levers_rounding.csv``).
+
 Usage: python benchmarks/step_levers.py [--levers NAME ...] [--nodes 200] [--repeats 1]
-       [--mesh 100 200 ... [--scenes "plain immersion" ...]]
+       [--mesh 100 200 ... [--scenes "plain immersion" ...]] [--rounding]
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import contextlib
+import dataclasses
 import time
 
 import numpy as np
@@ -37,6 +43,7 @@ from _results import RESULTS, write_csv
 
 import mol_paper as mp
 from mol_paper.analysis.quantities import mass_balance
+from mol_paper.transport import stack
 
 OFF = 1e3   # an absolute tolerance so large that the unknown leaves IDA's error test
 
@@ -71,7 +78,34 @@ LEVERS = {
     "5 Newton iterations": (({}, {"MaxNonlinIters": (5,)}, {}), {}, "dense"),
     "kink_smoothing 0.05": (({}, {}, {}), {"kink_smoothing": 0.05}, "dense"),
     "kink_smoothing 0.1": (({}, {}, {}), {"kink_smoothing": 0.1}, "dense"),
+    "paper's rounding 0.05, the coating's 0.03": (({}, {}, {}),
+                                                   {"paper_kink_smoothing": 0.05}, "dense"),
 }
+
+@contextlib.contextmanager
+def paper_rounding(width):
+    """Within the block the paper's saturation rounding has ``width`` (kink_smoothing)
+    and every other layer the run's own (an experiment: the model has one width for all
+    layers; ``LayerStack.of`` patched, the same construction per layer)."""
+    if width is None:
+        yield
+        return
+    original = stack.LayerStack.of
+
+    def of(cls, scene, saturated_storage=stack.DEFAULT_STORAGE,
+           smoothing=stack.DEFAULT_SMOOTHING):
+        built = original.__func__(cls, scene, saturated_storage, smoothing)
+        layers = tuple(
+            dataclasses.replace(layer, retention=stack.RegularisedLaw(
+                stack.medium_law(layer.medium, scene.liquid), saturated_storage, width))
+            if layer.role == "paper" else layer for layer in built.layers)
+        return dataclasses.replace(built, layers=layers)
+    stack.LayerStack.of = classmethod(of)
+    try:
+        yield
+    finally:
+        stack.LayerStack.of = original
+
 
 DENSE = np.concatenate([[0.0], np.logspace(-5, 1, 1201)])
 ENDS = np.array([0.0, sc.T_END])
@@ -80,9 +114,12 @@ ENDS = np.array([0.0, sc.T_END])
 def _run(scene, n, lever):
     config, transport, outputs = LEVERS[lever]
     sc.CONFIGS["lever: " + lever] = config
+    transport = dict(transport)
+    paper = transport.pop("paper_kink_smoothing", None)
     options = mp.TransportOptions(**transport) if transport else None
-    return sc.run_one(scene, n, "lever: " + lever,
-                      t_out=DENSE if outputs == "dense" else ENDS, options=options)
+    with paper_rounding(paper):
+        return sc.run_one(scene, n, "lever: " + lever,
+                          t_out=DENSE if outputs == "dense" else ENDS, options=options)
 
 
 def _row(name, n, lever, sol, counts, cpu, ref_sf):
@@ -158,6 +195,65 @@ def mesh_series(nodes, levers, scenes) -> None:
                     f"{k} ∝ N^{v:.2f}" for k, v in fit.items()))
 
 
+ROUNDING_WIDTHS = (0.01, 0.03, 0.05, 0.1)
+
+
+def rounding(nodes: int = 200, t_end: float = 5.0) -> None:
+    """The saturation rounding's width against its effect on the quantities of interest:
+    per law (each fitted to MondiCF and the coating, ``with_fitted_law``) and sheet
+    (plain, coated on both faces), IDA(rtol=1e-7, atol=1e-9), 1501 outputs, to 5 s, at
+    each of :data:`ROUNDING_WIDTHS`; the relative change against the narrowest width
+    (the proxy of the regularisation-free limit: the changes grow ∝ w^2–2.5):
+    ``benchmarks/results/step_levers_rounding.csv``."""
+    from mol_paper import presets as P
+    from mol_paper.analysis import quantities as q
+    from mol_paper.analysis.fitting import with_fitted_law
+    from mol_paper.laws.brooks_corey import BrooksCorey
+    from mol_paper.laws.van_genuchten import VanGenuchten
+    laws = {"linear": (None, None), "Brooks–Corey": (BrooksCorey, None),
+            "Brooks–Corey–Burdine": (BrooksCorey, "burdine"),
+            "van Genuchten": (VanGenuchten, None)}
+    t_out = np.concatenate([[0.0], np.logspace(-5, np.log10(t_end), 1501)])
+    rows = []
+    for law, (cls, perm) in laws.items():
+        paper = with_fitted_law(P.MONDI_CF, cls, permeability=perm)
+        coat = with_fitted_law(P.COATING, cls, permeability=perm)
+        for sheet_name, sheet in (("plain", mp.Sheet(paper)),
+                                  ("coated", mp.Sheet(paper, coat, "both"))):
+            values = {}
+            # the widths; on coated paper also the paper's 0.05 with the coating's 0.03
+            widths = [*ROUNDING_WIDTHS] + (["paper 0.05"] if sheet_name == "coated" else [])
+            for w in widths:
+                with paper_rounding(0.05 if w == "paper 0.05" else None):
+                    sol = mp.simulate(
+                        mp.Immersion(sheet, P.DW), t_end, t_eval=t_out, mesh=mp.Mesh(nodes),
+                        solver=mp.IDA(rtol=1e-7, atol=1e-9),
+                        options=mp.TransportOptions(
+                            kink_smoothing=0.03 if w == "paper 0.05" else w))
+                sp = sol.mean_pore_saturation()
+                v = {"t_fiber_50": q.t_fiber_50(sol), "t_fiber_95": q.t_fiber_95(sol)}
+                if sheet_name == "plain":
+                    v.update(tp50=sol.time_to(sp, 0.5), tp90=sol.time_to(sp, 0.9),
+                             **{f"S_p({tt:g} s)": float(np.interp(tt, sol.t, sp))
+                                for tt in (0.01, 0.03)})
+                else:
+                    v.update(t_penetration=q.penetration_time(sol),
+                             **{f"S_p({tt:g} s)": float(np.interp(tt, sol.t, sp))
+                                for tt in (1.0, 5.0)})
+                values[w] = v
+            ref = values[ROUNDING_WIDTHS[0]]
+            for w in widths[1:]:
+                rel = {k: values[w][k] / ref[k] - 1 for k in ref}
+                worst = max(rel, key=lambda k: abs(rel[k]))
+                rows.append(dict(law=law, sheet=sheet_name, kink_smoothing=w,
+                                 reference=ROUNDING_WIDTHS[0], worst=worst, worst_rel=rel[worst],
+                                 **{f"rel {k}": v for k, v in rel.items()}))
+                print(f"{law:22s} {sheet_name:6s} w = {w!s:10s} worst {worst} "
+                      f"{100 * rel[worst]:+.3f} %  " + ", ".join(
+                          f"{k} {100 * v:+.3f} %" for k, v in rel.items()), flush=True)
+    write_csv(RESULTS / "step_levers_rounding.csv", rows)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -167,7 +263,12 @@ def main() -> None:
     ap.add_argument("--mesh", type=int, nargs="*", default=[],
                     help="instead: the mesh series of --levers on these node counts")
     ap.add_argument("--scenes", nargs="+", default=list(sc.SCENES))
+    ap.add_argument("--rounding", action="store_true",
+                    help="instead: the rounding's width against the quantities of interest")
     args = ap.parse_args()
+    if args.rounding:
+        rounding()
+        return
     levers = list(dict.fromkeys(["defaults", *args.levers]))
     if args.mesh:
         mesh_series(args.mesh, levers, args.scenes)
