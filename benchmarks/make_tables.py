@@ -1281,19 +1281,19 @@ def wicking_anchors(results: pathlib.Path) -> str:
         r, fine = one("sorptivity", law), one("sorptivity", law, 800)
         unit = " m/√s" if law == "linear" else ""
         out.append(f"| sorptivity, {what} | {e5(r['ours'])}{unit} | {e5(r['reference'])} | "
-                   f"{_se(float(r['diff']))} (800 nodes {_se(float(fine['diff']))}) | 5e-3 |")
+                   f"{_se(float(r['diff']))} (800 nodes {_se(float(fine['diff']))}) | 1e-3 |")
     out.append(f"| inlet flux vs S/(2√t), the three laws | | | {span(sel('inlet flux'))} | "
-               "5e-3 |")
+               "1e-3 |")
     h_eq = float(one("Jurin height", "h_eq")["ours"])
     out.append("| Washburn with gravity, r = 20 µm, r_min = 0.95 r_max, rise at 0.2…0.8 h_eq "
                f"(h_eq = {h_eq:.3f} m) | | `t(h)` of the law | {span(sel('Washburn rise'))} "
-               f"(front at S_p = 0.5: {span(sel('Washburn front'))}) | 1e-2 |")
+               f"(front at S_p = 0.5: {span(sel('Washburn front'))}) | 1.5e-3 (front 5e-3) |")
     out.append("| Lucas–Washburn (horizontal), same medium, 10/40/160 s | | "
                f"`h² = 2 K_s p_f t/(η φ)` | {span(sel('Lucas–Washburn uptake'))} (front "
-               f"{span(sel('Lucas–Washburn front'))}) | 1e-2 |")
+               f"{span(sel('Lucas–Washburn front'))}) | 1.5e-3 (front 1e-2) |")
     p_err, s_err = (float(one("hydrostatic", k, 100)["diff"]) for k in ("p_c / pc_max", "S_p"))
     out.append("| hydrostatic profile of a vertical 1 m strip after 10⁷ s | | p_c = ρ g x | "
-               f"{_short_e(p_err)} pc_max; S_p {_short_e(s_err)} | 1e-10 |")
+               f"{_short_e(p_err)} pc_max; S_p {_short_e(s_err)} | 5e-13; S_p 5e-15 |")
     r = one("HF135 from θ_r", "t at 4 cm")
     out.append("| HF135 lateral flow (Buser 2016) from θ_r, `Medium.from_hydraulics` with S_r = "
                f"θ_r/θ_s, the front (S_e = 0.5) reaches 4 cm | {float(r['ours']):.2f} s | "
@@ -1309,7 +1309,7 @@ def wicking_anchors(results: pathlib.Path) -> str:
                    f"| {laws(anchor, 'diff', lambda x: _se(float(x)))} (800 nodes "
                    + " / ".join(_se(float(one(anchor, law, 800)["diff"]))
                                 for law in ("linear", "Brooks–Corey", "van Genuchten"))
-                   + ") | 5e-3 |")
+                   + ") | 1e-3 |")
     r, fine = one("HF135 from θ_i", "t at 4 cm"), one("HF135 from θ_i", "t at 4 cm", 800)
     out.append("| HF135 from Buser's θ_i = 0.102755 (`examples/wicking.py`), `InitialState`, the "
                "front (level 0.5: θ = (θ_i + θ_s)/2) reaches 4 cm | "

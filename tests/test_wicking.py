@@ -160,7 +160,7 @@ def fitted_sorptivity(sol, skip=10):
 def test_horizontal_uptake_has_the_sorptivity_fronts_computes(law):
     """Measured: linear +2.4e-4, Brooks–Corey +2.1e-4, van Genuchten +1.9e-4 at 200
     nodes (the same at 800: the regularisation's saturated storage and rounding, not
-    the mesh); the anchor is 0.5 %."""
+    the mesh); held to 1e-3, sorptivity and inlet flux."""
     medium = with_fitted_law(NO_FIBERS, law)
     sorptivity, _ = fronts_sorptivity(medium, P.DW)
     t_end = 20.0
@@ -169,9 +169,10 @@ def test_horizontal_uptake_has_the_sorptivity_fronts_computes(law):
                       t_eval=np.linspace(0.0, t_end, 41))
     assert sol.front_position()[-1] < 0.5 * length          # still semi-infinite
     ours = fitted_sorptivity(sol)
-    assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
+    # 1e-3: ~4× the measured +1.9e-4…+2.6e-4, a floor set by the rounding, not the mesh
+    assert abs(ours / sorptivity - 1.0) < 1e-3, (ours, sorptivity)
     # the inlet flux is the rate of uptake: S/(2√t)
-    assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
+    assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=1e-3)
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
 
 
@@ -184,8 +185,7 @@ def test_sorptivity_with_a_residual_saturation_and_an_initial_state(law, residua
     """As above with S_r > 0, from S_p0 = S_r (the immobile liquid in place) and from
     S_p0 = 0.35 > S_r = 0.1: uptake since t = 0 against fronts' sorptivity of the same
     D(θ) from θ_i = φ S_p0. Measured (200 nodes), from S_r: linear +3.6e-4, Brooks–Corey
-    +2.6e-4, van Genuchten +2.5e-4; moist: +2.7e-4, +1.0e-4, +1.7e-4; the anchor is
-    0.5 %."""
+    +2.6e-4, van Genuchten +2.5e-4; moist: +2.7e-4, +1.1e-4, +1.7e-4; held to 1e-3."""
     medium = dataclasses.replace(with_fitted_law(NO_FIBERS, law),
                                  residual_saturation=residual)
     sorptivity, _ = fronts_sorptivity(medium, P.DW, initial)
@@ -196,8 +196,9 @@ def test_sorptivity_with_a_residual_saturation_and_an_initial_state(law, residua
     sol = mp.simulate(scene, t_end, mesh=_uniform(200), t_eval=np.linspace(0.0, t_end, 41))
     assert sol.front_position(0.5)[-1] < 0.5 * length   # θ = (θ_i + θ_s)/2 at mid-strip
     ours = fitted_sorptivity(sol)
-    assert abs(ours / sorptivity - 1.0) < 5e-3, (ours, sorptivity)
-    assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=5e-3)
+    # 1e-3: ~3× the largest measured +3.6e-4 (the same at 800 nodes: not the mesh)
+    assert abs(ours / sorptivity - 1.0) < 1e-3, (ours, sorptivity)
+    assert sol.inlet_flux[-1] == pytest.approx(0.5 * sorptivity / math.sqrt(t_end), rel=1e-3)
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
 
 
@@ -234,14 +235,17 @@ def test_capillary_rise_follows_washburn_with_gravity():
                       t_eval=np.concatenate([[0.0], times]), mesh=_uniform(200),
                       solver=mp.IDA(rtol=1e-6, atol=1e-9))
     rise = sol.absorbed_volume[1:] / medium.porosity
-    assert np.abs(rise / heights - 1.0).max() < 1e-2
-    assert np.abs(sol.front_position()[1:] / heights - 1.0).max() < 1e-2
+    # 1.5e-3 and 5e-3: 3× and 2.3× the largest measured (5.1e-4; front −2.2e-3 at 0.2 h_eq,
+    # where the 5 mm node spacing is 3 % of the height and the front is interpolated)
+    assert np.abs(rise / heights - 1.0).max() < 1.5e-3
+    assert np.abs(sol.front_position()[1:] / heights - 1.0).max() < 5e-3
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
 
 
 @pytest.mark.slow
 def test_horizontal_uptake_follows_lucas_washburn():
-    """Without gravity ``h² = 2 K_s p_f t/(η φ)``: measured +2.3e-4…+4.5e-4."""
+    """Without gravity ``h² = 2 K_s p_f t/(η φ)``: measured +2.3e-4…+4.5e-4 (the front,
+    S_p = 0.5: −3.8e-3…−4.4e-5)."""
     medium, liquid = single_radius(), P.DW
     p_f, k_s = front_pressure(medium, liquid)
     t = np.array([10.0, 40.0, 160.0])
@@ -249,7 +253,9 @@ def test_horizontal_uptake_follows_lucas_washburn():
                       t_eval=np.concatenate([[0.0], t]), mesh=_uniform(200),
                       solver=mp.IDA(rtol=1e-6, atol=1e-9))
     h = np.sqrt(2.0 * k_s * p_f * t / (liquid.viscosity * medium.porosity))
-    assert np.abs(sol.absorbed_volume[1:] / medium.porosity / h - 1.0).max() < 1e-2
+    # 1.5e-3: 3.3× the largest measured; the front 1e-2: 2.6× its −3.8e-3 at 10 s (9 cm, 18 nodes)
+    assert np.abs(sol.absorbed_volume[1:] / medium.porosity / h - 1.0).max() < 1.5e-3
+    assert np.abs(sol.front_position()[1:] / h - 1.0).max() < 1e-2
 
 
 # ---------------------------------------------------------------- equilibrium
@@ -260,7 +266,7 @@ def test_a_vertical_strip_comes_to_the_hydrostatic_profile():
     makes the hydrostatic profile an exact discrete steady state), and the uptake
     equals the profile's liquid. The model's S_p(p_c) is the law's with its rounding at
     full saturation (kink_smoothing; it differs from the raw law by up to 8e-3 next to
-    pc_min). Measured: p_c within 1.0e-13 pc_max of ρ g x, S_p within 6e-16."""
+    pc_min). Measured: p_c within 1.0e-13 pc_max of ρ g x, S_p within 4.4e-16."""
     medium = dataclasses.replace(single_radius(spread=0.5), c_perm=1.0)
     liquid = P.DW
     law = law_of(medium, liquid)
@@ -274,8 +280,8 @@ def test_a_vertical_strip_comes_to_the_hydrostatic_profile():
     # (the reported S_p is clipped to 1; the model's law holds up to ε more there)
     expected = np.minimum(model.saturation_at_pressure(hydrostatic)[0], 1.0)
     s_err = np.abs(sol.pore_saturation[-1] - expected)
-    assert p_err.max() < 1e-10 and s_err.max() < 1e-10
-    assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
+    # round-off: p_c 5× the measured, S_p ~20 ulp of 1 (measured 2 ulp)
+    assert p_err.max() < 5e-13 and s_err.max() < 5e-15
     assert np.abs(sol.mass_balance_error).max() <= 1e-12 * sol.absorbed_volume[-1]
 
 
@@ -759,7 +765,7 @@ def test_wicking_runs_at_the_default_tolerance_finish_within_the_bounds(case):
     [0, 1 + 1e-3] (the bounds' allowance) and its liquid conserved; the uptake and the
     front agree with rtol 1e-6's at every output (measured: 1 restart in the vertical
     5 cm strip, none in the others; the uptake within 4.3e-7 … 1.2e-5 relative, the
-    front within 1.4e-6 of the length)."""
+    front within 2.0e-7 … 1.4e-6 of the length)."""
     scene, t_end, mesh = DEFAULT_TOLERANCE_RUNS[case]
     t_eval = np.linspace(0.0, t_end, 13)
     sol = mp.simulate(scene, t_end, mesh=mesh, t_eval=t_eval)
@@ -768,6 +774,7 @@ def test_wicking_runs_at_the_default_tolerance_finish_within_the_bounds(case):
     assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
     ref = mp.simulate(scene, t_end, mesh=mesh, t_eval=t_eval,
                       solver=mp.IDA(rtol=1e-6, atol=1e-8))
+    # the uptake to IDA's default rtol itself; the front to 3.6× its largest measured error
     np.testing.assert_allclose(sol.absorbed_volume[1:], ref.absorbed_volume[1:], rtol=1e-4)
     np.testing.assert_allclose(sol.front_position(0.5), ref.front_position(0.5),
-                               atol=1e-3 * scene.length)
+                               atol=5e-6 * scene.length)
