@@ -14,8 +14,8 @@ TIGHT = mp.IDA(rtol=1e-10, atol=1e-12)
 def test_error_falls_in_proportion_to_rtol_over_two_decades():
     """Plain immersion, 20 nodes, to 2 s: the largest error of the mean fiber saturation
     against rtol 1e-10 on the same mesh, at rtol 1e-4 (the default), 1e-5, 1e-6 with
-    atol = rtol/100. Measured 8.2e-5, 8.1e-6, 8.5e-7: error ≈ 0.8 rtol, fitted slope 1.00
-    (the 200-node error at the default, 9.2e-5, is in the README)."""
+    atol = rtol/100. Measured 5.5e-5, 7.7e-6, 5.3e-7: error 0.53–0.77 rtol, fitted slope
+    1.01 (the 200-node errors at the default are in docs/performance.md's step census)."""
     scene = mp.Immersion(PLAIN, P.DW)
     t = np.concatenate([[0.0], np.geomspace(1e-5, 2.0, 200)])
     ref = mp.simulate(scene, 2.0, t_eval=t, mesh=mp.Mesh(20), solver=TIGHT)
@@ -25,8 +25,10 @@ def test_error_falls_in_proportion_to_rtol_over_two_decades():
                               .mean_fiber_saturation() - ref.mean_fiber_saturation()).max()
                        for r in rtols])
     slope = np.polyfit(np.log(rtols), np.log(errors), 1)[0]
-    assert 0.9 <= slope <= 1.1, (errors, slope)
-    assert np.all((0.3 * rtols <= errors) & (errors <= 1.5 * rtols)), errors
+    # slope: 1 ± 0.05, the scatter of the step sequence over two decades; each error
+    # within 0.35–1.0 rtol: the target rtol above, ~1.5× below the measured 0.53 rtol
+    assert 0.95 <= slope <= 1.05, (errors, slope)
+    assert np.all((0.35 * rtols <= errors) & (errors <= rtols)), errors
 
 
 @pytest.mark.parametrize("sheet", [PLAIN, mp.Sheet(P.MONDI_CF, P.COATING, "top")],
