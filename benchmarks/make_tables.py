@@ -1646,8 +1646,9 @@ TABLES = {
 # ---------------------------------------------------------------- docs/validation.md prose
 # The sentences of validation.md that state numbers of the current code, from the same
 # CSVs as its tables, and the ledger of every number README.md, docs/validation.md and
-# docs/method.md publish (claims.csv, written by hand: each row names the test, generated
-# table or dated record that holds the number; tests/test_docs.py checks they exist).
+# docs/method.md publish, with performance.md's and wicking.md's (claims.csv, written by
+# hand: each row names the test, generated table or dated record that holds the number;
+# tests/test_docs.py checks they exist).
 
 def work_precision_residuals(results: pathlib.Path) -> str:
     sp = {(r["scene"], r["baseline"]): r for r in read_csv(results / "work_precision_speedups.csv")
@@ -1935,6 +1936,225 @@ TABLES.update({
     "regularisation_sharp": Table("regularisation.md", "<!-- table:regularisation_sharp -->",
                                   "<!-- /table -->", regularisation_sharp),
 })
+
+
+# ------------------------------------------ docs/performance.md prose
+# (the sentences of performance.md that state numbers of the current code, from the same
+# CSVs as its tables; one block: the render functions and their registry entries)
+
+def _span(values, fmt) -> str:
+    """"a–b" of the formatted extremes (one value if they print alike)."""
+    lo, hi = fmt(min(values)), fmt(max(values))
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def _signed_pct(x: float) -> str:
+    return f"{x:+.0f}".replace("-", "−")
+
+
+def _breakdown(results: pathlib.Path) -> dict:
+    return {(r["case"], r["version"]): r
+            for r in read_csv(results / "immersion_cost_breakdown.csv")}
+
+
+def immersion_cost_breakdown_reading(results: pathlib.Path) -> str:
+    """The per-step ratios after/before of the side-by-side table, IDA's three scenes."""
+    at = _breakdown(results)
+    scenes = ("plain", "coated", "curl")
+
+    def ratios(part):
+        return [float(at[c, "after"][f"{part}_us_per_step"])
+                / float(at[c, "before"][f"{part}_us_per_step"]) for c in scenes]
+
+    ida = [100 * (x - 1) for x in ratios("ida_internals")]
+    return (f"The compiled residual costs {_span(ratios('residual'), lambda x: f'{x:.2f}')}× "
+            "the numpy one per step, the Jacobian "
+            f"{_span(ratios('jacobian'), lambda x: f'{x:.2f}')}×, the Python overhead "
+            f"{_span(ratios('python_overhead'), lambda x: f'{x:.2f}')}×; IDA's internals per "
+            f"step changed by {_signed_pct(min(ida))} … {_signed_pct(max(ida))} %.")
+
+
+def immersion_cost_targets_reading(results: pathlib.Path) -> str:
+    """The cost per step the targets would need against what a step costs now."""
+    at = _breakdown(results)
+    scenes = ("plain", "coated", "curl")
+    steps = int(at["plain", "after"]["steps"])
+
+    def after(part):
+        return [float(at[c, "after"][f"{part}_us_per_step"]) for c in scenes]
+
+    be = float(at["be_plain", "after"]["total_us_per_step"]) / float(
+        at["be_plain", "before"]["total_us_per_step"])
+    return (f"0.08 s for the {steps} steps of the plain immersion is "
+            f"{0.08 / steps * 1e6:.0f} µs per step; IDA's internals alone cost "
+            f"{_span(after('ida_internals'), lambda x: f'{x:.0f}')} µs CPU per step in the "
+            "table above, and the Python around the callbacks "
+            f"{_span(after('python_overhead'), lambda x: f'{x:.0f}')} µs. At this number of "
+            "steps the targets (plain ≤ 0.08 s, coated ≤ 0.12 s, curl ≤ 0.08 s) are out of "
+            "reach by a cheaper step; they need fewer steps. Backward Euler's step became "
+            f"{1 / be:.1f}× cheaper ({be:.2f}), not 3×.")
+
+
+def immersion_cost_reading(results: pathlib.Path) -> str:
+    """The mass balance of the mesh series."""
+    rows = [r for r in read_csv(results / "immersion_cost.csv") if not r.get("test")]
+
+    def worst(coating, n_max=10 ** 9):
+        return max(float(r["mass_balance"]) for r in rows
+                   if r["coating"] == coating and int(r["nodes"]) <= n_max)
+
+    return (f"Mass balance ≤ {_short_e(worst('both'))} (coated) and ≤ "
+            f"{_short_e(worst('none'))} (plain; ≤ {_short_e(worst('none', 400))} up to 400 "
+            "nodes) of the absorbed volume.")
+
+
+def step_census_log_reading(results: pathlib.Path) -> str:
+    """The attempts, failures and where the steps go, per scene (step_census.py --log)."""
+    log = read_csv(results / "step_census_log.csv")
+    census = {r["scene"]: r for r in read_csv(results / "step_census.csv")
+              if r["config"] == _SERIES_BASE and int(r["nodes"]) == 200}
+
+    def scene(name):
+        return [r for r in log if r["scene"] == name]
+
+    def total(rows, key):
+        return sum(int(r[key]) for r in rows)
+
+    def attempts(name):   # IDA's own counters of the same run
+        r = census[name]
+        failed = int(r["error_test_fails"]) + int(r["conv_fails"])
+        return failed, int(r["steps"]) + failed
+
+    plain = scene("plain immersion")
+    p_fail, p_all = attempts("plain immersion")
+    (c_fail, c_all), (k_fail, k_all) = attempts("coated immersion"), attempts("plain curl")
+    newton = int(census["plain immersion"]["newton_fails"])
+    conv = total(plain, "conv_fails")
+    filling = [r for r in plain if 1e-6 * (1 - 1e-9) <= float(r["t_from"])
+               and float(r["t_to"]) <= 0.1 * (1 + 1e-9)]
+    steps = int(census["plain immersion"]["steps"])
+    share = total(filling, "accepted") / steps
+    per_decade = [int(r["accepted"]) for r in filling]
+    h = [float(r["median_h_over_t"]) for r in filling]
+    order = sum(int(r["accepted"]) * float(r["mean_order"]) for r in filling) / sum(per_decade)
+
+    def late(name, lo, hi):
+        rows = [r for r in scene(name) if lo * (1 - 1e-9) <= float(r["t_from"])
+                and float(r["t_to"]) <= hi * (1 + 1e-9)]
+        return total(rows, "accepted"), total(rows, "error_test_fails")
+
+    limited = sum((_census_count(r["accepted_limited_by"]) for r in plain),
+                  collections.Counter())
+    behind = [(float(r["front_depth_um"]),
+               -ast.literal_eval(r["culprit_depth_minus_front_um"])["deficit"])
+              for r in filling if float(r["front_depth_um"]) >= 0.9]
+    after = sum((_census_count(r["accepted_limited_by"]) for r in plain
+                 if float(r["t_from"]) >= 0.1 * (1 - 1e-9)), collections.Counter())
+    c_late, c_late_fail = late("coated immersion", 0.1, 1.0)
+    k_late, k_late_fail = late("plain curl", 0.1, 10.0)
+    return (f"{p_fail} of {p_all} attempts failed ({total(plain, 'error_test_fails')} error "
+            f"test, {conv} convergence; coated {c_fail} of {c_all}, curl {k_fail} of {k_all}). "
+            f"IDA also counts {newton} Newton failures, but all other {newton - conv} were "
+            "recovered within the attempt by a fresh Jacobian: "
+            f"they cost residual calls, not steps. {100 * share:.0f} % of the steps are taken "
+            f"while the pores fill (1e-6 … 0.1 s) at {min(per_decade)}–{max(per_decade)} "
+            f"steps per decade (h/t {_two(min(h))}–{_two(max(h))}) and order {order:.1f}. "
+            f"The pore deficit sets {100 * limited['deficit'] / steps:.0f} % of the accepted "
+            "steps; per decade the median deficit culprit lies "
+            + ", ".join(f"{b:.1f} µm behind the S_p = 0.5 front at {d:.0f} µm"
+                        if i == 0 else f"{b:.1f} µm at {d:.0f} µm"
+                        for i, (d, b) in enumerate(behind))
+            + f". After 0.1 s the plain sheet's {sum(after.values())} steps are set by the "
+            f"fibers ({after['fiber']}) and their distances to full ({after['fiber to full']}). "
+            f"Coated, 0.1–1 s: {c_late} steps, {c_late_fail} error-test failures; plain curl "
+            f"test, 0.1–10 s: {k_late} steps, {k_late_fail} of its "
+            f"{total(scene('plain curl'), 'error_test_fails')} error-test failures.")
+
+
+def _census_change(results: pathlib.Path) -> Callable[[str, str], list[float]]:
+    at = {(r["config"], r["scene"]): r for r in read_csv(results / "step_census_accuracy.csv")}
+
+    def change(config, key):
+        return [100 * (float(at[config, s][key]) / float(at[_SERIES_BASE, s][key]) - 1)
+                for s in _CENSUS_SCENES]
+    return change
+
+
+def step_census_accuracy_reading(results: pathlib.Path) -> str:
+    """Steps and residual calls of the settings the prose discusses, against the defaults."""
+    change = _census_change(results)
+    rows = {(r["config"], r["scene"]): r
+            for r in read_csv(results / "step_census_accuracy.csv")}
+    base = [rows[_SERIES_BASE, s] for s in _CENSUS_SCENES]
+    per_step = [int(r["residuals"]) / int(r["steps"]) for r in base]
+    jac_every = [int(r["steps"]) / int(r["jacobians"]) for r in base]
+
+    def three(config, key):
+        return " / ".join(_signed_pct(x) for x in change(config, key)) + " %"
+
+    parts = []
+    for config, what in (("step kept below 1.5x", "step kept unless it may grow 1.5×"),
+                         ("nonlin coef 0.1", "nonlinear convergence coefficient 0.1"),
+                         ("theta atol 1e-5", "θ atol × 10"),
+                         ("newton 3", "3 Newton iterations"),
+                         ("theta atol 1e-5 + newton 3", "θ atol × 10 and 3 Newton iterations"),
+                         ("newton 2", "2 Newton iterations")):
+        text = (f"{what}: steps {three(config, 'steps')}, residual calls "
+                f"{three(config, 'residuals')}")
+        if config == "newton 2":
+            text += f", Jacobians {three(config, 'jacobians')}"
+        parts.append(text)
+    fails = float(rows["deficit atol 1e-5", "plain immersion"]["failed"]) / float(
+        base[0]["failed"])
+    return ("Against the defaults (plain / coated / curl): " + "; ".join(parts)
+            + f"; deficit atol × 10: {fails:.1f}× the failed steps on plain paper. The "
+            f"defaults take {_span(per_step, lambda x: f'{x:.1f}')} residual calls per step "
+            f"and a Jacobian every {_span(jac_every, lambda x: f'{x:.1f}')} steps.")
+
+
+def step_census_reading(results: pathlib.Path) -> str:
+    """The mesh series of θ × 10 against the defaults, read."""
+    rows = [r for r in read_csv(results / "step_census.csv") if not r.get("failed")]
+    at = {(r["config"], r["scene"], int(r["nodes"])): r for r in rows}
+    nodes = sorted({int(r["nodes"]) for r in rows})
+
+    def ratio(scene, n, key):
+        return (float(at[_SERIES_CANDIDATE, scene, n][key])
+                / float(at[_SERIES_BASE, scene, n][key]))
+
+    def fit(config, key):
+        return [exponent([r for r in rows if r["scene"] == s and r["config"] == config],
+                         key, nodes[0]) for s in _CENSUS_SCENES]
+
+    def failed(config, scene, n):
+        r = at[config, scene, n]
+        return int(r["error_test_fails"]) + int(r["conv_fails"])
+
+    plain, lo, hi = _CENSUS_SCENES[0], nodes[0], nodes[-1]
+    big = [ratio(s, n, "cpu_s") for s in _CENSUS_SCENES for n in nodes if n >= 1600]
+    exp = lambda x: f"{x:.2f}"   # noqa: E731
+    return (f"The steps grow ∝ N^{_span(fit(_SERIES_BASE, 'steps'), exp)} with the defaults "
+            f"and ∝ N^{_span(fit(_SERIES_CANDIDATE, 'steps'), exp)} with θ × 10; on plain "
+            f"paper the steps change by {_signed_pct(100 * (ratio(plain, lo, 'steps') - 1))} % "
+            f"at {lo} nodes and {_signed_pct(100 * (ratio(plain, hi, 'steps') - 1))} % at {hi} "
+            f"(CPU × {ratio(plain, lo, 'cpu_s'):.2f} and × {ratio(plain, hi, 'cpu_s'):.2f}), "
+            f"on all three scenes from 1600 nodes CPU × {_span(big, lambda x: f'{x:.2f}')}. "
+            f"CPU grows ∝ N^{_span(fit(_SERIES_BASE, 'cpu_s'), exp)} (defaults). At {hi} nodes "
+            f"the curl test's failures rise from {failed(_SERIES_BASE, 'plain curl', hi)} to "
+            f"{failed(_SERIES_CANDIDATE, 'plain curl', hi)} with θ × 10.")
+
+
+def _performance(name: str, render: Callable[[pathlib.Path], str]) -> Table:
+    return Table("performance.md", f"<!-- table:{name} -->", "<!-- /table -->", render)
+
+
+TABLES.update({name: _performance(name, render) for name, render in (
+    ("immersion_cost_breakdown_reading", immersion_cost_breakdown_reading),
+    ("immersion_cost_targets_reading", immersion_cost_targets_reading),
+    ("immersion_cost_reading", immersion_cost_reading),
+    ("step_census_log_reading", step_census_log_reading),
+    ("step_census_accuracy_reading", step_census_accuracy_reading),
+    ("step_census_reading", step_census_reading))})
 
 
 def replace_block(text: str, table: Table, body: str, name: str = "") -> str:

@@ -111,7 +111,7 @@ def test_every_claim_is_held_by_something_that_exists():
     collected = {line.strip() for line in out.stdout.splitlines() if "::" in line}
     pages = {"README.md": (ROOT / "README.md").read_text(encoding="utf-8")}
     pages.update({p: (ROOT / "docs" / p).read_text(encoding="utf-8")
-                  for p in ("validation.md", "method.md")})
+                  for p in ("validation.md", "method.md", "performance.md", "wicking.md")})
     tables = _make_tables().TABLES
     assert _unheld(rows, collected, tables, pages) == []
     # and the check can fail: a renamed test, a missing table, an unnamed commit
