@@ -385,12 +385,17 @@ class _StepSolver:
         try:
             start, held = self._predict(t0, t1, y_old, h, y_guess)
             self.held = held
-            # a front crawling from a predicted start (the front did not move as √t)
-            # or with no face held (liquid redistributing after a dose) is handed to
-            # the continuation at once
+            # a front crawling from a predicted start (the front did not move as √t),
+            # with no face held (liquid redistributing after a dose) or in a strip's
+            # first step from its uniform start (the front has tens to hundreds of cells
+            # to cross: MondiCF strip, Mesh(800), Δt = 1 s, 24 iterations of one cell
+            # each before the 10 % rule stopped it) is handed to the continuation at once
+            first_along_strip = (self.continuation and t0 == self.held_since
+                                 and self.coordinates.strip)
             y, ok, self.used = self.nt.newton(t1, start.copy(), y_old, h, self.max_newton,
                                            self.newton_tol, self.continuation,
-                                           crawl=start is not y_guess or not held,
+                                           crawl=(start is not y_guess or not held
+                                                  or first_along_strip),
                                            redistribution=not held)
             if (not ok and self.continuation and self.used < self.max_newton
                     and self.nt.scaled_residual(t1, y, y_old, h) < _NEAR_RESIDUAL):
@@ -464,7 +469,7 @@ class _StepSolver:
         else:
             return y_old, False
         for level in range(bottom - 1, -1, -1):
-            start = self.coordinates.stretched(y, r)
+            start = self.coordinates.stretched(y, r, inlet_pressure=True)
             if start is None or self.coordinates.wetted(start) >= self.coordinates.nodes:
                 # the stretched front reaches the far end: the step is no longer that
                 # of a semi-infinite domain (a sheet wetted through), the continuation's

@@ -62,6 +62,10 @@ class NewtonCoordinates(Protocol):
         step does not lower while the rest of the state stays physical (a one-way
         uptake, e.g. fiber saturations); the continuation's later stages keep them at
         or above their value at the step's start (empty: none).
+    strip : bool
+        Whether the nodes run along a strip (a first step's front crosses tens to
+        hundreds of cells): backward Euler then hands a first step whose front crawls
+        one cell per Newton iteration to the continuation.
     self_similar : bool
         Whether a step from a uniform state is invariant under stretching space by r
         and the step by r² (a strip of one medium without fibers): backward Euler then
@@ -71,6 +75,7 @@ class NewtonCoordinates(Protocol):
     kind: str
     nodes: int
     monotone: np.ndarray
+    strip: bool
     self_similar: bool
     bounds: tuple[np.ndarray, np.ndarray]
     relaxed_bounds: tuple[np.ndarray, np.ndarray]
@@ -98,10 +103,14 @@ class NewtonCoordinates(Protocol):
         together on their own rows, in the order they are solved (in the direction
         the solution propagates)."""
 
-    def stretched(self, y: np.ndarray, ratio: float) -> np.ndarray | None:
+    def stretched(self, y: np.ndarray, ratio: float, inlet_pressure: bool = False
+                  ) -> np.ndarray | None:
         """State ``y`` stretched away from the held faces by ``ratio`` (> 1): the
         profile a front moving as (distance from the faces)/√t has at ``ratio``² times
-        the time since the faces were held (backward Euler's predictor)."""
+        the time since the faces were held (backward Euler's predictor).
+        ``inlet_pressure``: between each held face and its first free node,
+        interpolate the capillary pressure (from 0 at the face) instead of the
+        coordinate (the first-step cascade, whose ratio makes that cell many)."""
 
     def wetted(self, y: np.ndarray) -> int:
         """How many nodes of state ``y`` hold liquid (the extent of a wetting front)."""

@@ -28,6 +28,11 @@ __all__ = ["NewtonMap", "NewtonCoordinates", "WET_CONTENT"]
 WET_CONTENT = 1e-6
 #: |u| and S_f below this are a dry node's round-off (set to 0 by the predictor's stretch)
 _DRY_ROUND_OFF = 1e-30
+#: cells next to a held face over which a stretch with ``inlet_pressure`` interpolates the
+#: capillary pressure instead of u (1–4 tried on eleven first steps of the HF135 strip,
+#: Mesh(200)–(800), Δt = 0.1–6 s: 2 and 3 made none worse; 1: Mesh(800) Δt = 1 s 30 → 32,
+#: 4: Mesh(400) Δt = 1 s 25 → 26)
+_INLET_CELLS = 2
 
 
 class NewtonMap:
@@ -161,7 +166,7 @@ class NewtonMap:
                   for i in order]
         return blocks + [np.array([ia]) for ia in lay.absorbed.values()]
 
-    def stretched(self, y, wet, ratio: float):
+    def stretched(self, y, wet, ratio: float, inlet_pressure: bool = False):
         """State ``y`` stretched away from the held faces ``wet`` by ``ratio`` (> 1):
         each node at distance ξ from its nearest held face takes the generalised
         saturation u and fiber state S_f that ``y`` has at ξ/ratio (linear
@@ -170,11 +175,20 @@ class NewtonMap:
         face's absorbed volume is multiplied by ``ratio``, the held face nodes keep
         their content. A profile that moves as a function of
         ξ/√t alone (the similarity solution of a sheet wetted from held faces) is
-        carried from t to t·ratio² exactly, up to the interpolation."""
+        carried from t to t·ratio² exactly, up to the interpolation.
+
+        ``inlet_pressure``: the nodes whose source point lies within the first
+        ``_INLET_CELLS`` cells from a held face take the capillary pressure
+        interpolated (from p_c = 0 at the face) instead of u (whose face value is the
+        face node's content)."""
         lay = self.layout
         x, _, _ = self.coordinates(y, wet, "u")
         out = x.copy()
         faces = list(wet)
+        if inlet_pressure:
+            pressure = self.fields.evaluate(y, wet).pressure
+            p_inlet = pressure.copy()
+        inlet = np.zeros(lay.n_nodes, bool)    # nodes whose source is next to a face
         dist = np.abs(lay.z[:, None] - np.array([lay.z[lay.face_node[f]] for f in faces]))
         nearest = np.argmin(dist, axis=1)
         for j, f in enumerate(faces):
@@ -198,6 +212,24 @@ class NewtonMap:
                                       x[lay.fiber[fib[has_any]]])
             if f in lay.absorbed:
                 out[lay.absorbed[f]] = x[lay.absorbed[f]] * ratio
+            # over the first ``_INLET_CELLS`` cells from the held face (p_c = 0) the
+            # profile is taken piecewise linear in p_c, not in u: stretched by 8 (the
+            # first step's cascade), each cell of the shorter step becomes 8, across
+            # which p(u) is far from linear next to the inlet (u runs from the face
+            # node's content, not the law's u at p_c = 0, and through the bend of a
+            # law near saturation), and u put the stretched start's residual next to
+            # the inlet at 10³–10⁴ node capacities (the HF135 strip's first step)
+            if inlet_pressure and len(nodes) > 1:
+                k = min(_INLET_CELLS, len(nodes) - 1)
+                first = nodes[1:][(xi[1:] / ratio < xi[k]) & same[1:]]
+                if np.any(lay.owner[nodes[1:k + 1]] != lay.owner[nodes[1]]):
+                    continue   # a layer boundary within those cells: u interpolated
+                first = first[lay.owner[first] == lay.owner[nodes[1]]]
+                inlet[first] = True
+                p_inlet[first] = np.interp(dist[first, j] / ratio, xi[:k + 1],
+                                           np.r_[0.0, pressure[nodes[1:k + 1]]])
+        if inlet.any():
+            out[lay.content[inlet]] = self.u_of_pressure(p_inlet)[inlet]
         # round-off of a dry region (|u|, S_f ~ 1e-40 … 1e-180) is dry: interpolated, its
         # products would underflow in the laws
         cols = np.concatenate([lay.content, lay.fiber])
@@ -252,7 +284,8 @@ class NewtonCoordinates(contract.NewtonCoordinates):
         # (there the continuation does better: a membrane immersion, Δt = 1e-3 s,
         # took 39 iterations instead of 19 from the shorter steps)
         lay = disc.layout
-        self.self_similar = (lay.domain == "strip" and lay.fiber.size == 0
+        self.strip = lay.domain == "strip"
+        self.self_similar = (self.strip and lay.fiber.size == 0
                              and np.unique(lay.owner).size == 1)
 
     def use(self, kind: str) -> None:
@@ -280,11 +313,11 @@ class NewtonCoordinates(contract.NewtonCoordinates):
         """The node blocks of :meth:`NewtonMap.sweep_blocks` for state ``y``."""
         return self.disc.newton.sweep_blocks(y, self.wet)
 
-    def stretched(self, y, ratio: float):
+    def stretched(self, y, ratio: float, inlet_pressure: bool = False):
         """See :meth:`NewtonMap.stretched`; None if no face is held."""
         if not self.wet:
             return None
-        return self.disc.newton.stretched(y, self.wet, ratio)
+        return self.disc.newton.stretched(y, self.wet, ratio, inlet_pressure)
 
     def wetted(self, y) -> int:
         """How many nodes of state ``y`` hold liquid: pore-and-fiber content θ above

@@ -478,3 +478,40 @@ def test_first_step_along_a_strip_is_built_from_its_self_similarity(dt, most):
     assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
     if dt == 2.0:   # before: 0.03807935324540534 m, with the continuation
         assert sol.front_position()[-1] == pytest.approx(0.03807935324540534, rel=1e-12)
+
+
+def test_the_cascade_stretches_the_cells_next_to_the_inlet_in_pressure():
+    """The HF135 strip, Mesh(800), one step of Δt = 6 s from the dry start (the first
+    step of the wicking matrix's runs to 1 h): the cascade's levels 64 times shorter,
+    each stretched by 8, took 34 iterations in all when the stretch interpolated u
+    between the face node's content and its neighbours (the stretched start's residual
+    next to the inlet 10³–10⁴ node capacities); interpolating p_c (0 at the face) over
+    the first two cells instead takes at most 30 (27 when written). The step's solution
+    is unchanged (front and uptake as before to 1e-12) and liquid is conserved."""
+    sol = mp.simulate(_hf135_strip(), 6.0, t_eval=[0.0, 6.0], mesh=mp.Mesh(800),
+                      solver=BackwardEuler(dt=6.0))
+    st = sol.stats
+    assert sol.success
+    assert st["newton_iterations_max"] <= 30, st
+    assert st["continuations"] == 0, st
+    assert sol.front_position(0.5)[-1] == pytest.approx(0.01153829057691382, rel=1e-12)
+    assert sol.absorbed_volume[-1] == pytest.approx(0.01039895576945056, rel=1e-12)
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
+
+
+def test_first_step_along_a_strip_with_fibers_hands_a_crawling_front_over():
+    """MondiCF strip in DW (fibers: no cascade), 5 cm, vertical, Mesh(800), one step of
+    Δt = 1 s from the dry start (the wicking matrix's run to 600 s): Newton in u from
+    the dry state carried the front one cell per iteration for 24 iterations (22 cells
+    to cross) before the 10 % rule handed it to the continuation, 43 in all. The crawl
+    rule of a predicted start (3 iterations that each wet exactly one more node) now
+    applies to a strip's first step too: at most 30 (22 when written). The step's
+    solution is unchanged (front and uptake as before to 1e-12)."""
+    sol = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.05, 90.0), 1.0, t_eval=[0.0, 1.0],
+                      mesh=mp.Mesh(800), solver=BackwardEuler(dt=1.0))
+    st = sol.stats
+    assert sol.success
+    assert st["newton_iterations_max"] <= 30, st
+    assert sol.front_position(0.5)[-1] == pytest.approx(0.0001382281526471334, rel=1e-12)
+    assert sol.absorbed_volume[-1] == pytest.approx(7.904552323152957e-05, rel=1e-12)
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
