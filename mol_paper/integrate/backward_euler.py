@@ -386,12 +386,12 @@ class _StepSolver:
             # first step from its uniform start (the front has tens to hundreds of cells
             # to cross: MondiCF strip, Mesh(800), Δt = 1 s, 24 iterations of one cell
             # each before the 10 % rule stopped it) is handed to the continuation at once
-            first_along_strip = (self.continuation and t0 == self.held_since
-                                 and self.coordinates.strip)
+            first_open_ended = (self.continuation and t0 == self.held_since
+                                and self.coordinates.open_ended)
             y, ok, self.used = self.nt.newton(t1, start.copy(), y_old, h, self.max_newton,
                                            self.newton_tol, self.continuation,
                                            crawl=(start is not y_guess or not held
-                                                  or first_along_strip),
+                                                  or first_open_ended),
                                            redistribution=not held)
             if (not ok and self.continuation and self.used < self.max_newton
                     and self.nt.scaled_residual(t1, y, y_old, h) < _NEAR_RESIDUAL):

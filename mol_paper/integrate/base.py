@@ -62,10 +62,11 @@ class NewtonCoordinates(Protocol):
         step does not lower while the rest of the state stays physical (a one-way
         uptake, e.g. fiber saturations); the continuation's later stages keep them at
         or above their value at the step's start (empty: none).
-    strip : bool
-        Whether the nodes run along a strip (a first step's front crosses tens to
-        hundreds of cells): backward Euler then hands a first step whose front crawls
-        one cell per Newton iteration to the continuation.
+    open_ended : bool
+        Whether the domain has no far face that a first step's front could reach (a
+        strip: the front crosses tens to hundreds of cells): backward Euler then hands
+        a first step whose front crawls one cell per Newton iteration to the
+        continuation.
     self_similar : bool
         Whether a step from a uniform state is invariant under stretching space by r
         and the step by r² (a strip of one medium without fibers): backward Euler then
@@ -75,7 +76,7 @@ class NewtonCoordinates(Protocol):
     kind: str
     nodes: int
     monotone: np.ndarray
-    strip: bool
+    open_ended: bool
     self_similar: bool
     bounds: tuple[np.ndarray, np.ndarray]
     relaxed_bounds: tuple[np.ndarray, np.ndarray]

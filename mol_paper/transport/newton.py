@@ -284,8 +284,8 @@ class NewtonCoordinates(contract.NewtonCoordinates):
         # (there the continuation does better: a membrane immersion, Δt = 1e-3 s,
         # took 39 iterations instead of 19 from the shorter steps)
         lay = disc.layout
-        self.strip = lay.domain == "strip"
-        self.self_similar = (self.strip and lay.fiber.size == 0
+        self.open_ended = lay.domain == "strip"
+        self.self_similar = (self.open_ended and lay.fiber.size == 0
                              and np.unique(lay.owner).size == 1)
 
     def use(self, kind: str) -> None:
