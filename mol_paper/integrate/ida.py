@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import inspect
+import math
 import time
 from dataclasses import dataclass
 from typing import Literal
@@ -20,7 +21,7 @@ import numpy as np
 import sksundae
 from scipy import sparse
 
-from ..laws.kernels import kernel
+from ..laws.kernels import pointwise
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats, StepWatch, StopRun
 
@@ -84,7 +85,12 @@ class _OwnUnknowns:
         self.system = system
         self.algebraic, self.pattern = system.algebraic, system.pattern
         self.lband, self.uband = system.lband, system.uband
-        self.residual = system.residual
+        self._sys_residual = system.residual
+
+    def residual(self, t, w, wp, res) -> bool:
+        """The system's residual into ``res``; whether it is finite."""
+        self._sys_residual(t, w, wp, res)
+        return bool(np.isfinite(res).all())
 
     @staticmethod
     def state(w):
@@ -168,6 +174,11 @@ class _DeficitUnknowns:
         """ẏ of ``ż`` (a reused buffer)."""
         return np.take(zp, self.pos, out=self._yp)
 
+    def state_and_rate(self, z, zp) -> tuple[np.ndarray, np.ndarray]:
+        """y of ``z`` and ẏ of ``ż`` (the reused buffers; one compiled call)."""
+        _gather_pair(z, zp, self.pos, self._y, self._yp)
+        return self._y, self._yp
+
     def of_state(self, y) -> np.ndarray:
         z = np.empty(self.size)
         z[self.pos] = y
@@ -183,11 +194,12 @@ class _DeficitUnknowns:
         zp[self.epos] = d
         return zp
 
-    def residual(self, residual, t, z, zp, res) -> None:
-        """The system's residual at the positions of ``y``, and the deficit rows."""
-        residual(t, self.state(z), self.rate(zp), self._res)
-        _place_with_deficits(self._res, z, self.pos, self.ptheta, self.offset, self.kf,
-                             self.coef, self.pcols, self.epos, res)
+    def residual(self, residual, t, z, zp, res) -> bool:
+        """The system's residual at the positions of ``y``, and the deficit rows; whether
+        all of it is finite."""
+        residual(t, *self.state_and_rate(z, zp), self._res)
+        return _place_with_deficits(self._res, z, self.pos, self.ptheta, self.offset,
+                                    self.kf, self.coef, self.pcols, self.epos, res)
 
     def jacobian(self, entries, jac) -> None:
         """Place the system's entries ``(rows, cols, values)`` and the deficit rows in
@@ -195,9 +207,8 @@ class _DeficitUnknowns:
         rows, cols, vals = entries
         if self._flat_key is not rows:    # the system's structure is cached: one per phase
             self._flat_key = rows
-            self._flat = self.pos[rows] * self.size + self.pos[cols]
-        np.put(jac, self._flat, vals)
-        jac[self._e_rows, self._e_cols] = self._e_vals
+            self._flat = (self.pos[rows], self.pos[cols])
+        _place_jacobian(jac, *self._flat, vals, self._e_rows, self._e_cols, self._e_vals)
 
     def describe(self, describe):
         """``describe`` (of the system's indices) for IDA's indices."""
@@ -214,11 +225,20 @@ class _DeficitUnknowns:
         return of
 
 
-@kernel
+@pointwise
+def _gather_pair(z, zp, pos, y, yp):
+    """``y = z[pos]``, ``yp = zp[pos]`` (one compiled call for both)."""
+    for j in range(pos.size):
+        y[j] = z[pos[j]]
+        yp[j] = zp[pos[j]]
+    return 0
+
+
+@pointwise
 def _place_with_deficits(res_y, z, pos, ptheta, offset, kf, coef, pcols, epos, res):
     """The system's residual ``res_y`` at the positions ``pos`` of ``res``, and the rows
     ``e_k − (θ_k − offset_k − Σ coef · v)`` of the deficits (one compiled loop: the
-    numpy scatter cost ~10 µs per residual)."""
+    numpy scatter cost ~10 µs per residual); whether all of ``res`` is finite."""
     for j in range(pos.size):
         res[pos[j]] = res_y[j]
     for k in range(epos.size):
@@ -227,6 +247,20 @@ def _place_with_deficits(res_y, z, pos, ptheta, offset, kf, coef, pcols, epos, r
         res[epos[kf[r]]] -= coef[r] * z[pcols[r]]
     for k in range(epos.size):
         res[epos[k]] = z[epos[k]] - res[epos[k]]
+    for i in range(res.size):
+        if not math.isfinite(res[i]):
+            return False
+    return True
+
+
+@pointwise
+def _place_jacobian(jac, rows, cols, vals, e_rows, e_cols, e_vals):
+    """``jac[rows, cols] = vals``, then ``jac[e_rows, e_cols] = e_vals`` (the 2-D dense
+    template; one compiled loop instead of numpy's scatters)."""
+    for m in range(vals.size):
+        jac[rows[m], cols[m]] = vals[m]
+    for m in range(e_vals.size):
+        jac[e_rows[m], e_cols[m]] = e_vals[m]
     return 0
 
 
@@ -245,8 +279,8 @@ class _WithDeficits:
         self.describe = aug.describe
         self._sys_residual = system.residual
 
-    def residual(self, t, z, zp, res):
-        self.aug.residual(self._sys_residual, t, z, zp, res)
+    def residual(self, t, z, zp, res) -> bool:
+        return self.aug.residual(self._sys_residual, t, z, zp, res)
 
     def atol(self, atol: float):
         """IDA's absolute tolerance: ``atol`` times the system's ``atol_scale`` for
@@ -258,8 +292,8 @@ class _WithDeficits:
         return out
 
     def jacobian(self, t, w, wp, res, cj, jac):
-        self.aug.jacobian(self.system.jacobian_entries(t, self.state(w), self.rate(wp), cj),
-                          jac)
+        aug = self.aug
+        aug.jacobian(self.system.jacobian_entries(t, *aug.state_and_rate(w, wp), cj), jac)
 
 
 class _ResidualHook:
@@ -279,8 +313,7 @@ class _ResidualHook:
                 raise _Guard(t)
         elif watch.diagnosing:
             watch.iterate(w)
-        self.residual(t, w, wp, res)
-        if not np.isfinite(res).all():
+        if not self.residual(t, w, wp, res):   # the unknowns' residual: whether finite
             raise _NonFinite(t)
 
 
@@ -302,7 +335,8 @@ class _LastGood:
             self.state = (t, np.array(w, float), np.array(wp, float))
         else:   # reuse the buffers: one copy per accepted step
             _, w0, wp0 = self.state
-            w0[:], wp0[:] = w, wp
+            np.copyto(w0, w)
+            np.copyto(wp0, wp)
             self.state = (t, w0, wp0)
 
 

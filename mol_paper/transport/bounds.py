@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import compiled as cc
+
 if TYPE_CHECKING:
     from .dae import Discretisation
 
@@ -43,12 +45,12 @@ class BoundsCheck:
                 break
         return disc.fields.pore_liquid(u)[0]
 
-    def violation(self, y, wet, p_tol: float, tol: float):
-        """What breaks which bound where in state ``y``, or None."""
-        disc = self.disc
-        lay = disc.layout
+    def ranges(self, wet, p_tol: float, tol: float) -> tuple[np.ndarray, np.ndarray]:
+        """(most, least) pore liquid per node [m] for ``p_tol`` [Pa], ``tol`` [-] and the
+        held faces ``wet`` (cached)."""
         key = (p_tol, tol, wet)
         if self._key != key:
+            lay = self.disc.layout
             pore_volume = np.bincount(lay.ln_node, lay.ln_vol * lay.ln_porosity, lay.n_nodes)
             # most and least pore liquid per node; a held face node is full at p_c = 0 by
             # its equation: its pores are not tested
@@ -56,7 +58,40 @@ class BoundsCheck:
             held = [lay.face_node[f] for f in wet]
             hi[held], lo[held] = np.inf, -np.inf
             self._key, self._range = key, (hi, lo)
-        hi, lo = self._range
+        return self._range
+
+    def step_checker(self, wet, p_tol: float, tol: float, allowed: float, held: float,
+                     top: np.ndarray):
+        """The per-step check of :class:`~mol_paper.transport.phase.Phase` as one compiled
+        call on preallocated arrays (:func:`~mol_paper.transport.compiled.step_check`):
+        ``check(y)`` → 0 (accepted), 1 (a bound breached) or 2 (the liquid taken up fell
+        by more than ``allowed`` of the liquid held, ``held`` [m] at t = 0 plus the most
+        taken up, ``top[0]`` [m], which it updates)."""
+        disc = self.disc
+        lay, fld = disc.layout, disc.fields
+        hi, lo = (np.array(r) for r in self.ranges(wet, p_tol, tol))
+        ui, uf = [], []
+        for f, ia in lay.absorbed.items():   # the order of Discretisation.absorbed
+            k = int(lay.fiber_of_node[lay.face_node[f]]) if f in wet else -1
+            ui.append([ia, int(f in wet), k])
+            uf.append([disc.wet_pore_liquid(f) if f in wet else 0.0,
+                       float(lay.fiber_content_coef[k]) if k >= 0 else 0.0])
+        ui = np.array(ui, np.int64).reshape(-1, 3).T.copy()
+        uf = np.array(uf, float).reshape(-1, 2).T.copy()
+        us = np.array([disc.volume_scale, allowed, held, 1e-13 * disc.volume_scale])
+        args = (*fld.bounds_tables(), hi, lo, float(tol), np.empty(lay.n_nodes), ui, uf, us,
+                top)
+        step_check = cc.step_check
+
+        def check(y) -> int:
+            return step_check(y, *args)
+        return check
+
+    def violation(self, y, wet, p_tol: float, tol: float):
+        """What breaks which bound where in state ``y``, or None."""
+        disc = self.disc
+        lay = disc.layout
+        hi, lo = self.ranges(wet, p_tol, tol)
         if not disc.fields.breached(y, hi, lo, tol):
             return None
         v = y[lay.fiber_slice]

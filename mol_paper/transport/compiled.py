@@ -66,7 +66,7 @@ __all__ = ["layer_pressure", "layer_kirchhoff", "layer_conductivity", "layer_con
            "layer_saturation_at_pressure", "element_flux", "element_flux_slopes",
            "evaluate_fields", "write_residual", "residual", "jacobian_slopes",
            "jacobian_values", "pore_liquid_of_u",
-           "breached"]
+           "breached", "breached_into", "step_check"]
 
 # rows of the index and value tables
 N_OWNER, N_IFACE, N_THETA, N_FIBER = 0, 1, 2, 3           # node ints
@@ -649,8 +649,13 @@ def pore_liquid_of_u(u, ni, nf, li, ii, iff, kinds, prm, poff, lsc, out):
 def breached(y, ni, nf, fi, ff, floor, hi, lo, tol):
     """Whether state ``y`` holds more pore liquid than ``hi`` or less than ``lo`` at a
     node [m], or a fiber saturation beyond [−tol, 1 + tol]."""
+    return breached_into(y, ni, nf, fi, ff, floor, hi, lo, tol, np.empty(ni.shape[1]))
+
+
+@pointwise
+def breached_into(y, ni, nf, fi, ff, floor, hi, lo, tol, pore):
+    """:func:`breached`, with the pore liquid per node [m] written into ``pore``."""
     n = ni.shape[1]
-    pore = np.empty(n)
     for i in range(n):
         pore[i] = nf[N_CAP, i] * y[ni[N_THETA, i]]
     for k in range(fi.shape[1]):
@@ -662,3 +667,35 @@ def breached(y, ni, nf, fi, ff, floor, hi, lo, tol):
         if pore[i] > hi[i] or pore[i] < lo[i]:
             return True
     return False
+
+
+@pointwise
+def step_check(y, ni, nf, fi, ff, floor, hi, lo, tol, pore, ui, uf, us, top):
+    """The check of an accepted state ``y``: 0 within its bounds, 1 a bound breached
+    (:func:`breached_into`), 2 the liquid taken up fell by more than allowed.
+
+    The uptake is ``Σ_f y[ia_f] V + (c_f + coef_f S_f)`` over the absorbed faces
+    (``ui``: ia, held 0/1, fiber entry or −1; ``uf``: c_f, the pore liquid of a held
+    face node, and coef_f), in their order; ``us``: the volume scale V, the allowed
+    relative decrease, the liquid held at t = 0 [m] and the round-off floor [m];
+    ``top[0]``: the most taken up so far [m], which a state within the bounds that
+    took up more raises (a breach is not tested further, and leaves it)."""
+    if breached_into(y, ni, nf, fi, ff, floor, hi, lo, tol, pore):
+        return 1
+    absorbed = 0.0
+    for f in range(ui.shape[1]):
+        a = y[ui[0, f]] * us[0]
+        if ui[1, f]:
+            c = uf[0, f]
+            k = ui[2, f]
+            if k >= 0:
+                c = c + uf[1, f] * fiber_uptake_at(y[fi[F_Y, k]], floor, 0.0, 0.0)[0]
+            a = a + c
+        absorbed += a
+    most = top[0]
+    if absorbed >= most:
+        top[0] = absorbed
+        return 0
+    if most - absorbed <= us[1] * (most + us[2]) + us[3]:
+        return 0
+    return 2

@@ -109,6 +109,10 @@ class Discretisation:
         (one compiled evaluation: :mod:`mol_paper.transport.compiled`)."""
         self.fields.residual(y, yp, res, wet)
 
+    def wet_pore_liquid(self, f) -> float:
+        """Liquid the pores of face ``f``'s node hold when it is held at p_c = 0 [m]."""
+        return self._wet_pore_liquid[f]
+
     def _face_content(self, f, y, s_f=None):
         """Liquid in a held face node's control volume (pores full at p_c = 0) [m]."""
         lay = self.layout
@@ -244,6 +248,14 @@ class Discretisation:
             at z = 5.9 µm (allowed ≥ -1e+03 Pa)"``.
         """
         return self._bounds.violation(y, wet, p_tol, tol)
+
+    def step_checker(self, wet, p_tol: float, tol: float, allowed: float, held: float,
+                     top: np.ndarray):
+        """The bounds test of :meth:`bounds_violation` and the test that the liquid taken
+        up did not fall by more than ``allowed`` of the liquid held (``held`` [m] at
+        t = 0 plus the most taken up, ``top[0]`` [m]) as one compiled call per state:
+        :meth:`~mol_paper.transport.bounds.BoundsCheck.step_checker`."""
+        return self._bounds.step_checker(wet, p_tol, tol, allowed, held, top)
 
     # -- read-out ---------------------------------------------------------------------------
     def front_probe(self, position: float) -> tuple[int, float]:

@@ -265,6 +265,11 @@ class FieldEvaluator:
         return bool(cc.breached(y, self._ni, self._nf, self._fi, self._ff,
                                 self.options.fiber_floor, hi, lo, tol))
 
+    def bounds_tables(self) -> tuple:
+        """The arguments of :func:`~.compiled.breached` after ``y`` up to ``hi``: the node
+        and fiber tables and the fiber floor."""
+        return self._ni, self._nf, self._fi, self._ff, float(self.options.fiber_floor)
+
     def pore_liquid(self, u):
         """Pore liquid per node [m] at generalised saturations ``u``, and its derivative
         in u (the inverse of the fields' inversion)."""

@@ -36,7 +36,9 @@ class Phase(DAESystem):
         # and, optionally, the liquid the domain held at t = 0 [m]: the decrease is
         # relative to all the liquid held)
         self.bounds = bounds
-        self._absorbed_max = -np.inf   # most liquid taken up at an accepted step so far [m]
+        # most liquid taken up at an accepted step so far [m] (updated by the check)
+        self._absorbed_max = np.array([-np.inf])
+        self._checker = None           # the compiled check (built on first use)
         # backward Euler's scaled residual (balance rows × Δt) weighted by these sums to
         # the step's change of liquid held minus liquid absorbed, per domain capacity:
         # free nodes' balance rows by C_i/V, absorbed-volume rows by −1 (a held face
@@ -59,12 +61,19 @@ class Phase(DAESystem):
         """
         if self.bounds is None:
             return None
-        problem = self.disc.bounds_violation(y, self.wet, *self.bounds[:2])
-        if problem is None:
-            held = self.bounds[3] if len(self.bounds) > 3 else 0.0
-            problem = self._uptake_decrease(y, self.bounds[2], held)
-        if problem is None:
+        held = self.bounds[3] if len(self.bounds) > 3 else 0.0
+        if self._checker is None:
+            self._checker = self.disc.step_checker(self.wet, *self.bounds[:3], held,
+                                                   self._absorbed_max)
+        # one compiled call decides (the bounds, then the uptake); only a refusal runs
+        # the same tests in Python, for the message
+        code = self._checker(y)
+        if code == 0:
             return None
+        if code == 1:
+            problem = self.disc.bounds_violation(y, self.wet, *self.bounds[:2])
+        else:
+            problem = self._uptake_decrease(y, self.bounds[2], held)
         return (f"the solution left its physical bounds at t = {t:.6g} s: {problem}; the "
                 "solver's error estimate was fooled: tighten rtol (or atol) or refine the mesh")
 
@@ -84,9 +93,9 @@ class Phase(DAESystem):
         ~1e-7 of the liquid held.
         """
         absorbed = sum(self.disc.absorbed(y, self.wet).values())
-        top = self._absorbed_max
+        top = float(self._absorbed_max[0])
         if absorbed >= top:
-            self._absorbed_max = absorbed
+            self._absorbed_max[0] = absorbed
             return None
         # round-off floor: the liquid counts of a full domain are summed to ~1e-13
         if top - absorbed <= allowed * (top + held) + 1e-13 * self.disc.volume_scale:
