@@ -29,7 +29,7 @@ from mol_paper.integrate import (
 )
 from mol_paper.integrate import ida as ida_module
 from mol_paper.laws import LinearRetention, RegularisedLaw
-from mol_paper.transport.dae import Discretisation
+from mol_paper.transport.phase import Phase
 
 COATED = mp.Sheet(P.MONDI_CF, P.COATING, "both")
 THIN = dataclasses.replace(P.COATING, thickness=5e-6, contact_angle_deg=20)
@@ -85,13 +85,13 @@ def test_saturated_immersion_reports_full_pores_and_the_excess_separately():
 def _step_states(monkeypatch):
     """Record (y, wet, disc) of every accepted step that the bounds guard sees."""
     seen = []
-    original = Discretisation.bounds_violation
+    original = Phase.check_step
 
-    def spy(self, y, wet, p_tol, tol):
-        seen.append((np.array(y), wet, self))
-        return original(self, y, wet, p_tol, tol)
+    def spy(self, t, y):
+        seen.append((np.array(y), self.wet, self.disc))
+        return original(self, t, y)
 
-    monkeypatch.setattr(Discretisation, "bounds_violation", spy)
+    monkeypatch.setattr(Phase, "check_step", spy)
     return seen
 
 
@@ -221,20 +221,24 @@ def test_liquid_flowing_back_out_is_refused_at_its_step(monkeypatch):
     falls; a step at which it falls by more than 1e-6 of it (an overpressure
     the error test let through: seen at rtol = 1e-2 when IDA held only the contents) is
     refused at that step. Here the outflow is made by hand: from the 200th accepted step
-    on, the absorbed volume the check reads is lowered by 1 %."""
+    on, the absorbed volume of the state the check reads is lowered by 1 %."""
     sheet = mp.Sheet(P.MONDI_CF, P.COATING, "both")
     calls = []
-    original = Discretisation.absorbed
+    original = Phase.check_step
 
-    def leaking(self, y, wet, s_f=None):
-        out = original(self, y, wet, s_f)
+    def leaking(self, t, y):
         calls.append(1)
-        return {f: v * (0.99 if len(calls) > 200 else 1.0) for f, v in out.items()}
+        if len(calls) > 200:
+            y = np.array(y)
+            disc = self.disc
+            for f, v in disc.absorbed(y, self.wet).items():
+                y[disc.layout.absorbed[f]] -= 0.01 * v / disc.volume_scale
+        return original(self, t, y)
 
-    monkeypatch.setattr(Discretisation, "absorbed", leaking)
+    monkeypatch.setattr(Phase, "check_step", leaking)
     with pytest.raises(mp.SolverError, match="flowed back out"):
         mp.simulate(mp.Immersion(sheet, P.DW), 0.2, mesh=mp.Mesh(20))
-    monkeypatch.setattr(Discretisation, "absorbed", original)
+    monkeypatch.setattr(Phase, "check_step", original)
     # unlowered, the same run's uptake never falls
     sol = mp.simulate(mp.Immersion(sheet, P.DW), 0.2, mesh=mp.Mesh(20))
     assert np.diff(sol.absorbed_volume).min() >= 0.0
