@@ -489,6 +489,16 @@ def test_inlet_flux_is_the_rate_of_uptake():
     assert np.all(np.isnan(sol.curvature)) and np.array_equal(sol.x, sol.z)
 
 
+def test_a_strip_has_no_penetration_time():
+    """A strip has no coating/paper interface: ``t_penetration`` is nan there, as a
+    sheet's strain is along a strip, not the ~0 of the inlet node wetting at once."""
+    sol = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.01), 0.1, mesh=mp.Mesh(20))
+    assert sol.pore_saturation[-1, 0] > 0.5
+    assert np.isnan(mp.quantities.penetration_time(sol))
+    assert np.isnan(mp.quantities.evaluate(sol, ["t_penetration"])["t_penetration"])
+    assert np.isnan(mp.quantities.strain_final(sol))
+
+
 def test_a_sheet_has_no_wetted_length_and_no_inlet_flux():
     """``front_position`` measures from a strip's wetted end: a sheet (z through the
     thickness, liquid through either face) refuses it, naming what to read instead,

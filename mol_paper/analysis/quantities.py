@@ -35,17 +35,27 @@ ENTRY_LEVEL = 1e-3   #: paper pore saturation that marks liquid entering the pap
 
 
 def entry_time(sol, level: float = ENTRY_LEVEL) -> float:
-    """First time any paper pore saturation exceeds ``level`` [s].
+    """First time any paper pore saturation exceeds its initial value by ``level`` [s].
 
     The penetration time through the coating (thesis §6.3, figure 6.11: "the time
-    at which the paper pores initiate saturation"). On plain paper it is the time
-    the first paper node wets (≈ the first output).
+    at which the paper pores initiate saturation"). The threshold is
+    ``S_p0 + level`` with S_p0 the paper's initial pore saturation
+    (``scene.initial``), as a front is read above the initial state
+    (:meth:`Scene.front_saturation`): a dry start gives ``level`` itself, and paper that
+    starts damp (S_p0 ≥ ``level``) is not counted as wetted at t = 0. On plain paper it
+    is the time the first paper node wets (≈ the first output). nan for a wicking strip:
+    it has no coating/paper interface.
     """
-    return sol.time_to(np.max(sol.pore_saturation[:, sol.layer == "paper"], axis=1), level)
+    if sol.scene.domain == "strip":
+        return math.nan
+    threshold = sol.scene.initial.pore_saturation_of("paper") + level
+    return sol.time_to(np.max(sol.pore_saturation[:, sol.layer == "paper"], axis=1),
+                       threshold)
 
 
 def penetration_time(sol) -> float:
-    """Penetration time through the coating [s]: :func:`entry_time` at S_p > 1e-3."""
+    """Penetration time through the coating [s]: :func:`entry_time`, the first time a
+    paper S_p exceeds its initial value by 1e-3."""
     return entry_time(sol, ENTRY_LEVEL)
 
 
@@ -155,7 +165,8 @@ class Quantity(NamedTuple):
 #: sweep, the command line (``mol-paper presets``) and the figures read.
 REGISTRY: Mapping[str, Quantity] = MappingProxyType({
     "t_penetration": Quantity(penetration_time, "s",
-                              "penetration time through the coating (first paper S_p > 1e-3)"),
+                              "penetration time through the coating (first paper S_p > "
+                              "initial + 1e-3; nan: wicking strip)"),
     "t_fiber_50": Quantity(t_fiber_50, "s", "time to 50 % mean fiber saturation"),
     "t_fiber_95": Quantity(t_fiber_95, "s", "time to 95 % mean fiber saturation"),
     "strain_final": Quantity(strain_final, "-", "mean strain at the last output"),

@@ -210,3 +210,28 @@ def test_a_fiber_level_met_at_the_start_is_reached_at_time_zero():
     assert sol.time_to(np.array([0.5 - 2e-16, 0.6, 0.7, 0.8, 0.9]), 0.5) == 0.0
     assert sol.time_to(np.array([0.5 - 1e-6, 0.6, 0.7, 0.8, 0.9]), 0.5) == pytest.approx(
         t[0] + 1e-6 / (0.1 + 1e-6) * (t[1] - t[0]), rel=1e-9, abs=0.0)
+
+
+def test_the_penetration_time_is_read_above_the_initial_paper_saturation():
+    """``t_penetration`` is the first time a paper S_p exceeds its initial value by 1e-3.
+    Paper under both coatings that starts at S_p0 = 0.2 was counted as wetted at the
+    first output (it is above 1e-3 from the start); it first loses liquid to the
+    coating, whose finer pores pull harder at the same saturation, and rises past
+    0.201 only after the liquid from the bath has crossed the coating. From the dry
+    start the reading is the level itself."""
+    from mol_paper.analysis.quantities import ENTRY_LEVEL, penetration_time
+    coated = mp.Sheet(P.MONDI_CF, P.COATING, "both")
+    t = np.geomspace(1e-4, 1.5, 300)
+    runs = {s0: mp.simulate(mp.Immersion(coated, P.DW,
+                                         initial=mp.InitialState(pore_saturation=s0)),
+                            t[-1], t_eval=t, mesh=MESH) for s0 in (0.0, 0.2)}
+    peak = {s0: sol.pore_saturation[:, sol.layer == "paper"].max(axis=1)
+            for s0, sol in runs.items()}
+    dry, damp = penetration_time(runs[0.0]), penetration_time(runs[0.2])
+    assert dry == runs[0.0].time_to(peak[0.0], ENTRY_LEVEL)
+    assert np.all(peak[0.0][t < dry] < ENTRY_LEVEL)
+    assert damp > dry > 0.0
+    assert damp == runs[0.2].time_to(peak[0.2], 0.2 + ENTRY_LEVEL)
+    before = t < damp
+    assert peak[0.2][0] < 0.2 and np.all(peak[0.2][before] <= 0.2 + ENTRY_LEVEL)
+    assert peak[0.2][~before][0] > 0.2 + ENTRY_LEVEL
