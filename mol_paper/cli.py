@@ -701,7 +701,9 @@ def _parser() -> _Parser:
     r.add_argument("--nodes", type=int, help="mesh nodes of the solved domain (default 200)")
     r.add_argument("--grading", type=float, help="mesh grading in [0, 1) (default 0.8)")
     r.add_argument("--solver", choices=("ida", "be"), help="IDA (default) or backward Euler")
-    r.add_argument("--rtol", type=float, help="IDA relative tolerance (default 1e-4)")
+    r.add_argument("--rtol", type=float, help="IDA relative tolerance (default 1e-4); "
+                   "below ~1e-6 it tightens the result only with a lower --atol (the "
+                   "absolute tolerance dominates)")
     r.add_argument("--atol", type=float, help="IDA absolute tolerance (default 1e-6)")
     r.add_argument("--dt", type=float, help="backward-Euler step [s], uniform when given "
                    "(default: 1e-4 uniform through a sheet; along a strip a geometric "

@@ -802,6 +802,17 @@ def test_the_plot_help_says_what_each_scene_draws(capsys):
         in plot
 
 
+def test_the_rtol_help_says_a_tight_rtol_needs_a_lower_atol(capsys):
+    """With the default atol 1e-6 the absolute tolerance dominates the error weights of
+    O(1) unknowns once rtol < 1e-6: the help says to lower --atol with it."""
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    start = text.index("--rtol RTOL IDA")
+    rtol = text[start:text.index("--atol ATOL", start)]
+    assert "1e-6" in rtol and "--atol" in rtol
+
+
 def test_the_summary_names_ida_restarts(capsys):
     """A run that IDA restarted from an in-bounds state says so (the coated immersion at
     rtol 1e-2 restarts once on the default mesh); one that never restarted does not."""

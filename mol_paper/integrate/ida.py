@@ -372,7 +372,12 @@ class IDA:
     Parameters
     ----------
     rtol : float
-        Relative tolerance, in [1e-14, 1e-2].
+        Relative tolerance, in [1e-14, 1e-2]. The error weights are
+        ``1/(rtol |y| + atol)`` on unknowns of order 1, so with the default
+        ``atol = 1e-6`` a rtol below ~1e-6 no longer tightens the result (the absolute
+        tolerance dominates: plain immersion on ``Mesh(60)`` keeps its largest S_p error
+        at ~2e-5 from rtol 1e-6 to 1e-10); lower ``atol`` with it (rtol 1e-8 with
+        atol 1e-11: 8.5e-9).
     atol : float
         Absolute tolerance, in (0, 1e-2]. One scalar: a system's unknowns are O(1)
         (:mod:`~mol_paper.integrate.base`); a system's ``atol_scale`` multiplies it

@@ -41,3 +41,26 @@ def test_event_time_at_the_default_tolerance(sheet):
     default, tight = (mp.simulate(scene, t_end, mesh=mp.Mesh(40), solver=s)
                       .events["dose_absorbed"] for s in (mp.IDA(), TIGHT))
     assert default == pytest.approx(tight, rel=mp.IDA().rtol)
+
+
+@pytest.mark.slow
+def test_below_the_default_atol_a_smaller_rtol_does_not_tighten_the_result():
+    """The error weights are 1/(rtol |y| + atol) on O(1) unknowns: with the default
+    atol 1e-6, atol dominates once rtol < 1e-6, and rtol 1e-6, 1e-8, 1e-10 give the same
+    error (plain immersion, 60 nodes, to 1 s, largest S_p error against rtol 1e-12 /
+    atol 1e-14; measured 2.3e-5, 1.7e-5, 2.3e-5); atol 1e-11 with rtol 1e-8 takes it to
+    8.5e-9. What the IDA docstring and the --rtol help say."""
+    scene = mp.Immersion(PLAIN, P.DW)
+    t = np.geomspace(1e-4, 1.0, 60)
+
+    def run(rtol, atol):
+        return mp.simulate(scene, 1.0, t_eval=t, mesh=mp.Mesh(60),
+                           solver=mp.IDA(rtol=rtol, atol=atol)).pore_saturation
+
+    ref = run(1e-12, 1e-14)
+    err = {(r, a): np.abs(run(r, a) - ref).max()
+           for r, a in ((1e-6, 1e-6), (1e-10, 1e-6), (1e-8, 1e-11))}
+    # within a factor 3 of each other (no decade gained from four decades of rtol) ...
+    assert err[1e-10, 1e-6] > err[1e-6, 1e-6] / 3, err
+    # ... and a lower atol gains >100× (measured 2700×)
+    assert err[1e-8, 1e-11] < err[1e-6, 1e-6] / 100, err
