@@ -196,6 +196,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
                         f"NAME], or {where_set('coating', 'Coating')} before this change")
             raise UsageError(f"{where_set(path, value)}: {msg}") from None
     scene, mesh, solver, options = run
+    _check_rounding(solver, options, changes, where, where_set)
     per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
                          integer=True)
     # the memory check counts the outputs first: 1e8 per decade is gigabytes of times
@@ -270,6 +271,31 @@ def _stop_at(name: str, value):
             raise UsageError(f"{name} = {value!r}: give a position or [position, level]")
         return tuple(_number(name, v, low=-math.inf) for v in value)
     return None if value is None else _number(name, value, low=-math.inf)
+
+
+def _kink_path(changes: dict):
+    """The last of ``changes`` (path → value) that sets the kink smoothing, or None."""
+    return next((p for p in reversed(list(changes))
+                 if p.rsplit(".", 1)[-1] == "kink_smoothing"), None)
+
+
+def _check_rounding(solver, options, changes: dict, where, where_set) -> None:
+    """:func:`mol_paper.simulate.check_rounding`, its refusal a UsageError naming the
+    change that set the kink smoothing and backward Euler as an option (``--solver be``,
+    or ``base.solver = "be"`` in a study file)."""
+    from .simulate import check_rounding
+    try:
+        check_rounding(solver, options, backward_euler=_solver_be(where))
+    except ValueError as err:
+        path = _kink_path(changes)
+        what = where("set") if path is None else where_set(path, changes[path])
+        raise UsageError(f"{what}: {err}") from None
+
+
+def _solver_be(where) -> str:
+    """How backward Euler is chosen, as ``where`` names the solver key."""
+    key = where("solver") or "solver"
+    return f"{key} be" if key.startswith("--") else f'{key} = "be"'
 
 
 def _check_memory(run: tuple, n_outputs: int, changes: dict, where, where_set) -> None:
@@ -551,6 +577,8 @@ def _check_cases(run: Run, specs: list[dict]) -> None:
             except ValueError as err:
                 msg = str(err).removeprefix(f"parameter {path!r}: ")
                 raise UsageError(f'vary."{path}" = {value!r}: {msg}') from None
+        _check_rounding(solver, options, spec, lambda k: f"base.{k}",
+                        lambda p, v: f'vary."{p}" = {v!r}')
 
 
 def _study_resume(study: dict) -> bool:

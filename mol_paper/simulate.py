@@ -20,7 +20,7 @@ from .transport.phase import Phase
 from .transport.stack import LayerStack
 
 __all__ = ["simulate", "scene_solver", "STRIP_GROWTH", "available_memory", "check_memory",
-           "memory_estimate"]
+           "memory_estimate", "check_rounding"]
 
 #: the step growth of backward Euler's default grid along a wicking strip
 #: (``BackwardEuler(dt=None)``, from 1e-4 s): a front moving as √t has no time scale of
@@ -165,7 +165,7 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     solver = scene_solver(solver, scene)
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
-    _check_rounding(solver, options)
+    check_rounding(solver, options)
 
     stack, faces, wettable, disc = _discretise(scene, mesh, options)
     _check_memory(solver, disc, len(t_eval), mesh)
@@ -277,8 +277,12 @@ def _bounds(disc: Discretisation, solver) -> tuple[float, float, float]:
     return scale * pc_max, 10.0 * scale, 1e-5
 
 
-def _check_rounding(solver, options: TransportOptions) -> None:
-    """``ValueError`` if IDA is asked to integrate a kink sharper than it can follow."""
+def check_rounding(solver, options: TransportOptions, *,
+                   backward_euler: str = "solver=BackwardEuler(...)") -> None:
+    """``ValueError`` if IDA is asked to integrate a kink sharper than it can follow
+    (``options.kink_smoothing`` below ``IDA_SHARPEST_SMOOTHING``), the check
+    :func:`simulate` makes first. ``backward_euler`` is how the message names the way
+    to backward Euler (the command line: ``--solver be``)."""
     w = options.kink_smoothing
     if isinstance(solver, IDA) and w < IDA_SHARPEST_SMOOTHING:
         raise ValueError(
@@ -288,7 +292,7 @@ def _check_rounding(solver, options: TransportOptions) -> None:
             "of ~atol/(filling rate) at each node's crossing of full saturation and crawls "
             "where many nodes fill at once (the plain MondiCF immersion is refused by the "
             "stall detector on 200-800 nodes at 0, on 400 nodes at 0.002); use "
-            f"kink_smoothing >= {IDA_SHARPEST_SMOOTHING:g}, or solver=BackwardEuler(...), "
+            f"kink_smoothing >= {IDA_SHARPEST_SMOOTHING:g}, or {backward_euler}, "
             "which takes any (docs/regularisation.md)")
 
 

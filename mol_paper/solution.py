@@ -166,8 +166,8 @@ class Solution:
             enter through either face, so there is no wetted end to measure from. The
             penetration into a sheet is read from ``pore_saturation`` against ``z``
             (``mean_pore_saturation(layer)``) and the quantities ``t_penetration`` (first
-            paper S_p 1e-3 above its initial value, through a coating), ``t_fiber_50``, ``t_fiber_95``
-            (:func:`mol_paper.quantities.evaluate`).
+            paper S_p 1e-3 above its initial value, through a coating), ``t_fiber_50``,
+            ``t_fiber_95`` (:func:`mol_paper.quantities.evaluate`).
         """
         if self.scene.domain != "strip":
             raise ValueError(

@@ -566,6 +566,28 @@ def test_sweep_worker_count_below_one_is_refused_naming_the_option_as_typed(
     assert not (tmp_path / "study.jsonl").exists()
 
 
+def test_a_kink_too_sharp_for_ida_is_a_usage_error_naming_the_change(tmp_path, capsys):
+    """kink_smoothing below IDA's sharpest (0.003) is refused before anything runs, as
+    other out-of-range values are (status 2): on the command line naming the --set change
+    and offering --solver be, in a study file naming the key (base or vary) and offering
+    base.solver = "be" (a study's cases all failed with status 1 before); the Python
+    message keeps solver=BackwardEuler(...)."""
+    err = _error(capsys, ["run", "immersion", "--set", "options.kink_smoothing=0.001"],
+                 "is below 0.003", "or --solver be,")
+    assert err.startswith("mol-paper: error: --set options.kink_smoothing=0.001: "
+                          "TransportOptions.kink_smoothing = 0.001 is below"), err
+    assert "BackwardEuler" not in err
+    base = _study(tmp_path, BASE + 'set = {"options.kink_smoothing" = 0.001}\n'
+                  "[vary]\n'paper.porosity' = [0.4]\n")
+    _error(capsys, ["sweep", base], 'base.set."options.kink_smoothing" = 0.001: ',
+           'or base.solver = "be",')
+    vary = _study(tmp_path, BASE + "[vary]\n'options.kink_smoothing' = [0.1, 0.001]\n")
+    _error(capsys, ["sweep", vary], 'vary."options.kink_smoothing" = 0.001: ')
+    assert not (tmp_path / "study.jsonl").exists()
+    with pytest.raises(ValueError, match=r"or solver=BackwardEuler\(\.\.\.\),"):
+        mp.simulate(CURL, 1e-3, options=mp.TransportOptions(kink_smoothing=0.001))
+
+
 @pytest.mark.parametrize("vary, fragments", [
     ("'paper.porsity' = [0.4]", ["vary.paper.porsity", "unknown parameter"]),
     ("'paper.porosity' = [0.4, 1.4]", ['vary."paper.porosity" = 1.4', "porosity", "(0.0, 1.0)"]),
