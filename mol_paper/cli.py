@@ -555,9 +555,17 @@ def cmd_sweep(args) -> int:
                        workers=workers, out=out, resume=resume,
                        progress=False if args.quiet else None)
     except ValueError as err:   # e.g. a results file of another study (paths: _check_cases)
-        raise UsageError(str(err)) from None
+        msg = str(err)
+        if msg.endswith(_PYTHON_NO_RESUME):   # name what the command line offers instead
+            msg = msg.removesuffix(_PYTHON_NO_RESUME) + (
+                "use another file (study.out) or --no-resume (study.resume = false)")
+        raise UsageError(msg) from None
     _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)
     return 1 if result.failed else 0
+
+
+# how sweep() ends its refusal of a results file of another study (Python's way out)
+_PYTHON_NO_RESUME = "use another file or resume=False"
 
 
 def _check_cases(run: Run, specs: list[dict]) -> None:
