@@ -804,6 +804,7 @@ _EXAMPLE_TOML = """example study.toml:
 
 def main(argv=None) -> int:
     ap = _parser()
+    args = None
     try:
         args = ap.parse_args(argv)
         if args.version:
@@ -825,8 +826,10 @@ def main(argv=None) -> int:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted (finished cases of a sweep are kept in its results "
-              "file)", file=sys.stderr)
+        # only a sweep keeps something: the cases it finished
+        kept = (" (finished cases are kept in the results file)"
+                if getattr(args, "command", None) == "sweep" else "")
+        print(f"{PROG}: interrupted{kept}", file=sys.stderr)
         return 130
 
 

@@ -191,6 +191,23 @@ def test_a_results_file_of_another_study_names_the_command_line_way_out(tmp_path
     assert main(["sweep", other, "--quiet", "--no-resume"]) == 0
 
 
+def test_ctrl_c_says_what_is_kept_only_for_a_sweep(tmp_path, capsys, monkeypatch):
+    """Interrupted: status 130; a sweep's message says its finished cases are kept, a
+    single run's says only that it was interrupted."""
+    import mol_paper.studies.sweep as sweep_module
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(mp, "simulate", interrupt)
+    monkeypatch.setattr(sweep_module, "sweep", interrupt)
+    assert main(["run", "curl", *SMALL]) == 130
+    assert capsys.readouterr().err.strip() == "mol-paper: interrupted"
+    toml = _study(tmp_path, BASE + "[vary]\n'paper.porosity' = [0.4]\n")
+    assert main(["sweep", toml, "--quiet"]) == 130
+    assert capsys.readouterr().err.strip() == (
+        "mol-paper: interrupted (finished cases are kept in the results file)")
+
+
 def test_sweep_quiet_prints_errors_only(tmp_path, capsys):
     # case 1 fails (3 solver steps): its line goes to stderr, nothing else is printed
     toml = _study(tmp_path, BASE + """
