@@ -280,9 +280,9 @@ def _kink_path(changes: dict):
 
 
 def _check_rounding(solver, options, changes: dict, where, where_set) -> None:
-    """:func:`mol_paper.simulate.check_rounding`, its refusal a UsageError naming the
-    change that set the kink smoothing and backward Euler as an option (``--solver be``,
-    or ``base.solver = "be"`` in a study file)."""
+    """``check_rounding`` (``from mol_paper.simulate import check_rounding``), its
+    refusal a UsageError naming the change that set the kink smoothing and backward
+    Euler as an option (``--solver be``, or ``base.solver = "be"`` in a study file)."""
     from .simulate import check_rounding
     try:
         check_rounding(solver, options, backward_euler=_solver_be(where))
@@ -299,9 +299,9 @@ def _solver_be(where) -> str:
 
 
 def _check_memory(run: tuple, n_outputs: int, changes: dict, where, where_set) -> None:
-    """:func:`mol_paper.simulate.check_memory` of ``run`` = (scene, mesh, solver,
-    options) with ``n_outputs`` output times, its refusal a UsageError naming the
-    option that sets the larger part."""
+    """``check_memory`` (``from mol_paper.simulate import check_memory``) of ``run`` =
+    (scene, mesh, solver, options) with ``n_outputs`` output times, its refusal a
+    UsageError naming the option that sets the larger part."""
     from .simulate import check_memory
     scene, mesh, solver, options = run
     try:

@@ -168,3 +168,26 @@ def test_an_unmarked_table_is_detected():
                            regions) == []
     assert unmarked_tables("<!-- table:x -->\n" + table + "<!-- /table -->\n", regions) == []
     assert unmarked_tables("<!-- table:x -->\n<!-- /table -->\n" + table, regions) == [3]
+
+
+def test_the_simulate_modules_names_are_written_as_they_import():
+    """``mol_paper.simulate`` is the function (``import mol_paper`` binds it over the
+    module's name), so ``mol_paper.simulate.scene_solver`` does not exist as an attribute:
+    the docs write the module's other names as ``from mol_paper.simulate import NAME``,
+    and each such import works."""
+    import re
+
+    import mol_paper
+    assert callable(mol_paper.simulate) and not hasattr(mol_paper.simulate, "scene_solver")
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    imported = set()
+    for page in pages:
+        text = page.read_text()
+        wrong = re.findall(r"mol_paper\.simulate\.(?!simulate\b)\w+", text)
+        assert not wrong, (page.name, wrong)
+        for names in re.findall(r"from mol_paper\.simulate import\s+([\w,\s]+)", text):
+            imported |= {n.strip() for n in names.split(",") if n.strip()}
+    assert {"scene_solver", "STRIP_GROWTH", "check_memory", "memory_estimate",
+            "available_memory"} <= imported
+    namespace: dict = {}
+    exec(f"from mol_paper.simulate import {', '.join(sorted(imported))}", namespace)

@@ -649,9 +649,9 @@ class BackwardEuler:
     dt : float or None
         Step [s] (the first step, if ``growth`` > 1). None (default):
         uniform 1e-4 s steps (``DEFAULT_DT``); :func:`mol_paper.simulate` makes it the
-        scene's grid (``mol_paper.simulate.scene_solver``): 1e-4 s through a sheet; along
-        a wicking strip a geometric grid from 1e-4 s growing by
-        ``mol_paper.simulate.STRIP_GROWTH`` = 1.02 (unless another ``growth`` is given).
+        scene's grid (``scene_solver``, ``from mol_paper.simulate import scene_solver``):
+        1e-4 s through a sheet; along a wicking strip a geometric grid from 1e-4 s
+        growing by ``STRIP_GROWTH`` = 1.02 (unless another ``growth`` is given).
     growth : float
         Each step is ``growth`` times the previous one (1: uniform steps; > 1: a
         geometric grid, the second baseline), up to ``dt_max``.
