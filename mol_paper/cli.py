@@ -34,6 +34,7 @@ from .problem import presets as P
 from .problem.parameters import COATED_SIDES
 from .problem.scenes import CURL_TEST_DOSE
 from .studies.paths import PATH_FAMILIES
+from .text import count
 
 __all__ = ["main", "build_run", "Run", "BASE_KEYS", "STUDY_KEYS"]
 
@@ -346,7 +347,7 @@ def _summary(sol) -> str:
                 f"{sol.front_position(level)[-1] * 1e3:.4g} mm, "
                 f"uptake {sol.absorbed_volume[-1]:.4g} m³/m², inlet flux "
                 f"{sol.inlet_flux[-1]:.4g} m/s at t = {sol.t[-1]:.4g} s; {stop}"
-                f"mass balance {mb:.1e}; {st.get('steps')} steps{_restarts(st)}, "
+                f"mass balance {mb:.1e}; {count(st.get('steps'), 'step')}{_restarts(st)}, "
                 f"{st.get('wall_time', math.nan):.2f} s wall")
     q = evaluate(sol, DEFAULT)
     if sol.scene.is_mirror_symmetric:
@@ -360,7 +361,7 @@ def _summary(sol) -> str:
     return (f"paper wets at {t(q['t_penetration'])}; fibers 50 % at {t(q['t_fiber_50'])}, "
             f"95 % at {t(q['t_fiber_95'])}; {dose}"
             f"strain final {q['strain_final']:.4g}, max {q['strain_max']:.4g}; {curl}; "
-            f"mass balance {mb:.1e}; {st.get('steps')} steps{_restarts(st)}, "
+            f"mass balance {mb:.1e}; {count(st.get('steps'), 'step')}{_restarts(st)}, "
             f"{st.get('wall_time', math.nan):.2f} s wall")
 
 
@@ -546,7 +547,7 @@ def cmd_sweep(args) -> int:
     out, csv_path, plot_path = _study_outputs(study, path)
     # --quiet: errors only (failed cases and a figure that could not be drawn, on stderr)
     say = (lambda *a, **k: None) if args.quiet else print
-    say(f"{path.name}: {n} cases of {type(scene).__name__} ({mode} of "
+    say(f"{path.name}: {count(n, 'case')} of {type(scene).__name__} ({mode} of "
         f"{', '.join(vary)}), t_end {t_end:g} s, {mesh.n_nodes} nodes, "
         f"workers {workers or 'all cores'}; results → {out}")
     try:

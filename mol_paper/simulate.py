@@ -12,6 +12,7 @@ from .integrate.backward_euler import DEFAULT_DT
 from .laws.kernels import JIT
 from .problem.scenes import Bath, Wicking
 from .solution import Solution, SolverError
+from .text import count
 from .transport.dae import Discretisation
 from .transport.initial import initial_unknowns
 from .transport.mesh import Mesh
@@ -44,8 +45,8 @@ class _Progress:
     def __call__(self, t: float, steps: int) -> None:
         pos = int(self.scale * np.log(max(t, self.t0) / self.t0))
         if pos > self.shown:
-            self.bar.set_description_str(f"t = {t:.3g} s, {self.steps_before + steps} steps",
-                                         refresh=False)
+            self.bar.set_description_str(
+                f"t = {t:.3g} s, {count(self.steps_before + steps, 'step')}", refresh=False)
             self.bar.update(min(pos, 1000) - self.shown)
             self.shown = min(pos, 1000)
 
@@ -373,8 +374,8 @@ def _check_memory(solver, disc: Discretisation, n_outputs: int, mesh: Mesh) -> N
     if template < need - template:
         per_output = memory_estimate(solver, disc.n_unknowns, 1, points, deficits) - template
         n_fit = max(0, int((available - template) / per_output))
-        raise ValueError(f"t_eval: {n_outputs} output times need {what}; at most about "
-                         f"{n_fit} output times fit on this mesh")
+        raise ValueError(f"t_eval: {count(n_outputs, 'output time')} need {what}; at most "
+                         f"about {count(n_fit, 'output time')} fit on this mesh")
     # the largest mesh that fits: need grows like a n² + b n in the node count n
     per_node = disc.n_unknowns / disc.n_nodes
     a = memory_estimate(solver, per_node, 0, 0, deficits / disc.n_nodes)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
+from ..text import count
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats
 
@@ -415,7 +416,8 @@ class _StepSolver:
             stats.newton_solves += 1
             stats.newton_iterations_max = max(stats.newton_iterations_max, self.used)
         if not ok:
-            raise _NewtonFailure(f"Newton did not converge in {self.max_newton} iterations")
+            raise _NewtonFailure("Newton did not converge in "
+                                 f"{count(self.max_newton, 'iteration')}")
         return y, (y - y_old) / h
 
     def _predict(self, t0, t1, y_old, h, y_guess):
@@ -767,7 +769,7 @@ class BackwardEuler:
                 y_new, yp_new = solver.step(t, y, h_now, y)
             except _NewtonFailure as err:
                 return finish(f"backward Euler failed at t = {t:.6g} s (step {h_now:.3g} s, "
-                              f"after {stats.steps} steps): {err}", t, y, yp)
+                              f"after {count(stats.steps, 'step')}): {err}", t, y, yp)
             t_new = t + h_now
             fired = ()
             if events.n:
@@ -805,7 +807,7 @@ class BackwardEuler:
             return f"backward Euler reached max_steps = {self.max_steps} at t = {t:.6g} s"
         if time.perf_counter() > deadline:
             return (f"backward Euler exceeded max_wall_time = {self.max_wall_time:g} s at "
-                    f"t = {t:.6g} s after {stats.steps} steps")
+                    f"t = {t:.6g} s after {count(stats.steps, 'step')}")
         return None
 
     @staticmethod

@@ -22,6 +22,7 @@ import sksundae
 from scipy import sparse
 
 from ..laws.kernels import pointwise
+from ..text import count
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats, StepWatch, StopRun
 
@@ -548,7 +549,7 @@ class IDA:
                 stats.restarts += 1
             except _Guard:
                 return finish(f"IDA exceeded max_wall_time = {self.max_wall_time:g} s at "
-                              f"t = {watch.reached:.6g} s after {watch.steps} steps",
+                              f"t = {watch.reached:.6g} s after {count(watch.steps, 'step')}",
                               watch.reached)
             except _NonFinite as bad:
                 return finish(f"the residual became non-finite at t = {bad.args[0]:.6g} s "
@@ -588,8 +589,9 @@ class IDA:
                             tstop=t_end)
             stats.jacobian_evaluations = njev + int(r.njev)
             if r.status < 0:
-                return (f"IDA failed at t = {watch.reached:.6g} s after {watch.steps} "
-                        f"steps: {r.message} (status {r.status})", watch.reached)
+                return (f"IDA failed at t = {watch.reached:.6g} s after "
+                        f"{count(watch.steps, 'step')}: {r.message} (status {r.status})",
+                        watch.reached)
             if watch.stall is not None:      # ended while diagnosing a stall
                 return watch.stall_message(), watch.reached
             t_new = float(np.atleast_1d(r.t)[-1])

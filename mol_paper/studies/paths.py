@@ -53,6 +53,7 @@ from ..problem import presets
 from ..problem.initial import LAYER_ROLES, InitialState
 from ..problem.parameters import LIQUID_UNITS, MEDIUM_UNITS, Liquid, Medium
 from ..problem.scenes import SCENE_TYPES, scene_fields
+from ..text import with_article
 from ..transport.mesh import Mesh
 from ..transport.options import TransportOptions
 
@@ -342,7 +343,7 @@ def _apply_scene(scene, path: str, value):
         fields = _init_fields(scene)
         if head not in fields:
             raise ParameterPathError(
-                f"parameter {path!r} does not apply to a {type(scene).__name__} "
+                f"parameter {path!r} does not apply to {with_article(type(scene).__name__)} "
                 f"scene (it has {', '.join(sorted(fields))})")
         return _replace(scene, type(scene).__name__, [head], value)
     if head in _RUN_SETTINGS and rest:

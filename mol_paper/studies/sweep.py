@@ -57,6 +57,7 @@ from ..problem import presets
 from ..problem.parameters import Liquid, Medium
 from ..problem.scenes import scene_type
 from ..problem.serialise import scene_to_dict, to_json
+from ..text import count
 from ..transport.mesh import Mesh
 from ..transport.options import TransportOptions
 from .paths import (
@@ -217,7 +218,7 @@ class SweepResult:
         return pd.DataFrame(self.rows())
 
     def __repr__(self):
-        return (f"SweepResult({len(self)} cases, {len(self.failed)} failed, parameters "
+        return (f"SweepResult({count(len(self), 'case')}, {len(self.failed)} failed, parameters "
                 f"{list(self.parameters)}, quantities {list(self.quantities)})")
 
 
