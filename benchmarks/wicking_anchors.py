@@ -157,17 +157,9 @@ def hf135() -> list[dict]:
 def hydrus() -> list[dict]:
     """HYDRUS-1D's 1INFILTR turned horizontal: sorptivity and front against Hydrus."""
     h = tw.HYDRUS_1INFILTR
-    rho_g = 1000.0 * GRAVITY
-    water = mp.Liquid(viscosity=1.0e-3, surface_tension=72e-3, density=1000.0)
-    theta_s, theta_i = 0.3308, 0.1003
-    k = 25.0 / 100.0 / 3600.0 * water.viscosity / rho_g
-    soil = mp.Medium.from_hydraulics(
-        0.01, theta_s, k, mp.VanGenuchten(alpha=1.433 / rho_g, n=1.506,
-                                          air_entry_pressure=1e-3))
-    scene = mp.Wicking(soil, water, 1.0,
-                       initial=mp.InitialState(pore_saturation=theta_i / theta_s))
     t_end = 900.0
-    sol = mp.simulate(scene, t_end, t_eval=np.linspace(0.0, t_end, 31), mesh=_uniform(200))
+    sol = mp.simulate(tw.hydrus_1infiltr_scene(), t_end, t_eval=np.linspace(0.0, t_end, 31),
+                      mesh=_uniform(200))
     per_sqrt_hour = 100.0 * math.sqrt(3600.0 / t_end)   # [m/√s at t_end] → [cm/√h]
     ours = {"2 q √t": 2.0 * sol.inlet_flux[-1] * t_end * per_sqrt_hour,
             "I/√t": sol.absorbed_volume[-1] * per_sqrt_hour}

@@ -693,6 +693,20 @@ HYDRUS_1INFILTR = dict(
     front=np.array([61.925, 87.51538, 123.71, 138.28846]))
 
 
+def hydrus_1infiltr_scene() -> mp.Wicking:
+    """HYDRUS-1D's 1INFILTR column (loam, van Genuchten) as a horizontal 1 m strip of
+    water from θ_i = 0.1003 (its printed initial content)."""
+    rho_g = 1000.0 * GRAVITY
+    water = mp.Liquid(viscosity=1.0e-3, surface_tension=72e-3, density=1000.0)
+    theta_s, theta_i = 0.3308, 0.1003
+    k = 25.0 / 100.0 / 3600.0 * water.viscosity / rho_g
+    soil = mp.Medium.from_hydraulics(
+        0.01, theta_s, k, mp.VanGenuchten(alpha=1.433 / rho_g, n=1.506,
+                                          air_entry_pressure=1e-3))
+    return mp.Wicking(soil, water, 1.0,
+                      initial=mp.InitialState(pore_saturation=theta_i / theta_s))
+
+
 def test_horizontal_infiltration_matches_hydrus_1infiltr():
     """Hydrus-1D's 1INFILTR soil (van Genuchten–Mualem θ_r = 0, θ_s = 0.3308,
     α = 0.01433 1/cm, n = 1.506, K_s = 25 cm/h) infiltrating horizontally from h = 0
@@ -708,16 +722,8 @@ def test_horizontal_infiltration_matches_hydrus_1infiltr():
     differ by 3.3e-3 at 1 h, and its printed θ_i = 0.1003 is 4e-3 above van Genuchten's
     θ at its initial head −729.7 cm (0.09990; its tabulated hydraulic functions)."""
     h = HYDRUS_1INFILTR
-    rho_g = 1000.0 * GRAVITY
-    water = mp.Liquid(viscosity=1.0e-3, surface_tension=72e-3, density=1000.0)
-    theta_s, theta_i = 0.3308, 0.1003
-    k = 25.0 / 100.0 / 3600.0 * water.viscosity / rho_g
-    soil = mp.Medium.from_hydraulics(
-        0.01, theta_s, k, mp.VanGenuchten(alpha=1.433 / rho_g, n=1.506,
-                                          air_entry_pressure=1e-3))
-    scene = mp.Wicking(soil, water, 1.0,
-                       initial=mp.InitialState(pore_saturation=theta_i / theta_s))
     t_end = 900.0
+    scene = hydrus_1infiltr_scene()
     sol = mp.simulate(scene, t_end, t_eval=np.linspace(0.0, t_end, 31), mesh=_uniform(200))
     per_sqrt_hour = 100.0 * math.sqrt(3600.0 / t_end)   # [m/√s at t_end] → [cm/√h]
     ours_flux = 2.0 * sol.inlet_flux[-1] * t_end * per_sqrt_hour
