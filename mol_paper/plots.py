@@ -7,7 +7,9 @@ Every function draws on ``ax`` (``axes`` for plot_sweep; a new figure if None) a
 the figure to ``path`` if given (any format matplotlib writes, by the suffix); the
 ``plot_*`` functions return the Axes, the composed figures (:func:`compose`,
 :func:`overview`, :func:`summary`, :func:`wicking_summary`, :func:`plot_sweep`) the
-Figure."""
+Figure. A panel of a sheet (profiles through the thickness, strain, curvature, the
+hygro-expansive strain) refuses a strip's solution, and the strip's profile a sheet's,
+with a ``ValueError`` naming the panel to use."""
 
 from __future__ import annotations
 
@@ -69,6 +71,14 @@ def _notes(ax, notes) -> None:
         ax.set_title("\n".join(notes), fontsize="x-small", color="0.3")
 
 
+def _on(sol, domain: str, name: str, instead: str) -> None:
+    """Refuse a panel drawn for another kind of scene (a sheet's thickness, a strip's
+    length) instead of drawing mislabelled or empty axes."""
+    if sol.scene.domain != domain:
+        raise ValueError(f"{name} draws a {domain}'s solution; this one is of a "
+                         f"{type(sol.scene).__name__} (use {instead})")
+
+
 def plot_profiles(sol, times, ax=None, fibers: bool = True, *, path=None):
     """Pore (solid) and fiber (dashed) saturation through the thickness at ``times`` [s].
 
@@ -77,6 +87,7 @@ def plot_profiles(sol, times, ax=None, fibers: bool = True, *, path=None):
     axes as not reached. Like every function here, the figure is saved to ``path`` if
     given; the Axes are returned.
     """
+    _on(sol, "sheet", "plot_profiles", "plot_strip_profiles")
     return _saved(_saturation_profiles(_axes(ax), sol, times, fibers, sol.z * 1e6, "z [µm]"),
                   path)
 
@@ -105,6 +116,7 @@ def plot_strip_profiles(sol, times=None, ax=None, fibers: bool = True, *, path=N
     """Pore (solid) and fiber (dashed) saturation along a wicking strip at ``times`` [s]
     (default: 1/64, 1/16 and 1/4 of the run, and its end), x from the wetted end [mm];
     saved to ``path`` if given."""
+    _on(sol, "strip", "plot_strip_profiles", "plot_profiles")
     return _saved(_saturation_profiles(_axes(ax), sol, _strip_times(sol, times), fibers,
                                        sol.x * 1e3, "x from the wetted end [mm]"), path)
 
@@ -222,6 +234,7 @@ _YLABEL = {"strain": "mean strain ε0 [-]", "curvature": "curvature κ [1/m]"}
 def plot_strain(sol, ax=None, label: str | None = None, *, path=None):
     """Mean strain ε0 vs log time (figure type 6.5); t = 0 is left out; saved to ``path``
     if given."""
+    _on(sol, "sheet", "plot_strain", "plot_wetted_length or plot_uptake: a strip does not swell")
     return _saved(_plot_vs_log_time(sol, sol.strain, ax, label, _YLABEL["strain"]), path)
 
 
@@ -229,6 +242,7 @@ def plot_curvature(sol, ax=None, label: str | None = None, *, path=None):
     """Curvature κ vs log time (figure type 6.9a); κ < 0 is a downward curl (swollen top).
     A mirror-symmetric scene does not curl (κ = 0 exactly); the panel says so. Saved to
     ``path`` if given."""
+    _on(sol, "sheet", "plot_curvature", "plot_wetted_length or plot_uptake: a strip does not curl")
     ax = _plot_vs_log_time(sol, sol.curvature, ax, label, _YLABEL["curvature"])
     ax.axhline(0.0, color="0.7", lw=0.8)
     if sol.scene.is_mirror_symmetric:
@@ -243,6 +257,7 @@ def plot_hygro_strain_profile(sol, ax=None, time: float | None = None, *, path=N
     At the output time of maximum |κ|, or at the output nearest ``time`` [s].
     Layer interfaces are marked by thin vertical lines. Saved to ``path`` if given.
     """
+    _on(sol, "sheet", "plot_hygro_strain_profile", "plot_strip_profiles: a strip does not swell")
     ax = _axes(ax)
     k = int(np.argmax(np.abs(sol.curvature))) if time is None else _nearest(sol, [time])[0]
     label = f"t = {sol.t[k]:.3g} s, κ = {sol.curvature[k]:.3g} 1/m"

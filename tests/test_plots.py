@@ -172,3 +172,18 @@ def test_every_figure_function_saves_to_path(coated, tmp_path):
         ax = draw(tmp_path / name)
         assert isinstance(ax, matplotlib.axes.Axes) and (tmp_path / name).stat().st_size > 0
         plt.close("all")
+
+
+def test_a_panel_of_the_other_kind_of_scene_is_refused(coated):
+    """A sheet's panels (thickness, strain, curvature) on a strip and a strip's profile
+    on a sheet are refused, naming the panel to use, instead of drawing mislabelled or
+    empty axes."""
+    strip = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.005), 0.1, mesh=mp.Mesh(20))
+    for draw, instead in ((lambda: plots.plot_profiles(strip, [0.05]), "plot_strip_profiles"),
+                          (lambda: plots.plot_strain(strip), "plot_wetted_length"),
+                          (lambda: plots.plot_curvature(strip), "plot_wetted_length"),
+                          (lambda: plots.plot_hygro_strain_profile(strip), "plot_strip"),
+                          (lambda: plots.plot_strip_profiles(coated), "plot_profiles")):
+        with pytest.raises(ValueError, match=instead):
+            draw()
+    plt.close("all")
