@@ -176,6 +176,15 @@ class _SceneBase:
         if not isinstance(self.initial, InitialState):
             raise ValueError(f"{name}.initial = {self.initial!r} must be an InitialState")
         self.initial.check_layers(self.sheet.layers, name, self.domain)
+        for d in conditions:
+            bathed = [b for b in conditions if isinstance(b, Bath) and isinstance(d, Dose)
+                      and b.face == d.face and b.start <= d.start]
+            if bathed:
+                raise ValueError(
+                    f"{name}.conditions: {d!r} is put on the {d.face} face, which is in "
+                    f"liquid from t = {bathed[0].start:g} s on (held at p_c = 0): the bath "
+                    "would take the dose's place and it would never be absorbed; leave "
+                    "one of them out, or start the bath after the dose")
         names = [n for _, n in self.dose_names()]
         if len(set(names)) != len(names):
             raise ValueError(f"{name}.conditions: dose names {names} are not unique")
@@ -230,6 +239,8 @@ class Scene(_SceneBase):
     liquid : Liquid
     conditions : tuple of Bath or Dose
         E.g. duplex printing: ``(Dose("top", 8.7e-6), Dose("bottom", 8.7e-6, start=1.0))``.
+        A dose on a face that is in a bath by then is refused (the bath holds the face
+        at p_c = 0; the dose would never be absorbed).
     exploit_symmetry : bool
         Solve half of a mirror-symmetric scene (False: always the whole thickness).
     initial : InitialState

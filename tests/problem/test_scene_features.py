@@ -238,3 +238,16 @@ def test_one_layer_is_the_stack_of_its_parts(fractions, conditions):
         assert set(split.events) == set(one.events)
         for name, t_event in one.events.items():
             assert split.events[name] == pytest.approx(t_event, rel=tol)
+
+
+def test_a_dose_on_a_face_already_in_a_bath_is_refused():
+    """A bathed face is held at p_c = 0: a dose put there at or after the bath's start
+    would never be absorbed (and never reported), so the scene is refused; a dose on the
+    other face, or before the bath starts, is a valid scene."""
+    sheet = mp.Sheet(P.MONDI_CF)
+    for bath_start, dose_start in ((0.0, 0.0), (0.0, 1.0), (1.0, 1.0)):
+        with pytest.raises(ValueError, match="never be absorbed"):
+            mp.Scene(sheet, P.DW, (mp.Bath("top", start=bath_start),
+                                   mp.Dose("top", 8.7e-6, start=dose_start)))
+    mp.Scene(sheet, P.DW, (mp.Bath("top", start=1.0), mp.Dose("top", 8.7e-6)))
+    mp.Scene(sheet, P.DW, (mp.Bath("bottom"), mp.Dose("top", 8.7e-6)))
