@@ -52,6 +52,11 @@ def _check(args) -> None:
         raise _UsageError(str(err)) from None
 
 
+
+def _when(t: float) -> str:
+    """A time the run may not have reached (nan): "–" then, as ``mol-paper run`` says."""
+    return "– (not reached)" if np.isnan(t) else f"{t:.4g} s"
+
 def main(argv=None) -> int:
     try:
         return _main(argv)
@@ -84,10 +89,11 @@ def _main(argv) -> int:
     ref = mp.simulate(mp.Immersion(plain, P.DW), args.t_end, t_eval=t, mesh=mesh)
     onset, onset_plain = entry_time(sol), entry_time(ref)
     print("Immersion of MondiCF coated on both sides, demi water")
-    print(f"  liquid enters the paper at {onset:.4g} s "
-          f"(plain paper: {onset_plain:.3g} s; onset delay {onset - onset_plain:.4g} s)")
-    print(f"  mean fiber saturation 50 % at {t_fiber_50(sol):.4g} s, "
-          f"95 % at {t_fiber_95(sol):.4g} s")
+    delay = "" if np.isnan(onset) else f"; onset delay {onset - onset_plain:.4g} s"
+    print(f"  liquid enters the paper at {_when(onset)} "
+          f"(plain paper: {onset_plain:.3g} s{delay})")
+    print(f"  mean fiber saturation 50 % at {_when(t_fiber_50(sol))}, "
+          f"95 % at {_when(t_fiber_95(sol))}")
     print(f"  absorbed {sol.absorbed_volume[-1] * 1e6:.4g} ml/m², "
           f"max |mass balance error| / absorbed = {mass_balance(sol):.2e}")
     st = sol.stats

@@ -64,3 +64,14 @@ def test_main_job_help_gives_the_defaults_in_plain_text(capsys):
     text = " ".join(out.split())
     assert "(default 200)" in text and "(default 10)" in text
     assert "(default immersion_coated_mondicf.png)" in text and "``" not in text
+
+
+def test_main_job_says_which_times_a_short_run_did_not_reach(tmp_path, capsys):
+    """To 0.05 s the liquid has not crossed the coating and the fibers are far from
+    half full: the summary says "not reached", never "nan s"."""
+    assert main_job.main(["--nodes", "20", "--t-end", "0.05",
+                          "--out", str(tmp_path / "o.png")]) == 0
+    text = capsys.readouterr().out
+    assert "nan" not in text
+    assert "enters the paper at – (not reached)" in text
+    assert "50 % at – (not reached), 95 % at – (not reached)" in text
