@@ -34,6 +34,7 @@ from .problem import presets as P
 from .problem.parameters import COATED_SIDES
 from .problem.scenes import CURL_TEST_DOSE
 from .studies.paths import PATH_FAMILIES
+from .text import count
 
 __all__ = ["main", "build_run", "Run", "BASE_KEYS", "STUDY_KEYS"]
 
@@ -196,6 +197,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
                         f"NAME], or {where_set('coating', 'Coating')} before this change")
             raise UsageError(f"{where_set(path, value)}: {msg}") from None
     scene, mesh, solver, options = run
+    _check_rounding(solver, options, changes, where, where_set)
     per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
                          integer=True)
     # the memory check counts the outputs first: 1e8 per decade is gigabytes of times
@@ -272,10 +274,35 @@ def _stop_at(name: str, value):
     return None if value is None else _number(name, value, low=-math.inf)
 
 
+def _kink_path(changes: dict):
+    """The last of ``changes`` (path → value) that sets the kink smoothing, or None."""
+    return next((p for p in reversed(list(changes))
+                 if p.rsplit(".", 1)[-1] == "kink_smoothing"), None)
+
+
+def _check_rounding(solver, options, changes: dict, where, where_set) -> None:
+    """``check_rounding`` (``from mol_paper.simulate import check_rounding``), its
+    refusal a UsageError naming the change that set the kink smoothing and backward
+    Euler as an option (``--solver be``, or ``base.solver = "be"`` in a study file)."""
+    from .simulate import check_rounding
+    try:
+        check_rounding(solver, options, backward_euler=_solver_be(where))
+    except ValueError as err:
+        path = _kink_path(changes)
+        what = where("set") if path is None else where_set(path, changes[path])
+        raise UsageError(f"{what}: {err}") from None
+
+
+def _solver_be(where) -> str:
+    """How backward Euler is chosen, as ``where`` names the solver key."""
+    key = where("solver") or "solver"
+    return f"{key} be" if key.startswith("--") else f'{key} = "be"'
+
+
 def _check_memory(run: tuple, n_outputs: int, changes: dict, where, where_set) -> None:
-    """:func:`mol_paper.simulate.check_memory` of ``run`` = (scene, mesh, solver,
-    options) with ``n_outputs`` output times, its refusal a UsageError naming the
-    option that sets the larger part."""
+    """``check_memory`` (``from mol_paper.simulate import check_memory``) of ``run`` =
+    (scene, mesh, solver, options) with ``n_outputs`` output times, its refusal a
+    UsageError naming the option that sets the larger part."""
     from .simulate import check_memory
     scene, mesh, solver, options = run
     try:
@@ -320,7 +347,7 @@ def _summary(sol) -> str:
                 f"{sol.front_position(level)[-1] * 1e3:.4g} mm, "
                 f"uptake {sol.absorbed_volume[-1]:.4g} m³/m², inlet flux "
                 f"{sol.inlet_flux[-1]:.4g} m/s at t = {sol.t[-1]:.4g} s; {stop}"
-                f"mass balance {mb:.1e}; {st.get('steps')} steps{_restarts(st)}, "
+                f"mass balance {mb:.1e}; {count(st.get('steps'), 'step')}{_restarts(st)}, "
                 f"{st.get('wall_time', math.nan):.2f} s wall")
     q = evaluate(sol, DEFAULT)
     if sol.scene.is_mirror_symmetric:
@@ -334,7 +361,7 @@ def _summary(sol) -> str:
     return (f"paper wets at {t(q['t_penetration'])}; fibers 50 % at {t(q['t_fiber_50'])}, "
             f"95 % at {t(q['t_fiber_95'])}; {dose}"
             f"strain final {q['strain_final']:.4g}, max {q['strain_max']:.4g}; {curl}; "
-            f"mass balance {mb:.1e}; {st.get('steps')} steps{_restarts(st)}, "
+            f"mass balance {mb:.1e}; {count(st.get('steps'), 'step')}{_restarts(st)}, "
             f"{st.get('wall_time', math.nan):.2f} s wall")
 
 
@@ -520,7 +547,7 @@ def cmd_sweep(args) -> int:
     out, csv_path, plot_path = _study_outputs(study, path)
     # --quiet: errors only (failed cases and a figure that could not be drawn, on stderr)
     say = (lambda *a, **k: None) if args.quiet else print
-    say(f"{path.name}: {n} cases of {type(scene).__name__} ({mode} of "
+    say(f"{path.name}: {count(n, 'case')} of {type(scene).__name__} ({mode} of "
         f"{', '.join(vary)}), t_end {t_end:g} s, {mesh.n_nodes} nodes, "
         f"workers {workers or 'all cores'}; results → {out}")
     try:
@@ -529,9 +556,17 @@ def cmd_sweep(args) -> int:
                        workers=workers, out=out, resume=resume,
                        progress=False if args.quiet else None)
     except ValueError as err:   # e.g. a results file of another study (paths: _check_cases)
-        raise UsageError(str(err)) from None
+        msg = str(err)
+        if msg.endswith(_PYTHON_NO_RESUME):   # name what the command line offers instead
+            msg = msg.removesuffix(_PYTHON_NO_RESUME) + (
+                "use another file (study.out) or --no-resume (study.resume = false)")
+        raise UsageError(msg) from None
     _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)
     return 1 if result.failed else 0
+
+
+# how sweep() ends its refusal of a results file of another study (Python's way out)
+_PYTHON_NO_RESUME = "use another file or resume=False"
 
 
 def _check_cases(run: Run, specs: list[dict]) -> None:
@@ -551,6 +586,8 @@ def _check_cases(run: Run, specs: list[dict]) -> None:
             except ValueError as err:
                 msg = str(err).removeprefix(f"parameter {path!r}: ")
                 raise UsageError(f'vary."{path}" = {value!r}: {msg}') from None
+        _check_rounding(solver, options, spec, lambda k: f"base.{k}",
+                        lambda p, v: f'vary."{p}" = {v!r}')
 
 
 def _study_resume(study: dict) -> bool:
@@ -701,7 +738,9 @@ def _parser() -> _Parser:
     r.add_argument("--nodes", type=int, help="mesh nodes of the solved domain (default 200)")
     r.add_argument("--grading", type=float, help="mesh grading in [0, 1) (default 0.8)")
     r.add_argument("--solver", choices=("ida", "be"), help="IDA (default) or backward Euler")
-    r.add_argument("--rtol", type=float, help="IDA relative tolerance (default 1e-4)")
+    r.add_argument("--rtol", type=float, help="IDA relative tolerance (default 1e-4); "
+                   "below ~1e-6 it tightens the result only with a lower --atol (the "
+                   "absolute tolerance dominates)")
     r.add_argument("--atol", type=float, help="IDA absolute tolerance (default 1e-6)")
     r.add_argument("--dt", type=float, help="backward-Euler step [s], uniform when given "
                    "(default: 1e-4 uniform through a sheet; along a strip a geometric "
@@ -766,6 +805,7 @@ _EXAMPLE_TOML = """example study.toml:
 
 def main(argv=None) -> int:
     ap = _parser()
+    args = None
     try:
         args = ap.parse_args(argv)
         if args.version:
@@ -787,8 +827,10 @@ def main(argv=None) -> int:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted (finished cases of a sweep are kept in its results "
-              "file)", file=sys.stderr)
+        # only a sweep keeps something: the cases it finished
+        kept = (" (finished cases are kept in the results file)"
+                if getattr(args, "command", None) == "sweep" else "")
+        print(f"{PROG}: interrupted{kept}", file=sys.stderr)
         return 130
 
 

@@ -12,6 +12,7 @@ from .integrate.backward_euler import DEFAULT_DT
 from .laws.kernels import JIT
 from .problem.scenes import Bath, Wicking
 from .solution import Solution, SolverError
+from .text import count
 from .transport.dae import Discretisation
 from .transport.initial import initial_unknowns
 from .transport.mesh import Mesh
@@ -20,7 +21,7 @@ from .transport.phase import Phase
 from .transport.stack import LayerStack
 
 __all__ = ["simulate", "scene_solver", "STRIP_GROWTH", "available_memory", "check_memory",
-           "memory_estimate"]
+           "memory_estimate", "check_rounding"]
 
 #: the step growth of backward Euler's default grid along a wicking strip
 #: (``BackwardEuler(dt=None)``, from 1e-4 s): a front moving as √t has no time scale of
@@ -44,8 +45,8 @@ class _Progress:
     def __call__(self, t: float, steps: int) -> None:
         pos = int(self.scale * np.log(max(t, self.t0) / self.t0))
         if pos > self.shown:
-            self.bar.set_description_str(f"t = {t:.3g} s, {self.steps_before + steps} steps",
-                                         refresh=False)
+            self.bar.set_description_str(
+                f"t = {t:.3g} s, {count(self.steps_before + steps, 'step')}", refresh=False)
             self.bar.update(min(pos, 1000) - self.shown)
             self.shown = min(pos, 1000)
 
@@ -165,7 +166,7 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     solver = scene_solver(solver, scene)
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
-    _check_rounding(solver, options)
+    check_rounding(solver, options)
 
     stack, faces, wettable, disc = _discretise(scene, mesh, options)
     _check_memory(solver, disc, len(t_eval), mesh)
@@ -277,8 +278,12 @@ def _bounds(disc: Discretisation, solver) -> tuple[float, float, float]:
     return scale * pc_max, 10.0 * scale, 1e-5
 
 
-def _check_rounding(solver, options: TransportOptions) -> None:
-    """``ValueError`` if IDA is asked to integrate a kink sharper than it can follow."""
+def check_rounding(solver, options: TransportOptions, *,
+                   backward_euler: str = "solver=BackwardEuler(...)") -> None:
+    """``ValueError`` if IDA is asked to integrate a kink sharper than it can follow
+    (``options.kink_smoothing`` below ``IDA_SHARPEST_SMOOTHING``), the check
+    :func:`simulate` makes first. ``backward_euler`` is how the message names the way
+    to backward Euler (the command line: ``--solver be``)."""
     w = options.kink_smoothing
     if isinstance(solver, IDA) and w < IDA_SHARPEST_SMOOTHING:
         raise ValueError(
@@ -288,7 +293,7 @@ def _check_rounding(solver, options: TransportOptions) -> None:
             "of ~atol/(filling rate) at each node's crossing of full saturation and crawls "
             "where many nodes fill at once (the plain MondiCF immersion is refused by the "
             "stall detector on 200-800 nodes at 0, on 400 nodes at 0.002); use "
-            f"kink_smoothing >= {IDA_SHARPEST_SMOOTHING:g}, or solver=BackwardEuler(...), "
+            f"kink_smoothing >= {IDA_SHARPEST_SMOOTHING:g}, or {backward_euler}, "
             "which takes any (docs/regularisation.md)")
 
 
@@ -369,8 +374,8 @@ def _check_memory(solver, disc: Discretisation, n_outputs: int, mesh: Mesh) -> N
     if template < need - template:
         per_output = memory_estimate(solver, disc.n_unknowns, 1, points, deficits) - template
         n_fit = max(0, int((available - template) / per_output))
-        raise ValueError(f"t_eval: {n_outputs} output times need {what}; at most about "
-                         f"{n_fit} output times fit on this mesh")
+        raise ValueError(f"t_eval: {count(n_outputs, 'output time')} need {what}; at most "
+                         f"about {count(n_fit, 'output time')} fit on this mesh")
     # the largest mesh that fits: need grows like a n² + b n in the node count n
     per_node = disc.n_unknowns / disc.n_nodes
     a = memory_estimate(solver, per_node, 0, 0, deficits / disc.n_nodes)

@@ -179,6 +179,35 @@ workers = 1
     assert len((tmp_path / "res" / "s.jsonl").read_text().splitlines()) == 2
 
 
+def test_a_results_file_of_another_study_names_the_command_line_way_out(tmp_path, capsys):
+    """The refusal to resume from another study's results file names --no-resume and
+    study.out, not the Python API's resume=False."""
+    vary = "[vary]\n'paper.porosity' = [0.4]\n[study]\nworkers = 1\n"
+    assert main(["sweep", _study(tmp_path, BASE + vary), "--quiet"]) == 0
+    other = _study(tmp_path, BASE.replace("t_end = 0.02", "t_end = 0.03") + vary)
+    err = _error(capsys, ["sweep", other, "--quiet"], "holds cases of a different study",
+                 "use another file (study.out) or --no-resume (study.resume = false)")
+    assert "resume=False" not in err
+    assert main(["sweep", other, "--quiet", "--no-resume"]) == 0
+
+
+def test_ctrl_c_says_what_is_kept_only_for_a_sweep(tmp_path, capsys, monkeypatch):
+    """Interrupted: status 130; a sweep's message says its finished cases are kept, a
+    single run's says only that it was interrupted."""
+    import mol_paper.studies.sweep as sweep_module
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(mp, "simulate", interrupt)
+    monkeypatch.setattr(sweep_module, "sweep", interrupt)
+    assert main(["run", "curl", *SMALL]) == 130
+    assert capsys.readouterr().err.strip() == "mol-paper: interrupted"
+    toml = _study(tmp_path, BASE + "[vary]\n'paper.porosity' = [0.4]\n")
+    assert main(["sweep", toml, "--quiet"]) == 130
+    assert capsys.readouterr().err.strip() == (
+        "mol-paper: interrupted (finished cases are kept in the results file)")
+
+
 def test_sweep_quiet_prints_errors_only(tmp_path, capsys):
     # case 1 fails (3 solver steps): its line goes to stderr, nothing else is printed
     toml = _study(tmp_path, BASE + """
@@ -566,6 +595,28 @@ def test_sweep_worker_count_below_one_is_refused_naming_the_option_as_typed(
     assert not (tmp_path / "study.jsonl").exists()
 
 
+def test_a_kink_too_sharp_for_ida_is_a_usage_error_naming_the_change(tmp_path, capsys):
+    """kink_smoothing below IDA's sharpest (0.003) is refused before anything runs, as
+    other out-of-range values are (status 2): on the command line naming the --set change
+    and offering --solver be, in a study file naming the key (base or vary) and offering
+    base.solver = "be" (a study's cases all failed with status 1 before); the Python
+    message keeps solver=BackwardEuler(...)."""
+    err = _error(capsys, ["run", "immersion", "--set", "options.kink_smoothing=0.001"],
+                 "is below 0.003", "or --solver be,")
+    assert err.startswith("mol-paper: error: --set options.kink_smoothing=0.001: "
+                          "TransportOptions.kink_smoothing = 0.001 is below"), err
+    assert "BackwardEuler" not in err
+    base = _study(tmp_path, BASE + 'set = {"options.kink_smoothing" = 0.001}\n'
+                  "[vary]\n'paper.porosity' = [0.4]\n")
+    _error(capsys, ["sweep", base], 'base.set."options.kink_smoothing" = 0.001: ',
+           'or base.solver = "be",')
+    vary = _study(tmp_path, BASE + "[vary]\n'options.kink_smoothing' = [0.1, 0.001]\n")
+    _error(capsys, ["sweep", vary], 'vary."options.kink_smoothing" = 0.001: ')
+    assert not (tmp_path / "study.jsonl").exists()
+    with pytest.raises(ValueError, match=r"or solver=BackwardEuler\(\.\.\.\),"):
+        mp.simulate(CURL, 1e-3, options=mp.TransportOptions(kink_smoothing=0.001))
+
+
 @pytest.mark.parametrize("vary, fragments", [
     ("'paper.porsity' = [0.4]", ["vary.paper.porsity", "unknown parameter"]),
     ("'paper.porosity' = [0.4, 1.4]", ['vary."paper.porosity" = 1.4', "porosity", "(0.0, 1.0)"]),
@@ -800,6 +851,17 @@ def test_the_plot_help_says_what_each_scene_draws(capsys):
     plot = text[text.index("--plot"):text.index("exit status")]
     assert "curvature" in plot and "wicking: profiles along the strip, wetted length" \
         in plot
+
+
+def test_the_rtol_help_says_a_tight_rtol_needs_a_lower_atol(capsys):
+    """With the default atol 1e-6 the absolute tolerance dominates the error weights of
+    O(1) unknowns once rtol < 1e-6: the help says to lower --atol with it."""
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    start = text.index("--rtol RTOL IDA")
+    rtol = text[start:text.index("--atol ATOL", start)]
+    assert "1e-6" in rtol and "--atol" in rtol
 
 
 def test_the_summary_names_ida_restarts(capsys):

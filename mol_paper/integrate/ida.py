@@ -22,6 +22,7 @@ import sksundae
 from scipy import sparse
 
 from ..laws.kernels import pointwise
+from ..text import count
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats, StepWatch, StopRun
 
@@ -372,7 +373,12 @@ class IDA:
     Parameters
     ----------
     rtol : float
-        Relative tolerance, in [1e-14, 1e-2].
+        Relative tolerance, in [1e-14, 1e-2]. The error weights are
+        ``1/(rtol |y| + atol)`` on unknowns of order 1, so with the default
+        ``atol = 1e-6`` a rtol below ~1e-6 no longer tightens the result (the absolute
+        tolerance dominates: plain immersion on ``Mesh(60)`` keeps its largest S_p error
+        at ~2e-5 from rtol 1e-6 to 1e-10); lower ``atol`` with it (rtol 1e-8 with
+        atol 1e-11: 8.5e-9).
     atol : float
         Absolute tolerance, in (0, 1e-2]. One scalar: a system's unknowns are O(1)
         (:mod:`~mol_paper.integrate.base`); a system's ``atol_scale`` multiplies it
@@ -543,7 +549,7 @@ class IDA:
                 stats.restarts += 1
             except _Guard:
                 return finish(f"IDA exceeded max_wall_time = {self.max_wall_time:g} s at "
-                              f"t = {watch.reached:.6g} s after {watch.steps} steps",
+                              f"t = {watch.reached:.6g} s after {count(watch.steps, 'step')}",
                               watch.reached)
             except _NonFinite as bad:
                 return finish(f"the residual became non-finite at t = {bad.args[0]:.6g} s "
@@ -583,8 +589,9 @@ class IDA:
                             tstop=t_end)
             stats.jacobian_evaluations = njev + int(r.njev)
             if r.status < 0:
-                return (f"IDA failed at t = {watch.reached:.6g} s after {watch.steps} "
-                        f"steps: {r.message} (status {r.status})", watch.reached)
+                return (f"IDA failed at t = {watch.reached:.6g} s after "
+                        f"{count(watch.steps, 'step')}: {r.message} (status {r.status})",
+                        watch.reached)
             if watch.stall is not None:      # ended while diagnosing a stall
                 return watch.stall_message(), watch.reached
             t_new = float(np.atleast_1d(r.t)[-1])
