@@ -100,6 +100,7 @@ class Solution:
         stall detector advanced. Backward Euler adds ``newton_iterations``,
         ``newton_solves``, ``newton_iterations_mean``, ``newton_iterations_max`` (per step
         solve), ``line_search_backtracks``, ``continuations``, ``newton_stagnations``,
+        ``balance_corrections`` (stall-accepted steps whose balance was made exact),
         ``newton_residual_max`` and ``ordered_sweeps`` (docs/backward_euler.md).
     status, message : int, str
         0 and "ok" for a completed run; a wicking strip whose ``stop_at`` position the

@@ -163,6 +163,63 @@ class _Newton:
         self.stats.newton_stagnations += 1
         self.stats.newton_residual_max = max(self.stats.newton_residual_max, norm)
 
+    def conserve(self, t1, y, y_old, h, rows, cols, vals):
+        """A stagnated step's state ``y`` (the last residual evaluated) with its discrete
+        balance made exact: ``y`` moved by the Newton update of the balance alone, or
+        ``y`` itself.
+
+        A stall rule accepts a state whose scaled residual r keeps the balance only to
+        ``_BALANCE_TOL`` of the capacity, and the residues w·r have one sign step after
+        step (MondiNF curl test, Mesh(800), Δt = 1e-3 s: ≈ 1e-14 each, 1.2e-10 of the
+        absorbed volume over 2000 steps). w·r is linear in the state (the storage is the
+        change of content, the fluxes cancel between neighbours), so the update δx of
+        J δx = (w·r) v/(w·v) with v = max(w, 0) (J: the Newton matrix of the last
+        iterate, ``rows, cols, vals`` of ``_direction``, in its coordinates) zeroes it
+        to round-off and moves each row of the liquid held by about w·r only, the
+        absorbed volumes' rows not at all (what entered stays the inflow). Made only
+        where |w·r| is above an ulp of the liquid's sum, and taken only if it changes no
+        unknown by more than ``newton_tol``, lowers |w·r| and leaves ‖r‖ within its
+        floor: the state is still the step's solution to the tolerance."""
+        if self.balance is None:
+            return y
+        r_y, f_y = self.last_scaled, self.res.copy()   # y's (the caller's last residual)
+        norm = float(np.sqrt(r_y @ r_y))
+        b = float(self.balance @ r_y)
+        # below an ulp of the liquid's sum w·r is the summation's own round-off: moving
+        # the state by it would only decide differently between runs equal to round-off
+        # (a scene and its mirror image)
+        if abs(b) <= np.finfo(float).eps * float(np.abs(self.balance)
+                                                 @ (np.abs(y) + np.abs(y_old))):
+            return y
+        # the rows of the liquid held (w > 0) take the correction, the absorbed volumes
+        # (w < 0) keep theirs: what entered stays the inflow (a dose stays the dose)
+        v = np.maximum(self.balance, 0.0)
+        rhs = b / float(self.balance @ v) * np.where(self.differential, v / h, v)
+        ab = self.ab
+        ab[:] = 0.0
+        ab[self.uband + rows - cols, cols] = vals
+        try:
+            dx = linalg.solve_banded((self.lband, self.uband), ab, rhs,
+                                     overwrite_ab=True, check_finite=False)
+        except (linalg.LinAlgError, ValueError):
+            return y
+        if self.coordinates is None:
+            y_new = y - dx
+        else:
+            # from y's own coordinates (the matrix is the last iterate's), unclipped: a fiber
+            # at S_f = 0 or 1 clipped back would keep part of the correction's liquid
+            # (a one-signed 3e-15 of the capacity per step left of 1e-14)
+            y_new = self.coordinates.to_state(self.coordinates.to_coordinates(y) - dx)
+        if not (np.isfinite(y_new).all() and np.max(np.abs(y_new - y)) <= self.newton_tol):
+            return y
+        new_norm = self.scaled_residual(t1, y_new, y_old, h)
+        if (abs(float(self.balance @ self.last_scaled)) < abs(b)
+                and new_norm <= max(norm, _STAGNATION_RESIDUAL)):
+            self.stats.balance_corrections += 1
+            return y_new
+        self.last_scaled, self.res[:] = r_y, f_y   # y's residual again
+        return y
+
     def newton(self, t1, y, y_old, h, max_it, tol, give_up, crawl=False,
                redistribution=False):
         """Damped Newton from ``y``: (y, converged, iterations).
@@ -202,7 +259,7 @@ class _Newton:
                     self.scaled_residual(t1, y, y_old, h)   # the balance of y itself
                     if self.at_floor(norm, rows, vals, h):
                         self._stagnated(norm)
-                        return y, True, it
+                        return self.conserve(t1, y, y_old, h, rows, cols, vals), True, it
                 if give_up is not False:
                     # no descent along the Newton direction: the linearisation in
                     # these coordinates is not trustworthy here (a caller that can
@@ -223,14 +280,14 @@ class _Newton:
                 # round-off amplified by the Newton matrix (saturated zones in
                 # pressure coordinates), further iterations cannot improve the step
                 self._stagnated(new_norm)
-                return y_try, True, it
+                return self.conserve(t1, y_try, y_old, h, rows, cols, vals), True, it
             y, norm = y_try, new_norm
             if change <= tol and final and self.at_floor(norm, rows, vals, h):
                 # the line search stagnates at a point the full update does not improve
                 # (a residual floor): accepted as before, but counted and its residual
                 # reported
                 self._stagnated(norm)
-                return y, True, it
+                return self.conserve(t1, y, y_old, h, rows, cols, vals), True, it
             if give_up and (slow >= 2 or lam < 0.01 or change <= tol
                             or crawl.crawling(y, norm)):
                 return y, False, it
@@ -642,7 +699,10 @@ class BackwardEuler:
     method with the system's analytic Jacobian (``∂F/∂y + ∂F/∂ẏ / Δt``) in
     banded form (LAPACK ``gbsv`` through :func:`scipy.linalg.solve_banded`).
     The residual is the one IDA sees; its storage term is the change of the
-    liquid content, so each step conserves liquid up to the Newton tolerance.
+    liquid content, so each step conserves liquid up to the Newton tolerance; a step
+    accepted at the residual's round-off floor is then moved (by at most
+    ``newton_tol``) so that its discrete balance is exact, else those residues add up
+    over the steps.
 
     Parameters
     ----------

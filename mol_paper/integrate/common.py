@@ -40,6 +40,7 @@ class SolverStats:
     line_search_backtracks: int = 0   #: halvings of a Newton update
     newton_residual_max: float = 0.0  #: largest scaled residual a step was accepted with
     newton_stagnations: int = 0       #: step solves accepted on a stall rule (round-off floor)
+    balance_corrections: int = 0      #: stagnated steps whose balance was then made exact
     continuations: int = 0            #: step solves that needed the permeability continuation
     ordered_sweeps: int = 0           #: ordered nonlinear Gauss–Seidel sweeps (backward Euler)
     predictions: int = 0              #: step solves started from the similarity predictor
@@ -53,7 +54,8 @@ class SolverStats:
         for name in ("steps", "step_attempts", "residual_evaluations",
                      "jacobian_evaluations", "wall_time", "newton_iterations",
                      "newton_solves", "line_search_backtracks", "continuations", "restarts",
-                     "newton_stagnations", "ordered_sweeps", "predictions"):
+                     "newton_stagnations", "balance_corrections", "ordered_sweeps",
+                     "predictions"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         self.newton_iterations_max = max(self.newton_iterations_max,
                                          other.newton_iterations_max)
@@ -77,6 +79,7 @@ class SolverStats:
                      continuations=self.continuations,
                      newton_residual_max=self.newton_residual_max,
                      newton_stagnations=self.newton_stagnations,
+                     balance_corrections=self.balance_corrections,
                      ordered_sweeps=self.ordered_sweeps,
                      predictions=self.predictions)
         return d

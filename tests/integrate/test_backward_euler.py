@@ -515,3 +515,24 @@ def test_first_step_along_a_strip_with_fibers_hands_a_crawling_front_over():
     assert sol.front_position(0.5)[-1] == pytest.approx(0.0001382281526471334, rel=1e-12)
     assert sol.absorbed_volume[-1] == pytest.approx(7.904552323152957e-05, rel=1e-12)
     assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
+
+
+@pytest.mark.parametrize("nodes,dt,t_end", [(200, 1.0, 100.0), (800, 1e-2, 2.0)])
+def test_stagnated_steps_keep_the_liquid_balance_exact(nodes, dt, t_end):
+    """MondiNF curl test: nearly every step is accepted by a stall rule at the residual's
+    round-off floor, which allows a balance residue of 1e-12 of the capacity (5.5 doses)
+    per step; these residues had one sign and added up, to 1.8e-11 / 1.9e-11 of the
+    absorbed volume over the 101 / 201 steps. Each such step is now moved (by ≤ the
+    Newton tolerance) so that its discrete balance is exact: the error stays at the
+    round-off of the liquid's sum (1.6e-14 / 3.3e-14), and the correction goes into the
+    liquid held, not into what entered (the absorbed volume is the dose)."""
+    scene = mp.CurlTest(mp.Sheet(P.MONDI_NF), P.ML4)
+    sol = mp.simulate(scene, t_end, mesh=mp.Mesh(nodes), solver=BackwardEuler(dt=dt))
+    assert sol.success
+    steps = sol.stats["steps"]
+    assert sol.stats["newton_stagnations"] >= 0.9 * steps, sol.stats
+    # the bound is steps × ≈ 3e-16: a per-step residue of 1e-14 of the capacity fails
+    assert np.abs(sol.mass_balance_error).max() <= 1e-13 * sol.absorbed_volume[-1]
+    assert abs(sol.absorbed_volume[-1] - scene.dose) <= 1e-14 * scene.dose
+    # the residues above the liquid sum's round-off were corrected (74 / 207 steps)
+    assert sol.stats["balance_corrections"] >= 0.2 * steps, sol.stats
