@@ -215,7 +215,12 @@ def misfit(sol, measured: Measurement, *, relative: bool = False, t_range=None) 
     a 10 s run against 10 s of data). ``t_range=(t0, t1)`` [s] scores only the
     measured times in that span (which the model must cover);
     ``t_range="overlap"`` the span both cover (:func:`misfit_span` returns it).
+    A wicking strip's solution is refused: it has no strain or curvature.
     """
+    if sol.scene.domain != "sheet":
+        raise ValueError(f"misfit: a {type(sol.scene).__name__} has no {measured.quantity} "
+                         "(strain and curvature are a sheet's); compare its front or uptake "
+                         "instead")
     k = sol.t > 0
     t_model = sol.t[k]
     if not k.any():

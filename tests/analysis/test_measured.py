@@ -128,3 +128,14 @@ def test_overlay_plot(curl, tmp_path):
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels[0].startswith("ML4 (RMS misfit") and labels[1] == "lab"
     assert (tmp_path / "o.png").stat().st_size > 10_000
+
+
+def test_misfit_refuses_a_strip_which_has_no_strain_or_curvature():
+    """A strip's strain and curvature are nan: scoring them would give "RMS misfit nan"
+    without a reason, so misfit (and the overlay that prints it) refuses."""
+    strip = mp.simulate(mp.Wicking(P.MONDI_CF, P.DW, 0.005), 1.0, mesh=mp.Mesh(20))
+    data = Measurement(np.array([0.1, 0.5, 1.0]), np.zeros(3), "curvature")
+    with pytest.raises(ValueError, match="Wicking has no curvature"):
+        mp.misfit(strip, data)
+    with pytest.raises(ValueError, match="Wicking has no curvature"):
+        plots.plot_measured(strip, data)
