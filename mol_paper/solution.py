@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 
@@ -210,16 +211,19 @@ class Solution:
         the means are ``field @ weights / sum(weights)`` over a layer's positions."""
         return self._weights
 
-    def save(self, path) -> None:
+    def save(self, path) -> Path:
         """Write to NetCDF (``.nc``, needs xarray: ``pip install mol_paper[io]``) or the
         scalar time series to CSV (``.csv``), by the suffix (any case; others are refused:
-        :data:`mol_paper.io.SAVE_SUFFIXES`); :func:`mol_paper.load` reads a ``.nc`` back."""
+        :data:`mol_paper.io.SAVE_SUFFIXES`); :func:`mol_paper.load` reads a ``.nc`` back.
+        Returns the path written, as ``SweepResult.to_csv`` does."""
         save(self, path)
+        return Path(path)
 
-    def to_csv(self, path) -> None:
+    def to_csv(self, path) -> Path:
         """The scalar time series (t, mean saturations, absorbed volume, strain,
-        curvature) as CSV, for spreadsheets."""
+        curvature) as CSV, for spreadsheets; returns the path written."""
         save_csv(self, path)
+        return Path(path)
 
     def _mean(self, field, layer):
         if layer is None:

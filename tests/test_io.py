@@ -206,3 +206,12 @@ def test_load_says_what_it_reads(curl, tmp_path):
         mp.load(tmp_path / "junk.nc")
     with pytest.raises(FileNotFoundError, match="no such file"):
         mp.load(tmp_path / "missing.nc")
+
+
+def test_writers_return_the_path_they_wrote(tmp_path):
+    """``Solution.save``/``to_csv`` return the path written, as ``SweepResult.to_csv``
+    does, so a script can hand it on."""
+    sol = mp.simulate(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), 0.01, mesh=mp.Mesh(20))
+    for write, name in ((sol.to_csv, "a.csv"), (sol.save, "b.csv")):
+        out = write(tmp_path / name)
+        assert out == tmp_path / name and out.stat().st_size > 0
