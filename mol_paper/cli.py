@@ -34,6 +34,7 @@ from .problem import presets as P
 from .problem.parameters import COATED_SIDES
 from .problem.scenes import CURL_TEST_DOSE
 from .studies.paths import PATH_FAMILIES
+from .studies.sweep import OtherStudyFile
 from .text import count
 
 __all__ = ["main", "build_run", "Run", "BASE_KEYS", "STUDY_KEYS"]
@@ -555,18 +556,13 @@ def cmd_sweep(args) -> int:
                        t_eval=run.t_eval, solver=run.solver, mesh=mesh, options=run.options,
                        workers=workers, out=out, resume=resume,
                        progress=False if args.quiet else None)
-    except ValueError as err:   # e.g. a results file of another study (paths: _check_cases)
-        msg = str(err)
-        if msg.endswith(_PYTHON_NO_RESUME):   # name what the command line offers instead
-            msg = msg.removesuffix(_PYTHON_NO_RESUME) + (
-                "use another file (study.out) or --no-resume (study.resume = false)")
-        raise UsageError(msg) from None
+    except OtherStudyFile as err:   # the way out the command line offers
+        raise UsageError(f"{err.reason}; use another file (study.out) or --no-resume "
+                         "(study.resume = false)") from None
+    except ValueError as err:   # e.g. an unreadable results file
+        raise UsageError(str(err)) from None
     _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)
     return 1 if result.failed else 0
-
-
-# how sweep() ends its refusal of a results file of another study (Python's way out)
-_PYTHON_NO_RESUME = "use another file or resume=False"
 
 
 def _check_cases(run: Run, specs: list[dict]) -> None:

@@ -69,7 +69,17 @@ from .paths import (
 )
 
 __all__ = ["sweep", "cases", "apply", "SweepResult", "CaseRecord", "output_times",
-           "ParameterPathError", "PATH_FAMILIES", "parse_bool", "parameter_unit"]
+           "OtherStudyFile", "ParameterPathError", "PATH_FAMILIES", "parse_bool",
+           "parameter_unit"]
+
+
+class OtherStudyFile(ValueError):
+    """The results file holds cases of another study. ``reason`` says how they differ;
+    the message adds the way out in Python (another ``out``, or ``resume=False``)."""
+
+    def __init__(self, reason: str):
+        super().__init__(f"{reason}; use another file or resume=False")
+        self.reason = reason
 
 
 def cases(parameters: dict, mode: str = "product") -> list[dict]:
@@ -331,11 +341,10 @@ def _read_done(out: Path, fingerprint: str) -> tuple[dict, _ResultsFile]:
         if not isinstance(row, dict) or "key" not in row:
             raise ValueError(f"{out}: line {n} is not a sweep record; not a sweep file?")
         if row.get("study") != fingerprint:
-            raise ValueError(
+            raise OtherStudyFile(
                 f"{out} holds cases of a different study (fingerprint "
                 f"{row.get('study')!r}, this study {fingerprint!r}: base scene, t_end, "
-                "output times, solver, mesh or options differ); use another file or "
-                "resume=False")
+                "output times, solver, mesh or options differ)")
         compact |= row["key"] in done
         done[row["key"]] = row
         results.lines[row["key"]] = line
