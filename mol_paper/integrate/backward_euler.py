@@ -196,12 +196,8 @@ class _Newton:
         # (w < 0) keep theirs: what entered stays the inflow (a dose stays the dose)
         v = np.maximum(self.balance, 0.0)
         rhs = b / float(self.balance @ v) * np.where(self.differential, v / h, v)
-        ab = self.ab
-        ab[:] = 0.0
-        ab[self.uband + rows - cols, cols] = vals
         try:
-            dx = linalg.solve_banded((self.lband, self.uband), ab, rhs,
-                                     overwrite_ab=True, check_finite=False)
+            dx = self._solve(rows, cols, vals, rhs)
         except (linalg.LinAlgError, ValueError):
             return y
         if self.coordinates is None:
@@ -305,17 +301,22 @@ class _Newton:
             else:
                 x, rows, cols, vals = self.coordinates.jacobian_entries(t1, y, yp, 1.0 / h)
         self.stats.jacobian_evaluations += 1
-        ab = self.ab
-        ab[:] = 0.0
-        ab[self.uband + rows - cols, cols] = vals
         try:
-            dx = linalg.solve_banded((self.lband, self.uband), ab, self.res,
-                                     overwrite_ab=True, check_finite=False)
+            dx = self._solve(rows, cols, vals, self.res)
         except (linalg.LinAlgError, ValueError) as err:
             raise _NewtonFailure(f"singular Newton matrix ({err})") from None
         if not np.isfinite(dx).all():
             raise _NewtonFailure("Newton produced a non-finite update")
         return x, rows, cols, vals, dx
+
+    def _solve(self, rows, cols, vals, rhs):
+        """``dx`` of ``J dx = rhs``, J the Newton matrix of the entries ``rows, cols,
+        vals`` in banded form (raises what :func:`scipy.linalg.solve_banded` raises)."""
+        ab = self.ab
+        ab[:] = 0.0
+        ab[self.uband + rows - cols, cols] = vals
+        return linalg.solve_banded((self.lband, self.uband), ab, rhs, overwrite_ab=True,
+                                   check_finite=False)
 
     def _line_search(self, t1, x, dx, y, y_old, h, norm, tol, box):
         """Halve the update ``dx`` until the scaled residual decreases (12 times at
