@@ -253,27 +253,56 @@ class Sheet:
         The base sheet.
     coating : Medium or None
         The coating medium (used on the sides named by ``coated_sides``).
-    coated_sides : {"none", "top", "bottom", "both"}
+    coated_sides : {"none", "top", "bottom", "both"} or None
         Which faces carry a coating layer: ``"top"`` the face at z = thickness
         (layers paper, coating), ``"bottom"`` the face at z = 0 (coating, paper),
-        the mirror image of ``"top"``.
+        the mirror image of ``"top"``. None (not given) is ``"none"`` without a
+        coating; with a coating it is refused, as no face is the obvious one:
+        ``Sheet(paper, coating)`` raises ``ValueError``, say which faces. An explicit
+        ``"none"`` keeps a coating medium that no face carries (what
+        ``dataclasses.replace(sheet, coated_sides="none")`` and a study varying the
+        coated sides of a coated sheet need); ``"top"``, ``"bottom"`` and ``"both"``
+        need a coating.
+
+    Raises
+    ------
+    ValueError
+        A ``paper`` that is not a Medium, a ``coating`` that is neither None nor a
+        Medium, an unknown ``coated_sides``, a coating without ``coated_sides``, a
+        coated side without a coating, or a coating with fibers (``has_fibers``: a
+        coating layer has pores only; without fibers it neither swells nor softens, so
+        its modulus is its ``elastic_modulus``).
     """
 
     paper: Medium
     coating: Medium | None = None
-    coated_sides: CoatedSides = "none"
+    coated_sides: CoatedSides | None = None
     _layers: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.paper, Medium):
             raise ValueError(f"Sheet.paper = {self.paper!r} must be a Medium")
+        if self.coating is not None and not isinstance(self.coating, Medium):
+            raise ValueError(f"Sheet.coating = {self.coating!r} must be a Medium or None "
+                             "(a preset by name: mol_paper.presets.coating(name))")
+        if self.coating is not None:
+            self._check_coating()
+        if self.coated_sides is None:
+            if self.coating is not None:   # which faces? none is the obvious one
+                what = f"Medium {self.coating.name!r}" if self.coating.name else "a Medium"
+                raise ValueError(
+                    f"Sheet.coated_sides = None (not given) with a coating ({what}): pass "
+                    "coated_sides='top', 'bottom' or 'both' to coat those faces, or "
+                    "'none' for an uncoated sheet (the coating medium then unused)")
+            object.__setattr__(self, "coated_sides", "none")
         if self.coated_sides not in COATED_SIDES:
             raise ValueError(f"Sheet.coated_sides = {self.coated_sides!r} must be one of "
                              f"{', '.join(map(repr, COATED_SIDES))}")
-        if self.coated_sides != "none" and not isinstance(self.coating, Medium):
+        if self.coated_sides != "none" and self.coating is None:
             raise ValueError(
-                f"Sheet.coating = {self.coating!r} must be a Medium when coated_sides = "
-                f"{self.coated_sides!r}")
+                f"Sheet.coating = None must be a Medium when coated_sides = "
+                f"{self.coated_sides!r}: pass coating= (e.g. mol_paper.presets.COATING), "
+                "or coated_sides='none' for an uncoated sheet")
         if self.coated_sides == "none":
             layers = (("paper", self.paper),)
         elif self.coated_sides == "top":
@@ -283,6 +312,18 @@ class Sheet:
         else:
             layers = (("coating", self.coating), ("paper", self.paper), ("coating", self.coating))
         object.__setattr__(self, "_layers", layers)
+
+    def _check_coating(self) -> None:
+        """A coating layer has pores only: a coating medium with fibers is refused (the
+        model has no fibers in a coating, nor their swelling)."""
+        c = self.coating
+        if c.has_fibers:
+            what = f"Medium {c.name!r}" if c.name else "a Medium"
+            raise ValueError(
+                f"Sheet.coating = {what} has fibers (fiber_capacity = {c.fiber_capacity!r}, "
+                f"fiber_diffusivity = {c.fiber_diffusivity!r}): a coating layer has pores "
+                "only, and the model has no fibers in it; give fiber_capacity=0 or "
+                "fiber_diffusivity=0")
 
     @property
     def layers(self) -> tuple[tuple[str, Medium], ...]:

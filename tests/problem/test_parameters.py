@@ -64,6 +64,51 @@ def test_sheet_layers_and_symmetry():
         mp.Sheet(P.MONDI_CF, None, "top")
 
 
+def test_a_coating_without_coated_sides_is_refused_not_dropped():
+    """``Sheet(paper, coating)`` used to give an uncoated sheet without a word: no face
+    is the obvious one, so the sides must be said; an explicit "none" keeps the medium
+    unused (a study varying the coated sides of a coated sheet needs that)."""
+    with pytest.raises(ValueError, match=r"Sheet.coated_sides = None \(not given\) with a "
+                       r"coating \(Medium 'Coating'\): pass coated_sides='top', 'bottom' or "
+                       r"'both'"):
+        mp.Sheet(P.MONDI_CF, P.COATING)
+    with pytest.raises(ValueError, match="coated_sides = None"):
+        mp.Sheet(P.MONDI_CF, coating=P.COATING, coated_sides=None)
+    kept = mp.Sheet(P.MONDI_CF, P.COATING, "none")
+    assert kept.coating == P.COATING and [r for r, _ in kept.layers] == ["paper"]
+    plain = mp.Sheet(P.MONDI_CF)
+    assert plain.coated_sides == "none" and plain == mp.Sheet(P.MONDI_CF, None, "none")
+    # varying a sheet keeps its sides: a coating medium added to an uncoated sheet (the
+    # first of two parameter changes) and a coated sheet's sides switched off
+    assert dataclasses.replace(plain, coating=P.COATING).layers == plain.layers
+    both = mp.Sheet(P.MONDI_CF, P.COATING, "both")
+    assert dataclasses.replace(both, coated_sides="none").layers == plain.layers
+    # the reverse, a coated side without a coating, says what to give
+    with pytest.raises(ValueError, match=r"Sheet.coating = None must be a Medium when "
+                       r"coated_sides = 'both': pass coating="):
+        mp.Sheet(P.MONDI_CF, None, "both")
+
+
+@pytest.mark.parametrize("sides", ["none", "top", "both"])
+def test_a_coating_that_is_not_a_medium_is_refused(sides):
+    """A preset's name is not a Medium (it was kept, unused, with coated_sides='none')."""
+    with pytest.raises(ValueError, match="Sheet.coating = 'Coating' must be a Medium or None"):
+        mp.Sheet(P.MONDI_CF, "Coating", sides)
+
+
+def test_a_coating_with_fibers_is_refused_on_construction():
+    """A coating layer has pores only: a fibrous coating medium is refused by the Sheet,
+    naming its fiber fields (a run used to fail in the discretisation with "two fibrous
+    layers share a node; not supported")."""
+    fibrous = dataclasses.replace(P.COATING, fiber_capacity=0.2, fiber_diffusivity=1e-11)
+    for sides in ("top", "both", "none"):
+        with pytest.raises(ValueError, match=r"Sheet.coating = Medium 'Coating' has fibers "
+                           r"\(fiber_capacity = 0.2, fiber_diffusivity = 1e-11\)"):
+            mp.Sheet(P.MONDI_CF, fibrous, sides)
+    # either switch off is a coating without fibers
+    mp.Sheet(P.MONDI_CF, dataclasses.replace(fibrous, fiber_diffusivity=0.0), "top")
+
+
 def test_fiber_switches():
     assert P.MONDI_CF.has_fibers
     assert not P.COATING.has_fibers
