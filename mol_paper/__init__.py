@@ -20,7 +20,8 @@ Parameters (frozen dataclasses, checked on construction)
     ``Medium.from_hydraulics`` for a medium given by k, a law and S_r.
 Scenes (what happens at the faces)
     :class:`Immersion` (both faces in a bath), :class:`CurlTest` (a dose on one
-    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex),
+    face), :class:`Scene` of :class:`Bath` and :class:`Dose` conditions (e.g. duplex;
+    :class:`DoseOverflowWarning` for doses beyond what the sheet holds),
     :class:`Wicking` (a strip dipped at one end: lateral flow, capillary rise); each
     from its ``initial`` :class:`InitialState` (default dry;
     :func:`fiber_saturation_from_moisture` for conditioned paper).
@@ -93,6 +94,7 @@ _LAZY = {
     "InitialState": "problem.initial", "fiber_saturation_from_moisture": "problem.initial",
     "Bath": "problem.scenes", "CurlTest": "problem.scenes", "Dose": "problem.scenes",
     "Immersion": "problem.scenes", "Scene": "problem.scenes", "Wicking": "problem.scenes",
+    "DoseOverflowWarning": "problem.scenes",
     "simulate": "simulate",
     "Solution": "solution", "SolverError": "solution",
     "CaseRecord": "studies.sweep", "SweepResult": "studies.sweep", "sweep": "studies.sweep",
@@ -111,7 +113,8 @@ __all__ = ["presets", "Medium", "Liquid", "Sheet", "Immersion", "CurlTest", "Sce
            "Wicking", "Bath",
            "Dose", "simulate", "Solution", "SolverError", "IDA", "BackwardEuler", "Mesh",
            "TransportOptions", "mechanics", "laminate", "sheet_response", "sheet_properties",
-           "ModulusFloorWarning", "io", "quantities", "load", "save", "save_csv", "sweep",
+           "ModulusFloorWarning", "DoseOverflowWarning", "io", "quantities", "load", "save",
+           "save_csv", "sweep",
            "SweepResult", "CaseRecord", "read_measured", "Measurement", "misfit",
            "BrooksCorey", "VanGenuchten", "fit_retention", "read_mip_csv", "calibrate",
            "CalibrationResult", "InitialState", "fiber_saturation_from_moisture",
@@ -164,7 +167,7 @@ if TYPE_CHECKING:   # the same names, visible to type checkers, IDEs and doc too
     from .problem import parameters, presets, scenes  # noqa: F401
     from .problem.initial import InitialState, fiber_saturation_from_moisture
     from .problem.parameters import Liquid, Medium, Sheet
-    from .problem.scenes import Bath, CurlTest, Dose, Immersion, Scene, Wicking
+    from .problem.scenes import Bath, CurlTest, Dose, DoseOverflowWarning, Immersion, Scene, Wicking
     from .simulate import simulate
     from .solution import Solution, SolverError
     from .studies.sweep import CaseRecord, SweepResult, sweep

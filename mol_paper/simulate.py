@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import warnings
 
 import numpy as np
 
 from .integrate import IDA, BackwardEuler, IntegrationError, Segment, default_output_times
 from .integrate.backward_euler import DEFAULT_DT
 from .laws.kernels import JIT
-from .problem.scenes import Bath, Wicking
+from .problem.scenes import Bath, DoseOverflowWarning, Wicking
 from .solution import Solution, SolverError
 from .text import count
 from .transport.dae import Discretisation
@@ -142,6 +143,12 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     -------
     Solution
 
+    Warns
+    -----
+    DoseOverflowWarning
+        If the doses add up to more than the sheet can take up
+        (``scene.uptake_capacity``): the run goes on, the rest stays on the face.
+
     Raises
     ------
     ValueError
@@ -154,15 +161,7 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     """
     if not (isinstance(t_end, (int, float)) and np.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
-    if t_eval is None:
-        t_eval = default_output_times(float(t_end))
-    t_eval = np.asarray(t_eval, dtype=float)
-    if (t_eval.ndim != 1 or len(t_eval) < 1 or np.any(np.diff(t_eval) <= 0)
-            or t_eval[0] < 0 or t_eval[-1] > t_end * (1 + 1e-12)
-            or not np.all(np.isfinite(t_eval))):
-        raise ValueError("t_eval must be a strictly increasing 1-D array within [0, t_end]")
-    t_eval = t_eval.copy()
-    t_eval[-1] = min(t_eval[-1], t_end)   # accepted up to t_end (1 + 1e-12): not beyond
+    t_eval = _output_times(t_eval, t_end)
     solver = scene_solver(solver, scene)
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
@@ -186,6 +185,21 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     finally:
         if bar is not None:
             bar.close()
+
+
+def _output_times(t_eval, t_end: float) -> np.ndarray:
+    """``t_eval`` checked (strictly increasing, within [0, t_end]) as a new float array
+    whose last time is at most ``t_end``; None: :func:`default_output_times`."""
+    if t_eval is None:
+        t_eval = default_output_times(float(t_end))
+    t_eval = np.asarray(t_eval, dtype=float)
+    if (t_eval.ndim != 1 or len(t_eval) < 1 or np.any(np.diff(t_eval) <= 0)
+            or t_eval[0] < 0 or t_eval[-1] > t_end * (1 + 1e-12)
+            or not np.all(np.isfinite(t_eval))):
+        raise ValueError("t_eval must be a strictly increasing 1-D array within [0, t_end]")
+    t_eval = t_eval.copy()
+    t_eval[-1] = min(t_eval[-1], t_end)   # accepted up to t_end (1 + 1e-12): not beyond
+    return t_eval
 
 
 def scene_solver(solver, scene):
@@ -388,7 +402,11 @@ def _check_memory(solver, disc: Discretisation, n_outputs: int, mesh: Mesh) -> N
 
 def _check_doses(scene, disc: Discretisation, faces, y0) -> None:
     """Refuse a dose the mesh cannot resolve: less than its face node fills at once
-    from the initial state ``y0``."""
+    from the initial state ``y0``; warn of doses beyond what the sheet can take up
+    (accepted: the model holds the rest on the face)."""
+    overflow = scene.dose_overflow()
+    if overflow:
+        warnings.warn(overflow, DoseOverflowWarning, stacklevel=3)   # simulate's caller
     for c, name in scene.dose_names():
         if c.face not in faces:
             continue

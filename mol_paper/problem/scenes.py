@@ -30,8 +30,8 @@ from .initial import InitialState
 from .parameters import Liquid, Medium, Sheet
 
 __all__ = ["Face", "Bath", "Dose", "Scene", "Immersion", "CurlTest", "Wicking",
-           "CURL_TEST_DOSE", "FRONT_LEVEL", "GRAVITY", "SCENE_TYPES", "CONDITION_TYPES",
-           "scene_type", "scene_fields"]
+           "DoseOverflowWarning", "CURL_TEST_DOSE", "FRONT_LEVEL", "GRAVITY", "SCENE_TYPES",
+           "CONDITION_TYPES", "scene_type", "scene_fields"]
 
 Face = Literal["bottom", "top"]
 FACES = ("bottom", "top")
@@ -40,6 +40,12 @@ CURL_TEST_DOSE = 8.7e-6  #: the thesis' curl-test dose, 8.7 ml/m² [m³/m²]
 #: full (:meth:`Wicking.front_saturation`) [-]
 FRONT_LEVEL = 0.5
 GRAVITY = 9.80665        #: standard gravity g [m/s²]
+
+
+class DoseOverflowWarning(UserWarning):
+    """The doses of a scene add up to more liquid than its sheet can take up from its
+    initial state (:attr:`~_SceneBase.uptake_capacity`): the rest stays on the face,
+    which is held wet to ``t_end``, and the last absorption is not reported."""
 
 
 def _check_face(owner: str, face) -> None:
@@ -97,8 +103,10 @@ class Dose:
 
     Notes
     -----
-    A dose larger than the sheet can take up stays on the surface: the face
-    remains wet, the sheet saturates and no absorption event is reported.
+    A dose larger than the sheet can take up (the scene's ``uptake_capacity``, less
+    the other doses) stays on the surface: the face remains wet, the sheet saturates
+    and no absorption event is reported; :func:`~mol_paper.simulate` warns
+    (:class:`DoseOverflowWarning`) with the dose and the capacity.
     """
 
     face: Face
@@ -159,6 +167,44 @@ class _SceneBase:
                              f"(it has {', '.join(media)})")
         base = max(self.initial.pore_saturation_of(role), media[role].residual_saturation)
         return float(base + level * (1.0 - base))
+
+    @property
+    def uptake_capacity(self) -> float:
+        """Liquid per area the domain can still take up from its initial state, its
+        pores and fibers full [m³/m²]: ``Σ_layers H (φ_p (1 − S_p0) + φ_f (1 − φ_p)
+        (1 − S_f0))`` (eq. 2.1–2.3; the whole sheet, also when half of it is solved).
+
+        Doses adding up to more are accepted, and the rest stays on the face
+        (:func:`~mol_paper.simulate` warns, :class:`DoseOverflowWarning`)."""
+        return float(sum(
+            m.thickness * (m.porosity * (1.0 - self.initial.pore_saturation_of(role))
+                           + m.fiber_volume_fraction
+                           * (1.0 - self.initial.fiber_saturation_of(role, m.has_fibers)))
+            for role, m in self.sheet.layers))
+
+    def dose_overflow(self) -> str:
+        """Why the doses cannot all be absorbed (they add up to more than
+        :attr:`uptake_capacity`), as a sentence; ``""`` if they can."""
+        doses = self.dose_names()
+        total = sum(d.volume for d, _ in doses)
+        capacity = self.uptake_capacity
+        if not doses or total <= capacity * (1.0 + 1e-12):   # (rounding: a dose = capacity)
+            return ""
+        wet = f"held wet (p_c = 0) to t_end while the {self.domain} saturates"
+        if len(doses) == 1:
+            (d, n), = doses
+            what = f"dose {n!r} = {d.volume:.3g} m³/m² is"
+            rest = (f"stays on the {d.face} face, which is {wet}, and its absorption is "
+                    "not reported (no event; its time is nan)")
+        else:
+            what = (f"doses {', '.join(repr(n) for _, n in doses)} add up to "
+                    f"{total:.3g} m³/m², which is")
+            rest = (f"stays on the faces: a face whose dose cannot enter is {wet}, and "
+                    "that dose's absorption is not reported (no event; its time is nan)")
+        return (f"{what} more than the {self.domain} can take up from its initial state, "
+                f"{capacity:.3g} m³/m² (its pores and fibers full): the rest, "
+                f"{total - capacity:.3g} m³/m², {rest}; give at most {capacity:.3g} m³/m² "
+                "in all for every dose to be absorbed")
 
     def _validate(self) -> None:
         name = type(self).__name__

@@ -1,5 +1,7 @@
 """Scenes from face conditions: the curl test's dose event, composed doses, duplex printing."""
 
+import warnings
+
 import numpy as np
 import pytest
 from tolerances import MASS_BALANCE
@@ -173,12 +175,54 @@ def test_symmetric_doses_use_the_half_domain():
 
 
 def test_dose_beyond_the_sheet_capacity_stays_on_the_surface():
+    """The excess stays on the face, and simulate says so (DoseOverflowWarning, naming
+    the dose, the capacity and what happens), rather than accepting it without a word."""
     capacity = P.MONDI_CF.thickness * P.MONDI_CF.liquid_capacity
-    sol = mp.simulate(mp.CurlTest(PLAIN, P.DW, dose=3 * capacity), 5.0, mesh=MESH)
+    with pytest.warns(mp.DoseOverflowWarning) as record:
+        sol = mp.simulate(mp.CurlTest(PLAIN, P.DW, dose=3 * capacity), 5.0, mesh=MESH)
+    (w,) = record
+    text = str(w.message)
+    assert f"dose 'dose_absorbed' = {3 * capacity:.3g} m³/m²" in text
+    assert f"can take up from its initial state, {capacity:.3g} m³/m²" in text
+    assert f"the rest, {2 * capacity:.3g} m³/m², stays on the top face" in text
+    assert "its absorption is not reported" in text
     assert "dose_absorbed" not in sol.events
     assert sol.absorbed_volume[-1] < 3 * capacity
     assert sol.absorbed_volume[-1] == pytest.approx(capacity, rel=0.02)
     assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
+
+
+def test_uptake_capacity_counts_pores_and_fibers_left_by_the_initial_state():
+    """Σ H (φ_p (1 − S_p0) + φ_f (1 − φ_p)(1 − S_f0)) over the layers (eq. 2.1–2.3)."""
+    cf, c = P.MONDI_CF, P.COATING
+    assert mp.CurlTest(PLAIN, P.ML4).uptake_capacity == pytest.approx(
+        cf.thickness * (cf.porosity + cf.fiber_capacity * (1 - cf.porosity)), rel=1e-14)
+    both = mp.Sheet(cf, c, "both")
+    wet = mp.InitialState(pore_saturation={"paper": 0.2, "coating": 0.5},
+                          fiber_saturation=0.6)
+    expected = (cf.thickness * (0.8 * cf.porosity + 0.4 * cf.fiber_capacity * (1 - cf.porosity))
+                + 2 * c.thickness * 0.5 * c.porosity)
+    assert mp.Immersion(both, P.DW, initial=wet).uptake_capacity == pytest.approx(
+        expected, rel=1e-14)
+
+
+def test_doses_within_the_capacity_do_not_warn():
+    """A dose equal to the capacity (its sum here computed another way) is absorbed
+    without a warning; doses that add up to more warn, naming each."""
+    capacity = P.MONDI_CF.thickness * P.MONDI_CF.liquid_capacity
+    assert mp.CurlTest(PLAIN, P.ML4, dose=capacity).dose_overflow() == ""
+    assert mp.CurlTest(PLAIN, P.ML4, dose=0.999 * capacity).dose_overflow() == ""
+    wet = mp.InitialState(fiber_saturation=1.0)   # the fibers' share is taken already
+    assert "more than the sheet can take up" in mp.CurlTest(
+        PLAIN, P.ML4, dose=0.999 * capacity, initial=wet).dose_overflow()
+    duplex = mp.Scene(PLAIN, P.ML4, (mp.Dose("top", 0.6 * capacity),
+                                     mp.Dose("bottom", 0.6 * capacity, start=1.0)))
+    text = duplex.dose_overflow()
+    assert "doses 'dose_absorbed_top', 'dose_absorbed_bottom' add up to" in text
+    assert f"the rest, {0.2 * capacity:.3g} m³/m², stays on the faces" in text
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # no warning for the thesis' dose
+        mp.simulate(mp.CurlTest(PLAIN, P.ML4), 0.01, mesh=MESH)
 
 
 def test_dose_the_mesh_cannot_resolve_is_refused():
