@@ -10,9 +10,10 @@
     mol-paper sweep study.toml [--workers N] [--no-resume] [--quiet]
     mol-paper presets
 
-Exit status: 0 success; 2 a usage error (a bad option, an unknown parameter, a
-bad TOML key, an output file that cannot be written, a mesh too large for the
-memory), printed in one line naming the option or key, before anything runs;
+Exit status: 0 success; 2 a usage error (a bad option, an option or parameter change
+that would not enter the run, e.g. ``--coating-medium`` without ``--coating``, an
+unknown parameter, a bad TOML key, an output file that cannot be written, a mesh too
+large for the memory), printed in one line naming the option or key, before anything runs;
 1 a failed simulation (``run``), or a study with at least one failed case
 (``sweep``; the failed cases are listed and kept in the results file).
 """
@@ -192,12 +193,11 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
             run = apply(run[0], {path: value}, mesh=run[1], solver=run[2], options=run[3])
         except ValueError as err:   # (the path is named already)
             msg = str(err).removeprefix(f"parameter {path!r}: ")
-            if (path in ("sheet.coated_sides", "coated_sides") and run[0].domain == "sheet"
-                    and run[0].sheet.coating is None):   # how to give one, here
-                msg += (f"; here: {where('coating')} top|bottom|both [{where('coating_medium')} "
-                        f"NAME], or {where_set('coating', 'Coating')} before this change")
-            raise UsageError(f"{where_set(path, value)}: {msg}") from None
+            raise UsageError(f"{where_set(path, value)}: {msg}"
+                             f"{_coating_hint(run[0], path, where, where_set)}") from None
     scene, mesh, solver, options = run
+    _check_coating_changes(scene, changes, where, where_set)
+    _check_density_changes(scene, changes, where, where_set)
     _check_rounding(solver, options, changes, where, where_set)
     per_decade = _number(where("outputs_per_decade"), spec.get("outputs_per_decade", 50),
                          integer=True)
@@ -205,6 +205,56 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     _check_memory((scene, mesh, solver, options), output_count(t_end, per_decade),
                   changes, where, where_set)
     return Run(scene, t_end, output_times(t_end, per_decade), solver, mesh, options)
+
+
+def _coating_path(path: str) -> bool:
+    """True if ``path`` changes the coating medium (``coating``, ``coating.<field>…``)."""
+    head, *rest = path.split(".")
+    return head == "coating" or (head == "scene" and rest == ["coating"])
+
+
+def _coating_hint(scene, path: str, where, where_set) -> str:
+    """How to give a coating layer here, for a refused change that needs one (a coated
+    side or a coating field on a sheet without a coating medium), else ``""``."""
+    if scene.domain != "sheet" or scene.sheet.coating is not None:
+        return ""
+    if path in ("sheet.coated_sides", "coated_sides"):
+        return (f"; here: {where('coating')} top|bottom|both [{where('coating_medium')} "
+                f"NAME], or {where_set('coating', 'Coating')} before this change")
+    if _coating_path(path) and "." in path.removeprefix("scene."):
+        return (f"; here: {where('coating')} top|bottom|both [{where('coating_medium')} "
+                f"NAME] coats the sheet with a coating preset, whose fields this changes")
+    return ""
+
+
+def _check_coating_changes(scene, changes: dict, where, where_set) -> None:
+    """Refuse a change of the coating medium that no face carries in the end: an
+    uncoated sheet (coated sides none) would run as if it had not been given."""
+    if scene.domain != "sheet" or scene.sheet.coated_sides != "none":
+        return
+    for path, value in changes.items():
+        if not _coating_path(path) or (
+                "." not in path.removeprefix("scene.")
+                and (value is None or str(value).strip().lower() == "none")):
+            continue   # (coating = none: no coating medium, consistent with no side)
+        raise UsageError(
+            f"{where_set(path, value)}: the sheet is uncoated (coated sides none), so this "
+            f"change of its coating would not enter the run; coat a face: "
+            f"{where('coating')} top|bottom|both, or set sheet.coated_sides (top, bottom "
+            "or both) after this change")
+
+
+def _check_density_changes(scene, changes: dict, where, where_set) -> None:
+    """Refuse a change of the liquid's density on a horizontal strip: gravity does not
+    act along it, so the run would be the same (through a sheet the parameter path is
+    refused already)."""
+    if scene.domain != "strip" or scene.inclination_deg != 0.0 or \
+            "liquid.density" not in changes:
+        return
+    raise UsageError(f"{where_set('liquid.density', changes['liquid.density'])}: the strip "
+                     "is horizontal (inclination 0°), so gravity does not act along it and "
+                     "the density would not enter the run; incline it: "
+                     f"{where('inclination')} ANGLE, or leave the density out")
 
 
 def _base_scene(spec: dict, where, where_set):
@@ -217,6 +267,11 @@ def _base_scene(spec: dict, where, where_set):
             raise UsageError(f"{where(key)} applies to the wicking strip only")
     paper = _preset(where("paper"), spec.get("paper", "MondiCF"), P.paper)
     sides = _choice(where("coating"), spec.get("coating", "none"), COATED_SIDES)
+    if kind != "wicking" and sides == "none" and spec.get("coating_medium") is not None:
+        raise UsageError(f"{where('coating_medium')} applies to a coated sheet only, and "
+                         f"without {where('coating')} top|bottom|both the sheet is uncoated: "
+                         f"give {where('coating')} top|bottom|both, or leave "
+                         f"{where('coating_medium')} out")
     coating = _preset(where("coating_medium"), spec.get("coating_medium", "Coating"), P.coating,
                       " (another coating: change the preset's fields, the parameter paths "
                       f"coating.<field>, e.g. {where_set('coating.thickness', 5e-06)})")
@@ -571,6 +626,12 @@ def _check_cases(run: Run, specs: list[dict]) -> None:
     ``--set`` (the Python :func:`~mol_paper.studies.sweep.sweep` instead records a bad
     value as that case's failure)."""
     from .studies.paths import ParameterPathError, apply
+
+    def base(k):
+        return f"base.{k}"
+
+    def base_set(p, v):
+        return f'base.set."{p}" = {v!r}'
     for spec in specs:
         scene, mesh, solver, options = run.scene, run.mesh, run.solver, run.options
         for path, value in spec.items():   # one at a time, to name the one that fails
@@ -578,10 +639,12 @@ def _check_cases(run: Run, specs: list[dict]) -> None:
                 scene, mesh, solver, options = apply(scene, {path: value}, mesh=mesh,
                                                      solver=solver, options=options)
             except ParameterPathError as err:   # the path is wrong whatever the value
-                raise UsageError(f"vary.{path}: {err}") from None
+                raise UsageError(f"vary.{path}: {err}"
+                                 f"{_coating_hint(scene, path, base, base_set)}") from None
             except ValueError as err:
                 msg = str(err).removeprefix(f"parameter {path!r}: ")
-                raise UsageError(f'vary."{path}" = {value!r}: {msg}') from None
+                raise UsageError(f'vary."{path}" = {value!r}: {msg}'
+                                 f"{_coating_hint(scene, path, base, base_set)}") from None
         _check_rounding(solver, options, spec, lambda k: f"base.{k}",
                         lambda p, v: f'vary."{p}" = {v!r}')
 

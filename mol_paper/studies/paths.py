@@ -96,6 +96,9 @@ PATH_FAMILIES = {
                        "kink_smoothing, fiber_floor)",
 }
 _RUN_SETTINGS = ("mesh", "solver", "options")
+#: the Medium fields that act through fibers only: a coating's never enter
+_FIBER_FIELDS = ("fiber_capacity", "fiber_diffusivity", "fiber_half_thickness",
+                 "hygro_coefficient", "chi_E")
 
 _TRUE, _FALSE = ("true", "yes", "1"), ("false", "no", "0")
 
@@ -257,8 +260,11 @@ def _medium(medium: Medium | None, head: str, rest: list[str], value) -> Medium 
     if not rest:
         return _as(head, value)
     if medium is None:
-        raise ParameterPathError(f"parameter {'.'.join([head, *rest])!r}: the base "
-                                 f"scene's sheet has no {head}")
+        raise ParameterPathError(
+            f"parameter {'.'.join([head, *rest])!r}: the base scene's sheet has no {head}"
+            + (f" medium to change: give one first (the parameter coating = a preset, "
+               f"{', '.join(presets.COATINGS)}, or a Medium, and sheet.coated_sides), or "
+               "start from a coated sheet" if head == "coating" else ""))
     if rest == ["retention"]:
         return dataclasses.replace(medium, retention=_retention(medium, value))
     return _replace(medium, head, rest, value)
@@ -310,6 +316,11 @@ def _split(path: str) -> tuple[str, list[str]]:
 
 def _apply_scene(scene, path: str, value):
     head, rest = _split(path)
+    if hasattr(scene, "medium") and rest == ["thickness"] and head in ("paper", "medium"):
+        raise ParameterPathError(f"parameter {path!r} does not enter a wicking strip: the "
+                                 "1-D flow runs along the strip, over its length (the "
+                                 "parameter length [m]), and the uptake is per unit "
+                                 "cross-section, whatever the thickness")
     if head in ("paper", "medium") and hasattr(scene, "medium"):   # a wicking strip
         medium = _medium(scene.medium, head, rest, value) if rest else _as("paper", value)
         return dataclasses.replace(scene, medium=medium)
@@ -328,11 +339,20 @@ def _apply_scene(scene, path: str, value):
                 f"{', '.join(presets.COATINGS)}, or a Medium), or start from a coated sheet")
         sheet = _replace(scene.sheet, "sheet", rest or ["coated_sides"], value)
         return dataclasses.replace(scene, sheet=sheet)
+    if head == "coating" and len(rest) == 1 and rest[0] in _FIBER_FIELDS:
+        raise ParameterPathError(f"parameter {path!r} does not enter: a coating layer has "
+                                 "pores only, no fibers, so it neither takes liquid into "
+                                 "fibers nor swells or softens (its modulus is "
+                                 "coating.elastic_modulus)")
     if head in ("paper", "coating"):
         sheet = scene.sheet
         medium = _medium(getattr(sheet, head), head, rest, value)
         return dataclasses.replace(scene, sheet=dataclasses.replace(sheet, **{head: medium}))
     if head == "liquid":
+        if rest == ["density"] and scene.domain == "sheet":
+            raise ParameterPathError(f"parameter {path!r} does not enter a scene through a "
+                                     "sheet's thickness (no gravity across it): the density "
+                                     "acts only along an inclined wicking strip")
         liquid = _replace(scene.liquid, "liquid", rest, value) if rest else _as("liquid", value)
         return dataclasses.replace(scene, liquid=liquid)
     if head == "initial":
