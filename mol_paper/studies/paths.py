@@ -38,7 +38,12 @@ it is None, e.g. ``paper.permeability``), ``true/false/yes/no/1/0`` (any case) f
 (:func:`parse_bool`; anything else is refused). An integer for a float field
 becomes a float. Other values are passed on as they are and checked by the
 dataclass they go into. An unknown path raises :class:`ParameterPathError`, a bad
-value for a known one ``ValueError``.
+value for a known one ``ValueError``. So does a path whose value would never enter the
+scene, rather than being set and ignored: a coating's fiber and swelling fields
+(``coating.fiber_capacity``, ``fiber_diffusivity``, ``fiber_half_thickness``,
+``hygro_coefficient``, ``chi_E``: a coating has pores only), ``liquid.density`` through
+a sheet (gravity acts only along a wicking strip), and a strip's ``medium.thickness``
+(the flow runs along its ``length``).
 """
 
 from __future__ import annotations

@@ -131,3 +131,42 @@ def test_coated_sides_on_an_uncoated_sheet_asks_for_a_coating_layer():
     coated, *_ = apply(scene, {"coating": "Coating", "sheet.coated_sides": "top"})
     assert coated.sheet.coated_sides == "top" and coated.sheet.coating == P.COATING
     assert apply(scene, {"coated_sides": "none"})[0] == scene
+
+
+@pytest.mark.parametrize("scene, path, value, fragment", [
+    (LINEAR, "coating.hygro_coefficient", 0.25, "a coating layer has pores only"),
+    (LINEAR, "coating.fiber_capacity", 0.1, "a coating layer has pores only"),
+    (LINEAR, "coating.fiber_diffusivity", 1e-11, "a coating layer has pores only"),
+    (LINEAR, "coating.fiber_half_thickness", 1e-6, "a coating layer has pores only"),
+    (LINEAR, "coating.chi_E", 0.1, "a coating layer has pores only"),
+    (LINEAR, "liquid.density", 1200.0, "does not enter a scene through a sheet's thickness"),
+    (mp.CurlTest(mp.Sheet(P.MONDI_CF), P.ML4), "liquid.density", 1200.0,
+     "the density acts only along an inclined wicking strip"),
+    (mp.Wicking(P.MONDI_CF, P.DW, 0.05), "medium.thickness", 1e-3,
+     "does not enter a wicking strip"),
+    (mp.Wicking(P.MONDI_CF, P.DW, 0.05), "paper.thickness", 1e-3,
+     "over its length (the parameter length [m])"),
+])
+def test_a_path_whose_value_would_never_enter_is_refused(scene, path, value, fragment):
+    """Set and then ignored before (a sweep over such a path ran identical cases): these
+    values can never reach the model of that scene, whatever else is changed."""
+    with pytest.raises(ParameterPathError, match=rf"parameter '{path}' does not enter") as e:
+        apply(scene, {path: value})
+    assert fragment in str(e.value)
+
+
+def test_the_paths_next_to_the_refused_ones_still_apply():
+    strip = mp.Wicking(P.MONDI_CF, P.DW, 0.05, inclination_deg=90.0)
+    assert apply(strip, {"liquid.density": 1200.0})[0].liquid.density == 1200.0
+    assert apply(strip, {"medium.porosity": 0.5})[0].medium.porosity == 0.5
+    assert apply(LINEAR, {"coating.elastic_modulus": 1e7})[0].sheet.coating.elastic_modulus \
+        == 1e7
+    assert apply(LINEAR, {"paper.hygro_coefficient": 0.3})[0].sheet.paper.hygro_coefficient \
+        == 0.3
+
+
+def test_a_coating_field_on_an_uncoated_sheet_says_how_to_give_a_coating():
+    with pytest.raises(ParameterPathError, match="the base scene's sheet has no coating "
+                       r"medium to change: give one first \(the parameter coating = a "
+                       "preset, Coating, or a Medium, and sheet.coated_sides\\)"):
+        apply(mp.Immersion(mp.Sheet(P.MONDI_CF), P.DW), {"coating.thickness": 5e-6})
