@@ -188,7 +188,9 @@ def test_dose_beyond_the_sheet_capacity_stays_on_the_surface():
     assert "its absorption is not reported" in text
     assert "dose_absorbed" not in sol.events
     assert sol.absorbed_volume[-1] < 3 * capacity
-    assert sol.absorbed_volume[-1] == pytest.approx(capacity, rel=0.02)
+    # full, and a little more: the saturated zone's pseudo-compressible storage (measured
+    # 0.083 % at 40 and at 200 nodes, DW and ML4; docs/decisions.md says 0.08 %)
+    assert 0.0 < sol.absorbed_volume[-1] / capacity - 1.0 < 1e-3
     assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
 
 
