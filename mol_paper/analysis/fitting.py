@@ -23,7 +23,6 @@ Two procedures:
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 import re
@@ -36,15 +35,18 @@ from scipy.optimize import brentq, least_squares
 
 from ..laws import BrooksCorey, VanGenuchten
 from ..laws.capillarity import young_laplace_constant
+from .tables import decimal_comma_hint, read_lines, sniff_delimiter, split_line
 
 __all__ = ["MIPData", "RetentionFit", "read_mip_csv", "fit_retention", "fit_to_linear",
            "with_fitted_law", "linear_saturation", "brooks_corey_saturation",
            "van_genuchten_saturation",
            "mip_saturation", "plot_retention_fits", "MERCURY_SURFACE_TENSION",
-           "MERCURY_CONTACT_ANGLE"]
+           "MERCURY_CONTACT_ANGLE", "MIP_MIN_PRESSURE"]
 
 MERCURY_SURFACE_TENSION = 0.485   #: γ_Hg [N/m]
 MERCURY_CONTACT_ANGLE = 130.0     #: θ_Hg [°] (130–140° are usual)
+#: the lowest plausible MIP pressure [Pa]: at 100 Pa mercury would enter pores 6 mm wide
+MIP_MIN_PRESSURE = 100.0
 
 _PRESSURE_UNITS = {"pa": 1.0, "kpa": 1e3, "mpa": 1e6, "gpa": 1e9, "bar": 1e5,
                    "psi": 6894.757293168, "psia": 6894.757293168}
@@ -94,30 +96,29 @@ def read_mip_csv(path, pressure_unit: str | None = None) -> MIPData:
     The columns are found by name (case-insensitive): the first whose header contains
     ``"pressure"`` and the first containing ``"intru"`` (e.g. ``"Cumulative Intrusion
     (mL/g)"``) or else ``"volume"``. The pressure unit is read from the header's
-    parentheses (Pa, kPa, MPa, bar, psi, psia) unless ``pressure_unit`` is given;
-    none found means Pa. Delimiters ``,``, ``;`` or tab. Empty lines and lines
-    starting with ``#`` are skipped.
+    parentheses or brackets (Pa, kPa, MPa, bar, psi, psia) unless ``pressure_unit``
+    is given; none found means Pa (a unit outside parentheses, ``Pressure psia``, is
+    not read). A lowest pressure below :data:`MIP_MIN_PRESSURE` (100 Pa, where
+    mercury would fill pores 6 mm wide; porosimeters start at kPa) is refused as a
+    wrong unit, naming the unit used and how to declare it. Delimiters ``,``, ``;``
+    or tab, a UTF-8 byte-order mark, empty lines and lines starting with ``#``: as
+    :func:`~mol_paper.read_measured` reads them (:mod:`mol_paper.analysis.tables`).
 
     Raises
     ------
     ValueError
         Naming the file and the line: no header or no such columns, a non-numeric
         or missing value, fewer than 5 rows, non-positive or non-increasing
-        pressure, a negative or decreasing cumulative volume, no intrusion at all,
-        an unknown unit.
+        pressure, a lowest pressure below 100 Pa (a wrong unit), a negative or
+        decreasing cumulative volume, no intrusion at all, an unknown unit.
     """
     path = Path(path)
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as err:
-        raise ValueError(f"{path}: cannot read the MIP file ({err})") from err
-    lines = [(k + 1, ln) for k, ln in enumerate(text.splitlines())
-             if ln.strip() and not ln.lstrip().startswith("#")]
+    lines = read_lines(path, "MIP file")
     if not lines:
         raise ValueError(f"{path}: the MIP file is empty")
     head_no, head = lines[0]
-    delim = max([",", ";", "\t"], key=head.count)
-    header = [h.strip() for h in next(csv.reader([head], delimiter=delim))]
+    delim = sniff_delimiter(head)
+    header = split_line(head, delim)
     low = [h.lower() for h in header]
     ip = next((k for k, h in enumerate(low) if "pressure" in h), None)
     iv = next((k for k, h in enumerate(low) if "intru" in h), None)
@@ -127,17 +128,19 @@ def read_mip_csv(path, pressure_unit: str | None = None) -> MIPData:
         raise ValueError(f"{path}:{head_no}: the header {header!r} needs a pressure column "
                          "(name containing 'pressure') and a cumulative-intrusion column "
                          "(name containing 'intru' or 'volume')")
-    unit = pressure_unit
+    unit, declared = pressure_unit, f"pressure_unit={pressure_unit!r}"
     if unit is None:
         found = re.search(r"\(([^)]*)\)|\[([^\]]*)\]", header[ip])
         unit = (found.group(1) or found.group(2)).strip() if found else "Pa"
+        declared = f"the header {header[ip]!r}" if found else \
+            f"no unit in parentheses in the header {header[ip]!r}: Pa assumed"
     scale = _PRESSURE_UNITS.get(unit.lower())
     if scale is None:
         raise ValueError(f"{path}: unknown pressure unit {unit!r}; known: "
                          f"{', '.join(_PRESSURE_UNITS)}")
-    p, v = [], []
+    p, v, nos = [], [], []
     for no, ln in lines[1:]:
-        row = [c.strip() for c in next(csv.reader([ln], delimiter=delim))]
+        row = split_line(ln, delim)
         if len(row) <= max(ip, iv):
             raise ValueError(f"{path}:{no}: expected at least {max(ip, iv) + 1} columns, "
                              f"got {len(row)}: {ln!r}")
@@ -145,24 +148,52 @@ def read_mip_csv(path, pressure_unit: str | None = None) -> MIPData:
             p.append(float(row[ip]))
             v.append(float(row[iv]))
         except ValueError:
-            raise ValueError(f"{path}:{no}: not a number in {ln!r}") from None
+            bad = next(c for c in (row[ip], row[iv]) if not _is_float(c))
+            raise ValueError(f"{path}:{no}: not a number in {ln!r}"
+                             f"{decimal_comma_hint(bad)}") from None
         if not (math.isfinite(p[-1]) and math.isfinite(v[-1])):
             raise ValueError(f"{path}:{no}: not a finite number in {ln!r}")
+        nos.append(no)
     if len(p) < 5:
         raise ValueError(f"{path}: {len(p)} data rows; an MIP curve needs at least 5")
     p = np.array(p) * scale
     v = np.array(v)
+    _check_mip(path, p, v, nos, unit, declared)
+    return MIPData(p, v, str(path))
+
+
+def _check_mip(path, p, v, nos, unit, declared):
+    """``ValueError`` naming the file and line of an implausible curve: pressures [Pa]
+    ``p`` not positive, not increasing or below :data:`MIP_MIN_PRESSURE` (a wrong
+    ``unit``, taken from ``declared``), volumes ``v`` negative or decreasing or none."""
     if np.any(p <= 0):
-        raise ValueError(f"{path}: pressures must be positive (row {int(np.argmax(p <= 0)) + 1})")
+        raise ValueError(f"{path}:{nos[int(np.argmax(p <= 0))]}: pressures must be positive")
     if np.any(np.diff(p) <= 0):
-        raise ValueError(f"{path}: pressures must increase from row to row (row "
-                         f"{int(np.argmax(np.diff(p) <= 0)) + 2}); is it an extrusion branch?")
+        raise ValueError(f"{path}:{nos[int(np.argmax(np.diff(p) <= 0)) + 1]}: pressures must "
+                         "increase from row to row; is it an extrusion branch?")
+    if p[0] < MIP_MIN_PRESSURE:
+        r_widest = _mercury_constant(MERCURY_SURFACE_TENSION,
+                                     MERCURY_CONTACT_ANGLE) / MIP_MIN_PRESSURE
+        # r = 2 γ|cos θ|/P: below 100 Pa mercury would fill pores wider than 6 mm, which no
+        # porosimeter measures (their lowest filling pressures are kPa): a unit is wrong
+        raise ValueError(f"{path}:{nos[0]}: the lowest pressure is {p[0]:.6g} Pa (unit "
+                         f"{unit!r}, from {declared}); mercury intrusion starts above "
+                         f"{MIP_MIN_PRESSURE:g} Pa (a pore radius of {r_widest * 1e3:.2g} mm), "
+                         "so the unit is likely wrong: write it in the header in parentheses, e.g. "
+                         "'Pressure (psia)', or pass pressure_unit='psia'")
     if np.any(v < 0) or np.any(np.diff(v) < -1e-9 * max(abs(v).max(), 1e-300)):
         raise ValueError(f"{path}: the cumulative intruded volume must be non-negative and "
                          "non-decreasing")
     if v[-1] <= 0:
         raise ValueError(f"{path}: no intrusion recorded (the last volume is {v[-1]!r})")
-    return MIPData(p, v, str(path))
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _mercury_constant(surface_tension, contact_angle_deg):

@@ -16,19 +16,28 @@ distance       ``L`` (optional column, else ``L=`` argument)  as deflection
 
 A deflection w measured at distance L from the support of the curl test is
 turned into curvature by the thesis' eq. 4.2, κ = −2w/(L² + w²).
+
+The delimiter is ``,``, ``;`` or tab, and a UTF-8 byte-order mark is skipped (the
+reading is :mod:`mol_paper.analysis.tables`', shared with the MIP reader). Rows with
+t ≤ 0 are dropped with a :class:`MeasuredDataWarning` (the misfit is scored in log
+time). Malformed files are refused with a ``ValueError`` naming the file and line.
 """
 
 from __future__ import annotations
 
-import csv
 import math
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Measurement", "read_measured", "deflection_to_curvature", "misfit", "misfit_span",
+from ..text import count
+from .tables import decimal_comma_hint, read_lines, sniff_delimiter, split_line
+
+__all__ = ["Measurement", "MeasuredDataWarning", "read_measured", "deflection_to_curvature",
+           "misfit", "misfit_span",
            "log_time_weights"]
 
 _TIME = ("t", "time")
@@ -38,6 +47,10 @@ _LENGTH = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "cm": 1e-2}
 _UNITS = {"time": {"s": 1.0, "ms": 1e-3}, "strain": {"-": 1.0, "1": 1.0, "%": 1e-2},
           "curvature": {"1/m": 1.0, "m-1": 1.0, "1/mm": 1e3}, "deflection": _LENGTH,
           "distance": _LENGTH}
+
+
+class MeasuredDataWarning(UserWarning):
+    """Rows of a measured-data file that were not used (times t ≤ 0)."""
 
 
 @dataclass(frozen=True)
@@ -66,8 +79,11 @@ class Measurement:
             raise ValueError(f"Measurement.quantity = {self.quantity!r} must be 'strain' or "
                              "'curvature'")
         t, v = np.asarray(self.t, float), np.asarray(self.values, float)
-        if t.shape != v.shape or t.ndim != 1 or len(t) == 0:
-            raise ValueError("Measurement.t and .values must be 1-D arrays of equal length")
+        if t.shape != v.shape or t.ndim != 1:
+            raise ValueError("Measurement.t and .values must be 1-D arrays of equal length "
+                             f"(got shapes {t.shape} and {v.shape})")
+        if len(t) == 0:
+            raise ValueError("Measurement.t and .values are empty: no measured point")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
             raise ValueError("Measurement.t and .values must be finite (no nan or inf)")
         if np.any(t <= 0) or np.any(np.diff(t) <= 0):
@@ -83,9 +99,18 @@ def deflection_to_curvature(w, L):
     return -2.0 * w / (np.asarray(L, float) ** 2 + w ** 2)
 
 
-def _split(header: str):
-    m = re.fullmatch(r"\s*([^\[\(]*?)\s*(?:[\[\(]\s*(.*?)\s*[\]\)])?\s*", header)
-    return m.group(1).lower(), (m.group(2) or "")
+# a header is a name, optionally followed by one unit in brackets or parentheses
+_HEADER = re.compile(r"\s*([^\[\]()]*?)\s*(?:\[\s*([^\[\]()]*?)\s*\]|\(\s*([^\[\]()]*?)\s*\))?\s*")
+
+
+def _split(header: str, where: str):
+    """(lower-case name, unit) of a column header; ``ValueError`` naming ``where`` (the
+    file and line) if it is not ``name`` or ``name [unit]``/``name (unit)``."""
+    m = _HEADER.fullmatch(header)
+    if m is None or not m.group(1):
+        raise ValueError(f"{where}: the column header {header!r} is malformed; write a "
+                         "name with an optional unit in brackets, e.g. 't [s]' or 'w (mm)'")
+    return m.group(1).lower(), (m.group(2) or m.group(3) or "")
 
 
 def _unit(kind: str, unit: str, header: str, path) -> float:
@@ -98,8 +123,92 @@ def _unit(kind: str, unit: str, header: str, path) -> float:
     return table[unit]
 
 
+def _columns(header: list[str], where: str) -> dict:
+    """Column kind → (index, unit factor) of a header row at ``where`` (file:line)."""
+    cols = {}
+    for j, h in enumerate(header):
+        base, unit = _split(h, where)
+        if base in _TIME:
+            cols["time"] = (j, _unit("time", unit, h, where))
+        elif base == "l":
+            cols["distance"] = (j, _unit("distance", unit, h, where))
+        else:
+            for kind, names in _KINDS.items():
+                if base in names:
+                    if any(k in cols for k in _KINDS):
+                        raise ValueError(f"{where}: more than one measured column "
+                                         f"({header}); keep one of strain, curvature, w")
+                    cols[kind] = (j, _unit(kind, unit, h, where))
+    if "time" not in cols:
+        raise ValueError(f"{where}: no time column (header 't' or 'time'); got {header}")
+    if not any(k in cols for k in _KINDS):
+        raise ValueError(f"{where}: no strain, curvature or deflection (w) column; "
+                         f"got {header}")
+    return cols
+
+
+def _numbers(path, lines, delim: str, header: list[str], used: list[int]):
+    """The finite numbers of the columns ``used`` (rows × columns) and each row's line."""
+    numbers, line_no = [], []
+    for no, ln in lines:
+        row = split_line(ln, delim)
+        if not any(row):
+            continue
+        values = []
+        for j in used:
+            cell = row[j] if j < len(row) else ""
+            if not cell:
+                raise ValueError(f"{path}:{no}: column {header[j]!r} is missing in {ln!r}")
+            try:
+                x = float(cell)
+            except ValueError:
+                raise ValueError(f"{path}:{no}: column {header[j]!r}: {cell!r} is not a "
+                                 f"number{decimal_comma_hint(cell)}") from None
+            if not math.isfinite(x):
+                raise ValueError(f"{path}:{no}: column {header[j]!r}: {cell!r} is not a "
+                                 "finite number")
+            values.append(x)
+        numbers.append(values)
+        line_no.append(no)
+    if not numbers:
+        raise ValueError(f"{path}: a header and no data rows")
+    return np.array(numbers), np.array(line_no)
+
+
+def _positive_times(path, t, line_no) -> np.ndarray:
+    """Which rows have t > 0; ``ValueError`` naming the line where t does not increase
+    or if no t > 0, a :class:`MeasuredDataWarning` naming the rows dropped."""
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        k = int(bad[0]) + 1
+        raise ValueError(f"{path}:{line_no[k]}: the times must increase from row to row "
+                         f"(t = {float(t[k])!r} s after {float(t[k - 1])!r} s)")
+    keep = t > 0          # log time: t ≤ 0 has no place
+    if not keep.any():
+        raise ValueError(f"{path}: no row has a time t > 0 (the misfit is scored in log "
+                         f"time; the times run from {float(t[0])!r} to {float(t[-1])!r} s)")
+    if not keep.all():
+        dropped = line_no[~keep]
+        warnings.warn(f"{path}: {count(len(dropped), 'row')} with t <= 0 dropped (line"
+                      f"{'s' if len(dropped) > 1 else ''} "
+                      f"{', '.join(str(n) for n in dropped[:5])}"
+                      f"{', ...' if len(dropped) > 5 else ''}): the misfit is scored in log "
+                      "time", MeasuredDataWarning, stacklevel=3)
+    return keep
+
+
 def read_measured(path, *, L: float | None = None, name: str | None = None) -> Measurement:
     """Read a CSV of measured strain, curvature or deflection vs time (see the module doc).
+
+    The delimiter is ``,``, ``;`` or tab (the one the header row holds most of, as
+    :func:`~mol_paper.read_mip_csv` reads it); a UTF-8 byte-order mark (Excel's "CSV
+    UTF-8") is skipped; empty lines and lines starting with ``#`` are skipped; cells
+    beyond the recognised columns are ignored. Decimal commas are not read.
+
+    Rows with t ≤ 0 are dropped, with a :class:`MeasuredDataWarning` naming how many
+    and their lines: the misfit is scored in log time, where t = 0 has no place (a
+    first row ``0, 0`` is common and carries no information). A file with no row at
+    t > 0 is refused.
 
     Parameters
     ----------
@@ -112,61 +221,58 @@ def read_measured(path, *, L: float | None = None, name: str | None = None) -> M
         not clear.
     name : str, optional
         Label; default the file's stem.
+
+    Raises
+    ------
+    ValueError
+        Naming the file (and the line where there is one): no header row, a
+        malformed header (``t [s`` ), no time or no measured column, more than one
+        measured column, an unknown unit, a non-numeric or missing value, nan or
+        inf, times that do not increase, no time > 0, L missing or not positive.
     """
     path = Path(path)
-    with path.open(newline="") as fh:
-        lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
-    reader = csv.reader(lines)
-    try:
-        header = next(reader)
-    except StopIteration:
-        raise ValueError(f"{path}: no header row") from None
-    rows = [r for r in reader if any(c.strip() for c in r)]
-    cols = {}
-    for j, h in enumerate(header):
-        base, unit = _split(h)
-        if base in _TIME:
-            cols["time"] = (j, _unit("time", unit, h, path))
-        elif base == "l":
-            cols["distance"] = (j, _unit("distance", unit, h, path))
-        else:
-            for kind, names in _KINDS.items():
-                if base in names:
-                    if any(k in cols for k in _KINDS):
-                        raise ValueError(f"{path}: more than one measured column "
-                                         f"({header}); keep one of strain, curvature, w")
-                    cols[kind] = (j, _unit(kind, unit, h, path))
-    if "time" not in cols:
-        raise ValueError(f"{path}: no time column (header 't' or 'time'); got {header}")
-    kind = next((k for k in _KINDS if k in cols), None)
-    if kind is None:
-        raise ValueError(f"{path}: no strain, curvature or deflection (w) column; got {header}")
+    lines = read_lines(path, "measured data file")
+    if not lines:
+        raise ValueError(f"{path}: no header row")
+    head_no, head = lines[0]
+    delim = sniff_delimiter(head)
+    header = split_line(head, delim)
+    where = f"{path}:{head_no}"
+    cols = _columns(header, where)
+    kind = next(k for k in _KINDS if k in cols)
+    used = sorted(j for j, _ in cols.values())
+    table, line_no = _numbers(path, lines[1:], delim, header, used)
 
     def column(key):
         j, f = cols[key]
-        try:
-            return np.array([float(r[j]) for r in rows]) * f
-        except (ValueError, IndexError):
-            raise ValueError(f"{path}: column {header[j]!r} has a non-numeric or missing "
-                             "entry") from None
+        return table[:, used.index(j)] * f
 
     t, v = column("time"), column(kind)
-    keep = t > 0          # log time: t = 0 has no place
+    keep = _positive_times(path, t, line_no)
     if kind == "deflection":
         if "distance" in cols and L is not None:
             raise ValueError(f"{path}: the file has an 'L' column and L = {L!r} was given "
                              "too; give one (drop L=, or the column)")
-        dist = column("distance") if "distance" in cols else L
-        if dist is None:
+        if "distance" in cols:
+            dist = column("distance")
+            if np.any(dist <= 0):
+                k = int(np.argmax(dist <= 0))
+                raise ValueError(f"{path}:{line_no[k]}: L = {float(dist[k])!r} m must be positive")
+        elif L is None:
             raise ValueError(f"{path}: a deflection needs the distance L from the support "
                              "(an 'L' column or the L= argument) [m]")
-        if np.any(np.asarray(dist) <= 0):
-            raise ValueError(f"{path}: L = {dist!r} must be positive [m]")
+        else:
+            try:
+                dist = float(L)
+            except (TypeError, ValueError):
+                dist = math.nan
+            if not (math.isfinite(dist) and dist > 0):
+                raise ValueError(f"{path}: L = {L!r} must be a positive number [m]")
         v = deflection_to_curvature(v, dist)
         quantity = "curvature"
     else:
         quantity = kind
-    return Measurement(t[keep], np.asarray(v)[keep], quantity, name or path.stem)
+    return Measurement(t[keep], np.asarray(v)[keep] + 0.0, quantity, name or path.stem)
 
 
 def log_time_weights(t) -> np.ndarray:

@@ -109,21 +109,43 @@ def test_read_mip_csv_round_trip(tmp_path):
 @pytest.mark.parametrize("text, message", [
     ("", "empty"),
     ("a,b\n1,2\n", "pressure column"),
-    ("Pressure (Pa),Intrusion\n1,0\n2,x\n3,1\n4,1\n5,1\n", "not a number"),
-    ("Pressure (Pa),Intrusion\n1,0\n2\n3,1\n4,1\n5,1\n", "columns"),
-    ("Pressure (Pa),Intrusion\n1,0\n2,1\n", "at least 5"),
-    ("Pressure (Pa),Intrusion\n1,0\n3,1\n2,1\n4,1\n5,1\n", "increase"),
-    ("Pressure (Pa),Intrusion\n-1,0\n2,1\n3,1\n4,1\n5,1\n", "positive"),
-    ("Pressure (Pa),Intrusion\n1,0\n2,2\n3,1\n4,1\n5,1\n", "non-decreasing"),
-    ("Pressure (Pa),Intrusion\n1,0\n2,0\n3,0\n4,0\n5,0\n", "no intrusion"),
+    ("Pressure (kPa),Intrusion\n1,0\n2,x\n3,1\n4,1\n5,1\n", "not a number"),
+    ("Pressure (kPa),Intrusion\n1,0\n2\n3,1\n4,1\n5,1\n", "columns"),
+    ("Pressure (kPa),Intrusion\n1,0\n2,1\n", "at least 5"),
+    ("Pressure (kPa),Intrusion\n1,0\n3,1\n2,1\n4,1\n5,1\n", "increase"),
+    ("Pressure (kPa),Intrusion\n-1,0\n2,1\n3,1\n4,1\n5,1\n", "positive"),
+    ("Pressure (kPa),Intrusion\n1,0\n2,2\n3,1\n4,1\n5,1\n", "non-decreasing"),
+    ("Pressure (kPa),Intrusion\n1,0\n2,0\n3,0\n4,0\n5,0\n", "no intrusion"),
     ("Pressure (torr),Intrusion\n1,0\n2,1\n3,1\n4,1\n5,1\n", "unknown pressure unit"),
-    ("Pressure (Pa),Intrusion\n1,0\n2,nan\n3,1\n4,1\n5,1\n", "finite"),
+    ("Pressure (kPa),Intrusion\n1,0\n2,nan\n3,1\n4,1\n5,1\n", "finite"),
+    ("Pressure (kPa);Intrusion\n1;0\n2,5;1\n3;1\n4;1\n5;1\n", ":3: not a number.*decimal"),
+    ("Pressure (kPa),Intrusion\n1,0\n3,1\n2,1\n4,1\n5,1\n", r":4: pressures must increase"),
+    # a unit not in parentheses is not read: Pa, and 9 Pa is no MIP pressure
+    ("Pressure psia,Intrusion\n9,0\n20,1\n30,1\n40,1\n50,1\n",
+     r":2: the lowest pressure is 9 Pa \(unit 'Pa', from no unit in parentheses in the "
+     r"header 'Pressure psia': Pa assumed\).*'Pressure \(psia\)', or pass pressure_unit"),
+    ("Pressure (Pa),Intrusion\n9,0\n20,1\n30,1\n40,1\n50,1\n",
+     r"9 Pa \(unit 'Pa', from the header 'Pressure \(Pa\)'\)"),
 ])
 def test_read_mip_csv_malformed(tmp_path, text, message):
     path = _write(tmp_path, text)
     with pytest.raises(ValueError, match=message) as err:
         mp.read_mip_csv(path)
     assert str(path) in str(err.value)
+
+
+def test_read_mip_csv_with_a_unit_declared_reads_what_the_trial_read_as_pa(tmp_path):
+    # "Pressure psia" (no parentheses) was read as Pa: r_alpha 5.8 mm instead of 0.84 um
+    rows = "9.0432,0\n20,0.1\n100,0.5\n1000,0.9\n10000,1\n"
+    bare = _write(tmp_path, "Pressure psia,Cumulative Intrusion (mL/g)\n" + rows, "bare.csv")
+    with pytest.raises(ValueError, match="lowest pressure is 9.0432 Pa"):
+        mp.read_mip_csv(bare)
+    good = mp.read_mip_csv(bare, pressure_unit="psia")
+    assert good.pressure[0] == pytest.approx(9.0432 * 6894.757293168, rel=1e-12)
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(("Pressure (psia)\tIntrusion\n" + rows.replace(",", "\t"))
+                    .encode("utf-8-sig"))
+    np.testing.assert_array_equal(mp.read_mip_csv(bom).pressure, good.pressure)
 
 
 def test_missing_file_and_bad_arrays(tmp_path):

@@ -30,7 +30,9 @@ def test_deflection_to_curvature():
 def test_read_strain_percent_and_ms(tmp_path):
     f = tmp_path / "strain.csv"
     f.write_text("# immersion, MondiCF\ntime [ms],strain [%]\n0,0\n10,0.5\n100,1.5\n")
-    m = mp.read_measured(f)
+    with pytest.warns(mp.analysis.measured.MeasuredDataWarning, match=r"1 row with t <= 0 "
+                      r"dropped \(line 3\)"):
+        m = mp.read_measured(f)
     assert m.quantity == "strain" and m.name == "strain"
     np.testing.assert_allclose(m.t, [0.01, 0.1])            # t = 0 dropped (log time)
     np.testing.assert_allclose(m.values, [0.005, 0.015])
@@ -51,13 +53,64 @@ def test_read_deflection_with_L_column_or_argument(tmp_path):
 
 @pytest.mark.parametrize("text, match", [
     ("x,strain\n1,2\n", "no time column"), ("t,foo\n1,2\n", "no strain, curvature"),
-    ("t,strain\n1,abc\n", "non-numeric"), ("t [h],strain\n1,2\n", "unit 'h'"),
-    ("t,strain,kappa\n1,2,3\n", "more than one"), ("t,strain\n2,1\n1,1\n", "increasing")])
+    ("t,strain\n1,abc\n", ":2: column 'strain': 'abc' is not a number"),
+    ("t [h],strain\n1,2\n", ":1: column 't \\[h\\]': unit 'h'"),
+    ("t,strain,kappa\n1,2,3\n", "more than one"),
+    ("t,strain\n2,1\n1,1\n", r":3: the times must increase"),
+    ("t,strain\n1,1\n1,2\n", r":3: the times must increase .*\(t = 1.0 s after 1.0 s\)"),
+    # malformed headers: the file, the line and the header
+    ("# c\nt [s,strain\n1,2\n", r":2: the column header 't \[s' is malformed"),
+    ("Time [s] (elapsed),strain\n1,2\n", r":1: the column header 'Time \[s\] \(elapsed\)'"),
+    ("t (s],strain\n1,2\n", "malformed"), ("[s],strain\n1,2\n", "malformed"),
+    # nan, inf, a missing cell, a decimal comma: the line
+    ("t,strain\n1,1\n2,nan\n", r":3: column 'strain': 'nan' is not a finite number"),
+    ("t,strain\n1,-inf\n", r":2: column 'strain': '-inf' is not a finite number"),
+    ("t,strain\n1,1\n2,\n", r":3: column 'strain' is missing"),
+    ("t,strain\n1,1\n2\n", r":3: column 'strain' is missing"),
+    ("t;strain\n0,5;1\n", r":2: column 't': '0,5' is not a number; decimal commas"),
+    # no time > 0: the real reason, not an empty Measurement
+    ("t,strain\n-2,1\n-1,1\n0,1\n", r"no row has a time t > 0"),
+    ("t,strain\n", "no data rows"),
+    ("t,w [mm],L [mm]\n1,1,50\n2,1,0\n", r":3: L = 0.0 m must be positive")])
 def test_bad_files_name_the_problem(tmp_path, text, match):
     f = tmp_path / "bad.csv"
     f.write_text(text)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ValueError, match=match) as err:
         mp.read_measured(f)
+    assert str(err.value).startswith(str(f))
+
+
+@pytest.mark.parametrize("header, sep", [("t [s],strain", ","), ("t [s]\tstrain", "\t"),
+                                         ("t [s];strain", ";"), ("t [s]; strain", ";")])
+def test_read_measured_reads_the_delimiters_read_mip_csv_reads(tmp_path, header, sep):
+    f = tmp_path / "d.csv"
+    f.write_text(f"# a comment; with, delimiters\t\n{header}\n0.1{sep}0.001\n0.2{sep}0.002\n")
+    m = mp.read_measured(f)
+    np.testing.assert_array_equal(m.t, [0.1, 0.2])
+    np.testing.assert_array_equal(m.values, [0.001, 0.002])
+
+
+def test_read_measured_skips_a_utf8_byte_order_mark(tmp_path):
+    f = tmp_path / "bom.csv"
+    f.write_bytes("t [s],strain [%]\r\n0.1,1\r\n".encode("utf-8-sig"))   # Excel's CSV UTF-8
+    m = mp.read_measured(f)
+    assert m.quantity == "strain" and m.values[0] == pytest.approx(0.01)
+
+
+def test_read_measured_warns_how_many_rows_at_t_le_0_it_drops(tmp_path):
+    f = tmp_path / "neg.csv"
+    f.write_text("t,kappa\n-0.2,0\n-0.1,0\n0,0\n0.1,-1\n")
+    with pytest.warns(mp.analysis.measured.MeasuredDataWarning,
+                      match=r"3 rows with t <= 0 dropped \(lines 2, 3, 4\)"):
+        m = mp.read_measured(f)
+    np.testing.assert_array_equal(m.t, [0.1])
+
+
+def test_a_zero_deflection_is_a_curvature_of_plus_zero(tmp_path):
+    f = tmp_path / "w0.csv"
+    f.write_text("t,w [mm],L [mm]\n0.1,0,50\n0.2,1,50\n")
+    m = mp.read_measured(f)
+    assert m.values[0] == 0.0 and math.copysign(1.0, m.values[0]) == 1.0   # not -0.0
 
 
 def test_misfit_is_rms_uniform_in_log_time(curl):
