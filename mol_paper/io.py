@@ -26,6 +26,9 @@ NetCDF (``.nc``)
     ``io`` (``pip install "mol_paper[io]"``: xarray). The default engine is
     xarray's ``"scipy"`` backend (NetCDF 3, 64-bit offset): no compiled library
     needed, and netCDF4/h5netcdf readers open it too.
+    A file that cannot be rebuilt (not NetCDF, truncated, another format, a layout
+    this version does not know, a variable missing) is refused with a one-line
+    ``ValueError`` naming the file and the reason (see :func:`load`).
 CSV (``.csv``)
     :func:`save_csv` writes the scalar time series for spreadsheets (no extra
     needed). It holds no profiles, so it cannot be loaded back into a Solution.
@@ -57,11 +60,56 @@ __all__ = ["save", "load", "to_dataset", "from_dataset", "save_csv", "scene_to_d
            "require_xarray", "SAVE_SUFFIXES", "FORMAT", "READABLE_FORMATS", "FIELDS"]
 
 
+# what a file must hold to be rebuilt (excess_liquid_volume and inlet_flux are optional:
+# files written before they were reported lack them; strain and curvature are recomputed)
+_REQUIRED_VARIABLES = ("t", "z", "layer", "weight", "capillary_pressure", "pore_saturation",
+                       "fiber_saturation", "absorbed_volume", "liquid_volume")
+_REQUIRED_ATTRS = ("events", "stats", "scene", "settings", "status", "message")
+# the first bytes of NetCDF 3 (classic, 64-bit offset, 64-bit data) and of NetCDF 4 (HDF5)
+_NETCDF3_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05")
+_HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
+
+
+def _check_dataset(ds) -> None:
+    """``ValueError`` (one line) if ``ds`` is not a solution this version can rebuild."""
+    fmt = ds.attrs.get("format")
+    if fmt not in READABLE_FORMATS:
+        known = " and ".join(READABLE_FORMATS)
+        if isinstance(fmt, str) and fmt.startswith("mol_paper.solution/"):
+            raise ValueError(f"written in the layout {fmt!r}, which this version of mol_paper "
+                             f"({_version()}) does not know (a newer one?); it reads {known}")
+        what = "no 'format' attribute" if fmt is None else f"the format attribute {fmt!r}"
+        raise ValueError(f"not a mol_paper solution ({what}; a solution file has "
+                         f"format {FORMAT!r})")
+    missing = [n for n in _REQUIRED_VARIABLES if n not in ds.variables]
+    missing_attrs = [n for n in _REQUIRED_ATTRS if n not in ds.attrs]
+    if missing or missing_attrs:
+        parts = ([f"the variable{'s' if len(missing) > 1 else ''} {', '.join(missing)}"]
+                 if missing else []) + \
+            ([f"the attribute{'s' if len(missing_attrs) > 1 else ''} "
+              f"{', '.join(missing_attrs)}"] if missing_attrs else [])
+        raise ValueError(f"a {fmt} file without {' and '.join(parts)}: it was not written by "
+                         "mol_paper.save, or was edited")
+
+
+def _version() -> str:
+    from . import __version__
+    return __version__
+
+
 def from_dataset(ds):
-    """Rebuild a Solution from :func:`to_dataset`'s output (either layout, see the module)."""
-    if ds.attrs.get("format") not in READABLE_FORMATS:
-        raise ValueError(f"not a mol_paper solution (format attribute "
-                         f"{ds.attrs.get('format')!r}, expected one of {READABLE_FORMATS})")
+    """Rebuild a Solution from :func:`to_dataset`'s output (either layout, see the module).
+
+    ``ValueError`` if ``ds`` is not a solution: another format, a newer layout, a
+    missing variable or attribute, an attribute that is not valid JSON.
+    """
+    _check_dataset(ds)
+    attrs = {}
+    for name in ("events", "stats", "scene", "settings"):
+        try:
+            attrs[name] = from_json(ds.attrs[name])
+        except ValueError as err:     # json.JSONDecodeError is a ValueError
+            raise ValueError(f"the attribute {name!r} is not valid JSON ({err})") from None
     layer = np.array([str(v.decode() if isinstance(v, bytes) else v)
                       for v in ds["layer"].values])
     # files written before the excess volume was reported lack it (then: zeros)
@@ -76,9 +124,8 @@ def from_dataset(ds):
                     excess_liquid_volume=f.get("excess_liquid_volume"),
                     inlet_flux=(np.asarray(ds["inlet_flux"].values, dtype=float)
                                 if "inlet_flux" in ds else None),
-                    events=from_json(ds.attrs["events"]), stats=from_json(ds.attrs["stats"]),
-                    scene=scene_from_dict(from_json(ds.attrs["scene"])),
-                    settings=from_json(ds.attrs["settings"]),
+                    events=attrs["events"], stats=attrs["stats"],
+                    scene=scene_from_dict(attrs["scene"]), settings=attrs["settings"],
                     status=int(ds.attrs["status"]), message=str(ds.attrs["message"]),
                     # (files of a dry start written before the attribute: 0)
                     initial_liquid_volume=float(ds.attrs.get("initial_liquid_volume", 0.0)))
@@ -87,8 +134,19 @@ def from_dataset(ds):
 def load(path):
     """Read a Solution from a NetCDF file written by :func:`save` (``.nc``).
 
-    A CSV written by :func:`save_csv` holds only the scalar time series and cannot
-    be loaded back; ``ValueError`` says so, and names a file xarray cannot open.
+    Raises
+    ------
+    FileNotFoundError
+        If there is no such file.
+    ValueError
+        One line naming the file and what is wrong: a CSV written by :func:`save_csv`
+        (only the scalar time series: it cannot be loaded back); a file that is not
+        NetCDF (by its first bytes: e.g. a study's ``.jsonl``); a NetCDF file that
+        cannot be read (truncated or damaged); a NetCDF 4 file when neither netCDF4
+        nor h5netcdf is installed; a NetCDF file that is not a mol_paper solution; a
+        solution of a layout this version does not know (a newer version's, e.g.
+        ``mol_paper.solution/9``: the message names the layouts it reads); a missing
+        variable or attribute.
     """
     xr = require_xarray()
     path = Path(path)
@@ -97,11 +155,33 @@ def load(path):
                          "is a CSV time series (no profiles): read it with csv or pandas")
     if not path.is_file():
         raise FileNotFoundError(f"no such file: {str(path)!r}")
+    with path.open("rb") as fh:
+        head = fh.read(8)
+    if not (head[:4] in _NETCDF3_MAGIC or head == _HDF5_MAGIC):
+        hint = " (a study's results file? JSON lines: read it with json)" \
+            if path.suffix.lower() in (".jsonl", ".json") else ""
+        raise ValueError(f"{path}: not a NetCDF file (it starts with {head!r}){hint}; load "
+                         "reads the NetCDF files that save writes (.nc)")
+    if head == _HDF5_MAGIC and not _netcdf4_reader():
+        raise ValueError(f"{path}: a NetCDF 4 (HDF5) file; reading it needs h5netcdf or "
+                         "netCDF4 (pip install h5netcdf); mol_paper.save writes NetCDF 3")
     try:
         ds = xr.open_dataset(path, decode_times=False, decode_timedelta=False)
-    except (ValueError, OSError, TypeError) as err:
-        raise ValueError(f"load reads the NetCDF files that save writes (.nc); {str(path)!r} "
-                         f"could not be opened as NetCDF: {err}") from None
-    with ds:
-        ds.load()
+        with ds:
+            ds.load()
+    except (ValueError, OSError, TypeError, KeyError, IndexError) as err:
+        # the reader's own words (a numpy dtype message for a truncated file) stay in the
+        # chained exception; the message says what it means
+        raise ValueError(f"{path}: a NetCDF file that cannot be read, truncated or damaged "
+                         f"({path.stat().st_size} bytes; the reader: {type(err).__name__}); "
+                         "write it again with save") from err
+    try:
         return from_dataset(ds)
+    except ValueError as err:
+        raise ValueError(f"{path}: {err}") from None
+
+
+def _netcdf4_reader() -> bool:
+    """Whether a NetCDF 4 reader for xarray (h5netcdf or netCDF4) is installed."""
+    import importlib.util
+    return any(importlib.util.find_spec(m) is not None for m in ("h5netcdf", "netCDF4"))

@@ -202,10 +202,56 @@ def test_load_says_what_it_reads(curl, tmp_path):
     with pytest.raises(ValueError, match="load reads the NetCDF files that save writes"):
         mp.load(tmp_path / "r.csv")
     (tmp_path / "junk.nc").write_text("not a netcdf file")
-    with pytest.raises(ValueError, match="could not be opened as NetCDF"):
+    with pytest.raises(ValueError, match="not a NetCDF file"):
         mp.load(tmp_path / "junk.nc")
     with pytest.raises(FileNotFoundError, match="no such file"):
         mp.load(tmp_path / "missing.nc")
+
+
+def _one_line_naming(err, path):
+    text = str(err.value)
+    assert text.startswith(str(path)) and "\n" not in text, text
+    return text
+
+
+def test_load_names_the_file_and_what_is_wrong_in_one_line(curl, tmp_path, monkeypatch):
+    good = curl.save(tmp_path / "good.nc")
+    ds = xr.load_dataset(good)
+    cases = {}
+    ds.drop_vars("fiber_saturation").to_netcdf(tmp_path / "novar.nc", engine="scipy")
+    cases["novar.nc"] = "without the variable fiber_saturation"
+    ds2 = ds.copy()
+    ds2.attrs = {k: v for k, v in ds.attrs.items() if k not in ("scene", "stats")}
+    ds2.to_netcdf(tmp_path / "noattr.nc", engine="scipy")
+    cases["noattr.nc"] = "without the attributes stats, scene"
+    ds3 = ds.copy()
+    ds3.attrs["format"] = "mol_paper.solution/9"
+    ds3.to_netcdf(tmp_path / "future.nc", engine="scipy")
+    cases["future.nc"] = (r"layout 'mol_paper.solution/9', which this version of mol_paper "
+                          r"\(.*\) does not know \(a newer one\?\); it reads "
+                          r"mol_paper.solution/2 and mol_paper.solution/1")
+    ds4 = ds.copy()
+    ds4.attrs["scene"] = "{not json"
+    ds4.to_netcdf(tmp_path / "badjson.nc", engine="scipy")
+    cases["badjson.nc"] = "the attribute 'scene' is not valid JSON"
+    data = good.read_bytes()
+    (tmp_path / "trunc.nc").write_bytes(data[: len(data) // 2])
+    cases["trunc.nc"] = f"cannot be read, truncated or damaged \\({len(data) // 2} bytes"
+    (tmp_path / "garbage.nc").write_bytes(b"hello world\n")
+    cases["garbage.nc"] = r"not a NetCDF file \(it starts with b'hello wo'\)"
+    (tmp_path / "study.jsonl").write_text('{"case": 0}\n')
+    cases["study.jsonl"] = r"not a NetCDF file .*a study's results file\? JSON lines"
+    for name, match in cases.items():
+        with pytest.raises(ValueError, match=match) as err:
+            mp.load(tmp_path / name)
+        text = _one_line_naming(err, tmp_path / name)
+        assert "install" not in text and "dtype" not in text, text
+    monkeypatch.setattr(io, "_netcdf4_reader", lambda: False)
+    (tmp_path / "h5.nc").write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(100))
+    with pytest.raises(ValueError, match=r"NetCDF 4 \(HDF5\) file; reading it needs h5netcdf"
+                       ) as err:
+        mp.load(tmp_path / "h5.nc")
+    _one_line_naming(err, tmp_path / "h5.nc")
 
 
 def test_writers_return_the_path_they_wrote(tmp_path):
