@@ -15,6 +15,13 @@ trust-region reflective) with one simulation per residual evaluation:
   s² = Σr²/(m − p) (linearised, noise assumed independent and uniform), mapped
   back to the physical parameters (a log parameter's σ is θ σ_ln θ).
 
+Refused before the first simulation (``ValueError``): a bound that is not a valid
+value of its parameter, an ``initial`` value for a parameter not fitted or outside its
+bounds, a strip's strain or curvature, all-zero data, strain data beyond |ε0| = 1, a
+``quantity`` that contradicts a :class:`~mol_paper.Measurement`. A fit that ends at a
+bound is named in ``CalibrationResult.at_bound`` with a :class:`CalibrationWarning`
+(``success`` stays scipy's convergence flag).
+
 Parameter names are the parameter paths of :mod:`mol_paper.studies.paths`, as for
 :func:`mol_paper.sweep` and ``mol-paper run --set``: ``"<part>.<field>"`` with part
 ``paper``, ``coating`` or ``liquid`` and a field of
@@ -25,8 +32,10 @@ layer's retention law, a scene field (``"dose"``, also ``"scene.dose"``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,10 +46,17 @@ from ..simulate import simulate
 from ..solution import SolverError
 from ..studies.paths import apply_path, read_path
 from ..transport.mesh import Mesh
-from .measured import log_time_weights
+from .measured import Measurement, log_time_weights
 from .quantities import SERIES
 
-__all__ = ["calibrate", "CalibrationResult", "with_parameters", "model_curve"]
+__all__ = ["calibrate", "CalibrationResult", "CalibrationWarning", "with_parameters",
+           "model_curve"]
+
+
+class CalibrationWarning(UserWarning):
+    """A fit that ended at a bound of a parameter, or a parameter the data do not
+    determine (σ not finite)."""
+
 
 def with_parameters(scene, values: dict):
     """``scene`` with the named parameters replaced, e.g.
@@ -89,6 +105,14 @@ class CalibrationResult:
         Wall time of the whole calibration [s].
     solution : Solution
         The simulation at the fitted values.
+    at_bound : dict
+        Parameter name → ``"lower"`` or ``"upper"`` for each parameter that ended at
+        (within 1e-6 of the span, in the fitting coordinates) one of its bounds; a
+        :class:`CalibrationWarning` names them. ``success`` is scipy's convergence
+        flag and stays True for such a fit: the optimum within the bounds was found,
+        but the data may prefer a value beyond the bound (widen it, or start elsewhere:
+        the fit of the README curl test started at D = 3e-11 ends at the upper bound
+        1e-10, started at 1e-11 it finds 4.0e-12).
     """
 
     values: dict
@@ -106,9 +130,10 @@ class CalibrationResult:
     message: str
     wall_time: float
     solution: object
+    at_bound: dict = dataclasses.field(default_factory=dict)
 
 
-def calibrate(scene, data_t, data_values, quantity: str = "strain",
+def calibrate(scene, data_t, data_values=None, quantity: str | None = None,
               parameters: dict | None = None, initial: dict | None = None, *,
               mesh: Mesh | None = None, solver=None, options=None,
               diff_step: float = 1e-3, max_nfev: int = 60, xtol: float = 1e-6,
@@ -118,19 +143,29 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
     Parameters
     ----------
     scene : Immersion, CurlTest or Scene
-        The experiment, with the parameters' other values.
-    data_t : array_like
-        Measurement times [s], increasing, > 0 (the simulation runs to the last).
+        The experiment, with the parameters' other values. A wicking strip is refused
+        for strain and curvature (it has neither), as :func:`~mol_paper.misfit` does.
+    data_t : array_like or Measurement
+        Measurement times [s], increasing, > 0 (the simulation runs to the last); or
+        a :class:`~mol_paper.Measurement` (:func:`~mol_paper.read_measured`), which
+        carries its times, values and quantity (then ``data_values`` is not given).
     data_values : array_like
         Measured values at ``data_t``: strain ε0 [-], curvature κ [1/m] (thesis
         convention: a wetted top gives κ < 0), mean fiber saturation [-] or
-        absorbed volume [m³/m²].
+        absorbed volume [m³/m²]. Not all zero (no information), and a strain within
+        |ε0| < 1 (larger values are taken for curvature data given as strain).
     quantity : {"strain", "curvature", "mean_fiber_saturation", "absorbed_volume"}
+        Default: a Measurement's quantity, else ``"strain"``. One that contradicts
+        the Measurement's is refused.
     parameters : dict
         Name → (lower, upper) bounds, e.g. ``{"paper.fiber_diffusivity": (1e-13, 1e-10)}``.
+        Both bounds must be valid values of the parameter (e.g. ``paper.porosity``
+        within (0, 1)): checked before the fit, ``ValueError`` naming the bound.
     initial : dict, optional
-        Starting values (default: the scene's current values, clipped into the
-        bounds; the geometric mean of the bounds for a log parameter outside them).
+        Starting values of (some of) the fitted parameters, within their bounds; a
+        name that is not fitted is refused. Default: the scene's current values
+        (the geometric mean of the bounds for a log parameter whose current value
+        lies outside them, the arithmetic mean for another).
     mesh, solver, options
         Passed to :func:`~mol_paper.simulate.simulate`; defaults ``Mesh(40)`` and
         ``IDA(rtol=1e-6, atol=1e-8)`` (see the module notes on ``diff_step``).
@@ -144,17 +179,19 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
     Returns
     -------
     CalibrationResult
+        With ``at_bound`` naming the parameters that ended at a bound (and a
+        :class:`CalibrationWarning` then, or when a σ is not finite).
     """
     start = time.perf_counter()
+    t, y, quantity = _data(data_t, data_values, quantity)
     if not parameters:
         raise ValueError("parameters must name at least one parameter with its bounds")
-    t = np.asarray(data_t, dtype=float)
-    y = np.asarray(data_values, dtype=float)
     _check_data(t, y, quantity, len(parameters))
+    _check_scene(scene, quantity)
     mesh = Mesh(40) if mesh is None else mesh
     solver = IDA(rtol=1e-6, atol=1e-8) if solver is None else solver
     coords = _Coordinates.from_bounds(parameters)
-    names = coords.names
+    coords.check_valid(scene)
     z_lo, z_hi = coords.to_z(coords.lo), coords.to_z(coords.hi)
     theta0 = _starting_values(scene, coords, initial)
     z0 = np.clip(coords.to_z(np.array(theta0)), z_lo, z_hi)
@@ -168,11 +205,20 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
 
     res = least_squares(residuals, z0, bounds=(z_lo, z_hi), method="trf", diff_step=diff_step,
                         x_scale=1.0, max_nfev=max_nfev, xtol=xtol, ftol=1e-10, gtol=1e-10)
+    return _result(res, curve, coords, t, y, theta0, start)
+
+
+def _result(res, curve, coords, t, y, theta0, start) -> CalibrationResult:
+    """The CalibrationResult of scipy's ``res`` (warning of bounds reached and of
+    parameters the data do not determine)."""
+    names = coords.names
     theta = coords.from_z(res.x)
     fitted, sol = curve(res.x)
     sd_z, corr = _uncertainty(res, len(t))
     std = coords.std(theta, sd_z)
     is_log = coords.is_log
+    at_bound = coords.at_bound(res.x)
+    _warn(at_bound, dict(zip(names, theta.tolist(), strict=True)), coords, names, std)
     return CalibrationResult(
         values=dict(zip(names, theta.tolist(), strict=True)),
         std=dict(zip(names, std.tolist(), strict=True)),
@@ -182,7 +228,47 @@ def calibrate(scene, data_t, data_values, quantity: str = "strain",
         t=t, data=y, fitted=fitted,
         rms=float(np.sqrt(np.mean((fitted - y) ** 2))), cost=float(res.cost),
         nfev=len(curve.cache), success=bool(res.success), message=str(res.message),
-        wall_time=time.perf_counter() - start, solution=sol)
+        wall_time=time.perf_counter() - start, solution=sol, at_bound=at_bound)
+
+
+def _data(data_t, data_values, quantity):
+    """(times, values, quantity) of the measured data: arrays, or a Measurement."""
+    if isinstance(data_t, Measurement):
+        if data_values is not None:
+            raise ValueError("calibrate: data_t is a Measurement, which carries its values; "
+                             "do not give data_values too")
+        if quantity is not None and quantity != data_t.quantity:
+            raise ValueError(f"calibrate: quantity = {quantity!r} contradicts the "
+                             f"Measurement {data_t.name!r}, which is {data_t.quantity!r} data; "
+                             "drop quantity= (the Measurement's is used)")
+        return data_t.t, data_t.values, data_t.quantity
+    if data_values is None:
+        raise ValueError("calibrate: give data_values with data_t (or a Measurement as "
+                         "data_t)")
+    return (np.asarray(data_t, dtype=float), np.asarray(data_values, dtype=float),
+            "strain" if quantity is None else quantity)
+
+
+def _check_scene(scene, quantity: str) -> None:
+    """Refuse strain or curvature of a wicking strip (it has neither), before any run."""
+    if quantity in ("strain", "curvature") and scene.domain != "sheet":
+        raise ValueError(f"calibrate: a {type(scene).__name__} has no {quantity} (strain and "
+                         "curvature are a sheet's); fit its absorbed_volume instead")
+
+
+def _warn(at_bound: dict, values: dict, coords, names, std) -> None:
+    """A :class:`CalibrationWarning` for parameters at a bound or with σ not finite."""
+    if at_bound:
+        where = ", ".join(f"{k} = {values[k]:.6g} at its {side} bound "
+                          f"{coords.bound(k, side):.6g}" for k, side in at_bound.items())
+        warnings.warn(f"calibrate: the fit ended at a bound ({where}): the data may prefer a "
+                      "value beyond it; widen the bounds or start elsewhere (initial=)",
+                      CalibrationWarning, stacklevel=4)
+    undetermined = [k for k, s in zip(names, std, strict=True) if not math.isfinite(s)]
+    if undetermined:
+        warnings.warn(f"calibrate: the data do not determine {', '.join(undetermined)} (σ is "
+                      "not finite: the model curve does not change with it at the fitted "
+                      "values)", CalibrationWarning, stacklevel=4)
 
 
 def _check_data(t: np.ndarray, y: np.ndarray, quantity: str, n_parameters: int) -> None:
@@ -195,6 +281,13 @@ def _check_data(t: np.ndarray, y: np.ndarray, quantity: str, n_parameters: int) 
         raise ValueError("data_t must be positive and strictly increasing, data finite")
     if quantity not in SERIES:
         raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(SERIES)}")
+    if not np.any(y):
+        raise ValueError("calibrate: every data value is 0: the data hold no information "
+                         "to fit (a model at rest fits them with any parameter)")
+    if quantity == "strain" and np.max(np.abs(y)) >= 1.0:
+        raise ValueError(f"calibrate: the data reach |strain| = {np.max(np.abs(y)):.4g}, "
+                         "beyond any sheet's (|ε0| < 1): curvature [1/m] given as strain? "
+                         "Pass quantity='curvature', or the Measurement of read_measured")
 
 
 @dataclass(frozen=True)
@@ -214,6 +307,34 @@ class _Coordinates:
         if np.any(~(lo < hi)):
             raise ValueError("every parameter needs bounds (lower, upper) with lower < upper")
         return cls(names, lo, hi)
+
+    def check_valid(self, scene) -> None:
+        """``ValueError`` naming the bound if a bound is not a valid value of its
+        parameter in ``scene`` (the fit may reach it)."""
+        for name, lo, hi in zip(self.names, self.lo, self.hi, strict=True):
+            for side, value in (("lower", lo), ("upper", hi)):
+                try:
+                    apply_path(scene, name, float(value))
+                except ValueError as err:
+                    raise ValueError(f"calibrate: the {side} bound of {name} ({value:g}) is "
+                                     f"not a valid value: {err}") from None
+
+    def bound(self, name: str, side: str) -> float:
+        k = self.names.index(name)
+        return float(self.lo[k] if side == "lower" else self.hi[k])
+
+    def at_bound(self, z) -> dict:
+        """Name → "lower"/"upper" of the parameters within 1e-6 of the span of a bound
+        (in the fitting coordinates z; trf keeps its iterates strictly inside)."""
+        z_lo, z_hi = self.to_z(self.lo), self.to_z(self.hi)
+        tol = 1e-6 * (z_hi - z_lo)
+        out = {}
+        for k, name in enumerate(self.names):
+            if z[k] <= z_lo[k] + tol[k]:
+                out[name] = "lower"
+            elif z[k] >= z_hi[k] - tol[k]:
+                out[name] = "upper"
+        return out
 
     @property
     def is_log(self) -> np.ndarray:
@@ -254,13 +375,26 @@ class _Simulations:
 
 
 def _starting_values(scene, coords: _Coordinates, initial: dict | None) -> list[float]:
-    """The starting θ: ``initial``'s value, else the scene's current value, else the
-    geometric (log parameter) or arithmetic mean of the bounds; clipped into them."""
+    """The starting θ: ``initial``'s value (within the bounds), else the scene's current
+    value, else the geometric (log parameter) or arithmetic mean of the bounds."""
     lo, hi, is_log = coords.lo, coords.hi, coords.is_log
+    initial = dict(initial or {})
+    unknown = [k for k in initial if k not in coords.names]
+    if unknown:
+        raise ValueError(f"calibrate: initial names {', '.join(unknown)}, which "
+                         f"{'is' if len(unknown) == 1 else 'are'} not fitted; the fitted "
+                         f"parameters are {', '.join(coords.names)}")
     theta0 = []
     for k, name in enumerate(coords.names):
-        if initial and name in initial:
-            v = float(initial[name])
+        if name in initial:
+            try:
+                v = float(initial[name])
+            except (TypeError, ValueError):
+                raise ValueError(f"calibrate: initial[{name!r}] = {initial[name]!r} is not a "
+                                 "number") from None
+            if not lo[k] <= v <= hi[k]:
+                raise ValueError(f"calibrate: initial[{name!r}] = {v:g} is outside its bounds "
+                                 f"[{lo[k]:g}, {hi[k]:g}]")
         else:
             v = _current(scene, name)
             if not (v is not None and lo[k] <= v <= hi[k]):

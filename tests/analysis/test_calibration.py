@@ -30,6 +30,7 @@ def test_recovers_the_fiber_diffusivity_from_a_noisy_strain_history():
     assert fit.rms == pytest.approx(noise, rel=0.4)          # the misfit is the noise
     assert fit.fitted.shape == t.shape and fit.solution.success
     assert fit.nfev < 20
+    assert fit.at_bound == {}
 
 
 def test_noise_free_curvature_fit_is_exact_and_linear_parameters_work():
@@ -57,14 +58,84 @@ def test_with_parameters_and_errors():
     with pytest.raises(ValueError, match="unknown parameter 'sheet.porosity'"):
         with_parameters(scene, {"sheet.porosity": 1.0})
     t = np.geomspace(1e-3, 1.0, 5)
+    y = 0.01 * t
     with pytest.raises(ValueError, match="at least one"):
-        calibrate(scene, t, t, "strain", {})
+        calibrate(scene, t, y, "strain", {})
     with pytest.raises(ValueError, match="quantity"):
-        calibrate(scene, t, t, "colour", {"paper.porosity": (0.3, 0.6)})
+        calibrate(scene, t, y, "colour", {"paper.porosity": (0.3, 0.6)})
     with pytest.raises(ValueError, match="bounds"):
-        calibrate(scene, t, t, "strain", {"paper.porosity": (0.6, 0.3)})
+        calibrate(scene, t, y, "strain", {"paper.porosity": (0.6, 0.3)})
     with pytest.raises(ValueError, match="increasing"):
-        calibrate(scene, t[::-1], t, "strain", {"paper.porosity": (0.3, 0.6)})
+        calibrate(scene, t[::-1], y, "strain", {"paper.porosity": (0.3, 0.6)})
+
+
+def test_calibrate_refuses_before_any_simulation_what_it_cannot_fit():
+    """Inputs the trial found fitted silently or failing inside scipy: each is a
+    ValueError naming the problem, raised before the first simulation."""
+    curl = mp.CurlTest(mp.Sheet(P.MONDI_CF), P.ML4)
+    t = np.geomspace(1e-2, 1.0, 6)
+    kappa = -np.linspace(1.0, 60.0, 6)                  # curvature data [1/m]
+    D = {"paper.fiber_diffusivity": (1e-13, 1e-10)}
+    cases = [
+        # an initial value for a parameter not fitted was ignored
+        (dict(quantity="curvature", parameters=D, initial={"paper.c_perm": 1.0}),
+         r"initial names paper.c_perm, which is not fitted; the fitted parameters are "
+         r"paper.fiber_diffusivity"),
+        (dict(quantity="curvature", parameters=D, initial={"paper.fiber_diffusivity": 1e-9}),
+         r"initial\['paper.fiber_diffusivity'\] = 1e-09 is outside its bounds"),
+        # bounds outside the parameter's range were not checked
+        (dict(quantity="curvature", parameters={"paper.porosity": (0.5, 1.5)}),
+         r"the upper bound of paper.porosity \(1.5\) is not a valid value.*\(0.0, 1.0\)"),
+        (dict(quantity="curvature", parameters={"paper.fiber_diffusivity": (-1e-12, 1e-10)}),
+         r"the lower bound of paper.fiber_diffusivity \(-1e-12\) is not a valid value"),
+        # curvature data passed as strain fitted without complaint
+        (dict(quantity="strain", parameters=D), r"\|strain\| = 60.*quantity='curvature'"),
+    ]
+    for kwargs, match in cases:
+        with pytest.raises(ValueError, match=match):
+            calibrate(curl, t, kappa, **kwargs)
+    # all-zero data: rms 0, σ nan and success were reported
+    with pytest.raises(ValueError, match="every data value is 0"):
+        calibrate(curl, t, np.zeros(6), "curvature", D)
+    # a strip has no curvature: scipy's "Residuals are not finite in the initial point."
+    strip = mp.Wicking(P.MONDI_CF, P.DW, length=0.02)
+    with pytest.raises(ValueError, match="a Wicking has no curvature"):
+        calibrate(strip, t, kappa, "curvature", D)
+
+
+def test_calibrate_takes_a_measurement_and_refuses_a_quantity_that_contradicts_it():
+    curl = mp.CurlTest(mp.Sheet(P.MONDI_CF), P.ML4)
+    t = np.geomspace(1e-3, 0.05, 6)
+    truth, _ = model_curve(curl, t, "curvature", mesh=MESH, solver=SOLVER)
+    meas = mp.Measurement(t, truth, "curvature", "synthetic")
+    D = {"paper.fiber_diffusivity": (1e-13, 1e-10)}
+    with pytest.raises(ValueError, match="quantity = 'strain' contradicts the Measurement "
+                       "'synthetic', which is 'curvature' data"):
+        calibrate(curl, meas, quantity="strain", parameters=D)
+    with pytest.raises(ValueError, match="carries its values"):
+        calibrate(curl, meas, truth, parameters=D)
+    start = with_parameters(curl, {"paper.fiber_diffusivity": 1e-11})
+    fit = calibrate(start, meas, parameters=D, mesh=MESH, solver=SOLVER)
+    arrays = calibrate(start, t, truth, "curvature", D, mesh=MESH, solver=SOLVER)
+    assert fit.values == arrays.values and fit.at_bound == {}
+    assert fit.values["paper.fiber_diffusivity"] == pytest.approx(4e-12, rel=1e-3)
+
+
+def test_a_fit_that_ends_at_a_bound_says_so():
+    """Noise-free curvature of D = 4e-12 fitted within (1e-13, 2e-12): the optimum lies
+    beyond the upper bound, the fit stops there (scipy reports success); the result
+    names the parameter and a CalibrationWarning says so."""
+    from mol_paper.analysis.calibration import CalibrationWarning
+    curl = mp.CurlTest(mp.Sheet(P.MONDI_CF), P.ML4)
+    t = np.geomspace(1e-3, 0.05, 6)
+    truth, _ = model_curve(curl, t, "curvature", mesh=MESH, solver=SOLVER)
+    start = with_parameters(curl, {"paper.fiber_diffusivity": 1e-12})
+    with pytest.warns(CalibrationWarning, match=r"ended at a bound \(paper.fiber_diffusivity "
+                      r"= 2e-12 at its upper bound 2e-12\)"):
+        fit = calibrate(start, t, truth, "curvature", {"paper.fiber_diffusivity": (1e-13, 2e-12)},
+                        mesh=MESH, solver=SOLVER)
+    assert fit.at_bound == {"paper.fiber_diffusivity": "upper"}
+    assert fit.values["paper.fiber_diffusivity"] == pytest.approx(2e-12, rel=1e-6)
 
 
 def test_fitting_coordinates_starting_values_and_weights():
@@ -93,7 +164,9 @@ def test_fitting_coordinates_starting_values_and_weights():
     far = _Coordinates.from_bounds({"paper.fiber_diffusivity": (1e-9, 1e-7),
                                     "paper.contact_angle_deg": (0.0, 20.0)})
     assert _starting_values(scene, far, None) == pytest.approx([1e-8, 10.0])
-    assert _starting_values(scene, far, {"paper.contact_angle_deg": 50.0})[1] == 20.0
+    assert _starting_values(scene, far, {"paper.contact_angle_deg": 15.0})[1] == 15.0
+    with pytest.raises(ValueError, match="outside its bounds"):      # was clipped to 20
+        _starting_values(scene, far, {"paper.contact_angle_deg": 50.0})
     assert _residual_weights(np.geomspace(1e-3, 1.0, 7), True)[1:-1] == pytest.approx(
         np.full(5, np.sqrt(7 / 6)))
     assert list(_residual_weights(np.geomspace(1e-3, 1.0, 7), False)) == [1.0] * 7
