@@ -792,6 +792,13 @@ class BackwardEuler:
         if not (isinstance(self.max_newton, int) and self.max_newton >= 1):
             raise ValueError(f"BackwardEuler.max_newton = {self.max_newton!r} must be a "
                              "positive integer")
+        if not (isinstance(self.max_steps, int) and not isinstance(self.max_steps, bool)
+                and self.max_steps >= 1):
+            raise ValueError(f"BackwardEuler.max_steps = {self.max_steps!r} must be a positive "
+                             "integer")
+        if not (isinstance(self.max_wall_time, (int, float)) and self.max_wall_time > 0):
+            raise ValueError(f"BackwardEuler.max_wall_time = {self.max_wall_time!r} must be a "
+                             "positive time [s] (math.inf: no limit)")
 
     def run(self, system: DAESystem, t_start: float, y0, yp0, t_out,
             t_stop: float | None = None, *, progress=None) -> Segment:

@@ -468,6 +468,19 @@ class IDA:
         if not 0.0 <= self.stall_progress < 1.0:
             raise ValueError(f"IDA.stall_progress = {self.stall_progress!r} is outside the "
                              "allowed range [0, 1)")
+        # scikit-sundae refuses max_steps < 1 with its own words ("'max_num_steps' must be
+        # > 0."), max_steps = 0 put SUNDIALS' C message on stderr, and a wall time or
+        # stall_steps of 0 aborted every run at its start
+        for name in ("max_steps", "stall_steps"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+                raise ValueError(f"IDA.{name} = {value!r} must be a positive integer")
+        if not (isinstance(self.max_wall_time, (int, float)) and self.max_wall_time > 0):
+            raise ValueError(f"IDA.max_wall_time = {self.max_wall_time!r} must be a positive "
+                             "time [s] (math.inf: no limit)")
+        if self.jacobian not in ("analytic", "difference"):
+            raise ValueError(f"IDA.jacobian = {self.jacobian!r} must be 'analytic' or "
+                             "'difference'")
 
     @property
     def stall_share(self) -> float:
