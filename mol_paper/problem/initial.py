@@ -143,7 +143,8 @@ def fiber_saturation_from_moisture(medium, moisture_content: float, *,
     So ``S_f = X ρ_w (1 − φ_f)/(ρ_l φ_f)`` by default, ``X ρ_s/(ρ_l φ_f (1 − φ_p))``
     with ``sheet_density`` ρ_s. For MondiCF (φ_f = 0.164), 7 % moisture gives
     S_f = 0.535 by default; the largest moisture the fibers hold is
-    ``ρ_l φ_f/(ρ_w (1 − φ_f))`` = 0.131 g/g.
+    ``ρ_l φ_f/(ρ_w (1 − φ_f))`` = 0.130781 g/g (S_f = 1; a moisture within 1e-6 of
+    the largest, relative, gives S_f = 1, a larger one is refused).
 
     Parameters
     ----------
@@ -157,7 +158,8 @@ def fiber_saturation_from_moisture(medium, moisture_content: float, *,
     Raises
     ------
     ValueError
-        For a medium without fibers, a negative X, or an X beyond the fibers' capacity.
+        For a medium without fibers, a negative X, or an X beyond the fibers' capacity
+        (the message gives the capacity to 6 significant digits).
     """
     check_range("fiber_saturation_from_moisture", "moisture_content", moisture_content,
                 0.0, math.inf)
@@ -176,9 +178,11 @@ def fiber_saturation_from_moisture(medium, moisture_content: float, *,
                     0.0, 1e5, low_open=True)
         dry_fiber = float(sheet_density)
     s_f = moisture_content * dry_fiber / (liquid_density * phi_f * (1.0 - phi_p))
-    if s_f > 1.0:
+    # within 1e-6 of the capacity is the capacity: the limit the message prints (6
+    # significant digits) must itself be accepted
+    if s_f > 1.0 + 1e-6:
         most = liquid_density * phi_f * (1.0 - phi_p) / dry_fiber
         raise ValueError(f"fiber_saturation_from_moisture: moisture_content = "
                          f"{moisture_content!r} g/g is more than the fibers of "
-                         f"{medium.name or 'this medium'} hold ({most:.4g} g/g at S_f = 1)")
-    return float(s_f)
+                         f"{medium.name or 'this medium'} hold ({most:.6g} g/g at S_f = 1)")
+    return float(min(s_f, 1.0))

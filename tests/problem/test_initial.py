@@ -187,12 +187,29 @@ def test_fiber_saturation_from_moisture():
     rho_s = 80e-3 / CF.thickness
     s2 = mp.fiber_saturation_from_moisture(CF, 0.07, sheet_density=rho_s)
     assert 1000 * CF.fiber_capacity * (1 - CF.porosity) * s2 / rho_s == pytest.approx(0.07)
-    with pytest.raises(ValueError, match=r"more than the fibers of MondiCF hold \(0.1308"):
+    with pytest.raises(ValueError, match=r"more than the fibers of MondiCF hold \(0.130781 g/g"):
         mp.fiber_saturation_from_moisture(CF, 0.2)
     with pytest.raises(ValueError, match="has no fibers"):
         mp.fiber_saturation_from_moisture(P.COATING, 0.05)
     with pytest.raises(ValueError, match="moisture_content = -0.1"):
         mp.fiber_saturation_from_moisture(CF, -0.1)
+
+
+def test_the_largest_moisture_the_message_and_docstring_print_is_accepted():
+    """The capacity ρ_l φ_f/(ρ_w (1 − φ_f)) = 0.13078149920... g/g was printed as
+    0.1308 (and 0.131 in the docstring), both refused: the message gives 6 digits, and
+    what it gives is accepted (S_f = 1); beyond 1e-6 of it (relative) is refused."""
+    most = 1000 * CF.fiber_capacity / (1500 * (1 - CF.fiber_capacity))
+    with pytest.raises(ValueError, match=r"hold \(0.130781 g/g at S_f = 1\)"):
+        mp.fiber_saturation_from_moisture(CF, 0.1308)
+    assert mp.fiber_saturation_from_moisture(CF, 0.130781) == pytest.approx(1.0, abs=1e-5)
+    assert mp.fiber_saturation_from_moisture(CF, most) == 1.0
+    assert mp.fiber_saturation_from_moisture(CF, most * (1 + 5e-7)) == 1.0
+    with pytest.raises(ValueError, match="more than the fibers"):
+        mp.fiber_saturation_from_moisture(CF, most * (1 + 2e-6))
+    doc = mp.fiber_saturation_from_moisture.__doc__
+    printed = float(doc.split("(1 − φ_f))`` = ")[1].split()[0])
+    assert mp.fiber_saturation_from_moisture(CF, printed) == pytest.approx(1.0, abs=1e-5)
 
 
 def test_a_fiber_level_met_at_the_start_is_reached_at_time_zero():
