@@ -134,7 +134,8 @@ def timeseries(sol) -> dict[str, np.ndarray]:
     """Scalar time series ``{column header: (n_t,) array}`` (what :func:`save_csv` writes)."""
     strip = sol.scene.domain == "strip"
     cols = {"t [s]": sol.t,
-            f"mean pore saturation {'strip' if strip else 'paper'} [-]":
+            # a strip's layer is "paper" (its NetCDF layer coordinate and Solution.layer)
+            "mean pore saturation paper [-]":
             sol.mean_pore_saturation("paper")}
     if np.any(sol.layer == "coating"):
         cols["mean pore saturation coating [-]"] = sol.mean_pore_saturation("coating")
@@ -166,5 +167,5 @@ def save_csv(sol, path) -> Path:
 
 
 def _fmt(v) -> str:
-    v = float(v)
+    v = float(v) + 0.0     # -0.0 (a curvature of a dry sheet: −(…)·0) is written as 0.0
     return "nan" if math.isnan(v) else repr(v)

@@ -48,6 +48,7 @@ import numpy as np
 
 from .problem.parameters import Medium, Sheet
 from .problem.validation import check_range
+from .text import count
 
 __all__ = [
     "ModulusFloorWarning", "DEFAULT_FLOOR_FRACTION", "Integration",
@@ -145,9 +146,15 @@ def _warn_if_floored(medium: Medium, floor: float, rel: np.ndarray, floored: np.
     """A :class:`ModulusFloorWarning`, pointed at the public function's caller, if any
     position was floored."""
     if np.any(floored):
+        # a (n_t, n_z) history counts positions, not position × time points
+        where = count(int(np.count_nonzero(np.any(floored, axis=0) if floored.ndim == 2
+                                           else floored)), "position")
+        if floored.ndim == 2:
+            where += (f" (at {int(np.count_nonzero(np.any(floored, axis=1)))} of "
+                      f"{count(floored.shape[0], 'output time')})")
         warnings.warn(f"{medium.name or 'medium'}: the fiber moisture content χ_f reaches "
-                      f"{1.0 - float(np.min(rel)):.4g} χ_E at {int(np.count_nonzero(floored))} "
-                      f"position(s), where E0 (1 − χ_f/χ_E) would be below {floor:g} E0; "
+                      f"{1.0 - float(np.min(rel)):.4g} χ_E at {where}, "
+                      f"where E0 (1 − χ_f/χ_E) would be below {floor:g} E0; "
                       f"the modulus is held at {floor:g} E0 there",
                       ModulusFloorWarning, stacklevel=3)
 

@@ -3,6 +3,7 @@
 import csv
 import dataclasses
 import json
+import math
 import pathlib
 
 import numpy as np
@@ -252,6 +253,14 @@ def test_load_names_the_file_and_what_is_wrong_in_one_line(curl, tmp_path, monke
                        ) as err:
         mp.load(tmp_path / "h5.nc")
     _one_line_naming(err, tmp_path / "h5.nc")
+
+
+def test_csv_writes_no_negative_zero(curl, tmp_path):
+    """The dry start's curvature is −0.0 (−(…)·0); the CSV wrote "-0.0"."""
+    assert math.copysign(1.0, curl.curvature[0]) == -1.0 and curl.curvature[0] == 0.0
+    text = curl.to_csv(tmp_path / "c.csv").read_text()
+    assert "-0.0," not in text and not any(ln.endswith(",-0.0") for ln in text.splitlines())
+    assert text.splitlines()[1].endswith(",0.0")
 
 
 def test_writers_return_the_path_they_wrote(tmp_path):

@@ -61,6 +61,20 @@ def test_derivatives_against_finite_differences(law, chi_e):
         assert np.all(d(s[s < 0.55], medium) < 0.0)
 
 
+def test_modulus_floor_warning_counts_positions_not_position_time_points():
+    """A history (n_t, n_z) floored at 3 of 5 positions at 2 of 4 times: "3 positions (at
+    2 of 4 output times)", not the 6 points it said ("2699 position(s)" on 30 nodes)."""
+    soft = dataclasses.replace(CF, chi_E=0.05)
+    s = np.zeros((4, 5))
+    s[2:, 2:] = 1.0
+    with pytest.warns(mp.ModulusFloorWarning,
+                      match=r"at 3 positions \(at 2 of 4 output times\), where") as rec:
+        M.elastic_modulus(s, soft)
+    assert len(rec) == 1
+    with pytest.warns(mp.ModulusFloorWarning, match=r"at 1 position, where"):
+        M.elastic_modulus(np.array([0.0, 1.0]), soft)
+
+
 def test_modulus_floor_warns_and_stays_positive():
     soft = dataclasses.replace(CF, chi_E=0.05)   # χ_f of wet paper = 0.0899 > χ_E
     with pytest.warns(mp.ModulusFloorWarning, match="χ_E"):

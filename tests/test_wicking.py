@@ -630,7 +630,9 @@ def test_a_strip_saves_and_loads(tmp_path):
     sol.to_csv(tmp_path / "strip.csv")
     header = (tmp_path / "strip.csv").read_text().splitlines()[0]
     assert "inlet flux [m/s]" in header and "wetted length (front level 0.5) [m]" in header
-    assert "mean pore saturation strip [-]" in header
+    # the CSV names the layer as the NetCDF file and Solution.layer do ("strip" before)
+    assert "mean pore saturation paper [-]" in header
+    assert set(np.asarray(back.layer).astype(str)) == {"paper"}
 
 
 def test_the_csv_wetted_length_is_read_at_the_scenes_front_level(tmp_path):
