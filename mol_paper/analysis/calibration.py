@@ -44,7 +44,7 @@ from scipy.optimize import least_squares
 from ..integrate import IDA
 from ..simulate import simulate
 from ..solution import SolverError
-from ..studies.paths import apply_path, read_path
+from ..studies.paths import ParameterPathError, apply_path, read_path
 from ..transport.mesh import Mesh
 from .measured import Measurement, log_time_weights
 from .quantities import SERIES
@@ -274,11 +274,23 @@ def _warn(at_bound: dict, values: dict, coords, names, std) -> None:
 def _check_data(t: np.ndarray, y: np.ndarray, quantity: str, n_parameters: int) -> None:
     """Refuse measurements :func:`calibrate` cannot fit (shape, order, finiteness) and an
     unknown quantity."""
-    if t.ndim != 1 or t.shape != y.shape or len(t) < n_parameters + 1:
-        raise ValueError("data_t and data_values must be 1-D of the same length, longer "
-                         "than the number of parameters")
-    if t[0] <= 0 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(y)):
-        raise ValueError("data_t must be positive and strictly increasing, data finite")
+    if t.ndim != 1 or t.shape != y.shape:
+        raise ValueError(f"calibrate: data_t (shape {t.shape}) and data_values (shape "
+                         f"{y.shape}) must be 1-D of the same length")
+    if len(t) < n_parameters + 1:
+        raise ValueError(f"calibrate: {len(t)} data point(s) for {n_parameters} parameter(s): "
+                         "a fit needs more points than parameters")
+    for name, a in (("data_t", t), ("data_values", y)):
+        if not np.all(np.isfinite(a)):
+            k = int(np.argmax(~np.isfinite(a)))
+            raise ValueError(f"calibrate: {name}[{k}] = {float(a[k])!r} is not finite")
+    if t[0] <= 0:
+        raise ValueError(f"calibrate: data_t[0] = {float(t[0])!r}: the times must be > 0 [s] "
+                         "(the misfit is in log time); drop the points at t <= 0")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.argmax(np.diff(t) <= 0)) + 1
+        raise ValueError(f"calibrate: data_t must be strictly increasing (data_t[{k}] = "
+                         f"{float(t[k])!r} after {float(t[k - 1])!r}) [s]")
     if quantity not in SERIES:
         raise ValueError(f"quantity = {quantity!r} must be one of {', '.join(SERIES)}")
     if not np.any(y):
@@ -315,6 +327,8 @@ class _Coordinates:
             for side, value in (("lower", lo), ("upper", hi)):
                 try:
                     apply_path(scene, name, float(value))
+                except ParameterPathError as err:
+                    raise ValueError(f"calibrate: parameters: {err}") from None
                 except ValueError as err:
                     raise ValueError(f"calibrate: the {side} bound of {name} ({value:g}) is "
                                      f"not a valid value: {err}") from None

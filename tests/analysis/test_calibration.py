@@ -94,6 +94,19 @@ def test_calibrate_refuses_before_any_simulation_what_it_cannot_fit():
     for kwargs, match in cases:
         with pytest.raises(ValueError, match=match):
             calibrate(curl, t, kappa, **kwargs)
+    bad_data = [
+        (t, np.r_[kappa[:2], np.nan, kappa[3:]], r"data_values\[2\] = nan is not finite"),
+        (np.r_[0.0, t[1:]], kappa, r"data_t\[0\] = 0.0: the times must be > 0"),
+        (t[::-1], kappa, r"strictly increasing \(data_t\[1\] = 0.3"),
+        (t[:1], kappa[:1], "1 data point\\(s\\) for 1 parameter"),
+        (t, kappa[:-1], r"data_t \(shape \(6,\)\) and data_values \(shape \(5,\)\)"),
+    ]
+    for data_t, data_values, match in bad_data:
+        with pytest.raises(ValueError, match=match):
+            calibrate(curl, data_t, data_values, "curvature", D)
+    with pytest.raises(ValueError, match=r"calibrate: parameters: unknown parameter "
+                       r"'paper.fibre_diffusivity'"):
+        calibrate(curl, t, kappa, "curvature", {"paper.fibre_diffusivity": (1e-13, 1e-10)})
     # all-zero data: rms 0, σ nan and success were reported
     with pytest.raises(ValueError, match="every data value is 0"):
         calibrate(curl, t, np.zeros(6), "curvature", D)
