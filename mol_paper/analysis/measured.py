@@ -127,6 +127,8 @@ def _columns(header: list[str], where: str) -> dict:
     """Column kind → (index, unit factor) of a header row at ``where`` (file:line)."""
     cols = {}
     for j, h in enumerate(header):
+        if not h:          # an empty cell (a trailing delimiter): no column
+            continue
         base, unit = _split(h, where)
         if base in _TIME:
             cols["time"] = (j, _unit("time", unit, h, where))

@@ -90,6 +90,12 @@ def test_read_measured_reads_the_delimiters_read_mip_csv_reads(tmp_path, header,
     np.testing.assert_array_equal(m.values, [0.001, 0.002])
 
 
+def test_a_trailing_delimiter_is_no_column(tmp_path):
+    f = tmp_path / "trail.csv"
+    f.write_text("t [s];strain;\n0.1;0.001;\n0.2;0.002;\n")
+    np.testing.assert_array_equal(mp.read_measured(f).values, [0.001, 0.002])
+
+
 def test_read_measured_skips_a_utf8_byte_order_mark(tmp_path):
     f = tmp_path / "bom.csv"
     f.write_bytes("t [s],strain [%]\r\n0.1,1\r\n".encode("utf-8-sig"))   # Excel's CSV UTF-8
