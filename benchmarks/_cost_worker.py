@@ -7,7 +7,9 @@ names both have. After a warm-up run (the compiled kernels loaded), it times
 residual, the Jacobian, IDA's residual hook and Jacobian wrapper and the per-step
 check, which splits the CPU time of a step into
 
-* residual: :meth:`Discretisation.residual` (the physics);
+* residual: the compiled residual call (the physics; with its numba dispatch), timed
+  where the code binds it (``FieldEvaluator.residual_function``), else
+  :meth:`Discretisation.residual`;
 * Jacobian: :meth:`Discretisation.jacobian_entries`;
 * Python overhead: the rest of the residual hook (step watch, deficit rows, the
   finiteness check), of the Jacobian wrapper (placing the entries) and the per-step
@@ -53,7 +55,7 @@ def run(name: str, nodes: int, t_end: float):
 def instrument():
     """Timers (CPU time: the machine is shared) around the parts of a step."""
     from mol_paper.integrate import common, ida
-    from mol_paper.transport import dae, phase
+    from mol_paper.transport import dae, fields, phase
 
     acc = dict(residual=0.0, jacobian=0.0, hook=0.0, jac_wrapper=0.0, check=0.0)
     attempts, accepted = [], []
@@ -68,13 +70,17 @@ def instrument():
                 acc[key] += clock() - t0
         return g
 
-    res, jac = dae.Discretisation.residual, dae.Discretisation.jacobian_entries
-    dae.Discretisation.residual = lambda self, t, y, yp, r, wet: timed("residual", res)(
-        self, t, y, yp, r, wet)
-    dae.Discretisation.jacobian_entries = lambda self, y, cj, wet: timed("jacobian", jac)(
-        self, y, cj, wet)
-    check = phase.Phase.check_step
-    phase.Phase.check_step = lambda self, t, y: timed("check", check)(self, t, y)
+    # the residual: the compiled call bound once per phase where the code has it
+    # (FieldEvaluator.residual_function), else Discretisation.residual; the timers are
+    # plain functions in place of the methods (no wrapper made per call)
+    bound = getattr(getattr(fields, "FieldEvaluator", None), "residual_function", None)
+    if bound is not None:
+        fields.FieldEvaluator.residual_function = lambda self, wet: timed(
+            "residual", bound(self, wet))
+    else:
+        dae.Discretisation.residual = timed("residual", dae.Discretisation.residual)
+    dae.Discretisation.jacobian_entries = timed("jacobian", dae.Discretisation.jacobian_entries)
+    phase.Phase.check_step = timed("check", phase.Phase.check_step)
     hook = ida._ResidualHook.__call__
 
     def hook_call(self, t, w, wp, r):   # scikit-sundae checks the signature

@@ -160,14 +160,15 @@ def test_a_violating_step_is_not_returned_ida_restarts_before_it():
 
 class _Ramp(DAESystem):
     """ẏ = 1 from y = 0: a check refuses y > 0.35 (not at an output time); with
-    ``once``, only the first state beyond it."""
+    ``once``, only the first state beyond it (``refusals``: the first that many)."""
 
     algebraic = np.zeros(0, int)
     lband = uband = 0
     n_events = 0
 
-    def __init__(self, once=False):
-        self.checked, self.refused, self.once = [], [], once
+    def __init__(self, once=False, refusals=None):
+        self.checked, self.refused = [], []
+        self.refusals = 1 if once else refusals
 
     def residual(self, t, y, yp, res):
         res[0] = yp[0] - 1.0
@@ -180,7 +181,7 @@ class _Ramp(DAESystem):
 
     def check_step(self, t, y):
         self.checked.append(t)
-        if y[0] > 0.35 and not (self.once and self.refused):
+        if y[0] > 0.35 and (self.refusals is None or len(self.refused) < self.refusals):
             self.refused.append(t)
             return f"y = {y[0]:.3g} > 0.35"
         return None
@@ -214,6 +215,17 @@ def test_ida_restarts_from_the_last_good_state_and_finishes():
     assert len(system.refused) == 1 and seg.stats.restarts == 1
     np.testing.assert_allclose(seg.t, np.linspace(0.0, 1.0, 11))
     np.testing.assert_allclose(seg.y[:, 0], seg.t, atol=1e-9)
+
+
+def test_a_refused_state_never_becomes_the_restart_state():
+    """Refused twice in a row (each accepted step is staged into spare buffers before it
+    is checked), IDA restarts both times from the last state that passed, not from a
+    refused one: the ramp stays y = t to the end."""
+    system = _Ramp(refusals=2)
+    seg = IDA().run(system, 0.0, np.zeros(1), np.ones(1), np.linspace(0.0, 1.0, 11))
+    assert len(system.refused) == 2 and seg.stats.restarts == 2
+    np.testing.assert_allclose(seg.y[:, 0], seg.t, atol=1e-9)
+    np.testing.assert_allclose(seg.y_end, [1.0], atol=1e-9)
 
 
 def test_liquid_flowing_back_out_is_refused_at_its_step(monkeypatch):

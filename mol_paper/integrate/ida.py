@@ -86,18 +86,25 @@ class _OwnUnknowns:
         self.system = system
         self.algebraic, self.pattern = system.algebraic, system.pattern
         self.lband, self.uband = system.lband, system.uband
-        self._sys_residual = system.residual
+        sys_residual = system.residual
 
-    def residual(self, t, w, wp, res) -> bool:
-        """The system's residual into ``res``; whether it is finite."""
-        self._sys_residual(t, w, wp, res)
-        return bool(np.isfinite(res).all())
+        def residual(t, w, wp, res) -> bool:
+            """The system's residual into ``res``; whether it is finite."""
+            sys_residual(t, w, wp, res)
+            return bool(np.isfinite(res).all())
+        self.residual = residual
 
     @staticmethod
     def state(w):
         return w
 
     rate = of_state = of_rate = state
+
+    @staticmethod
+    def stage(w, wp, w_to, wp_to):
+        """Copy ``w``, ``ẇ`` into ``w_to``, ``wp_to`` (one compiled call); y of ``w``."""
+        _copy_pair(w, wp, w_to, wp_to)
+        return w
 
     def atol(self, atol: float):
         """IDA's absolute tolerance: ``atol`` times the system's ``atol_scale``."""
@@ -195,12 +202,26 @@ class _DeficitUnknowns:
         zp[self.epos] = d
         return zp
 
-    def residual(self, residual, t, z, zp, res) -> bool:
-        """The system's residual at the positions of ``y``, and the deficit rows; whether
-        all of it is finite."""
-        residual(t, *self.state_and_rate(z, zp), self._res)
-        return _place_with_deficits(self._res, z, self.pos, self.ptheta, self.offset,
-                                    self.kf, self.coef, self.pcols, self.epos, res)
+    def residual_function(self, residual):
+        """``f(t, z, ż, res)``: the system's ``residual`` at the positions of ``y``, and
+        the deficit rows; whether all of it is finite (one gather, the residual, one
+        placement, its arguments bound once: IDA calls it about twice per step)."""
+        gather, place = _gather_pair, _place_with_deficits
+        pos, y, yp, res_y = self.pos, self._y, self._yp, self._res
+        ptheta, offset, kf, coef, pcols, epos = (self.ptheta, self.offset, self.kf,
+                                                 self.coef, self.pcols, self.epos)
+
+        def deficit_residual(t, z, zp, res) -> bool:
+            gather(z, zp, pos, y, yp)
+            residual(t, y, yp, res_y)
+            return place(res_y, z, pos, ptheta, offset, kf, coef, pcols, epos, res)
+        return deficit_residual
+
+    def stage(self, z, zp, z_to, zp_to) -> np.ndarray:
+        """Copy ``z``, ``ż`` into ``z_to``, ``zp_to`` and gather y of ``z`` (a reused
+        buffer; one compiled call)."""
+        _gather_and_copy(z, zp, self.pos, self._y, z_to, zp_to)
+        return self._y
 
     def jacobian(self, entries, jac) -> None:
         """Place the system's entries ``(rows, cols, values)`` and the deficit rows in
@@ -232,6 +253,26 @@ def _gather_pair(z, zp, pos, y, yp):
     for j in range(pos.size):
         y[j] = z[pos[j]]
         yp[j] = zp[pos[j]]
+    return 0
+
+
+@pointwise
+def _gather_and_copy(z, zp, pos, y, z_to, zp_to):
+    """``y = z[pos]``, ``z_to[:] = z``, ``zp_to[:] = zp`` (one compiled call)."""
+    for j in range(pos.size):
+        y[j] = z[pos[j]]
+    for i in range(z.size):
+        z_to[i] = z[i]
+        zp_to[i] = zp[i]
+    return 0
+
+
+@pointwise
+def _copy_pair(w, wp, w_to, wp_to):
+    """``w_to[:] = w``, ``wp_to[:] = wp`` (one compiled call)."""
+    for i in range(w.size):
+        w_to[i] = w[i]
+        wp_to[i] = wp[i]
     return 0
 
 
@@ -277,11 +318,8 @@ class _WithDeficits:
         self.state, self.rate = aug.state, aug.rate
         self.of_state, self.of_rate = aug.of_state, aug.of_rate
         self._scale = system.atol_scale
-        self.describe = aug.describe
-        self._sys_residual = system.residual
-
-    def residual(self, t, z, zp, res) -> bool:
-        return self.aug.residual(self._sys_residual, t, z, zp, res)
+        self.describe, self.stage = aug.describe, aug.stage
+        self.residual = aug.residual_function(system.residual)
 
     def atol(self, atol: float):
         """IDA's absolute tolerance: ``atol`` times the system's ``atol_scale`` for
@@ -326,19 +364,33 @@ def _checks_steps(system) -> bool:
 
 class _LastGood:
     """The last accepted step that passed ``check_step``: (t, IDA's w, ẇ), or None; a
-    refused step restarts IDA from there (:data:`RESTARTS`)."""
+    refused step restarts IDA from there (:data:`RESTARTS`).
+
+    Two pairs of buffers: the root function copies each accepted step into the
+    ``spare`` pair (with the gather of its y, one compiled call) before checking it,
+    and :meth:`take` makes that pair the last good state once the check passed."""
 
     def __init__(self):
         self.state = None
+        self.spare = None
 
     def keep(self, t, w, wp) -> None:
+        """Copy ``(t, w, ẇ)`` in as the last good state."""
         if self.state is None:
             self.state = (t, np.array(w, float), np.array(wp, float))
-        else:   # reuse the buffers: one copy per accepted step
+            self.spare = (np.empty_like(self.state[1]), np.empty_like(self.state[2]))
+        else:
             _, w0, wp0 = self.state
             np.copyto(w0, w)
             np.copyto(wp0, wp)
             self.state = (t, w0, wp0)
+
+    def take(self, t) -> None:
+        """The ``spare`` buffers hold the state at ``t``, which passed the check: it is
+        the last good state, and the previous one's buffers become the spare."""
+        _, w0, wp0 = self.state
+        self.state = (t, *self.spare)
+        self.spare = (w0, wp0)
 
 
 def _root_function(system, unknowns, watch: StepWatch, last_good: _LastGood):
@@ -347,19 +399,29 @@ def _root_function(system, unknowns, watch: StepWatch, last_good: _LastGood):
     n_events, check = system.n_events, _checks_steps(system)
     if not (n_events or check):
         return None, 0
+    events, check_step = system.events, system.check_step
+    state, rate, stage = unknowns.state, unknowns.rate, unknowns.stage
 
-    def eventsfn(t, w, wp, ev):
-        if n_events:
-            system.events(t, unknowns.state(w), unknowns.rate(wp), ev)
-        if check:
-            ev[n_events] = 1.0   # never a root: the check is the side effect
-            # the root function at the time of the last attempt is the end of an
-            # accepted step; at other times it sees IDA's interpolant
-            if t == watch.last:
-                problem = system.check_step(t, unknowns.state(w))
-                if problem is not None:
-                    raise _Refused(t, problem)
-                last_good.keep(t, w, wp)
+    # the root function at the time of the last attempt is the end of an accepted
+    # step; at other times it sees IDA's interpolant. The check's entry is never a
+    # root: the check is the side effect.
+    def checked(t, w, wp, ev):
+        ev[n_events] = 1.0
+        if t == watch.last:
+            problem = check_step(t, stage(w, wp, *last_good.spare))
+            if problem is not None:
+                raise _Refused(t, problem)
+            last_good.take(t)
+
+    if not n_events:
+        eventsfn = checked
+    elif not check:
+        def eventsfn(t, w, wp, ev):
+            events(t, state(w), rate(wp), ev)
+    else:
+        def eventsfn(t, w, wp, ev):
+            events(t, state(w), rate(wp), ev)
+            checked(t, w, wp, ev)
     n_total = n_events + check
     eventsfn.terminal = [True] * n_total
     eventsfn.direction = [0] * n_total

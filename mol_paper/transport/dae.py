@@ -109,6 +109,12 @@ class Discretisation:
         (one compiled evaluation: :mod:`mol_paper.transport.compiled`)."""
         self.fields.residual(y, yp, res, wet)
 
+    def residual_function(self, wet):
+        """:meth:`residual` for the held faces ``wet`` as ``f(y, yp, res)`` (no ``t``:
+        the equations are autonomous), its arguments bound once
+        (:meth:`~mol_paper.transport.fields.FieldEvaluator.residual_function`)."""
+        return self.fields.residual_function(wet)
+
     def wet_pore_liquid(self, f) -> float:
         """Liquid the pores of face ``f``'s node hold when it is held at p_c = 0 [m]."""
         return self._wet_pore_liquid[f]

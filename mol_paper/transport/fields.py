@@ -237,12 +237,26 @@ class FieldEvaluator:
 
     def residual(self, y, yp, res, wet) -> None:
         """F(t, y, ẏ) into ``res`` (the fields of ``y`` stay in the work arrays)."""
-        cc.residual(y, yp, res, self._state, self.wet_flags(wet), self._ni, self._nf,
-                    self._li, self._lpv, self._ei, self._ef, self._fi, self._ff, self._ii,
-                    self._iff, self._iguess, self._face_i, self._face_f, self._kinds,
-                    self._prm, self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
-                    self._eflux)
+        cc.residual(y, yp, res, *self._residual_arguments(wet))
         self._state_wet = wet
+
+    def residual_function(self, wet):
+        """:meth:`residual` for the held faces ``wet`` as ``f(y, yp, res)``, its
+        arguments gathered once (the integrators call it about twice per step: the
+        tables and work arrays are bound, so they change in place only)."""
+        args = self._residual_arguments(wet)
+
+        def residual(y, yp, res) -> None:
+            cc.residual(y, yp, res, *args)
+            self._state_wet = wet
+        return residual
+
+    def _residual_arguments(self, wet) -> tuple:
+        """The arguments of :func:`~.compiled.residual` after ``y, yp, res``."""
+        return (self._state, self.wet_flags(wet), self._ni, self._nf, self._li, self._lpv,
+                self._ei, self._ef, self._fi, self._ff, self._ii, self._iff, self._iguess,
+                self._face_i, self._face_f, self._kinds, self._prm, self._poff, self._lsc,
+                self._c, self._wn, self._wl, self._wf, self._eflux)
 
     def ensure(self, y, wet) -> None:
         """The work arrays hold the fields of ``y`` (computed if they do not)."""

@@ -23,6 +23,7 @@ class Phase(DAESystem):
         self.disc = disc
         self.wet = tuple(wet)
         self.algebraic = disc.algebraic_indices(self.wet)
+        self._residual = disc.residual_function(self.wet)   # the compiled call, bound
         self.lband, self.uband, self.pattern = disc.lband, disc.uband, disc.pattern
         self.deficits = _with_fiber_deficits(disc)
         # face → liquid [m] it must have taken up (from t = 0) when its doses are absorbed
@@ -59,23 +60,28 @@ class Phase(DAESystem):
         the tolerance scale means its error estimate was fooled, and such a
         solution is refused rather than returned.
         """
-        if self.bounds is None:
-            return None
-        held = self.bounds[3] if len(self.bounds) > 3 else 0.0
-        if self._checker is None:
-            self._checker = self.disc.step_checker(self.wet, *self.bounds[:3], held,
-                                                   self._absorbed_max)
+        checker = self._checker
+        if checker is None:
+            if self.bounds is None:
+                return None
+            checker = self._checker = self.disc.step_checker(
+                self.wet, *self.bounds[:3], self._held(), self._absorbed_max)
         # one compiled call decides (the bounds, then the uptake); only a refusal runs
         # the same tests in Python, for the message
-        code = self._checker(y)
+        code = checker(y)
         if code == 0:
             return None
+        held = self._held()
         if code == 1:
             problem = self.disc.bounds_violation(y, self.wet, *self.bounds[:2])
         else:
             problem = self._uptake_decrease(y, self.bounds[2], held)
         return (f"the solution left its physical bounds at t = {t:.6g} s: {problem}; the "
                 "solver's error estimate was fooled: tighten rtol (or atol) or refine the mesh")
+
+    def _held(self) -> float:
+        """The liquid the domain held at t = 0 [m] (0 unless the bounds give it)."""
+        return self.bounds[3] if len(self.bounds) > 3 else 0.0
 
     def _uptake_decrease(self, y, allowed: float, held: float = 0.0):
         """What flowed back out, if the liquid taken up fell by more than ``allowed``
@@ -107,7 +113,7 @@ class Phase(DAESystem):
                 f"liquid flowed back out through {face}")
 
     def residual(self, t, y, yp, res):
-        self.disc.residual(t, y, yp, res, self.wet)
+        self._residual(y, yp, res)
 
     def jacobian(self, t, y, yp, res, cj, jac):
         self.disc.jacobian(t, y, yp, cj, jac, self.wet)

@@ -558,3 +558,26 @@ def test_compiled_residual_and_jacobian_equal_their_python_source():
         # the same arithmetic; Python's math and the compiled libm calls may differ in
         # the last bit, amplified at most by the cancellation of a flux difference
         assert np.abs(a - b).max() <= 1e-14 * np.abs(a).max(), np.abs(a - b).max()
+
+
+@pytest.mark.parametrize("wet", [("bottom", "top"), ("top",), ()], ids=str)
+def test_the_bound_residual_function_is_the_residual(wet):
+    """``residual_function(wet)`` (the compiled call with its arguments bound once, as
+    the integrators call it through the phase) writes the residual of
+    :meth:`Discretisation.residual` bit for bit, and leaves the fields of its state
+    for the Jacobian: two discretisations of a coated sheet (an interface's inner
+    solve, whose warm start carries over between calls) see the same states."""
+    scene = mp.Immersion(mp.Sheet(P.MONDI_CF, P.COATING, "both"), P.DW)
+    plain, bound = _disc(scene, ("bottom", "top")), _disc(scene, ("bottom", "top"))
+    f = bound.residual_function(wet)
+    n = plain.n_unknowns
+    rng = np.random.default_rng(7)
+    for seed, front in enumerate((0.15, 0.55, None, 0.55)):
+        y = _state(plain, ("bottom", "top"), front, wet, seed)
+        yp = rng.normal(size=n)
+        r_plain, r_bound = np.empty(n), np.empty(n)
+        plain.residual(0.0, y, yp, r_plain, wet)
+        f(y, yp, r_bound)
+        assert r_bound.tobytes() == r_plain.tobytes()
+        assert (bound.jacobian_entries(y, 3e3, wet)[2].tobytes()
+                == plain.jacobian_entries(y, 3e3, wet)[2].tobytes())
