@@ -78,7 +78,7 @@ def fiber_state(v: ArrayLike, floor: float = 0.0, a: float = FIT_A, b: float = F
     return s, ds, g, (dg if derivative else None)
 
 
-@pointwise
+@pointwise(inline=True)
 def fiber_uptake_at(v, floor, a, b):
     """:func:`fiber_state` at one fiber unknown v: (S_f, dS_f/dv, G, dG/dv)."""
     if floor == 0.0:
@@ -140,7 +140,7 @@ def wetted_area_shape(pore_saturation: ArrayLike, k: float) -> np.ndarray:
     return _wetted_area_shape(pore_saturation, k)
 
 
-@pointwise
+@pointwise(inline=True)
 def wetted_area_shape_at(s, k):
     """:func:`wetted_area_shape` at one S_p [-]."""
     s = min(s, 1.0)
@@ -152,7 +152,7 @@ def wetted_area_shape_at(s, k):
     return math.log1p(max(s, 0.0) * k)
 
 
-@pointwise
+@pointwise(inline=True)
 def wetted_area_shape_slope_at(s, k):
     """d/dS_p of :func:`wetted_area_shape_at` [-] (0 above S_p = 1)."""
     if s > 1.0:
@@ -163,7 +163,7 @@ def wetted_area_shape_slope_at(s, k):
     return k / (1.0 + min(max(s, 0.0), 1.0) * k)
 
 
-@pointwise
+@pointwise(inline=True)
 def exchange_sign_at(area, uptake):
     """:func:`exchange_sign` of one fiber entry."""
     return -1.0 if area < 0.0 and uptake < 0.0 else 1.0

@@ -20,7 +20,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["kernel", "pointwise", "JIT"]
+__all__ = ["kernel", "pointwise", "entry", "JIT"]
 
 try:
     if os.environ.get("MOL_PAPER_JIT", "1").strip() in ("0", "false", "no", "off"):
@@ -33,14 +33,22 @@ except ImportError:
 JIT: bool = numba is not None
 
 
-def pointwise(func: Callable) -> Callable:
+def pointwise(func: Callable | None = None, *, inline: bool = False) -> Callable:
     """``func`` (a function of floats and parameter arrays, called from compiled loops)
     compiled by numba, or ``func`` itself without numba. Division follows numpy's
-    rules (inf/nan, no exception) in the compiled code."""
+    rules (inf/nan, no exception) in the compiled code.
+
+    ``@pointwise(inline=True)``: numba copies the function into each compiled caller
+    instead of compiling it on its own (for small functions with few callers: a
+    function of its own costs ~0.05–0.1 s of compilation, an inlined copy the typing
+    of its body once per call site)."""
+    if func is None:
+        return lambda f: pointwise(f, inline=inline)
     if numba is None:
         func.py_func = func
         return func
-    return numba.njit(cache=True, error_model="numpy")(func)
+    options = dict(inline="always") if inline else {}
+    return numba.njit(cache=True, error_model="numpy", **options)(func)
 
 
 def kernel(func: Callable) -> Callable:
@@ -70,3 +78,21 @@ def kernel(func: Callable) -> Callable:
     call.py_func = func
     call.compiled = compiled
     return call
+
+
+def entry(table, j):
+    """``table[j]``, or None when ``table`` is None.
+
+    In compiled code a None argument is a type of its own: a function called with it
+    is compiled for that case alone, and numba drops the branches an ``x is None``
+    test rules out before it types them (the kernels do not compile what a None
+    table switches off)."""
+    return None if table is None else table[j]
+
+
+if numba is not None:
+    @numba.extending.overload(entry, jit_options=dict(error_model="numpy"))
+    def _entry(table, j):
+        if isinstance(table, numba.types.NoneType):
+            return lambda table, j: None
+        return lambda table, j: table[j]

@@ -315,7 +315,7 @@ class LinearPressureInU:
 # q = LinearPressureInU.kernel_parameters(): pc_min, pc_max, k, p'(0), p'(1), C, scale,
 # base, K_sat, r_min, K's factor
 
-@pointwise
+@pointwise(inline=True)
 def linear_pressure_of_u(u, q, o):
     """p_c(u) [Pa] and dp_c/du [Pa] of the linear law in u.
 
@@ -330,7 +330,7 @@ def linear_pressure_of_u(u, q, o):
             (-pc_max * k) * (inv * inv))
 
 
-@pointwise
+@pointwise(inline=True)
 def linear_u_at_pressure(p, q, o):
     """The inverse of :func:`linear_pressure_of_u`: u at p_c and du/dp_c [1/Pa]."""
     pc_min, pc_max, k, dp0, dp1 = q[o], q[o + 1], q[o + 2], q[o + 3], q[o + 4]
@@ -341,7 +341,7 @@ def linear_u_at_pressure(p, q, o):
     return (pc_max / p - 1.0) / k, -pc_max / (p * p) / k
 
 
-@pointwise
+@pointwise(inline=True)
 def linear_saturation_of(p, q, o):
     """(S_p [-], dS_p/dp_c [1/Pa]) of eq. 2.10 at one p_c: 1 below pc_min, 0 above pc_max
     (:func:`linear_saturation`)."""
@@ -353,7 +353,7 @@ def linear_saturation_of(p, q, o):
     return (pc_max / p - 1.0) / k, -pc_max / (p * p) / k
 
 
-@pointwise
+@pointwise(inline=True)
 def linear_kirchhoff_of(p, q, o):
     """:func:`linear_kirchhoff` [m² Pa] with its constants folded."""
     pc_min, pc_max, c, scale = q[o], q[o + 1], q[o + 5], q[o + 6]
@@ -362,7 +362,7 @@ def linear_kirchhoff_of(p, q, o):
     return base - scale * (0.5 * r * r + r_min ** 3 / r) + k_sat * min(p - pc_min, 0.0)
 
 
-@pointwise
+@pointwise(inline=True)
 def linear_conductivity_of(p, q, o):
     """dΦ/dp_c = K_p(S_p(p_c)) [m²] of :func:`linear_kirchhoff_of`."""
     pc_min, pc_max, c, r_min, kp = q[o], q[o + 1], q[o + 5], q[o + 9], q[o + 10]
@@ -371,7 +371,7 @@ def linear_conductivity_of(p, q, o):
     return kp * (r * r * r - r_min ** 3) if p < pc_max else 0.0
 
 
-@pointwise
+@pointwise(inline=True)
 def linear_conductivity_slope_of(p, q, o):
     """dK_p/dp_c [m²/Pa] of :func:`linear_conductivity_of`: ``−3 K's factor r³/p_c`` on
     [pc_min, pc_max] (r = C/p_c), 0 outside."""

@@ -36,7 +36,7 @@ from ..laws.hydraulics import (
     residual_pressure_of_s,
     residual_saturation_of,
 )
-from ..laws.kernels import pointwise
+from ..laws.kernels import entry, pointwise
 from ..laws.linear import (
     linear_conductivity_of,
     linear_conductivity_slope_of,
@@ -95,7 +95,7 @@ C_FLOOR, C_AREA_K, C_VSCALE, C_PERM, C_FIT_A, C_FIT_B, C_AREA_DIV, C_SINGLE, C_G
 def _base_pressure_of_s(kind, q, o, s):
     """(p_c [Pa], dp_c/dS_p [Pa]) of a linear, Brooks–Corey or van Genuchten law at S_p
     clipped to [0, 1]."""
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_pressure_of_u(min(max(s, 0.0), 1.0), q, o)
     if kind == 1:
         return bc_pressure_of_s(s, q, o)
@@ -105,7 +105,7 @@ def _base_pressure_of_s(kind, q, o, s):
 @pointwise
 def _base_saturation_of(kind, q, o, p):
     """(S_p [-], dS_p/dp_c [1/Pa]) of a linear, Brooks–Corey or van Genuchten law."""
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_saturation_of(p, q, o)
     if kind == 1:
         return bc_saturation_of(p, q, o)
@@ -114,7 +114,7 @@ def _base_saturation_of(kind, q, o, p):
 
 @pointwise
 def _base_kirchhoff(kind, q, o, p):
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_kirchhoff_of(p, q, o)
     if kind == 1:
         return bc_kirchhoff_of(p, q, o)
@@ -123,7 +123,7 @@ def _base_kirchhoff(kind, q, o, p):
 
 @pointwise
 def _base_conductivity(kind, q, o, p):
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_conductivity_of(p, q, o)
     if kind == 1:
         return bc_conductivity_of(p, q, o)
@@ -132,7 +132,7 @@ def _base_conductivity(kind, q, o, p):
 
 @pointwise
 def _base_conductivity_slope(kind, q, o, p):
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_conductivity_slope_of(p, q, o)
     if kind == 1:
         return bc_conductivity_slope_of(p, q, o)
@@ -170,7 +170,7 @@ def law_saturation_of(kind, q, o, p):
 def layer_pressure(kind, q, o, u):
     """p_c(u) [Pa] and dp_c/du [Pa] of a layer's regularised law (its parameters from
     ``q[o]`` on)."""
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_pressure_of_u(u, q, o)
     if q[o + _FLAT] > 0.0:   # a law flat at saturation: its zone at the rounded S(u)
         s, ds = rounded_saturation_at(u, q[o + _FLAT + 5], q[o + _FLAT + 6])
@@ -184,7 +184,7 @@ def layer_pressure(kind, q, o, u):
 def layer_kirchhoff(kind, q, o, p):
     """The Kirchhoff potential Φ(p_c) [m² Pa] of a layer's law (a residual saturation
     leaves the inner law's Φ(p_c))."""
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_kirchhoff_of(p, q, o)
     if kind == 3:
         return _base_kirchhoff(int(q[o + _G + 4]), q, o + _G + _R, p)
@@ -194,7 +194,7 @@ def layer_kirchhoff(kind, q, o, p):
 @pointwise
 def layer_conductivity(kind, q, o, p):
     """dΦ/dp_c = K_p(S_p(p_c)) [m²] of a layer's law."""
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_conductivity_of(p, q, o)
     if kind == 3:
         return _base_conductivity(int(q[o + _G + 4]), q, o + _G + _R, p)
@@ -204,7 +204,7 @@ def layer_conductivity(kind, q, o, p):
 @pointwise
 def layer_conductivity_slope(kind, q, o, p):
     """d²Φ/dp_c² = dK_p/dp_c [m²/Pa] of a layer's law (what gravity's flux needs)."""
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_conductivity_slope_of(p, q, o)
     if kind == 3:
         return _base_conductivity_slope(int(q[o + _G + 4]), q, o + _G + _R, p)
@@ -215,7 +215,7 @@ def layer_conductivity_slope(kind, q, o, p):
 def layer_u_at_pressure(kind, q, o, p):
     """u [-] at p_c [Pa] and du/dp_c [1/Pa] of a layer's law (the inverse of
     :func:`layer_pressure`)."""
-    if kind == 0:
+    if kind is None or kind == 0:
         return linear_u_at_pressure(p, q, o)
     dp0, pc_min, pc_max = q[o], q[o + 4], q[o + 5]
     if p > pc_max:
@@ -241,7 +241,7 @@ def layer_saturation_at_pressure(kind, q, o, eps, w, p):
 
 # --- the flux through one element ----------------------------------------------------------
 
-@pointwise
+@pointwise(inline=True)
 def body_force_term(phi_left, phi_right, p_left, p_right, k_left, k_right, drop, tol):
     """What gravity adds to an element's flux, times η Δz [m² Pa].
 
@@ -269,7 +269,7 @@ def body_force_term(phi_left, phi_right, p_left, p_right, k_left, k_right, drop,
     return k_right * r - dphi
 
 
-@pointwise
+@pointwise(inline=True)
 def body_force_slopes(phi_left, phi_right, p_left, p_right, k_left, k_right, dk_left,
                       dk_right, drop, tol):
     """∂/∂p_c of :func:`body_force_term` by the element's left and right p_c [m²]
@@ -286,7 +286,7 @@ def body_force_slopes(phi_left, phi_right, p_left, p_right, k_left, k_right, dk_
     return -((kbar - k_left) / dp) * drop, -((k_right - kbar) / dp) * drop
 
 
-@pointwise
+@pointwise(inline=True)
 def element_flux(phi_left, phi_right, p_left, p_right, k_left, k_right, drop, tol,
                  inv_eta_dz, floor_k):
     """Two-point Kirchhoff flux ``q = (Φ(p_right) − Φ(p_left))/(η Δz)`` [m/s] of one
@@ -303,7 +303,7 @@ def element_flux(phi_left, phi_right, p_left, p_right, k_left, k_right, drop, to
     return q
 
 
-@pointwise
+@pointwise(inline=True)
 def element_flux_slopes(k_left, k_right, dp_left, dp_right, g_left, g_right, inv_eta_dz,
                         floor_k):
     """∂q/∂u of :func:`element_flux` by the u of its left and right node [m/s]
@@ -326,7 +326,7 @@ def _interface_content(u, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf):
     return vo * so + vf * sf, vo * dso + vf * dsf * dp
 
 
-@pointwise
+@pointwise(inline=True)
 def _solve_interface(target, guess, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf, tol, u_max):
     """u at an interface node holding ``target`` pore liquid: Newton, kept in a bracket."""
     lo, hi = -1.0, u_max
@@ -381,8 +381,8 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, fa
         i = ii[I_NODE, m]
         lo_, lf_ = li[L_LAYER, ii[I_OWN_LN, m]], li[L_LAYER, ii[I_FOR_LN, m]]
         u = _solve_interface(wn[W_PORE, i], iguess[m], prm,
-                             kinds[lo_], poff[lo_], lsc[lo_, S_EPS],
-                             lsc[lo_, S_W], kinds[lf_], poff[lf_],
+                             entry(kinds, lo_), poff[lo_], lsc[lo_, S_EPS],
+                             lsc[lo_, S_W], entry(kinds, lf_), poff[lf_],
                              lsc[lf_, S_EPS], lsc[lf_, S_W], iff[I_VO, m], iff[I_VF, m],
                              iff[I_TOL, m], iff[I_UMAX, m])
         iguess[m] = u
@@ -392,7 +392,7 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, fa
             wn[W_U, face_i[0, f]] = face_f[0, f]
     for i in range(n):
         j = ni[N_OWNER, i]
-        wn[W_P, i], wn[W_DP, i] = layer_pressure(kinds[j], prm, poff[j], wn[W_U, i])
+        wn[W_P, i], wn[W_DP, i] = layer_pressure(entry(kinds, j), prm, poff[j], wn[W_U, i])
     # saturation and Kirchhoff potential per layer-node entry
     for e in range(li.shape[1]):
         i, j = li[L_NODE, e], li[L_LAYER, e]
@@ -403,11 +403,11 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, fa
         elif li[L_OWNED, e]:
             wl[WL_SAT, e] = rounded_saturation_at(wn[W_U, i], lsc[j, S_EPS], lsc[j, S_W])[0]
         else:
-            wl[WL_SAT, e] = layer_saturation_at_pressure(kinds[j], prm, o, lsc[j, S_EPS],
+            wl[WL_SAT, e] = layer_saturation_at_pressure(entry(kinds, j), prm, o, lsc[j, S_EPS],
                                                          lsc[j, S_W], wn[W_P, i])[0]
-        wl[WL_PHI, e] = layer_kirchhoff(kinds[j], prm, o, wn[W_P, i])
+        wl[WL_PHI, e] = layer_kirchhoff(entry(kinds, j), prm, o, wn[W_P, i])
         if gravity:
-            wl[WL_K, e] = layer_conductivity(kinds[j], prm, o, wn[W_P, i])
+            wl[WL_K, e] = layer_conductivity(entry(kinds, j), prm, o, wn[W_P, i])
     for f in range(2):
         if wet[f]:
             i = face_i[0, f]
@@ -440,7 +440,7 @@ def residual(y, yp, res, state, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, i
     return 0
 
 
-@pointwise
+@pointwise(inline=True)
 def write_residual(yp, y, wet, ni, nf, fi, ff, face_i, face_f, c, wf, eflux, res):
     """F(t, y, ẏ) into ``res`` from the fields of :func:`evaluate_fields`: the balance
     ``θ̇_i − (q_{i−1} − q_i)/C_i``, the fiber rows ``v̇ − (rate · c) sign A_w G``, the held
@@ -473,7 +473,7 @@ def write_residual(yp, y, wet, ni, nf, fi, ff, face_i, face_f, c, wf, eflux, res
 
 # --- the Jacobian ----------------------------------------------------------------------------
 
-@pointwise
+@pointwise(inline=True)
 def jacobian_slopes(wet, ni, nf, li, lpv, ei, ef, fi, ff, face_i, kinds, prm, poff, lsc, c,
                     wn, wl, wf, wel):
     """What the Jacobian needs beyond the fields, at the state of the last
@@ -490,14 +490,14 @@ def jacobian_slopes(wet, ni, nf, li, lpv, ei, ef, fi, ff, face_i, kinds, prm, po
         if li[L_OWNED, e]:
             ds = rounded_saturation_at(wn[W_U, i], lsc[j, S_EPS], lsc[j, S_W])[1]
         else:
-            ds = layer_saturation_at_pressure(kinds[j], prm, poff[j],
+            ds = layer_saturation_at_pressure(entry(kinds, j), prm, poff[j],
                                               lsc[j, S_EPS], lsc[j, S_W],
                                               wn[W_P, i])[1] * wn[W_DP, i]
         wl[WL_DSAT, e] = ds
         wn[W_DPORE, i] += lpv[e] * ds
-        wl[WL_K, e] = layer_conductivity(kinds[j], prm, poff[j], wn[W_P, i])
+        wl[WL_K, e] = layer_conductivity(entry(kinds, j), prm, poff[j], wn[W_P, i])
         if gravity:
-            wl[WL_DK, e] = layer_conductivity_slope(kinds[j], prm, poff[j], wn[W_P, i])
+            wl[WL_DK, e] = layer_conductivity_slope(entry(kinds, j), prm, poff[j], wn[W_P, i])
     for i in range(n):
         wn[W_DUDTH, i] = nf[N_CAP, i] / wn[W_DPORE, i]
     for k in range(fi.shape[1]):
@@ -523,7 +523,7 @@ def jacobian_slopes(wet, ni, nf, li, lpv, ei, ef, fi, ff, face_i, kinds, prm, po
     return 0
 
 
-@pointwise
+@pointwise(inline=True)
 def _fiber_and_face_entries(raw, k, cj, wet, ni, fi, ff, face_i, c, wn, wl, wf, wel):
     """The Jacobian's entries of the fiber rows and the absorbed-volume rows into
     ``raw`` from entry ``k`` on; the next entry."""
@@ -579,10 +579,9 @@ def jacobian_values(vals, raw, cj, wet, slot, held_slot, wet_order, ni, nf, li, 
     n = ni.shape[1]
     jacobian_slopes(wet, ni, nf, li, lpv, ei, ef, fi, ff, face_i, kinds, prm, poff, lsc, c,
                     wn, wl, wf, wel)
-    k = 0
-    for _ in range(n):
-        raw[k] = cj
-        k += 1
+    for m in range(n):
+        raw[m] = cj
+    k = n   # (not k = 0: numba would first compile the callee below for a literal 0)
     # R_i = θ̇_i − (q_{i−1} − q_i)/C_i, q_e by u_e and u_{e+1}: the left neighbour, the
     # right neighbour, the node itself; θ columns, then fiber columns
     for block in range(3):
@@ -639,8 +638,8 @@ def pore_liquid_of_u(u, ni, nf, li, ii, iff, kinds, prm, poff, lsc, out):
         i = ii[I_NODE, m]
         lo_, lf_ = li[L_LAYER, ii[I_OWN_LN, m]], li[L_LAYER, ii[I_FOR_LN, m]]
         out[0, i], out[1, i] = _interface_content(
-            u[i], prm, kinds[lo_], poff[lo_], lsc[lo_, S_EPS], lsc[lo_, S_W],
-            kinds[lf_], poff[lf_], lsc[lf_, S_EPS], lsc[lf_, S_W],
+            u[i], prm, entry(kinds, lo_), poff[lo_], lsc[lo_, S_EPS], lsc[lo_, S_W],
+            entry(kinds, lf_), poff[lf_], lsc[lf_, S_EPS], lsc[lf_, S_W],
             iff[I_VO, m], iff[I_VF, m])
     return 0
 

@@ -128,7 +128,8 @@ class FieldEvaluator:
             kinds.append(reg.law.kernel_kind)
             prm.append(np.asarray(reg.in_u.kernel_parameters(), float))
             scal.append([reg.slope, reg.rounding, float(reg.law.k_sat)])
-        self._kinds = np.array(kinds, np.int64)
+        # None: every layer's law is linear (kind 0), and the kernels are compiled for that
+        self._kinds = None if not any(kinds) else np.array(kinds, np.int64)
         self._prm = np.concatenate(prm)
         self._poff = np.concatenate([[0], np.cumsum([len(q) for q in prm])]).astype(np.int64)
         self._lsc = np.array(scal, float)
