@@ -51,21 +51,32 @@ def pointwise(func: Callable | None = None, *, inline: bool = False) -> Callable
     return numba.njit(cache=True, error_model="numpy", **options)(func)
 
 
-def kernel(func: Callable) -> Callable:
+def kernel(func: Callable | None = None, *, scalar: Callable | None = None) -> Callable:
     """``func`` compiled by numba for 1-D float64 arrays (its first argument), or
     ``func`` itself without numba.
 
-    The compiled function is called on 1-D arrays: other inputs (a law evaluated at a
-    scalar or on a grid) are raveled to 1-D, with every array argument of the same
-    shape, and the results reshaped.
+    The compiled function is called on 1-D arrays: other inputs (a law evaluated on a
+    grid) are raveled to 1-D, with every array argument of the same shape, and the
+    results reshaped. A single value (a 0-d input) goes to ``scalar`` if given, the
+    pointwise function that ``func`` loops over with ``func``'s arguments (what the
+    set-up of a run evaluates: one value each, the same compiled code as the loop's,
+    without compiling the loop).
     Division follows numpy's rules (inf/nan, no exception) in both.
     """
+    if func is None:
+        return lambda f: kernel(f, scalar=scalar)
     compiled = func if numba is None else numba.njit(cache=True, error_model="numpy")(func)
 
     def call(x, *args):
         x = np.asarray(x, dtype=float)
         if x.ndim == 1:
             return compiled(x, *args)
+        if x.ndim == 0 and scalar is not None:
+            out = scalar(float(x), *(float(a) if isinstance(a, np.ndarray) and a.ndim == 0
+                                     else a for a in args))
+            if isinstance(out, tuple):
+                return tuple(np.asarray(o, dtype=float) for o in out)
+            return np.asarray(out, dtype=float)
         args = tuple(np.ravel(a).astype(float) if isinstance(a, np.ndarray)
                      and a.shape == x.shape else a for a in args)
         out = compiled(np.ravel(x), *args)

@@ -89,7 +89,7 @@ def rounded_saturation(u: ArrayLike, eps: float, w: float) -> tuple[np.ndarray, 
     return _rounded_saturation(u, eps, w)
 
 
-@kernel
+@kernel(scalar=rounded_saturation_at)
 def _rounded_saturation(u, eps, w):
     s, ds = np.empty(u.size), np.empty(u.size)
     for i in range(u.size):
@@ -113,7 +113,7 @@ def rounded_inverse_saturation(s: ArrayLike, eps: float, w: float,
     return _rounded_inverse(s, eps, w, s if guess is None else np.asarray(guess, dtype=float))
 
 
-@kernel
+@kernel(scalar=rounded_inverse_at)
 def _rounded_inverse(s, eps, w, guess):
     u = np.empty(s.size)
     for i in range(s.size):
