@@ -280,22 +280,25 @@ def bc_conductivity_slope_of(p, q, o):
 @kernel
 def _pressure_of_s(s, q):
     p, dp = np.empty(s.size), np.empty(s.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(s.size):
-        p[i], dp[i] = bc_pressure_of_s(s[i], q, 0)
+        p[i], dp[i] = bc_pressure_of_s(s[i], q, o)
     return p, dp
 
 
 @kernel
 def _kirchhoff_of(p, q):
     out = np.empty(p.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(p.size):
-        out[i] = bc_kirchhoff_of(p[i], q, 0)
+        out[i] = bc_kirchhoff_of(p[i], q, o)
     return out
 
 
 @kernel
 def _conductivity_of(p, q):
     out = np.empty(p.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(p.size):
-        out[i] = bc_conductivity_of(p[i], q, 0)
+        out[i] = bc_conductivity_of(p[i], q, o)
     return out

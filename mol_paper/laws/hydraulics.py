@@ -230,22 +230,25 @@ def residual_saturation_of(p, s_e, ds_e, q, o):
 @kernel
 def _effective_of(s, q):
     out = np.empty(s.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(s.size):
-        out[i] = residual_effective_of(s[i], q, 0)
+        out[i] = residual_effective_of(s[i], q, o)
     return out
 
 
 @kernel
 def _pressure_of_s(s, p_e, dp_e, q):
     p, dp = np.empty(s.size), np.empty(s.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(s.size):
-        p[i], dp[i] = residual_pressure_of_s(s[i], p_e[i], dp_e[i], q, 0)
+        p[i], dp[i] = residual_pressure_of_s(s[i], p_e[i], dp_e[i], q, o)
     return p, dp
 
 
 @kernel
 def _saturation_of(p, s_e, ds_e, q):
     s, ds = np.empty(p.size), np.empty(p.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(p.size):
-        s[i], ds[i] = residual_saturation_of(p[i], s_e[i], ds_e[i], q, 0)
+        s[i], ds[i] = residual_saturation_of(p[i], s_e[i], ds_e[i], q, o)
     return s, ds

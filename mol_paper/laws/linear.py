@@ -385,22 +385,25 @@ def linear_conductivity_slope_of(p, q, o):
 @kernel
 def _pressure_of_u(u, q):
     p, dp = np.empty(u.size), np.empty(u.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(u.size):
-        p[i], dp[i] = linear_pressure_of_u(u[i], q, 0)
+        p[i], dp[i] = linear_pressure_of_u(u[i], q, o)
     return p, dp
 
 
 @kernel
 def _kirchhoff_of(p, q):
     out = np.empty(p.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(p.size):
-        out[i] = linear_kirchhoff_of(p[i], q, 0)
+        out[i] = linear_kirchhoff_of(p[i], q, o)
     return out
 
 
 @kernel
 def _conductivity_of(p, q):
     out = np.empty(p.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(p.size):
-        out[i] = linear_conductivity_of(p[i], q, 0)
+        out[i] = linear_conductivity_of(p[i], q, o)
     return out

@@ -544,8 +544,9 @@ def flat_u_at_pressure(p, s, ds, z, o):
 @kernel
 def _flat_continued(s, ds, p, dp, dp0, z):
     out, dout = np.empty(s.size), np.empty(s.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(s.size):
-        out[i], dout[i] = flat_pressure(s[i], ds[i], p[i], dp[i], dp0, z, 0)
+        out[i], dout[i] = flat_pressure(s[i], ds[i], p[i], dp[i], dp0, z, o)
     return out, dout
 
 
