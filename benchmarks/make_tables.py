@@ -38,6 +38,7 @@ calibration_realism         docs/validation.md          calibration_realism.csv
 immersion_cost_breakdown    docs/performance.md         immersion_cost_breakdown.csv
                                                         (immersion_cost.py --before)
 jit_cost                    docs/performance.md         jit_cost.csv (jit_cost.py)
+compile_cost                docs/performance.md         compile_cost.csv (compile_cost.py)
 readme_cost                 README.md                   immersion_cost_breakdown.csv,
                                                         step_census.csv
 readme_speedup              README.md                   work_precision_speedups.csv
@@ -237,6 +238,43 @@ def jit_cost(results: pathlib.Path) -> str:
             f"Python and {res_c:.2g} µs compiled ({res_p / res_c:.0f}×), a Jacobian "
             f"{jac_p / 1e3:.2g} ms and {jac_c:.2g} µs ({jac_p / jac_c:.0f}×; "
             "`python benchmarks/jit_cost.py`, `benchmarks/results/jit_cost.csv`).")
+
+
+def compile_cost(results: pathlib.Path) -> str:
+    """numba's first-run compile time, in total and per compiled function, before and
+    after (compile_cost.py)."""
+    rows = read_csv(results / "compile_cost.csv")
+    first = {r["version"]: r for r in rows if r["function"] == "(first run)"}
+    total = {r["version"]: r for r in rows if r["function"] == "(all compiled functions)"}
+    own = {v: {r["function"]: r for r in rows if r["version"] == v and r["compiles"]
+               and not r["function"].startswith("(")} for v in ("before", "after")}
+    b, a = first["before"], first["after"]
+    lines = [f"First run (import and a 20-node coated immersion to 0.01 s, its own process; "
+             f"medians of {b['rounds']} interleaved rounds), empty numba cache → cached: "
+             f"before {float(b['cold_cpu_s']):.1f} s CPU → {float(b['cached_cpu_s']):.1f} s, "
+             f"after {float(a['cold_cpu_s']):.1f} s CPU → {float(a['cached_cpu_s']):.1f} s "
+             f"(cold rounds [s CPU]: before {b['cold_cpu_all_s']}, after "
+             f"{a['cold_cpu_all_s']}). Compiling (one more cold run each, the listener's "
+             f"sum): before {int(total['before']['functions'])} functions, "
+             f"{int(total['before']['compiles'])} compilations, "
+             f"{float(total['before']['compile_cpu_s']):.1f} s CPU; after "
+             f"{int(total['after']['functions'])} functions, "
+             f"{int(total['after']['compiles'])} compilations, "
+             f"{float(total['after']['compile_cpu_s']):.1f} s CPU. A function's own compile "
+             "CPU excludes its callees'; — : not compiled on its own (inlined into its "
+             "callers, or not needed by the run).", "",
+             "| compiled function | before: s CPU (compilations) | after: s CPU "
+             "(compilations) |", "|---|---|---|"]
+
+    def cell(v, name):
+        r = own[v].get(name)
+        return f"{float(r['compile_cpu_s']):.2f} ({r['compiles']})" if r else "—"
+
+    names = sorted(set(own["before"]) | set(own["after"]),
+                   key=lambda n: -max(float(own[v][n]["compile_cpu_s"]) if n in own[v]
+                                      else 0.0 for v in own))
+    lines += [f"| `{n}` | {cell('before', n)} | {cell('after', n)} |" for n in names]
+    return "\n".join(lines)
 
 
 def readme_cost(results: pathlib.Path) -> str:
@@ -1590,6 +1628,8 @@ TABLES = {
                                       "<!-- /table -->", immersion_cost_breakdown),
     "jit_cost": Table("performance.md", "<!-- table:jit_cost -->", "<!-- /table -->",
                       jit_cost),
+    "compile_cost": Table("performance.md", "<!-- table:compile_cost -->", "<!-- /table -->",
+                          compile_cost),
     "readme_cost": Table("../README.md", "<!-- table:readme_cost -->", "<!-- /table -->",
                          readme_cost),
     "readme_headline": Table("../README.md", "<!-- table:readme_headline -->",
