@@ -211,7 +211,7 @@ def layer_conductivity_slope(kind, q, o, p):
     return _base_conductivity_slope(kind, q, o + _G, p)
 
 
-@pointwise
+@pointwise(inline=True)
 def layer_u_at_pressure(kind, q, o, p):
     """u [-] at p_c [Pa] and du/dp_c [1/Pa] of a layer's law (the inverse of
     :func:`layer_pressure`)."""
