@@ -89,7 +89,7 @@ def rounded_saturation(u: ArrayLike, eps: float, w: float) -> tuple[np.ndarray, 
     return _rounded_saturation(u, eps, w)
 
 
-@kernel
+@kernel(scalar=rounded_saturation_at)
 def _rounded_saturation(u, eps, w):
     s, ds = np.empty(u.size), np.empty(u.size)
     for i in range(u.size):
@@ -113,7 +113,7 @@ def rounded_inverse_saturation(s: ArrayLike, eps: float, w: float,
     return _rounded_inverse(s, eps, w, s if guess is None else np.asarray(guess, dtype=float))
 
 
-@kernel
+@kernel(scalar=rounded_inverse_at)
 def _rounded_inverse(s, eps, w, guess):
     u = np.empty(s.size)
     for i in range(s.size):
@@ -544,8 +544,9 @@ def flat_u_at_pressure(p, s, ds, z, o):
 @kernel
 def _flat_continued(s, ds, p, dp, dp0, z):
     out, dout = np.empty(s.size), np.empty(s.size)
+    o = np.int64(0)   # as the residual passes it: a literal 0 is another signature
     for i in range(s.size):
-        out[i], dout[i] = flat_pressure(s[i], ds[i], p[i], dp[i], dp0, z, 0)
+        out[i], dout[i] = flat_pressure(s[i], ds[i], p[i], dp[i], dp0, z, o)
     return out, dout
 
 
