@@ -45,9 +45,10 @@ def test_a_non_finite_residual_entry_is_refused_at_any_position(bad_at, bad, def
 
 
 def test_the_wall_time_guard_stops_the_run_at_its_first_attempt():
+    # a wall time of 0 is refused (IDA's options); 1 ns has passed by the first attempt
     y0 = np.ones(3)
-    with pytest.raises(IntegrationError, match="exceeded max_wall_time = 0 s at t = 0 s "
-                                               "after 0 steps") as info:
-        IDA(jacobian="difference", max_wall_time=0.0).run(
+    with pytest.raises(IntegrationError, match="exceeded max_wall_time = 1e-09 s at "
+                                               "t = 0 s after 0 steps") as info:
+        IDA(jacobian="difference", max_wall_time=1e-9).run(
             _Decays(0, 0.0), 0.0, y0, -y0, np.array([0.0, 1.0]))
     assert info.value.t == 0.0 and len(info.value.segment.t) == 1
