@@ -9,7 +9,8 @@ the unknowns are (no paper, no grid).
   :func:`default_output_times`;
 * :mod:`~mol_paper.integrate.ida` — :class:`IDA` (SUNDIALS through scikit-sundae);
 * :mod:`~mol_paper.integrate.backward_euler` — :class:`BackwardEuler` (the fixed-step
-  baseline).
+  baseline);
+* :mod:`~mol_paper.integrate.newton_kernels` — its compiled banded solve.
 
 The paper model's system is the phase adapter of :mod:`mol_paper.simulate`.
 """

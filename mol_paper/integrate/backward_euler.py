@@ -22,6 +22,7 @@ from scipy import linalg, optimize
 from ..text import count
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats
+from .newton_kernels import banded_solve
 
 __all__ = ["BackwardEuler", "DEFAULT_DT"]
 
@@ -118,7 +119,9 @@ class _Newton:
         self.newton_tol, self.max_newton = settings.newton_tol, settings.max_newton
         self.lband, self.uband = system.lband, system.uband
         self.res = np.empty(n)
-        self.ab = np.zeros((self.lband + self.uband + 1, n))
+        # the banded solve's work arrays: LAPACK's LU factors and pivots
+        self.lu = np.zeros((2 * self.lband + self.uband + 1, n))
+        self.pivots = np.zeros(n, np.int64)
         self.differential = np.ones(n, bool)
         self.differential[system.algebraic] = False
         self.coordinates = system.coordinates
@@ -311,12 +314,19 @@ class _Newton:
 
     def _solve(self, rows, cols, vals, rhs):
         """``dx`` of ``J dx = rhs``, J the Newton matrix of the entries ``rows, cols,
-        vals`` in banded form (raises what :func:`scipy.linalg.solve_banded` raises)."""
-        ab = self.ab
-        ab[:] = 0.0
-        ab[self.uband + rows - cols, cols] = vals
-        return linalg.solve_banded((self.lband, self.uband), ab, rhs, overwrite_ab=True,
-                                   check_finite=False)
+        vals`` (:func:`~mol_paper.integrate.newton_kernels.banded_solve`, LAPACK's
+        ``gbsv`` as one compiled loop; raises :class:`scipy.linalg.LinAlgError` for a
+        zero pivot, ``ValueError`` for an entry outside the bands)."""
+        dx = np.empty(len(rhs))
+        info = banded_solve(np.asarray(rows, np.int64), np.asarray(cols, np.int64),
+                            np.asarray(vals, float), np.asarray(rhs, float), self.lband,
+                            self.uband, self.lu, self.pivots, dx)
+        if info > 0:
+            raise linalg.LinAlgError(f"singular matrix (pivot {info} is zero)")
+        if info < 0:
+            raise ValueError(f"a Jacobian entry lies outside the bands ({self.lband}, "
+                             f"{self.uband})")
+        return dx
 
     def _line_search(self, t1, x, dx, y, y_old, h, norm, tol, box):
         """Halve the update ``dx`` until the scaled residual decreases (12 times at

@@ -1,0 +1,115 @@
+"""Compiled pieces of backward Euler's Newton iteration (numba;
+:mod:`mol_paper.laws.kernels`), run as plain Python with ``MOL_PAPER_JIT=0``.
+
+:func:`banded_solve` is the banded LU solve of each Newton update. LAPACK's ``dgbsv``
+(through :func:`scipy.linalg.solve_banded`) cost 41 µs per call on the 401 unknowns of
+a 200-node sheet (bands 2 and 4), almost all of it the BLAS calls it makes per column
+and scipy's argument checks; the same elimination as one loop costs a few µs. It makes
+LAPACK's operations in LAPACK's order (``dgbtf2``: the partial pivoting, the
+reciprocal of the pivot, the rank-1 updates; ``dgbtrs``: the row interchanges, the
+forward and the banded back substitution), every multiply-add fused as OpenBLAS's
+kernels fuse them, so that the update is the one scipy's ``solve_banded`` returns to
+the bit with the OpenBLAS that scipy ships; with another BLAS the two may differ by
+round-off.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..laws.kernels import JIT, pointwise
+
+__all__ = ["banded_solve"]
+
+if JIT:
+    from llvmlite import ir
+    from numba import types
+    from numba.core.extending import intrinsic
+
+    @intrinsic
+    def _fma(typingctx, a, b, c):
+        """a·b + c rounded once (LLVM's ``llvm.fma``: the CPU's instruction, or libm's
+        correctly rounded ``fma`` where it has none)."""
+        sig = types.float64(types.float64, types.float64, types.float64)
+
+        def codegen(context, builder, signature, args):
+            d = ir.DoubleType()
+            f = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d] * 3))
+            return builder.call(f, args)
+        return sig, codegen
+else:
+    # plain Python: rounded once from Python 3.13 on (math.fma), twice before
+    _fma = getattr(math, "fma", lambda a, b, c: a * b + c)
+
+
+@pointwise
+def banded_solve(rows, cols, vals, rhs, kl, ku, lu, piv, x):
+    """``x`` of ``A x = rhs`` for the n×n matrix A of bandwidths ``kl`` (below the
+    diagonal) and ``ku`` (above) given by its entries ``A[rows[e], cols[e]] = vals[e]``
+    (int64, int64, float64; a repeated entry takes its last value): LAPACK's ``dgbsv``.
+
+    ``lu`` (2 kl + ku + 1, n) and ``piv`` (n, int64) are work arrays: on return they
+    hold LAPACK's factors (band storage, ``A[i, j]`` at ``lu[kl + ku + i − j, j]``)
+    and pivots (0-based). Returns 0, or k ≥ 1 when the k-th pivot is exactly zero
+    (``x`` is then not computed), or −1 when an entry lies outside the bands."""
+    n = x.size
+    kv = ku + kl
+    for i in range(lu.shape[0]):
+        for j in range(n):
+            lu[i, j] = 0.0
+    for e in range(vals.size):
+        b = ku + rows[e] - cols[e]
+        if b < 0 or b > kl + ku or cols[e] < 0 or cols[e] >= n:
+            return -1
+        lu[kl + b, cols[e]] = vals[e]
+    for i in range(n):
+        x[i] = rhs[i]
+    # dgbtf2: the LU factors with partial pivoting, column by column
+    info = 0
+    ju = 0   # the last column that the pivots so far have filled in
+    for j in range(n):
+        km = min(kl, n - 1 - j)
+        jp = 0
+        big = abs(lu[kv, j])
+        for i in range(1, km + 1):   # the first largest |entry| (idamax)
+            if abs(lu[kv + i, j]) > big:
+                big = abs(lu[kv + i, j])
+                jp = i
+        piv[j] = j + jp
+        if lu[kv + jp, j] != 0.0:
+            ju = max(ju, min(j + ku + jp, n - 1))
+            if jp != 0:   # rows j and j + jp interchanged in columns j … ju
+                for k in range(ju - j + 1):
+                    s = lu[kv + jp - k, j + k]
+                    lu[kv + jp - k, j + k] = lu[kv - k, j + k]
+                    lu[kv - k, j + k] = s
+            if km > 0:
+                r = 1.0 / lu[kv, j]
+                for i in range(1, km + 1):
+                    lu[kv + i, j] *= r
+                for k in range(1, ju - j + 1):   # the rank-1 update (dger)
+                    t = -lu[kv - k, j + k]
+                    for i in range(1, km + 1):
+                        lu[kv + i - k, j + k] = _fma(lu[kv + i, j], t, lu[kv + i - k, j + k])
+        elif info == 0:
+            info = j + 1
+    if info != 0:
+        return info
+    # dgbtrs: L⁻¹ with the row interchanges, then the banded back substitution (dtbsv)
+    for j in range(n - 1):
+        p = piv[j]
+        if p != j:
+            s = x[p]
+            x[p] = x[j]
+            x[j] = s
+        t = -x[j]
+        for i in range(1, min(kl, n - 1 - j) + 1):
+            x[j + i] = _fma(lu[kv + i, j], t, x[j + i])
+    for j in range(n - 1, -1, -1):
+        if x[j] != 0.0:
+            x[j] /= lu[kv, j]
+            t = -x[j]
+            for i in range(max(0, j - kv), j):
+                x[i] = _fma(t, lu[kv + i - j, j], x[i])
+    return 0
+
