@@ -19,7 +19,7 @@ import math
 
 from ..laws.kernels import JIT, pointwise
 
-__all__ = ["banded_solve"]
+__all__ = ["banded_solve", "safeguarded_newton_step"]
 
 if JIT:
     from llvmlite import ir
@@ -113,3 +113,27 @@ def banded_solve(rows, cols, vals, rhs, kl, ku, lu, piv, x):
                 x[i] = _fma(t, lu[kv + i - j, j], x[i])
     return 0
 
+
+
+@pointwise
+def safeguarded_newton_step(x, f, df, target, lo, hi):
+    """One step of a safeguarded Newton for ``g(x) = target`` per entry, ``g``
+    strictly decreasing, bracketed by [``lo``, ``hi``]: ``f``, ``df`` are g and g' at
+    ``x``. Each entry not yet converged (|g − target| to round-off of the target, or
+    of x where g' is large: 1e-14 |target| or 1e-15 |g'|) moves the bracket's end
+    beyond which its root lies to ``x`` and takes the Newton step if it lands inside
+    the bracket, else the bracket's midpoint (``x``, ``lo``, ``hi`` updated in
+    place). Returns whether every entry had converged (``x`` then unchanged)."""
+    converged = True
+    for i in range(x.size):
+        r = f[i] - target[i]
+        if abs(r) <= 1e-14 * abs(target[i]) or abs(r) <= 1e-15 * abs(df[i]):
+            continue
+        converged = False
+        if r < 0.0:     # decreasing: g too low means x too high
+            hi[i] = x[i]
+        elif r > 0.0:
+            lo[i] = x[i]
+        step = x[i] - r / df[i] if df[i] != 0.0 else hi[i]
+        x[i] = step if lo[i] < step < hi[i] else 0.5 * (lo[i] + hi[i])
+    return converged

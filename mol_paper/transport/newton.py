@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..integrate import base as contract
+from ..integrate.newton_kernels import safeguarded_newton_step
 from ..laws.fibers import fiber_state
 from ..laws.kernels import kernel
 
@@ -99,19 +100,8 @@ class NewtonMap:
             hi = np.full(len(own), b.retention.u_wet + 1.0)
             x = np.clip(guess[own] if guess is not None else 0.5 * hi, lo, hi)
             for _ in range(100):
-                f, df = b.retention.pressure(x)
-                f = f - target
-                # to round-off of p_c, or of u where p_c ≈ 0 (a tolerance relative to
-                # p_c at u = 0, ~1e16 Pa for van Genuchten with n = 1.5, would leave
-                # the saturated zone's pressures hundreds of Pa off)
-                done = (np.abs(f) <= 1e-14 * np.abs(target)) | (np.abs(f) <= 1e-15 * np.abs(df))
-                if done.all():
+                if safeguarded_newton_step(x, *b.retention.pressure(x), target, lo, hi):
                     break
-                hi = np.where(f < 0.0, x, hi)      # p_c decreasing: too low means u too high
-                lo = np.where(f > 0.0, x, lo)
-                xn = x - f / df
-                xn = np.where((xn > lo) & (xn < hi), xn, 0.5 * (lo + hi))
-                x = np.where(done, x, xn)
             u[own] = x
         return u
 
