@@ -48,6 +48,7 @@ class NewtonMap:
         scale = [float(b.retention.pressure(0.0)[0]) for b in self.fields.blocks]
         self.pc_scale = np.array(scale)[self.layout.owner]
         self._plans = {}   # held faces → the chain rule's index maps
+        self._stretch_plans = {}   # held faces → the stretch's geometry
 
     def coordinates(self, y, wet, kind: str = "u"):
         """``x``: the state with each free node's θ replaced by its generalised
@@ -174,32 +175,21 @@ class NewtonMap:
         lay = self.layout
         x, _, _ = self.coordinates(y, wet, "u")
         out = x.copy()
-        faces = list(wet)
+        dist, faces, dry_cols = self._stretch_plan(wet)
         if inlet_pressure:
             pressure = self.fields.evaluate(y, wet).pressure
             p_inlet = pressure.copy()
         inlet = np.zeros(lay.n_nodes, bool)    # nodes whose source is next to a face
-        dist = np.abs(lay.z[:, None] - np.array([lay.z[lay.face_node[f]] for f in faces]))
-        nearest = np.argmin(dist, axis=1)
-        for j, f in enumerate(faces):
-            nodes = np.flatnonzero(nearest == j)
-            nodes = nodes[np.argsort(dist[nodes, j], kind="stable")]
-            xi = dist[nodes, j]
+        for j, (f, nodes, xi, owner, content, fib, fiber_cols) in enumerate(faces):
+            xr = xi / ratio
             # a node whose source point ξ/ratio lies in another layer keeps its value
             # (u and S_f mean different contents in different layers)
-            upper = np.clip(np.searchsorted(xi, xi / ratio), 1, len(xi) - 1)
-            owner = lay.owner[nodes]
+            upper = np.minimum(np.maximum(np.searchsorted(xi, xr), 1), len(xi) - 1)
             same = (owner[upper] == owner) & (owner[upper - 1] == owner)
-            keep = nodes[same]
-            out[lay.content[keep]] = np.interp(xi[same] / ratio, xi,
-                                               x[lay.content[nodes]])
-            fib = lay.fiber_of_node[nodes]
+            out[content[same]] = np.interp(xr[same], xi, x[content])
             has = (fib >= 0) & same
             if has.any():
-                cols = lay.fiber[fib[has]]
-                has_any = fib >= 0
-                out[cols] = np.interp(xi[has] / ratio, xi[has_any],
-                                      x[lay.fiber[fib[has_any]]])
+                out[lay.fiber[fib[has]]] = np.interp(xr[has], xi[fib >= 0], x[fiber_cols])
             if f in lay.absorbed:
                 out[lay.absorbed[f]] = x[lay.absorbed[f]] * ratio
             # over the first ``_INLET_CELLS`` cells from the held face (p_c = 0) the
@@ -211,7 +201,7 @@ class NewtonMap:
             # the inlet at 10³–10⁴ node capacities (the HF135 strip's first step)
             if inlet_pressure and len(nodes) > 1:
                 k = min(_INLET_CELLS, len(nodes) - 1)
-                first = nodes[1:][(xi[1:] / ratio < xi[k]) & same[1:]]
+                first = nodes[1:][(xr[1:] < xi[k]) & same[1:]]
                 if np.any(lay.owner[nodes[1:k + 1]] != lay.owner[nodes[1]]):
                     continue   # a layer boundary within those cells: u interpolated
                 first = first[lay.owner[first] == lay.owner[nodes[1]]]
@@ -222,9 +212,31 @@ class NewtonMap:
             out[lay.content[inlet]] = self.u_of_pressure(p_inlet)[inlet]
         # round-off of a dry region (|u|, S_f ~ 1e-40 … 1e-180) is dry: interpolated, its
         # products would underflow in the laws
-        cols = np.concatenate([lay.content, lay.fiber])
-        out[cols] = np.where(np.abs(out[cols]) < _DRY_ROUND_OFF, 0.0, out[cols])
+        out[dry_cols] = np.where(np.abs(out[dry_cols]) < _DRY_ROUND_OFF, 0.0, out[dry_cols])
         return self.to_state(out, wet, "u")
+
+    def _stretch_plan(self, wet):
+        """What :meth:`stretched` reads of the grid for the held faces ``wet`` (cached):
+        each node's distance from each held face, per held face (in order) the face,
+        the nodes nearest to it ordered by that distance ξ, their ξ, owners, content
+        unknowns, fiber entries (−1: none) and the fiber unknowns of those with one; and
+        the content and fiber unknowns."""
+        plan = self._stretch_plans.get(wet)
+        if plan is None:
+            lay = self.layout
+            faces = list(wet)
+            dist = np.abs(lay.z[:, None] - np.array([lay.z[lay.face_node[f]] for f in faces]))
+            nearest = np.argmin(dist, axis=1)
+            per_face = []
+            for j, f in enumerate(faces):
+                nodes = np.flatnonzero(nearest == j)
+                nodes = nodes[np.argsort(dist[nodes, j], kind="stable")]
+                fib = lay.fiber_of_node[nodes]
+                per_face.append((f, nodes, dist[nodes, j], lay.owner[nodes],
+                                 lay.content[nodes], fib, lay.fiber[fib[fib >= 0]]))
+            plan = self._stretch_plans[wet] = (dist, per_face,
+                                               np.concatenate([lay.content, lay.fiber]))
+        return plan
 
     def bounds(self, wet, kind: str = "u"):
         """Box (lo, hi) of the Newton coordinates that holds every physical state:
