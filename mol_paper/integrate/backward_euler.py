@@ -128,6 +128,7 @@ class _Newton:
         # w · (scaled residual) = the step's change of the balance (per capacity)
         self.balance = system.balance_weights
         self.last_scaled = None
+        self._scale_h, self._scale = None, None   # the row scale of the last h
         #: (lo, hi) that replaces the coordinates' box (the continuation's stages), or None
         self.box_override = None
 
@@ -138,13 +139,21 @@ class _Newton:
         is then a dimensionless content mismatch); F is left in ``res``."""
         self.system.residual(t1, y, (y - y_old) / h, self.res)
         self.stats.residual_evaluations += 1
-        r = np.where(self.differential, h * self.res, self.res)
+        r = self.res * self._row_scale(h)
         self.last_scaled = r
         with np.errstate(under="ignore"):   # tiny rows of a nearly dry sheet
             norm = float(np.sqrt(r @ r))
         if not math.isfinite(norm):
             raise _NewtonFailure("the residual became non-finite")
         return norm
+
+    def _row_scale(self, h) -> np.ndarray:
+        """h at the differential rows, 1 at the others (cached for the last h): the
+        residual times it is the scaled residual."""
+        if h != self._scale_h:
+            self._scale = np.where(self.differential, h, 1.0)
+            self._scale_h = h
+        return self._scale
 
     def balanced(self) -> bool:
         """The last scaled residual keeps the balance to round-off."""
@@ -273,7 +282,7 @@ class _Newton:
                                        > (1.0 - _STUCK_DECREASE) * norm) else 0
                 if linear >= _LINEAR_STEPS or stuck >= _STUCK_STEPS:
                     return y_try, False, it
-            change = np.max(np.abs(y_try - y))
+            change = np.abs(y_try - y).max()
             if slow >= 2 and final and self.at_floor(new_norm, rows, vals, h):
                 # two iterations in a row without a 10 % decrease, at the residual's
                 # round-off floor with the balance kept: the full update there is
@@ -339,16 +348,16 @@ class _Newton:
             x_try = x - lam * dx
             clipped = False
             if box:
-                x_kept = np.clip(x_try, *(coordinates.bounds if self.box_override is None
-                                          else self.box_override))
-                clipped = not np.array_equal(x_kept, x_try)
+                x_kept = x_try.clip(*(coordinates.bounds if self.box_override is None
+                                      else self.box_override))
+                clipped = not (x_kept == x_try).all()
                 y_try = coordinates.to_state(x_kept)
             elif coordinates is not None:
-                x_try = np.clip(x_try, *coordinates.relaxed_bounds)
+                x_try = x_try.clip(*coordinates.relaxed_bounds)
                 y_try = coordinates.to_state(x_try)
             else:
                 y_try = x_try
-            if lam == 1.0 and np.max(np.abs(y_try - y)) <= tol:
+            if lam == 1.0 and np.abs(y_try - y).max() <= tol:
                 if not clipped:   # the full Newton update is below the tolerance
                     norm = self.scaled_residual(t1, y_try, y_old, h)
                     self.stats.newton_residual_max = max(self.stats.newton_residual_max,
@@ -363,7 +372,7 @@ class _Newton:
             if clipped and lam == 1.0:
                 # the clipped step fails: the solution may lie just outside the
                 # box (see above); the full update, if it decreases the residual
-                y_free = coordinates.to_state(np.clip(x_try, *coordinates.relaxed_bounds))
+                y_free = coordinates.to_state(x_try.clip(*coordinates.relaxed_bounds))
                 free_norm = self.scaled_residual(t1, y_free, y_old, h)
                 if free_norm <= (1.0 - 1e-4) * norm:
                     return _DESCENT, y_free, free_norm, lam, False
