@@ -120,7 +120,7 @@ class _Newton:
         self.lband, self.uband = system.lband, system.uband
         self.res = np.empty(n)
         # the banded solve's work arrays: LAPACK's LU factors and pivots
-        self.lu = np.zeros((2 * self.lband + self.uband + 1, n))
+        self.lu = np.zeros((n, 2 * self.lband + self.uband + 1))
         self.pivots = np.zeros(n, np.int64)
         self.differential = np.ones(n, bool)
         self.differential[system.algebraic] = False
