@@ -22,7 +22,7 @@ from scipy import linalg, optimize
 from ..text import count
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats
-from .newton_kernels import banded_solve
+from .newton_kernels import banded_solve, damped_update
 
 __all__ = ["BackwardEuler", "DEFAULT_DT"]
 
@@ -257,8 +257,8 @@ class _Newton:
         final = tol == self.newton_tol
         for it in range(1, max_it + 1):
             x, rows, cols, vals, dx = self._direction(t1, y, y_old, h)
-            found, y_try, new_norm, lam, box = self._line_search(t1, x, dx, y, y_old, h,
-                                                                 norm, tol, box)
+            found, y_try, new_norm, lam, box, change = self._line_search(
+                t1, x, dx, y, y_old, h, norm, tol, box)
             if found is _CONVERGED:
                 return y_try, True, it
             if found is _NO_DESCENT:
@@ -282,7 +282,8 @@ class _Newton:
                                        > (1.0 - _STUCK_DECREASE) * norm) else 0
                 if linear >= _LINEAR_STEPS or stuck >= _STUCK_STEPS:
                     return y_try, False, it
-            change = np.abs(y_try - y).max()
+            if change is None:
+                change = np.abs(y_try - y).max()
             if slow >= 2 and final and self.at_floor(new_norm, rows, vals, h):
                 # two iterations in a row without a 10 % decrease, at the residual's
                 # round-off floor with the balance kept: the full update there is
@@ -339,46 +340,52 @@ class _Newton:
 
     def _line_search(self, t1, x, dx, y, y_old, h, norm, tol, box):
         """Halve the update ``dx`` until the scaled residual decreases (12 times at
-        most): ``(outcome, y_try, new_norm, lam, box)``, the outcome ``_CONVERGED``
-        (the full update is below ``tol``), ``_DESCENT`` or ``_NO_DESCENT`` (then the
-        last trial)."""
+        most): ``(outcome, y_try, new_norm, lam, box, change)``, the outcome
+        ``_CONVERGED`` (the full update is below ``tol``), ``_DESCENT`` or
+        ``_NO_DESCENT`` (then the last trial); ``change``: the largest change of an
+        unknown from ``y`` to ``y_try`` if it was computed (the full update), else
+        None."""
         coordinates = self.coordinates
         lam = 1.0
+        n = len(x)
         for _ in range(12):
-            x_try = x - lam * dx
             clipped = False
-            if box:
-                x_kept = x_try.clip(*(coordinates.bounds if self.box_override is None
-                                      else self.box_override))
-                clipped = not (x_kept == x_try).all()
-                y_try = coordinates.to_state(x_kept)
-            elif coordinates is not None:
-                x_try = x_try.clip(*coordinates.relaxed_bounds)
-                y_try = coordinates.to_state(x_try)
+            if coordinates is None:
+                x_try = y_try = x - lam * dx
             else:
-                y_try = x_try
-            if lam == 1.0 and np.abs(y_try - y).max() <= tol:
-                if not clipped:   # the full Newton update is below the tolerance
-                    norm = self.scaled_residual(t1, y_try, y_old, h)
-                    self.stats.newton_residual_max = max(self.stats.newton_residual_max,
-                                                         norm)
-                    return _CONVERGED, y_try, norm, lam, box
-                # a point on the box is no solution: the step's solution lies just
-                # outside (e.g. S_p < 0 where fast fibers drain a node); go on unboxed
-                box = False
+                x_try, x_kept = np.empty(n), np.empty(n)
+                bounds = (coordinates.relaxed_bounds if not box else coordinates.bounds
+                          if self.box_override is None else self.box_override)
+                clipped = damped_update(x, dx, lam, *bounds, x_try, x_kept)
+                if not box:
+                    x_try, clipped = x_kept, False
+                y_try = coordinates.to_state(x_kept)
+            change = None
+            if lam == 1.0:
+                change = np.abs(y_try - y).max()
+                if change <= tol:
+                    if not clipped:   # the full Newton update is below the tolerance
+                        norm = self.scaled_residual(t1, y_try, y_old, h)
+                        self.stats.newton_residual_max = max(
+                            self.stats.newton_residual_max, norm)
+                        return _CONVERGED, y_try, norm, lam, box, change
+                    # a point on the box is no solution: the step's solution lies just
+                    # outside (e.g. S_p < 0 where fast fibers drain a node); go on
+                    # unboxed
+                    box = False
             new_norm = self.scaled_residual(t1, y_try, y_old, h)
             if new_norm <= (1.0 - 1e-4 * lam) * norm or new_norm == 0.0:
-                return _DESCENT, y_try, new_norm, lam, box
+                return _DESCENT, y_try, new_norm, lam, box, change
             if clipped and lam == 1.0:
                 # the clipped step fails: the solution may lie just outside the
                 # box (see above); the full update, if it decreases the residual
                 y_free = coordinates.to_state(x_try.clip(*coordinates.relaxed_bounds))
                 free_norm = self.scaled_residual(t1, y_free, y_old, h)
                 if free_norm <= (1.0 - 1e-4) * norm:
-                    return _DESCENT, y_free, free_norm, lam, False
+                    return _DESCENT, y_free, free_norm, lam, False, None
             lam *= 0.5
             self.stats.line_search_backtracks += 1
-        return _NO_DESCENT, y_try, new_norm, lam, box
+        return _NO_DESCENT, y_try, new_norm, lam, box, None
 
     def _linear_count(self, linear, lam, norm, new_norm, dx, rows, cols, vals, h) -> int:
         """Successive full updates that converged only linearly where the largest update

@@ -19,7 +19,7 @@ import math
 
 from ..laws.kernels import JIT, pointwise
 
-__all__ = ["banded_solve", "safeguarded_newton_step"]
+__all__ = ["banded_solve", "damped_update", "safeguarded_newton_step"]
 
 if JIT:
     from llvmlite import ir
@@ -138,3 +138,24 @@ def safeguarded_newton_step(x, f, df, target, lo, hi):
         step = x[i] - r / df[i] if df[i] != 0.0 else hi[i]
         x[i] = step if lo[i] < step < hi[i] else 0.5 * (lo[i] + hi[i])
     return converged
+
+
+@pointwise
+def damped_update(x, dx, lam, lo, hi, x_try, x_kept):
+    """The damped Newton update ``x_try = x − lam·dx`` and ``x_kept``, it clipped to
+    [``lo``, ``hi``] as :func:`numpy.clip` clips (a NaN stays NaN, signed zeros as
+    numpy leaves them); returns whether the clip changed an entry (a NaN counts as
+    changed, as in ``not (x_kept == x_try).all()``)."""
+    changed = False
+    for i in range(x.size):
+        v = x[i] - lam * dx[i]
+        c = v
+        if not math.isnan(c):
+            c = c if c > lo[i] else lo[i]
+        if not math.isnan(c):
+            c = c if c < hi[i] else hi[i]
+        x_try[i] = v
+        x_kept[i] = c
+        if not c == v:
+            changed = True
+    return changed
