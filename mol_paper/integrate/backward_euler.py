@@ -12,6 +12,7 @@ step along a strip of one medium without fibers is first built from shorter ones
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass
@@ -95,6 +96,10 @@ _CASCADE_LEVELS = 12
 _CASCADE_START = 1.0
 
 
+#: the context of :meth:`_Newton._underflow_ignored` where numpy ignores underflow
+_NO_CONTEXT = contextlib.nullcontext()
+
+
 class _NewtonFailure(Exception):
     """A backward-Euler step could not be solved."""
 
@@ -129,6 +134,9 @@ class _Newton:
         self.balance = system.balance_weights
         self.last_scaled = None
         self._scale_h, self._scale = None, None   # the row scale of the last h
+        # numpy's floating-point mode at the start of the run: whether an underflow
+        # would raise or warn (numpy's default ignores it)
+        self._underflow_reported = np.geterr()["under"] != "ignore"
         #: (lo, hi) that replaces the coordinates' box (the continuation's stages), or None
         self.box_override = None
 
@@ -141,11 +149,17 @@ class _Newton:
         self.stats.residual_evaluations += 1
         r = self.res * self._row_scale(h)
         self.last_scaled = r
-        with np.errstate(under="ignore"):   # tiny rows of a nearly dry sheet
+        with self._underflow_ignored():   # tiny rows of a nearly dry sheet
             norm = float(np.sqrt(r @ r))
         if not math.isfinite(norm):
             raise _NewtonFailure("the residual became non-finite")
         return norm
+
+    def _underflow_ignored(self):
+        """``np.errstate(under="ignore")``, or no context where numpy ignores an
+        underflow already (entering an errstate costs more than a residual's numpy
+        glue)."""
+        return np.errstate(under="ignore") if self._underflow_reported else _NO_CONTEXT
 
     def _row_scale(self, h) -> np.ndarray:
         """h at the differential rows, 1 at the others (cached for the last h): the
@@ -211,6 +225,8 @@ class _Newton:
         try:
             dx = self._solve(rows, cols, vals, rhs)
         except (linalg.LinAlgError, ValueError):
+            return y
+        if dx is None:
             return y
         if self.coordinates is None:
             y_new = y - dx
@@ -307,7 +323,7 @@ class _Newton:
         """The Newton update at ``y`` (right-hand side: the residual left in ``res``):
         ``(x, rows, cols, vals, dx)`` with the coordinates x and the Jacobian entries."""
         yp = (y - y_old) / h
-        with np.errstate(under="ignore"):   # products of a dry node's round-off (~1e-160)
+        with self._underflow_ignored():   # products of a dry node's round-off (~1e-160)
             if self.coordinates is None:
                 x = y
                 rows, cols, vals = self.system.jacobian_entries(t1, y, yp, 1.0 / h)
@@ -318,21 +334,24 @@ class _Newton:
             dx = self._solve(rows, cols, vals, self.res)
         except (linalg.LinAlgError, ValueError) as err:
             raise _NewtonFailure(f"singular Newton matrix ({err})") from None
-        if not np.isfinite(dx).all():
+        if dx is None:
             raise _NewtonFailure("Newton produced a non-finite update")
         return x, rows, cols, vals, dx
 
     def _solve(self, rows, cols, vals, rhs):
         """``dx`` of ``J dx = rhs``, J the Newton matrix of the entries ``rows, cols,
         vals`` (:func:`~mol_paper.integrate.newton_kernels.banded_solve`, LAPACK's
-        ``gbsv`` as one compiled loop; raises :class:`scipy.linalg.LinAlgError` for a
-        zero pivot, ``ValueError`` for an entry outside the bands)."""
+        ``gbsv`` as one compiled loop), or None if it has a non-finite entry; raises
+        :class:`scipy.linalg.LinAlgError` for a zero pivot, ``ValueError`` for an entry
+        outside the bands."""
         dx = np.empty(len(rhs))
         info = banded_solve(np.asarray(rows, np.int64), np.asarray(cols, np.int64),
                             np.asarray(vals, float), np.asarray(rhs, float), self.lband,
                             self.uband, self.lu, self.pivots, dx)
         if info > 0:
             raise linalg.LinAlgError(f"singular matrix (pivot {info} is zero)")
+        if info == -2:
+            return None
         if info < 0:
             raise ValueError(f"a Jacobian entry lies outside the bands ({self.lband}, "
                              f"{self.uband})")

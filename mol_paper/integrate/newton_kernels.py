@@ -53,7 +53,8 @@ def banded_solve(rows, cols, vals, rhs, kl, ku, lu, piv, x):
     transposed (``A[i, j]`` at ``lu[j, kl + ku + i − j]``: each column's band is
     contiguous, which made the elimination five times faster than LAPACK's layout).
     Returns 0, or k ≥ 1 when the k-th pivot is exactly zero (``x`` is then not
-    computed), or −1 when an entry lies outside the bands."""
+    computed), −1 when an entry lies outside the bands, −2 when ``x`` has a non-finite
+    entry."""
     n = x.size
     kv = ku + kl
     for j in range(n):
@@ -113,6 +114,9 @@ def banded_solve(rows, cols, vals, rhs, kl, ku, lu, piv, x):
             t = -x[j]
             for i in range(max(0, j - kv), j):
                 x[i] = _fma(t, lu[j, kv + i - j], x[i])
+    for i in range(n):
+        if not math.isfinite(x[i]):
+            return -2
     return 0
 
 

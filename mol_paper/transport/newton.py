@@ -49,6 +49,8 @@ class NewtonMap:
         self.pc_scale = np.array(scale)[self.layout.owner]
         self._plans = {}   # held faces → the chain rule's index maps
         self._stretch_plans = {}   # held faces → the stretch's geometry
+        self._held_plans = {}   # held faces → their nodes' indices
+        self._fiber_capacity = self.layout.capacity[self.layout.fiber_node]
 
     def coordinates(self, y, wet, kind: str = "u"):
         """``x``: the state with each free node's θ replaced by its generalised
@@ -58,20 +60,29 @@ class NewtonMap:
         lay = self.layout
         fld = self.fields.evaluate(y, wet)    # u as the residual solved it
         dth_du = self.fields.pore_liquid(fld.u)[1] / lay.capacity
-        dth_dv = lay.fiber_content_coef * fld.fiber_slope / lay.capacity[lay.fiber_node]
+        dth_dv = lay.fiber_content_coef * fld.fiber_slope / self._fiber_capacity
         x = np.array(y, dtype=float)
         if kind == "p":
             x[lay.content] = fld.pressure / self.pc_scale
             dth_du = dth_du * self.pc_scale / fld.pressure_slope
         else:
             x[lay.content] = fld.u
-        for f in wet:
-            node = lay.face_node[f]
-            x[lay.content[node]] = y[lay.content[node]]
-            dth_du[node] = 1.0
-            if lay.fiber_of_node[node] >= 0:
-                dth_dv[lay.fiber_of_node[node]] = 0.0
+        nodes, contents, fibers = self._held(wet)
+        x[contents] = y[contents]
+        dth_du[nodes] = 1.0
+        dth_dv[fibers] = 0.0
         return x, dth_du, dth_dv
+
+    def _held(self, wet):
+        """The held face nodes of ``wet``, their content unknowns and their fiber
+        entries (of those with fibers), as index arrays (cached)."""
+        plan = self._held_plans.get(wet)
+        if plan is None:
+            lay = self.layout
+            nodes = np.array([lay.face_node[f] for f in wet], np.int64)
+            fibers = lay.fiber_of_node[nodes]
+            plan = self._held_plans[wet] = (nodes, lay.content[nodes], fibers[fibers >= 0])
+        return plan
 
     def to_state(self, x, wet, kind: str = "u"):
         """The state y of coordinates ``x`` (inverse of :meth:`coordinates`)."""
@@ -84,9 +95,8 @@ class NewtonMap:
         s_f = fiber_state(x[lay.fiber], self.disc.options.fiber_floor)[0]
         pore[lay.fiber_node] += lay.fiber_content_coef * s_f
         y[lay.content] = pore / lay.capacity
-        for f in wet:
-            node = lay.content[lay.face_node[f]]
-            y[node] = x[node]
+        held = self._held(wet)[1]
+        y[held] = x[held]
         return y
 
     def u_of_pressure(self, p):
