@@ -17,7 +17,7 @@ import numpy as np
 
 from ..integrate import base as contract
 from ..integrate.newton_kernels import safeguarded_newton_step
-from ..laws.fibers import fiber_state
+from ..laws.fibers import FIT_A, FIT_B, fiber_uptake_at
 from ..laws.kernels import kernel
 
 if TYPE_CHECKING:
@@ -91,10 +91,9 @@ class NewtonMap:
         u = x[lay.content]
         if kind == "p":
             u = self.u_of_pressure(u * self.pc_scale)
-        pore = self.fields.pore_liquid(u)[0]
-        s_f = fiber_state(x[lay.fiber], self.disc.options.fiber_floor)[0]
-        pore[lay.fiber_node] += lay.fiber_content_coef * s_f
-        y[lay.content] = pore / lay.capacity
+        _contents(self.fields.pore_liquid(u)[0], x, lay.fiber, lay.fiber_node,
+                  lay.fiber_content_coef, lay.content, lay.capacity,
+                  self.disc.options.fiber_floor, FIT_A, FIT_B, y)
         held = self._held(wet)[1]
         y[held] = x[held]
         return y
@@ -352,4 +351,17 @@ def _chain_rule(vals, col_node, col_fiber, target, dth_du, dth_dv, out):
     for e in range(vals.size):
         if target[e] >= 0:
             out[target[e]] += vals[e] * dth_dv[col_fiber[e]]
+    return 0
+
+
+@kernel
+def _contents(pore, x, fiber, fiber_node, coef, content, capacity, floor, a, b, y):
+    """Each node's content θ into ``y``: its pore liquid ``pore`` [m] plus the liquid
+    of its fibers (``coef`` · S_f of each fiber unknown of ``x``,
+    :func:`~mol_paper.laws.fibers.fiber_state`), over its capacity (``pore`` is
+    updated in place)."""
+    for k in range(fiber.size):
+        pore[fiber_node[k]] += coef[k] * fiber_uptake_at(x[fiber[k]], floor, a, b)[0]
+    for i in range(content.size):
+        y[content[i]] = pore[i] / capacity[i]
     return 0
