@@ -466,6 +466,8 @@ class _StepSolver:
         self.used = 0   # Newton iterations of the current step solve
         self.held_since = None   # start of the segment [s]: when its faces became held
         self.held = True   # whether the current step has a face held
+        #: whether the coordinates hold a face (their stretch is not None), once known
+        self.faces_held = False
 
     def step(self, t0, y_old, h, y_guess):
         """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
@@ -537,10 +539,20 @@ class _StepSolver:
         if not self.continuation:
             return y_guess, True
         ratio = math.sqrt((t1 - ts) / (t0 - ts)) if t0 > ts else 1.0
+        wetted = None
+        if self.faces_held:
+            # a stretch wets no node more than the start where every node is wet:
+            # not built (its result would not be used)
+            wetted = self.coordinates.wetted(y_old)
+            if ratio == 1.0 or wetted >= self.coordinates.nodes:
+                return y_guess, True
         guess = self.coordinates.stretched(y_old, ratio)
+        self.faces_held = guess is not None   # stretched: None where no face is held
         if guess is None:
             return y_guess, False
-        if ratio == 1.0 or self.coordinates.wetted(guess) <= self.coordinates.wetted(y_old):
+        if wetted is None:
+            wetted = self.coordinates.wetted(y_old)
+        if ratio == 1.0 or self.coordinates.wetted(guess) <= wetted:
             return y_guess, True     # no front to carry (e.g. the sheet is all wet)
         self.stats.predictions += 1
         return guess, True
