@@ -21,15 +21,23 @@ from ..laws.kernels import JIT, pointwise
 
 __all__ = ["banded_solve", "damped_update", "safeguarded_newton_step"]
 
+
+def _fma(a, b, c):
+    """a·b + c, rounded once in the compiled code (LLVM's ``llvm.fma``: the CPU's
+    instruction, or libm's correctly rounded ``fma`` where it has none) and in plain
+    Python from 3.13 on (``math.fma``), twice before."""
+    return _PY_FMA(a, b, c)
+
+
+_PY_FMA = getattr(math, "fma", lambda a, b, c: a * b + c)
+
 if JIT:
     from llvmlite import ir
     from numba import types
-    from numba.core.extending import intrinsic
+    from numba.core.extending import intrinsic, overload
 
     @intrinsic
-    def _fma(typingctx, a, b, c):
-        """a·b + c rounded once (LLVM's ``llvm.fma``: the CPU's instruction, or libm's
-        correctly rounded ``fma`` where it has none)."""
+    def _llvm_fma(typingctx, a, b, c):
         sig = types.float64(types.float64, types.float64, types.float64)
 
         def codegen(context, builder, signature, args):
@@ -37,9 +45,10 @@ if JIT:
             f = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d] * 3))
             return builder.call(f, args)
         return sig, codegen
-else:
-    # plain Python: rounded once from Python 3.13 on (math.fma), twice before
-    _fma = getattr(math, "fma", lambda a, b, c: a * b + c)
+
+    @overload(_fma)
+    def _fma_compiled(a, b, c):
+        return lambda a, b, c: _llvm_fma(a, b, c)
 
 
 @pointwise
