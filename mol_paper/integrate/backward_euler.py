@@ -757,7 +757,8 @@ class BackwardEuler:
 
     Each step solves ``F(t+Δt, y, (y − y_n)/Δt) = 0`` for ``y`` by Newton's
     method with the system's analytic Jacobian (``∂F/∂y + ∂F/∂ẏ / Δt``) in
-    banded form (LAPACK ``gbsv`` through :func:`scipy.linalg.solve_banded`).
+    banded form (LAPACK ``gbsv``'s elimination as one compiled loop,
+    :func:`~mol_paper.integrate.newton_kernels.banded_solve`).
     The residual is the one IDA sees; its storage term is the change of the
     liquid content, so each step conserves liquid up to the Newton tolerance; a step
     accepted at the residual's round-off floor is then moved (by at most
