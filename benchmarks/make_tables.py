@@ -263,7 +263,8 @@ def readme_speedup(results: pathlib.Path) -> str:
     for r in sp:
         x = _float(r["speedup_wall"])
         v.append(x if np.isfinite(x) else _float(r["speedup_wall_extrapolated"]))
-    return (f"IDA is {min(v):.0f}–{max(v):.0f}× faster than uniform backward Euler at equal "
+    span = f"{min(v):.0f}" if f"{min(v):.0f}" == f"{max(v):.0f}" else f"{min(v):.0f}–{max(v):.0f}"
+    return (f"IDA is {span}× faster than uniform backward Euler at equal "
             "error 1e-4 (wall time, side by side; docs/validation.md).")
 
 
@@ -1992,7 +1993,7 @@ def immersion_cost_targets_reading(results: pathlib.Path) -> str:
             f"{_span(after('python_overhead'), lambda x: f'{x:.0f}')} µs. At this number of "
             "steps the targets (plain ≤ 0.08 s, coated ≤ 0.12 s, curl ≤ 0.08 s) are out of "
             "reach by a cheaper step; they need fewer steps. Backward Euler's step became "
-            f"{1 / be:.1f}× cheaper ({be:.2f}), not 3×.")
+            f"{1 / be:.1f}× cheaper ({be:.2f}){', not 3×' if be > 1 / 3 else ''}.")
 
 
 def immersion_cost_reading(results: pathlib.Path) -> str:

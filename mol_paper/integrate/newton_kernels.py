@@ -2,15 +2,18 @@
 :mod:`mol_paper.laws.kernels`), run as plain Python with ``MOL_PAPER_JIT=0``.
 
 :func:`banded_solve` is the banded LU solve of each Newton update. LAPACK's ``dgbsv``
-(through :func:`scipy.linalg.solve_banded`) cost 41 µs per call on the 401 unknowns of
-a 200-node sheet (bands 2 and 4), almost all of it the BLAS calls it makes per column
-and scipy's argument checks; the same elimination as one loop costs a few µs. It makes
-LAPACK's operations in LAPACK's order (``dgbtf2``: the partial pivoting, the
-reciprocal of the pivot, the rank-1 updates; ``dgbtrs``: the row interchanges, the
-forward and the banded back substitution), every multiply-add fused as OpenBLAS's
-kernels fuse them, so that the update is the one scipy's ``solve_banded`` returns to
-the bit with the OpenBLAS that scipy ships; with another BLAS the two may differ by
-round-off.
+(through :func:`scipy.linalg.solve_banded`) spends almost all of a solve of a few hundred
+unknowns in bands of 2–6 in the BLAS call it makes per column (vectors of 2–6 entries)
+and in scipy's argument checks; the same elimination as one loop is 4× cheaper
+(docs/backward_euler.md, "Cost per step"). It makes LAPACK's operations in LAPACK's
+order (``dgbtf2``: the partial pivoting, the reciprocal of the pivot, the rank-1
+updates; ``dgbtrs``: the row interchanges, the forward and the banded back
+substitution), every multiply-add fused as OpenBLAS's kernels fuse them, so that the
+update is the one scipy's ``solve_banded`` returns to the bit with the OpenBLAS that
+scipy ships; with another BLAS the two may differ by
+round-off (and for bands (1, 1), where scipy takes LAPACK's tridiagonal ``gtsv``).
+:func:`damped_update` and :func:`safeguarded_newton_step` are the line search's update
+and the pressure inversion's step, each one loop instead of several numpy calls.
 """
 
 from __future__ import annotations
