@@ -104,6 +104,25 @@ class _NewtonFailure(Exception):
     """A backward-Euler step could not be solved."""
 
 
+def _banded_update(rows, cols, vals, rhs, lband, uband, lu, pivots):
+    """``dx`` of ``J dx = rhs``, J the Newton matrix of the entries ``rows, cols, vals``
+    in bands ``lband``, ``uband`` (:func:`~mol_paper.integrate.newton_kernels.banded_solve`,
+    LAPACK's ``gbsv`` as one compiled loop, in the work arrays ``lu``, ``pivots``), or
+    None if it has a non-finite entry; raises :class:`scipy.linalg.LinAlgError` for a
+    zero pivot, ``ValueError`` for an entry outside the bands."""
+    dx = np.empty(len(rhs))
+    info = banded_solve(np.asarray(rows, np.int64), np.asarray(cols, np.int64),
+                        np.asarray(vals, float), np.asarray(rhs, float), lband, uband, lu,
+                        pivots, dx)
+    if info > 0:
+        raise linalg.LinAlgError(f"singular matrix (pivot {info} is zero)")
+    if info == -2:
+        return None
+    if info < 0:
+        raise ValueError(f"a Jacobian entry lies outside the bands ({lband}, {uband})")
+    return dx
+
+
 # outcomes of a line search
 _CONVERGED, _DESCENT, _NO_DESCENT = "converged", "descent", "no descent"
 
@@ -339,23 +358,9 @@ class _Newton:
         return x, rows, cols, vals, dx
 
     def _solve(self, rows, cols, vals, rhs):
-        """``dx`` of ``J dx = rhs``, J the Newton matrix of the entries ``rows, cols,
-        vals`` (:func:`~mol_paper.integrate.newton_kernels.banded_solve`, LAPACK's
-        ``gbsv`` as one compiled loop), or None if it has a non-finite entry; raises
-        :class:`scipy.linalg.LinAlgError` for a zero pivot, ``ValueError`` for an entry
-        outside the bands."""
-        dx = np.empty(len(rhs))
-        info = banded_solve(np.asarray(rows, np.int64), np.asarray(cols, np.int64),
-                            np.asarray(vals, float), np.asarray(rhs, float), self.lband,
-                            self.uband, self.lu, self.pivots, dx)
-        if info > 0:
-            raise linalg.LinAlgError(f"singular matrix (pivot {info} is zero)")
-        if info == -2:
-            return None
-        if info < 0:
-            raise ValueError(f"a Jacobian entry lies outside the bands ({self.lband}, "
-                             f"{self.uband})")
-        return dx
+        """``_banded_update`` in this run's bands and work arrays."""
+        return _banded_update(rows, cols, vals, rhs, self.lband, self.uband, self.lu,
+                              self.pivots)
 
     def _line_search(self, t1, x, dx, y, y_old, h, norm, tol, box):
         """Halve the update ``dx`` until the scaled residual decreases (12 times at
