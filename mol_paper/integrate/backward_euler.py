@@ -12,6 +12,7 @@ step along a strip of one medium without fibers is first built from shorter ones
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass
@@ -22,6 +23,7 @@ from scipy import linalg, optimize
 from ..text import count
 from .base import DAESystem, check_system
 from .common import OutputRecorder, Segment, SolverStats
+from .newton_kernels import banded_solve, damped_update
 
 __all__ = ["BackwardEuler", "DEFAULT_DT"]
 
@@ -94,8 +96,31 @@ _CASCADE_LEVELS = 12
 _CASCADE_START = 1.0
 
 
+#: the context of :meth:`_Newton._underflow_ignored` where numpy ignores underflow
+_NO_CONTEXT = contextlib.nullcontext()
+
+
 class _NewtonFailure(Exception):
     """A backward-Euler step could not be solved."""
+
+
+def _banded_update(rows, cols, vals, rhs, lband, uband, lu, pivots):
+    """``dx`` of ``J dx = rhs``, J the Newton matrix of the entries ``rows, cols, vals``
+    in bands ``lband``, ``uband`` (:func:`~mol_paper.integrate.newton_kernels.banded_solve`,
+    LAPACK's ``gbsv`` as one compiled loop, in the work arrays ``lu``, ``pivots``), or
+    None if it has a non-finite entry; raises :class:`scipy.linalg.LinAlgError` for a
+    zero pivot, ``ValueError`` for an entry outside the bands."""
+    dx = np.empty(len(rhs))
+    info = banded_solve(np.asarray(rows, np.int64), np.asarray(cols, np.int64),
+                        np.asarray(vals, float), np.asarray(rhs, float), lband, uband, lu,
+                        pivots, dx)
+    if info > 0:
+        raise linalg.LinAlgError(f"singular matrix (pivot {info} is zero)")
+    if info == -2:
+        return None
+    if info < 0:
+        raise ValueError(f"a Jacobian entry lies outside the bands ({lband}, {uband})")
+    return dx
 
 
 # outcomes of a line search
@@ -118,13 +143,19 @@ class _Newton:
         self.newton_tol, self.max_newton = settings.newton_tol, settings.max_newton
         self.lband, self.uband = system.lband, system.uband
         self.res = np.empty(n)
-        self.ab = np.zeros((self.lband + self.uband + 1, n))
+        # the banded solve's work arrays: LAPACK's LU factors and pivots
+        self.lu = np.zeros((n, 2 * self.lband + self.uband + 1))
+        self.pivots = np.zeros(n, np.int64)
         self.differential = np.ones(n, bool)
         self.differential[system.algebraic] = False
         self.coordinates = system.coordinates
         # w · (scaled residual) = the step's change of the balance (per capacity)
         self.balance = system.balance_weights
         self.last_scaled = None
+        self._scale_h, self._scale = None, None   # the row scale of the last h
+        # numpy's floating-point mode at the start of the run: whether an underflow
+        # would raise or warn (numpy's default ignores it)
+        self._underflow_reported = np.geterr()["under"] != "ignore"
         #: (lo, hi) that replaces the coordinates' box (the continuation's stages), or None
         self.box_override = None
 
@@ -135,13 +166,27 @@ class _Newton:
         is then a dimensionless content mismatch); F is left in ``res``."""
         self.system.residual(t1, y, (y - y_old) / h, self.res)
         self.stats.residual_evaluations += 1
-        r = np.where(self.differential, h * self.res, self.res)
+        r = self.res * self._row_scale(h)
         self.last_scaled = r
-        with np.errstate(under="ignore"):   # tiny rows of a nearly dry sheet
+        with self._underflow_ignored():   # tiny rows of a nearly dry sheet
             norm = float(np.sqrt(r @ r))
         if not math.isfinite(norm):
             raise _NewtonFailure("the residual became non-finite")
         return norm
+
+    def _underflow_ignored(self):
+        """``np.errstate(under="ignore")``, or no context where numpy ignores an
+        underflow already (entering an errstate costs more than a residual's numpy
+        glue)."""
+        return np.errstate(under="ignore") if self._underflow_reported else _NO_CONTEXT
+
+    def _row_scale(self, h) -> np.ndarray:
+        """h at the differential rows, 1 at the others (cached for the last h): the
+        residual times it is the scaled residual."""
+        if h != self._scale_h:
+            self._scale = np.where(self.differential, h, 1.0)
+            self._scale_h = h
+        return self._scale
 
     def balanced(self) -> bool:
         """The last scaled residual keeps the balance to round-off."""
@@ -200,6 +245,8 @@ class _Newton:
             dx = self._solve(rows, cols, vals, rhs)
         except (linalg.LinAlgError, ValueError):
             return y
+        if dx is None:
+            return y
         if self.coordinates is None:
             y_new = y - dx
         else:
@@ -245,8 +292,8 @@ class _Newton:
         final = tol == self.newton_tol
         for it in range(1, max_it + 1):
             x, rows, cols, vals, dx = self._direction(t1, y, y_old, h)
-            found, y_try, new_norm, lam, box = self._line_search(t1, x, dx, y, y_old, h,
-                                                                 norm, tol, box)
+            found, y_try, new_norm, lam, box, change = self._line_search(
+                t1, x, dx, y, y_old, h, norm, tol, box)
             if found is _CONVERGED:
                 return y_try, True, it
             if found is _NO_DESCENT:
@@ -270,7 +317,8 @@ class _Newton:
                                        > (1.0 - _STUCK_DECREASE) * norm) else 0
                 if linear >= _LINEAR_STEPS or stuck >= _STUCK_STEPS:
                     return y_try, False, it
-            change = np.max(np.abs(y_try - y))
+            if change is None:
+                change = np.abs(y_try - y).max()
             if slow >= 2 and final and self.at_floor(new_norm, rows, vals, h):
                 # two iterations in a row without a 10 % decrease, at the residual's
                 # round-off floor with the balance kept: the full update there is
@@ -294,7 +342,7 @@ class _Newton:
         """The Newton update at ``y`` (right-hand side: the residual left in ``res``):
         ``(x, rows, cols, vals, dx)`` with the coordinates x and the Jacobian entries."""
         yp = (y - y_old) / h
-        with np.errstate(under="ignore"):   # products of a dry node's round-off (~1e-160)
+        with self._underflow_ignored():   # products of a dry node's round-off (~1e-160)
             if self.coordinates is None:
                 x = y
                 rows, cols, vals = self.system.jacobian_entries(t1, y, yp, 1.0 / h)
@@ -305,61 +353,63 @@ class _Newton:
             dx = self._solve(rows, cols, vals, self.res)
         except (linalg.LinAlgError, ValueError) as err:
             raise _NewtonFailure(f"singular Newton matrix ({err})") from None
-        if not np.isfinite(dx).all():
+        if dx is None:
             raise _NewtonFailure("Newton produced a non-finite update")
         return x, rows, cols, vals, dx
 
     def _solve(self, rows, cols, vals, rhs):
-        """``dx`` of ``J dx = rhs``, J the Newton matrix of the entries ``rows, cols,
-        vals`` in banded form (raises what :func:`scipy.linalg.solve_banded` raises)."""
-        ab = self.ab
-        ab[:] = 0.0
-        ab[self.uband + rows - cols, cols] = vals
-        return linalg.solve_banded((self.lband, self.uband), ab, rhs, overwrite_ab=True,
-                                   check_finite=False)
+        """``_banded_update`` in this run's bands and work arrays."""
+        return _banded_update(rows, cols, vals, rhs, self.lband, self.uband, self.lu,
+                              self.pivots)
 
     def _line_search(self, t1, x, dx, y, y_old, h, norm, tol, box):
         """Halve the update ``dx`` until the scaled residual decreases (12 times at
-        most): ``(outcome, y_try, new_norm, lam, box)``, the outcome ``_CONVERGED``
-        (the full update is below ``tol``), ``_DESCENT`` or ``_NO_DESCENT`` (then the
-        last trial)."""
+        most): ``(outcome, y_try, new_norm, lam, box, change)``, the outcome
+        ``_CONVERGED`` (the full update is below ``tol``), ``_DESCENT`` or
+        ``_NO_DESCENT`` (then the last trial); ``change``: the largest change of an
+        unknown from ``y`` to ``y_try`` if it was computed (the full update), else
+        None."""
         coordinates = self.coordinates
         lam = 1.0
+        n = len(x)
         for _ in range(12):
-            x_try = x - lam * dx
             clipped = False
-            if box:
-                x_kept = np.clip(x_try, *(coordinates.bounds if self.box_override is None
-                                          else self.box_override))
-                clipped = not np.array_equal(x_kept, x_try)
-                y_try = coordinates.to_state(x_kept)
-            elif coordinates is not None:
-                x_try = np.clip(x_try, *coordinates.relaxed_bounds)
-                y_try = coordinates.to_state(x_try)
+            if coordinates is None:
+                x_try = y_try = x - lam * dx
             else:
-                y_try = x_try
-            if lam == 1.0 and np.max(np.abs(y_try - y)) <= tol:
-                if not clipped:   # the full Newton update is below the tolerance
-                    norm = self.scaled_residual(t1, y_try, y_old, h)
-                    self.stats.newton_residual_max = max(self.stats.newton_residual_max,
-                                                         norm)
-                    return _CONVERGED, y_try, norm, lam, box
-                # a point on the box is no solution: the step's solution lies just
-                # outside (e.g. S_p < 0 where fast fibers drain a node); go on unboxed
-                box = False
+                x_try, x_kept = np.empty(n), np.empty(n)
+                bounds = (coordinates.relaxed_bounds if not box else coordinates.bounds
+                          if self.box_override is None else self.box_override)
+                clipped = damped_update(x, dx, lam, *bounds, x_try, x_kept)
+                if not box:
+                    x_try, clipped = x_kept, False
+                y_try = coordinates.to_state(x_kept)
+            change = None
+            if lam == 1.0:
+                change = np.abs(y_try - y).max()
+                if change <= tol:
+                    if not clipped:   # the full Newton update is below the tolerance
+                        norm = self.scaled_residual(t1, y_try, y_old, h)
+                        self.stats.newton_residual_max = max(
+                            self.stats.newton_residual_max, norm)
+                        return _CONVERGED, y_try, norm, lam, box, change
+                    # a point on the box is no solution: the step's solution lies just
+                    # outside (e.g. S_p < 0 where fast fibers drain a node); go on
+                    # unboxed
+                    box = False
             new_norm = self.scaled_residual(t1, y_try, y_old, h)
             if new_norm <= (1.0 - 1e-4 * lam) * norm or new_norm == 0.0:
-                return _DESCENT, y_try, new_norm, lam, box
+                return _DESCENT, y_try, new_norm, lam, box, change
             if clipped and lam == 1.0:
                 # the clipped step fails: the solution may lie just outside the
                 # box (see above); the full update, if it decreases the residual
-                y_free = coordinates.to_state(np.clip(x_try, *coordinates.relaxed_bounds))
+                y_free = coordinates.to_state(x_try.clip(*coordinates.relaxed_bounds))
                 free_norm = self.scaled_residual(t1, y_free, y_old, h)
                 if free_norm <= (1.0 - 1e-4) * norm:
-                    return _DESCENT, y_free, free_norm, lam, False
+                    return _DESCENT, y_free, free_norm, lam, False, None
             lam *= 0.5
             self.stats.line_search_backtracks += 1
-        return _NO_DESCENT, y_try, new_norm, lam, box
+        return _NO_DESCENT, y_try, new_norm, lam, box, None
 
     def _linear_count(self, linear, lam, norm, new_norm, dx, rows, cols, vals, h) -> int:
         """Successive full updates that converged only linearly where the largest update
@@ -421,6 +471,8 @@ class _StepSolver:
         self.used = 0   # Newton iterations of the current step solve
         self.held_since = None   # start of the segment [s]: when its faces became held
         self.held = True   # whether the current step has a face held
+        #: whether the coordinates hold a face (their stretch is not None), once known
+        self.faces_held = False
 
     def step(self, t0, y_old, h, y_guess):
         """One backward-Euler step of size h: (y, ẏ), or raise _NewtonFailure.
@@ -492,10 +544,20 @@ class _StepSolver:
         if not self.continuation:
             return y_guess, True
         ratio = math.sqrt((t1 - ts) / (t0 - ts)) if t0 > ts else 1.0
+        wetted = None
+        if self.faces_held:
+            # a stretch wets no node more than the start where every node is wet:
+            # not built (its result would not be used)
+            wetted = self.coordinates.wetted(y_old)
+            if ratio == 1.0 or wetted >= self.coordinates.nodes:
+                return y_guess, True
         guess = self.coordinates.stretched(y_old, ratio)
+        self.faces_held = guess is not None   # stretched: None where no face is held
         if guess is None:
             return y_guess, False
-        if ratio == 1.0 or self.coordinates.wetted(guess) <= self.coordinates.wetted(y_old):
+        if wetted is None:
+            wetted = self.coordinates.wetted(y_old)
+        if ratio == 1.0 or self.coordinates.wetted(guess) <= wetted:
             return y_guess, True     # no front to carry (e.g. the sheet is all wet)
         self.stats.predictions += 1
         return guess, True
@@ -700,7 +762,8 @@ class BackwardEuler:
 
     Each step solves ``F(t+Δt, y, (y − y_n)/Δt) = 0`` for ``y`` by Newton's
     method with the system's analytic Jacobian (``∂F/∂y + ∂F/∂ẏ / Δt``) in
-    banded form (LAPACK ``gbsv`` through :func:`scipy.linalg.solve_banded`).
+    banded form (LAPACK ``gbsv``'s elimination as one compiled loop,
+    :func:`~mol_paper.integrate.newton_kernels.banded_solve`).
     The residual is the one IDA sees; its storage term is the change of the
     liquid content, so each step conserves liquid up to the Newton tolerance; a step
     accepted at the residual's round-off floor is then moved (by at most

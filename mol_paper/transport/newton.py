@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..integrate import base as contract
-from ..laws.fibers import fiber_state
+from ..integrate.newton_kernels import safeguarded_newton_step
+from ..laws.fibers import FIT_A, FIT_B, fiber_uptake_at
 from ..laws.kernels import kernel
 
 if TYPE_CHECKING:
@@ -47,6 +48,9 @@ class NewtonMap:
         scale = [float(b.retention.pressure(0.0)[0]) for b in self.fields.blocks]
         self.pc_scale = np.array(scale)[self.layout.owner]
         self._plans = {}   # held faces → the chain rule's index maps
+        self._stretch_plans = {}   # held faces → the stretch's geometry
+        self._held_plans = {}   # held faces → their nodes' indices
+        self._fiber_capacity = self.layout.capacity[self.layout.fiber_node]
 
     def coordinates(self, y, wet, kind: str = "u"):
         """``x``: the state with each free node's θ replaced by its generalised
@@ -56,20 +60,29 @@ class NewtonMap:
         lay = self.layout
         fld = self.fields.evaluate(y, wet)    # u as the residual solved it
         dth_du = self.fields.pore_liquid(fld.u)[1] / lay.capacity
-        dth_dv = lay.fiber_content_coef * fld.fiber_slope / lay.capacity[lay.fiber_node]
+        dth_dv = lay.fiber_content_coef * fld.fiber_slope / self._fiber_capacity
         x = np.array(y, dtype=float)
         if kind == "p":
             x[lay.content] = fld.pressure / self.pc_scale
             dth_du = dth_du * self.pc_scale / fld.pressure_slope
         else:
             x[lay.content] = fld.u
-        for f in wet:
-            node = lay.face_node[f]
-            x[lay.content[node]] = y[lay.content[node]]
-            dth_du[node] = 1.0
-            if lay.fiber_of_node[node] >= 0:
-                dth_dv[lay.fiber_of_node[node]] = 0.0
+        nodes, contents, fibers = self._held(wet)
+        x[contents] = y[contents]
+        dth_du[nodes] = 1.0
+        dth_dv[fibers] = 0.0
         return x, dth_du, dth_dv
+
+    def _held(self, wet):
+        """The held face nodes of ``wet``, their content unknowns and their fiber
+        entries (of those with fibers), as index arrays (cached)."""
+        plan = self._held_plans.get(wet)
+        if plan is None:
+            lay = self.layout
+            nodes = np.array([lay.face_node[f] for f in wet], np.int64)
+            fibers = lay.fiber_of_node[nodes]
+            plan = self._held_plans[wet] = (nodes, lay.content[nodes], fibers[fibers >= 0])
+        return plan
 
     def to_state(self, x, wet, kind: str = "u"):
         """The state y of coordinates ``x`` (inverse of :meth:`coordinates`)."""
@@ -78,13 +91,11 @@ class NewtonMap:
         u = x[lay.content]
         if kind == "p":
             u = self.u_of_pressure(u * self.pc_scale)
-        pore = self.fields.pore_liquid(u)[0]
-        s_f = fiber_state(x[lay.fiber], self.disc.options.fiber_floor)[0]
-        pore[lay.fiber_node] += lay.fiber_content_coef * s_f
-        y[lay.content] = pore / lay.capacity
-        for f in wet:
-            node = lay.content[lay.face_node[f]]
-            y[node] = x[node]
+        _contents(self.fields.pore_liquid(u)[0], x, lay.fiber, lay.fiber_node,
+                  lay.fiber_content_coef, lay.content, lay.capacity,
+                  self.disc.options.fiber_floor, FIT_A, FIT_B, y)
+        held = self._held(wet)[1]
+        y[held] = x[held]
         return y
 
     def u_of_pressure(self, p):
@@ -99,19 +110,8 @@ class NewtonMap:
             hi = np.full(len(own), b.retention.u_wet + 1.0)
             x = np.clip(guess[own] if guess is not None else 0.5 * hi, lo, hi)
             for _ in range(100):
-                f, df = b.retention.pressure(x)
-                f = f - target
-                # to round-off of p_c, or of u where p_c ≈ 0 (a tolerance relative to
-                # p_c at u = 0, ~1e16 Pa for van Genuchten with n = 1.5, would leave
-                # the saturated zone's pressures hundreds of Pa off)
-                done = (np.abs(f) <= 1e-14 * np.abs(target)) | (np.abs(f) <= 1e-15 * np.abs(df))
-                if done.all():
+                if safeguarded_newton_step(x, *b.retention.pressure(x), target, lo, hi):
                     break
-                hi = np.where(f < 0.0, x, hi)      # p_c decreasing: too low means u too high
-                lo = np.where(f > 0.0, x, lo)
-                xn = x - f / df
-                xn = np.where((xn > lo) & (xn < hi), xn, 0.5 * (lo + hi))
-                x = np.where(done, x, xn)
             u[own] = x
         return u
 
@@ -184,32 +184,21 @@ class NewtonMap:
         lay = self.layout
         x, _, _ = self.coordinates(y, wet, "u")
         out = x.copy()
-        faces = list(wet)
+        dist, faces, dry_cols = self._stretch_plan(wet)
         if inlet_pressure:
             pressure = self.fields.evaluate(y, wet).pressure
             p_inlet = pressure.copy()
         inlet = np.zeros(lay.n_nodes, bool)    # nodes whose source is next to a face
-        dist = np.abs(lay.z[:, None] - np.array([lay.z[lay.face_node[f]] for f in faces]))
-        nearest = np.argmin(dist, axis=1)
-        for j, f in enumerate(faces):
-            nodes = np.flatnonzero(nearest == j)
-            nodes = nodes[np.argsort(dist[nodes, j], kind="stable")]
-            xi = dist[nodes, j]
+        for j, (f, nodes, xi, owner, content, fib, fiber_cols) in enumerate(faces):
+            xr = xi / ratio
             # a node whose source point ξ/ratio lies in another layer keeps its value
             # (u and S_f mean different contents in different layers)
-            upper = np.clip(np.searchsorted(xi, xi / ratio), 1, len(xi) - 1)
-            owner = lay.owner[nodes]
+            upper = np.minimum(np.maximum(np.searchsorted(xi, xr), 1), len(xi) - 1)
             same = (owner[upper] == owner) & (owner[upper - 1] == owner)
-            keep = nodes[same]
-            out[lay.content[keep]] = np.interp(xi[same] / ratio, xi,
-                                               x[lay.content[nodes]])
-            fib = lay.fiber_of_node[nodes]
+            out[content[same]] = np.interp(xr[same], xi, x[content])
             has = (fib >= 0) & same
             if has.any():
-                cols = lay.fiber[fib[has]]
-                has_any = fib >= 0
-                out[cols] = np.interp(xi[has] / ratio, xi[has_any],
-                                      x[lay.fiber[fib[has_any]]])
+                out[lay.fiber[fib[has]]] = np.interp(xr[has], xi[fib >= 0], x[fiber_cols])
             if f in lay.absorbed:
                 out[lay.absorbed[f]] = x[lay.absorbed[f]] * ratio
             # over the first ``_INLET_CELLS`` cells from the held face (p_c = 0) the
@@ -221,7 +210,7 @@ class NewtonMap:
             # the inlet at 10³–10⁴ node capacities (the HF135 strip's first step)
             if inlet_pressure and len(nodes) > 1:
                 k = min(_INLET_CELLS, len(nodes) - 1)
-                first = nodes[1:][(xi[1:] / ratio < xi[k]) & same[1:]]
+                first = nodes[1:][(xr[1:] < xi[k]) & same[1:]]
                 if np.any(lay.owner[nodes[1:k + 1]] != lay.owner[nodes[1]]):
                     continue   # a layer boundary within those cells: u interpolated
                 first = first[lay.owner[first] == lay.owner[nodes[1]]]
@@ -232,9 +221,31 @@ class NewtonMap:
             out[lay.content[inlet]] = self.u_of_pressure(p_inlet)[inlet]
         # round-off of a dry region (|u|, S_f ~ 1e-40 … 1e-180) is dry: interpolated, its
         # products would underflow in the laws
-        cols = np.concatenate([lay.content, lay.fiber])
-        out[cols] = np.where(np.abs(out[cols]) < _DRY_ROUND_OFF, 0.0, out[cols])
+        out[dry_cols] = np.where(np.abs(out[dry_cols]) < _DRY_ROUND_OFF, 0.0, out[dry_cols])
         return self.to_state(out, wet, "u")
+
+    def _stretch_plan(self, wet):
+        """What :meth:`stretched` reads of the grid for the held faces ``wet`` (cached):
+        each node's distance from each held face, per held face (in order) the face,
+        the nodes nearest to it ordered by that distance ξ, their ξ, owners, content
+        unknowns, fiber entries (−1: none) and the fiber unknowns of those with one; and
+        the content and fiber unknowns."""
+        plan = self._stretch_plans.get(wet)
+        if plan is None:
+            lay = self.layout
+            faces = list(wet)
+            dist = np.abs(lay.z[:, None] - np.array([lay.z[lay.face_node[f]] for f in faces]))
+            nearest = np.argmin(dist, axis=1)
+            per_face = []
+            for j, f in enumerate(faces):
+                nodes = np.flatnonzero(nearest == j)
+                nodes = nodes[np.argsort(dist[nodes, j], kind="stable")]
+                fib = lay.fiber_of_node[nodes]
+                per_face.append((f, nodes, dist[nodes, j], lay.owner[nodes],
+                                 lay.content[nodes], fib, lay.fiber[fib[fib >= 0]]))
+            plan = self._stretch_plans[wet] = (dist, per_face,
+                                               np.concatenate([lay.content, lay.fiber]))
+        return plan
 
     def bounds(self, wet, kind: str = "u"):
         """Box (lo, hi) of the Newton coordinates that holds every physical state:
@@ -340,4 +351,17 @@ def _chain_rule(vals, col_node, col_fiber, target, dth_du, dth_dv, out):
     for e in range(vals.size):
         if target[e] >= 0:
             out[target[e]] += vals[e] * dth_dv[col_fiber[e]]
+    return 0
+
+
+@kernel
+def _contents(pore, x, fiber, fiber_node, coef, content, capacity, floor, a, b, y):
+    """Each node's content θ into ``y``: its pore liquid ``pore`` [m] plus the liquid
+    of its fibers (``coef`` · S_f of each fiber unknown of ``x``,
+    :func:`~mol_paper.laws.fibers.fiber_state`), over its capacity (``pore`` is
+    updated in place)."""
+    for k in range(fiber.size):
+        pore[fiber_node[k]] += coef[k] * fiber_uptake_at(x[fiber[k]], floor, a, b)[0]
+    for i in range(content.size):
+        y[content[i]] = pore[i] / capacity[i]
     return 0
