@@ -244,10 +244,10 @@ def mean_fiber_saturation(disc, y, wet) -> float:
 # --- the native callbacks -------------------------------------------------------------------
 # argument names of the kernels, in mol_paper's order (compiled.py)
 RES_ARGS = ("y", "yp", "res", "state", "wet", "ni", "nf", "li", "lpv", "ei", "ef", "fi", "ff",
-            "ii", "iff", "iguess", "face_i", "face_f", "kinds", "prm", "poff", "lsc", "c",
+            "ii", "iff", "face_i", "face_f", "kinds", "prm", "poff", "lsc", "c",
             "wn", "wl", "wf", "eflux")
 FIELD_ARGS = ("y", "wet", "ni", "nf", "li", "lpv", "ei", "ef", "fi", "ff", "ii", "iff",
-              "iguess", "face_i", "face_f", "kinds", "prm", "poff", "lsc", "c", "wn", "wl",
+              "face_i", "face_f", "kinds", "prm", "poff", "lsc", "c", "wn", "wl",
               "wf", "eflux")
 JAC_ARGS = ("vals", "raw", "cj", "wet", "slot", "held_slot", "wet_order", "ni", "nf", "li",
             "lpv", "ei", "ef", "fi", "ff", "face_i", "kinds", "prm", "poff", "lsc", "c",

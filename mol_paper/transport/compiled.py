@@ -65,7 +65,7 @@ __all__ = ["layer_pressure", "layer_kirchhoff", "layer_conductivity", "layer_con
            "body_force_term", "body_force_slopes",
            "layer_saturation_at_pressure", "element_flux", "element_flux_slopes",
            "evaluate_fields", "write_residual", "residual", "jacobian_slopes",
-           "jacobian_values", "pore_liquid_of_u",
+           "jacobian_values", "pore_liquid_of_u", "u_at_pressure_of",
            "breached", "breached_into", "step_check"]
 
 # rows of the index and value tables
@@ -76,11 +76,11 @@ E_LEFT, E_RIGHT, E_LAYER = 0, 1, 2                        # element ints
 E_INV, E_DROP, E_TOL = 0, 1, 2                            # element floats
 F_NODE, F_LN, F_Y = 0, 1, 2                               # fiber entry ints
 F_COEF, F_RATE_AREA, F_RATE = 0, 1, 2                     # fiber entry floats
-I_NODE, I_OWN_LN, I_FOR_LN = 0, 1, 2                      # interface ints
+I_NODE, I_OWN_LN, I_FOR_LN, I_NEXT = 0, 1, 2, 3            # interface ints
 I_VO, I_VF, I_TOL, I_UMAX = 0, 1, 2, 3                    # interface floats
 S_EPS, S_W, S_KSAT = 0, 1, 2                              # layer scalars
 # work rows: per node, per layer-node entry, per fiber entry
-W_U, W_P, W_DP, W_PORE, W_GUESS, W_DPORE, W_DUDTH = 0, 1, 2, 3, 4, 5, 6
+W_U, W_P, W_DP, W_PORE, W_DPORE, W_DUDTH = 0, 1, 2, 3, 4, 5
 WL_SAT, WL_PHI, WL_DSAT, WL_K, WL_DK = 0, 1, 2, 3, 4
 WF_S, WF_DS, WF_G, WF_DG, WF_AREA, WF_SIGN, WF_DUDM = 0, 1, 2, 3, 4, 5, 6
 # the scalars array
@@ -327,10 +327,11 @@ def _interface_content(u, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf):
 
 
 @pointwise
-def _solve_interface(target, guess, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf, tol, u_max):
-    """u at an interface node holding ``target`` pore liquid: Newton, kept in a bracket."""
+def _solve_interface(target, start, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf, tol, u_max):
+    """u at an interface node holding ``target`` pore liquid: Newton from ``start``,
+    kept in a bracket."""
     lo, hi = -1.0, u_max
-    u = guess   # the last solution: Newton then needs 1–3 steps
+    u = min(max(start, lo), hi)
     for _ in range(60):
         c, dc = _interface_content(u, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf)
         f = c - target
@@ -351,13 +352,17 @@ def _solve_interface(target, guess, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf, t
 
 
 @pointwise
-def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, face_i,
+def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, face_i,
                     face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux):
     """The fields of state ``y`` with the faces ``wet`` (0/1 per face) held, into the
     work arrays ``wn`` (per node), ``wl`` (per layer-node entry), ``wf`` (per fiber
     entry) and ``eflux`` (per element): fiber state, pore liquid, u (closed form or the
     rounding's Newton per node, safeguarded Newton at interfaces), p_c, saturations,
-    Kirchhoff potentials, fluxes, wetted area and exchange sign."""
+    Kirchhoff potentials, fluxes, wetted area and exchange sign.
+
+    A function of ``y`` and ``wet`` only (and the permeability floor in ``c``): every
+    inner solve starts from a value of this state, never from an earlier call's
+    solution, so the same arguments give the same fields bit for bit."""
     n = ni.shape[1]
     floor, a_fit, b_fit, area_k = c[C_FLOOR], c[C_FIT_A], c[C_FIT_B], c[C_AREA_K]
     perm, gravity = c[C_PERM], c[C_GRAVITY] != 0.0
@@ -367,25 +372,30 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, fa
         s, ds, g, dg = fiber_uptake_at(y[fi[F_Y, k]], floor, a_fit, b_fit)
         wf[WF_S, k], wf[WF_DS, k], wf[WF_G, k], wf[WF_DG, k] = s, ds, g, dg
         wn[W_PORE, fi[F_NODE, k]] -= ff[F_COEF, k] * s
-    # u per node: closed form or the rounding's Newton in the owner's law
+    # u per node: closed form or the rounding's Newton in the owner's law, from the
+    # root's lower bound
     for i in range(n):
         j = ni[N_OWNER, i]
         if ni[N_IFACE, i] >= 0:
             continue
         s = wn[W_PORE, i] / nf[N_OWN_PV, i]
-        g0 = wn[W_GUESS, i]
-        u = rounded_inverse_at(s, lsc[j, S_EPS], lsc[j, S_W], s if g0 != g0 else g0)
-        wn[W_GUESS, i] = u
-        wn[W_U, i] = u
+        wn[W_U, i] = rounded_inverse_at(s, lsc[j, S_EPS], lsc[j, S_W], s)
+    # interfaces from the u of the next node in the owner's layer (one p_c across the
+    # node: 1–4 Newton steps), or from the owner's u at the node's mean saturation
     for m in range(ii.shape[1]):
         i = ii[I_NODE, m]
         lo_, lf_ = li[L_LAYER, ii[I_OWN_LN, m]], li[L_LAYER, ii[I_FOR_LN, m]]
-        u = _solve_interface(wn[W_PORE, i], iguess[m], prm,
+        nb = ii[I_NEXT, m]
+        if nb >= 0:
+            start = wn[W_U, nb]
+        else:
+            s = wn[W_PORE, i] / (iff[I_VO, m] + iff[I_VF, m])
+            start = rounded_inverse_at(s, lsc[lo_, S_EPS], lsc[lo_, S_W], s)
+        u = _solve_interface(wn[W_PORE, i], start, prm,
                              kinds[lo_], poff[lo_], lsc[lo_, S_EPS],
                              lsc[lo_, S_W], kinds[lf_], poff[lf_],
                              lsc[lf_, S_EPS], lsc[lf_, S_W], iff[I_VO, m], iff[I_VF, m],
                              iff[I_TOL, m], iff[I_UMAX, m])
-        iguess[m] = u
         wn[W_U, i] = u
     for f in range(2):
         if wet[f]:
@@ -428,11 +438,11 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, fa
 
 
 @pointwise
-def residual(y, yp, res, state, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess,
+def residual(y, yp, res, state, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff,
              face_i, face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux):
     """F(t, y, ẏ) into ``res`` (:func:`evaluate_fields`, then :func:`write_residual`),
     and ``y`` into ``state`` (the state whose fields the work arrays hold)."""
-    evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, iguess, face_i,
+    evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, face_i,
                     face_f, kinds, prm, poff, lsc, c, wn, wl, wf, eflux)
     write_residual(yp, y, wet, ni, nf, fi, ff, face_i, face_f, c, wf, eflux, res)
     for k in range(y.size):
@@ -642,6 +652,16 @@ def pore_liquid_of_u(u, ni, nf, li, ii, iff, kinds, prm, poff, lsc, out):
             u[i], prm, kinds[lo_], poff[lo_], lsc[lo_, S_EPS], lsc[lo_, S_W],
             kinds[lf_], poff[lf_], lsc[lf_, S_EPS], lsc[lf_, S_W],
             iff[I_VO, m], iff[I_VF, m])
+    return 0
+
+
+@pointwise
+def u_at_pressure_of(p, ni, kinds, prm, poff, out):
+    """u per node [-] at capillary pressures ``p`` [Pa] in the law of its owner
+    (:func:`layer_u_at_pressure`), into ``out``."""
+    for i in range(p.size):
+        j = ni[N_OWNER, i]
+        out[i] = layer_u_at_pressure(kinds[j], prm, poff[j], p[i])[0]
     return 0
 
 

@@ -15,7 +15,11 @@ for downward flow (:func:`~mol_paper.transport.compiled.body_force_term`).
 :class:`FieldEvaluator` packs the discretisation into the index tables and parameter
 arrays of :mod:`mol_paper.transport.compiled` once, and holds the work arrays the
 compiled residual writes the fields of the last state into (the Jacobian at the same
-state reads them; nothing is allocated per call).
+state reads them; nothing is allocated per call). The fields are a function of the
+state, the held faces and the permeability floor alone: each inner solve starts from a
+value of the state itself, never from an earlier call's solution, so the residual and
+the Jacobian at the same arguments are the same bit for bit whatever was evaluated
+before.
 """
 
 from __future__ import annotations
@@ -93,8 +97,7 @@ class Fields(NamedTuple):
 
 class FieldEvaluator:
     """The fields of the states of one discretisation: the packed arrays of the compiled
-    residual and Jacobian, the warm starts of their inversions, and the work arrays
-    that hold the last state's fields."""
+    residual and Jacobian, and the work arrays that hold the last state's fields."""
 
     def __init__(self, stack: LayerStack, layout: DofLayout, viscosity: float,
                  options: TransportOptions, body_force: float = 0.0):
@@ -167,14 +170,17 @@ class FieldEvaluator:
             layer = stack.layers[lay.ln_layer[own_e]]
             pore = (lay.ln_vol[own_e] * lay.ln_porosity[own_e]
                     + lay.ln_vol[for_e] * lay.ln_porosity[for_e])
-            ii.append([i, own_e, for_e])
+            # the next node inside the owner's layer, whose u starts the solve (−1: an
+            # interface too, solved in the same loop)
+            a, b = lay.layer_spans[lay.ln_layer[own_e]]
+            nb = i + 1 if i == a else i - 1
+            ii.append([i, own_e, for_e, nb if a <= nb < b and iface[nb] < 0 else -1])
             iff.append([lay.ln_vol[own_e] * lay.ln_porosity[own_e],
                         lay.ln_vol[for_e] * lay.ln_porosity[for_e],
                         1e-14 * pore,   # content is known to round-off only
                         float(layer.retention.inverse_saturation(2.0))])
-        self._ii = np.array(ii, np.int64).reshape(-1, 3).T.copy()
+        self._ii = np.array(ii, np.int64).reshape(-1, 4).T.copy()
         self._iff = np.array(iff, float).reshape(-1, 4).T.copy()
-        self._iguess = np.zeros(len(ii))   # the last solution of each interface
         face_i, face_f = np.full((2, 2), -1, np.int64), np.zeros((3, 2))
         for f in lay.faces:
             k = 0 if f == "bottom" else 1
@@ -186,20 +192,13 @@ class FieldEvaluator:
         self._c = np.array([self.options.fiber_floor, fx.area_k, lay.volume_scale, 0.0,
                             FIT_A, FIT_B, fx.area_divisor, float(len(self.blocks) == 1),
                             float(self.body_force != 0.0)])
-        self._wn = np.zeros((7, n))
-        self._wn[cc.W_GUESS] = np.nan   # no warm start yet
+        self._wn = np.zeros((6, n))
         self._wl = np.zeros((5, n_ln))
         self._wf = np.zeros((7, n_f))
         self._eflux = np.zeros(self._ei.shape[1])
         self._wel = np.zeros((2, self._ei.shape[1]))
         self._wet_flags = {}
         self._liquid = np.zeros((2, n))
-
-    @property
-    def u_guess(self):
-        """The last state's u per node (the warm start of the next inversion), or None."""
-        g = self._wn[cc.W_GUESS]
-        return None if np.isnan(g).all() else self._wn[cc.W_U].copy()
 
     def wet_flags(self, wet) -> np.ndarray:
         """0/1 per face (bottom, top): held in ``wet``."""
@@ -229,7 +228,7 @@ class FieldEvaluator:
         """The fields of state ``y`` with the faces ``wet`` held into the work arrays."""
         cc.evaluate_fields(y, self.wet_flags(wet), self._ni, self._nf, self._li, self._lpv,
                            self._ei, self._ef, self._fi, self._ff, self._ii, self._iff,
-                           self._iguess, self._face_i, self._face_f, self._kinds, self._prm,
+                           self._face_i, self._face_f, self._kinds, self._prm,
                            self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
                            self._eflux)
         self._state[:] = y
@@ -239,7 +238,7 @@ class FieldEvaluator:
         """F(t, y, ẏ) into ``res`` (the fields of ``y`` stay in the work arrays)."""
         cc.residual(y, yp, res, self._state, self.wet_flags(wet), self._ni, self._nf,
                     self._li, self._lpv, self._ei, self._ef, self._fi, self._ff, self._ii,
-                    self._iff, self._iguess, self._face_i, self._face_f, self._kinds,
+                    self._iff, self._face_i, self._face_f, self._kinds,
                     self._prm, self._poff, self._lsc, self._c, self._wn, self._wl, self._wf,
                     self._eflux)
         self._state_wet = wet
@@ -277,6 +276,14 @@ class FieldEvaluator:
         cc.pore_liquid_of_u(np.asarray(u, float), self._ni, self._nf, self._li, self._ii,
                             self._iff, self._kinds, self._prm, self._poff, self._lsc, out)
         return out[0], out[1]
+
+    def u_at_pressure(self, p: np.ndarray) -> np.ndarray:
+        """u per node [-] at capillary pressures ``p`` [Pa] in its owner's law (closed
+        form; the inverse of the fields' p_c(u) to round-off)."""
+        out = np.empty(self.layout.n_nodes)
+        cc.u_at_pressure_of(np.asarray(p, float), self._ni, self._kinds, self._prm,
+                            self._poff, out)
+        return out
 
     def evaluate(self, y, wet) -> Fields:
         """The :class:`Fields` of state ``y`` with the faces ``wet`` held (copies)."""

@@ -89,15 +89,16 @@ class NewtonMap:
 
     def u_of_pressure(self, p):
         """u per node with p_c(u) = ``p`` of the node's owner (safeguarded Newton on the
-        strictly decreasing p_c(u), bracketed by [−1, u_wet + 1])."""
+        strictly decreasing p_c(u), bracketed by [−1, u_wet + 1], from the closed-form
+        inverse: a function of ``p`` alone)."""
         u = np.empty(self.layout.n_nodes)
-        guess = self.fields.u_guess
+        guess = self.fields.u_at_pressure(p)
         for b in self.fields.blocks:
             own = b.owned_global
             target = p[own]
             lo = np.full(len(own), -1.0)
             hi = np.full(len(own), b.retention.u_wet + 1.0)
-            x = np.clip(guess[own] if guess is not None else 0.5 * hi, lo, hi)
+            x = np.clip(guess[own], lo, hi)
             for _ in range(100):
                 f, df = b.retention.pressure(x)
                 f = f - target

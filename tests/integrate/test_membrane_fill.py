@@ -87,7 +87,6 @@ def test_pressure_coordinates_round_trip_to_round_off_near_saturation():
     x[disc.layout.content[1:-1]] = u[1:-1]
     y = disc.newton.to_state(x, wet, "u")
     xp, _, _ = disc.newton.coordinates(y, wet, "p")
-    disc.fields.evaluate(dry, wet)   # the inversion's warm start: a dry sheet
     back = disc.newton.to_state(xp, wet, "p")
     p = law.pressure(u[1:-1])[0]
     p_back = disc.fields.evaluate(back, wet).pressure[1:-1]

@@ -103,23 +103,17 @@ def _dense(n, rows, cols, vals):
 
 def _differences(fun, x, h_rel=None, unit=None):
     """Richardson-extrapolated central differences of ``fun`` at ``x``, one column per
-    unknown, with the step ``h_rel_j · max(|x_j|, unit_j)`` (default H_REL, unit 1).
-
-    ``fun`` is evaluated at ``x`` before each perturbed evaluation: the residual's inner
-    solves (u from θ, u from p) start from the last call's solution, and so every
-    difference quotient differentiates one smooth map, not the jitter of warm starts."""
+    unknown, with the step ``h_rel_j · max(|x_j|, unit_j)`` (default H_REL, unit 1)
+    (the residual is a function of its arguments alone: the order of the evaluations
+    does not matter, ``tests/transport/test_history.py``)."""
     h_rel = np.full(len(x), H_REL) if h_rel is None else h_rel
     unit = np.ones(len(x)) if unit is None else unit
-
-    def at(v):
-        fun(x)
-        return fun(v)
 
     def central(j, h):
         xp, xm = x.copy(), x.copy()
         xp[j] += h
         xm[j] -= h
-        return (at(xp) - at(xm)) / (2.0 * h)
+        return (fun(xp) - fun(xm)) / (2.0 * h)
 
     cols = []
     for j in range(len(x)):
