@@ -14,20 +14,30 @@ TIGHT = mp.IDA(rtol=1e-10, atol=1e-12)
 def test_error_falls_in_proportion_to_rtol_over_two_decades():
     """Plain immersion, 20 nodes, to 2 s: the largest error of the mean fiber saturation
     against rtol 1e-10 on the same mesh, at rtol 1e-4 (the default), 1e-5, 1e-6 with
-    atol = rtol/100. Measured 5.5e-5, 7.7e-6, 5.3e-7: error 0.53–0.77 rtol, fitted slope
-    1.01 (the 200-node errors at the default are in docs/performance.md's step census)."""
+    atol = rtol/100, each the geometric mean over nine runs at rtol (1 + k·1e-9),
+    k = −4…4.
+
+    One run's error is one draw of its step sequence, which a change of rtol by 1e-12
+    of itself, or of the residual by round-off, redraws: over these nine runs one run's
+    fitted slope scattered over 0.77–1.07 and its error over 0.31–0.93 rtol (measured at
+    f6c8d28; the unperturbed run there gave 5.5e-5, 7.7e-6, 5.3e-7, slope 1.01). The
+    means: 0.46, 0.52, 0.70 rtol, slope 0.91 (f6c8d28); 0.38, 0.76, 0.68 rtol, slope
+    0.875 with the history-free residual."""
     scene = mp.Immersion(PLAIN, P.DW)
     t = np.concatenate([[0.0], np.geomspace(1e-5, 2.0, 200)])
     ref = mp.simulate(scene, 2.0, t_eval=t, mesh=mp.Mesh(20), solver=TIGHT)
     rtols = np.array([1e-4, 1e-5, 1e-6])
-    errors = np.array([np.abs(mp.simulate(scene, 2.0, t_eval=t, mesh=mp.Mesh(20),
-                                          solver=mp.IDA(rtol=r, atol=r / 100))
-                              .mean_fiber_saturation() - ref.mean_fiber_saturation()).max()
-                       for r in rtols])
+    log_errors = np.array([[np.log(np.abs(
+        mp.simulate(scene, 2.0, t_eval=t, mesh=mp.Mesh(20),
+                    solver=mp.IDA(rtol=r * (1.0 + k * 1e-9), atol=r / 100))
+        .mean_fiber_saturation() - ref.mean_fiber_saturation()).max())
+        for r in rtols] for k in range(-4, 5)])
+    errors = np.exp(log_errors.mean(axis=0))
     slope = np.polyfit(np.log(rtols), np.log(errors), 1)[0]
-    # slope: 1 ± 0.05, the scatter of the step sequence over two decades; each error
-    # within 0.35–1.0 rtol: the target rtol above, ~1.5× below the measured 0.53 rtol
-    assert 0.95 <= slope <= 1.05, (errors, slope)
+    # slope: the means' 0.875–0.91 less 3× their scatter (one run's slopes scatter by
+    # ~0.1, nine runs' mean by ~0.035), up to 1.05; each mean error within 0.35–1.0
+    # rtol: the target rtol above, ~1.1× below the smallest mean, 0.38 rtol
+    assert 0.8 <= slope <= 1.05, (errors, slope)
     assert np.all((0.35 * rtols <= errors) & (errors <= rtols)), errors
 
 
