@@ -329,22 +329,31 @@ def _interface_content(u, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf):
 @pointwise
 def _solve_interface(target, start, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf, tol, u_max):
     """u at an interface node holding ``target`` pore liquid: Newton from ``start``,
-    kept in a bracket."""
+    kept in a bracket, bisecting where a step leaves it or does not halve the one
+    before (across the foreign layer's rounding the content turns from steep to flat
+    within ~0.01 in u, and plain Newton cycles between the two sides)."""
     lo, hi = -1.0, u_max
     u = min(max(start, lo), hi)
+    step_old = hi - lo
     for _ in range(60):
         c, dc = _interface_content(u, q, ko, oo, eo, wo, kf, of, ef, wf, vo, vf)
         f = c - target
         if abs(f) <= tol:
+            # one more step: the root to round-off of u, whatever the start (the content
+            # tolerance alone leaves u ~tol/(ε V) off in the saturated zone)
+            un = u - f / dc
+            if lo < un < hi:
+                u = un
             break
         if f > 0:
             hi = u
         else:
             lo = u
         un = u - f / dc
-        if not (lo < un < hi):
+        if not (lo < un < hi) or abs(2.0 * f) > abs(step_old * dc):
             un = 0.5 * (lo + hi)
-        if abs(un - u) <= 1e-15 * max(1.0, abs(u)):
+        step_old = abs(un - u)
+        if step_old <= 1e-15 * max(1.0, abs(u)):
             u = un
             break
         u = un
