@@ -390,22 +390,18 @@ def evaluate_fields(y, wet, ni, nf, li, lpv, ei, ef, fi, ff, ii, iff, face_i,
         s = wn[W_PORE, i] / nf[N_OWN_PV, i]
         wn[W_U, i] = rounded_inverse_at(s, lsc[j, S_EPS], lsc[j, S_W], s)
     # interfaces from the u of the next node in the owner's layer (one p_c across the
-    # node: 1–4 Newton steps), or from the owner's u at the node's mean saturation
+    # node), or from the owner's u at the node's mean saturation
     for m in range(ii.shape[1]):
-        i = ii[I_NODE, m]
+        i, nb = ii[I_NODE, m], ii[I_NEXT, m]
         lo_, lf_ = li[L_LAYER, ii[I_OWN_LN, m]], li[L_LAYER, ii[I_FOR_LN, m]]
-        nb = ii[I_NEXT, m]
-        if nb >= 0:
-            start = wn[W_U, nb]
-        else:
-            s = wn[W_PORE, i] / (iff[I_VO, m] + iff[I_VF, m])
-            start = rounded_inverse_at(s, lsc[lo_, S_EPS], lsc[lo_, S_W], s)
-        u = _solve_interface(wn[W_PORE, i], start, prm,
-                             kinds[lo_], poff[lo_], lsc[lo_, S_EPS],
-                             lsc[lo_, S_W], kinds[lf_], poff[lf_],
-                             lsc[lf_, S_EPS], lsc[lf_, S_W], iff[I_VO, m], iff[I_VF, m],
-                             iff[I_TOL, m], iff[I_UMAX, m])
-        wn[W_U, i] = u
+        s = wn[W_PORE, i] / (iff[I_VO, m] + iff[I_VF, m])
+        start = wn[W_U, nb] if nb >= 0 else rounded_inverse_at(s, lsc[lo_, S_EPS],
+                                                                lsc[lo_, S_W], s)
+        wn[W_U, i] = _solve_interface(wn[W_PORE, i], start, prm,
+                                      kinds[lo_], poff[lo_], lsc[lo_, S_EPS],
+                                      lsc[lo_, S_W], kinds[lf_], poff[lf_],
+                                      lsc[lf_, S_EPS], lsc[lf_, S_W], iff[I_VO, m],
+                                      iff[I_VF, m], iff[I_TOL, m], iff[I_UMAX, m])
     for f in range(2):
         if wet[f]:
             wn[W_U, face_i[0, f]] = face_f[0, f]
