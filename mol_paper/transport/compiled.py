@@ -76,7 +76,7 @@ E_LEFT, E_RIGHT, E_LAYER = 0, 1, 2                        # element ints
 E_INV, E_DROP, E_TOL = 0, 1, 2                            # element floats
 F_NODE, F_LN, F_Y = 0, 1, 2                               # fiber entry ints
 F_COEF, F_RATE_AREA, F_RATE = 0, 1, 2                     # fiber entry floats
-I_NODE, I_OWN_LN, I_FOR_LN, I_NEXT = 0, 1, 2, 3            # interface ints
+I_NODE, I_OWN_LN, I_FOR_LN, I_NEXT = 0, 1, 2, 3           # interface ints
 I_VO, I_VF, I_TOL, I_UMAX = 0, 1, 2, 3                    # interface floats
 S_EPS, S_W, S_KSAT = 0, 1, 2                              # layer scalars
 # work rows: per node, per layer-node entry, per fiber entry
