@@ -212,16 +212,17 @@ def _run():
 
 def test_backward_euler_with_the_reference_pieces_takes_the_same_iterations(monkeypatch):
     """Plain immersion, 60 nodes, 5 steps of 0.01 s (a continuation, two stagnated
-    steps, a balance correction): with scipy's banded solve and the numpy update,
-    clip and inversion swapped in, Newton takes the same iterations, residuals and
-    halvings, and ends at the same state to round-off (on the OpenBLAS that scipy
-    ships, bit for bit). The counts are those measured before the compiled pieces
-    (f6c8d28)."""
+    steps): with scipy's banded solve and the numpy update, clip and inversion swapped
+    in, Newton takes the same iterations, residuals and halvings, and ends at the same
+    state to round-off (on the OpenBLAS that scipy ships, bit for bit). The counts are
+    those measured before the compiled pieces (f6c8d28), except that since the residual
+    no longer depends on earlier calls the second stagnated step ends with its balance
+    residual below an ulp of the liquid's sum (no correction: 105 residuals, not 106)."""
     fast, sol = _run()
     assert fast == dict(steps=5, newton_iterations=46, newton_iterations_max=22,
-                        residual_evaluations=106, jacobian_evaluations=46,
+                        residual_evaluations=105, jacobian_evaluations=46,
                         line_search_backtracks=41, continuations=1, newton_stagnations=2,
-                        balance_corrections=1)
+                        balance_corrections=0)
     monkeypatch.setattr(be._Newton, "_solve", _reference_solve)
     monkeypatch.setattr(be, "damped_update", _reference_damped_update)
     monkeypatch.setattr(coordinates_module, "safeguarded_newton_step", _reference_newton_step)
