@@ -150,7 +150,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     import mol_paper as mp
 
     from .integrate import output_count
-    from .studies.paths import apply
+    from .studies.paths import application_order, apply
     from .studies.sweep import output_times
     for key in spec:
         if key not in BASE_KEYS:
@@ -187,6 +187,10 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     if not isinstance(changes, dict):
         raise UsageError(f"{where('set')} must be a table of path = value")
     run = (scene, mesh, solver, mp.TransportOptions())
+    try:
+        changes = application_order(changes)   # a whole medium before its fields
+    except ValueError as err:
+        raise UsageError(f"{where('set')}: {err}") from None
     for path, value in changes.items():   # one at a time, to name the one that fails
         try:
             run = apply(run[0], {path: value}, mesh=run[1], solver=run[2], options=run[3])
@@ -195,7 +199,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
             if (path in ("sheet.coated_sides", "coated_sides") and run[0].domain == "sheet"
                     and run[0].sheet.coating is None):   # how to give one, here
                 msg += (f"; here: {where('coating')} top|bottom|both [{where('coating_medium')} "
-                        f"NAME], or {where_set('coating', 'Coating')} before this change")
+                        f"NAME], or {where_set('coating', 'Coating')}")
             raise UsageError(f"{where_set(path, value)}: {msg}") from None
     scene, mesh, solver, options = run
     _check_rounding(solver, options, changes, where, where_set)
@@ -570,10 +574,14 @@ def _check_cases(run: Run, specs: list[dict]) -> None:
     or an out-of-range value is a usage error naming the path and the value, as for
     ``--set`` (the Python :func:`~mol_paper.studies.sweep.sweep` instead records a bad
     value as that case's failure)."""
-    from .studies.paths import ParameterPathError, apply
+    from .studies.paths import ParameterPathError, application_order, apply
     for spec in specs:
         scene, mesh, solver, options = run.scene, run.mesh, run.solver, run.options
-        for path, value in spec.items():   # one at a time, to name the one that fails
+        try:
+            ordered = application_order(spec)   # as sweep applies them
+        except ParameterPathError as err:
+            raise UsageError(f"[vary]: {err}") from None
+        for path, value in ordered.items():   # one at a time, to name the one that fails
             try:
                 scene, mesh, solver, options = apply(scene, {path: value}, mesh=mesh,
                                                      solver=solver, options=options)

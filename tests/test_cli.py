@@ -15,6 +15,7 @@ import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.cli import main
+from mol_paper.studies.sweep import output_times
 
 SMALL = ["--nodes", "12", "--t-end", "0.02", "--outputs-per-decade", "10"]
 
@@ -177,6 +178,45 @@ workers = 1
     assert (tmp_path / "res" / "s.csv").read_text().startswith("case,coating.contact_angle_deg")
     assert main(["sweep", toml]) == 0                        # resumed: nothing to run
     assert len((tmp_path / "res" / "s.jsonl").read_text().splitlines()) == 2
+
+
+def test_a_whole_medium_after_its_field_does_not_undo_it(tmp_path, capsys):
+    """``--set`` and ``[vary]`` apply a whole medium before its fields, as ``sweep``
+    does: ``--set coating.thickness=5e-6 --set coating=Coating`` is a 5 µm coating
+    (applied in the order given the preset put 15 µm back: paper wet at 0.07995 s
+    instead of 0.008497 s), and a [vary] case of MondiNF with porosity 0.3 has that
+    porosity."""
+    run = ["run", "immersion", "--coating", "both", "--nodes", "12", "--t-end", "0.2",
+           "--outputs-per-decade", "10"]
+
+    def line(*items):
+        assert main(run + [x for item in items for x in ("--set", item)]) == 0
+        return capsys.readouterr().out.split(": ", 1)[1].rsplit(";", 1)[0]   # no wall time
+    thin = line("coating.thickness=5e-6")
+    assert line("coating.thickness=5e-6", "coating=Coating") == thin
+    assert line("coating=Coating", "coating.thickness=5e-6") == thin
+    assert line() != thin and "paper wets at 0.008497 s" in thin
+    toml = _study(tmp_path, """
+[base]
+t_end = 0.02
+nodes = 12
+outputs_per_decade = 10
+
+[vary]
+"paper.porosity" = [0.3, 0.6]
+"paper" = ["MondiNF"]
+
+[study]
+quantities = ["strain_final"]
+workers = 1
+""")
+    assert main(["sweep", toml, "--quiet"]) == 0
+    rows = [json.loads(x) for x in (tmp_path / "study.jsonl").read_text().splitlines()]
+    for row, porosity in zip(rows, (0.3, 0.6), strict=True):
+        sol = mp.simulate(mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_NF,
+                                                                    porosity=porosity)), P.DW),
+                          0.02, t_eval=output_times(0.02, 10), mesh=mp.Mesh(12))
+        assert row["quantities"]["strain_final"] == sol.strain[-1]
 
 
 def test_a_results_file_of_another_study_names_the_command_line_way_out(tmp_path, capsys):

@@ -58,7 +58,7 @@ from ..transport.mesh import Mesh
 from ..transport.options import TransportOptions
 
 __all__ = ["PATH_FAMILIES", "ParameterPathError", "parse_bool", "parse_stop_at", "apply",
-           "apply_path", "read_path", "parameter_unit"]
+           "apply_path", "read_path", "parameter_unit", "application_order", "reordered"]
 
 #: The fields of the scene types that a path may name directly (``dose``) or as
 #: ``scene.<field>``; sheet, liquid and the conditions have their own paths.
@@ -324,7 +324,7 @@ def _apply_scene(scene, path: str, value):
                 and value not in ("none", None)):
             raise ValueError(
                 f"coated_sides = {value!r} needs a coating layer, and this sheet has "
-                f"none: give the coating medium first (the parameter coating = a preset, "
+                f"none: give the coating medium too (the parameter coating = a preset, "
                 f"{', '.join(presets.COATINGS)}, or a Medium), or start from a coated sheet")
         sheet = _replace(scene.sheet, "sheet", rest or ["coated_sides"], value)
         return dataclasses.replace(scene, sheet=sheet)
@@ -368,15 +368,88 @@ def apply_path(scene, path: str, value):
         raise _named(path, err) from None
 
 
+_MEDIA = ("paper", "coating", "medium")
+
+
+def _target(path: str) -> str:
+    """The path in one spelling: ``scene.dose`` → ``dose``, ``coated_sides`` →
+    ``sheet.coated_sides``, a wicking strip's ``medium.<field>`` → ``paper.<field>``."""
+    head, rest = _split(path)
+    if path == "coated_sides":
+        return "sheet.coated_sides"
+    return ".".join(["paper" if head == "medium" else head, *rest])
+
+
+def _rank(path: str, value) -> float:
+    """When ``path`` is applied among the changes of one case (lower first).
+
+    A whole object (``paper``, ``coating``, ``liquid``, ``initial``, a scene field)
+    comes before its fields, a field before the fields of a field
+    (``paper.retention.lambda_``); a medium's retention law comes after the medium's
+    other fields, so that a law fitted to the linear law is fitted to the medium it
+    ends up on. ``sheet.coated_sides`` comes after the coating medium, or before it
+    when it is ``none`` (the sheet is uncoated before its coating is removed).
+    """
+    parts = _target(path).split(".")
+    if parts == ["sheet", "coated_sides"]:
+        return -1.0 if str(value).strip().lower() == "none" else 0.5
+    if parts[0] in _MEDIA and parts[1:] == ["retention"]:
+        return 1.5
+    return float(len(parts) - 1)
+
+
+def _family(path: str) -> str:
+    """The object a path changes (changes of one family may depend on each other's
+    order; those of different families never do)."""
+    target = _target(path)
+    return "coating" if target == "sheet.coated_sides" else target.split(".")[0]
+
+
+def application_order(changes: dict) -> dict:
+    """``changes`` (``{path: value}``) in the order :func:`apply` applies them.
+
+    A whole object before its fields, whatever order they are given in: ``{"coating.
+    thickness": 5e-6, "coating": "Coating"}`` is the Coating preset with a 5 µm
+    thickness, as is ``{"coating": "Coating", "coating.thickness": 5e-6}`` (:func:`_rank`
+    has the rule); changes of equal rank keep their order (they set different fields).
+    Two paths that name the same parameter (``dose`` and ``scene.dose``,
+    ``coated_sides`` and ``sheet.coated_sides``, a strip's ``medium.porosity`` and
+    ``paper.porosity``) are refused: which one should win is not said.
+    """
+    seen = {}
+    for path in changes:
+        target = _target(path)
+        if target in seen:
+            raise ParameterPathError(f"parameters {seen[target]!r} and {path!r} name the "
+                                     "same parameter: give one of them")
+        seen[target] = path
+    ranked = sorted(enumerate(changes.items()), key=lambda c: (_rank(*c[1]), c[0]))
+    return {path: value for _, (path, value) in ranked}
+
+
+def reordered(changes: dict) -> bool:
+    """Whether :func:`application_order` applies two changes of one object in another
+    order than given: whether applying them in the given order (as :func:`apply` did
+    before it ordered them) may have given another scene."""
+    applied = list(application_order(changes))
+    return any([p for p in changes if _family(p) == family]
+               != [p for p in applied if _family(p) == family]
+               for family in {_family(p) for p in changes})
+
+
 def apply(scene, changes: dict, *, mesh: Mesh | None = None, solver=None,
           options: TransportOptions | None = None):
-    """Apply ``{path: value}`` to a scene (and run settings), in order.
+    """Apply ``{path: value}`` to a scene (and run settings).
+
+    The changes are applied in :func:`application_order`: a whole medium, liquid or
+    initial state before its fields, so that the result does not depend on the order
+    the changes are given in.
 
     Returns ``(scene, mesh, solver, options)``; ``ValueError`` names a bad path or value.
     """
     settings = {"mesh": mesh or Mesh(), "solver": solver or IDA(),
                 "options": options or TransportOptions()}
-    for path, value in changes.items():
+    for path, value in application_order(changes).items():
         head, rest = _split(path)
         try:
             if head in _RUN_SETTINGS and rest:

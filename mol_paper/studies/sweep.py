@@ -8,7 +8,9 @@
 ...                  t_end=1.0, quantities=["t_penetration"], out="coating.jsonl")
 >>> study.to_csv("coating.csv")
 
-Parameter paths (dotted; applied to the base scene in the order given) are the
+Parameter paths (dotted; applied to the base scene whole object first: a case
+``{"coating.thickness": 5e-6, "coating": "Coating"}`` is the Coating preset 5 µm thick,
+in either key order, see :func:`~mol_paper.studies.paths.application_order`) are the
 grammar of :mod:`mol_paper.studies.paths`, shared with :func:`mol_paper.calibrate`
 and ``mol-paper run --set`` (:data:`~mol_paper.studies.paths.PATH_FAMILIES` lists
 them): ``paper.<field>``, ``coating.<field>``, ``liquid.<field>``,
@@ -66,6 +68,7 @@ from .paths import (
     apply,
     parameter_unit,
     parse_bool,
+    reordered,
 )
 
 __all__ = ["sweep", "cases", "apply", "SweepResult", "CaseRecord", "output_times",
@@ -269,12 +272,19 @@ def _failed(names, error, wall=math.nan, msgs=()):
 # The fingerprint and the case keys are identities: they keep the encoding they were
 # first written with (Python's JSON with Infinity), so that older results files resume.
 
-def _fingerprint(base, t_end, t_eval, solver, mesh, options) -> str:
-    blob = to_json(dict(scene=scene_to_dict(base), t_end=t_end,
-                        t_eval=None if t_eval is None else np.asarray(t_eval).tolist(),
-                        solver=[type(solver).__name__, dataclasses.asdict(solver)],
-                        mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options)),
-                   strict=False)
+def _fingerprint(base, t_end, t_eval, solver, mesh, options, reordered=False) -> str:
+    """The study's identity. ``reordered``: some case gives a whole object after one
+    of its fields (:func:`~mol_paper.studies.paths.reordered`); such a study meant
+    something else before changes were applied whole object first, so its
+    fingerprint differs from the one it had then (a results file written then holds
+    wrong numbers and is not resumed); every other study keeps its fingerprint."""
+    settings = dict(scene=scene_to_dict(base), t_end=t_end,
+                    t_eval=None if t_eval is None else np.asarray(t_eval).tolist(),
+                    solver=[type(solver).__name__, dataclasses.asdict(solver)],
+                    mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options))
+    if reordered:
+        settings["applied"] = "whole objects before their fields"
+    blob = to_json(settings, strict=False)
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
 
@@ -315,9 +325,11 @@ class _ResultsFile:
         os.replace(tmp, self.path)
 
 
-def _read_done(out: Path, fingerprint: str) -> tuple[dict, _ResultsFile]:
+def _read_done(out: Path, fingerprint: str, before_order: str | None = None
+               ) -> tuple[dict, _ResultsFile]:
     """Finished cases already in ``out``: ``(key → row, the file)``; the last row of a
-    key wins.
+    key wins. ``before_order``: the fingerprint this study had before a whole object
+    was applied before its fields (a file of it is refused as holding wrong numbers).
 
     A torn last line (a write interrupted) is dropped, and a file that held several
     lines of one case (written before a case replaced its line) is rewritten with
@@ -340,6 +352,12 @@ def _read_done(out: Path, fingerprint: str) -> tuple[dict, _ResultsFile]:
             raise ValueError(f"{out}: line {n} is not JSON; not a sweep file?") from None
         if not isinstance(row, dict) or "key" not in row:
             raise ValueError(f"{out}: line {n} is not a sweep record; not a sweep file?")
+        if before_order is not None and row.get("study") == before_order:
+            raise OtherStudyFile(
+                f"{out} holds cases of this study computed when changes were applied in "
+                "the order given: a field given before its whole medium, liquid or "
+                "initial state (e.g. 'coating.thickness' before 'coating') was undone by "
+                "it, so its numbers are wrong")
         if row.get("study") != fingerprint:
             raise OtherStudyFile(
                 f"{out} holds cases of a different study (fingerprint "
@@ -399,7 +417,11 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
         The scene every case starts from.
     parameters : dict
         ``{path: [values, ...]}``; paths of :mod:`mol_paper.studies.paths`; values may be
-        presets or preset names (``"liquid": [P.DW, "ML1"]``).
+        presets or preset names (``"liquid": [P.DW, "ML1"]``). Each case applies a
+        whole medium, liquid or initial state before its fields
+        (:func:`~mol_paper.studies.paths.application_order`), so a case means "this
+        medium with this field value" whatever the order of the keys; the key order
+        only sets the order of the cases (the first path varies slowest).
     t_end : float
         Simulated time of every case [s].
     mode : {"product", "zip"}
@@ -442,10 +464,13 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
                                               workers)
     specs = cases(parameters, mode)
     runs, labels = _build_cases(base, specs, mesh, solver, options)
-    fingerprint = _fingerprint(base, t_end, t_eval, solver, mesh, options)
+    settings = (base, t_end, t_eval, solver, mesh, options)
+    fingerprint = _fingerprint(*settings, reordered=any(map(reordered, specs)))
+    before_order = None if fingerprint == _fingerprint(*settings) else _fingerprint(*settings)
     keys = [_case_key(lab) for lab in labels]
     out = None if out is None else check_output_path(out, None, "out")
-    book = _Book(labels, keys, names, fingerprint, out, resume, keep_solutions)
+    book = _Book(labels, keys, names, (fingerprint, before_order), out, resume,
+                 keep_solutions)
     todo = [i for i, r in enumerate(book.records) if r is None]
 
     book.bar = _progress(len(specs), len(specs) - len(todo), progress)
@@ -509,7 +534,7 @@ class _Book:
 
     def __init__(self, labels, keys, names, fingerprint, out, resume, keep_solutions):
         self.labels, self.keys, self.names = labels, keys, names
-        self.fingerprint, self.out = fingerprint, out
+        (self.fingerprint, self.before_order), self.out = fingerprint, out
         self.records: list[CaseRecord | None] = [None] * len(keys)
         self.results = None
         self.sol_dir = None if out is None or not keep_solutions else Path(f"{out}.solutions")
@@ -520,7 +545,7 @@ class _Book:
 
     def _resume(self, resume, keep_solutions) -> None:
         if resume:
-            done, self.results = _read_done(self.out, self.fingerprint)
+            done, self.results = _read_done(self.out, self.fingerprint, self.before_order)
         else:
             done, self.results = {}, _ResultsFile(self.out)
             self.out.write_text("")

@@ -131,3 +131,40 @@ def test_coated_sides_on_an_uncoated_sheet_asks_for_a_coating_layer():
     coated, *_ = apply(scene, {"coating": "Coating", "sheet.coated_sides": "top"})
     assert coated.sheet.coated_sides == "top" and coated.sheet.coating == P.COATING
     assert apply(scene, {"coated_sides": "none"})[0] == scene
+
+
+@pytest.mark.parametrize("changes", [
+    {"coating.thickness": 5e-6, "coating": "Coating"},
+    {"paper.porosity": 0.3, "paper": "MondiNF", "liquid.viscosity": 1e-2, "liquid": "DW"},
+    {"paper.retention.lambda_": 2.0, "paper.retention": "BrooksCorey", "paper.r_min": 5e-8,
+     "paper": "MondiNF"},
+    {"initial.pore_saturation.coating": 0.4, "initial": "dry",
+     "initial.pore_saturation": 0.2},
+    {"coating": "none", "coated_sides": "none"},
+])
+def test_a_case_means_the_same_in_any_key_order(changes):
+    """Whole objects first, then their fields, a retention law after its medium's other
+    fields (fitted to the medium it ends up on): every order of the keys gives one scene."""
+    import itertools
+    results = {apply(LINEAR, dict(order))[0]
+               for order in itertools.permutations(changes.items())}
+    assert len(results) == 1
+    (scene,) = results
+    for path, value in changes.items():   # each field change is in the scene
+        if "." in path and isinstance(value, float) and path != "initial.pore_saturation":
+            assert read_path(scene, path) == value
+    if "initial" in changes:   # the uniform value, then one layer's over it
+        assert scene.initial.pore_saturation == {"paper": 0.2, "coating": 0.4}
+
+
+def test_the_retention_law_is_fitted_to_the_medium_it_ends_up_on():
+    scene, *_ = apply(LINEAR, {"paper.retention": "BrooksCorey", "paper.r_min": 5e-8})
+    fitted = with_fitted_law(dataclasses.replace(P.MONDI_CF, r_min=5e-8), mp.BrooksCorey)
+    assert scene.sheet.paper.retention == fitted.retention
+
+
+@pytest.mark.parametrize("changes", [{"dose": 1e-6, "scene.dose": 2e-6},
+                                     {"coated_sides": "top", "sheet.coated_sides": "both"}])
+def test_two_spellings_of_one_parameter_are_refused(changes):
+    with pytest.raises(ParameterPathError, match="name the same parameter"):
+        apply(mp.CurlTest(LINEAR.sheet, P.ML4), changes)

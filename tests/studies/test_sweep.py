@@ -135,6 +135,51 @@ def test_serial_study_equals_direct_runs():
     assert r.column("strain_final")[1] < r.column("strain_final")[0]   # ML4 is slower
 
 
+@pytest.mark.parametrize("base, grid, scenes, name", [
+    (COATED, {"coating.thickness": [5e-6, 15e-6], "coating": ["Coating"]},
+     [mp.Immersion(mp.Sheet(P.MONDI_CF, dataclasses.replace(P.COATING, thickness=h),
+                            "both"), P.DW) for h in (5e-6, 15e-6)], "t_penetration"),
+    (PLAIN, {"paper.porosity": [0.3, 0.6], "paper": ["MondiNF"], "liquid.viscosity": [2e-3],
+             "liquid": ["DW"]},
+     [mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_NF, porosity=e)),
+                   dataclasses.replace(P.DW, viscosity=2e-3)) for e in (0.3, 0.6)],
+     "strain_final"),
+])
+def test_a_whole_medium_listed_after_its_field_does_not_undo_it(base, grid, scenes, name):
+    """A case means "this medium with this field value" in either key order: a whole
+    medium (liquid) is applied before its fields. Applied in the order given, the
+    coating preset put its 15 µm back over 5 µm (both cases 0.0853 s at 30 nodes,
+    labelled 5 and 15 µm) and MondiNF its own porosity over 0.3 and 0.6."""
+    kw = dict(t_end=0.2, t_eval=output_times(0.2, 10), mesh=MESH, workers=1,
+              quantities=[name])
+    given = mp.sweep(base, grid, **kw)
+    backwards = mp.sweep(base, dict(reversed(grid.items())), **kw)
+    direct = [mp.simulate(s, 0.2, t_eval=output_times(0.2, 10), mesh=MESH) for s in scenes]
+    want = [quantities.evaluate(sol, [name])[name] for sol in direct]
+    assert np.all(np.isfinite(want)) and want[0] != want[1]   # the field matters
+    assert list(given.column(name)) == want                   # exact: the same runs
+    assert sorted(backwards.column(name)) == sorted(want)     # (another case order)
+
+
+def test_a_results_file_from_before_the_order_rule_is_not_resumed(tmp_path):
+    """A results file written when the paths were applied in the order given holds
+    wrong numbers for a study that gives a field before its whole medium: it is refused
+    (with why), not resumed; a study whose order did not matter resumes as before."""
+    out = tmp_path / "s.jsonl"
+    kw = dict(t_end=T_END, t_eval=T_EVAL, mesh=MESH, workers=1, out=out,
+              quantities=["strain_final"])
+    grid = {"coating.thickness": [5e-6], "coating": ["Coating"]}
+    old = sweep._fingerprint(COATED, T_END, T_EVAL, mp.IDA(), MESH, mp.TransportOptions())
+    new = mp.sweep(COATED, grid, **kw)
+    assert new.fingerprint != old
+    out.write_text(out.read_text().replace(new.fingerprint, old))   # as written then
+    with pytest.raises(sweep.OtherStudyFile, match="applied in the order given.*wrong"):
+        mp.sweep(COATED, grid, **kw)
+    kept = mp.sweep(COATED, {"coating": ["Coating"], "coating.thickness": [5e-6]},
+                    **{**kw, "out": tmp_path / "t.jsonl"})
+    assert kept.fingerprint == old    # the order given is the order applied: unchanged
+
+
 def test_a_study_varies_the_coated_face():
     """``sheet.coated_sides`` takes "bottom" too: the coating and the dose moved together
     to the bottom face are the mirror image of the top-coated curl test: the same dose
