@@ -21,7 +21,7 @@ from .transport.phase import Phase
 from .transport.stack import LayerStack
 
 __all__ = ["simulate", "scene_solver", "STRIP_GROWTH", "available_memory", "check_memory",
-           "memory_estimate", "check_rounding"]
+           "memory_estimate", "check_rounding", "check_output_times"]
 
 #: the step growth of backward Euler's default grid along a wicking strip
 #: (``BackwardEuler(dt=None)``, from 1e-4 s): a front moving as √t has no time scale of
@@ -154,15 +154,7 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     """
     if not (isinstance(t_end, (int, float)) and np.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
-    if t_eval is None:
-        t_eval = default_output_times(float(t_end))
-    t_eval = np.asarray(t_eval, dtype=float)
-    if (t_eval.ndim != 1 or len(t_eval) < 1 or np.any(np.diff(t_eval) <= 0)
-            or t_eval[0] < 0 or t_eval[-1] > t_end * (1 + 1e-12)
-            or not np.all(np.isfinite(t_eval))):
-        raise ValueError("t_eval must be a strictly increasing 1-D array within [0, t_end]")
-    t_eval = t_eval.copy()
-    t_eval[-1] = min(t_eval[-1], t_end)   # accepted up to t_end (1 + 1e-12): not beyond
+    t_eval = check_output_times(t_eval, t_end)
     solver = scene_solver(solver, scene)
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
@@ -186,6 +178,32 @@ def simulate(scene, t_end: float, *, t_eval=None, solver=None, mesh: Mesh | None
     finally:
         if bar is not None:
             bar.close()
+
+
+def check_output_times(t_eval, t_end: float) -> np.ndarray:
+    """The output times :func:`simulate` takes for ``t_eval`` and ``t_end`` (a new
+    float array; None: the default grid), or ``ValueError`` naming t_eval, t_end and
+    what is wrong: they must be finite, strictly increasing, from 0 on and at most
+    t_end (a last time up to ``t_end (1 + 1e-12)`` is taken as t_end)."""
+    if t_eval is None:
+        return default_output_times(float(t_end))
+    t_eval = np.array(t_eval, dtype=float)
+    what = None
+    if t_eval.ndim != 1 or len(t_eval) < 1:
+        what = f"got shape {t_eval.shape}"
+    elif not np.all(np.isfinite(t_eval)):
+        what = "it holds a non-finite time"
+    elif np.any(np.diff(t_eval) <= 0):
+        what = "its times do not increase strictly"
+    elif t_eval[0] < 0:
+        what = f"its first time {t_eval[0]:g} s is negative"
+    elif t_eval[-1] > t_end * (1 + 1e-12):
+        what = f"its last time {t_eval[-1]:g} s is beyond t_end = {t_end:g} s"
+    if what is not None:
+        raise ValueError("t_eval must be a strictly increasing 1-D array within "
+                         f"[0, t_end]: {what}")
+    t_eval[-1] = min(t_eval[-1], t_end)   # accepted up to t_end (1 + 1e-12): not beyond
+    return t_eval
 
 
 def scene_solver(solver, scene):

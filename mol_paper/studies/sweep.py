@@ -59,7 +59,7 @@ from ..problem import presets
 from ..problem.parameters import Liquid, Medium
 from ..problem.scenes import scene_type
 from ..problem.serialise import scene_to_dict, to_json
-from ..text import count
+from ..text import brief, count
 from ..transport.mesh import Mesh
 from ..transport.options import TransportOptions
 from .paths import (
@@ -460,8 +460,9 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     SweepResult
     """
     names = check_names(quantities)
-    t_eval, solver, mesh, options = _settings(base, t_end, t_eval, solver, mesh, options,
-                                              workers)
+    t_eval, solver, mesh, options = _settings(base, parameters, t_end, t_eval, solver, mesh,
+                                              options, workers, executor, resume,
+                                              keep_solutions, out)
     specs = cases(parameters, mode)
     runs, labels = _build_cases(base, specs, mesh, solver, options)
     settings = (base, t_end, t_eval, solver, mesh, options)
@@ -492,9 +493,14 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
                        fingerprint)
 
 
-def _settings(base, t_end, t_eval, solver, mesh, options, workers) -> tuple:
+def _settings(base, parameters, t_end, t_eval, solver, mesh, options, workers, executor,
+              resume, keep_solutions, out) -> tuple:
     """The checked settings shared by every case of :func:`sweep`, defaults filled in:
-    ``(t_eval, solver, mesh, options)``."""
+    ``(t_eval, solver, mesh, options)``. An error that every case would fail with the
+    same way (output times beyond t_end, a kink smoothing IDA cannot follow that no
+    case changes, a bad executor) is the study's: ``ValueError`` before anything runs
+    or is written."""
+    from ..simulate import check_output_times, check_rounding
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
     scene_type(base, "base")   # ValueError for anything but a registered scene type
@@ -503,9 +509,24 @@ def _settings(base, t_end, t_eval, solver, mesh, options, workers) -> tuple:
         raise ValueError(f"solver = {solver!r} must be IDA or BackwardEuler")
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
-    t_eval = output_times(float(t_end)) if t_eval is None else np.asarray(t_eval, float)
+    t_eval = output_times(float(t_end)) if t_eval is None else check_output_times(t_eval,
+                                                                                 t_end)
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise ValueError(f"workers = {workers!r} must be a positive integer")
+    if not isinstance(resume, bool):
+        raise ValueError(f"resume = {resume!r} must be True or False")
+    if executor is not None and not (_is_dask_client(executor)
+                                     or isinstance(executor, cf.Executor)):
+        raise ValueError(f"executor = {brief(executor)} must be a concurrent.futures."
+                         "Executor or a dask.distributed Client")
+    if not any(p.split(".")[0] in ("solver", "options") for p in parameters):
+        check_rounding(solver, options)   # else every case would fail with it
+    if keep_solutions and out is not None:
+        from ..io import require_xarray
+        try:
+            require_xarray()
+        except ImportError as err:
+            raise ValueError(f"keep_solutions with out = {str(out)!r}: {err}") from None
     return t_eval, solver, mesh, options
 
 
@@ -601,9 +622,6 @@ def _execute(todo, args, finish, executor, workers, names) -> None:
                                           initializer=_worker_init)
     elif _is_dask_client(executor):
         executor = executor.get_executor()
-    elif not isinstance(executor, cf.Executor):
-        raise ValueError(f"executor = {executor!r} must be a concurrent.futures."
-                         "Executor or a dask.distributed Client")
     try:
         futures = {executor.submit(_run_case, *args(i)): i for i in todo}
         for fut in cf.as_completed(futures):

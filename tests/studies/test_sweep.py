@@ -114,15 +114,38 @@ def test_quantities_are_pure_functions_of_a_solution(coated_solution):
     (dict(solver="ida"), "solver = 'ida' must be IDA or BackwardEuler"),
     (dict(workers=0), "workers = 0 must be a positive integer"),
     (dict(workers=1.5), "workers = 1.5"),
+    # settings every case would fail with the same way: the study's error, raised once
+    (dict(t_eval=[0.0, 0.01, 0.05]), r"t_eval .*\[0, t_end\]: its last time 0.05 s is "
+                                     r"beyond t_end = 0.02 s"),
+    (dict(t_eval=[0.0, 0.01, 0.005]), "t_eval .*do not increase strictly"),
+    (dict(options=mp.TransportOptions(kink_smoothing=0.001)),
+     "kink_smoothing = 0.001 is below 0.003"),
+    (dict(executor=object()), "executor = <object object at .*> must be a concurrent"),
+    (dict(resume="no"), "resume = 'no' must be True or False"),
 ])
-def test_sweep_settings_are_checked_before_anything_runs(kw, match):
+def test_sweep_settings_are_checked_before_anything_runs(kw, match, tmp_path):
+    """Refused before any case runs or the results file is touched (a bad executor
+    with resume=False emptied the file first; a t_eval beyond t_end failed every case)."""
+    out = tmp_path / "s.jsonl"
+    out.write_text("kept\n")
     with pytest.raises(ValueError, match=match):
-        mp.sweep(PLAIN, {"paper.porosity": [0.4]}, **{"t_end": T_END, **kw})
+        mp.sweep(PLAIN, {"paper.porosity": [0.4, 0.5]},
+                 **{"t_end": T_END, "workers": 1, "mesh": MESH, "out": out, "resume": False,
+                    **kw})
+    assert out.read_text() == "kept\n"
     with pytest.raises(ValueError, match="base"):
         mp.sweep(PLAIN.sheet, {"paper.porosity": [0.4]}, t_end=T_END)
 
 
 # ---------------------------------------------------------------- running studies
+
+def test_a_setting_a_case_changes_is_checked_per_case():
+    """A kink smoothing IDA cannot follow is the study's error only when no case
+    changes the solver or the options; else it is the failure of the cases it is."""
+    r = mp.sweep(PLAIN, {"options.kink_smoothing": [0.001, 0.01]}, t_end=T_END,
+                 t_eval=T_EVAL, mesh=MESH, workers=1, quantities=["strain_final"])
+    assert [rec.ok for rec in r] == [False, True] and "0.001 is below" in r[0].error
+
 
 def test_serial_study_equals_direct_runs():
     r = mp.sweep(PLAIN, {"liquid": [P.DW, "ML4"]}, mode="zip", t_end=T_END, t_eval=T_EVAL,
