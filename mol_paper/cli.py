@@ -610,19 +610,26 @@ def _study_resume(study: dict) -> bool:
 
 def _study_outputs(study: dict, path: Path) -> tuple[Path, Path | None, Path | None]:
     """The results file, table and figure of a study file at ``path`` (relative to its
-    folder), checked: a known figure type, folders that exist."""
+    folder), checked: the results file ``.jsonl`` / ``.ndjson``, the table ``.csv``, a
+    known figure type, two different files, folders that exist."""
     from .formats import check_output_path
+    from .studies.sweep import RESULTS_SUFFIXES
     here = path.parent
     out = here / study.get("out", path.with_suffix(".jsonl").name)
     csv_path = here / study["csv"] if "csv" in study else None
     plot_path = here / study["plot"] if "plot" in study else None
+    if csv_path is not None and csv_path.resolve() == out.resolve():
+        raise UsageError(f"study.out and study.csv are the same file {study['csv']!r}: the "
+                         "results file (JSON lines, read again on resume) and the table "
+                         "must be two files")
     if plot_path is not None and plot_path.suffix.lower() not in _figure_suffixes():
         raise UsageError(f"study.plot = {study['plot']!r}: {_file_type(plot_path)}; give "
                          f"one of {', '.join(_figure_suffixes())}")
-    for key, p in (("out", out), ("csv", csv_path), ("plot", plot_path)):
+    for key, p, suffixes in (("out", out, RESULTS_SUFFIXES), ("csv", csv_path, (".csv",)),
+                             ("plot", plot_path, None)):
         if p is not None:   # folders are not created: a typo must not grow a tree
             try:
-                check_output_path(p, None, f"study.{key}")
+                check_output_path(p, suffixes, f"study.{key}")
             except ValueError as err:
                 raise UsageError(str(err)) from None
     return out, csv_path, plot_path

@@ -301,6 +301,14 @@ out = "no/such/s.jsonl"
      ["study.plot", ".xyz"]),
     (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\ncsv = 'nope/t.csv'\n",
      ["study.csv", "does not exist"]),
+    # the results file holds JSON lines, the table CSV: names that say otherwise, or
+    # one file for both (the table overwrote the results; the next run failed), refused
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\nout = 'r.csv'\n",
+     ["study.out", "'.csv'", "use .jsonl"]),
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\ncsv = 't.nc'\n",
+     ["study.csv", "'.nc'", "use .csv"]),
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\nout = 's.csv'\ncsv = 's.csv'\n",
+     ["study.out and study.csv are the same file 's.csv'"]),
     ("[base\nx=1", ["not valid TOML"]),
 ])
 def test_study_file_errors_name_the_key(tmp_path, capsys, text, fragments):

@@ -73,7 +73,11 @@ from .paths import (
 
 __all__ = ["sweep", "cases", "apply", "SweepResult", "CaseRecord", "output_times",
            "OtherStudyFile", "ParameterPathError", "PATH_FAMILIES", "parse_bool",
-           "parameter_unit"]
+           "parameter_unit", "RESULTS_SUFFIXES"]
+
+
+#: The suffixes of a results file (any case): it holds JSON lines, one case a line.
+RESULTS_SUFFIXES = {".jsonl": "JSON lines, one case a line", ".ndjson": "the same"}
 
 
 class OtherStudyFile(ValueError):
@@ -212,9 +216,11 @@ class SweepResult:
                          f"quantities {self.quantities}")
 
     def to_csv(self, path) -> Path:
-        """Write one row per case: parameters, quantities, status, error, wall time."""
+        """Write one row per case: parameters, quantities, status, error, wall time;
+        returns the path. ``path`` must end in ``.csv`` (any case) and its folder must
+        exist (``ValueError``)."""
         import csv
-        path = Path(path)
+        path = check_output_path(path, (".csv",), "path")
         rows = self.rows()
         header = (["case", *self.parameters, *self.quantities, "status", "error",
                    "wall_time", "warnings"])
@@ -444,7 +450,9 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
         Worker processes of the default pool.
     out : path, optional
         JSON-lines file: one line per finished case (the latest), written at once.
-        Its folder must exist (``ValueError`` before anything runs).
+        Its name must end in ``.jsonl`` or ``.ndjson`` (any case,
+        :data:`RESULTS_SUFFIXES`) and its folder must exist (``ValueError`` before
+        anything runs).
     resume : bool
         Skip the cases already finished in ``out`` (False: start ``out`` afresh).
     keep_solutions : bool
@@ -469,7 +477,7 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     fingerprint = _fingerprint(*settings, reordered=any(map(reordered, specs)))
     before_order = None if fingerprint == _fingerprint(*settings) else _fingerprint(*settings)
     keys = [_case_key(lab) for lab in labels]
-    out = None if out is None else check_output_path(out, None, "out")
+    out = None if out is None else check_output_path(out, RESULTS_SUFFIXES, "out")
     book = _Book(labels, keys, names, (fingerprint, before_order), out, resume,
                  keep_solutions)
     todo = [i for i, r in enumerate(book.records) if r is None]

@@ -371,6 +371,20 @@ def test_an_interrupted_rewrite_leaves_the_old_file(tmp_path, monkeypatch):
     assert out.read_text() == before
 
 
+@pytest.mark.parametrize("name", ["s.csv", "s.nc", "s.json", "s"])
+def test_a_results_file_is_named_for_json_lines(tmp_path, name):
+    """``out`` ends in .jsonl or .ndjson (what it holds), a table in .csv: refused
+    before anything runs (a .csv results file was written as JSON lines)."""
+    with pytest.raises(ValueError, match=f"out = .*{name}'.*use .jsonl"):
+        mp.sweep(PLAIN, {"paper.porosity": [0.4]}, t_end=T_END, workers=1,
+                 out=tmp_path / name)
+    assert list(tmp_path.iterdir()) == []
+    r = mp.sweep(PLAIN, {"paper.porosity": [0.4]}, t_end=T_END, t_eval=T_EVAL, mesh=MESH,
+                 workers=1, out=tmp_path / "s.NDJSON", quantities=["strain_final"])
+    with pytest.raises(ValueError, match="path = .*t.nc'.*use .csv"):
+        r.to_csv(tmp_path / "t.nc")
+
+
 def test_out_in_a_missing_folder_is_refused_before_running(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         mp.sweep(PLAIN, {"paper.porosity": [0.4]}, t_end=T_END, mesh=MESH, workers=1,
