@@ -396,7 +396,9 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
     by default; ``scale`` maps a parameter to another factor); a parameter whose
     values are presets or other
     labels (``liquid``, ``paper``, ``sheet.coated_sides``) is a categorical axis
-    with their names. Returns the figure.
+    with their names. Returns the figure. ``quantity`` (default ``t_penetration``)
+    must be one the study computed (``result.quantities``; ``ValueError`` naming
+    them otherwise).
     """
     import matplotlib.pyplot as plt
 
@@ -408,6 +410,9 @@ def plot_sweep(result, quantity: str = "t_penetration", parameters=None, axes=No
     if unknown:
         raise ValueError(f"plot_sweep: parameters {unknown} were not varied; the study "
                          f"varied {list(result.parameters)}")
+    if quantity not in result.quantities:   # its cases would all read "not reached"
+        raise ValueError(f"plot_sweep: the study did not compute {quantity!r}; its "
+                         f"quantities are {list(result.quantities)} (give one as quantity)")
     scale = dict(scale or {})
     for p in params:
         if _short(p) in _LENGTHS:

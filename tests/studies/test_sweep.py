@@ -485,6 +485,21 @@ def test_plot_sweep_tells_a_case_without_a_value_from_a_failed_one(coating_study
     plt.close("all")
 
 
+def test_plot_sweep_refuses_a_quantity_the_study_did_not_compute(coating_study):
+    """The default quantity, t_penetration, of a study that computed other ones is
+    refused naming them (it was drawn as "ran, t_penetration not reached" for every
+    case), as ``column`` refuses it."""
+    study = mp.SweepResult(
+        [dataclasses.replace(r, quantities={"strain_final": 0.01}) for r in coating_study],
+        coating_study.parameters, ["strain_final"])
+    for call in (lambda: plots.plot_sweep(study), lambda: study.column("t_penetration")):
+        with pytest.raises(ValueError, match="'t_penetration'.*strain_final"):
+            call()
+    with pytest.raises(ValueError, match=r"did not compute 't_fiber_50'; its quantities "
+                                         r"are \['t_penetration'\]"):
+        plots.plot_sweep(coating_study, "t_fiber_50")
+
+
 def test_plot_sweep_keeps_order_and_colours_and_marks_failed_cases(coating_study):
     import matplotlib.pyplot as plt
     assert all(r.ok for r in coating_study)
