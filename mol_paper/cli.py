@@ -561,8 +561,8 @@ def cmd_sweep(args) -> int:
                        workers=workers, out=out, resume=resume,
                        progress=False if args.quiet else None)
     except OtherStudyFile as err:   # the way out the command line offers
-        raise UsageError(f"{err.reason}; use another file (study.out) or --no-resume "
-                         "(study.resume = false)") from None
+        raise UsageError(err.way_out("another file (study.out)",
+                                     "--no-resume (study.resume = false)")) from None
     except ValueError as err:   # e.g. an unreadable results file
         raise UsageError(str(err)) from None
     _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)

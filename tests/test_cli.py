@@ -221,12 +221,14 @@ workers = 1
 
 def test_a_results_file_of_another_study_names_the_command_line_way_out(tmp_path, capsys):
     """The refusal to resume from another study's results file names --no-resume and
-    study.out, not the Python API's resume=False."""
+    study.out, not the Python API's resume=False, and that --no-resume discards the
+    other study's cases."""
     vary = "[vary]\n'paper.porosity' = [0.4]\n[study]\nworkers = 1\n"
     assert main(["sweep", _study(tmp_path, BASE + vary), "--quiet"]) == 0
     other = _study(tmp_path, BASE.replace("t_end = 0.02", "t_end = 0.03") + vary)
     err = _error(capsys, ["sweep", other, "--quiet"], "holds cases of a different study",
-                 "use another file (study.out) or --no-resume (study.resume = false)")
+                 "use another file (study.out), or --no-resume (study.resume = false), "
+                 "which discards the 1 case in it")
     assert "resume=False" not in err
     assert main(["sweep", other, "--quiet", "--no-resume"]) == 0
 

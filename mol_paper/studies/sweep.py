@@ -81,12 +81,19 @@ RESULTS_SUFFIXES = {".jsonl": "JSON lines, one case a line", ".ndjson": "the sam
 
 
 class OtherStudyFile(ValueError):
-    """The results file holds cases of another study. ``reason`` says how they differ;
-    the message adds the way out in Python (another ``out``, or ``resume=False``)."""
+    """The results file holds cases of another study. ``reason`` says how they differ,
+    ``n_cases`` how many cases the file holds; the message adds the ways out in Python
+    (another ``out``, or ``resume=False``, which empties the file) and what the second
+    costs (:meth:`way_out` words them for another caller)."""
 
-    def __init__(self, reason: str):
-        super().__init__(f"{reason}; use another file or resume=False")
-        self.reason = reason
+    def __init__(self, reason: str, n_cases: int):
+        self.reason, self.n_cases = reason, n_cases
+        super().__init__(self.way_out("another file", "resume=False"))
+
+    def way_out(self, other_file: str, fresh: str) -> str:
+        """The message with the ways out named ``other_file`` and ``fresh``."""
+        return (f"{self.reason}; use {other_file}, or {fresh}, which discards the "
+                f"{count(self.n_cases, 'case')} in it")
 
 
 def cases(parameters: dict, mode: str = "product") -> list[dict]:
@@ -363,18 +370,29 @@ def _read_done(out: Path, fingerprint: str, before_order: str | None = None
                 f"{out} holds cases of this study computed when changes were applied in "
                 "the order given: a field given before its whole medium, liquid or "
                 "initial state (e.g. 'coating.thickness' before 'coating') was undone by "
-                "it, so its numbers are wrong")
+                "it, so its numbers are wrong", _count_cases(lines))
         if row.get("study") != fingerprint:
             raise OtherStudyFile(
                 f"{out} holds cases of a different study (fingerprint "
                 f"{row.get('study')!r}, this study {fingerprint!r}: base scene, t_end, "
-                "output times, solver, mesh or options differ)")
+                "output times, solver, mesh or options differ)", _count_cases(lines))
         compact |= row["key"] in done
         done[row["key"]] = row
         results.lines[row["key"]] = line
     if compact:
         results.rewrite()
     return done, results
+
+
+def _count_cases(lines: list[str]) -> int:
+    """How many cases (distinct keys) the lines of a results file hold."""
+    keys = set()
+    for line in lines:
+        try:
+            keys.add(json.loads(line)["key"])
+        except (json.JSONDecodeError, KeyError, TypeError):
+            pass
+    return len(keys)
 
 
 def _worker_init() -> None:

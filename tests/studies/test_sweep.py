@@ -259,7 +259,8 @@ def test_resume_skips_finished_cases(tmp_path):
     assert "NaN" not in out.read_text() and '"t_fiber_50": null' in out.read_text()
     assert len(out.read_text().splitlines()) == 3
     # a different study in the same file is refused
-    with pytest.raises(ValueError, match="different study"):
+    with pytest.raises(ValueError, match="different study.*use another file, or "
+                                         "resume=False, which discards the 3 cases in it"):
         mp.sweep(PLAIN, grid, **{**kw, "t_end": 2 * T_END})
     fresh = mp.sweep(PLAIN, {"paper.porosity": [0.4]}, **{**kw, "resume": False})
     assert len(fresh) == 1 and len(out.read_text().splitlines()) == 1
