@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
+from ..text import brief
 from .validation import check_range as _check
 
 if TYPE_CHECKING:   # annotations only: mol_paper.laws builds on this package
@@ -266,13 +267,13 @@ class Sheet:
 
     def __post_init__(self) -> None:
         if not isinstance(self.paper, Medium):
-            raise ValueError(f"Sheet.paper = {self.paper!r} must be a Medium")
+            raise ValueError(f"Sheet.paper = {brief(self.paper)} must be a Medium")
         if self.coated_sides not in COATED_SIDES:
             raise ValueError(f"Sheet.coated_sides = {self.coated_sides!r} must be one of "
                              f"{', '.join(map(repr, COATED_SIDES))}")
         if self.coated_sides != "none" and not isinstance(self.coating, Medium):
             raise ValueError(
-                f"Sheet.coating = {self.coating!r} must be a Medium when coated_sides = "
+                f"Sheet.coating = {brief(self.coating)} must be a Medium when coated_sides = "
                 f"{self.coated_sides!r}")
         if self.coated_sides == "none":
             layers = (("paper", self.paper),)

@@ -6,6 +6,7 @@ Vary them with :func:`dataclasses.replace`, e.g.
 
 from __future__ import annotations
 
+from ..text import brief
 from .parameters import Liquid, Medium
 
 __all__ = ["MONDI_CF", "MONDI_NF", "COATING", "DW", "ML1", "ML2", "ML3", "ML4",
@@ -48,7 +49,7 @@ def _lookup(table: dict, kind: str, name: str):
     for key, value in table.items():
         if key.lower() == str(name).lower():
             return value
-    raise ValueError(f"unknown {kind} {name!r}; known: {', '.join(table)}")
+    raise ValueError(f"unknown {kind} {brief(name)}; known: {', '.join(table)}")
 
 
 def paper(name: str) -> Medium:

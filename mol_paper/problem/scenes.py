@@ -26,6 +26,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..text import brief
 from .initial import InitialState
 from .parameters import Liquid, Medium, Sheet
 
@@ -163,18 +164,18 @@ class _SceneBase:
     def _validate(self) -> None:
         name = type(self).__name__
         if not isinstance(self.sheet, Sheet):
-            raise ValueError(f"{name}.sheet = {self.sheet!r} must be a Sheet")
+            raise ValueError(f"{name}.sheet = {brief(self.sheet)} must be a Sheet")
         if not isinstance(self.liquid, Liquid):
-            raise ValueError(f"{name}.liquid = {self.liquid!r} must be a Liquid")
+            raise ValueError(f"{name}.liquid = {brief(self.liquid)} must be a Liquid")
         conditions = self.conditions
         if not conditions:
             raise ValueError(f"{name} has no face conditions: nothing would enter the "
                              f"{self.domain}")
         for c in conditions:
             if not isinstance(c, (Bath, Dose)):
-                raise ValueError(f"{name}.conditions: {c!r} is not a Bath or a Dose")
+                raise ValueError(f"{name}.conditions: {brief(c)} is not a Bath or a Dose")
         if not isinstance(self.initial, InitialState):
-            raise ValueError(f"{name}.initial = {self.initial!r} must be an InitialState")
+            raise ValueError(f"{name}.initial = {brief(self.initial)} must be an InitialState")
         self.initial.check_layers(self.sheet.layers, name, self.domain)
         for d in conditions:
             bathed = [b for b in conditions if isinstance(b, Bath) and isinstance(d, Dose)
@@ -373,7 +374,7 @@ class Wicking(_SceneBase):
     def __post_init__(self) -> None:
         o = "Wicking"
         if not isinstance(self.medium, Medium):
-            raise ValueError(f"{o}.medium = {self.medium!r} must be a Medium")
+            raise ValueError(f"{o}.medium = {brief(self.medium)} must be a Medium")
         length = _check_number(o, "length", self.length)
         if not 0.0 < length <= 1.0:
             raise ValueError(f"{o}.length = {self.length!r} is outside the allowed range "
@@ -448,7 +449,7 @@ def scene_type(scene, what: str = "scene") -> str:
     for name, cls in SCENE_TYPES.items():
         if isinstance(scene, cls):
             return name
-    raise ValueError(f"{what} = {scene!r} is not an {_one_of(SCENE_TYPES)}")
+    raise ValueError(f"{what} = {brief(scene)} is not an {_one_of(SCENE_TYPES)}")
 
 
 def scene_fields(kind: str) -> tuple[str, ...]:
