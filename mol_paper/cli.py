@@ -639,9 +639,12 @@ def _report_sweep(result, quantity: str, csv_path, plot_path, say, *, table: boo
     """Print a finished sweep's counts (failed cases on stderr) and table, write its CSV
     table and its figure of ``quantity`` where the study file asks for them."""
     from . import plots
-    wall = [r.wall_time for r in result if r.ok and math.isfinite(r.wall_time)]
-    say(f"  {len(result) - len(result.failed)} ok, {len(result.failed)} failed; "
-        f"case wall time total {sum(wall):.1f} s")
+    wall = [r.wall_time for r in result if math.isfinite(r.wall_time)]   # failed too
+    resumed = sum(r.resumed for r in result)
+    say(f"  {len(result) - len(result.failed)} ok, {len(result.failed)} failed"
+        + (f" ({resumed} read from the results file, {len(result) - resumed} run now)"
+           if resumed else "")
+        + f"; case wall time total {sum(wall):.3g} s")
     for r in result.failed:
         print(f"  failed case {r.index} {r.parameters}: {r.error}", file=sys.stderr)
     if table:

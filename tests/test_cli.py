@@ -178,6 +178,33 @@ workers = 1
     assert (tmp_path / "res" / "s.csv").read_text().startswith("case,coating.contact_angle_deg")
     assert main(["sweep", toml]) == 0                        # resumed: nothing to run
     assert len((tmp_path / "res" / "s.jsonl").read_text().splitlines()) == 2
+    assert "2 ok, 0 failed (2 read from the results file, 0 run now)" in \
+        capsys.readouterr().out
+
+
+def test_the_summary_counts_the_wall_time_of_failed_cases(tmp_path, capsys):
+    """The total is the sum of the cases' wall times in the results file, failed ones
+    too (it counted only the ok ones: "0.0 s" when every case failed)."""
+    toml = _study(tmp_path, BASE + """
+[vary]
+"solver.max_steps" = [2, 3]
+
+[study]
+quantities = ["t_penetration"]
+workers = 1
+""")
+    assert main(["sweep", toml]) == 1
+    line = next(x for x in capsys.readouterr().out.splitlines() if "wall time total" in x)
+    assert line.startswith("  0 ok, 2 failed; ")
+    rows = [json.loads(x) for x in (tmp_path / "study.jsonl").read_text().splitlines()]
+    total = sum(r["wall_time"] for r in rows)
+    assert total > 0 and line.endswith(f"case wall time total {total:.3g} s")
+
+
+def test_a_value_listed_twice_in_vary_is_a_usage_error(tmp_path, capsys):
+    toml = _study(tmp_path, BASE + "[vary]\n'paper.porosity' = [0.5, 0.5]\n")
+    _error(capsys, ["sweep", toml], "[vary]: parameter 'paper.porosity' lists 0.5 twice")
+    assert not (tmp_path / "study.jsonl").exists()
 
 
 def test_a_whole_medium_after_its_field_does_not_undo_it(tmp_path, capsys):

@@ -100,7 +100,9 @@ def cases(parameters: dict, mode: str = "product") -> list[dict]:
     """The cases of a study: ``[{path: value}, ...]``.
 
     ``mode="product"``: every combination (first path varies slowest);
-    ``"zip"``: the i-th values together (all lists of equal length).
+    ``"zip"``: the i-th values together (all lists of equal length). Two cases that
+    are the same (a value listed twice, ``[0.5, 0.5]``; ``P.DW`` and ``"DW"``) are
+    refused with a ``ValueError``: the second would only repeat the first.
     """
     if not isinstance(parameters, dict) or not parameters:
         raise ValueError("parameters must be a non-empty dict {path: [values, ...]}")
@@ -121,7 +123,30 @@ def cases(parameters: dict, mode: str = "product") -> list[dict]:
         combos = zip(*values.values(), strict=True)
     else:
         raise ValueError(f"mode = {mode!r} must be 'product' or 'zip'")
-    return [dict(zip(values, c, strict=True)) for c in combos]
+    specs = [dict(zip(values, c, strict=True)) for c in combos]
+    _refuse_repeats(values, specs, mode)
+    return specs
+
+
+def _refuse_repeats(values: dict, specs: list[dict], mode: str) -> None:
+    """``ValueError`` if two cases are the same (by their keys, so ``0`` and ``0.0``,
+    a preset and its name are the same), naming the value listed twice."""
+    first = {}
+    for i, spec in enumerate(specs):
+        j = first.setdefault(_case_key({p: _label(v) for p, v in spec.items()}), i)
+        if j == i:
+            continue
+        if mode == "product":
+            for path, vs in values.items():
+                labels = [_case_key({path: _label(v)}) for v in vs]
+                if len(set(labels)) < len(labels):
+                    value = next(v for k, v in zip(labels, vs, strict=True)
+                                 if labels.count(k) > 1)
+                    raise ValueError(f"parameter {path!r} lists {_label(value)!r} twice: "
+                                     "give each value once (a case is run once)")
+        raise ValueError(f"cases {j} and {i} are the same, "
+                         f"{ {p: _label(v) for p, v in spec.items()} }: give each "
+                         "combination once (a case is run once)")
 
 
 def _label(value):
@@ -163,6 +188,8 @@ class CaseRecord:
     warnings: list = field(default_factory=list)
     solution: object = None
     key: str = ""
+    #: read from the results file (finished by an earlier run), not computed now
+    resumed: bool = False
 
     @property
     def ok(self) -> bool:
@@ -237,6 +264,32 @@ class SweepResult:
             for r in rows:
                 w.writerow(r)
         return path
+
+    @classmethod
+    def load(cls, path) -> SweepResult:
+        """The study in a results file (``sweep(..., out=path)``): one record per case
+        in it, in case order, with its parameters' labels, quantities (nan where null),
+        status, error, wall time and warnings, as the study returned them; no
+        solutions (they are beside it, ``<out>.solutions/``, for ``sweep`` to resume).
+        ``ValueError`` for a file that is not a results file or holds several studies.
+        A torn last line (an interrupted write) is left out, as on resume."""
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise ValueError(f"{path}: cannot read it ({err.strerror})") from None
+        rows = _rows(path, text.splitlines())
+        studies = {row.get("study") for row in rows.values()}
+        if len(studies) > 1:
+            raise ValueError(f"{path} holds cases of {len(studies)} studies")
+        records = sorted((CaseRecord(
+            row.get("case", -1), row.get("parameters", {}), row.get("status", ""),
+            {n: _num(v) for n, v in row.get("quantities", {}).items()}, row.get("error", ""),
+            _num(row.get("wall_time")), row.get("warnings", []), key=key, resumed=True)
+            for key, row in rows.items()), key=lambda r: r.index)
+        params = dict.fromkeys(p for r in records for p in r.parameters)
+        names = dict.fromkeys(n for r in records for n in r.quantities)
+        return cls(records, params, names, studies.pop() if studies else "")
 
     def to_dataframe(self):
         """The table as a :class:`pandas.DataFrame` (needs pandas)."""
@@ -353,18 +406,10 @@ def _read_done(out: Path, fingerprint: str, before_order: str | None = None
         return done, results
     lines = out.read_text().splitlines()
     compact = False
-    for n, line in enumerate(lines, 1):
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            if n == len(lines):
-                compact = True
-                break
-            raise ValueError(f"{out}: line {n} is not JSON; not a sweep file?") from None
-        if not isinstance(row, dict) or "key" not in row:
-            raise ValueError(f"{out}: line {n} is not a sweep record; not a sweep file?")
+    for line, row in _parsed(out, lines):
+        if row is None:   # a torn last line
+            compact = True
+            break
         if before_order is not None and row.get("study") == before_order:
             raise OtherStudyFile(
                 f"{out} holds cases of this study computed when changes were applied in "
@@ -382,6 +427,30 @@ def _read_done(out: Path, fingerprint: str, before_order: str | None = None
     if compact:
         results.rewrite()
     return done, results
+
+
+def _parsed(out: Path, lines: list[str]):
+    """``(line, row)`` of each non-blank line of a results file; ``row``
+    None for a last line that is not JSON (torn by an interrupted write);
+    ``ValueError`` for any other line that is not a case's record."""
+    for n, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            if n == len(lines):
+                yield line, None
+                return
+            raise ValueError(f"{out}: line {n} is not JSON; not a sweep file?") from None
+        if not isinstance(row, dict) or "key" not in row:
+            raise ValueError(f"{out}: line {n} is not a sweep record; not a sweep file?")
+        yield line, row
+
+
+def _rows(out: Path, lines: list[str]) -> dict:
+    """``key → row`` of a results file's lines, the last row of a key."""
+    return {row["key"]: row for _, row in _parsed(out, lines) if row is not None}
 
 
 def _count_cases(lines: list[str]) -> int:
@@ -604,7 +673,7 @@ class _Book:
                 rec = CaseRecord(i, self.labels[i], "ok", {n: _num(row["quantities"].get(n))
                                                            for n in names},
                                  row.get("error", ""), _num(row.get("wall_time")),
-                                 row.get("warnings", []), key=key)
+                                 row.get("warnings", []), key=key, resumed=True)
                 if keep_solutions:
                     rec.solution = _load_solution(self.sol_dir, key)
                     if rec.solution is None:

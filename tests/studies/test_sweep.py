@@ -51,6 +51,20 @@ def test_product_and_zip_cases():
         cases({"a": []})
 
 
+@pytest.mark.parametrize("grid, mode, match", [
+    ({"paper.porosity": [0.5, 0.5]}, "product", "'paper.porosity' lists 0.5 twice"),
+    ({"dose": [0, 0.0], "face": ["top"]}, "product", "'dose' lists 0 twice"),
+    ({"liquid": [P.DW, "DW"]}, "product", "'liquid' lists 'DW' twice"),
+    ({"a": [1, 1], "b": [2, 2]}, "zip", r"cases 0 and 1 are the same, \{'a': 1, 'b': 2\}"),
+])
+def test_a_case_listed_twice_is_refused(grid, mode, match):
+    """A repeated case would be run twice (and its second run would replace the first
+    in the results file): refused, naming the value."""
+    with pytest.raises(ValueError, match=match):
+        cases(grid, mode)
+    assert len(cases({"a": [1, 1], "b": [2, 3]}, "zip")) == 2   # repeats in zip are fine
+
+
 def test_apply_paths():
     scene, mesh, solver, options = apply(
         CURL, {"paper.porosity": 0.5, "coating.contact_angle_deg": 30, "liquid": "DW",
@@ -324,6 +338,29 @@ def test_dask_local_cluster():
 
 def _lines(out):
     return [json.loads(x) for x in out.read_text().splitlines()]
+
+
+def test_a_results_file_loads_as_the_study_it_holds(tmp_path):
+    """``SweepResult.load(out)`` reads back what the study returned: parameters,
+    quantities (nan where null), status, error, wall time, in case order."""
+    out = tmp_path / "s.jsonl"
+    study = mp.sweep(PLAIN, {"paper.porosity": [0.4, 0.5], "solver.max_steps": [500000, 3]},
+                     t_end=T_END, t_eval=T_EVAL, mesh=MESH, workers=1, out=out,
+                     quantities=["strain_final", "t_fiber_50"])
+    loaded = mp.SweepResult.load(out)
+    assert loaded.parameters == study.parameters and loaded.quantities == study.quantities
+    assert loaded.fingerprint == study.fingerprint and len(loaded) == 4
+    assert (loaded.to_csv(tmp_path / "a.csv").read_text()
+            == study.to_csv(tmp_path / "b.csv").read_text())   # the same table
+    assert [r.ok for r in loaded] == [True, False, True, False]
+    np.testing.assert_array_equal(loaded.column("t_fiber_50"), study.column("t_fiber_50"))
+    assert np.isnan(loaded.column("t_fiber_50")).all()   # null in the file
+    assert all(r.resumed for r in loaded) and not any(r.resumed for r in study)
+    out.write_text(out.read_text()[:-20])   # torn last line: left out, as on resume
+    assert len(mp.SweepResult.load(out)) == 3
+    (tmp_path / "t.csv").write_text("case,x\n0,1\n")
+    with pytest.raises(ValueError, match="line 1 is not JSON"):
+        mp.SweepResult.load(tmp_path / "t.csv")
 
 
 def test_results_file_holds_one_line_per_case_the_latest(tmp_path):
