@@ -39,6 +39,7 @@ nav:
       - The stress matrix: stress_tests.md
   - Using it:
       - Command line: cli.md
+      - Parameter studies: studies.md
       - Output files: output_files.md
       - Examples: examples.md
   - Decisions: decisions.md

@@ -39,6 +39,11 @@ it is None, e.g. ``paper.permeability``), ``true/false/yes/no/1/0`` (any case) f
 becomes a float. Other values are passed on as they are and checked by the
 dataclass they go into. An unknown path raises :class:`ParameterPathError`, a bad
 value for a known one ``ValueError``.
+
+The changes of one call of :func:`apply` are applied whole object first
+(:func:`application_order`): ``paper``, ``coating``, ``liquid``, ``initial`` before their
+fields, a retention law after its medium's other fields, so that ``{"coating.thickness":
+5e-6, "coating": "Coating"}`` is the Coating preset 5 µm thick in either key order.
 """
 
 from __future__ import annotations
