@@ -562,11 +562,12 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     runs, labels = _build_cases(base, specs, mesh, solver, options)
     settings = (base, t_end, t_eval, solver, mesh, options)
     fingerprint = _fingerprint(*settings, reordered=any(map(reordered, specs)))
-    before_order = None if fingerprint == _fingerprint(*settings) else _fingerprint(*settings)
+    before = _fingerprint(*settings)   # as applied in the order given
+    before_order = None if before == fingerprint else before
     keys = [_case_key(lab) for lab in labels]
     out = None if out is None else check_output_path(out, RESULTS_SUFFIXES, "out")
-    book = _Book(labels, keys, names, (fingerprint, before_order), out, resume,
-                 keep_solutions)
+    book = _Book(labels, keys, names, fingerprint, out, resume, keep_solutions,
+                 before_order)
     todo = [i for i, r in enumerate(book.records) if r is None]
 
     book.bar = _progress(len(specs), len(specs) - len(todo), progress)
@@ -648,9 +649,10 @@ class _Book:
     """The records of a study: those resumed from its results file, and each finished
     case, written to the file (and its solution beside it) at once."""
 
-    def __init__(self, labels, keys, names, fingerprint, out, resume, keep_solutions):
+    def __init__(self, labels, keys, names, fingerprint, out, resume, keep_solutions,
+                 before_order=None):
         self.labels, self.keys, self.names = labels, keys, names
-        (self.fingerprint, self.before_order), self.out = fingerprint, out
+        self.fingerprint, self.before_order, self.out = fingerprint, before_order, out
         self.records: list[CaseRecord | None] = [None] * len(keys)
         self.results = None
         self.sol_dir = None if out is None or not keep_solutions else Path(f"{out}.solutions")
