@@ -563,30 +563,36 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     settings = (base, t_end, t_eval, solver, mesh, options)
     fingerprint = _fingerprint(*settings, reordered=any(map(reordered, specs)))
     before = _fingerprint(*settings)   # as applied in the order given
-    before_order = None if before == fingerprint else before
     keys = [_case_key(lab) for lab in labels]
     out = None if out is None else check_output_path(out, RESULTS_SUFFIXES, "out")
     book = _Book(labels, keys, names, fingerprint, out, resume, keep_solutions,
-                 before_order)
-    todo = [i for i, r in enumerate(book.records) if r is None]
-
-    book.bar = _progress(len(specs), len(specs) - len(todo), progress)
-    for i in todo:
-        if isinstance(runs[i], ValueError):
-            book.finish(i, _failed(names, f"ValueError: {runs[i]}", 0.0))
-    todo = [i for i in todo if not isinstance(runs[i], ValueError)]
+                 None if before == fingerprint else before)
 
     def args(i):
         scene, m, s, o = runs[i]
         return (scene, t_end, t_eval, s, m, o, names, keep_solutions)
 
+    _run_cases(book, runs, args, executor, workers, progress)
+    return SweepResult([r for r in book.records if r is not None], list(parameters), names,
+                       fingerprint)
+
+
+def _run_cases(book, runs, args, executor, workers, progress) -> None:
+    """Run the cases of ``book`` not finished yet (``runs[i]``: the case's built run, or
+    the ValueError of a bad value, recorded as its failure without running) through
+    :func:`_execute`, with a progress bar."""
+    names = book.names
+    todo = [i for i, r in enumerate(book.records) if r is None]
+    book.bar = _progress(len(book.records), len(book.records) - len(todo), progress)
+    for i in todo:
+        if isinstance(runs[i], ValueError):
+            book.finish(i, _failed(names, f"ValueError: {runs[i]}", 0.0))
+    todo = [i for i in todo if not isinstance(runs[i], ValueError)]
     try:
         _execute(todo, args, book.finish, executor, workers, names)
     finally:
         if book.bar is not None:
             book.bar.close()
-    return SweepResult([r for r in book.records if r is not None], list(parameters), names,
-                       fingerprint)
 
 
 def _settings(base, parameters, t_end, t_eval, solver, mesh, options, workers, executor,
