@@ -151,7 +151,7 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     import mol_paper as mp
 
     from .integrate import output_count
-    from .studies.paths import apply
+    from .studies.paths import application_order, apply
     from .studies.sweep import output_times
     for key in spec:
         if key not in BASE_KEYS:
@@ -188,6 +188,10 @@ def build_run(spec: dict, where=lambda k: k, where_set=None) -> Run:
     if not isinstance(changes, dict):
         raise UsageError(f"{where('set')} must be a table of path = value")
     run = (scene, mesh, solver, mp.TransportOptions())
+    try:
+        changes = application_order(changes)   # a whole medium before its fields
+    except ValueError as err:
+        raise UsageError(f"{where('set')}: {err}") from None
     for path, value in changes.items():   # one at a time, to name the one that fails
         try:
             run = apply(run[0], {path: value}, mesh=run[1], solver=run[2], options=run[3])
@@ -220,7 +224,7 @@ def _coating_hint(scene, path: str, where, where_set) -> str:
         return ""
     if path in ("sheet.coated_sides", "coated_sides"):
         return (f"; here: {where('coating')} top|bottom|both [{where('coating_medium')} "
-                f"NAME], or {where_set('coating', 'Coating')} before this change")
+                f"NAME], or {where_set('coating', 'Coating')}")
     if _coating_path(path) and "." in path.removeprefix("scene."):
         return (f"; here: {where('coating')} top|bottom|both [{where('coating_medium')} "
                 f"NAME] coats the sheet with a coating preset, whose fields this changes")
@@ -612,8 +616,8 @@ def cmd_sweep(args) -> int:
                        workers=workers, out=out, resume=resume,
                        progress=False if args.quiet else None)
     except OtherStudyFile as err:   # the way out the command line offers
-        raise UsageError(f"{err.reason}; use another file (study.out) or --no-resume "
-                         "(study.resume = false)") from None
+        raise UsageError(err.way_out("another file (study.out)",
+                                     "--no-resume (study.resume = false)")) from None
     except ValueError as err:   # e.g. an unreadable results file
         raise UsageError(str(err)) from None
     _report_sweep(result, names[0], csv_path, plot_path, say, table=not args.quiet)
@@ -625,7 +629,7 @@ def _check_cases(run: Run, specs: list[dict]) -> None:
     or an out-of-range value is a usage error naming the path and the value, as for
     ``--set`` (the Python :func:`~mol_paper.studies.sweep.sweep` instead records a bad
     value as that case's failure)."""
-    from .studies.paths import ParameterPathError, apply
+    from .studies.paths import ParameterPathError, application_order, apply
 
     def base(k):
         return f"base.{k}"
@@ -634,7 +638,11 @@ def _check_cases(run: Run, specs: list[dict]) -> None:
         return f'base.set."{p}" = {v!r}'
     for spec in specs:
         scene, mesh, solver, options = run.scene, run.mesh, run.solver, run.options
-        for path, value in spec.items():   # one at a time, to name the one that fails
+        try:
+            ordered = application_order(spec)   # as sweep applies them
+        except ParameterPathError as err:
+            raise UsageError(f"[vary]: {err}") from None
+        for path, value in ordered.items():   # one at a time, to name the one that fails
             try:
                 scene, mesh, solver, options = apply(scene, {path: value}, mesh=mesh,
                                                      solver=solver, options=options)
@@ -665,19 +673,26 @@ def _study_resume(study: dict) -> bool:
 
 def _study_outputs(study: dict, path: Path) -> tuple[Path, Path | None, Path | None]:
     """The results file, table and figure of a study file at ``path`` (relative to its
-    folder), checked: a known figure type, folders that exist."""
+    folder), checked: the results file ``.jsonl`` / ``.ndjson``, the table ``.csv``, a
+    known figure type, two different files, folders that exist."""
     from .formats import check_output_path
+    from .studies.sweep import RESULTS_SUFFIXES
     here = path.parent
     out = here / study.get("out", path.with_suffix(".jsonl").name)
     csv_path = here / study["csv"] if "csv" in study else None
     plot_path = here / study["plot"] if "plot" in study else None
+    if csv_path is not None and csv_path.resolve() == out.resolve():
+        raise UsageError(f"study.out and study.csv are the same file {study['csv']!r}: the "
+                         "results file (JSON lines, read again on resume) and the table "
+                         "must be two files")
     if plot_path is not None and plot_path.suffix.lower() not in _figure_suffixes():
         raise UsageError(f"study.plot = {study['plot']!r}: {_file_type(plot_path)}; give "
                          f"one of {', '.join(_figure_suffixes())}")
-    for key, p in (("out", out), ("csv", csv_path), ("plot", plot_path)):
+    for key, p, suffixes in (("out", out, RESULTS_SUFFIXES), ("csv", csv_path, (".csv",)),
+                             ("plot", plot_path, None)):
         if p is not None:   # folders are not created: a typo must not grow a tree
             try:
-                check_output_path(p, None, f"study.{key}")
+                check_output_path(p, suffixes, f"study.{key}")
             except ValueError as err:
                 raise UsageError(str(err)) from None
     return out, csv_path, plot_path
@@ -687,9 +702,12 @@ def _report_sweep(result, quantity: str, csv_path, plot_path, say, *, table: boo
     """Print a finished sweep's counts (failed cases on stderr) and table, write its CSV
     table and its figure of ``quantity`` where the study file asks for them."""
     from . import plots
-    wall = [r.wall_time for r in result if r.ok and math.isfinite(r.wall_time)]
-    say(f"  {len(result) - len(result.failed)} ok, {len(result.failed)} failed; "
-        f"case wall time total {sum(wall):.1f} s")
+    wall = [r.wall_time for r in result if math.isfinite(r.wall_time)]   # failed too
+    resumed = sum(r.resumed for r in result)
+    say(f"  {len(result) - len(result.failed)} ok, {len(result.failed)} failed"
+        + (f" ({resumed} read from the results file, {len(result) - resumed} run now)"
+           if resumed else "")
+        + f"; case wall time total {sum(wall):.3g} s")
     for r in result.failed:
         print(f"  failed case {r.index} {r.parameters}: {r.error}", file=sys.stderr)
     if table:

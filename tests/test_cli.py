@@ -15,6 +15,7 @@ import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.cli import main
+from mol_paper.studies.sweep import output_times
 
 SMALL = ["--nodes", "12", "--t-end", "0.02", "--outputs-per-decade", "10"]
 
@@ -177,16 +178,84 @@ workers = 1
     assert (tmp_path / "res" / "s.csv").read_text().startswith("case,coating.contact_angle_deg")
     assert main(["sweep", toml]) == 0                        # resumed: nothing to run
     assert len((tmp_path / "res" / "s.jsonl").read_text().splitlines()) == 2
+    assert "2 ok, 0 failed (2 read from the results file, 0 run now)" in \
+        capsys.readouterr().out
+
+
+def test_the_summary_counts_the_wall_time_of_failed_cases(tmp_path, capsys):
+    """The total is the sum of the cases' wall times in the results file, failed ones
+    too (it counted only the ok ones: "0.0 s" when every case failed)."""
+    toml = _study(tmp_path, BASE + """
+[vary]
+"solver.max_steps" = [2, 3]
+
+[study]
+quantities = ["t_penetration"]
+workers = 1
+""")
+    assert main(["sweep", toml]) == 1
+    line = next(x for x in capsys.readouterr().out.splitlines() if "wall time total" in x)
+    assert line.startswith("  0 ok, 2 failed; ")
+    rows = [json.loads(x) for x in (tmp_path / "study.jsonl").read_text().splitlines()]
+    total = sum(r["wall_time"] for r in rows)
+    assert total > 0 and line.endswith(f"case wall time total {total:.3g} s")
+
+
+def test_a_value_listed_twice_in_vary_is_a_usage_error(tmp_path, capsys):
+    toml = _study(tmp_path, BASE + "[vary]\n'paper.porosity' = [0.5, 0.5]\n")
+    _error(capsys, ["sweep", toml], "[vary]: parameter 'paper.porosity' lists 0.5 twice")
+    assert not (tmp_path / "study.jsonl").exists()
+
+
+def test_a_whole_medium_after_its_field_does_not_undo_it(tmp_path, capsys):
+    """``--set`` and ``[vary]`` apply a whole medium before its fields, as ``sweep``
+    does: ``--set coating.thickness=5e-6 --set coating=Coating`` is a 5 µm coating
+    (applied in the order given the preset put 15 µm back: paper wet at 0.07995 s
+    instead of 0.008497 s), and a [vary] case of MondiNF with porosity 0.3 has that
+    porosity."""
+    run = ["run", "immersion", "--coating", "both", "--nodes", "12", "--t-end", "0.2",
+           "--outputs-per-decade", "10"]
+
+    def line(*items):
+        assert main(run + [x for item in items for x in ("--set", item)]) == 0
+        return capsys.readouterr().out.split(": ", 1)[1].rsplit(";", 1)[0]   # no wall time
+    thin = line("coating.thickness=5e-6")
+    assert line("coating.thickness=5e-6", "coating=Coating") == thin
+    assert line("coating=Coating", "coating.thickness=5e-6") == thin
+    assert line() != thin and "paper wets at 0.008497 s" in thin
+    toml = _study(tmp_path, """
+[base]
+t_end = 0.02
+nodes = 12
+outputs_per_decade = 10
+
+[vary]
+"paper.porosity" = [0.3, 0.6]
+"paper" = ["MondiNF"]
+
+[study]
+quantities = ["strain_final"]
+workers = 1
+""")
+    assert main(["sweep", toml, "--quiet"]) == 0
+    rows = [json.loads(x) for x in (tmp_path / "study.jsonl").read_text().splitlines()]
+    for row, porosity in zip(rows, (0.3, 0.6), strict=True):
+        sol = mp.simulate(mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_NF,
+                                                                    porosity=porosity)), P.DW),
+                          0.02, t_eval=output_times(0.02, 10), mesh=mp.Mesh(12))
+        assert row["quantities"]["strain_final"] == sol.strain[-1]
 
 
 def test_a_results_file_of_another_study_names_the_command_line_way_out(tmp_path, capsys):
     """The refusal to resume from another study's results file names --no-resume and
-    study.out, not the Python API's resume=False."""
+    study.out, not the Python API's resume=False, and that --no-resume discards the
+    other study's cases."""
     vary = "[vary]\n'paper.porosity' = [0.4]\n[study]\nworkers = 1\n"
     assert main(["sweep", _study(tmp_path, BASE + vary), "--quiet"]) == 0
     other = _study(tmp_path, BASE.replace("t_end = 0.02", "t_end = 0.03") + vary)
     err = _error(capsys, ["sweep", other, "--quiet"], "holds cases of a different study",
-                 "use another file (study.out) or --no-resume (study.resume = false)")
+                 "use another file (study.out), or --no-resume (study.resume = false), "
+                 "which discards the 1 case in it")
     assert "resume=False" not in err
     assert main(["sweep", other, "--quiet", "--no-resume"]) == 0
 
@@ -261,6 +330,14 @@ out = "no/such/s.jsonl"
      ["study.plot", ".xyz"]),
     (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\ncsv = 'nope/t.csv'\n",
      ["study.csv", "does not exist"]),
+    # the results file holds JSON lines, the table CSV: names that say otherwise, or
+    # one file for both (the table overwrote the results; the next run failed), refused
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\nout = 'r.csv'\n",
+     ["study.out", "'.csv'", "use .jsonl"]),
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\ncsv = 't.nc'\n",
+     ["study.csv", "'.nc'", "use .csv"]),
+    (BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\nout = 's.csv'\ncsv = 's.csv'\n",
+     ["study.out and study.csv are the same file 's.csv'"]),
     ("[base\nx=1", ["not valid TOML"]),
 ])
 def test_study_file_errors_name_the_key(tmp_path, capsys, text, fragments):

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
+from ..text import brief
 from .validation import check_range as _check
 
 if TYPE_CHECKING:   # annotations only: mol_paper.laws builds on this package
@@ -281,9 +282,9 @@ class Sheet:
 
     def __post_init__(self) -> None:
         if not isinstance(self.paper, Medium):
-            raise ValueError(f"Sheet.paper = {self.paper!r} must be a Medium")
+            raise ValueError(f"Sheet.paper = {brief(self.paper)} must be a Medium")
         if self.coating is not None and not isinstance(self.coating, Medium):
-            raise ValueError(f"Sheet.coating = {self.coating!r} must be a Medium or None "
+            raise ValueError(f"Sheet.coating = {brief(self.coating)} must be a Medium or None "
                              "(a preset by name: mol_paper.presets.coating(name))")
         if self.coating is not None:
             self._check_coating()

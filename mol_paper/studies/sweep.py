@@ -8,7 +8,9 @@
 ...                  t_end=1.0, quantities=["t_penetration"], out="coating.jsonl")
 >>> study.to_csv("coating.csv")
 
-Parameter paths (dotted; applied to the base scene in the order given) are the
+Parameter paths (dotted; applied to the base scene whole object first: a case
+``{"coating.thickness": 5e-6, "coating": "Coating"}`` is the Coating preset 5 µm thick,
+in either key order, see :func:`~mol_paper.studies.paths.application_order`) are the
 grammar of :mod:`mol_paper.studies.paths`, shared with :func:`mol_paper.calibrate`
 and ``mol-paper run --set`` (:data:`~mol_paper.studies.paths.PATH_FAMILIES` lists
 them): ``paper.<field>``, ``coating.<field>``, ``liquid.<field>``,
@@ -57,7 +59,7 @@ from ..problem import presets
 from ..problem.parameters import Liquid, Medium
 from ..problem.scenes import scene_type
 from ..problem.serialise import scene_to_dict, to_json
-from ..text import count
+from ..text import brief, count
 from ..transport.mesh import Mesh
 from ..transport.options import TransportOptions
 from .paths import (
@@ -66,27 +68,41 @@ from .paths import (
     apply,
     parameter_unit,
     parse_bool,
+    reordered,
 )
 
 __all__ = ["sweep", "cases", "apply", "SweepResult", "CaseRecord", "output_times",
            "OtherStudyFile", "ParameterPathError", "PATH_FAMILIES", "parse_bool",
-           "parameter_unit"]
+           "parameter_unit", "RESULTS_SUFFIXES"]
+
+
+#: The suffixes of a results file (any case): it holds JSON lines, one case a line.
+RESULTS_SUFFIXES = {".jsonl": "JSON lines, one case a line", ".ndjson": "the same"}
 
 
 class OtherStudyFile(ValueError):
-    """The results file holds cases of another study. ``reason`` says how they differ;
-    the message adds the way out in Python (another ``out``, or ``resume=False``)."""
+    """The results file holds cases of another study. ``reason`` says how they differ,
+    ``n_cases`` how many cases the file holds; the message adds the ways out in Python
+    (another ``out``, or ``resume=False``, which empties the file) and what the second
+    costs (:meth:`way_out` words them for another caller)."""
 
-    def __init__(self, reason: str):
-        super().__init__(f"{reason}; use another file or resume=False")
-        self.reason = reason
+    def __init__(self, reason: str, n_cases: int):
+        self.reason, self.n_cases = reason, n_cases
+        super().__init__(self.way_out("another file", "resume=False"))
+
+    def way_out(self, other_file: str, fresh: str) -> str:
+        """The message with the ways out named ``other_file`` and ``fresh``."""
+        return (f"{self.reason}; use {other_file}, or {fresh}, which discards the "
+                f"{count(self.n_cases, 'case')} in it")
 
 
 def cases(parameters: dict, mode: str = "product") -> list[dict]:
     """The cases of a study: ``[{path: value}, ...]``.
 
     ``mode="product"``: every combination (first path varies slowest);
-    ``"zip"``: the i-th values together (all lists of equal length).
+    ``"zip"``: the i-th values together (all lists of equal length). Two cases that
+    are the same (a value listed twice, ``[0.5, 0.5]``; ``P.DW`` and ``"DW"``) are
+    refused with a ``ValueError``: the second would only repeat the first.
     """
     if not isinstance(parameters, dict) or not parameters:
         raise ValueError("parameters must be a non-empty dict {path: [values, ...]}")
@@ -107,7 +123,30 @@ def cases(parameters: dict, mode: str = "product") -> list[dict]:
         combos = zip(*values.values(), strict=True)
     else:
         raise ValueError(f"mode = {mode!r} must be 'product' or 'zip'")
-    return [dict(zip(values, c, strict=True)) for c in combos]
+    specs = [dict(zip(values, c, strict=True)) for c in combos]
+    _refuse_repeats(values, specs, mode)
+    return specs
+
+
+def _refuse_repeats(values: dict, specs: list[dict], mode: str) -> None:
+    """``ValueError`` if two cases are the same (by their keys, so ``0`` and ``0.0``,
+    a preset and its name are the same), naming the value listed twice."""
+    first = {}
+    for i, spec in enumerate(specs):
+        j = first.setdefault(_case_key({p: _label(v) for p, v in spec.items()}), i)
+        if j == i:
+            continue
+        if mode == "product":
+            for path, vs in values.items():
+                labels = [_case_key({path: _label(v)}) for v in vs]
+                if len(set(labels)) < len(labels):
+                    value = next(v for k, v in zip(labels, vs, strict=True)
+                                 if labels.count(k) > 1)
+                    raise ValueError(f"parameter {path!r} lists {_label(value)!r} twice: "
+                                     "give each value once (a case is run once)")
+        raise ValueError(f"cases {j} and {i} are the same, "
+                         f"{ {p: _label(v) for p, v in spec.items()} }: give each "
+                         "combination once (a case is run once)")
 
 
 def _label(value):
@@ -149,6 +188,8 @@ class CaseRecord:
     warnings: list = field(default_factory=list)
     solution: object = None
     key: str = ""
+    #: read from the results file (finished by an earlier run), not computed now
+    resumed: bool = False
 
     @property
     def ok(self) -> bool:
@@ -209,9 +250,11 @@ class SweepResult:
                          f"quantities {self.quantities}")
 
     def to_csv(self, path) -> Path:
-        """Write one row per case: parameters, quantities, status, error, wall time."""
+        """Write one row per case: parameters, quantities, status, error, wall time;
+        returns the path. ``path`` must end in ``.csv`` (any case) and its folder must
+        exist (``ValueError``)."""
         import csv
-        path = Path(path)
+        path = check_output_path(path, (".csv",), "path")
         rows = self.rows()
         header = (["case", *self.parameters, *self.quantities, "status", "error",
                    "wall_time", "warnings"])
@@ -221,6 +264,32 @@ class SweepResult:
             for r in rows:
                 w.writerow(r)
         return path
+
+    @classmethod
+    def load(cls, path) -> SweepResult:
+        """The study in a results file (``sweep(..., out=path)``): one record per case
+        in it, in case order, with its parameters' labels, quantities (nan where null),
+        status, error, wall time and warnings, as the study returned them; no
+        solutions (they are beside it, ``<out>.solutions/``, for ``sweep`` to resume).
+        ``ValueError`` for a file that is not a results file or holds several studies.
+        A torn last line (an interrupted write) is left out, as on resume."""
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise ValueError(f"{path}: cannot read it ({err.strerror})") from None
+        rows = _rows(path, text.splitlines())
+        studies = {row.get("study") for row in rows.values()}
+        if len(studies) > 1:
+            raise ValueError(f"{path} holds cases of {len(studies)} studies")
+        records = sorted((CaseRecord(
+            row.get("case", -1), row.get("parameters", {}), row.get("status", ""),
+            {n: _num(v) for n, v in row.get("quantities", {}).items()}, row.get("error", ""),
+            _num(row.get("wall_time")), row.get("warnings", []), key=key, resumed=True)
+            for key, row in rows.items()), key=lambda r: r.index)
+        params = dict.fromkeys(p for r in records for p in r.parameters)
+        names = dict.fromkeys(n for r in records for n in r.quantities)
+        return cls(records, params, names, studies.pop() if studies else "")
 
     def to_dataframe(self):
         """The table as a :class:`pandas.DataFrame` (needs pandas)."""
@@ -269,12 +338,19 @@ def _failed(names, error, wall=math.nan, msgs=()):
 # The fingerprint and the case keys are identities: they keep the encoding they were
 # first written with (Python's JSON with Infinity), so that older results files resume.
 
-def _fingerprint(base, t_end, t_eval, solver, mesh, options) -> str:
-    blob = to_json(dict(scene=scene_to_dict(base), t_end=t_end,
-                        t_eval=None if t_eval is None else np.asarray(t_eval).tolist(),
-                        solver=[type(solver).__name__, dataclasses.asdict(solver)],
-                        mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options)),
-                   strict=False)
+def _fingerprint(base, t_end, t_eval, solver, mesh, options, reordered=False) -> str:
+    """The study's identity. ``reordered``: some case gives a whole object after one
+    of its fields (:func:`~mol_paper.studies.paths.reordered`); such a study meant
+    something else before changes were applied whole object first, so its
+    fingerprint differs from the one it had then (a results file written then holds
+    wrong numbers and is not resumed); every other study keeps its fingerprint."""
+    settings = dict(scene=scene_to_dict(base), t_end=t_end,
+                    t_eval=None if t_eval is None else np.asarray(t_eval).tolist(),
+                    solver=[type(solver).__name__, dataclasses.asdict(solver)],
+                    mesh=dataclasses.asdict(mesh), options=dataclasses.asdict(options))
+    if reordered:
+        settings["applied"] = "whole objects before their fields"
+    blob = to_json(settings, strict=False)
     return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
 
@@ -315,9 +391,11 @@ class _ResultsFile:
         os.replace(tmp, self.path)
 
 
-def _read_done(out: Path, fingerprint: str) -> tuple[dict, _ResultsFile]:
+def _read_done(out: Path, fingerprint: str, before_order: str | None = None
+               ) -> tuple[dict, _ResultsFile]:
     """Finished cases already in ``out``: ``(key → row, the file)``; the last row of a
-    key wins.
+    key wins. ``before_order``: the fingerprint this study had before a whole object
+    was applied before its fields (a file of it is refused as holding wrong numbers).
 
     A torn last line (a write interrupted) is dropped, and a file that held several
     lines of one case (written before a case replaced its line) is rewritten with
@@ -328,6 +406,33 @@ def _read_done(out: Path, fingerprint: str) -> tuple[dict, _ResultsFile]:
         return done, results
     lines = out.read_text().splitlines()
     compact = False
+    for line, row in _parsed(out, lines):
+        if row is None:   # a torn last line
+            compact = True
+            break
+        if before_order is not None and row.get("study") == before_order:
+            raise OtherStudyFile(
+                f"{out} holds cases of this study computed when changes were applied in "
+                "the order given: a field given before its whole medium, liquid or "
+                "initial state (e.g. 'coating.thickness' before 'coating') was undone by "
+                "it, so its numbers are wrong", _count_cases(lines))
+        if row.get("study") != fingerprint:
+            raise OtherStudyFile(
+                f"{out} holds cases of a different study (fingerprint "
+                f"{row.get('study')!r}, this study {fingerprint!r}: base scene, t_end, "
+                "output times, solver, mesh or options differ)", _count_cases(lines))
+        compact |= row["key"] in done
+        done[row["key"]] = row
+        results.lines[row["key"]] = line
+    if compact:
+        results.rewrite()
+    return done, results
+
+
+def _parsed(out: Path, lines: list[str]):
+    """``(line, row)`` of each non-blank line of a results file; ``row``
+    None for a last line that is not JSON (torn by an interrupted write);
+    ``ValueError`` for any other line that is not a case's record."""
     for n, line in enumerate(lines, 1):
         if not line.strip():
             continue
@@ -335,22 +440,28 @@ def _read_done(out: Path, fingerprint: str) -> tuple[dict, _ResultsFile]:
             row = json.loads(line)
         except json.JSONDecodeError:
             if n == len(lines):
-                compact = True
-                break
+                yield line, None
+                return
             raise ValueError(f"{out}: line {n} is not JSON; not a sweep file?") from None
         if not isinstance(row, dict) or "key" not in row:
             raise ValueError(f"{out}: line {n} is not a sweep record; not a sweep file?")
-        if row.get("study") != fingerprint:
-            raise OtherStudyFile(
-                f"{out} holds cases of a different study (fingerprint "
-                f"{row.get('study')!r}, this study {fingerprint!r}: base scene, t_end, "
-                "output times, solver, mesh or options differ)")
-        compact |= row["key"] in done
-        done[row["key"]] = row
-        results.lines[row["key"]] = line
-    if compact:
-        results.rewrite()
-    return done, results
+        yield line, row
+
+
+def _rows(out: Path, lines: list[str]) -> dict:
+    """``key → row`` of a results file's lines, the last row of a key."""
+    return {row["key"]: row for _, row in _parsed(out, lines) if row is not None}
+
+
+def _count_cases(lines: list[str]) -> int:
+    """How many cases (distinct keys) the lines of a results file hold."""
+    keys = set()
+    for line in lines:
+        try:
+            keys.add(json.loads(line)["key"])
+        except (json.JSONDecodeError, KeyError, TypeError):
+            pass
+    return len(keys)
 
 
 def _worker_init() -> None:
@@ -399,7 +510,11 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
         The scene every case starts from.
     parameters : dict
         ``{path: [values, ...]}``; paths of :mod:`mol_paper.studies.paths`; values may be
-        presets or preset names (``"liquid": [P.DW, "ML1"]``).
+        presets or preset names (``"liquid": [P.DW, "ML1"]``). Each case applies a
+        whole medium, liquid or initial state before its fields
+        (:func:`~mol_paper.studies.paths.application_order`), so a case means "this
+        medium with this field value" whatever the order of the keys; the key order
+        only sets the order of the cases (the first path varies slowest).
     t_end : float
         Simulated time of every case [s].
     mode : {"product", "zip"}
@@ -422,7 +537,9 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
         Worker processes of the default pool.
     out : path, optional
         JSON-lines file: one line per finished case (the latest), written at once.
-        Its folder must exist (``ValueError`` before anything runs).
+        Its name must end in ``.jsonl`` or ``.ndjson`` (any case,
+        :data:`RESULTS_SUFFIXES`) and its folder must exist (``ValueError`` before
+        anything runs).
     resume : bool
         Skip the cases already finished in ``out`` (False: start ``out`` afresh).
     keep_solutions : bool
@@ -438,38 +555,54 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     SweepResult
     """
     names = check_names(quantities)
-    t_eval, solver, mesh, options = _settings(base, t_end, t_eval, solver, mesh, options,
-                                              workers)
+    t_eval, solver, mesh, options = _settings(base, parameters, t_end, t_eval, solver, mesh,
+                                              options, workers, executor, resume,
+                                              keep_solutions, out)
     specs = cases(parameters, mode)
     runs, labels = _build_cases(base, specs, mesh, solver, options)
-    fingerprint = _fingerprint(base, t_end, t_eval, solver, mesh, options)
+    settings = (base, t_end, t_eval, solver, mesh, options)
+    fingerprint = _fingerprint(*settings, reordered=any(map(reordered, specs)))
+    before = _fingerprint(*settings)   # as applied in the order given
     keys = [_case_key(lab) for lab in labels]
-    out = None if out is None else check_output_path(out, None, "out")
-    book = _Book(labels, keys, names, fingerprint, out, resume, keep_solutions)
-    todo = [i for i, r in enumerate(book.records) if r is None]
-
-    book.bar = _progress(len(specs), len(specs) - len(todo), progress)
-    for i in todo:
-        if isinstance(runs[i], ValueError):
-            book.finish(i, _failed(names, f"ValueError: {runs[i]}", 0.0))
-    todo = [i for i in todo if not isinstance(runs[i], ValueError)]
+    out = None if out is None else check_output_path(out, RESULTS_SUFFIXES, "out")
+    book = _Book(labels, keys, names, fingerprint, out, resume, keep_solutions,
+                 None if before == fingerprint else before)
 
     def args(i):
         scene, m, s, o = runs[i]
         return (scene, t_end, t_eval, s, m, o, names, keep_solutions)
 
+    _run_cases(book, runs, args, executor, workers, progress)
+    return SweepResult([r for r in book.records if r is not None], list(parameters), names,
+                       fingerprint)
+
+
+def _run_cases(book, runs, args, executor, workers, progress) -> None:
+    """Run the cases of ``book`` not finished yet (``runs[i]``: the case's built run, or
+    the ValueError of a bad value, recorded as its failure without running) through
+    :func:`_execute`, with a progress bar."""
+    names = book.names
+    todo = [i for i, r in enumerate(book.records) if r is None]
+    book.bar = _progress(len(book.records), len(book.records) - len(todo), progress)
+    for i in todo:
+        if isinstance(runs[i], ValueError):
+            book.finish(i, _failed(names, f"ValueError: {runs[i]}", 0.0))
+    todo = [i for i in todo if not isinstance(runs[i], ValueError)]
     try:
         _execute(todo, args, book.finish, executor, workers, names)
     finally:
         if book.bar is not None:
             book.bar.close()
-    return SweepResult([r for r in book.records if r is not None], list(parameters), names,
-                       fingerprint)
 
 
-def _settings(base, t_end, t_eval, solver, mesh, options, workers) -> tuple:
+def _settings(base, parameters, t_end, t_eval, solver, mesh, options, workers, executor,
+              resume, keep_solutions, out) -> tuple:
     """The checked settings shared by every case of :func:`sweep`, defaults filled in:
-    ``(t_eval, solver, mesh, options)``."""
+    ``(t_eval, solver, mesh, options)``. An error that every case would fail with the
+    same way (output times beyond t_end, a kink smoothing IDA cannot follow that no
+    case changes, a bad executor) is the study's: ``ValueError`` before anything runs
+    or is written."""
+    from ..simulate import check_output_times, check_rounding
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r} must be a positive finite number of seconds")
     scene_type(base, "base")   # ValueError for anything but a registered scene type
@@ -478,9 +611,24 @@ def _settings(base, t_end, t_eval, solver, mesh, options, workers) -> tuple:
         raise ValueError(f"solver = {solver!r} must be IDA or BackwardEuler")
     mesh = Mesh() if mesh is None else mesh
     options = TransportOptions() if options is None else options
-    t_eval = output_times(float(t_end)) if t_eval is None else np.asarray(t_eval, float)
+    t_eval = output_times(float(t_end)) if t_eval is None else check_output_times(t_eval,
+                                                                                 t_end)
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise ValueError(f"workers = {workers!r} must be a positive integer")
+    if not isinstance(resume, bool):
+        raise ValueError(f"resume = {resume!r} must be True or False")
+    if executor is not None and not (_is_dask_client(executor)
+                                     or isinstance(executor, cf.Executor)):
+        raise ValueError(f"executor = {brief(executor)} must be a concurrent.futures."
+                         "Executor or a dask.distributed Client")
+    if not any(p.split(".")[0] in ("solver", "options") for p in parameters):
+        check_rounding(solver, options)   # else every case would fail with it
+    if keep_solutions and out is not None:
+        from ..io import require_xarray
+        try:
+            require_xarray()
+        except ImportError as err:
+            raise ValueError(f"keep_solutions with out = {str(out)!r}: {err}") from None
     return t_eval, solver, mesh, options
 
 
@@ -507,9 +655,10 @@ class _Book:
     """The records of a study: those resumed from its results file, and each finished
     case, written to the file (and its solution beside it) at once."""
 
-    def __init__(self, labels, keys, names, fingerprint, out, resume, keep_solutions):
+    def __init__(self, labels, keys, names, fingerprint, out, resume, keep_solutions,
+                 before_order=None):
         self.labels, self.keys, self.names = labels, keys, names
-        self.fingerprint, self.out = fingerprint, out
+        self.fingerprint, self.before_order, self.out = fingerprint, before_order, out
         self.records: list[CaseRecord | None] = [None] * len(keys)
         self.results = None
         self.sol_dir = None if out is None or not keep_solutions else Path(f"{out}.solutions")
@@ -520,7 +669,7 @@ class _Book:
 
     def _resume(self, resume, keep_solutions) -> None:
         if resume:
-            done, self.results = _read_done(self.out, self.fingerprint)
+            done, self.results = _read_done(self.out, self.fingerprint, self.before_order)
         else:
             done, self.results = {}, _ResultsFile(self.out)
             self.out.write_text("")
@@ -532,7 +681,7 @@ class _Book:
                 rec = CaseRecord(i, self.labels[i], "ok", {n: _num(row["quantities"].get(n))
                                                            for n in names},
                                  row.get("error", ""), _num(row.get("wall_time")),
-                                 row.get("warnings", []), key=key)
+                                 row.get("warnings", []), key=key, resumed=True)
                 if keep_solutions:
                     rec.solution = _load_solution(self.sol_dir, key)
                     if rec.solution is None:
@@ -576,9 +725,6 @@ def _execute(todo, args, finish, executor, workers, names) -> None:
                                           initializer=_worker_init)
     elif _is_dask_client(executor):
         executor = executor.get_executor()
-    elif not isinstance(executor, cf.Executor):
-        raise ValueError(f"executor = {executor!r} must be a concurrent.futures."
-                         "Executor or a dask.distributed Client")
     try:
         futures = {executor.submit(_run_case, *args(i)): i for i in todo}
         for fut in cf.as_completed(futures):

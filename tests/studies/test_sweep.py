@@ -51,6 +51,20 @@ def test_product_and_zip_cases():
         cases({"a": []})
 
 
+@pytest.mark.parametrize("grid, mode, match", [
+    ({"paper.porosity": [0.5, 0.5]}, "product", "'paper.porosity' lists 0.5 twice"),
+    ({"dose": [0, 0.0], "face": ["top"]}, "product", "'dose' lists 0 twice"),
+    ({"liquid": [P.DW, "DW"]}, "product", "'liquid' lists 'DW' twice"),
+    ({"a": [1, 1], "b": [2, 2]}, "zip", r"cases 0 and 1 are the same, \{'a': 1, 'b': 2\}"),
+])
+def test_a_case_listed_twice_is_refused(grid, mode, match):
+    """A repeated case would be run twice (and its second run would replace the first
+    in the results file): refused, naming the value."""
+    with pytest.raises(ValueError, match=match):
+        cases(grid, mode)
+    assert len(cases({"a": [1, 1], "b": [2, 3]}, "zip")) == 2   # repeats in zip are fine
+
+
 def test_apply_paths():
     scene, mesh, solver, options = apply(
         CURL, {"paper.porosity": 0.5, "coating.contact_angle_deg": 30, "liquid": "DW",
@@ -114,15 +128,38 @@ def test_quantities_are_pure_functions_of_a_solution(coated_solution):
     (dict(solver="ida"), "solver = 'ida' must be IDA or BackwardEuler"),
     (dict(workers=0), "workers = 0 must be a positive integer"),
     (dict(workers=1.5), "workers = 1.5"),
+    # settings every case would fail with the same way: the study's error, raised once
+    (dict(t_eval=[0.0, 0.01, 0.05]), r"t_eval .*\[0, t_end\]: its last time 0.05 s is "
+                                     r"beyond t_end = 0.02 s"),
+    (dict(t_eval=[0.0, 0.01, 0.005]), "t_eval .*do not increase strictly"),
+    (dict(options=mp.TransportOptions(kink_smoothing=0.001)),
+     "kink_smoothing = 0.001 is below 0.003"),
+    (dict(executor=object()), "executor = <object object at .*> must be a concurrent"),
+    (dict(resume="no"), "resume = 'no' must be True or False"),
 ])
-def test_sweep_settings_are_checked_before_anything_runs(kw, match):
+def test_sweep_settings_are_checked_before_anything_runs(kw, match, tmp_path):
+    """Refused before any case runs or the results file is touched (a bad executor
+    with resume=False emptied the file first; a t_eval beyond t_end failed every case)."""
+    out = tmp_path / "s.jsonl"
+    out.write_text("kept\n")
     with pytest.raises(ValueError, match=match):
-        mp.sweep(PLAIN, {"paper.porosity": [0.4]}, **{"t_end": T_END, **kw})
+        mp.sweep(PLAIN, {"paper.porosity": [0.4, 0.5]},
+                 **{"t_end": T_END, "workers": 1, "mesh": MESH, "out": out, "resume": False,
+                    **kw})
+    assert out.read_text() == "kept\n"
     with pytest.raises(ValueError, match="base"):
         mp.sweep(PLAIN.sheet, {"paper.porosity": [0.4]}, t_end=T_END)
 
 
 # ---------------------------------------------------------------- running studies
+
+def test_a_setting_a_case_changes_is_checked_per_case():
+    """A kink smoothing IDA cannot follow is the study's error only when no case
+    changes the solver or the options; else it is the failure of the cases it is."""
+    r = mp.sweep(PLAIN, {"options.kink_smoothing": [0.001, 0.01]}, t_end=T_END,
+                 t_eval=T_EVAL, mesh=MESH, workers=1, quantities=["strain_final"])
+    assert [rec.ok for rec in r] == [False, True] and "0.001 is below" in r[0].error
+
 
 def test_serial_study_equals_direct_runs():
     r = mp.sweep(PLAIN, {"liquid": [P.DW, "ML4"]}, mode="zip", t_end=T_END, t_eval=T_EVAL,
@@ -133,6 +170,51 @@ def test_serial_study_equals_direct_runs():
                           mesh=MESH)
         assert rec.ok and rec.quantities["strain_final"] == sol.strain[-1]
     assert r.column("strain_final")[1] < r.column("strain_final")[0]   # ML4 is slower
+
+
+@pytest.mark.parametrize("base, grid, scenes, name", [
+    (COATED, {"coating.thickness": [5e-6, 15e-6], "coating": ["Coating"]},
+     [mp.Immersion(mp.Sheet(P.MONDI_CF, dataclasses.replace(P.COATING, thickness=h),
+                            "both"), P.DW) for h in (5e-6, 15e-6)], "t_penetration"),
+    (PLAIN, {"paper.porosity": [0.3, 0.6], "paper": ["MondiNF"], "liquid.viscosity": [2e-3],
+             "liquid": ["DW"]},
+     [mp.Immersion(mp.Sheet(dataclasses.replace(P.MONDI_NF, porosity=e)),
+                   dataclasses.replace(P.DW, viscosity=2e-3)) for e in (0.3, 0.6)],
+     "strain_final"),
+])
+def test_a_whole_medium_listed_after_its_field_does_not_undo_it(base, grid, scenes, name):
+    """A case means "this medium with this field value" in either key order: a whole
+    medium (liquid) is applied before its fields. Applied in the order given, the
+    coating preset put its 15 µm back over 5 µm (both cases 0.0853 s at 30 nodes,
+    labelled 5 and 15 µm) and MondiNF its own porosity over 0.3 and 0.6."""
+    kw = dict(t_end=0.2, t_eval=output_times(0.2, 10), mesh=MESH, workers=1,
+              quantities=[name])
+    given = mp.sweep(base, grid, **kw)
+    backwards = mp.sweep(base, dict(reversed(grid.items())), **kw)
+    direct = [mp.simulate(s, 0.2, t_eval=output_times(0.2, 10), mesh=MESH) for s in scenes]
+    want = [quantities.evaluate(sol, [name])[name] for sol in direct]
+    assert np.all(np.isfinite(want)) and want[0] != want[1]   # the field matters
+    assert list(given.column(name)) == want                   # exact: the same runs
+    assert sorted(backwards.column(name)) == sorted(want)     # (another case order)
+
+
+def test_a_results_file_from_before_the_order_rule_is_not_resumed(tmp_path):
+    """A results file written when the paths were applied in the order given holds
+    wrong numbers for a study that gives a field before its whole medium: it is refused
+    (with why), not resumed; a study whose order did not matter resumes as before."""
+    out = tmp_path / "s.jsonl"
+    kw = dict(t_end=T_END, t_eval=T_EVAL, mesh=MESH, workers=1, out=out,
+              quantities=["strain_final"])
+    grid = {"coating.thickness": [5e-6], "coating": ["Coating"]}
+    old = sweep._fingerprint(COATED, T_END, T_EVAL, mp.IDA(), MESH, mp.TransportOptions())
+    new = mp.sweep(COATED, grid, **kw)
+    assert new.fingerprint != old
+    out.write_text(out.read_text().replace(new.fingerprint, old))   # as written then
+    with pytest.raises(sweep.OtherStudyFile, match="applied in the order given.*wrong"):
+        mp.sweep(COATED, grid, **kw)
+    kept = mp.sweep(COATED, {"coating": ["Coating"], "coating.thickness": [5e-6]},
+                    **{**kw, "out": tmp_path / "t.jsonl"})
+    assert kept.fingerprint == old    # the order given is the order applied: unchanged
 
 
 def test_a_study_varies_the_coated_face():
@@ -191,7 +273,8 @@ def test_resume_skips_finished_cases(tmp_path):
     assert "NaN" not in out.read_text() and '"t_fiber_50": null' in out.read_text()
     assert len(out.read_text().splitlines()) == 3
     # a different study in the same file is refused
-    with pytest.raises(ValueError, match="different study"):
+    with pytest.raises(ValueError, match="different study.*use another file, or "
+                                         "resume=False, which discards the 3 cases in it"):
         mp.sweep(PLAIN, grid, **{**kw, "t_end": 2 * T_END})
     fresh = mp.sweep(PLAIN, {"paper.porosity": [0.4]}, **{**kw, "resume": False})
     assert len(fresh) == 1 and len(out.read_text().splitlines()) == 1
@@ -257,6 +340,29 @@ def _lines(out):
     return [json.loads(x) for x in out.read_text().splitlines()]
 
 
+def test_a_results_file_loads_as_the_study_it_holds(tmp_path):
+    """``SweepResult.load(out)`` reads back what the study returned: parameters,
+    quantities (nan where null), status, error, wall time, in case order."""
+    out = tmp_path / "s.jsonl"
+    study = mp.sweep(PLAIN, {"paper.porosity": [0.4, 0.5], "solver.max_steps": [500000, 3]},
+                     t_end=T_END, t_eval=T_EVAL, mesh=MESH, workers=1, out=out,
+                     quantities=["strain_final", "t_fiber_50"])
+    loaded = mp.SweepResult.load(out)
+    assert loaded.parameters == study.parameters and loaded.quantities == study.quantities
+    assert loaded.fingerprint == study.fingerprint and len(loaded) == 4
+    assert (loaded.to_csv(tmp_path / "a.csv").read_text()
+            == study.to_csv(tmp_path / "b.csv").read_text())   # the same table
+    assert [r.ok for r in loaded] == [True, False, True, False]
+    np.testing.assert_array_equal(loaded.column("t_fiber_50"), study.column("t_fiber_50"))
+    assert np.isnan(loaded.column("t_fiber_50")).all()   # null in the file
+    assert all(r.resumed for r in loaded) and not any(r.resumed for r in study)
+    out.write_text(out.read_text()[:-20])   # torn last line: left out, as on resume
+    assert len(mp.SweepResult.load(out)) == 3
+    (tmp_path / "t.csv").write_text("case,x\n0,1\n")
+    with pytest.raises(ValueError, match="line 1 is not JSON"):
+        mp.SweepResult.load(tmp_path / "t.csv")
+
+
 def test_results_file_holds_one_line_per_case_the_latest(tmp_path):
     # case 1 fails in its worker (3 steps are too few) and is run again on every resume
     out = tmp_path / "s.jsonl"
@@ -301,6 +407,20 @@ def test_an_interrupted_rewrite_leaves_the_old_file(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         mp.sweep(PLAIN, grid, **kw)                           # reruns the failed case
     assert out.read_text() == before
+
+
+@pytest.mark.parametrize("name", ["s.csv", "s.nc", "s.json", "s"])
+def test_a_results_file_is_named_for_json_lines(tmp_path, name):
+    """``out`` ends in .jsonl or .ndjson (what it holds), a table in .csv: refused
+    before anything runs (a .csv results file was written as JSON lines)."""
+    with pytest.raises(ValueError, match=f"out = .*{name}'.*use .jsonl"):
+        mp.sweep(PLAIN, {"paper.porosity": [0.4]}, t_end=T_END, workers=1,
+                 out=tmp_path / name)
+    assert list(tmp_path.iterdir()) == []
+    r = mp.sweep(PLAIN, {"paper.porosity": [0.4]}, t_end=T_END, t_eval=T_EVAL, mesh=MESH,
+                 workers=1, out=tmp_path / "s.NDJSON", quantities=["strain_final"])
+    with pytest.raises(ValueError, match="path = .*t.nc'.*use .csv"):
+        r.to_csv(tmp_path / "t.nc")
 
 
 def test_out_in_a_missing_folder_is_refused_before_running(tmp_path):
@@ -401,6 +521,21 @@ def test_plot_sweep_tells_a_case_without_a_value_from_a_failed_one(coating_study
     assert "failed (1, no value)" in labels
     assert "ran, t_penetration not reached (1)" in labels
     plt.close("all")
+
+
+def test_plot_sweep_refuses_a_quantity_the_study_did_not_compute(coating_study):
+    """The default quantity, t_penetration, of a study that computed other ones is
+    refused naming them (it was drawn as "ran, t_penetration not reached" for every
+    case), as ``column`` refuses it."""
+    study = mp.SweepResult(
+        [dataclasses.replace(r, quantities={"strain_final": 0.01}) for r in coating_study],
+        coating_study.parameters, ["strain_final"])
+    for call in (lambda: plots.plot_sweep(study), lambda: study.column("t_penetration")):
+        with pytest.raises(ValueError, match="'t_penetration'.*strain_final"):
+            call()
+    with pytest.raises(ValueError, match=r"did not compute 't_fiber_50'; its quantities "
+                                         r"are \['t_penetration'\]"):
+        plots.plot_sweep(coating_study, "t_fiber_50")
 
 
 def test_plot_sweep_keeps_order_and_colours_and_marks_failed_cases(coating_study):
