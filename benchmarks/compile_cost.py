@@ -64,8 +64,10 @@ def per_function(code) -> dict:
     """One cold first run of the code at ``code`` with the compile listener."""
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, PYTHONPATH=str(code), NUMBA_CACHE_DIR=cache)
+        # run in the cache folder: ``python -c`` puts the working directory first on
+        # sys.path, so from a checkout's root it would import that checkout, not ``code``
         out = subprocess.run([sys.executable, "-c", PROBE], env=env, capture_output=True,
-                             text=True, check=True, timeout=900)
+                             text=True, check=True, timeout=900, cwd=cache)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

@@ -71,7 +71,10 @@ def compile_time(code) -> list[tuple[float, float]]:
         for _ in range(2):
             t0 = time.perf_counter()
             r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            subprocess.run([sys.executable, "-c", probe], env=env, check=True, timeout=900)
+            # in the cache folder: ``python -c`` puts the working directory first on
+            # sys.path, so from a checkout's root it would import that checkout
+            subprocess.run([sys.executable, "-c", probe], env=env, check=True, timeout=900,
+                           cwd=cache)
             r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
             out.append((time.perf_counter() - t0,
                         r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime))
