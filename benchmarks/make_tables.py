@@ -1409,7 +1409,8 @@ def stress_invariants(results: pathlib.Path) -> str:
         "all outputs and positions | [0, 1] within 1e-12 (round-off) | "
         + both(lambda rows: max(beyond(r) for r in rows)) + " outside [0, 1] |",
         "| uptake monotone | largest decrease of `absorbed_volume` between outputs | ≤ 1e-6 of "
-        "the final absorbed volume | "
+        "the final absorbed volume (with IDA max(1e-6, 0.1 atol): overfull fibers hand "
+        "back IDA's overshoot) | "
         + both(lambda rows: max(_float(r["uptake_drop"]) for r in rows)) + " |",
         f"| finite | every field, strain and curvature | no NaN or inf | {counts} completed "
         "runs pass every check |",

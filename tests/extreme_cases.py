@@ -14,8 +14,10 @@ read from the simulator's own checks:
   storage holds beyond full pores) equals the absorbed volume to ``MASS_BALANCE`` of
   the final absorbed volume, at every output;
 * saturations in [0, 1] up to ``ROUND_OFF``;
-* the absorbed volume never decreases by more than ``UPTAKE_DROP`` of its final value
-  (liquid only enters: the faces are held at p_c = 0 and the sheet is drier inside);
+* the absorbed volume never decreases between outputs by more than
+  :func:`uptake_allowance` of its final value (liquid only enters: the faces are held at
+  p_c = 0 and the sheet is drier inside; IDA may overfill the fibers by its ``atol``,
+  which they hand back);
 * every field finite, the run reached t_end, and no case took more than ``MAX_WALL`` s.
 """
 
@@ -46,6 +48,7 @@ PAPER, COATING = P.MONDI_CF, P.COATING
 MASS_BALANCE = 1e-8
 ROUND_OFF = 1e-12        # how far a reported saturation may stray out of [0, 1]
 UPTAKE_DROP = 1e-6       # largest decrease of the absorbed volume / final absorbed volume
+UPTAKE_DROP_PER_ATOL = 0.1   # ... with IDA at most this × atol where that is larger
 MAX_WALL = 30.0          # the solver's max_wall_time of every case [s]
 PSEUDO_STORAGE = 1e-3    # the saturated-zone storage ε: S_p ≤ 1 + ε (see pseudo_storage_only)
 CAPACITY = PAPER.thickness * PAPER.liquid_capacity   # what a plain MondiCF sheet holds [m³/m²]
@@ -123,6 +126,33 @@ class Case:
         return ", ".join(parts)
 
 
+def uptake_allowance(case: Case) -> float:
+    """The largest decrease of the absorbed volume between outputs, relative to its
+    final value, that a sound run of ``case`` may show [-].
+
+    ``UPTAKE_DROP`` for backward Euler and at IDA's default tolerances and tighter;
+    ``UPTAKE_DROP_PER_ATOL × atol`` with IDA where that is larger. IDA's error weight of
+    a fiber unknown's distance to full, ``1/(rtol |v − 1| + atol)``, is ``1/atol`` at
+    full, so an accepted step may leave the fibers overfull by a fraction of atol; the
+    uptake law continued beyond full (G < 0) hands that liquid back to the full pores,
+    and it leaves through the held face: a decrease by the fibers' share of the content
+    times the overshoot. Measured (plain 1 µm sheet, r 10–50 µm, porosity 0.25,
+    D = 1e-8 m²/s, 0.1 Pa s, 12 nodes, to 1 s: the random set in
+    ``test_random_valid_parameters_many``'s ``@example``): S_f − 1 up to 1.15e-5 at
+    atol 1e-4 once the sheet is full (t ≈ 2.2 ms), the absorbed volume then falls by
+    3.4e-6 of its final value, at most 1.3e-6 between two outputs; with the same rtol
+    1e-2 and atol 1e-5 by 2.1e-7, with atol 1e-6 not at all, with rtol 1e-3 and atol
+    1e-4 by 1.2e-6, and with backward Euler by round-off (1.4e-16). Over 14 neighbours
+    at rtol 1e-2, atol 1e-4 (thickness, porosity, radii, angle, D, viscosity, nodes)
+    the largest decrease between outputs was 3.8e-6 (0.038 atol); over the IDA runs of
+    the 500 seeded random sets 0.0087 atol; below atol 1e-5 (where ``UPTAKE_DROP``
+    holds) at most 7e-9.
+    """
+    if case.euler:
+        return UPTAKE_DROP
+    return max(UPTAKE_DROP, UPTAKE_DROP_PER_ATOL * case.atol)
+
+
 def raw_summary(sol, case: Case) -> dict:
     """The invariants of a completed solution, recomputed from its raw fields."""
     media = dict(sol.scene.sheet.layers)          # role → medium
@@ -153,6 +183,7 @@ def raw_summary(sol, case: Case) -> dict:
         sf_max=float(np.max(fibers)) if fibers.size else 0.0,
         uptake_drop=float(max(0.0, -np.diff(absorbed).min(initial=0.0)) / total)
         if total > 0 else 0.0,
+        uptake_allowance=uptake_allowance(case),
         all_finite=finite, reached=float(sol.t[-1]), t_end=case.t_end,
         steps=int(sol.stats.get("steps", 0)), wall=float(sol.stats.get("wall_time", 0.0)),
         events=dict(sol.events),
@@ -247,8 +278,10 @@ def violations(out: dict) -> list[str]:
         bad.append(f"S_f min = {out['sf_min']:.6g} < 0")
     if out["sf_max"] > 1 + ROUND_OFF:
         bad.append(f"S_f max = {out['sf_max']:.6g} > 1")
-    if out["uptake_drop"] > UPTAKE_DROP:
-        bad.append(f"absorbed volume decreases by {out['uptake_drop']:.2g} of its final value")
+    allowed = out.get("uptake_allowance", UPTAKE_DROP)
+    if out["uptake_drop"] > allowed:
+        bad.append(f"absorbed volume decreases by {out['uptake_drop']:.2g} of its final value "
+                   f"(allowed {allowed:g})")
     if not out.get("mechanics_finite", False):
         bad.append("non-finite strain or curvature")
     if out["wall"] > MAX_WALL:

@@ -29,14 +29,16 @@ from extreme_cases import (
     PAPER,
     RANDOM_SEED,
     RANDOM_SETTINGS,
+    UPTAKE_DROP,
     Case,
     _p,
     random_cases,
     random_verdict,
     run_case,
+    uptake_allowance,
     verdict,
 )
-from hypothesis import given, seed, settings
+from hypothesis import example, given, seed, settings
 
 import mol_paper as mp
 from mol_paper import presets as P
@@ -162,10 +164,42 @@ def test_random_valid_parameters(case):
     assert random_verdict(case, out) == "as expected", out
 
 
+# a random set that a run found beyond the seeded sequence: once the 1 µm sheet is full,
+# IDA at atol 1e-4 leaves its fibers overfull by 1.2e-5, which flows back out through
+# the held faces (the absorbed volume falls by 1.3e-6 of its final value between two
+# outputs: within uptake_allowance, beyond the UPTAKE_DROP of tight tolerances)
+LOOSE_FULL_SHEET = Case(
+    scene="immersion",
+    paper=(("contact_angle_deg", 0.0), ("r_min", 1e-05), ("r_max", 5e-05), ("porosity", 0.25),
+           ("fiber_diffusivity", 1e-08), ("thickness", 1e-06)),
+    liquid=(("viscosity", 0.1), ("surface_tension", 0.021484375)),
+    dose=8.7e-06, nodes=12, grading=0.8, rtol=0.01, atol=0.0001, t_end=1.0, wall=20.0)
+
+
+@SLOW
+def test_uptake_decrease_is_the_fibers_overshoot_within_atol():
+    """The absorbed volume of a full sheet falls only by what IDA's error test lets the
+    fibers overshoot full: with the loosest tolerances by less than 0.1 atol of the final
+    uptake, with atol 1e-6 (the same rtol 1e-2) by no more than the tight-tolerance
+    ``UPTAKE_DROP``, and with backward Euler (which cannot overshoot a stable state)
+    by round-off."""
+    loose = run_case(LOOSE_FULL_SHEET)
+    assert loose["outcome"] == "ok"
+    assert 0 < loose["uptake_drop"] <= uptake_allowance(LOOSE_FULL_SHEET) == 1e-5
+    tight_atol = run_case(dataclasses.replace(LOOSE_FULL_SHEET, atol=1e-6))
+    assert tight_atol["uptake_drop"] <= UPTAKE_DROP
+    euler = dataclasses.replace(LOOSE_FULL_SHEET, euler=(("dt", 0.01),))
+    assert uptake_allowance(euler) == UPTAKE_DROP
+    assert run_case(euler)["uptake_drop"] <= 1e-12
+    # the sheet is full either way: the decrease is not liquid missing at the end
+    assert loose["absorbed"] == pytest.approx(tight_atol["absorbed"], rel=1e-9)
+
+
 @SLOW
 @settings(max_examples=500, **RANDOM_SETTINGS)
 @seed(RANDOM_SEED)
 @given(random_cases())
+@example(LOOSE_FULL_SHEET)
 def test_random_valid_parameters_many(case):
     out = run_case(case)
     assert random_verdict(case, out) == "as expected", out
