@@ -289,7 +289,7 @@ def readme_cost(results: pathlib.Path) -> str:
             f"{coated:.2f} s "
             f"({float(at['plain', 'after/before']['cpu_s']):.2f}× and "
             f"{float(at['coated', 'after/before']['cpu_s']):.2f}× the numpy code's, measured "
-            "side by side on a loaded machine; [docs/performance.md](docs/performance.md)); "
+            "side by side in one run; [docs/performance.md](docs/performance.md)); "
             f"steps grow ∝ N^{min(slopes):.2f}–{max(slopes):.2f} ({nodes[0]}–{nodes[-1]} nodes).")
 
 
