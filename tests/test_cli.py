@@ -10,23 +10,13 @@ from importlib.metadata import entry_points
 
 import numpy as np
 import pytest
+from cli_helpers import SMALL, usage_error
 
 import mol_paper as mp
 from mol_paper import presets as P
 from mol_paper.analysis.fitting import with_fitted_law
 from mol_paper.cli import main
 from mol_paper.studies.sweep import output_times
-
-SMALL = ["--nodes", "12", "--t-end", "0.02", "--outputs-per-decade", "10"]
-
-
-def _error(capsys, argv, *fragments):
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
-    for f in fragments:
-        assert f in err, err
-    return err
 
 
 def test_console_script_is_declared():
@@ -133,7 +123,7 @@ def test_run_backward_euler(capsys):
     (["frobnicate"], ["frobnicate"]),
 ])
 def test_command_line_errors_are_one_line_with_status_2(capsys, argv, fragments):
-    _error(capsys, argv, *fragments)
+    usage_error(capsys, argv, *fragments)
 
 
 def _study(tmp_path, text):
@@ -203,7 +193,7 @@ workers = 1
 
 def test_a_value_listed_twice_in_vary_is_a_usage_error(tmp_path, capsys):
     toml = _study(tmp_path, BASE + "[vary]\n'paper.porosity' = [0.5, 0.5]\n")
-    _error(capsys, ["sweep", toml], "[vary]: parameter 'paper.porosity' lists 0.5 twice")
+    usage_error(capsys, ["sweep", toml], "[vary]: parameter 'paper.porosity' lists 0.5 twice")
     assert not (tmp_path / "study.jsonl").exists()
 
 
@@ -253,7 +243,7 @@ def test_a_results_file_of_another_study_names_the_command_line_way_out(tmp_path
     vary = "[vary]\n'paper.porosity' = [0.4]\n[study]\nworkers = 1\n"
     assert main(["sweep", _study(tmp_path, BASE + vary), "--quiet"]) == 0
     other = _study(tmp_path, BASE.replace("t_end = 0.02", "t_end = 0.03") + vary)
-    err = _error(capsys, ["sweep", other, "--quiet"], "holds cases of a different study",
+    err = usage_error(capsys, ["sweep", other, "--quiet"], "holds cases of a different study",
                  "use another file (study.out), or --no-resume (study.resume = false), "
                  "which discards the 1 case in it")
     assert "resume=False" not in err
@@ -306,7 +296,7 @@ def test_sweep_refuses_output_folders_that_do_not_exist(tmp_path, capsys):
 [study]
 out = "no/such/s.jsonl"
 """)
-    _error(capsys, ["sweep", toml], "study.out", "does not exist")
+    usage_error(capsys, ["sweep", toml], "study.out", "does not exist")
     assert not (tmp_path / "no").exists()
 
 
@@ -341,11 +331,11 @@ out = "no/such/s.jsonl"
     ("[base\nx=1", ["not valid TOML"]),
 ])
 def test_study_file_errors_name_the_key(tmp_path, capsys, text, fragments):
-    _error(capsys, ["sweep", _study(tmp_path, text)], *fragments)
+    usage_error(capsys, ["sweep", _study(tmp_path, text)], *fragments)
 
 
 def test_missing_study_file(capsys, tmp_path):
-    _error(capsys, ["sweep", str(tmp_path / "nope.toml")], "no such file")
+    usage_error(capsys, ["sweep", str(tmp_path / "nope.toml")], "no such file")
 
 
 def test_real_console_script_exit_status():
@@ -507,18 +497,18 @@ def _cli_run(path, cli, items):
     (["--out", "x.h5"], "--out 'x.h5': unknown file type '.h5'; give one of .nc, .csv"),
 ])
 def test_messages_name_the_option_typed_and_the_real_constraint(capsys, argv, line):
-    err = _error(capsys, ["run", "curl", *argv])
+    err = usage_error(capsys, ["run", "curl", *argv])
     assert err == f"mol-paper: error: {line}"
 
 
 def test_toml_messages_name_the_key(tmp_path, capsys):
     toml = _study(tmp_path, BASE.replace("nodes = 12", "nodes = 2")
                   + "[vary]\n'paper.porosity' = [0.4]\n")
-    assert _error(capsys, ["sweep", toml]) == (
+    assert usage_error(capsys, ["sweep", toml]) == (
         "mol-paper: error: base.nodes: Mesh.n_nodes = 2 must be an integer ≥ 4")
     toml = _study(tmp_path, BASE + 'set = {"paper.porosity" = "abc"}\n'
                   "[vary]\n'paper.porosity' = [0.4]\n")
-    assert _error(capsys, ["sweep", toml]) == (
+    assert usage_error(capsys, ["sweep", toml]) == (
         "mol-paper: error: base.set.\"paper.porosity\" = 'abc': 'abc' is not a number")
 
 
@@ -579,9 +569,9 @@ def test_a_mesh_too_large_for_the_memory_is_refused_before_the_run(monkeypatch, 
     with pytest.raises(ValueError, match=r"^t_eval: 300000 output times need about 0.2\d GiB "
                        r".* at most about \d{5} output times fit on this mesh$"):
         mp.simulate(CURL, 1.0, mesh=mp.Mesh(12), t_eval=np.linspace(0.0, 1.0, 300_000))
-    _error(capsys, ["run", "curl", *SMALL, "--outputs-per-decade", "100000"],
+    usage_error(capsys, ["run", "curl", *SMALL, "--outputs-per-decade", "100000"],
            "--outputs-per-decade: t_eval: ")
-    err = _error(capsys, ["run", "curl", "--nodes", "3000"], "--nodes: Mesh.n_nodes = 3000")
+    err = usage_error(capsys, ["run", "curl", "--nodes", "3000"], "--nodes: Mesh.n_nodes = 3000")
     assert "nodes fit" in err
 
 
@@ -645,7 +635,7 @@ resume = "no"
         by[True]["quantities"]["strain_final"], rel=1e-3)
     # text that is no boolean is refused before anything runs
     bad = _study(tmp_path, BASE + '[vary]\nexploit_symmetry = ["no", "maybe"]\n')
-    _error(capsys, ["sweep", bad], 'vary."exploit_symmetry" = \'maybe\'', "not a boolean")
+    usage_error(capsys, ["sweep", bad], 'vary."exploit_symmetry" = \'maybe\'', "not a boolean")
 
 
 def test_curl_summary_gives_the_signed_extreme_and_a_symmetric_scene_zero(capsys):
@@ -667,7 +657,7 @@ def test_sweep_worker_count_below_one_is_refused_naming_the_option_as_typed(
         tmp_path, capsys, argv_tail, study_line, name):
     # 0 is not "all cores" (that is: leave study.workers out); nothing runs or prints
     toml = _study(tmp_path, BASE + "[vary]\n'paper.porosity' = [0.4]\n[study]\n" + study_line)
-    err = _error(capsys, ["sweep", toml, *argv_tail], name, "must be > 0")
+    err = usage_error(capsys, ["sweep", toml, *argv_tail], name, "must be > 0")
     assert "--workers" not in err or name.startswith("--workers")
     assert not (tmp_path / "study.jsonl").exists()
 
@@ -678,17 +668,17 @@ def test_a_kink_too_sharp_for_ida_is_a_usage_error_naming_the_change(tmp_path, c
     and offering --solver be, in a study file naming the key (base or vary) and offering
     base.solver = "be" (a study's cases all failed with status 1 before); the Python
     message keeps solver=BackwardEuler(...)."""
-    err = _error(capsys, ["run", "immersion", "--set", "options.kink_smoothing=0.001"],
+    err = usage_error(capsys, ["run", "immersion", "--set", "options.kink_smoothing=0.001"],
                  "is below 0.003", "or --solver be,")
     assert err.startswith("mol-paper: error: --set options.kink_smoothing=0.001: "
                           "TransportOptions.kink_smoothing = 0.001 is below"), err
     assert "BackwardEuler" not in err
     base = _study(tmp_path, BASE + 'set = {"options.kink_smoothing" = 0.001}\n'
                   "[vary]\n'paper.porosity' = [0.4]\n")
-    _error(capsys, ["sweep", base], 'base.set."options.kink_smoothing" = 0.001: ',
+    usage_error(capsys, ["sweep", base], 'base.set."options.kink_smoothing" = 0.001: ',
            'or base.solver = "be",')
     vary = _study(tmp_path, BASE + "[vary]\n'options.kink_smoothing' = [0.1, 0.001]\n")
-    _error(capsys, ["sweep", vary], 'vary."options.kink_smoothing" = 0.001: ')
+    usage_error(capsys, ["sweep", vary], 'vary."options.kink_smoothing" = 0.001: ')
     assert not (tmp_path / "study.jsonl").exists()
     with pytest.raises(ValueError, match=r"or solver=BackwardEuler\(\.\.\.\),"):
         mp.simulate(CURL, 1e-3, options=mp.TransportOptions(kink_smoothing=0.001))
@@ -743,11 +733,11 @@ def test_output_count_is_checked_against_memory_before_the_times_are_built(
     def no_grid(*a, **k):
         raise AssertionError("output times built before the memory check")
     monkeypatch.setattr(sw, "output_times", no_grid)
-    err = _error(capsys, ["run", "curl", *SMALL, "--outputs-per-decade", "100000000"],
+    err = usage_error(capsys, ["run", "curl", *SMALL, "--outputs-per-decade", "100000000"],
                  # 0, then 1e8 × log10(0.02 s / 1e-5 s) + 1 times
                  "--outputs-per-decade: t_eval: 330103002 output times need about")
     assert "output times fit on this mesh" in err
-    _error(capsys, ["run", "curl", *SMALL, "--set", "mesh.n_nodes=3000"],
+    usage_error(capsys, ["run", "curl", *SMALL, "--set", "mesh.n_nodes=3000"],
            "--set mesh.n_nodes=3000: Mesh.n_nodes = 3000 needs about", "nodes fit")
 
 
@@ -809,7 +799,7 @@ workers = 1
                                    "allowed range [0.0, 1.0)"]),
 ])
 def test_law_and_initial_state_errors_name_the_path(capsys, item, fragments):
-    _error(capsys, ["run", "immersion", *SMALL, "--set", item], f"--set {item}", *fragments)
+    usage_error(capsys, ["run", "immersion", *SMALL, "--set", item], f"--set {item}", *fragments)
 
 
 # ---------------------------------------------------------------- the wicking strip
@@ -894,11 +884,11 @@ def test_a_strips_permeability_is_a_number_on_the_command_line(tmp_path, item):
 
 
 def test_a_coating_medium_is_refused_for_a_strip(tmp_path, capsys):
-    _error(capsys, ["run", "wicking", *SMALL, "--coating-medium", "Coating"],
+    usage_error(capsys, ["run", "wicking", *SMALL, "--coating-medium", "Coating"],
            "--coating-medium applies to a coated sheet only")
     toml = _study(tmp_path, WICK_BASE + 'coating_medium = "Coating"\n[vary]\n'
                   '"length" = [0.02]\n')
-    _error(capsys, ["sweep", toml], "base.coating_medium applies to a coated sheet only")
+    usage_error(capsys, ["sweep", toml], "base.coating_medium applies to a coated sheet only")
 
 
 @pytest.mark.parametrize("text, stop", [("0.001,0.3", (0.001, 0.3)), ("2e-3", 2e-3)])
@@ -915,9 +905,9 @@ def test_stop_at_takes_a_position_or_a_position_and_level(text, stop):
 
 
 def test_stop_at_errors_are_one_line(capsys):
-    _error(capsys, ["run", "wicking", *SMALL, "--stop-at", "0.1,0.2,0.3"],
+    usage_error(capsys, ["run", "wicking", *SMALL, "--stop-at", "0.1,0.2,0.3"],
            "--stop-at '0.1,0.2,0.3'", "is not a position or 'position, level'")
-    _error(capsys, ["run", "wicking", *SMALL, "--stop-at", "0.001,2"],
+    usage_error(capsys, ["run", "wicking", *SMALL, "--stop-at", "0.001,2"],
            "--stop-at", "Wicking.stop_at level = 2.0 is outside")
 
 
@@ -953,7 +943,7 @@ def test_the_summary_names_ida_restarts(capsys):
 def test_coated_sides_without_a_coating_says_how_to_give_one(tmp_path, capsys):
     """An uncoated base has no coating layer to put on a side: the refusal says that
     one is needed and how to give it, here and in a study file; given first, it runs."""
-    _error(capsys, ["run", "immersion", *SMALL, "--set", "sheet.coated_sides=top"],
+    usage_error(capsys, ["run", "immersion", *SMALL, "--set", "sheet.coated_sides=top"],
            "--set sheet.coated_sides=top", "needs a coating layer",
            "--coating top|bottom|both [--coating-medium NAME]", "--set coating=Coating")
     assert main(["run", "immersion", *SMALL, "--set", "coating=Coating",
@@ -961,7 +951,7 @@ def test_coated_sides_without_a_coating_says_how_to_give_one(tmp_path, capsys):
     assert "Immersion of MondiCF (coated: top)" in capsys.readouterr().out
     toml = _study(tmp_path, BASE.replace('coating = "both"\n', "")
                   + '[base.set]\n"sheet.coated_sides" = "top"\n[vary]\n"paper.porosity" = [0.4]\n')
-    _error(capsys, ["sweep", toml], "needs a coating layer", "base.coating top|bottom|both",
+    usage_error(capsys, ["sweep", toml], "needs a coating layer", "base.coating top|bottom|both",
            "base.set.\"coating\" = 'Coating'")
 
 
@@ -974,7 +964,7 @@ def test_the_coating_presets_are_listed_in_the_help_and_the_error(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert "--coating-medium NAME coating preset: Coating (default Coating; another " \
         "coating: its fields with --set coating.<field>=VALUE)" in text
-    _error(capsys, ["run", "immersion", *SMALL, "--coating", "top", "--coating-medium", "Foo"],
+    usage_error(capsys, ["run", "immersion", *SMALL, "--coating", "top", "--coating-medium", "Foo"],
            "--coating-medium: unknown coating 'Foo'; known: Coating",
            "--set coating.thickness=5e-06")
     assert main(["run", "immersion", *SMALL, "--coating", "top",

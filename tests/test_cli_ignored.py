@@ -7,10 +7,10 @@ built from them would not read. Each case below ran silently before, unless note
 """
 
 import pytest
+from cli_helpers import SMALL, usage_error
 
 from mol_paper.cli import main
 
-SMALL = ["--nodes", "12", "--t-end", "0.02", "--outputs-per-decade", "10"]
 BASE = """
 [base]
 scene = "immersion"
@@ -18,15 +18,6 @@ t_end = 0.02
 nodes = 12
 outputs_per_decade = 10
 """
-
-
-def _error(capsys, argv, *fragments):
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
-    for f in fragments:
-        assert f in err, err
-    return err
 
 
 def _study(tmp_path, text):
@@ -60,13 +51,13 @@ DEPENDENT = [
 
 @pytest.mark.parametrize("argv, fragment", DEPENDENT, ids=[" ".join(a) for a, _ in DEPENDENT])
 def test_an_option_that_would_not_apply_is_a_usage_error(capsys, argv, fragment):
-    _error(capsys, ["run", *argv, *SMALL], fragment)
+    usage_error(capsys, ["run", *argv, *SMALL], fragment)
 
 
 def test_a_coating_medium_without_coated_sides_in_a_study_file(tmp_path, capsys):
     toml = _study(tmp_path, BASE + 'coating_medium = "Coating"\n[vary]\n'
                   '"paper.porosity" = [0.4]\n')
-    _error(capsys, ["sweep", toml], "base.coating_medium applies to a coated sheet only",
+    usage_error(capsys, ["sweep", toml], "base.coating_medium applies to a coated sheet only",
            "give base.coating top|bottom|both")
 
 
@@ -115,7 +106,7 @@ IGNORED_SETS = [
 @pytest.mark.parametrize("argv, fragments", IGNORED_SETS,
                          ids=[" ".join(a) for a, _ in IGNORED_SETS])
 def test_a_change_the_run_would_not_read_is_a_usage_error(capsys, argv, fragments):
-    _error(capsys, ["run", *argv, *SMALL], *fragments)
+    usage_error(capsys, ["run", *argv, *SMALL], *fragments)
 
 
 @pytest.mark.parametrize("argv", [
@@ -135,10 +126,10 @@ def test_an_uncoated_sheets_coating_change_in_a_study_file(tmp_path, capsys):
     coating in study-file terms."""
     toml = _study(tmp_path, BASE + '[base.set]\n"coating" = "Coating"\n[vary]\n'
                   '"paper.porosity" = [0.4]\n')
-    _error(capsys, ["sweep", toml], "base.set.\"coating\" = 'Coating': the sheet is "
+    usage_error(capsys, ["sweep", toml], "base.set.\"coating\" = 'Coating': the sheet is "
            "uncoated", "coat a face: base.coating top|bottom|both")
     toml = _study(tmp_path, BASE + '[vary]\n"coating.thickness" = [5e-6]\n')
-    _error(capsys, ["sweep", toml], "vary.coating.thickness: parameter 'coating.thickness': "
+    usage_error(capsys, ["sweep", toml], "vary.coating.thickness: parameter 'coating.thickness': "
            "the base scene's sheet has no coating medium",
            "here: base.coating top|bottom|both [base.coating_medium NAME]")
 
