@@ -391,11 +391,15 @@ class _ResultsFile:
         os.replace(tmp, self.path)
 
 
-def _read_done(out: Path, fingerprint: str, before_order: str | None = None
+def _read_done(out: Path, fingerprint: str, alike: tuple[str, ...] = ()
                ) -> tuple[dict, _ResultsFile]:
     """Finished cases already in ``out``: ``(key → row, the file)``; the last row of a
-    key wins. ``before_order``: the fingerprint this study had before a whole object
-    was applied before its fields (a file of it is refused as holding wrong numbers).
+    key wins. ``alike``: ``(plain, ordered)``, the fingerprints of this study's settings
+    without and with a case that gives a whole object after one of its fields
+    (:func:`_fingerprint`): rows of either are cases of these settings, except a row
+    of ``plain`` whose own case is so ordered (written before changes were applied
+    whole object first: its field was undone, its numbers are wrong, and the file is
+    refused).
 
     A torn last line (a write interrupted) is dropped, and a file that held several
     lines of one case (written before a case replaced its line) is rewritten with
@@ -404,22 +408,25 @@ def _read_done(out: Path, fingerprint: str, before_order: str | None = None
     done, results = {}, _ResultsFile(out)
     if not out.exists():
         return done, results
+    accepted = {fingerprint, *alike}
     lines = out.read_text().splitlines()
     compact = False
     for line, row in _parsed(out, lines):
         if row is None:   # a torn last line
             compact = True
             break
-        if before_order is not None and row.get("study") == before_order:
+        study = row.get("study")
+        if (alike and study == alike[0] and isinstance(row.get("parameters"), dict)
+                and reordered(row["parameters"])):
             raise OtherStudyFile(
-                f"{out} holds cases of this study computed when changes were applied in "
-                "the order given: a field given before its whole medium, liquid or "
-                "initial state (e.g. 'coating.thickness' before 'coating') was undone by "
-                "it, so its numbers are wrong", _count_cases(lines))
-        if row.get("study") != fingerprint:
+                f"{out} holds cases computed when changes were applied in the order "
+                "given: a field given before its whole medium, liquid or initial state "
+                "(e.g. 'coating.thickness' before 'coating') was undone by it, so their "
+                "numbers are wrong", _count_cases(lines))
+        if study not in accepted:
             raise OtherStudyFile(
                 f"{out} holds cases of a different study (fingerprint "
-                f"{row.get('study')!r}, this study {fingerprint!r}: base scene, t_end, "
+                f"{study!r}, this study {fingerprint!r}: base scene, t_end, "
                 "output times, solver, mesh or options differ)", _count_cases(lines))
         compact |= row["key"] in done
         done[row["key"]] = row
@@ -561,12 +568,11 @@ def sweep(base, parameters: dict, *, t_end: float, mode: str = "product", quanti
     specs = cases(parameters, mode)
     runs, labels = _build_cases(base, specs, mesh, solver, options)
     settings = (base, t_end, t_eval, solver, mesh, options)
-    fingerprint = _fingerprint(*settings, reordered=any(map(reordered, specs)))
-    before = _fingerprint(*settings)   # as applied in the order given
+    alike = (_fingerprint(*settings), _fingerprint(*settings, reordered=True))
+    fingerprint = alike[any(map(reordered, specs))]
     keys = [_case_key(lab) for lab in labels]
     out = None if out is None else check_output_path(out, RESULTS_SUFFIXES, "out")
-    book = _Book(labels, keys, names, fingerprint, out, resume, keep_solutions,
-                 None if before == fingerprint else before)
+    book = _Book(labels, keys, names, fingerprint, out, resume, keep_solutions, alike)
 
     def args(i):
         scene, m, s, o = runs[i]
@@ -656,9 +662,9 @@ class _Book:
     case, written to the file (and its solution beside it) at once."""
 
     def __init__(self, labels, keys, names, fingerprint, out, resume, keep_solutions,
-                 before_order=None):
+                 alike=()):
         self.labels, self.keys, self.names = labels, keys, names
-        self.fingerprint, self.before_order, self.out = fingerprint, before_order, out
+        self.fingerprint, self.alike, self.out = fingerprint, alike, out
         self.records: list[CaseRecord | None] = [None] * len(keys)
         self.results = None
         self.sol_dir = None if out is None or not keep_solutions else Path(f"{out}.solutions")
@@ -669,7 +675,7 @@ class _Book:
 
     def _resume(self, resume, keep_solutions) -> None:
         if resume:
-            done, self.results = _read_done(self.out, self.fingerprint, self.before_order)
+            done, self.results = _read_done(self.out, self.fingerprint, self.alike)
         else:
             done, self.results = {}, _ResultsFile(self.out)
             self.out.write_text("")

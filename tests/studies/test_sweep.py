@@ -209,12 +209,40 @@ def test_a_results_file_from_before_the_order_rule_is_not_resumed(tmp_path):
     old = sweep._fingerprint(COATED, T_END, T_EVAL, mp.IDA(), MESH, mp.TransportOptions())
     new = mp.sweep(COATED, grid, **kw)
     assert new.fingerprint != old
-    out.write_text(out.read_text().replace(new.fingerprint, old))   # as written then
+    # as written then: the old fingerprint, the case's labels in the order given
+    row = json.loads(out.read_text())
+    labels = {p: row["parameters"][p] for p in grid}
+    row.update(study=old, parameters=labels, key=sweep._case_key(labels))
+    out.write_text(json.dumps(row) + "\n")
     with pytest.raises(sweep.OtherStudyFile, match="applied in the order given.*wrong"):
         mp.sweep(COATED, grid, **kw)
     kept = mp.sweep(COATED, {"coating": ["Coating"], "coating.thickness": [5e-6]},
                     **{**kw, "out": tmp_path / "t.jsonl"})
     assert kept.fingerprint == old    # the order given is the order applied: unchanged
+
+
+def test_a_results_file_of_today_resumes_in_either_key_order(tmp_path):
+    """A file written under the whole-object-first rule is not mistaken for one of
+    before it: the same study with its keys in the other order, and another study of
+    the same settings whose cases no order changes, share the file (their cases are
+    kept or added), in either order of running; only a case that gives a field before
+    its whole medium, under the fingerprint of the order given, is refused."""
+    kw = dict(t_end=T_END, t_eval=T_EVAL, mesh=MESH, workers=1,
+              quantities=["strain_final"])
+    whole_first = {"coating": ["Coating"], "coating.thickness": [5e-6]}
+    field_first = {"coating.thickness": [5e-6], "coating": ["Coating"]}
+    other = {"paper.porosity": [0.5]}
+    for first, second in ((whole_first, field_first), (field_first, whole_first),
+                          (other, field_first), (field_first, other)):
+        out = tmp_path / f"{len(list(tmp_path.iterdir()))}.jsonl"
+        a = mp.sweep(COATED, first, out=out, **kw)
+        b = mp.sweep(COATED, second, out=out, **kw)
+        assert a[0].ok and b[0].ok
+        again = mp.sweep(COATED, second, out=out, **kw)    # resumed, not recomputed
+        assert again[0].resumed
+        assert again.column("strain_final") == b.column("strain_final")
+    assert (mp.sweep(COATED, whole_first, **kw).column("strain_final")
+            == mp.sweep(COATED, field_first, **kw).column("strain_final"))
 
 
 def test_a_study_varies_the_coated_face():
