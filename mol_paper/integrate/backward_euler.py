@@ -859,7 +859,8 @@ class BackwardEuler:
                 and self.max_steps >= 1):
             raise ValueError(f"BackwardEuler.max_steps = {self.max_steps!r} must be a positive "
                              "integer")
-        if not (isinstance(self.max_wall_time, (int, float)) and self.max_wall_time > 0):
+        if not (isinstance(self.max_wall_time, (int, float))
+                and not isinstance(self.max_wall_time, bool) and self.max_wall_time > 0):
             raise ValueError(f"BackwardEuler.max_wall_time = {self.max_wall_time!r} must be a "
                              "positive time [s] (math.inf: no limit)")
 

@@ -38,6 +38,9 @@ __all__ = ["IDA"]
 #: wicking front) can be accepted unconverged; a restart re-evaluates the Jacobian and
 #: starts at order 1, as IDA does after a failed step (docs/wicking.md).
 RESTARTS = 3
+#: the largest step count IDA's options take (2³¹ − 2: the step limit + 1 fits a C long
+#: of 32 bits)
+MAX_COUNT = 2**31 - 2
 
 
 class _Guard(Exception):
@@ -452,20 +455,22 @@ class IDA:
     max_order : int
         Highest BDF order (1–5).
     max_steps : int
-        Most accepted steps in one run (scikit-sundae's default of 500 per
-        output interval is lifted: this is the limit of the whole run).
+        Most accepted steps in one run, 1 … 2³¹ − 2 (scikit-sundae's default of
+        500 per output interval is lifted: this is the limit of the whole run).
     max_wall_time : float
-        Seconds after which the run is aborted with an error [s].
+        Seconds after which the run is aborted with an error [s], > 0
+        (``math.inf``: no limit).
     jacobian : {"analytic", "difference"}
         With "band"/"dense": the system's analytic Jacobian, or IDA's
         internal difference quotients. (IDA's quotients use increments of the
         size of the tolerance, which straddle the kinks of the regularised
         laws; on this problem they fail where the analytic one does not.)
     stall_steps : int
-        A run whose last ``stall_steps`` accepted steps were each shorter than
-        1e-13 of the time reached has stalled and is aborted.
+        A run whose last ``stall_steps`` accepted steps (1 … 2³¹ − 2) were each
+        shorter than 1e-13 of the time reached has stalled and is aborted.
     stall_window, stall_progress : int, float
-        A run whose last ``stall_window`` accepted steps advanced the time by less
+        A run whose last ``stall_window`` accepted steps (1 … 2³¹ − 2; progress in
+        [0, 1)) advanced the time by less
         than ``stall_progress`` (at rtol ≤ 1e-4: times (rtol/1e-4)^(1/3), see
         :attr:`stall_share`) of the time elapsed since its start crawls: it has
         stalled too and is aborted (at the default rtol, finished runs advance
@@ -524,20 +529,22 @@ class IDA:
                              "'sparse' or 'dense'")
         if self.max_order not in (1, 2, 3, 4, 5):
             raise ValueError(f"IDA.max_order = {self.max_order!r} must be 1..5")
-        if not (isinstance(self.stall_window, int) and self.stall_window >= 1):
-            raise ValueError(f"IDA.stall_window = {self.stall_window!r} must be a positive "
-                             "integer")
         if not 0.0 <= self.stall_progress < 1.0:
             raise ValueError(f"IDA.stall_progress = {self.stall_progress!r} is outside the "
                              "allowed range [0, 1)")
         # scikit-sundae refuses max_steps < 1 with its own words ("'max_num_steps' must be
         # > 0."), max_steps = 0 put SUNDIALS' C message on stderr, and a wall time or
         # stall_steps of 0 aborted every run at its start
-        for name in ("max_steps", "stall_steps"):
+        # (at most MAX_COUNT: SUNDIALS takes the step limit as a C long, 32 bits on
+        # Windows, and a larger count overflowed inside scikit-sundae with a traceback)
+        for name in ("max_steps", "stall_steps", "stall_window"):
             value = getattr(self, name)
-            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
-                raise ValueError(f"IDA.{name} = {value!r} must be a positive integer")
-        if not (isinstance(self.max_wall_time, (int, float)) and self.max_wall_time > 0):
+            if not (isinstance(value, int) and not isinstance(value, bool)
+                    and 1 <= value <= MAX_COUNT):
+                raise ValueError(f"IDA.{name} = {value!r} must be an integer in "
+                                 f"[1, {MAX_COUNT}]")
+        if not (isinstance(self.max_wall_time, (int, float))
+                and not isinstance(self.max_wall_time, bool) and self.max_wall_time > 0):
             raise ValueError(f"IDA.max_wall_time = {self.max_wall_time!r} must be a positive "
                              "time [s] (math.inf: no limit)")
         if self.jacobian not in ("analytic", "difference"):
