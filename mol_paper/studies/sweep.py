@@ -133,12 +133,12 @@ def _refuse_repeats(values: dict, specs: list[dict], mode: str) -> None:
     a preset and its name are the same), naming the value listed twice."""
     first = {}
     for i, spec in enumerate(specs):
-        j = first.setdefault(_case_key({p: _label(v) for p, v in spec.items()}), i)
+        j = first.setdefault(_case_key({p: _same(v) for p, v in spec.items()}), i)
         if j == i:
             continue
         if mode == "product":
             for path, vs in values.items():
-                labels = [_case_key({path: _label(v)}) for v in vs]
+                labels = [_case_key({path: _same(v)}) for v in vs]
                 if len(set(labels)) < len(labels):
                     value = next(v for k, v in zip(labels, vs, strict=True)
                                  if labels.count(k) > 1)
@@ -147,6 +147,18 @@ def _refuse_repeats(values: dict, specs: list[dict], mode: str) -> None:
         raise ValueError(f"cases {j} and {i} are the same, "
                          f"{ {p: _label(v) for p, v in spec.items()} }: give each "
                          "combination once (a case is run once)")
+
+
+def _same(value):
+    """What decides whether two values are one: the :func:`_label`, with a preset's
+    name in any case (``"dw"`` and ``"DW"`` name one liquid)."""
+    label = _label(value)
+    if isinstance(label, str):
+        for table in (presets.LIQUIDS, presets.PAPERS, presets.COATINGS):
+            name = next((k for k in table if k.lower() == label.lower()), None)
+            if name is not None:
+                return name
+    return label
 
 
 def _label(value):

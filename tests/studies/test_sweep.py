@@ -55,6 +55,9 @@ def test_product_and_zip_cases():
     ({"paper.porosity": [0.5, 0.5]}, "product", "'paper.porosity' lists 0.5 twice"),
     ({"dose": [0, 0.0], "face": ["top"]}, "product", "'dose' lists 0 twice"),
     ({"liquid": [P.DW, "DW"]}, "product", "'liquid' lists 'DW' twice"),
+    # preset names are read in any case: "dw" is DW (ran twice before)
+    ({"liquid": ["dw", "DW"]}, "product", "'liquid' lists 'dw' twice"),
+    ({"paper": ["mondicf", P.MONDI_CF]}, "product", "'paper' lists 'mondicf' twice"),
     ({"a": [1, 1], "b": [2, 2]}, "zip", r"cases 0 and 1 are the same, \{'a': 1, 'b': 2\}"),
 ])
 def test_a_case_listed_twice_is_refused(grid, mode, match):
