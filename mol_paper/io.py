@@ -158,7 +158,7 @@ def load(path):
     with path.open("rb") as fh:
         head = fh.read(8)
     if not (head[:4] in _NETCDF3_MAGIC or head == _HDF5_MAGIC):
-        hint = " (a study's results file? JSON lines: read it with json)" \
+        hint = " (a study's results file? JSON lines: read it with mol_paper.SweepResult.load)" \
             if path.suffix.lower() in (".jsonl", ".json") else ""
         raise ValueError(f"{path}: not a NetCDF file (it starts with {head!r}){hint}; load "
                          "reads the NetCDF files that save writes (.nc)")

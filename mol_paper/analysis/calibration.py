@@ -316,8 +316,10 @@ class _Coordinates:
         names = list(parameters)
         lo = np.array([float(parameters[k][0]) for k in names])
         hi = np.array([float(parameters[k][1]) for k in names])
-        if np.any(~(lo < hi)):
-            raise ValueError("every parameter needs bounds (lower, upper) with lower < upper")
+        for k, a, b in zip(names, lo, hi, strict=True):
+            if not a < b:
+                raise ValueError(f"calibrate: parameters: {k!r} has bounds ({a:g}, {b:g}); "
+                                 "give (lower, upper) with lower < upper")
         return cls(names, lo, hi)
 
     def check_valid(self, scene) -> None:

@@ -185,3 +185,7 @@ def test_fitting_coordinates_starting_values_and_weights():
     assert list(_residual_weights(np.geomspace(1e-3, 1.0, 7), False)) == [1.0] * 7
     with pytest.raises(ValueError, match="lower < upper"):
         _Coordinates.from_bounds({"paper.porosity": (0.5, 0.5)})
+    with pytest.raises(ValueError, match=r"'paper.fiber_diffusivity' has bounds "
+                       r"\(1e-10, 1e-13\); give \(lower, upper\) with lower < upper"):
+        _Coordinates.from_bounds({"paper.porosity": (0.3, 0.6),
+                                  "paper.fiber_diffusivity": (1e-10, 1e-13)})
