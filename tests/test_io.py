@@ -241,7 +241,8 @@ def test_load_names_the_file_and_what_is_wrong_in_one_line(curl, tmp_path, monke
     (tmp_path / "garbage.nc").write_bytes(b"hello world\n")
     cases["garbage.nc"] = r"not a NetCDF file \(it starts with b'hello wo'\)"
     (tmp_path / "study.jsonl").write_text('{"case": 0}\n')
-    cases["study.jsonl"] = r"not a NetCDF file .*a study's results file\? JSON lines: read it with mol_paper.SweepResult.load"
+    cases["study.jsonl"] = (r"not a NetCDF file .*a study's results file\? JSON lines: "
+                            r"read it with mol_paper.SweepResult.load")
     for name, match in cases.items():
         with pytest.raises(ValueError, match=match) as err:
             mp.load(tmp_path / name)
