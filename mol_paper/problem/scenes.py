@@ -205,7 +205,9 @@ class _SceneBase:
         return (f"{what} more than the {self.domain} can take up from its initial state, "
                 f"{capacity:.3g} m³/m² (its pores and fibers full): the rest, "
                 f"{total - capacity:.3g} m³/m², {rest}; give at most {capacity:.3g} m³/m² "
-                "in all for every dose to be absorbed")
+                "in all for every dose to be absorbed (up to ~0.1 % more still enters, "
+                "into the pseudo-compressible storage of the saturated pores, and is then "
+                "reported absorbed)")
 
     def _validate(self) -> None:
         name = type(self).__name__
