@@ -893,6 +893,10 @@ class BackwardEuler:
         h = DEFAULT_DT if self.dt is None else self.dt
         deadline = rec.clock + self.max_wall_time
         t_end = rec.t_end
+        # a run after the first counts its steps from its own start, where the held faces
+        # changed (a dose began or was absorbed): "after 0 steps" alone reads as the
+        # first step of the whole simulation
+        since = f" since this phase began at t = {t:.6g} s" if t > 0.0 else ""
         while t < t_end:
             h_now = min(h, t_end - t)
             if t_end - (t + h_now) <= 1e-12 * max(t_end, 1.0):
@@ -901,7 +905,7 @@ class BackwardEuler:
                 y_new, yp_new = solver.step(t, y, h_now, y)
             except _NewtonFailure as err:
                 return finish(f"backward Euler failed at t = {t:.6g} s (step {h_now:.3g} s, "
-                              f"after {count(stats.steps, 'step')}): {err}", t, y, yp)
+                              f"after {count(stats.steps, 'step')}{since}): {err}", t, y, yp)
             t_new = t + h_now
             fired = ()
             if events.n:

@@ -100,6 +100,21 @@ def test_newton_failure_raises_with_the_partial_solution():
     assert info.value.solution is not None and info.value.t == 0.0
 
 
+def test_a_failure_after_the_first_phase_says_when_its_phase_began():
+    """A run counts its steps from its own start (a phase after a dose began or was
+    absorbed): the message names that time, so "after 0 steps" is not read as the
+    simulation's first step; a run from t = 0 says nothing more."""
+    with pytest.raises(IntegrationError) as later:
+        BackwardEuler(dt=0.1, max_newton=1).run(Decay(), 5.8683, [1.0], [-1.0],
+                                                np.array([5.8683, 10.0]))
+    assert ("failed at t = 5.8683 s (step 0.1 s, after 0 steps since this phase began "
+            "at t = 5.8683 s): Newton did not converge in 1 iteration") in str(later.value)
+    with pytest.raises(IntegrationError) as first:
+        BackwardEuler(dt=0.1, max_newton=1).run(Decay(), 0.0, [1.0], [-1.0],
+                                                np.array([0.0, 1.0]))
+    assert "(step 0.1 s, after 0 steps): Newton" in str(first.value)
+
+
 def test_wall_time_guard():
     with pytest.raises(IntegrationError, match="max_wall_time"):
         BackwardEuler(dt=1e-7, max_wall_time=0.2).run(Decay(), 0.0, [1.0], [-1.0],
