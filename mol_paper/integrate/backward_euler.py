@@ -623,12 +623,26 @@ class _StepSolver:
         iterations each, to a loose tolerance), then Newton on the step itself
         (δ = 0) to ``newton_tol``; if that finds no descent or converges only
         linearly (nodes near a law's dry cut-off, where the content hardly depends
-        on p_c), it goes on in u from where it stopped; if that stalls too, one
+        on p_c), it goes on in u from where it stopped; with no face held, if that
+        fails, the same final Newton from ``y_old``; if that stalls too, one
         ordered nonlinear Gauss–Seidel sweep (counted as one iteration) and Newton in
         p, then in u."""
         self.stats.continuations += 1
         y = self._permeability_floors(t1, y_old, h)
         y, ok = self._final_newton(t1, y, y_old, h)
+        if not ok and not self.held and self.used < self.max_newton:
+            # no face held and the floors' start failed: the final Newton again, from
+            # y_old. A floor conducts from the wet nodes into the dry ones (p_c there is
+            # a law's dry cut-off, 5.5e9 Pa for van Genuchten paper), so its iterate
+            # holds liquid on every node; where the step need not move a front but a
+            # saturated zone of tiny storage must shift its pressure (a coating drained
+            # by the paper after the dose) the final Newton cannot dry that smear back
+            # (van Genuchten paper under a Brooks–Corey coating, Mesh(200), Δt = 10 s:
+            # stalled at ‖F‖ ≈ 3.7, λ ≈ 5e-4), while from y_old it converges in 24
+            self.coordinates.use("p")
+            y_again, ok = self._final_newton(t1, y_old.copy(), y_old, h)
+            if ok:
+                return y_again, ok
         if not ok and self.used < self.max_newton:
             y, ok = self._after_sweep(t1, y, y_old, h)
         return y, ok

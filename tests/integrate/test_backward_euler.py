@@ -1,5 +1,7 @@
 """The backward-Euler baseline: order, conservation, events, failures — on the same residual."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from tolerances import MASS_BALANCE
@@ -244,6 +246,32 @@ def test_redistribution_after_a_dose_has_a_third_permeability_floor(sheet, befor
     assert sol.success and sol.stats["steps"] >= 5
     assert sol.stats["newton_iterations_max"] <= 30 < before, sol.stats
     assert np.abs(sol.mass_balance_error).max() <= 1e-11 * sol.absorbed_volume[-1]
+
+
+_VG_PAPER = replace(P.MONDI_CF, retention=mp.VanGenuchten(alpha_radius=4.29e-6, n=2.145))
+_BC_COATING = replace(P.COATING, retention=mp.BrooksCorey(bubbling_radius=9.6e-8,
+                                                          lambda_=1.32))
+
+
+@pytest.mark.parametrize("dt, t_end", [(10.0, 16.0), (1.0, 13.0)])
+def test_a_saturated_coating_drained_after_the_dose_is_solved_from_the_last_state(dt, t_end):
+    """Curl test of van Genuchten paper under a Brooks–Corey coating, Mesh(200): after
+    the dose is absorbed (no face held) the coating stays saturated (its air entry is
+    ~1e6 Pa) while the paper drains it, so its pressures must rise together by ~1e5 Pa
+    in a step. The floors wetted all 200 nodes (93–95 are wet) and the final Newton
+    from there stalled at the interface node (‖F‖ ≈ 3.7 at Δt = 10 s, 0.25 at 1 s):
+    Newton failed at 100 iterations (Δt = 10 s in the step after the switch, 1 s at
+    t = 11.5 s). The final Newton again from the last state solves them: the run
+    finishes, liquid conserved, the coating saturated with a uniform pressure."""
+    sol = mp.simulate(mp.CurlTest(mp.Sheet(_VG_PAPER, _BC_COATING, "top"), P.ML4), t_end,
+                      mesh=mp.Mesh(200), t_eval=[0.0, t_end], solver=BackwardEuler(dt=dt))
+    assert sol.success, sol.message
+    assert np.abs(sol.mass_balance_error).max() <= MASS_BALANCE * sol.absorbed_volume[-1]
+    coating = np.asarray(sol.layer) == "coating"
+    s_p, p_c = np.asarray(sol.pore_saturation)[-1], np.asarray(sol.capillary_pressure)[-1]
+    assert s_p[coating].min() == pytest.approx(1.0, abs=1e-12)
+    p_coat = p_c[coating]
+    assert 1e5 < p_coat.min() and np.ptp(p_coat) < 1e-3 * p_coat.min()
 
 
 def test_redistribution_front_that_crawls_unevenly_is_handed_to_the_continuation():
