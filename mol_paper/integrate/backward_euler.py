@@ -631,18 +631,11 @@ class _StepSolver:
         y = self._permeability_floors(t1, y_old, h)
         y, ok = self._final_newton(t1, y, y_old, h)
         if not ok and not self.held and self.used < self.max_newton:
-            # no face held and the floors' start failed: the final Newton again, from
-            # y_old. A floor conducts from the wet nodes into the dry ones (p_c there is
-            # a law's dry cut-off, 5.5e9 Pa for van Genuchten paper), so its iterate
-            # holds liquid on every node; where the step need not move a front but a
-            # saturated zone of tiny storage must shift its pressure (a coating drained
-            # by the paper after the dose) the final Newton cannot dry that smear back
-            # (van Genuchten paper under a Brooks–Corey coating, Mesh(200), Δt = 10 s:
-            # stalled at ‖F‖ ≈ 3.7, λ ≈ 5e-4), while from y_old it converges in 24
+            # again from y_old: the floors' iterate holds liquid on every node (they
+            # conduct into the dry nodes), which a zone of tiny storage cannot dry back
             self.coordinates.use("p")
             y_again, ok = self._final_newton(t1, y_old.copy(), y_old, h)
-            if ok:
-                return y_again, ok
+            y = y_again if ok else y
         if not ok and self.used < self.max_newton:
             y, ok = self._after_sweep(t1, y, y_old, h)
         return y, ok
@@ -730,44 +723,46 @@ class _StepSolver:
             r = self.nt.last_scaled
             x = coordinates.to_coordinates(y)
             for blk in blocks:
-                x, y, r = self._solve_block(t1, y_old, h, blk, x, y, r)
+                x, y, r = _solve_block(self.nt, coordinates, t1, y_old, h, blk, x,
+                                       y, r)
         finally:
             coordinates.use(kind)
         return y
 
-    def _solve_block(self, t1, y_old, h, blk, x, y, r):
-        """The sweep's local damped Newton on the rows ``blk``: (x, y, r) after it."""
-        coordinates = self.coordinates
-        lo, hi = coordinates.bounds
-        for _ in range(_SWEEP_LOCAL):
-            n_blk = float(np.sqrt(r[blk] @ r[blk]))
-            if n_blk <= _SWEEP_TOL:
+
+def _solve_block(nt, coordinates, t1, y_old, h, blk, x, y, r):
+    """The ordered sweep's local damped Newton on the rows ``blk`` (``nt``: the run's
+    :class:`_Newton`): (x, y, r) after it."""
+    lo, hi = coordinates.bounds
+    for _ in range(_SWEEP_LOCAL):
+        n_blk = float(np.sqrt(r[blk] @ r[blk]))
+        if n_blk <= _SWEEP_TOL:
+            break
+        a = np.empty((len(blk), len(blk)))
+        for j, c in enumerate(blk):
+            e = 1e-7 * max(1.0, abs(x[c]))
+            x_e = x.copy()
+            x_e[c] += e
+            nt.scaled_residual(t1, coordinates.to_state(x_e), y_old, h)
+            a[:, j] = (nt.last_scaled[blk] - r[blk]) / e
+        try:
+            d = np.linalg.solve(a, r[blk])
+        except np.linalg.LinAlgError:
+            break
+        lam = 1.0
+        for _ in range(6):
+            x_try = x.copy()
+            x_try[blk] = np.clip(x[blk] - lam * d, lo[blk], hi[blk])
+            y_try = coordinates.to_state(x_try)
+            nt.scaled_residual(t1, y_try, y_old, h)
+            r_try = nt.last_scaled
+            if float(np.sqrt(r_try[blk] @ r_try[blk])) < n_blk:
+                x, y, r = x_try, y_try, r_try
                 break
-            a = np.empty((len(blk), len(blk)))
-            for j, c in enumerate(blk):
-                e = 1e-7 * max(1.0, abs(x[c]))
-                x_e = x.copy()
-                x_e[c] += e
-                self.nt.scaled_residual(t1, coordinates.to_state(x_e), y_old, h)
-                a[:, j] = (self.nt.last_scaled[blk] - r[blk]) / e
-            try:
-                d = np.linalg.solve(a, r[blk])
-            except np.linalg.LinAlgError:
-                break
-            lam = 1.0
-            for _ in range(6):
-                x_try = x.copy()
-                x_try[blk] = np.clip(x[blk] - lam * d, lo[blk], hi[blk])
-                y_try = coordinates.to_state(x_try)
-                self.nt.scaled_residual(t1, y_try, y_old, h)
-                r_try = self.nt.last_scaled
-                if float(np.sqrt(r_try[blk] @ r_try[blk])) < n_blk:
-                    x, y, r = x_try, y_try, r_try
-                    break
-                lam *= 0.5
-            else:
-                break   # no decrease of this node's rows: leave it
-        return x, y, r
+            lam *= 0.5
+        else:
+            break   # no decrease of this node's rows: leave it
+    return x, y, r
 
 
 @dataclass(frozen=True)
