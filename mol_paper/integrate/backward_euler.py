@@ -623,12 +623,19 @@ class _StepSolver:
         iterations each, to a loose tolerance), then Newton on the step itself
         (δ = 0) to ``newton_tol``; if that finds no descent or converges only
         linearly (nodes near a law's dry cut-off, where the content hardly depends
-        on p_c), it goes on in u from where it stopped; if that stalls too, one
+        on p_c), it goes on in u from where it stopped; with no face held, if that
+        fails, the same final Newton from ``y_old``; if that stalls too, one
         ordered nonlinear Gauss–Seidel sweep (counted as one iteration) and Newton in
         p, then in u."""
         self.stats.continuations += 1
         y = self._permeability_floors(t1, y_old, h)
         y, ok = self._final_newton(t1, y, y_old, h)
+        if not ok and not self.held and self.used < self.max_newton:
+            # again from y_old: the floors' iterate holds liquid on every node (they
+            # conduct into the dry nodes), which a zone of tiny storage cannot dry back
+            self.coordinates.use("p")
+            y_again, ok = self._final_newton(t1, y_old.copy(), y_old, h)
+            y = y_again if ok else y
         if not ok and self.used < self.max_newton:
             y, ok = self._after_sweep(t1, y, y_old, h)
         return y, ok
@@ -716,44 +723,46 @@ class _StepSolver:
             r = self.nt.last_scaled
             x = coordinates.to_coordinates(y)
             for blk in blocks:
-                x, y, r = self._solve_block(t1, y_old, h, blk, x, y, r)
+                x, y, r = _solve_block(self.nt, coordinates, t1, y_old, h, blk, x,
+                                       y, r)
         finally:
             coordinates.use(kind)
         return y
 
-    def _solve_block(self, t1, y_old, h, blk, x, y, r):
-        """The sweep's local damped Newton on the rows ``blk``: (x, y, r) after it."""
-        coordinates = self.coordinates
-        lo, hi = coordinates.bounds
-        for _ in range(_SWEEP_LOCAL):
-            n_blk = float(np.sqrt(r[blk] @ r[blk]))
-            if n_blk <= _SWEEP_TOL:
+
+def _solve_block(nt, coordinates, t1, y_old, h, blk, x, y, r):
+    """The ordered sweep's local damped Newton on the rows ``blk`` (``nt``: the run's
+    :class:`_Newton`): (x, y, r) after it."""
+    lo, hi = coordinates.bounds
+    for _ in range(_SWEEP_LOCAL):
+        n_blk = float(np.sqrt(r[blk] @ r[blk]))
+        if n_blk <= _SWEEP_TOL:
+            break
+        a = np.empty((len(blk), len(blk)))
+        for j, c in enumerate(blk):
+            e = 1e-7 * max(1.0, abs(x[c]))
+            x_e = x.copy()
+            x_e[c] += e
+            nt.scaled_residual(t1, coordinates.to_state(x_e), y_old, h)
+            a[:, j] = (nt.last_scaled[blk] - r[blk]) / e
+        try:
+            d = np.linalg.solve(a, r[blk])
+        except np.linalg.LinAlgError:
+            break
+        lam = 1.0
+        for _ in range(6):
+            x_try = x.copy()
+            x_try[blk] = np.clip(x[blk] - lam * d, lo[blk], hi[blk])
+            y_try = coordinates.to_state(x_try)
+            nt.scaled_residual(t1, y_try, y_old, h)
+            r_try = nt.last_scaled
+            if float(np.sqrt(r_try[blk] @ r_try[blk])) < n_blk:
+                x, y, r = x_try, y_try, r_try
                 break
-            a = np.empty((len(blk), len(blk)))
-            for j, c in enumerate(blk):
-                e = 1e-7 * max(1.0, abs(x[c]))
-                x_e = x.copy()
-                x_e[c] += e
-                self.nt.scaled_residual(t1, coordinates.to_state(x_e), y_old, h)
-                a[:, j] = (self.nt.last_scaled[blk] - r[blk]) / e
-            try:
-                d = np.linalg.solve(a, r[blk])
-            except np.linalg.LinAlgError:
-                break
-            lam = 1.0
-            for _ in range(6):
-                x_try = x.copy()
-                x_try[blk] = np.clip(x[blk] - lam * d, lo[blk], hi[blk])
-                y_try = coordinates.to_state(x_try)
-                self.nt.scaled_residual(t1, y_try, y_old, h)
-                r_try = self.nt.last_scaled
-                if float(np.sqrt(r_try[blk] @ r_try[blk])) < n_blk:
-                    x, y, r = x_try, y_try, r_try
-                    break
-                lam *= 0.5
-            else:
-                break   # no decrease of this node's rows: leave it
-        return x, y, r
+            lam *= 0.5
+        else:
+            break   # no decrease of this node's rows: leave it
+    return x, y, r
 
 
 @dataclass(frozen=True)
@@ -893,6 +902,10 @@ class BackwardEuler:
         h = DEFAULT_DT if self.dt is None else self.dt
         deadline = rec.clock + self.max_wall_time
         t_end = rec.t_end
+        # a run after the first counts its steps from its own start, where the held faces
+        # changed (a dose began or was absorbed): "after 0 steps" alone reads as the
+        # first step of the whole simulation
+        since = f" since this phase began at t = {t:.6g} s" if t > 0.0 else ""
         while t < t_end:
             h_now = min(h, t_end - t)
             if t_end - (t + h_now) <= 1e-12 * max(t_end, 1.0):
@@ -901,7 +914,7 @@ class BackwardEuler:
                 y_new, yp_new = solver.step(t, y, h_now, y)
             except _NewtonFailure as err:
                 return finish(f"backward Euler failed at t = {t:.6g} s (step {h_now:.3g} s, "
-                              f"after {count(stats.steps, 'step')}): {err}", t, y, yp)
+                              f"after {count(stats.steps, 'step')}{since}): {err}", t, y, yp)
             t_new = t + h_now
             fired = ()
             if events.n:
