@@ -35,7 +35,7 @@ from scipy.optimize import brentq, least_squares
 
 from ..laws import BrooksCorey, VanGenuchten
 from ..laws.capillarity import young_laplace_constant
-from .tables import decimal_comma_hint, read_lines, sniff_delimiter, split_line
+from .tables import decimal_comma_hint, read_header, split_line
 
 __all__ = ["MIPData", "RetentionFit", "read_mip_csv", "fit_retention", "fit_to_linear",
            "with_fitted_law", "linear_saturation", "brooks_corey_saturation",
@@ -113,12 +113,7 @@ def read_mip_csv(path, pressure_unit: str | None = None) -> MIPData:
         decreasing cumulative volume, no intrusion at all, an unknown unit.
     """
     path = Path(path)
-    lines = read_lines(path, "MIP file")
-    if not lines:
-        raise ValueError(f"{path}: the MIP file is empty")
-    head_no, head = lines[0]
-    delim = sniff_delimiter(head)
-    header = split_line(head, delim)
+    header, delim, head_no, rows = read_header(path, "MIP file", "the MIP file is empty")
     low = [h.lower() for h in header]
     ip = next((k for k, h in enumerate(low) if "pressure" in h), None)
     iv = next((k for k, h in enumerate(low) if "intru" in h), None)
@@ -139,7 +134,7 @@ def read_mip_csv(path, pressure_unit: str | None = None) -> MIPData:
         raise ValueError(f"{path}: unknown pressure unit {unit!r}; known: "
                          f"{', '.join(_PRESSURE_UNITS)}")
     p, v, nos = [], [], []
-    for no, ln in lines[1:]:
+    for no, ln in rows:
         row = split_line(ln, delim)
         if len(row) <= max(ip, iv):
             raise ValueError(f"{path}:{no}: expected at least {max(ip, iv) + 1} columns, "

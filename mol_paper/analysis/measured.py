@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..text import count
-from .tables import decimal_comma_hint, read_lines, sniff_delimiter, split_line
+from .tables import decimal_comma_hint, read_header, split_line
 
 __all__ = ["Measurement", "MeasuredDataWarning", "read_measured", "deflection_to_curvature",
            "misfit", "misfit_span",
@@ -233,17 +233,12 @@ def read_measured(path, *, L: float | None = None, name: str | None = None) -> M
         inf, times that do not increase, no time > 0, L missing or not positive.
     """
     path = Path(path)
-    lines = read_lines(path, "measured data file")
-    if not lines:
-        raise ValueError(f"{path}: no header row")
-    head_no, head = lines[0]
-    delim = sniff_delimiter(head)
-    header = split_line(head, delim)
+    header, delim, head_no, rows = read_header(path, "measured data file", "no header row")
     where = f"{path}:{head_no}"
     cols = _columns(header, where)
     kind = next(k for k in _KINDS if k in cols)
     used = sorted(j for j, _ in cols.values())
-    table, line_no = _numbers(path, lines[1:], delim, header, used)
+    table, line_no = _numbers(path, rows, delim, header, used)
 
     def column(key):
         j, f = cols[key]

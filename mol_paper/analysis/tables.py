@@ -12,7 +12,8 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-__all__ = ["DELIMITERS", "read_lines", "sniff_delimiter", "split_line", "decimal_comma_hint"]
+__all__ = ["DELIMITERS", "read_lines", "read_header", "sniff_delimiter", "split_line",
+           "decimal_comma_hint"]
 
 #: the delimiters recognised, in the order that breaks a tie
 DELIMITERS = (",", ";", "\t")
@@ -31,6 +32,18 @@ def read_lines(path, what: str) -> list[tuple[int, str]]:
         raise ValueError(f"{path}: cannot read the {what} ({err})") from err
     return [(k + 1, ln) for k, ln in enumerate(text.splitlines())
             if ln.strip() and not ln.lstrip().startswith("#")]
+
+
+def read_header(path, what: str, empty: str):
+    """The lines of ``path`` (:func:`read_lines`) read as a table: ``(header cells,
+    delimiter, the header's line number, the data lines)``; ``ValueError("{path}:
+    {empty}")`` if it has no line at all."""
+    lines = read_lines(path, what)
+    if not lines:
+        raise ValueError(f"{Path(path)}: {empty}")
+    head_no, head = lines[0]
+    delimiter = sniff_delimiter(head)
+    return split_line(head, delimiter), delimiter, head_no, lines[1:]
 
 
 def sniff_delimiter(header: str) -> str:
