@@ -150,14 +150,15 @@ def _refuse_repeats(values: dict, specs: list[dict], mode: str) -> None:
 
 
 def _same(value):
-    """What decides whether two values are one: the :func:`_label`, with a preset's
-    name in any case (``"dw"`` and ``"DW"`` name one liquid)."""
+    """What decides whether two values are one: the :func:`_label`, a preset's name
+    read as the presets read it (in any case: ``"dw"`` and ``"DW"`` name one liquid)."""
     label = _label(value)
     if isinstance(label, str):
-        for table in (presets.LIQUIDS, presets.PAPERS, presets.COATINGS):
-            name = next((k for k in table if k.lower() == label.lower()), None)
-            if name is not None:
-                return name
+        for find in (presets.liquid, presets.paper, presets.coating):
+            try:
+                return find(label).name
+            except ValueError:
+                continue
     return label
 
 
