@@ -104,9 +104,9 @@ def rounded_inverse_saturation(s: ArrayLike, eps: float, w: float,
     Closed form outside the rounding; inside it a Newton solve per entry
     (ε x + (1 − ε) w (1 − e^{−x/w}) is concave and increasing in x: from below the
     root the iterates increase monotonically to it, from above the first step lands
-    below it). ``guess`` (an earlier u of the same entries, e.g. the last residual's)
-    starts it; a start is never taken below the lower bound
-    max(s − (1 − w), the saturated line's inverse).
+    below it). ``guess`` (an approximate u of the same entries; the residual passes
+    none, so that its result depends on s only) starts it; a start is never taken
+    below the lower bound max(s − (1 − w), the saturated line's inverse).
     """
     s = np.asarray(s, dtype=float)
     # guess = s starts every entry at its lower bound, the same as no guess
